@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.25)
+project(vrc VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Invariant 1 (DESIGN.md): a pixel is a pure function of its inputs on every
+# slave, so floating point must not depend on the compiler's mood or the CPU:
+# no contraction into FMA, no fast-math, no -march=native.
+add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra)
+set(CMAKE_CXX_FLAGS_RELEASE "-O2")
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(glm REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(OpenImageIO REQUIRED)
+find_package(doctest REQUIRED)
+
+enable_testing()
+
+add_subdirectory(common)
+add_subdirectory(client)
+add_subdirectory(tests)

@@ -1,0 +1,29 @@
+// Volume loaders. Each throws VolumeError with one line naming the file and
+// the problem; none trusts a header's sizes before checking them against the
+// data it actually has.
+#pragma once
+
+#include <string>
+
+#include "volume.h"
+
+namespace vrc {
+
+// Headerless raw files need their geometry from the command line.
+struct RawSpec {
+  std::array<std::int64_t, 3> dims{0, 0, 0};
+  ScalarType type = ScalarType::UInt8;
+  glm::dvec3 spacing{1.0, 1.0, 1.0};
+  glm::dvec3 origin{0.0, 0.0, 0.0};
+  bool big_endian = false;
+  std::size_t header_bytes = 0;  // bytes to skip at the start
+};
+
+// Picks the loader by extension: .nrrd .nhdr .mhd .mha .nii .nii.gz
+Volume load_volume(const std::string& path);
+Volume load_nrrd(const std::string& path);
+Volume load_metaimage(const std::string& path);
+Volume load_nifti(const std::string& path);
+Volume load_raw(const std::string& path, const RawSpec& spec);
+
+}  // namespace vrc

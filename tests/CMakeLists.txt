@@ -1,0 +1,12 @@
+# One doctest binary per area; ctest runs each as one test.
+add_library(vrc_test_main STATIC test_main.cpp)
+target_link_libraries(vrc_test_main PUBLIC doctest::doctest vrc_common)
+
+function(vrc_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE vrc_test_main)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "VRC_SOURCE_DIR=${PROJECT_SOURCE_DIR};VRC_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
+endfunction()
+
+vrc_test(test_volume_io test_volume_io.cpp test_volume_files.cpp)
