@@ -25,7 +25,10 @@ find_package(glm REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(OpenImageIO REQUIRED)
+# Debian's OpenImageIO CMake package names files of optional packages
+# (opencv, the command-line tools); its pkg-config file does not.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_package(doctest REQUIRED)
 
 enable_testing()

@@ -1,1 +1,22 @@
-int main(){}
+// `vrc`: the command-line client.
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+
+#include "cmd_render.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"vrc: distributed volume ray casting of CT and MRI data"};
+  app.require_subcommand(1);
+  vrc::cli::add_render_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "vrc: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,111 @@
+#include "cmd_render.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+#include <spdlog/spdlog.h>
+
+#include "common/image_write.h"
+#include "common/render_stats.h"
+#include "render_options.h"
+
+namespace vrc::cli {
+
+namespace {
+
+struct RenderCommand {
+  RenderOptions opt;
+  int threads = 0;
+  int repeat = 1;
+  int orbit_frames = 0;
+  double step_deg = 5.0;
+  std::string out = "frame.png";
+  std::string stats_path, weights_path;
+
+  void run() const;
+};
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+}
+
+void write_json(const std::string& path, const nlohmann::json& j) {
+  std::ofstream f(path);
+  if (!f || !(f << j.dump(2) << '\n')) throw std::runtime_error(path + ": cannot write");
+}
+
+void RenderCommand::run() const {
+  const TransferFunction tf = opt.load_tf();
+  const BrickedVolume vol = opt.load();
+  const bool orbit = orbit_frames > 0;
+  if (orbit) std::filesystem::create_directories(out);
+  const int frames = orbit ? orbit_frames : 1;
+  nlohmann::json all = nlohmann::json::array();
+
+  for (int f = 0; f < frames; ++f) {
+    const Camera cam = opt.camera(vol.meta, opt.orbit.azimuth_deg + f * step_deg);
+    const FrameSetup setup(vol.meta, tf, opt.settings, cam, opt.width, opt.height);
+    // With --repeat the first render warms caches and the median of the rest is reported.
+    const int runs = repeat > 1 ? repeat + 1 : 1;
+    std::vector<double> times;
+    Image img;
+    RenderCounters counters;
+    for (int r = 0; r < runs; ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      img = render_image(setup, vol.bricks, threads, &counters);
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (runs == 1 || r > 0) times.push_back(s);
+    }
+    const double t = median(times);
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%04d.png", f + 1);
+    const std::string image_path = orbit ? (std::filesystem::path(out) / name).string() : out;
+    write_color_image(image_path, img);
+    if (!weights_path.empty() || orbit) {
+      std::snprintf(name, sizeof name, "weights_%04d.png", f + 1);
+      write_weight_image(orbit ? (std::filesystem::path(out) / name).string() : weights_path, img.width, img.height,
+                         img.cost);
+    }
+    nlohmann::json js = frame_stats(setup, counters, img.cost);
+    js["frame"] = f + 1;
+    js["threads"] = threads > 0 ? threads : default_threads();
+    js["time_s"] = t;
+    js["times_s"] = times;
+    js["samples_per_s"] = t > 0 ? static_cast<double>(counters.samples) / t : 0.0;
+    js["peak_rss_bytes"] = peak_rss_bytes();
+    js["image_file"] = image_path;
+    all.push_back(js);
+    if (orbit) std::fprintf(stderr, "frame %d/%d  %.3f s  %s\n", f + 1, frames, t, image_path.c_str());
+  }
+  if (!stats_path.empty()) write_json(stats_path, orbit ? nlohmann::json{{"frames", all}} : all[0]);
+  else if (orbit) write_json((std::filesystem::path(out) / "stats.json").string(), nlohmann::json{{"frames", all}});
+  if (!orbit) std::fprintf(stderr, "wrote %s (%.3f s)\n", out.c_str(), all[0]["time_s"].get<double>());
+}
+
+}  // namespace
+
+void add_render_command(CLI::App& app) {
+  auto cmd = std::make_shared<RenderCommand>();
+  CLI::App* sub = app.add_subcommand("render", "Render in this process (one frame, or an orbit with --orbit-frames)");
+  cmd->opt.add_to(*sub);
+  sub->add_option("--threads", cmd->threads, "Threads (0: all cores)")->capture_default_str()->check(CLI::Range(0, 4096));
+  sub->add_option("--repeat", cmd->repeat, "Render each frame this many times after a warm-up; report the median")
+      ->capture_default_str()->check(CLI::Range(1, 1000));
+  sub->add_option("--orbit-frames", cmd->orbit_frames, "Render an orbit of N frames into the folder --out")
+      ->check(CLI::Range(1, 100000));
+  sub->add_option("--step-deg", cmd->step_deg, "Orbit: azimuth step per frame in degrees")->capture_default_str();
+  sub->add_option("--out", cmd->out, "Output image (.png or .exr); with --orbit-frames, a folder")->capture_default_str();
+  sub->add_option("--stats", cmd->stats_path, "Write statistics as JSON to this file");
+  sub->add_option("--weights", cmd->weights_path, "Write per-pixel cost as a grey image (darker: costlier)");
+  sub->callback([cmd] {
+    cmd->opt.finish();
+    cmd->run();
+  });
+}
+
+}  // namespace vrc::cli

@@ -1,0 +1,132 @@
+#include "render_options.h"
+
+#include <cmath>
+#include <sstream>
+
+#include <glm/geometric.hpp>
+
+namespace vrc::cli {
+
+glm::dvec3 parse_vec3(const std::string& s, const std::string& what) {
+  std::stringstream ss(s);
+  glm::dvec3 v;
+  char c1 = 0, c2 = 0;
+  if (!(ss >> v.x >> c1 >> v.y >> c2 >> v.z) || c1 != ',' || c2 != ',' || ss.peek() != EOF ||
+      !std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
+    throw CLI::ValidationError(what, "'" + s + "' is not X,Y,Z");
+  return v;
+}
+
+void RenderOptions::add_to(CLI::App& app) {
+  app.add_option("volume", volume, "Volume file (.nrrd .nhdr .mhd .mha .nii .nii.gz, or raw with --raw-dims)")
+      ->required();
+  std::string presets;
+  for (const auto& n : preset_names()) presets += (presets.empty() ? "" : ", ") + n;
+  app.add_option("--tf", tf, "Transfer function: preset (" + presets + ") or JSON file")->capture_default_str();
+  app.add_option("--size", size, "Image size WxH")->capture_default_str();
+  app.add_option("--brick-size", brick_size, "Brick edge in cells")->capture_default_str()->check(CLI::Range(1, 1024));
+
+  app.add_option("--raw-dims", raw_dims, "Raw volume: X,Y,Z voxels");
+  app.add_option("--raw-type", raw_type, "Raw volume: int8 uint8 int16 uint16 int32 uint32 float32 float64")
+      ->capture_default_str();
+  app.add_option("--raw-spacing", raw_spacing, "Raw volume: spacing X,Y,Z in mm")->capture_default_str();
+  app.add_flag("--raw-big-endian", raw_big_endian, "Raw volume: big-endian data");
+  app.add_option("--raw-skip", raw_skip, "Raw volume: header bytes to skip");
+
+  app.add_option("--azimuth", orbit.azimuth_deg, "Orbit azimuth in degrees (0 faces the volume's -y side)")
+      ->capture_default_str();
+  app.add_option("--elevation", orbit.elevation_deg, "Orbit elevation in degrees")->capture_default_str();
+  app.add_option("--up-axis", up_axis, "Orbit up axis: x, y, z, -z ... or X,Y,Z")->capture_default_str();
+  app.add_option("--distance", orbit.distance, "Orbit eye distance in mm (0: fit the volume)")->capture_default_str();
+  app.add_option("--fov", orbit.fov_deg, "Vertical field of view in degrees")
+      ->capture_default_str()->check(CLI::Range(1e-6, 179.999));
+  app.add_flag("--ortho", ortho, "Orthographic projection");
+  app.add_option("--eye", eye, "Explicit camera: eye X,Y,Z (with --center and --up)");
+  app.add_option("--center", center, "Explicit camera: centre X,Y,Z");
+  app.add_option("--up", up, "Explicit camera: up vector X,Y,Z");
+
+  auto& s = settings;
+  app.add_option("--step", s.step_mm, "Sample step in mm (0: half the smallest spacing)")->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
+  app.add_option("--ert", s.early_termination, "Early ray termination opacity (1: off)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app.add_flag("!--no-skip", s.skip_empty, "Do not skip bricks the transfer function makes transparent");
+  app.add_option("--shading", shading, "Blinn-Phong shading: on or off")->capture_default_str()
+      ->check(CLI::IsMember({"on", "off"}));
+  app.add_option("--ambient", s.shading.ambient, "Ambient coefficient")->capture_default_str();
+  app.add_option("--diffuse", s.shading.diffuse, "Diffuse coefficient")->capture_default_str();
+  app.add_option("--specular", s.shading.specular, "Specular coefficient")->capture_default_str();
+  app.add_option("--shininess", s.shading.shininess, "Specular exponent")->capture_default_str()
+      ->check(CLI::Range(0.0, 1e4));
+  app.add_option("--light-pos", light_pos, "Light position X,Y,Z in mm (default: at the eye)");
+  app.add_option("--light-color", light_color, "Light colour R,G,B (default 1,1,1)");
+  app.add_option("--blend", blend, "composite or mip (default: the transfer function's)")
+      ->check(CLI::IsMember({"composite", "mip"}));
+  app.add_option("--background", background, "Background colour R,G,B (default 0,0,0)");
+}
+
+void RenderOptions::finish() {
+  char x = 0;
+  std::stringstream ss(size);
+  if (!(ss >> width >> x >> height) || (x != 'x' && x != 'X') || ss.peek() != EOF || width < 1 || height < 1 ||
+      width > 65536 || height > 65536 || static_cast<std::int64_t>(width) * height > (std::int64_t{1} << 31))
+    throw CLI::ValidationError("--size", "'" + size + "' is not WxH with 1 <= W, H <= 65536 (and W*H < 2^31)");
+  try {
+    orbit.up_axis = parse_axis(up_axis);
+  } catch (const std::invalid_argument& e) {
+    throw CLI::ValidationError("--up-axis", e.what());
+  }
+  orbit.projection = ortho ? Projection::Orthographic : Projection::Perspective;
+  const int explicit_parts = !eye.empty() + !center.empty() + !up.empty();
+  if (explicit_parts != 0 && explicit_parts != 3)
+    throw CLI::ValidationError("--eye", "an explicit camera needs all of --eye, --center and --up");
+  if (explicit_parts == 3) {
+    const auto e = parse_vec3(eye, "--eye"), c = parse_vec3(center, "--center"), u = parse_vec3(up, "--up");
+    if (e == c) throw CLI::ValidationError("--eye", "eye and centre must differ");
+    if (glm::length(glm::cross(c - e, u)) == 0.0)
+      throw CLI::ValidationError("--up", "the up vector must not be parallel to the view direction");
+  }
+  settings.shading.enabled = shading == "on";
+  if (!blend.empty()) settings.blend = blend == "mip" ? Blend::Mip : Blend::Composite;
+  if (!light_pos.empty()) settings.shading.light_position = parse_vec3(light_pos, "--light-pos");
+  if (!light_color.empty()) settings.shading.light_color = parse_vec3(light_color, "--light-color");
+  if (!background.empty()) settings.background = parse_vec3(background, "--background");
+}
+
+BrickedVolume RenderOptions::load() const {
+  Volume v;
+  if (!raw_dims.empty()) {
+    RawSpec spec;
+    const auto d = parse_vec3(raw_dims, "--raw-dims");
+    spec.dims = {static_cast<std::int64_t>(d.x), static_cast<std::int64_t>(d.y), static_cast<std::int64_t>(d.z)};
+    if (!parse_scalar_name(raw_type, spec.type))
+      throw CLI::ValidationError("--raw-type", "'" + raw_type + "' is not a scalar type");
+    spec.spacing = parse_vec3(raw_spacing, "--raw-spacing");
+    spec.big_endian = raw_big_endian;
+    spec.header_bytes = raw_skip;
+    v = load_raw(volume, spec);
+  } else {
+    v = load_volume(volume);
+  }
+  return make_bricks(std::move(v), brick_size);
+}
+
+TransferFunction RenderOptions::load_tf() const { return load_transfer_function(tf); }
+
+Camera RenderOptions::camera(const VolumeMeta& meta, double azimuth_deg) const {
+  if (!eye.empty()) {
+    Camera c;
+    c.eye = parse_vec3(eye, "--eye");
+    c.center = parse_vec3(center, "--center");
+    c.up = parse_vec3(up, "--up");
+    c.fov_deg = orbit.fov_deg;
+    c.projection = orbit.projection;
+    c.ortho_height = 2.0 * volume_radius(meta);
+    return c;
+  }
+  OrbitSpec o = orbit;
+  o.azimuth_deg = azimuth_deg;
+  return orbit_camera(meta, o, static_cast<double>(width) / height);
+}
+
+}  // namespace vrc::cli

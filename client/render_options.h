@@ -1,0 +1,48 @@
+// The command-line options that describe a render (volume, transfer function,
+// settings, image size, camera), shared by `vrc render` and `vrc orbit`.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "common/bricks.h"
+#include "common/camera.h"
+#include "common/render_settings.h"
+#include "common/transfer_function.h"
+#include "common/volume_io.h"
+
+namespace vrc::cli {
+
+struct RenderOptions {
+  std::string volume;
+  std::string tf = "ct-bone";
+  std::string size = "512x512";
+  int width = 512, height = 512;
+  int brick_size = 32;
+  // raw volumes
+  std::string raw_dims, raw_type = "uint8", raw_spacing = "1,1,1";
+  bool raw_big_endian = false;
+  std::size_t raw_skip = 0;
+  // camera
+  OrbitSpec orbit;
+  std::string up_axis = "z";
+  std::string eye, center, up;
+  bool ortho = false;
+  // settings
+  RenderSettings settings;
+  std::string shading = "on", blend, light_pos, light_color, background;
+
+  void add_to(CLI::App& app);
+  // Parses the string options; throws CLI::ValidationError with a clear message.
+  void finish();
+  BrickedVolume load() const;
+  TransferFunction load_tf() const;
+  // The camera for an orbit frame at the given azimuth (explicit cameras ignore it).
+  Camera camera(const VolumeMeta& meta, double azimuth_deg) const;
+};
+
+glm::dvec3 parse_vec3(const std::string& s, const std::string& what);
+
+}  // namespace vrc::cli

@@ -1,0 +1,125 @@
+#include "bricks.h"
+
+#include <algorithm>
+#include <cstring>
+#include <limits>
+
+namespace vrc {
+
+std::uint32_t BrickSet::held() const {
+  return static_cast<std::uint32_t>(std::count_if(slots_.begin(), slots_.end(), [](const auto& b) { return b != nullptr; }));
+}
+
+std::size_t BrickSet::held_bytes() const {
+  std::size_t n = 0;
+  for (const auto& b : slots_)
+    if (b) n += b->byte_size();
+  return n;
+}
+
+namespace {
+
+template <class T>
+float stored_float(const std::byte* p) {
+  T v;
+  std::memcpy(&v, p, sizeof v);
+  return static_cast<float>(v);
+}
+
+float stored_as_float(ScalarType t, const std::byte* p) {
+  switch (t) {
+    case ScalarType::Int8: return stored_float<std::int8_t>(p);
+    case ScalarType::UInt8: return stored_float<std::uint8_t>(p);
+    case ScalarType::Int16: return stored_float<std::int16_t>(p);
+    case ScalarType::UInt16: return stored_float<std::uint16_t>(p);
+    case ScalarType::Int32: return stored_float<std::int32_t>(p);
+    case ScalarType::UInt32: return stored_float<std::uint32_t>(p);
+    case ScalarType::Float32: return stored_float<float>(p);
+    case ScalarType::Float64: return stored_float<double>(p);
+  }
+  return 0.0f;
+}
+
+// FNV-1a, 64 bit: cheap, stable across machines and releases.
+struct Fnv1a {
+  std::uint64_t h = 1469598103934665603ull;
+  void add(const void* data, std::size_t n) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < n; ++i) {
+      h ^= p[i];
+      h *= 1099511628211ull;
+    }
+  }
+  template <class T>
+  void add_value(const T& v) { add(&v, sizeof v); }
+};
+
+Brick cut_brick(const Volume& v, const BrickGrid& g, BrickId id) {
+  const auto bc = g.coords(id);
+  Brick b;
+  b.id = id;
+  b.type = v.type;
+  for (int a = 0; a < 3; ++a) {
+    b.origin[a] = g.cell_begin(a, bc[a]) - 1;
+    b.size[a] = g.cell_end(a, bc[a]) - g.cell_begin(a, bc[a]) + 3;
+  }
+  const std::size_t es = scalar_size(v.type);
+  b.data.resize(static_cast<std::size_t>(b.size[0] * b.size[1] * b.size[2]) * es);
+  std::byte* out = b.data.data();
+  auto clamp = [&](std::int64_t i, int a) { return std::clamp<std::int64_t>(i, 0, v.dims[a] - 1); };
+  for (std::int64_t z = 0; z < b.size[2]; ++z)
+    for (std::int64_t y = 0; y < b.size[1]; ++y) {
+      const std::int64_t gz = clamp(b.origin[2] + z, 2), gy = clamp(b.origin[1] + y, 1);
+      for (std::int64_t x = 0; x < b.size[0]; ++x) {
+        const std::int64_t gx = clamp(b.origin[0] + x, 0);
+        std::memcpy(out, v.voxels.data() + static_cast<std::size_t>(gx + v.dims[0] * (gy + v.dims[1] * gz)) * es, es);
+        out += es;
+      }
+    }
+  return b;
+}
+
+}  // namespace
+
+BrickedVolume make_bricks(Volume&& volume, int brick_size) {
+  if (brick_size < 1) throw VolumeError("brick size must be at least 1");
+  BrickedVolume out;
+  VolumeMeta& m = out.meta;
+  m.grid.dims = volume.dims;
+  m.grid.brick_size = brick_size;
+  m.spacing = volume.spacing;
+  m.origin = volume.origin;
+  m.type = volume.type;
+  m.value_scale = volume.value_scale;
+  m.value_offset = volume.value_offset;
+
+  Fnv1a hash;
+  for (auto d : volume.dims) hash.add_value(d);
+  hash.add_value(volume.spacing);
+  hash.add_value(volume.origin);
+  hash.add_value(volume.type);
+  hash.add_value(volume.value_scale);
+  hash.add_value(volume.value_offset);
+  hash.add(volume.voxels.data(), volume.voxels.size());
+  m.content_hash = hash.h;
+
+  const std::uint32_t count = m.grid.brick_count();
+  out.bricks = BrickSet(count);
+  m.ranges.resize(count);
+  const std::size_t es = scalar_size(volume.type);
+  for (BrickId id = 0; id < count; ++id) {
+    auto b = std::make_shared<Brick>(cut_brick(volume, m.grid, id));
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (std::size_t i = 0; i < b->data.size(); i += es) {
+      const float p = m.physical(stored_as_float(b->type, b->data.data() + i));
+      lo = std::min(lo, p);
+      hi = std::max(hi, p);
+    }
+    m.ranges[id] = {lo, hi};
+    out.bricks.put(std::move(b));
+  }
+  volume.voxels = {};  // the bricks now hold every voxel
+  return out;
+}
+
+}  // namespace vrc

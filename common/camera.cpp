@@ -1,0 +1,115 @@
+#include "camera.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
+
+#include "bricks.h"
+#include "det_math.h"
+
+namespace vrc {
+
+CameraRays::CameraRays(const Camera& cam, int width, int height) : cam_(cam), width_(width), height_(height) {
+  forward_ = glm::normalize(cam.center - cam.eye);
+  right_ = glm::cross(forward_, cam.up);
+  if (glm::length(right_) < 1e-12) throw std::invalid_argument("camera up vector is parallel to the view direction");
+  right_ = glm::normalize(right_);
+  up_ = glm::cross(right_, forward_);
+  const double aspect = static_cast<double>(width) / height;
+  half_h_ = cam.projection == Projection::Perspective ? det::tan(det::radians(cam.fov_deg) * 0.5)
+                                                      : cam.ortho_height * 0.5;
+  half_w_ = half_h_ * aspect;
+}
+
+Ray CameraRays::ray(int x, int y) const {
+  const double u = ((x + 0.5) / width_ * 2.0 - 1.0) * half_w_;
+  const double v = (1.0 - (y + 0.5) / height_ * 2.0) * half_h_;
+  if (cam_.projection == Projection::Orthographic) return {cam_.eye + u * right_ + v * up_, forward_};
+  return {cam_.eye, glm::normalize(forward_ + u * right_ + v * up_)};
+}
+
+glm::dvec3 volume_center(const VolumeMeta& m) {
+  const auto& d = m.dims();
+  return m.origin + 0.5 * glm::dvec3(d[0] - 1, d[1] - 1, d[2] - 1) * m.spacing;
+}
+
+double volume_radius(const VolumeMeta& m) {
+  const auto& d = m.dims();
+  return 0.5 * glm::length(glm::dvec3(d[0], d[1], d[2]) * m.spacing);
+}
+
+Camera orbit_camera(const VolumeMeta& meta, const OrbitSpec& spec, double aspect) {
+  if (glm::length(spec.up_axis) == 0.0) throw std::invalid_argument("orbit up axis must not be zero");
+  const glm::dvec3 up = glm::normalize(spec.up_axis);
+  // Reference direction: the world axis least aligned with up, made orthogonal.
+  // For up = +z that is -y, so azimuth 0 faces the patient's front.
+  glm::dvec3 ref{0.0, -1.0, 0.0};
+  if (std::abs(up.y) > std::abs(up.x) || std::abs(up.y) > std::abs(up.z)) {
+    ref = std::abs(up.x) <= std::abs(up.z) ? glm::dvec3{1.0, 0.0, 0.0} : glm::dvec3{0.0, 0.0, 1.0};
+  }
+  ref = glm::normalize(ref - glm::dot(ref, up) * up);
+  const glm::dvec3 side = glm::cross(up, ref);
+
+  double sa, ca, se, ce;
+  det::sincos(det::radians(spec.azimuth_deg), sa, ca);
+  det::sincos(det::radians(spec.elevation_deg), se, ce);
+  const glm::dvec3 dir = ce * (ca * ref + sa * side) + se * up;  // from centre to eye
+
+  Camera cam;
+  cam.center = volume_center(meta);
+  cam.fov_deg = spec.fov_deg;
+  cam.projection = spec.projection;
+  const double r = volume_radius(meta);
+  double dist = spec.distance;
+  if (dist <= 0.0) {
+    if (spec.projection == Projection::Perspective) {
+      // The bounding sphere touches the narrower side of the view.
+      const double half_v = det::radians(spec.fov_deg) * 0.5;
+      const double t = det::tan(half_v) * std::min(1.0, aspect);
+      dist = r * std::sqrt(1.0 + t * t) / t;
+    } else {
+      dist = 3.0 * r;
+    }
+  }
+  cam.ortho_height = 2.0 * r / std::min(1.0, aspect);
+  cam.eye = cam.center + dist * dir;
+  // Up vector orthogonal to the view, so that elevation +-90 still works.
+  glm::dvec3 cam_up = up - glm::dot(up, dir) * dir;
+  if (glm::length(cam_up) < 1e-9) cam_up = -(ca * ref + sa * side) * (se > 0 ? 1.0 : -1.0);
+  cam.up = glm::normalize(cam_up);
+  return cam;
+}
+
+glm::dvec3 parse_axis(const std::string& s) {
+  const std::string t = s.empty() || (s[0] != '+' && s[0] != '-') ? s : s.substr(1);
+  const double sign = !s.empty() && s[0] == '-' ? -1.0 : 1.0;
+  if (t == "x") return {sign, 0, 0};
+  if (t == "y") return {0, sign, 0};
+  if (t == "z") return {0, 0, sign};
+  std::stringstream ss(s);
+  glm::dvec3 v;
+  char c1 = 0, c2 = 0;
+  if (ss >> v.x >> c1 >> v.y >> c2 >> v.z && c1 == ',' && c2 == ',' && ss.peek() == EOF && std::isfinite(v.x) &&
+      std::isfinite(v.y) && std::isfinite(v.z))
+    return v;
+  throw std::invalid_argument("'" + s + "' is not an axis: use x, -y, +z or X,Y,Z");
+}
+
+std::string_view projection_name(Projection p) {
+  return p == Projection::Perspective ? "perspective" : "orthographic";
+}
+
+nlohmann::json to_json(const Camera& c) {
+  nlohmann::json j{{"eye", {c.eye.x, c.eye.y, c.eye.z}},
+                   {"center", {c.center.x, c.center.y, c.center.z}},
+                   {"up", {c.up.x, c.up.y, c.up.z}},
+                   {"fov_deg", c.fov_deg},
+                   {"projection", projection_name(c.projection)}};
+  if (c.projection == Projection::Orthographic) j["ortho_height"] = c.ortho_height;
+  return j;
+}
+
+}  // namespace vrc

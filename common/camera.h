@@ -1,0 +1,67 @@
+// Pinhole (perspective) and orthographic cameras, and the orbit that turns the
+// eye about the volume centre. Pixel (x, y), y = 0 the top row, is sampled
+// through its centre.
+#pragma once
+
+#include <string>
+
+#include <glm/vec3.hpp>
+#include <nlohmann/json_fwd.hpp>
+
+namespace vrc {
+
+struct VolumeMeta;
+
+enum class Projection { Perspective, Orthographic };
+
+struct Camera {
+  glm::dvec3 eye{0.0, -1.0, 0.0};
+  glm::dvec3 center{0.0, 0.0, 0.0};
+  glm::dvec3 up{0.0, 0.0, 1.0};
+  double fov_deg = 30.0;        // vertical field of view (perspective)
+  Projection projection = Projection::Perspective;
+  double ortho_height = 1.0;    // world height of the view (orthographic)
+};
+
+struct Ray {
+  glm::dvec3 origin;
+  glm::dvec3 dir;  // unit length
+};
+
+// Per-frame constants of a camera, so a pixel's ray costs a few multiplies.
+class CameraRays {
+ public:
+  CameraRays(const Camera& cam, int width, int height);
+  Ray ray(int x, int y) const;
+
+ private:
+  Camera cam_;
+  int width_, height_;
+  glm::dvec3 forward_, right_, up_;
+  double half_w_, half_h_;  // image-plane half extents at distance 1 (or in world units, ortho)
+};
+
+struct OrbitSpec {
+  glm::dvec3 up_axis{0.0, 0.0, 1.0};
+  double azimuth_deg = 0.0;
+  double elevation_deg = 0.0;
+  double distance = 0.0;  // 0: fit the whole volume in view
+  double fov_deg = 30.0;
+  Projection projection = Projection::Perspective;
+};
+
+// The eye on a sphere about the volume centre. Azimuth 0 looks along the
+// volume's +y from its -y side (the anterior side of a CT in DICOM axes) when
+// the up axis is +z; in general from the direction of the world axis least
+// aligned with the up axis.
+Camera orbit_camera(const VolumeMeta& meta, const OrbitSpec& spec, double aspect);
+// World-space centre and bounding-sphere radius of the volume box.
+glm::dvec3 volume_center(const VolumeMeta& meta);
+double volume_radius(const VolumeMeta& meta);
+
+// "x", "-y", "+z" or "x,y,z".
+glm::dvec3 parse_axis(const std::string& s);
+std::string_view projection_name(Projection p);
+nlohmann::json to_json(const Camera& c);
+
+}  // namespace vrc

@@ -1,0 +1,58 @@
+// The transfer function baked for one step size: a table of colour and
+// step-corrected opacity over the value, built once per frame setup in double
+// with det_math so every node gets the same bits, then read in float per sample.
+#pragma once
+
+#include <vector>
+
+#include "transfer_function.h"
+
+namespace vrc {
+
+class ClassificationTable {
+ public:
+  static constexpr int kEntries = 4096;
+
+  ClassificationTable(const TransferFunction& tf, double step_mm);
+
+  // Table coordinate of a physical value (clamped by lookup()).
+  float coord(float value) const { return value * scale_ + bias_; }
+  struct Entry {
+    float r, g, b, alpha;  // alpha corrected for step_mm
+  };
+  // The step-corrected opacity alone, as lookup(c).alpha computes it: the
+  // ray loop asks this first and reads colour only for visible samples.
+  float alpha(float c) const {
+    c = c < 0.0f ? 0.0f : (c > kEntries - 1 ? static_cast<float>(kEntries - 1) : c);
+    int i = static_cast<int>(c);
+    if (i > kEntries - 2) i = kEntries - 2;
+    const float f = c - static_cast<float>(i);
+    return entries_[i].alpha + f * (entries_[i + 1].alpha - entries_[i].alpha);
+  }
+  Entry lookup(float c) const {
+    c = c < 0.0f ? 0.0f : (c > kEntries - 1 ? static_cast<float>(kEntries - 1) : c);
+    int i = static_cast<int>(c);
+    if (i > kEntries - 2) i = kEntries - 2;
+    const float f = c - static_cast<float>(i);
+    const Entry& a = entries_[i];
+    const Entry& b = entries_[i + 1];
+    return {a.r + f * (b.r - a.r), a.g + f * (b.g - a.g), a.b + f * (b.b - a.b), a.alpha + f * (b.alpha - a.alpha)};
+  }
+  // True if every value in [lo, hi] classifies to opacity exactly 0, as lookup() computes it.
+  bool transparent(float lo, float hi) const;
+  // Opacity for a segment of length ds instead of the table's step (a ray's last, shorter segment).
+  static double correct(double alpha_step, double step_mm, double ds);
+  double step_mm() const { return step_mm_; }
+
+ private:
+  std::vector<Entry> entries_;
+  std::vector<int> opaque_prefix_;  // opaque_prefix_[i]: entries before i with alpha > 0
+  float scale_ = 1.0f, bias_ = 0.0f;
+  double step_mm_;
+};
+
+// Opacity alpha_tf given per unit_length, for a path of length ds:
+// 1 - (1 - alpha_tf)^(ds / unit_length), with no log(0) and no 0 * inf.
+double corrected_opacity(double alpha_tf, double ds, double unit_length);
+
+}  // namespace vrc

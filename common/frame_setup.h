@@ -1,0 +1,35 @@
+// Everything a pixel is a pure function of (invariant 1), baked once per frame:
+// volume geometry, classification table, settings, camera and image size.
+#pragma once
+
+#include <vector>
+
+#include "bricks.h"
+#include "camera.h"
+#include "classification.h"
+#include "render_settings.h"
+#include "transfer_function.h"
+
+namespace vrc {
+
+struct FrameSetup {
+  FrameSetup(const VolumeMeta& meta, const TransferFunction& tf, const RenderSettings& settings,
+             const Camera& camera, int width, int height);
+
+  const VolumeMeta& meta;
+  TransferFunction tf;
+  RenderSettings settings;
+  Camera camera;
+  int width, height;
+  Blend blend;
+  double step_mm;
+  ClassificationTable table;
+  CameraRays rays;
+  glm::dvec3 light_position;
+  std::vector<float> specular_table;   // (n.h)^shininess over [0, 1]
+  std::vector<unsigned char> skippable;  // per brick: transparent under the table (composite, skipping on)
+
+  std::uint32_t pixel_count() const { return static_cast<std::uint32_t>(width) * static_cast<std::uint32_t>(height); }
+};
+
+}  // namespace vrc

@@ -1,0 +1,24 @@
+// Image files through OpenImageIO (kept to image_write.cpp: its headers are slow).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "render_image.h"
+
+namespace vrc {
+
+// 8-bit value of a colour channel: clamp to [0, 1], scale, round to nearest.
+std::uint8_t to_8bit(float v);
+
+// PNG (8-bit RGB) or, by extension .exr, float RGBA. Throws std::runtime_error.
+void write_color_image(const std::string& path, const Image& img);
+// Pixel weights as grey levels, darker for costlier pixels (the paper's Figure 4).
+void write_weight_image(const std::string& path, int width, int height, const std::vector<std::uint32_t>& cost);
+// 8-bit RGB pixels as given.
+void write_rgb8(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb);
+// Reads an 8-bit RGB image (tests and tools).
+std::vector<std::uint8_t> read_rgb8(const std::string& path, int* width, int* height);
+
+}  // namespace vrc

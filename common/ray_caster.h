@@ -1,0 +1,66 @@
+// The one code path that renders a pixel: a resumable ray.
+//
+// A ray's whole state lives in RayState, so a caller can advance it by a
+// budget of work, put it aside while a brick it needs is fetched, and resume
+// it later with exactly the same result: the single-process renderer loops it
+// to the end, a slave's ray processes (the paper's INITIALIZE, DATA_REQUEST,
+// DATA_WAIT and COMPUTE steps) interleave many of them.
+//
+// Sample i sits at the middle of the i-th segment of length step_mm from the
+// ray's entry into the volume box; the last segment is cut at the exit and its
+// opacity corrected for its length, so a homogeneous slab of thickness d gives
+// exactly (1 - alpha)^(d / unit_length).
+#pragma once
+
+#include <cstdint>
+#include <limits>
+
+#include <glm/vec3.hpp>
+
+#include "bricks.h"
+#include "frame_setup.h"
+
+namespace vrc {
+
+// Cost units (the paper's pixel weights): deterministic, so tests can check them.
+inline constexpr std::uint32_t kRayBoxCost = 4;  // camera ray and ray-box test
+// plus 1 per sample taken and 1 per brick entered (skipped or not).
+
+inline constexpr BrickId kNoBrick = std::numeric_limits<BrickId>::max();
+
+struct RayState {
+  std::uint32_t pixel = 0;
+  bool done = true;
+  glm::dvec3 entry{0.0};       // index space, where the ray enters the box
+  glm::dvec3 dir{0.0};         // index space per world mm
+  glm::dvec3 world_dir{0.0};   // unit, world space
+  double last_ds = 0.0;        // length of the final segment, (0, step]
+  std::uint64_t next = 0;      // next sample
+  std::uint64_t count = 0;     // samples on the ray
+  double r = 0.0, g = 0.0, b = 0.0, transmittance = 1.0;  // front-to-back accumulators
+  float mip_max = -std::numeric_limits<float>::infinity();
+  std::uint32_t cost = 0;
+  BrickId brick = kNoBrick;    // brick the last sample was in
+  bool brick_skipped = false;  // ... and whether it was skipped
+  std::uint32_t samples = 0;       // samples taken (interpolated)
+  std::uint32_t bricks_skipped = 0;
+  std::uint64_t samples_skipped = 0;  // samples jumped over in skipped bricks
+};
+
+enum class RayStatus { Done, NeedBrick, OutOfBudget };
+
+// INITIALIZE: camera ray, ray-box test, sample count.
+void begin_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel);
+
+// Advances by at most `budget` cost units. NeedBrick sets *needed to the
+// brick the next sample reads, which `bricks` does not hold.
+RayStatus advance_ray(RayState& ray, const FrameSetup& frame, const BrickSet& bricks, std::uint32_t budget,
+                      BrickId* needed);
+
+struct PixelColor {
+  float r, g, b, a;
+};
+// The pixel of a finished ray, over the background.
+PixelColor finish_ray(const RayState& ray, const FrameSetup& frame);
+
+}  // namespace vrc

@@ -1,0 +1,38 @@
+// Whole images in one process: loops the resumable ray to the end for each
+// pixel, on as many threads as asked. Used by `vrc render` and as the
+// reference every cluster frame must equal byte for byte.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "ray_caster.h"
+
+namespace vrc {
+
+struct RenderCounters {
+  std::uint64_t samples = 0;          // samples taken
+  std::uint64_t samples_skipped = 0;  // samples jumped over in transparent bricks
+  std::uint64_t bricks_skipped = 0;   // brick visits skipped
+  std::uint64_t cost = 0;             // sum of pixel costs
+
+  void add(const RayState& r);
+  RenderCounters& operator+=(const RenderCounters& o);
+};
+
+struct Image {
+  int width = 0, height = 0;
+  std::vector<PixelColor> pixels;   // row-major, y = 0 the top row
+  std::vector<std::uint32_t> cost;  // per-pixel weight
+};
+
+// Renders pixels [first, first + count) into out[0..count) (and cost[0..count) if given).
+RenderCounters render_pixels(const FrameSetup& frame, const BrickSet& bricks, std::uint32_t first, std::uint32_t count,
+                             PixelColor* out, std::uint32_t* cost);
+
+// threads <= 0: all cores.
+Image render_image(const FrameSetup& frame, const BrickSet& bricks, int threads, RenderCounters* counters = nullptr);
+
+int default_threads();
+
+}  // namespace vrc

@@ -1,0 +1,136 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+
+#include "common/bricks.h"
+#include "common/camera.h"
+#include "common/synthetic_volumes.h"
+
+using namespace vrc;
+
+namespace {
+VolumeMeta meta_of(std::array<std::int64_t, 3> dims, glm::dvec3 spacing) {
+  VolumeMeta m;
+  m.grid.dims = dims;
+  m.spacing = spacing;
+  m.origin = {10.0, -5.0, 3.0};
+  return m;
+}
+
+// Image position of a world point, by intersecting with the image plane.
+glm::dvec2 project(const Camera& c, glm::dvec3 p, int w, int h) {
+  const glm::dvec3 f = glm::normalize(c.center - c.eye);
+  const glm::dvec3 r = glm::normalize(glm::cross(f, c.up));
+  const glm::dvec3 u = glm::cross(r, f);
+  const glm::dvec3 d = p - c.eye;
+  const double t = std::tan(c.fov_deg * M_PI / 360.0);
+  const double x = glm::dot(d, r) / glm::dot(d, f) / (t * w / h), y = glm::dot(d, u) / glm::dot(d, f) / t;
+  return {(x + 1.0) * 0.5 * w, (1.0 - y) * 0.5 * h};
+}
+}  // namespace
+
+TEST_CASE("orbit poses: azimuth 0 looks from -y, 90 from +x, elevation 90 from above; distance is kept") {
+  const VolumeMeta m = meta_of({64, 64, 40}, {1.0, 1.0, 2.0});
+  const glm::dvec3 c = volume_center(m);
+  OrbitSpec o;
+  o.distance = 500.0;
+  auto eye_dir = [&](double az, double el) {
+    o.azimuth_deg = az;
+    o.elevation_deg = el;
+    const Camera cam = orbit_camera(m, o, 1.0);
+    CHECK(glm::length(cam.eye - c) == doctest::Approx(500.0));
+    CHECK(cam.center == c);
+    CHECK(std::abs(glm::dot(glm::normalize(cam.up), glm::normalize(cam.center - cam.eye))) < 1e-12);
+    return glm::normalize(cam.eye - c);
+  };
+  const auto d0 = eye_dir(0, 0), d90 = eye_dir(90, 0), d180 = eye_dir(180, 0), top = eye_dir(0, 90);
+  CHECK(d0.y == doctest::Approx(-1.0));
+  CHECK(d90.x == doctest::Approx(1.0));
+  CHECK(d180.y == doctest::Approx(1.0));
+  CHECK(top.z == doctest::Approx(1.0));
+  // Turning by a fixed step keeps the eye on a circle about the up axis.
+  const auto d5 = eye_dir(5, 0);
+  CHECK(std::acos(glm::dot(d0, d5)) * 180.0 / M_PI == doctest::Approx(5.0));
+}
+
+TEST_CASE("orbit keeps the up axis: it projects upwards in the image") {
+  for (const char* axis : {"z", "-z", "y", "x"}) {
+    const VolumeMeta m = meta_of({32, 48, 20}, {1, 1, 1});
+    OrbitSpec o;
+    o.up_axis = parse_axis(axis);
+    o.azimuth_deg = 33;
+    o.elevation_deg = 15;
+    const Camera cam = orbit_camera(m, o, 1.0);
+    CAPTURE(axis);
+    CHECK(glm::dot(cam.up, o.up_axis) > 0.9);
+    const auto a = project(cam, cam.center, 100, 100), b = project(cam, cam.center + o.up_axis, 100, 100);
+    CHECK(b.y < a.y);
+    CHECK(std::abs(b.x - a.x) < 1e-9);
+  }
+}
+
+TEST_CASE("the fitted orbit distance keeps the whole volume in view and centred") {
+  for (double aspect : {1.0, 2.0, 0.5}) {
+    const VolumeMeta m = meta_of({256, 256, 108}, {0.957, 0.957, 1.5});
+    OrbitSpec o;
+    o.azimuth_deg = 37;
+    o.elevation_deg = 25;
+    const Camera cam = orbit_camera(m, o, aspect);
+    const int w = static_cast<int>(200 * aspect), h = 200;
+    const auto mid = project(cam, volume_center(m), w, h);
+    CHECK(mid.x == doctest::Approx(w / 2.0));
+    CHECK(mid.y == doctest::Approx(h / 2.0));
+    for (int corner = 0; corner < 8; ++corner) {
+      glm::dvec3 p = m.origin;
+      for (int a = 0; a < 3; ++a)
+        if (corner & (1 << a)) p[a] += (m.dims()[a] - 1) * m.spacing[a];
+      const auto q = project(cam, p, w, h);
+      CAPTURE(aspect); CAPTURE(corner);
+      CHECK(q.x >= 0); CHECK(q.x <= w);
+      CHECK(q.y >= 0); CHECK(q.y <= h);
+    }
+  }
+}
+
+TEST_CASE("pixel rays go through pixel centres; the centre ray hits the centre") {
+  Camera cam;
+  cam.eye = {0, -10, 0};
+  cam.center = {0, 0, 0};
+  cam.up = {0, 0, 1};
+  cam.fov_deg = 90;
+  const CameraRays rays(cam, 3, 3);
+  const Ray mid = rays.ray(1, 1);
+  CHECK(mid.dir.y == doctest::Approx(1.0));
+  // With a 90 degree field of view, the top-left pixel centre sits at (-2/3, +2/3) on the plane y = 1.
+  const Ray tl = rays.ray(0, 0);
+  CHECK(tl.dir.x / tl.dir.y == doctest::Approx(-2.0 / 3.0));
+  CHECK(tl.dir.z / tl.dir.y == doctest::Approx(2.0 / 3.0));
+  CHECK(glm::length(tl.dir) == doctest::Approx(1.0));
+}
+
+TEST_CASE("orthographic rays are parallel and offset on the image plane") {
+  Camera cam;
+  cam.eye = {0, -10, 0};
+  cam.up = {0, 0, 1};
+  cam.projection = Projection::Orthographic;
+  cam.ortho_height = 4.0;
+  const CameraRays rays(cam, 4, 2);
+  const Ray a = rays.ray(0, 0), b = rays.ray(3, 1);
+  CHECK(a.dir == b.dir);
+  CHECK(a.origin.x == doctest::Approx(-3.0));  // half width 4, pixel centre at 1/8 of the width
+  CHECK(a.origin.z == doctest::Approx(1.0));
+  CHECK(b.origin.x == doctest::Approx(3.0));
+}
+
+TEST_CASE("an explicit camera whose up is parallel to the view is refused") {
+  Camera cam;
+  cam.eye = {0, 0, -5};
+  cam.up = {0, 0, 1};
+  CHECK_THROWS_AS(CameraRays(cam, 4, 4), std::invalid_argument);
+  CHECK_THROWS_AS(parse_axis("w"), std::invalid_argument);
+  CHECK(parse_axis("-y") == glm::dvec3(0, -1, 0));
+  CHECK(parse_axis("1,2,3") == glm::dvec3(1, 2, 3));
+}

@@ -1,0 +1,79 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+
+#include "common/classification.h"
+#include "common/transfer_function.h"
+
+using namespace vrc;
+
+TEST_CASE("every preset parses, and the CT and MRI presets the README names exist") {
+  for (const char* n : {"ct-bone", "ct-skin-bone", "ct-soft-tissue", "mri-brain", "mip-grey", "mri-mip-grey"}) {
+    CAPTURE(n);
+    const auto tf = load_transfer_function(n);
+    CHECK(tf.name == n);
+    CHECK(!tf.color.empty());
+  }
+  CHECK(load_transfer_function("mip-grey").blend == Blend::Mip);
+}
+
+TEST_CASE("piecewise-linear colour and opacity, clamped at the ends") {
+  const auto tf = parse_transfer_function(nlohmann::json::parse(R"({"color": [[0, 0, 0, 0], [100, 1, 0.5, 0]],
+      "opacity": [[10, 0], [20, 1], [30, 0]]})"), "test");
+  CHECK(tf.color_at(50).r == doctest::Approx(0.5));
+  CHECK(tf.color_at(-5).r == 0.0);
+  CHECK(tf.color_at(1e9).g == doctest::Approx(0.5));
+  CHECK(tf.opacity_at(15) == doctest::Approx(0.5));
+  CHECK(tf.opacity_at(25) == doctest::Approx(0.5));
+  CHECK(tf.opacity_at(5) == 0.0);
+  CHECK(tf.unit_length == 1.0);
+  const auto back = parse_transfer_function(to_json(tf), "round trip");
+  CHECK(back.opacity_at(22) == doctest::Approx(tf.opacity_at(22)));
+}
+
+TEST_CASE("bad transfer functions give one clear error") {
+  auto err = [](const char* text) {
+    try {
+      parse_transfer_function(nlohmann::json::parse(text), "tf.json");
+    } catch (const TransferFunctionError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  CHECK(err(R"({"opacity": [[0, 1]]})").find("missing \"color\"") != std::string::npos);
+  CHECK(err(R"({"color": [[0,1,1,1]], "opacity": []})").find("at least one point") != std::string::npos);
+  CHECK(err(R"({"color": [[0,1,1,1]], "opacity": [[0, 2]]})").find("[0, 1]") != std::string::npos);
+  CHECK(err(R"({"color": [[5,1,1,1],[1,1,1,1]], "opacity": [[0, 1]]})").find("must not decrease") != std::string::npos);
+  CHECK(err(R"({"color": [[0,1,1]], "opacity": [[0, 1]]})").find("[value, r, g, b]") != std::string::npos);
+  CHECK(err(R"({"color": [[0,1,1,1]], "opacity": [[0, 1]], "blend": "sum"})").find("\"blend\"") != std::string::npos);
+  CHECK(err(R"({"color": [[0,1,1,1]], "opacity": [[0, 1]], "unit_length": 0})").find("unit_length") != std::string::npos);
+  CHECK(err("[1, 2]").find("tf.json") == 0);
+  CHECK_THROWS_WITH_AS(load_transfer_function("/no/such.json"), doctest::Contains("no such transfer-function file"),
+                       TransferFunctionError);
+}
+
+TEST_CASE("opacity correction: exact powers, tiny steps, opacity near 1") {
+  CHECK(corrected_opacity(0.5, 2.0, 1.0) == doctest::Approx(0.75));
+  CHECK(corrected_opacity(0.5, 1.0, 1.0) == doctest::Approx(0.5));
+  CHECK(corrected_opacity(0.0, 1.0, 1.0) == 0.0);
+  CHECK(corrected_opacity(1.0, 1e-9, 1.0) == 1.0);
+  CHECK(corrected_opacity(0.3, 0.0, 1.0) == 0.0);
+  // A tiny step keeps full relative precision: alpha ~ -ln(1 - a) ds.
+  const double ds = 1e-7;
+  CHECK(corrected_opacity(0.3, ds, 1.0) / (-std::log(0.7) * ds) == doctest::Approx(1.0).epsilon(1e-6));
+  const double near1 = corrected_opacity(1.0 - 1e-15, 0.5, 1.0);
+  CHECK(std::isfinite(near1));
+  CHECK(near1 > 0.99999);
+}
+
+TEST_CASE("the classification table knows which value ranges are transparent") {
+  const auto tf = load_transfer_function("ct-bone");
+  const ClassificationTable t(tf, 0.5);
+  CHECK(t.transparent(-1024, 100));
+  CHECK_FALSE(t.transparent(-1024, 400));
+  CHECK_FALSE(t.transparent(500, 500));
+  CHECK(t.lookup(t.coord(-500)).alpha == 0.0f);
+  CHECK(t.lookup(t.coord(1500)).alpha == doctest::Approx(corrected_opacity(0.9, 0.5, 1.0)).epsilon(1e-3));
+}
