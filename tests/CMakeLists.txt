@@ -10,3 +10,5 @@ function(vrc_test name)
 endfunction()
 
 vrc_test(test_volume_io test_volume_io.cpp test_volume_files.cpp)
+# volume_files.h writes gzip and zlib test files.
+target_link_libraries(test_volume_io PRIVATE ZLIB::ZLIB)

@@ -1,0 +1,109 @@
+#include "volume_checks.h"
+
+#include <fmt/format.h>
+
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <new>
+
+namespace vrc {
+
+void fail(const std::string& path, std::string_view what) { throw VolumeError(fmt::format("{}: {}", path, what)); }
+
+std::string quote(std::string_view text) {
+  constexpr std::size_t kMaxShown = 60;
+  std::string out = "'";
+  for (char c : text.substr(0, kMaxShown)) out += (c >= 0x20 && c < 0x7f) ? c : '?';
+  if (text.size() > kMaxShown) out += "...";
+  return out + "'";
+}
+
+void check_dimension(const std::string& path, std::int64_t dimension) {
+  if (dimension >= 4) fail(path, fmt::format("{}-D data not supported (only 3-D volumes)", dimension));
+  if (dimension != 3) fail(path, fmt::format("unsupported dimension {} (only 3-D volumes)", dimension));
+}
+
+ScalarType parse_type(const std::string& path, std::string_view name) {
+  ScalarType t;
+  if (!parse_scalar_name(name, t)) {
+    fail(path, fmt::format("unsupported type {} (only 8-, 16-, 32-bit integers, float and double)", quote(name)));
+  }
+  return t;
+}
+
+std::uint64_t check_geometry(const std::string& path, const Volume& v) {
+  std::int64_t count = 1;
+  for (int a = 0; a < 3; ++a) {
+    if (v.dims[a] <= 0) fail(path, fmt::format("size of axis {} must be positive, got {}", a, v.dims[a]));
+    // Dividing first keeps the product from overflowing on lying headers.
+    if (v.dims[a] > kMaxVoxels / count) {
+      fail(path, fmt::format("too many voxels: {} x {} x {} is more than 2^34", v.dims[0], v.dims[1], v.dims[2]));
+    }
+    count *= v.dims[a];
+  }
+  const std::uint64_t bytes = static_cast<std::uint64_t>(count) * scalar_size(v.type);
+  if (bytes > kMaxVolumeBytes) {
+    fail(path, fmt::format("{} bytes of voxels exceeds the limit of {} GiB", bytes, kMaxVolumeBytes >> 30));
+  }
+  for (int a = 0; a < 3; ++a) {
+    if (!std::isfinite(v.spacing[a]) || v.spacing[a] <= 0) {
+      fail(path, fmt::format("spacing must be positive and finite, axis {} has {}", a, v.spacing[a]));
+    }
+    if (!std::isfinite(v.origin[a])) fail(path, fmt::format("origin must be finite, axis {} has {}", a, v.origin[a]));
+  }
+  return bytes;
+}
+
+void allocate_voxels(const std::string& path, Volume& v) {
+  try {
+    v.voxels.resize(v.byte_size());
+  } catch (const std::bad_alloc&) {
+    fail(path, fmt::format("cannot allocate {} bytes for the voxels", v.byte_size()));
+  }
+}
+
+namespace {
+template <class U>
+void swap_each(std::byte* p, std::size_t count) {
+  for (std::size_t i = 0; i < count; ++i, p += sizeof(U)) {
+    U u;
+    std::memcpy(&u, p, sizeof u);
+    if constexpr (sizeof(U) == 2) u = __builtin_bswap16(u);
+    if constexpr (sizeof(U) == 4) u = __builtin_bswap32(u);
+    if constexpr (sizeof(U) == 8) u = __builtin_bswap64(u);
+    std::memcpy(p, &u, sizeof u);
+  }
+}
+
+template <class F>
+void check_finite(const std::string& path, const Volume& v) {
+  const auto count = static_cast<std::size_t>(v.voxel_count());
+  for (std::size_t i = 0; i < count; ++i) {
+    F f;
+    std::memcpy(&f, v.voxels.data() + i * sizeof f, sizeof f);
+    if (!std::isfinite(f)) {
+      const auto x = static_cast<std::int64_t>(i) % v.dims[0];
+      const auto y = static_cast<std::int64_t>(i) / v.dims[0] % v.dims[1];
+      const auto z = static_cast<std::int64_t>(i) / (v.dims[0] * v.dims[1]);
+      fail(path, fmt::format("non-finite voxel value {} at index {} (x {}, y {}, z {})", f, i, x, y, z));
+    }
+  }
+}
+}  // namespace
+
+void finish_voxels(const std::string& path, Volume& v, bool big_endian) {
+  const auto count = static_cast<std::size_t>(v.voxel_count());
+  if (big_endian != (std::endian::native == std::endian::big)) {
+    switch (scalar_size(v.type)) {
+      case 2: swap_each<std::uint16_t>(v.voxels.data(), count); break;
+      case 4: swap_each<std::uint32_t>(v.voxels.data(), count); break;
+      case 8: swap_each<std::uint64_t>(v.voxels.data(), count); break;
+      default: break;
+    }
+  }
+  if (v.type == ScalarType::Float32) check_finite<float>(path, v);
+  if (v.type == ScalarType::Float64) check_finite<double>(path, v);
+}
+
+}  // namespace vrc

@@ -1,0 +1,49 @@
+// The real data sets the project renders, as scripts/prepare-data lays them
+// out under $VRC_DATA_DIR. Absent files fail the tests: CI prepares them.
+#include <doctest/doctest.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "common/volume_io.h"
+
+using namespace vrc;
+
+namespace {
+std::string data_file(const std::string& relative) {
+  const char* dir = std::getenv("VRC_DATA_DIR");
+  REQUIRE_MESSAGE(dir != nullptr, "VRC_DATA_DIR is not set; run the tests through ctest");
+  const auto path = (std::filesystem::path(dir) / relative).string();
+  REQUIRE_MESSAGE(std::filesystem::exists(path), path, " is missing: run scripts/prepare-data");
+  return path;
+}
+}  // namespace
+
+TEST_CASE("real data: cranium CT, detached NRRD header over InVesalius' matrix.dat") {
+  const Volume v = load_volume(data_file("cranium/cranium.nhdr"));
+  CHECK(v.dims == std::array<std::int64_t, 3>{256, 256, 108});
+  CHECK(v.type == ScalarType::Int16);
+  CHECK(v.spacing.x == doctest::Approx(0.9570312));
+  CHECK(v.spacing.y == doctest::Approx(0.9570312));
+  CHECK(v.spacing.z == doctest::Approx(1.5));
+  CHECK(v.origin == glm::dvec3(0.0));
+  // The project's plist claims -1024..3033; the voxels themselves reach 2986.
+  const auto range = v.value_range();
+  CHECK(range[0] == -1024.0);
+  CHECK(range[1] == 2986.0);
+  CHECK(v.value_at(0, 0, 0) == -998.0);
+}
+
+TEST_CASE("real data: T1 MRI, NIfTI-1 .nii.gz from the ITK examples") {
+  const Volume v = load_volume(data_file("mri/KmeansTest_T1UCharRaw.nii.gz"));
+  CHECK(v.dims == std::array<std::int64_t, 3>{128, 128, 62});
+  // Despite "UChar" in its name the header says DT_INT16 (bitpix 16), holding 0..255.
+  CHECK(v.type == ScalarType::Int16);
+  CHECK(v.spacing == glm::dvec3(2.0, 2.0, 3.0));
+  CHECK(v.value_scale == 1.0);
+  CHECK(v.value_offset == 0.0);
+  CHECK(v.origin == glm::dvec3(0.0, -254.0, 0.0));  // qform_code 2, qoffset (0, -254, 0)
+  const auto range = v.value_range();
+  CHECK(range[0] == 0.0);
+  CHECK(range[1] == 255.0);
+}
