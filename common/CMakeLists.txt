@@ -1,6 +1,27 @@
-# Everything the daemons and the client share. OpenImageIO headers are slow to
-# compile, so they stay in image_write.cpp alone.
+# Everything the daemons and the client share.
+# Presets: configs/presets/*.json, embedded as strings.
+file(GLOB VRC_PRESET_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/configs/presets/*.json)
+set(VRC_PRESET_ENTRIES "")
+foreach(preset ${VRC_PRESET_FILES})
+  get_filename_component(preset_name ${preset} NAME_WE)
+  file(READ ${preset} preset_text)
+  string(APPEND VRC_PRESET_ENTRIES "    {\"${preset_name}\", R\"vrcjson(${preset_text})vrcjson\"},\n")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${preset})
+endforeach()
+configure_file(tf_presets.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/tf_presets.cpp @ONLY)
+
 add_library(vrc_common STATIC
+  ${CMAKE_CURRENT_BINARY_DIR}/tf_presets.cpp
+  bricks.cpp
+  camera.cpp
+  classification.cpp
+  frame_setup.cpp
+  ray_caster.cpp
+  render_image.cpp
+  render_settings.cpp
+  render_stats.cpp
+  synthetic_volumes.cpp
+  transfer_function.cpp
   volume.cpp
   volume_io.cpp
   nrrd.cpp
@@ -14,4 +35,10 @@ add_library(vrc_common STATIC
 )
 target_include_directories(vrc_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(vrc_common PUBLIC glm::glm nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads
-                      PRIVATE ZLIB::ZLIB OpenImageIO::OpenImageIO)
+                      PRIVATE ZLIB::ZLIB)
+
+# Image files. OpenImageIO's headers are slow to compile and its library pulls
+# in dozens of others at start-up, so it stays in this one file, linked only by
+# the programs that write images (not the daemons).
+add_library(vrc_image STATIC image_write.cpp)
+target_link_libraries(vrc_image PUBLIC vrc_common PRIVATE PkgConfig::OIIO)

@@ -105,18 +105,34 @@ BrickedVolume make_bricks(Volume&& volume, int brick_size) {
 
   const std::uint32_t count = m.grid.brick_count();
   out.bricks = BrickSet(count);
-  m.ranges.resize(count);
+  for (BrickId id = 0; id < count; ++id) out.bricks.put(std::make_shared<Brick>(cut_brick(volume, m.grid, id)));
+
+  // Block ranges over voxels [first cell, last cell + 1] of each block.
+  const BrickGrid& g = m.grid;
+  const int S = g.block_size();
   const std::size_t es = scalar_size(volume.type);
-  for (BrickId id = 0; id < count; ++id) {
-    auto b = std::make_shared<Brick>(cut_brick(volume, m.grid, id));
-    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-    for (std::size_t i = 0; i < b->data.size(); i += es) {
-      const float p = m.physical(stored_as_float(b->type, b->data.data() + i));
-      lo = std::min(lo, p);
-      hi = std::max(hi, p);
+  m.block_ranges.resize(g.block_count());
+  m.ranges.assign(count, {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()});
+  for (std::uint32_t blk = 0; blk < g.block_count(); ++blk) {
+    const auto bc = g.block_coords(blk);
+    std::int64_t lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::int64_t{bc[a]} * S;
+      hi[a] = std::min<std::int64_t>(std::min<std::int64_t>(lo[a] + S, g.cells(a)), volume.dims[a] - 1);
     }
-    m.ranges[id] = {lo, hi};
-    out.bricks.put(std::move(b));
+    float vmin = std::numeric_limits<float>::infinity(), vmax = -vmin;
+    for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
+      for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
+        for (std::int64_t x = lo[0]; x <= hi[0]; ++x) {
+          const auto i = static_cast<std::size_t>(x + volume.dims[0] * (y + volume.dims[1] * z));
+          const float p = m.physical(stored_as_float(volume.type, volume.voxels.data() + i * es));
+          vmin = std::min(vmin, p);
+          vmax = std::max(vmax, p);
+        }
+    m.block_ranges[blk] = {vmin, vmax};
+    BrickRange& br = m.ranges[g.brick_of_block(blk)];
+    br.min = std::min(br.min, vmin);
+    br.max = std::max(br.max, vmax);
   }
   volume.voxels = {};  // the bricks now hold every voxel
   return out;

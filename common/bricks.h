@@ -7,6 +7,11 @@
 // [b*B, b*B + n) stores voxels [b*B - 1, b*B + n + 1], n + 3 per axis, clamped
 // to the volume's edge. Every sample reads exactly one brick, whichever node
 // holds it, so a pixel comes out the same on every node.
+//
+// Bricks are cut again into blocks of S^3 cells (S the largest divisor of B
+// up to 8) whose value ranges every node knows: rays skip blocks the transfer
+// function makes transparent, and a brick none of whose visited blocks is
+// visible is never fetched.
 #pragma once
 
 #include <array>
@@ -41,10 +46,33 @@ struct BrickGrid {
   std::int64_t cell_end(int axis, int b) const {
     return std::min<std::int64_t>(cell_begin(axis, b) + brick_size, cells(axis));
   }
+
+  int block_size() const {
+    for (int s = std::min(brick_size, 8); s > 1; --s)
+      if (brick_size % s == 0) return s;
+    return 1;
+  }
+  int blocks(int axis) const {
+    const int s = block_size();
+    return static_cast<int>((cells(axis) + s - 1) / s);
+  }
+  std::uint32_t block_count() const { return static_cast<std::uint32_t>(blocks(0)) * blocks(1) * blocks(2); }
+  std::uint32_t block_id(int x, int y, int z) const {
+    return static_cast<std::uint32_t>(x + blocks(0) * (y + blocks(1) * z));
+  }
+  std::array<int, 3> block_coords(std::uint32_t id) const {
+    const int nx = blocks(0), ny = blocks(1);
+    return {static_cast<int>(id % nx), static_cast<int>((id / nx) % ny), static_cast<int>(id / (nx * ny))};
+  }
+  BrickId brick_of_block(std::uint32_t block) const {
+    const auto c = block_coords(block);
+    const int r = brick_size / block_size();
+    return id(c[0] / r, c[1] / r, c[2] / r);
+  }
 };
 
-// Physical value range over a brick's stored voxels (ghosts included): every
-// value interpolated inside the brick lies within it.
+// Physical value range over the voxels a block's (or brick's) cells
+// interpolate between: every value sampled inside lies within it.
 struct BrickRange {
   float min = 0.0f;
   float max = 0.0f;
@@ -68,7 +96,8 @@ struct VolumeMeta {
   ScalarType type = ScalarType::UInt8;
   double value_scale = 1.0;
   double value_offset = 0.0;
-  std::vector<BrickRange> ranges;  // indexed by BrickId
+  std::vector<BrickRange> block_ranges;  // indexed by block id
+  std::vector<BrickRange> ranges;        // indexed by BrickId: the union of its blocks' ranges
   std::uint64_t content_hash = 0;  // of geometry and voxels: identifies the dataset across jobs
 
   const std::array<std::int64_t, 3>& dims() const { return grid.dims; }

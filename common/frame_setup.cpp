@@ -27,10 +27,17 @@ FrameSetup::FrameSetup(const VolumeMeta& m, const TransferFunction& t, const Ren
   specular_table.resize(kSpecularEntries + 1);
   for (int i = 0; i <= kSpecularEntries; ++i)
     specular_table[i] = static_cast<float>(det::pow(static_cast<double>(i) / kSpecularEntries, s.shading.shininess));
-  skippable.assign(m.grid.brick_count(), 0);
+  skippable.assign(m.grid.block_count(), 0);
   if (s.skip_empty && blend == Blend::Composite)
-    for (BrickId id = 0; id < skippable.size(); ++id)
-      skippable[id] = table.transparent(m.ranges[id].min, m.ranges[id].max) ? 1 : 0;
+    for (std::uint32_t b = 0; b < skippable.size(); ++b)
+      skippable[b] = table.transparent(m.block_ranges[b].min, m.block_ranges[b].max) ? 1 : 0;
+}
+
+std::uint32_t FrameSetup::transparent_bricks() const {
+  if (!settings.skip_empty || blend != Blend::Composite) return 0;
+  std::uint32_t n = 0;
+  for (BrickId id = 0; id < meta.grid.brick_count(); ++id) n += table.transparent(meta.ranges[id].min, meta.ranges[id].max);
+  return n;
 }
 
 }  // namespace vrc

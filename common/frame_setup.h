@@ -27,7 +27,10 @@ struct FrameSetup {
   CameraRays rays;
   glm::dvec3 light_position;
   std::vector<float> specular_table;   // (n.h)^shininess over [0, 1]
-  std::vector<unsigned char> skippable;  // per brick: transparent under the table (composite, skipping on)
+  std::vector<unsigned char> skippable;  // per block: transparent under the table (composite, skipping on)
+
+  // Bricks whose every block is skippable: no ray ever needs them.
+  std::uint32_t transparent_bricks() const;
 
   std::uint32_t pixel_count() const { return static_cast<std::uint32_t>(width) * static_cast<std::uint32_t>(height); }
 };

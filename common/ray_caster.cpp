@@ -49,36 +49,71 @@ void begin_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel) {
 
 namespace {
 
-// The brick a ray is in, and the cells it covers. At the volume's faces the
+// The block a ray is in, and the cells it covers. At the volume's faces the
 // cover extends to infinity, because samples there are clamped into the
-// border bricks.
-struct BrickCursor {
-  BrickId id = kNoBrick;
-  const Brick* brick = nullptr;
+// border blocks. Rays move to a neighbouring block nearly always, so the
+// cursor steps there instead of dividing.
+struct BlockCursor {
+  static constexpr std::int64_t kMin = std::numeric_limits<std::int64_t>::min();
+  static constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+  int size = 1;      // S
+  int count[3]{};    // blocks per axis
+  int bc[3]{-1, -1, -1};
   std::int64_t lo[3]{}, hi[3]{};
 
-  bool contains(const std::int64_t c[3]) const {
-    return id != kNoBrick && c[0] >= lo[0] && c[0] < hi[0] && c[1] >= lo[1] && c[1] < hi[1] && c[2] >= lo[2] &&
-           c[2] < hi[2];
+  explicit BlockCursor(const BrickGrid& g) : size(g.block_size()) {
+    for (int a = 0; a < 3; ++a) count[a] = g.blocks(a);
   }
-  void enter(const BrickGrid& g, BrickId bid) {
-    id = bid;
-    const auto bc = g.coords(bid);
+  bool valid() const { return bc[0] >= 0; }
+  bool contains(const std::int64_t c[3]) const {
+    return c[0] >= lo[0] && c[0] < hi[0] && c[1] >= lo[1] && c[1] < hi[1] && c[2] >= lo[2] && c[2] < hi[2];
+  }
+  std::uint32_t id() const { return static_cast<std::uint32_t>(bc[0] + count[0] * (bc[1] + count[1] * bc[2])); }
+  // Moves to the block holding cell c (which lies inside the volume).
+  void move_to(const std::int64_t c[3]) {
     for (int a = 0; a < 3; ++a) {
-      lo[a] = bc[a] == 0 ? std::numeric_limits<std::int64_t>::min() : g.cell_begin(a, bc[a]);
-      hi[a] = bc[a] == g.bricks(a) - 1 ? std::numeric_limits<std::int64_t>::max() : g.cell_end(a, bc[a]);
+      int b = bc[a];
+      if (b < 0) {
+        b = static_cast<int>(c[a] / size);
+      } else {
+        while (c[a] < std::int64_t{b} * size) --b;
+        while (c[a] >= std::int64_t{b + 1} * size) ++b;
+      }
+      bc[a] = b;
+      lo[a] = b == 0 ? kMin : std::int64_t{b} * size;
+      hi[a] = b == count[a] - 1 ? kMax : std::int64_t{b + 1} * size;
     }
   }
   // Distance along the ray at which it leaves the cover.
   double exit_distance(const glm::dvec3& entry, const glm::dvec3& dir) const {
     double s = std::numeric_limits<double>::infinity();
     for (int a = 0; a < 3; ++a) {
-      if (dir[a] > 0.0 && hi[a] != std::numeric_limits<std::int64_t>::max())
+      if (dir[a] > 0.0 && hi[a] != kMax)
         s = std::min(s, (static_cast<double>(hi[a]) - entry[a]) / dir[a]);
-      else if (dir[a] < 0.0 && lo[a] != std::numeric_limits<std::int64_t>::min())
+      else if (dir[a] < 0.0 && lo[a] != kMin)
         s = std::min(s, (static_cast<double>(lo[a]) - entry[a]) / dir[a]);
     }
     return s;
+  }
+};
+
+// The brick that holds a cell, found by stepping like the block cursor.
+struct BrickLocator {
+  const BrickGrid& g;
+  std::int64_t lo[3]{1, 1, 1}, hi[3]{0, 0, 0};  // empty until the first find
+  BrickId id = kNoBrick;
+
+  BrickId find(const std::int64_t c[3]) {
+    if (!(c[0] >= lo[0] && c[0] < hi[0] && c[1] >= lo[1] && c[1] < hi[1] && c[2] >= lo[2] && c[2] < hi[2])) {
+      int b[3];
+      for (int a = 0; a < 3; ++a) {
+        b[a] = static_cast<int>(c[a] / g.brick_size);
+        lo[a] = g.cell_begin(a, b[a]);
+        hi[a] = g.cell_end(a, b[a]);
+      }
+      id = g.id(b[0], b[1], b[2]);
+    }
+    return id;
   }
 };
 
@@ -167,7 +202,6 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
   const VolumeMeta& m = f.meta;
   const BrickGrid& g = m.grid;
   const std::int64_t cells[3] = {g.cells(0), g.cells(1), g.cells(2)};
-  const int B = g.brick_size;
   const bool mip = f.blend == Blend::Mip;
   const bool shading = f.settings.shading.enabled && !mip;
   const double ert = f.settings.early_termination;
@@ -177,7 +211,11 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
   const glm::vec3 grad_scale(static_cast<float>(m.value_scale / (2.0 * m.spacing.x)),
                              static_cast<float>(m.value_scale / (2.0 * m.spacing.y)),
                              static_cast<float>(m.value_scale / (2.0 * m.spacing.z)));
-  BrickCursor cur;
+  BlockCursor cur(g);
+  BrickLocator locate{g};
+  const Brick* brick = nullptr;
+  BrickId brick_id = kNoBrick;
+  bool in_skipped = false;
   Voxels<T> vox{nullptr, 0, 0};
   std::uint32_t spent = 0;
   // The hot state lives in locals for the loop and goes back into `ray` on the way out.
@@ -208,56 +246,56 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
     std::int64_t c[3];
     for (int a = 0; a < 3; ++a) c[a] = std::clamp<std::int64_t>(floor_to_int(p[a]), 0, cells[a] - 1);
 
-    if (!cur.contains(c)) {
-      const BrickId bid = g.id(static_cast<int>(c[0] / B), static_cast<int>(c[1] / B), static_cast<int>(c[2] / B));
-      cur.enter(g, bid);
-      // A ray resumed inside the brick it was in must neither pay for entering
+    if (!cur.valid() || !cur.contains(c)) {
+      cur.move_to(c);
+      const std::uint32_t blk = cur.id();
+      // A ray resumed inside the block it was in must neither pay for entering
       // it again nor decide afresh whether to skip it: cost and image may not
       // depend on where the budget cut the ray.
-      const bool new_visit = bid != ray.brick;
-      const bool skip = new_visit ? f.skippable[bid] || (mip && f.settings.skip_empty && m.ranges[bid].max <= mip_max)
-                                  : ray.brick_skipped;
-      if (skip) {
-        if (new_visit) {
-          ray.cost += 1;
-          ray.bricks_skipped += 1;
-          spent += 1;
-        }
-        ray.brick = bid;
-        ray.brick_skipped = true;
-        // Jump to two samples short of where the ray leaves this brick; the
+      const bool new_visit = blk != ray.block;
+      in_skipped = new_visit ? f.skippable[blk] || (mip && f.settings.skip_empty && m.block_ranges[blk].max <= mip_max)
+                             : ray.block_skipped;
+      if (new_visit) {
+        ray.cost += 1;
+        spent += 1;
+        ray.blocks_skipped += in_skipped;
+      }
+      ray.block = blk;
+      ray.block_skipped = in_skipped;
+      if (in_skipped) {
+        // Jump to two samples short of where the ray leaves this block; the
         // per-sample test above takes it from there, so rounding in the
-        // jump can never skip a sample of the next brick.
+        // jump can never skip a sample of the next block.
         const double exit = cur.exit_distance(ray.entry, ray.dir);
         const double k = std::floor(exit / step - 0.5) - 1.0;
         std::uint64_t to = next + 1;
         if (k > static_cast<double>(to)) to = k >= static_cast<double>(count) ? count : static_cast<std::uint64_t>(k);
         ray.samples_skipped += to - next;
         next = to;
-        cur.brick = nullptr;
         continue;
       }
-      cur.brick = bricks.find(bid);
-      if (!cur.brick) {
-        *needed = bid;
-        return save(RayStatus::NeedBrick);
+      const BrickId bid = locate.find(c);
+      if (bid != brick_id) {
+        brick = bricks.find(bid);
+        if (!brick) {
+          if (new_visit) {  // not entered after all: the visit is paid when the ray resumes
+            ray.block = kNoBrick;
+            ray.cost -= 1;
+          }
+          *needed = bid;
+          return save(RayStatus::NeedBrick);
+        }
+        brick_id = bid;
+        vox = {reinterpret_cast<const T*>(brick->data.data()), brick->size[0], brick->size[0] * brick->size[1]};
       }
-      if (new_visit) {
-        ray.cost += 1;
-        spent += 1;
-      }
-      ray.brick = bid;
-      ray.brick_skipped = false;
-      vox = {reinterpret_cast<const T*>(cur.brick->data.data()), cur.brick->size[0],
-             cur.brick->size[0] * cur.brick->size[1]};
-    } else if (!cur.brick) {
-      // Still inside a skipped brick (the jump above is conservative).
+    } else if (in_skipped) {
+      // Still inside a skipped block (the jump above is conservative).
       ray.samples_skipped += 1;
       next += 1;
       continue;
     }
 
-    const Brick& br = *cur.brick;
+    const Brick& br = *brick;
     const std::int64_t base = (c[0] - br.origin[0]) + vox.sx * (c[1] - br.origin[1]) + vox.sxy * (c[2] - br.origin[2]);
     const float fx = std::clamp(static_cast<float>(p[0] - static_cast<double>(c[0])), 0.0f, 1.0f);
     const float fy = std::clamp(static_cast<float>(p[1] - static_cast<double>(c[1])), 0.0f, 1.0f);

@@ -24,7 +24,7 @@ namespace vrc {
 
 // Cost units (the paper's pixel weights): deterministic, so tests can check them.
 inline constexpr std::uint32_t kRayBoxCost = 4;  // camera ray and ray-box test
-// plus 1 per sample taken and 1 per brick entered (skipped or not).
+// plus 1 per sample taken and 1 per block entered (skipped or not).
 
 inline constexpr BrickId kNoBrick = std::numeric_limits<BrickId>::max();
 
@@ -40,11 +40,11 @@ struct RayState {
   double r = 0.0, g = 0.0, b = 0.0, transmittance = 1.0;  // front-to-back accumulators
   float mip_max = -std::numeric_limits<float>::infinity();
   std::uint32_t cost = 0;
-  BrickId brick = kNoBrick;    // brick the last sample was in
-  bool brick_skipped = false;  // ... and whether it was skipped
+  std::uint32_t block = kNoBrick;  // block the last sample was in
+  bool block_skipped = false;     // ... and whether it was skipped
   std::uint32_t samples = 0;       // samples taken (interpolated)
-  std::uint32_t bricks_skipped = 0;
-  std::uint64_t samples_skipped = 0;  // samples jumped over in skipped bricks
+  std::uint32_t blocks_skipped = 0;
+  std::uint64_t samples_skipped = 0;  // samples jumped over in skipped blocks
 };
 
 enum class RayStatus { Done, NeedBrick, OutOfBudget };

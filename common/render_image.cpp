@@ -10,14 +10,14 @@ namespace vrc {
 void RenderCounters::add(const RayState& r) {
   samples += r.samples;
   samples_skipped += r.samples_skipped;
-  bricks_skipped += r.bricks_skipped;
+  blocks_skipped += r.blocks_skipped;
   cost += r.cost;
 }
 
 RenderCounters& RenderCounters::operator+=(const RenderCounters& o) {
   samples += o.samples;
   samples_skipped += o.samples_skipped;
-  bricks_skipped += o.bricks_skipped;
+  blocks_skipped += o.blocks_skipped;
   cost += o.cost;
   return *this;
 }

@@ -13,7 +13,7 @@ namespace vrc {
 struct RenderCounters {
   std::uint64_t samples = 0;          // samples taken
   std::uint64_t samples_skipped = 0;  // samples jumped over in transparent bricks
-  std::uint64_t bricks_skipped = 0;   // brick visits skipped
+  std::uint64_t blocks_skipped = 0;   // block visits skipped
   std::uint64_t cost = 0;             // sum of pixel costs
 
   void add(const RayState& r);

@@ -23,11 +23,13 @@ nlohmann::json frame_stats(const FrameSetup& frame, const RenderCounters& c, con
                       {"spacing", {frame.meta.spacing.x, frame.meta.spacing.y, frame.meta.spacing.z}},
                       {"type", scalar_name(frame.meta.type)},
                       {"bricks", frame.meta.grid.brick_count()},
-                      {"bricks_transparent", std::count(frame.skippable.begin(), frame.skippable.end(), 1)},
+                      {"bricks_transparent", frame.transparent_bricks()},
+                      {"blocks", frame.meta.grid.block_count()},
+                      {"blocks_transparent", std::count(frame.skippable.begin(), frame.skippable.end(), 1)},
                       {"content_hash", frame.meta.content_hash}}},
           {"samples_total", c.samples},
           {"samples_skipped", c.samples_skipped},
-          {"brick_visits_skipped", c.bricks_skipped},
+          {"block_visits_skipped", c.blocks_skipped},
           {"cost", cost_summary(cost)}};
 }
 

@@ -1,6 +1,6 @@
 # One doctest binary per area; ctest runs each as one test.
 add_library(vrc_test_main STATIC test_main.cpp)
-target_link_libraries(vrc_test_main PUBLIC doctest::doctest vrc_common)
+target_link_libraries(vrc_test_main PUBLIC doctest::doctest vrc_image)
 
 function(vrc_test name)
   add_executable(${name} ${ARGN})
@@ -12,3 +12,6 @@ endfunction()
 vrc_test(test_volume_io test_volume_io.cpp test_volume_files.cpp)
 # volume_files.h writes gzip and zlib test files.
 target_link_libraries(test_volume_io PRIVATE ZLIB::ZLIB)
+vrc_test(test_render test_render_analytic.cpp test_render_determinism.cpp)
+vrc_test(test_camera test_camera.cpp)
+vrc_test(test_transfer_function test_transfer_function.cpp test_det_math.cpp)

@@ -111,7 +111,7 @@ TEST_CASE("a ray stops at a brick it lacks and resumes to the same result once i
   RayStatus st;
   while ((st = advance_ray(ray, f, partial, UINT32_MAX, &need)) == RayStatus::NeedBrick) {
     REQUIRE(partial.find(need) == nullptr);
-    CHECK_FALSE(f.skippable[need]);  // transparent bricks are never asked for
+    CHECK_FALSE(f.table.transparent(vol.meta.ranges[need].min, vol.meta.ranges[need].max));  // transparent bricks are never asked for
     partial.put(vol.bricks.get(need));
     ++fetched;
   }
