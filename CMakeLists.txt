@@ -34,5 +34,8 @@ find_package(doctest REQUIRED)
 enable_testing()
 
 add_subdirectory(common)
+add_subdirectory(proto)
+add_subdirectory(slave)
+add_subdirectory(master)
 add_subdirectory(client)
 add_subdirectory(tests)

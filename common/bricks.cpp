@@ -100,6 +100,7 @@ BrickedVolume make_bricks(Volume&& volume, int brick_size) {
   hash.add_value(volume.type);
   hash.add_value(volume.value_scale);
   hash.add_value(volume.value_offset);
+  hash.add_value(brick_size);  // the bricking is part of what nodes share
   hash.add(volume.voxels.data(), volume.voxels.size());
   m.content_hash = hash.h;
 

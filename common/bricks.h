@@ -98,7 +98,7 @@ struct VolumeMeta {
   double value_offset = 0.0;
   std::vector<BrickRange> block_ranges;  // indexed by block id
   std::vector<BrickRange> ranges;        // indexed by BrickId: the union of its blocks' ranges
-  std::uint64_t content_hash = 0;  // of geometry and voxels: identifies the dataset across jobs
+  std::uint64_t content_hash = 0;  // of geometry, voxels and brick size: identifies the dataset across jobs
 
   const std::array<std::int64_t, 3>& dims() const { return grid.dims; }
   // Physical value as the ray caster computes it, in float, so brick ranges

@@ -198,7 +198,8 @@ inline std::int64_t floor_to_int(double x) {
 }
 
 template <class T>
-RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std::uint32_t budget, BrickId* needed) {
+RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std::uint32_t budget, BrickId* needed,
+                std::vector<std::uint8_t>* used) {
   const VolumeMeta& m = f.meta;
   const BrickGrid& g = m.grid;
   const std::int64_t cells[3] = {g.cells(0), g.cells(1), g.cells(2)};
@@ -286,6 +287,7 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
           return save(RayStatus::NeedBrick);
         }
         brick_id = bid;
+        if (used) (*used)[bid] = 1;
         vox = {reinterpret_cast<const T*>(brick->data.data()), brick->size[0], brick->size[0] * brick->size[1]};
       }
     } else if (in_skipped) {
@@ -341,17 +343,17 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
 }  // namespace
 
 RayStatus advance_ray(RayState& ray, const FrameSetup& frame, const BrickSet& bricks, std::uint32_t budget,
-                      BrickId* needed) {
+                      BrickId* needed, std::vector<std::uint8_t>* used) {
   if (ray.done) return RayStatus::Done;
   switch (frame.meta.type) {
-    case ScalarType::Int8: return march<std::int8_t>(ray, frame, bricks, budget, needed);
-    case ScalarType::UInt8: return march<std::uint8_t>(ray, frame, bricks, budget, needed);
-    case ScalarType::Int16: return march<std::int16_t>(ray, frame, bricks, budget, needed);
-    case ScalarType::UInt16: return march<std::uint16_t>(ray, frame, bricks, budget, needed);
-    case ScalarType::Int32: return march<std::int32_t>(ray, frame, bricks, budget, needed);
-    case ScalarType::UInt32: return march<std::uint32_t>(ray, frame, bricks, budget, needed);
-    case ScalarType::Float32: return march<float>(ray, frame, bricks, budget, needed);
-    case ScalarType::Float64: return march<double>(ray, frame, bricks, budget, needed);
+    case ScalarType::Int8: return march<std::int8_t>(ray, frame, bricks, budget, needed, used);
+    case ScalarType::UInt8: return march<std::uint8_t>(ray, frame, bricks, budget, needed, used);
+    case ScalarType::Int16: return march<std::int16_t>(ray, frame, bricks, budget, needed, used);
+    case ScalarType::UInt16: return march<std::uint16_t>(ray, frame, bricks, budget, needed, used);
+    case ScalarType::Int32: return march<std::int32_t>(ray, frame, bricks, budget, needed, used);
+    case ScalarType::UInt32: return march<std::uint32_t>(ray, frame, bricks, budget, needed, used);
+    case ScalarType::Float32: return march<float>(ray, frame, bricks, budget, needed, used);
+    case ScalarType::Float64: return march<double>(ray, frame, bricks, budget, needed, used);
   }
   return RayStatus::Done;
 }

@@ -53,9 +53,10 @@ enum class RayStatus { Done, NeedBrick, OutOfBudget };
 void begin_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel);
 
 // Advances by at most `budget` cost units. NeedBrick sets *needed to the
-// brick the next sample reads, which `bricks` does not hold.
+// brick the next sample reads, which `bricks` does not hold. If `used` is
+// given, used[id] is set for every brick the ray reads (a slave's Movable flag).
 RayStatus advance_ray(RayState& ray, const FrameSetup& frame, const BrickSet& bricks, std::uint32_t budget,
-                      BrickId* needed);
+                      BrickId* needed, std::vector<std::uint8_t>* used = nullptr);
 
 struct PixelColor {
   float r, g, b, a;

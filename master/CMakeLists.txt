@@ -1,0 +1,4 @@
+# The master's state machine (a library, so the multi-node tests drive the
+# same code as the daemon) and its thin zmq_poll driver.
+add_library(vrc_master_core STATIC brick_dealer.cpp frame_assembly.cpp master_core.cpp partition.cpp)
+target_link_libraries(vrc_master_core PUBLIC vrc_proto)

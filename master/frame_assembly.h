@@ -1,0 +1,37 @@
+// One frame being put together from the slaves' results.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/ray_caster.h"
+#include "proto/messages.h"
+
+namespace vrc::master {
+
+class FrameAssembly {
+ public:
+  FrameAssembly(std::uint32_t width, std::uint32_t height);
+
+  // Takes a result from the slave at `position`. Pixels already held are
+  // ignored (a re-issued range may come twice). Returns an error text for a
+  // malformed result, which is then taken not at all.
+  std::string add(const proto::ComputationResult& r, std::uint8_t position);
+  bool complete() const { return received_ == colors_.size(); }
+  std::uint32_t received() const { return received_; }
+  std::uint32_t computed_by(std::uint8_t position) const;
+
+  const std::vector<PixelColor>& colors() const { return colors_; }
+  const std::vector<std::uint32_t>& weights() const { return weights_; }
+  // Per pixel: 1 + position of the slave that computed it (0: not yet).
+  const std::vector<std::uint8_t>& owners() const { return owners_; }
+
+ private:
+  std::vector<PixelColor> colors_;
+  std::vector<std::uint32_t> weights_;
+  std::vector<std::uint8_t> owners_;
+  std::uint32_t received_ = 0;
+};
+
+}  // namespace vrc::master

@@ -1,0 +1,363 @@
+#include "master_core.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include <glm/geometric.hpp>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "brick_dealer.h"
+#include "common/camera.h"
+#include "common/frame_setup.h"
+#include "frame_assembly.h"
+#include "partition.h"
+#include "proto/convert.h"
+
+namespace vrc::master {
+
+using namespace vrc::proto;
+
+struct MasterCore::Job {
+  JobId id = 0;
+  std::string client;
+  SubmitJob spec;
+  std::shared_ptr<const BrickedVolume> volume;
+  TransferFunction tf;
+  RenderSettings settings;
+  std::vector<SlaveId> slaves;  // neighbour order, fixed for the job
+  std::uint32_t frame = 0;      // 1-based; 0 before the first
+  Camera camera;
+  std::unique_ptr<FrameSetup> setup;
+  std::vector<PixelRange> ranges;
+  std::unique_ptr<FrameAssembly> assembly;
+  std::vector<std::uint32_t> prev_weights;
+  double frame_started = 0;
+  std::uint32_t bricks_dealt = 0;
+  std::uint64_t bytes_dealt = 0;
+  // After the last pixel: waiting for each slave's FrameStats.
+  bool ending = false;
+  double end_deadline = 0;
+  std::map<SlaveId, SlaveFrameStats> stats;
+};
+
+MasterCore::MasterCore(MasterOptions opts, VolumeLoader loader) : opts_(std::move(opts)), loader_(std::move(loader)) {}
+MasterCore::~MasterCore() = default;
+
+std::vector<Out> MasterCore::take_outbox() { return std::exchange(outbox_, {}); }
+void MasterCore::send(const std::string& peer, Message m) { outbox_.push_back({peer, std::move(m)}); }
+
+MasterCore::SlaveInfo* MasterCore::slave_by_peer(const std::string& peer) {
+  for (auto& [id, s] : slaves_)
+    if (s.peer == peer) return &s;
+  return nullptr;
+}
+
+MasterCore::SlaveInfo* MasterCore::slave_by_id(SlaveId id) {
+  auto it = slaves_.find(id);
+  return it == slaves_.end() ? nullptr : &it->second;
+}
+
+std::vector<const MasterCore::SlaveInfo*> MasterCore::order() const {
+  std::vector<const SlaveInfo*> out;
+  for (const auto& [id, s] : slaves_)
+    if (s.alive) out.push_back(&s);
+  auto rank = [&](const SlaveInfo* s) {
+    const auto it = std::find(opts_.slave_order.begin(), opts_.slave_order.end(), s->name);
+    return std::pair{it - opts_.slave_order.begin(), s->id};  // configured first, then by arrival
+  };
+  std::sort(out.begin(), out.end(), [&](auto a, auto b) { return rank(a) < rank(b); });
+  return out;
+}
+
+int MasterCore::position_in_job(SlaveId id) const {
+  if (!job_) return -1;
+  const auto it = std::find(job_->slaves.begin(), job_->slaves.end(), id);
+  return it == job_->slaves.end() ? -1 : static_cast<int>(it - job_->slaves.begin());
+}
+
+void MasterCore::handle(double now, const std::string& peer, Message msg) {
+  if (SlaveInfo* s = slave_by_peer(peer)) s->last_seen = now;  // any message counts as a heartbeat
+  std::visit([&](const auto& m) { on(now, peer, m); }, msg);
+}
+
+void MasterCore::on(double now, const std::string& peer, const Hello& m) {
+  SlaveInfo* s = nullptr;
+  for (auto& [id, info] : slaves_)
+    if (info.name == m.name) s = &info;
+  if (!s) {
+    const SlaveId id = next_id_++;
+    s = &slaves_[id];
+    s->id = id;
+    s->name = m.name;
+  }
+  s->peer = peer;
+  s->endpoint = m.endpoint;
+  s->processes = m.processes;
+  s->last_seen = now;
+  s->alive = true;
+  spdlog::info("master: slave {} ({}) joined, endpoint {}", s->name, s->id, m.endpoint);
+  send(peer, Welcome{s->id, opts_.heartbeat_ms, opts_.liveness});
+  if (!job_) start_next_job(now);
+}
+
+void MasterCore::on(double now, const std::string& peer, const SubmitJob& m) {
+  auto job = std::make_unique<Job>();
+  try {
+    if (m.width < 1 || m.height < 1 || m.width > opts_.max_width || m.height > opts_.max_height)
+      throw ProtocolError("image size " + std::to_string(m.width) + "x" + std::to_string(m.height) +
+                          " is outside 1x1.." + std::to_string(opts_.max_width) + "x" + std::to_string(opts_.max_height));
+    if (m.azimuths_deg.empty() || m.azimuths_deg.size() > opts_.max_frames)
+      throw ProtocolError("a job needs 1.." + std::to_string(opts_.max_frames) + " frames");
+    for (double a : m.azimuths_deg)
+      if (!std::isfinite(a)) throw ProtocolError("azimuths must be finite");
+    if (!std::isfinite(m.elevation_deg) || !std::isfinite(m.distance) || !(m.fov_deg > 0 && m.fov_deg < 180))
+      throw ProtocolError("camera numbers out of range");
+    if (m.brick_size < 1 || m.brick_size > 1024) throw ProtocolError("brick size must lie in 1..1024");
+    job->tf = parse_transfer_function(nlohmann::json::parse(m.tf_json), "transfer function");
+    job->settings = from_msg(m.settings);
+    if (glm::length(from_msg(m.up_axis)) == 0.0) throw ProtocolError("up axis must not be zero");
+    job->volume = loader_(m.volume, m.brick_size);
+  } catch (const std::exception& e) {
+    spdlog::warn("master: job from client refused: {}", e.what());
+    send(peer, JobRejected{e.what()});
+    return;
+  }
+  if (order().empty()) {
+    send(peer, JobRejected{"no slaves are registered with the master"});
+    return;
+  }
+  job->id = next_job_++;
+  job->client = peer;
+  job->spec = m;
+  spdlog::info("master: job {} accepted: {} frames of {}x{} of {}", job->id, m.azimuths_deg.size(), m.width, m.height,
+               m.volume);
+  send(peer, JobAccepted{job->id, static_cast<std::uint32_t>(m.azimuths_deg.size()),
+                         static_cast<std::uint32_t>(order().size())});
+  queue_.push_back(std::move(job));
+  if (!job_) start_next_job(now);
+}
+
+void MasterCore::start_next_job(double now) {
+  if (job_ || queue_.empty() || order().empty()) return;
+  job_ = std::move(queue_.front());
+  queue_.pop_front();
+  Job& j = *job_;
+  for (const SlaveInfo* s : order()) j.slaves.push_back(s->id);
+  if (j.slaves.size() > 255) j.slaves.resize(255);  // owners travel as one byte per pixel
+  const VolumeMeta& meta = j.volume->meta;
+  JobSetup setup{j.id, to_msg(meta), j.spec.tf_json, j.spec.settings, j.spec.width, j.spec.height,
+                 opts_.processes, opts_.minimum_cooperate_limit};
+  for (SlaveId id : j.slaves) send(slave_by_id(id)->peer, setup);
+  start_frame(now);
+}
+
+void MasterCore::start_frame(double now) {
+  Job& j = *job_;
+  j.frame += 1;
+  const SubmitJob& s = j.spec;
+  OrbitSpec orbit;
+  orbit.up_axis = from_msg(s.up_axis);
+  orbit.azimuth_deg = s.azimuths_deg[j.frame - 1];
+  orbit.elevation_deg = s.elevation_deg;
+  orbit.distance = s.distance;
+  orbit.fov_deg = s.fov_deg;
+  orbit.projection = s.orthographic ? Projection::Orthographic : Projection::Perspective;
+  j.camera = orbit_camera(j.volume->meta, orbit, static_cast<double>(s.width) / s.height);
+  j.setup = std::make_unique<FrameSetup>(j.volume->meta, j.tf, j.settings, j.camera, static_cast<int>(s.width),
+                                         static_cast<int>(s.height));
+  const std::uint32_t pixels = s.width * s.height;
+  // View coherence: frame 1 splits evenly, later frames by the previous frame's cost.
+  j.ranges = j.frame == 1 || j.prev_weights.size() != pixels ? equal_ranges(pixels, j.slaves.size())
+                                                              : weighted_ranges(j.prev_weights, j.slaves.size());
+  j.assembly = std::make_unique<FrameAssembly>(s.width, s.height);
+  j.stats.clear();
+  j.ending = false;
+  j.frame_started = now;
+  std::vector<Peer> peers;
+  for (SlaveId id : j.slaves) peers.push_back({id, slave_by_id(id)->endpoint});
+
+  if (j.frame == 1) {
+    // Deal out the bricks no slave holds yet, as slabs matched to the bands.
+    const std::uint64_t hash = j.volume->meta.content_hash;
+    auto& held = holdings_[hash];
+    const std::vector<int> owner = deal_bricks(*j.setup, j.ranges);
+    j.bricks_dealt = 0;
+    j.bytes_dealt = 0;
+    for (BrickId b = 0; b < owner.size(); ++b) {
+      if (owner[b] < 0) continue;
+      const bool somewhere = std::any_of(j.slaves.begin(), j.slaves.end(), [&](SlaveId id) { return held[id].count(b); });
+      if (somewhere) continue;
+      const SlaveId to = j.slaves[static_cast<std::size_t>(owner[b])];
+      VoxelData d = to_voxel_data(*j.volume->bricks.find(b), hash);
+      d.job = j.id;
+      d.sender = kMaster;
+      j.bytes_dealt += d.data.size();
+      j.bricks_dealt++;
+      held[to].insert(b);
+      send(slave_by_id(to)->peer, std::move(d));
+    }
+    spdlog::info("master: job {}: dealt {} bricks ({} bytes) to {} slaves", j.id, j.bricks_dealt, j.bytes_dealt,
+                 j.slaves.size());
+  }
+  for (std::size_t i = 0; i < j.slaves.size(); ++i)
+    send(slave_by_id(j.slaves[i])->peer, NewComputation{j.id, j.frame, to_msg(j.camera), j.ranges[i], peers});
+}
+
+void MasterCore::on(double now, const std::string& peer, const ComputationResult& m) {
+  SlaveInfo* s = slave_by_peer(peer);
+  const int pos = s ? position_in_job(s->id) : -1;
+  if (!job_ || m.job != job_->id || m.frame != job_->frame || pos < 0 || job_->ending) {
+    spdlog::debug("master: stale or stray result for job {} frame {} dropped", m.job, m.frame);
+    return;
+  }
+  const std::string err = job_->assembly->add(m, static_cast<std::uint8_t>(pos));
+  if (!err.empty()) {
+    spdlog::warn("master: job {} frame {}: result from slave {} refused: {}", m.job, m.frame, s->name, err);
+    return;
+  }
+  if (job_->assembly->complete()) end_frame(now);
+}
+
+void MasterCore::end_frame(double now) {
+  Job& j = *job_;
+  j.ending = true;
+  j.end_deadline = now + opts_.frame_stats_timeout_s;
+  for (SlaveId id : j.slaves) send(slave_by_id(id)->peer, FrameEnd{j.id, j.frame});
+  j.frame_started = now - j.frame_started;  // now the frame's wall time
+}
+
+void MasterCore::on(double now, const std::string& peer, const FrameStats& m) {
+  SlaveInfo* s = slave_by_peer(peer);
+  if (!job_ || !s || m.job != job_->id || m.frame != job_->frame || !job_->ending || position_in_job(s->id) < 0) return;
+  job_->stats[s->id] = m.stats;
+  auto& held = holdings_[job_->volume->meta.content_hash][s->id];
+  held.clear();
+  for (auto b : m.bricks_held)
+    if (b < job_->volume->meta.grid.brick_count()) held.insert(b);
+  if (job_->stats.size() == job_->slaves.size()) deliver_frame(now);
+}
+
+namespace {
+nlohmann::json to_json(const SlaveFrameStats& s) {
+  return {{"assigned_reported", s.assigned},
+          {"computed_reported", s.computed},
+          {"cost", s.cost},
+          {"busy_s", s.busy_s},
+          {"idle_s", s.idle_s},
+          {"help_offers_sent", s.help_offers_sent},
+          {"help_offers_accepted", s.help_offers_accepted},
+          {"help_offers_refused", s.help_offers_refused},
+          {"pixels_given", s.pixels_given},
+          {"pixels_received", s.pixels_received},
+          {"notify_work_sent", s.notify_work_sent},
+          {"voxel_requests_sent", s.voxel_requests_sent},
+          {"voxel_requests_forwarded", s.voxel_requests_forwarded},
+          {"voxel_requests_served", s.voxel_requests_served},
+          {"bricks_moved_out", s.bricks_moved_out},
+          {"bricks_copied_out", s.bricks_copied_out},
+          {"bricks_from_master", s.bricks_from_master},
+          {"bytes_received", s.bytes_received},
+          {"bricks_held", s.bricks_held},
+          {"samples", s.samples},
+          {"samples_skipped", s.samples_skipped}};
+}
+}  // namespace
+
+void MasterCore::deliver_frame(double now) {
+  Job& j = *job_;
+  const FrameAssembly& a = *j.assembly;
+  nlohmann::json stats{{"frame", j.frame},
+                       {"azimuth_deg", j.spec.azimuths_deg[j.frame - 1]},
+                       {"camera", vrc::to_json(j.camera)},
+                       {"wall_s", j.frame_started},
+                       {"bricks_dealt", j.frame == 1 ? j.bricks_dealt : 0},
+                       {"bytes_dealt", j.frame == 1 ? j.bytes_dealt : 0},
+                       {"volume_bytes", j.volume->meta.voxel_bytes()},
+                       {"slaves", nlohmann::json::array()}};
+  for (std::size_t i = 0; i < j.slaves.size(); ++i) {
+    const SlaveInfo* s = slave_by_id(j.slaves[i]);
+    nlohmann::json js{{"id", s->id},
+                      {"name", s->name},
+                      {"position", i},
+                      {"assigned", j.ranges[i].count},
+                      {"assigned_first", j.ranges[i].first},
+                      {"computed", a.computed_by(static_cast<std::uint8_t>(i))}};
+    if (auto it = j.stats.find(s->id); it != j.stats.end()) js.update(to_json(it->second));
+    else js["stats_missing"] = true;
+    stats["slaves"].push_back(std::move(js));
+  }
+  FrameDelivery d{j.id, j.frame, j.spec.width, j.spec.height, {}, {}, {}, stats.dump()};
+  d.colors.resize(a.colors().size() * sizeof(PixelColor));
+  std::memcpy(d.colors.data(), a.colors().data(), d.colors.size());
+  d.weights.resize(a.weights().size() * sizeof(std::uint32_t));
+  std::memcpy(d.weights.data(), a.weights().data(), d.weights.size());
+  d.owners.resize(a.owners().size());
+  for (std::size_t i = 0; i < d.owners.size(); ++i) d.owners[i] = static_cast<char>(a.owners()[i] - 1);
+  spdlog::info("master: job {} frame {}/{} delivered ({:.3f} s)", j.id, j.frame, j.spec.azimuths_deg.size(),
+               j.frame_started);
+  send(j.client, std::move(d));
+  j.prev_weights = a.weights();
+  if (j.frame < j.spec.azimuths_deg.size()) {
+    start_frame(now);
+    return;
+  }
+  spdlog::info("master: job {} done", j.id);
+  send(j.client, JobDone{j.id, j.frame});
+  job_.reset();
+  start_next_job(now);
+}
+
+void MasterCore::on(double, const std::string& peer, const VoxelRequest& m) {
+  // The end of the chain: the master always has the data.
+  if (!job_ || m.dataset != job_->volume->meta.content_hash || m.brick >= job_->volume->meta.grid.brick_count()) return;
+  SlaveInfo* origin = slave_by_id(m.origin);
+  if (!origin || !slave_by_peer(peer)) return;
+  VoxelData d = to_voxel_data(*job_->volume->bricks.find(m.brick), m.dataset);
+  d.job = m.job;
+  d.frame = m.frame;
+  d.sender = kMaster;
+  holdings_[m.dataset][origin->id].insert(m.brick);
+  send(origin->peer, std::move(d));
+}
+
+void MasterCore::on(double, const std::string& peer, const ErrorMsg& m) {
+  const SlaveInfo* s = slave_by_peer(peer);
+  spdlog::warn("master: {} reports: {}", s ? s->name : peer, m.text);
+  if (job_ && s && position_in_job(s->id) >= 0) fail_job("slave " + s->name + " refused the work: " + m.text);
+}
+
+void MasterCore::fail_job(const std::string& reason) {
+  if (!job_) return;
+  spdlog::error("master: job {} failed after {} frames: {}", job_->id, job_->frame - 1, reason);
+  send(job_->client, JobFailed{job_->id, reason, job_->frame - 1});
+  job_.reset();
+}
+
+void MasterCore::tick(double now) {
+  const double hb = opts_.heartbeat_ms / 1000.0;
+  if (now - last_heartbeat_ >= hb) {
+    last_heartbeat_ = now;
+    for (auto& [id, s] : slaves_)
+      if (s.alive) send(s.peer, Heartbeat{});
+  }
+  for (auto& [id, s] : slaves_)
+    if (s.alive && now - s.last_seen > hb * opts_.liveness) {
+      s.alive = false;
+      spdlog::warn("master: slave {} ({}) lost: nothing heard for {:.1f} s", s.name, id, now - s.last_seen);
+    }
+  if (job_ && job_->ending && now >= job_->end_deadline) deliver_frame(now);  // stats are late: deliver without them
+  if (!job_) start_next_job(now);
+}
+
+double MasterCore::next_wakeup() const {
+  double t = last_heartbeat_ + opts_.heartbeat_ms / 1000.0;
+  for (const auto& [id, s] : slaves_)
+    if (s.alive) t = std::min(t, s.last_seen + opts_.heartbeat_ms / 1000.0 * opts_.liveness);
+  if (job_ && job_->ending) t = std::min(t, job_->end_deadline);
+  return t;
+}
+
+}  // namespace vrc::master

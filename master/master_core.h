@@ -1,0 +1,95 @@
+// The master as a state machine without I/O (DESIGN.md, invariant 3):
+// registration and liveness of slaves, the job queue, the weighted partition
+// of each frame, the initial brick distribution, assembly and delivery. Peers
+// are named by their ZeroMQ routing ids; the driver moves the bytes.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "common/bricks.h"
+#include "proto/messages.h"
+
+namespace vrc::master {
+
+struct MasterOptions {
+  std::uint32_t heartbeat_ms = 1000;
+  std::uint32_t liveness = 3;  // heartbeats missed before a slave counts as lost
+  std::uint32_t processes = 40;
+  std::uint32_t minimum_cooperate_limit = 10;
+  std::vector<std::string> slave_order;  // names from the config, up to down
+  double frame_stats_timeout_s = 2.0;
+  std::uint32_t max_width = 16384, max_height = 16384, max_frames = 100000;
+};
+
+// Loads (and bricks) a dataset by the path a client gave; throws with a message for the client.
+using VolumeLoader = std::function<std::shared_ptr<const BrickedVolume>(const std::string& path, int brick_size)>;
+
+struct Out {
+  std::string peer;
+  proto::Message msg;
+};
+
+class MasterCore {
+ public:
+  MasterCore(MasterOptions opts, VolumeLoader loader);
+  ~MasterCore();
+
+  void handle(double now, const std::string& peer, proto::Message msg);
+  void tick(double now);
+  double next_wakeup() const;
+  std::vector<Out> take_outbox();
+
+  struct SlaveInfo {
+    proto::SlaveId id = 0;
+    std::string name, peer, endpoint;
+    std::uint32_t processes = 0;
+    double last_seen = 0;
+    bool alive = false;
+  };
+  // Alive slaves in neighbour order.
+  std::vector<const SlaveInfo*> order() const;
+  bool busy() const { return job_ != nullptr; }
+
+ private:
+  struct Job;
+  void on(double now, const std::string& peer, const proto::Hello& m);
+  void on(double now, const std::string& peer, const proto::SubmitJob& m);
+  void on(double now, const std::string& peer, const proto::ComputationResult& m);
+  void on(double now, const std::string& peer, const proto::FrameStats& m);
+  void on(double now, const std::string& peer, const proto::VoxelRequest& m);
+  void on(double now, const std::string& peer, const proto::ErrorMsg& m);
+  template <class M>
+  void on(double, const std::string&, const M&) {}
+
+  SlaveInfo* slave_by_peer(const std::string& peer);
+  SlaveInfo* slave_by_id(proto::SlaveId id);
+  int position_in_job(proto::SlaveId id) const;
+  void send(const std::string& peer, proto::Message m);
+  void start_next_job(double now);
+  void start_frame(double now);
+  void end_frame(double now);
+  void deliver_frame(double now);
+  void fail_job(const std::string& reason);
+
+  MasterOptions opts_;
+  VolumeLoader loader_;
+  std::map<proto::SlaveId, SlaveInfo> slaves_;
+  proto::SlaveId next_id_ = 1;
+  std::deque<std::unique_ptr<Job>> queue_;
+  std::unique_ptr<Job> job_;
+  proto::JobId next_job_ = 1;
+  // Where bricks live, per dataset: what the slaves reported at frame ends.
+  std::map<std::uint64_t, std::map<proto::SlaveId, std::set<BrickId>>> holdings_;
+  std::vector<Out> outbox_;
+  double last_heartbeat_ = -1e300;
+};
+
+}  // namespace vrc::master

@@ -1,0 +1,74 @@
+#include "codec.h"
+
+#include <array>
+
+namespace vrc::proto {
+
+namespace {
+
+template <std::size_t I = 0>
+const char* name_of(std::size_t index) {
+  if constexpr (I < std::variant_size_v<Message>) {
+    static constexpr std::array kNames{"Hello",      "Welcome",        "Heartbeat", "SubmitJob",   "JobAccepted",
+                                       "JobRejected", "FrameDelivery", "JobDone",   "JobFailed",   "JobSetup",
+                                       "NewComputation", "FrameEnd",   "VoxelRequest", "VoxelData", "HelpOffer",
+                                       "HelpReply",  "NotifyWork",     "ComputationResult", "FrameStats", "Error"};
+    static_assert(kNames.size() == std::variant_size_v<Message>);
+    return kNames[index];
+  }
+  return "?";
+}
+
+template <std::size_t I = 0>
+bool convert_body(std::size_t type, const msgpack::object& body, std::optional<Message>& out) {
+  if constexpr (I < std::variant_size_v<Message>) {
+    if (type == I) {
+      std::variant_alternative_t<I, Message> m;
+      body.convert(m);
+      out = std::move(m);
+      return true;
+    }
+    return convert_body<I + 1>(type, body, out);
+  }
+  return false;
+}
+
+}  // namespace
+
+const char* message_name(const Message& m) { return name_of(m.index()); }
+
+std::string encode(const Message& m) {
+  msgpack::sbuffer buf;
+  msgpack::packer<msgpack::sbuffer> pk(buf);
+  pk.pack_array(3);
+  pk.pack(kProtocolVersion);
+  pk.pack(static_cast<std::uint32_t>(m.index()));
+  std::visit([&](const auto& body) { pk.pack(body); }, m);
+  return std::string(buf.data(), buf.size());
+}
+
+Decoded decode(std::string_view bytes, std::size_t max_bytes) {
+  if (bytes.size() > max_bytes) return {std::nullopt, "message of " + std::to_string(bytes.size()) + " bytes is over the limit"};
+  try {
+    // Limits stop a few bytes claiming a huge array from allocating it.
+    const msgpack::unpack_limit limit(1u << 24, 1u << 16, 1u << 30, 1u << 30, 1u << 16, 32);
+    std::size_t offset = 0;
+    msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size(), offset, nullptr, nullptr, limit);
+    if (offset != bytes.size()) return {std::nullopt, "trailing bytes after the message"};
+    const msgpack::object& o = oh.get();
+    if (o.type != msgpack::type::ARRAY || o.via.array.size != 3) return {std::nullopt, "not a vrc envelope"};
+    const msgpack::object* e = o.via.array.ptr;
+    if (e[0].type != msgpack::type::POSITIVE_INTEGER || e[1].type != msgpack::type::POSITIVE_INTEGER)
+      return {std::nullopt, "not a vrc envelope"};
+    if (e[0].via.u64 != kProtocolVersion)
+      return {std::nullopt, "protocol version " + std::to_string(e[0].via.u64) + ", expected " +
+                                std::to_string(kProtocolVersion)};
+    Decoded d;
+    if (!convert_body(e[1].via.u64, e[2], d.message)) return {std::nullopt, "unknown message type " + std::to_string(e[1].via.u64)};
+    return d;
+  } catch (const std::exception& ex) {
+    return {std::nullopt, std::string("malformed message: ") + ex.what()};
+  }
+}
+
+}  // namespace vrc::proto

@@ -1,0 +1,160 @@
+#include "convert.h"
+
+#include <cmath>
+#include <cstring>
+
+namespace vrc::proto {
+
+namespace {
+void require(bool ok, const char* what) {
+  if (!ok) throw ProtocolError(what);
+}
+bool finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+}  // namespace
+
+Vec3 to_msg(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
+glm::dvec3 from_msg(const Vec3& v) { return {v.x, v.y, v.z}; }
+
+CameraMsg to_msg(const Camera& c) {
+  return {to_msg(c.eye), to_msg(c.center), to_msg(c.up), c.fov_deg,
+          static_cast<std::uint8_t>(c.projection == Projection::Orthographic), c.ortho_height};
+}
+
+Camera from_msg(const CameraMsg& m) {
+  require(finite(m.eye) && finite(m.center) && finite(m.up), "camera vectors must be finite");
+  require(m.fov_deg > 0 && m.fov_deg < 180, "camera field of view must lie in (0, 180)");
+  require(m.ortho_height > 0 && std::isfinite(m.ortho_height), "camera ortho height must be positive");
+  require(m.orthographic <= 1, "camera projection is 0 or 1");
+  Camera c;
+  c.eye = from_msg(m.eye);
+  c.center = from_msg(m.center);
+  c.up = from_msg(m.up);
+  c.fov_deg = m.fov_deg;
+  c.projection = m.orthographic ? Projection::Orthographic : Projection::Perspective;
+  c.ortho_height = m.ortho_height;
+  return c;
+}
+
+SettingsMsg to_msg(const RenderSettings& s) {
+  SettingsMsg m;
+  m.step_mm = s.step_mm;
+  m.early_termination = s.early_termination;
+  m.skip_empty = s.skip_empty;
+  m.shading = s.shading.enabled;
+  m.ambient = s.shading.ambient;
+  m.diffuse = s.shading.diffuse;
+  m.specular = s.shading.specular;
+  m.shininess = s.shading.shininess;
+  m.light_color = to_msg(s.shading.light_color);
+  m.light_at_eye = !s.shading.light_position.has_value();
+  if (s.shading.light_position) m.light_position = to_msg(*s.shading.light_position);
+  m.blend = !s.blend ? 0 : (*s.blend == Blend::Composite ? 1 : 2);
+  m.background = to_msg(s.background);
+  return m;
+}
+
+RenderSettings from_msg(const SettingsMsg& m) {
+  require(std::isfinite(m.step_mm) && m.step_mm >= 0, "step must be >= 0");
+  require(m.early_termination >= 0 && m.early_termination <= 1, "early termination lies in [0, 1]");
+  for (double k : {m.ambient, m.diffuse, m.specular, m.shininess})
+    require(std::isfinite(k) && k >= 0 && k <= 1e4, "shading coefficients must be finite and >= 0");
+  require(finite(m.light_color) && finite(m.light_position) && finite(m.background), "colours must be finite");
+  require(m.blend <= 2, "blend is 0, 1 or 2");
+  RenderSettings s;
+  s.step_mm = m.step_mm;
+  s.early_termination = m.early_termination;
+  s.skip_empty = m.skip_empty;
+  s.shading.enabled = m.shading;
+  s.shading.ambient = m.ambient;
+  s.shading.diffuse = m.diffuse;
+  s.shading.specular = m.specular;
+  s.shading.shininess = m.shininess;
+  s.shading.light_color = from_msg(m.light_color);
+  if (!m.light_at_eye) s.shading.light_position = from_msg(m.light_position);
+  if (m.blend) s.blend = m.blend == 1 ? Blend::Composite : Blend::Mip;
+  s.background = from_msg(m.background);
+  return s;
+}
+
+VolumeMetaMsg to_msg(const VolumeMeta& m) {
+  VolumeMetaMsg out;
+  out.content_hash = m.content_hash;
+  out.dims = {m.dims()[0], m.dims()[1], m.dims()[2]};
+  out.spacing = to_msg(m.spacing);
+  out.origin = to_msg(m.origin);
+  out.type = static_cast<std::uint8_t>(m.type);
+  out.value_scale = m.value_scale;
+  out.value_offset = m.value_offset;
+  out.brick_size = m.grid.brick_size;
+  out.block_ranges.reserve(m.block_ranges.size() * 2);
+  for (const auto& r : m.block_ranges) {
+    out.block_ranges.push_back(r.min);
+    out.block_ranges.push_back(r.max);
+  }
+  return out;
+}
+
+VolumeMeta from_msg(const VolumeMetaMsg& in) {
+  require(in.dims.size() == 3, "volume dims must have 3 entries");
+  for (auto d : in.dims) require(d >= 1 && d <= (1 << 20), "volume dims out of range");
+  require(in.dims[0] * in.dims[1] * in.dims[2] <= (std::int64_t{1} << 34), "volume too large");
+  require(finite(in.spacing) && in.spacing.x > 0 && in.spacing.y > 0 && in.spacing.z > 0, "spacing must be > 0");
+  require(finite(in.origin) && std::isfinite(in.value_scale) && std::isfinite(in.value_offset), "volume numbers must be finite");
+  require(in.type <= static_cast<std::uint8_t>(ScalarType::Float64), "unknown scalar type");
+  require(in.brick_size >= 1 && in.brick_size <= 1024, "brick size out of range");
+  VolumeMeta m;
+  m.content_hash = in.content_hash;
+  m.grid.dims = {in.dims[0], in.dims[1], in.dims[2]};
+  m.grid.brick_size = in.brick_size;
+  m.spacing = from_msg(in.spacing);
+  m.origin = from_msg(in.origin);
+  m.type = static_cast<ScalarType>(in.type);
+  m.value_scale = in.value_scale;
+  m.value_offset = in.value_offset;
+  require(in.block_ranges.size() == 2 * std::size_t{m.grid.block_count()}, "block ranges do not match the grid");
+  m.block_ranges.resize(m.grid.block_count());
+  m.ranges.assign(m.grid.brick_count(), {INFINITY, -INFINITY});
+  for (std::uint32_t b = 0; b < m.grid.block_count(); ++b) {
+    const float lo = in.block_ranges[2 * b], hi = in.block_ranges[2 * b + 1];
+    require(std::isfinite(lo) && std::isfinite(hi) && lo <= hi, "block range must be finite and ordered");
+    m.block_ranges[b] = {lo, hi};
+    auto& br = m.ranges[m.grid.brick_of_block(b)];
+    br.min = std::min(br.min, lo);
+    br.max = std::max(br.max, hi);
+  }
+  return m;
+}
+
+VoxelData to_voxel_data(const Brick& b, std::uint64_t dataset) {
+  VoxelData d;
+  d.dataset = dataset;
+  d.brick = b.id;
+  d.origin = {b.origin[0], b.origin[1], b.origin[2]};
+  d.size = {b.size[0], b.size[1], b.size[2]};
+  d.data.resize(b.data.size());
+  std::memcpy(d.data.data(), b.data.data(), b.data.size());
+  return d;
+}
+
+std::shared_ptr<const Brick> from_voxel_data(const VoxelData& d, const VolumeMeta& meta) {
+  const BrickGrid& g = meta.grid;
+  require(d.brick < g.brick_count(), "brick id out of range");
+  require(d.origin.size() == 3 && d.size.size() == 3, "brick origin and size need 3 entries");
+  const auto bc = g.coords(d.brick);
+  auto b = std::make_shared<Brick>();
+  b->id = d.brick;
+  b->type = meta.type;
+  for (int a = 0; a < 3; ++a) {
+    require(d.origin[a] == g.cell_begin(a, bc[a]) - 1, "brick origin does not match its id");
+    require(d.size[a] == g.cell_end(a, bc[a]) - g.cell_begin(a, bc[a]) + 3, "brick size does not match its id");
+    b->origin[a] = d.origin[a];
+    b->size[a] = d.size[a];
+  }
+  require(d.data.size() == static_cast<std::size_t>(b->size[0] * b->size[1] * b->size[2]) * scalar_size(meta.type),
+          "brick byte count does not match its size");
+  b->data.resize(d.data.size());
+  std::memcpy(b->data.data(), d.data.data(), d.data.size());
+  return b;
+}
+
+}  // namespace vrc::proto

@@ -1,0 +1,247 @@
+// The wire vocabulary: every message the master, the slaves and the client
+// exchange. Plain structs; their msgpack encoding is in codec.h. Each message
+// names its job and frame so a late one is recognised and dropped.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#define MSGPACK_NO_BOOST
+#include <msgpack.hpp>
+
+namespace vrc::proto {
+
+inline constexpr std::uint16_t kProtocolVersion = 1;
+
+using JobId = std::uint64_t;
+using SlaveId = std::uint32_t;
+inline constexpr SlaveId kMaster = 0xffffffffu;  // a request's holder when no slave has the brick
+
+struct Vec3 {
+  double x = 0, y = 0, z = 0;
+  MSGPACK_DEFINE(x, y, z)
+};
+
+struct CameraMsg {
+  Vec3 eye, center, up;
+  double fov_deg = 30;
+  std::uint8_t orthographic = 0;
+  double ortho_height = 1;
+  MSGPACK_DEFINE(eye, center, up, fov_deg, orthographic, ortho_height)
+};
+
+struct SettingsMsg {
+  double step_mm = 0, early_termination = 0.99;
+  bool skip_empty = true, shading = true;
+  double ambient = 0.25, diffuse = 0.7, specular = 0.3, shininess = 24;
+  Vec3 light_color{1, 1, 1};
+  bool light_at_eye = true;
+  Vec3 light_position;
+  std::uint8_t blend = 0;  // 0: the transfer function's, 1: composite, 2: mip
+  Vec3 background;
+  MSGPACK_DEFINE(step_mm, early_termination, skip_empty, shading, ambient, diffuse, specular, shininess, light_color,
+                 light_at_eye, light_position, blend, background)
+};
+
+// What a slave must know of a dataset to render it without holding it.
+struct VolumeMetaMsg {
+  std::uint64_t content_hash = 0;
+  std::vector<std::int64_t> dims;  // 3
+  Vec3 spacing, origin;
+  std::uint8_t type = 0;  // vrc::ScalarType
+  double value_scale = 1, value_offset = 0;
+  std::int32_t brick_size = 32;
+  std::vector<float> block_ranges;  // min, max per block
+  MSGPACK_DEFINE(content_hash, dims, spacing, origin, type, value_scale, value_offset, brick_size, block_ranges)
+};
+
+struct Peer {
+  SlaveId id = 0;
+  std::string endpoint;
+  MSGPACK_DEFINE(id, endpoint)
+};
+
+struct PixelRange {
+  std::uint32_t first = 0, count = 0;
+  MSGPACK_DEFINE(first, count)
+};
+
+// --- registration and liveness ---
+struct Hello {  // slave -> master
+  std::string name, endpoint;
+  std::uint32_t processes = 40;
+  MSGPACK_DEFINE(name, endpoint, processes)
+};
+struct Welcome {  // master -> slave
+  SlaveId id = 0;
+  std::uint32_t heartbeat_ms = 1000, liveness = 3;
+  MSGPACK_DEFINE(id, heartbeat_ms, liveness)
+};
+struct Heartbeat {
+  MSGPACK_DEFINE()
+};
+
+// --- client <-> master ---
+struct SubmitJob {
+  std::string volume;   // path on the master, under its data root
+  std::string tf_json;  // the transfer function itself
+  SettingsMsg settings;
+  std::uint32_t width = 512, height = 512;
+  std::int32_t brick_size = 32;
+  Vec3 up_axis{0, 0, 1};
+  double elevation_deg = 0, distance = 0, fov_deg = 30;
+  std::uint8_t orthographic = 0;
+  std::vector<double> azimuths_deg;  // one per frame
+  MSGPACK_DEFINE(volume, tf_json, settings, width, height, brick_size, up_axis, elevation_deg, distance, fov_deg,
+                 orthographic, azimuths_deg)
+};
+struct JobAccepted {
+  JobId job = 0;
+  std::uint32_t frames = 0, slaves = 0;
+  MSGPACK_DEFINE(job, frames, slaves)
+};
+struct JobRejected {
+  std::string reason;
+  MSGPACK_DEFINE(reason)
+};
+struct FrameDelivery {  // master -> client
+  JobId job = 0;
+  std::uint32_t frame = 0, width = 0, height = 0;
+  std::vector<char> colors;   // float RGBA per pixel
+  std::vector<char> owners;   // uint8 slave position per pixel (who computed it)
+  std::vector<char> weights;  // uint32 cost per pixel
+  std::string stats_json;
+  MSGPACK_DEFINE(job, frame, width, height, colors, owners, weights, stats_json)
+};
+struct JobDone {
+  JobId job = 0;
+  std::uint32_t frames = 0;
+  MSGPACK_DEFINE(job, frames)
+};
+struct JobFailed {
+  JobId job = 0;
+  std::string reason;
+  std::uint32_t frames_delivered = 0;
+  MSGPACK_DEFINE(job, reason, frames_delivered)
+};
+
+// --- master -> slaves: the work ---
+struct JobSetup {
+  JobId job = 0;
+  VolumeMetaMsg volume;
+  std::string tf_json;
+  SettingsMsg settings;
+  std::uint32_t width = 0, height = 0;
+  std::uint32_t processes = 40, minimum_cooperate_limit = 10;
+  MSGPACK_DEFINE(job, volume, tf_json, settings, width, height, processes, minimum_cooperate_limit)
+};
+struct NewComputation {
+  JobId job = 0;
+  std::uint32_t frame = 0;
+  CameraMsg camera;
+  PixelRange assigned;
+  std::vector<Peer> order;  // the slaves of this frame, up to down
+  MSGPACK_DEFINE(job, frame, camera, assigned, order)
+};
+struct FrameEnd {  // every pixel is in: report and forget the frame
+  JobId job = 0;
+  std::uint32_t frame = 0;
+  MSGPACK_DEFINE(job, frame)
+};
+
+// --- between slaves (and the master as the holder of last resort) ---
+enum class RequestMode : std::uint8_t { Move = 0, Copy = 1 };
+struct VoxelRequest {
+  JobId job = 0;
+  std::uint32_t frame = 0;
+  std::uint64_t dataset = 0;
+  std::uint32_t brick = 0;
+  std::uint8_t mode = 0;  // RequestMode
+  SlaveId origin = 0;     // who needs it: the data goes straight there
+  SlaveId from = 0;       // the previous hop
+  MSGPACK_DEFINE(job, frame, dataset, brick, mode, origin, from)
+};
+struct VoxelData {
+  JobId job = 0;
+  std::uint32_t frame = 0;
+  std::uint64_t dataset = 0;
+  std::uint32_t brick = 0;
+  bool moved = false;      // the sender dropped its copy
+  SlaveId sender = 0;      // kMaster for the master
+  std::vector<std::int64_t> origin, size;  // 3 each
+  std::vector<char> data;
+  MSGPACK_DEFINE(job, frame, dataset, brick, moved, sender, origin, size, data)
+};
+struct HelpOffer {
+  JobId job = 0;
+  std::uint32_t frame = 0;
+  SlaveId from = 0;
+  MSGPACK_DEFINE(job, frame, from)
+};
+struct HelpReply {
+  JobId job = 0;
+  std::uint32_t frame = 0;
+  SlaveId from = 0;
+  bool accept = false;
+  PixelRange pixels;  // handed over when accepted
+  MSGPACK_DEFINE(job, frame, from, accept, pixels)
+};
+struct NotifyWork {
+  JobId job = 0;
+  std::uint32_t frame = 0;
+  SlaveId from = 0;
+  MSGPACK_DEFINE(job, frame, from)
+};
+
+// --- slaves -> master: the results ---
+struct ComputationResult {
+  JobId job = 0;
+  std::uint32_t frame = 0;
+  SlaveId from = 0;
+  std::vector<PixelRange> ranges;
+  std::vector<char> colors;   // float RGBA per pixel, ranges in order
+  std::vector<char> weights;  // uint32 per pixel
+  MSGPACK_DEFINE(job, frame, from, ranges, colors, weights)
+};
+struct SlaveFrameStats {
+  std::uint32_t assigned = 0, computed = 0;
+  std::uint64_t cost = 0;
+  double busy_s = 0, idle_s = 0;
+  std::uint32_t help_offers_sent = 0, help_offers_accepted = 0, help_offers_refused = 0;
+  std::uint32_t pixels_given = 0, pixels_received = 0, notify_work_sent = 0;
+  std::uint32_t voxel_requests_sent = 0, voxel_requests_forwarded = 0, voxel_requests_served = 0;
+  std::uint32_t bricks_moved_out = 0, bricks_copied_out = 0, bricks_from_master = 0;
+  std::uint64_t bytes_received = 0;
+  std::uint32_t bricks_held = 0;
+  std::uint64_t samples = 0, samples_skipped = 0;
+  MSGPACK_DEFINE(assigned, computed, cost, busy_s, idle_s, help_offers_sent, help_offers_accepted,
+                 help_offers_refused, pixels_given, pixels_received, notify_work_sent, voxel_requests_sent,
+                 voxel_requests_forwarded, voxel_requests_served, bricks_moved_out, bricks_copied_out,
+                 bricks_from_master, bytes_received, bricks_held, samples, samples_skipped)
+};
+struct FrameStats {
+  JobId job = 0;
+  std::uint32_t frame = 0;
+  SlaveId from = 0;
+  SlaveFrameStats stats;
+  std::vector<std::uint32_t> bricks_held;  // ids, so the master knows where data lives
+  MSGPACK_DEFINE(job, frame, from, stats, bricks_held)
+};
+
+struct ErrorMsg {
+  std::string text;
+  MSGPACK_DEFINE(text)
+};
+
+// The order of the alternatives is the wire's type number: append only.
+using Message = std::variant<Hello, Welcome, Heartbeat, SubmitJob, JobAccepted, JobRejected, FrameDelivery, JobDone,
+                             JobFailed, JobSetup, NewComputation, FrameEnd, VoxelRequest, VoxelData, HelpOffer,
+                             HelpReply, NotifyWork, ComputationResult, FrameStats, ErrorMsg>;
+
+// For logs: "VoxelRequest", ...
+const char* message_name(const Message& m);
+
+}  // namespace vrc::proto

@@ -1,0 +1,415 @@
+#include "slave_core.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "proto/convert.h"
+
+namespace vrc::slave {
+
+using namespace vrc::proto;
+
+struct SlaveCore::Job {
+  JobId id = 0;
+  Dataset* dataset = nullptr;
+  TransferFunction tf;
+  RenderSettings settings;
+  std::uint32_t width = 0, height = 0, processes = 40, limit = 10;
+};
+
+struct SlaveCore::Frame {
+  std::uint32_t number = 0;
+  std::unique_ptr<FrameSetup> setup;
+  std::vector<Peer> order;
+  std::size_t pos = 0;
+  PixelRange assigned;
+  // Pixels_Remaining: [next, end), either our own or handed over by `giver`.
+  std::uint32_t next = 0, end = 0;
+  struct HelpRange {
+    PixelRange pixels;
+    SlaveId giver;
+  };
+  std::vector<HelpRange> help;  // pixels taken on as help, and whose they were
+  struct Done {
+    std::uint32_t pixel;
+    PixelColor color;
+    std::uint32_t cost;
+  };
+  std::vector<Done> results;  // finished, not yet sent
+  double started = 0;
+  bool waiting_reply = false;
+  double offer_sent_at = 0;
+  bool refused_by[2] = {false, false};  // [0] up, [1] down: they refused our offer
+  bool refused_to[2] = {false, false};  // we refused theirs, so owe them NOTIFY_WORK
+
+  std::uint32_t remaining() const { return end - next; }
+};
+
+namespace {
+int side_index(int side) { return side < 0 ? 0 : 1; }
+constexpr double kHelpReplyTimeout = 2.0;
+}  // namespace
+
+SlaveCore::SlaveCore(SlaveOptions opts) : opts_(std::move(opts)) {}
+SlaveCore::~SlaveCore() = default;
+
+void SlaveCore::start(double now) {
+  now_ = now;
+  send(kMaster, Hello{opts_.name, opts_.endpoint, opts_.processes});
+}
+
+std::vector<Send> SlaveCore::take_outbox() { return std::exchange(outbox_, {}); }
+
+void SlaveCore::send(SlaveId to, Message m) {
+  if (to == kMaster) last_to_master_ = now_;
+  outbox_.push_back({to, std::move(m)});
+}
+
+std::string SlaveCore::peer_endpoint(SlaveId id) const {
+  if (frame_)
+    for (const auto& p : frame_->order)
+      if (p.id == id) return p.endpoint;
+  return {};
+}
+
+const Dataset* SlaveCore::dataset(std::uint64_t hash) { return db_.find(hash); }
+
+std::uint32_t SlaveCore::pixels_remaining() const { return frame_ ? frame_->remaining() : 0; }
+
+bool SlaveCore::current(JobId job, std::uint32_t frame) const {
+  return job_ && frame_ && job_->id == job && frame_->number == frame;
+}
+
+std::optional<SlaveId> SlaveCore::neighbour(int side) const {
+  if (!frame_) return std::nullopt;
+  const auto p = static_cast<std::ptrdiff_t>(frame_->pos) + side;
+  if (p < 0 || p >= static_cast<std::ptrdiff_t>(frame_->order.size())) return std::nullopt;
+  return frame_->order[static_cast<std::size_t>(p)].id;
+}
+
+void SlaveCore::handle(double now, Message msg) {
+  now_ = now;
+  std::visit([&](const auto& m) { on(now, m); }, msg);
+  if (frame_) idle_actions();
+}
+
+void SlaveCore::on(double, const Welcome& m) {
+  id_ = m.id;
+  opts_.heartbeat_s = m.heartbeat_ms / 1000.0;
+  spdlog::info("slave {}: registered with the master as slave {}", opts_.name, m.id);
+}
+
+void SlaveCore::on(double, const JobSetup& m) {
+  auto job = std::make_unique<Job>();
+  try {
+    job->tf = parse_transfer_function(nlohmann::json::parse(m.tf_json), "job transfer function");
+    job->settings = from_msg(m.settings);
+    if (m.width < 1 || m.height < 1 || std::uint64_t{m.width} * m.height > (1u << 31))
+      throw ProtocolError("image size out of range");
+    if (m.processes < 1 || m.processes > 100000) throw ProtocolError("processes out of range");
+    job->dataset = &db_.open(from_msg(m.volume));
+  } catch (const std::exception& e) {
+    spdlog::warn("slave {}: job {}: refused its setup: {}", opts_.name, m.job, e.what());
+    send(kMaster, ErrorMsg{"job " + std::to_string(m.job) + ": " + e.what()});
+    return;
+  }
+  job->id = m.job;
+  job->width = m.width;
+  job->height = m.height;
+  job->processes = m.processes;
+  job->limit = m.minimum_cooperate_limit;
+  job_ = std::move(job);
+  frame_.reset();
+  spdlog::info("slave {}: job {}: {} bricks of this dataset held", opts_.name, m.job, job_->dataset->bricks.held());
+}
+
+void SlaveCore::on(double now, const NewComputation& m) {
+  if (!job_ || job_->id != m.job) {
+    spdlog::warn("slave {}: frame {} of unknown job {} dropped", opts_.name, m.frame, m.job);
+    return;
+  }
+  auto f = std::make_unique<Frame>();
+  try {
+    const auto pixels = std::uint64_t{job_->width} * job_->height;
+    if (std::uint64_t{m.assigned.first} + m.assigned.count > pixels) throw ProtocolError("assigned range outside the image");
+    const auto me = std::find_if(m.order.begin(), m.order.end(), [&](const Peer& p) { return p.id == id(); });
+    if (me == m.order.end()) throw ProtocolError("this slave is not in the frame's order");
+    f->pos = static_cast<std::size_t>(me - m.order.begin());
+    f->setup = std::make_unique<FrameSetup>(job_->dataset->meta, job_->tf, job_->settings, from_msg(m.camera),
+                                            static_cast<int>(job_->width), static_cast<int>(job_->height));
+  } catch (const std::exception& e) {
+    spdlog::warn("slave {}: job {} frame {}: refused: {}", opts_.name, m.job, m.frame, e.what());
+    send(kMaster, ErrorMsg{"job " + std::to_string(m.job) + " frame " + std::to_string(m.frame) + ": " + e.what()});
+    return;
+  }
+  f->number = m.frame;
+  f->order = m.order;
+  f->assigned = m.assigned;
+  f->next = m.assigned.first;
+  f->end = m.assigned.first + m.assigned.count;
+  f->started = now;
+  frame_ = std::move(f);
+  db_.start_frame(*job_->dataset);
+  stats_ = {};
+  stats_.assigned = m.assigned.count;
+  procs_.resize(job_->processes);
+  spdlog::debug("slave {}: job {} frame {}: pixels {}..{}", opts_.name, m.job, m.frame, m.assigned.first,
+                m.assigned.first + m.assigned.count);
+}
+
+void SlaveCore::on(double now, const FrameEnd& m) {
+  if (!current(m.job, m.frame)) return;
+  flush_results();
+  stats_.idle_s = std::max(0.0, (now - frame_->started) - stats_.busy_s);
+  const BrickSet& bricks = job_->dataset->bricks;
+  stats_.bricks_held = bricks.held();
+  FrameStats out{m.job, m.frame, id(), stats_, {}};
+  for (BrickId b = 0; b < bricks.capacity(); ++b)
+    if (bricks.find(b)) out.bricks_held.push_back(b);
+  send(kMaster, std::move(out));
+  frame_.reset();
+  procs_.clear();
+}
+
+void SlaveCore::on(double, const VoxelRequest& m) {
+  Dataset* ds = db_.find(m.dataset);
+  std::shared_ptr<const Brick> b = ds ? ds->bricks.get(m.brick) : nullptr;
+  if (b) {
+    // MOVE hands the brick over only if no ray of ours read it this frame.
+    const bool move = m.mode == static_cast<std::uint8_t>(RequestMode::Move) && current(m.job, m.frame) &&
+                      db_.movable(m.brick);
+    VoxelData d = to_voxel_data(*b, m.dataset);
+    d.job = m.job;
+    d.frame = m.frame;
+    d.moved = move;
+    d.sender = id();
+    if (move) {
+      ds->bricks.erase(m.brick);
+      stats_.bricks_moved_out++;
+    } else {
+      stats_.bricks_copied_out++;
+    }
+    stats_.voxel_requests_served++;
+    send(m.origin, std::move(d));
+    return;
+  }
+  // Not here: pass it on away from where it came, or to the master at the end of the chain.
+  stats_.voxel_requests_forwarded++;
+  std::optional<SlaveId> onward;
+  if (m.from == neighbour(-1)) onward = neighbour(+1);
+  else if (m.from == neighbour(+1)) onward = neighbour(-1);
+  VoxelRequest fwd = m;
+  fwd.from = id();
+  send(onward.value_or(kMaster), std::move(fwd));
+}
+
+void SlaveCore::on(double, const VoxelData& m) {
+  Dataset* ds = db_.find(m.dataset);
+  if (!ds) return;
+  try {
+    ds->bricks.put(from_voxel_data(m, ds->meta));
+  } catch (const ProtocolError& e) {
+    spdlog::warn("slave {}: brick {} from {} dropped: {}", opts_.name, m.brick, m.sender, e.what());
+    return;
+  }
+  stats_.bytes_received += m.data.size();
+  if (m.sender == kMaster) stats_.bricks_from_master++;
+  db_.clear_requested(m.brick);
+}
+
+void SlaveCore::on(double, const HelpOffer& m) {
+  int side = 0;
+  if (m.from == neighbour(-1)) side = -1;
+  else if (m.from == neighbour(+1)) side = +1;
+  if (!current(m.job, m.frame) || side == 0) {
+    send(m.from, HelpReply{m.job, m.frame, id(), false, {}});
+    return;
+  }
+  Frame& f = *frame_;
+  const std::uint32_t remaining = f.remaining();
+  if (remaining < std::max<std::uint32_t>(job_->limit, 2)) {
+    f.refused_to[side_index(side)] = true;
+    send(m.from, HelpReply{m.job, m.frame, id(), false, {}});
+    return;
+  }
+  // Half of Pixels_Remaining, the half nearest the helper.
+  const std::uint32_t half = remaining / 2;
+  PixelRange given;
+  if (side < 0) {
+    given = {f.next, half};
+    f.next += half;
+  } else {
+    given = {f.end - half, half};
+    f.end -= half;
+  }
+  stats_.pixels_given += half;
+  send(m.from, HelpReply{m.job, m.frame, id(), true, given});
+}
+
+void SlaveCore::on(double, const HelpReply& m) {
+  if (!current(m.job, m.frame) || !frame_->waiting_reply) return;
+  Frame& f = *frame_;
+  f.waiting_reply = false;
+  const int side = m.from == neighbour(-1) ? -1 : (m.from == neighbour(+1) ? +1 : 0);
+  if (side == 0) return;
+  if (!m.accept) {
+    f.refused_by[side_index(side)] = true;
+    stats_.help_offers_refused++;
+    return;
+  }
+  const auto pixels = std::uint64_t{job_->width} * job_->height;
+  if (m.pixels.count == 0 || std::uint64_t{m.pixels.first} + m.pixels.count > pixels || f.remaining() != 0) {
+    spdlog::warn("slave {}: job {} frame {}: help reply from {} with a bad range dropped", opts_.name, m.job, m.frame,
+                 m.from);
+    return;
+  }
+  stats_.help_offers_accepted++;
+  stats_.pixels_received += m.pixels.count;
+  f.next = m.pixels.first;
+  f.end = m.pixels.first + m.pixels.count;
+  f.help.push_back({m.pixels, m.from});
+  notify_if_worth_it();
+}
+
+void SlaveCore::on(double, const NotifyWork& m) {
+  if (!current(m.job, m.frame)) return;
+  if (m.from == neighbour(-1)) frame_->refused_by[0] = false;
+  if (m.from == neighbour(+1)) frame_->refused_by[1] = false;
+}
+
+void SlaveCore::notify_if_worth_it() {
+  Frame& f = *frame_;
+  if (f.remaining() <= job_->limit) return;
+  for (int side : {-1, +1}) {
+    auto& owed = f.refused_to[side_index(side)];
+    if (owed && neighbour(side)) {
+      send(*neighbour(side), NotifyWork{job_->id, f.number, id()});
+      stats_.notify_work_sent++;
+      owed = false;
+    }
+  }
+}
+
+void SlaveCore::request_brick(double now, BrickId brick, std::uint32_t pixel) {
+  Frame& f = *frame_;
+  // Own pixels ask the most promising neighbour in MOVE mode: the up one for
+  // the upper half of the range, else the down one. Pixels taken on as help
+  // ask their giver, in COPY mode.
+  RequestMode mode = RequestMode::Move;
+  std::optional<SlaveId> to;
+  const auto help = std::find_if(f.help.begin(), f.help.end(), [&](const Frame::HelpRange& h) {
+    return pixel >= h.pixels.first && pixel < h.pixels.first + h.pixels.count;
+  });
+  if (help != f.help.end()) {
+    mode = RequestMode::Copy;
+    to = help->giver;
+  } else {
+    const bool upper = pixel < f.assigned.first + f.assigned.count / 2;
+    to = upper ? neighbour(-1) : neighbour(+1);
+    if (!to) to = upper ? neighbour(+1) : neighbour(-1);
+  }
+  db_.mark_requested(brick, now);
+  stats_.voxel_requests_sent++;
+  send(to.value_or(kMaster), VoxelRequest{job_->id, f.number, job_->dataset->meta.content_hash, brick,
+                                          static_cast<std::uint8_t>(mode), id(), id()});
+}
+
+std::uint64_t SlaveCore::run_round(double now) {
+  now_ = now;
+  if (!frame_) return 0;
+  Frame& f = *frame_;
+  ProcessHost host{
+      [&](std::uint32_t& pixel) {
+        if (f.next >= f.end) return false;
+        pixel = f.next++;
+        return true;
+      },
+      [&](BrickId brick, std::uint32_t pixel) { request_brick(now, brick, pixel); },
+      [&](const RayState& ray) {
+        f.results.push_back({ray.pixel, finish_ray(ray, *f.setup), ray.cost});
+        stats_.computed++;
+        stats_.cost += ray.cost;
+        stats_.samples += ray.samples;
+        stats_.samples_skipped += ray.samples_skipped;
+      }};
+  procs_.fill(host);
+  const std::uint64_t spent = procs_.resume_all(*f.setup, db_, job_->dataset->bricks, opts_.budget, host);
+  idle_actions();
+  return spent;
+}
+
+bool SlaveCore::runnable() const {
+  if (!frame_) return false;
+  if (frame_->remaining() > 0) return true;
+  return procs_.runnable(job_->dataset->bricks);
+}
+
+void SlaveCore::flush_results() {
+  Frame& f = *frame_;
+  if (f.results.empty()) return;
+  std::sort(f.results.begin(), f.results.end(), [](const auto& a, const auto& b) { return a.pixel < b.pixel; });
+  ComputationResult r{job_->id, f.number, id(), {}, {}, {}};
+  r.colors.resize(f.results.size() * sizeof(PixelColor));
+  r.weights.resize(f.results.size() * sizeof(std::uint32_t));
+  for (std::size_t i = 0; i < f.results.size(); ++i) {
+    const auto& d = f.results[i];
+    if (!r.ranges.empty() && r.ranges.back().first + r.ranges.back().count == d.pixel) r.ranges.back().count++;
+    else r.ranges.push_back({d.pixel, 1});
+    std::memcpy(r.colors.data() + i * sizeof(PixelColor), &d.color, sizeof(PixelColor));
+    std::memcpy(r.weights.data() + i * sizeof(std::uint32_t), &d.cost, sizeof(std::uint32_t));
+  }
+  f.results.clear();
+  send(kMaster, std::move(r));
+}
+
+void SlaveCore::idle_actions() {
+  Frame& f = *frame_;
+  if (f.remaining() > 0 || procs_.running() > 0) return;
+  // Appendix A: all our pixels are done: send them, then offer help, up first.
+  flush_results();
+  if (f.waiting_reply) return;
+  for (int side : {-1, +1}) {
+    const auto n = neighbour(side);
+    if (!n || f.refused_by[side_index(side)]) continue;
+    f.waiting_reply = true;
+    f.offer_sent_at = now_;
+    stats_.help_offers_sent++;
+    send(*n, HelpOffer{job_->id, f.number, id()});
+    return;
+  }
+}
+
+void SlaveCore::tick(double now) {
+  now_ = now;
+  if (now - last_to_master_ >= opts_.heartbeat_s) send(kMaster, Heartbeat{});
+  if (!frame_) return;
+  // A request that was lost (or a chain that is slow) falls back to the master.
+  for (const auto& [brick, asked] : db_.outstanding()) {
+    if (now - asked < opts_.request_timeout_s) continue;
+    db_.mark_requested(brick, now);
+    send(kMaster, VoxelRequest{job_->id, frame_->number, job_->dataset->meta.content_hash, brick,
+                               static_cast<std::uint8_t>(RequestMode::Copy), id(), id()});
+  }
+  if (frame_->waiting_reply && now - frame_->offer_sent_at > kHelpReplyTimeout) {
+    frame_->waiting_reply = false;  // the neighbour may be gone; try the other side
+    idle_actions();
+  }
+}
+
+double SlaveCore::next_wakeup() const {
+  double t = last_to_master_ + opts_.heartbeat_s;
+  if (frame_) {
+    for (const auto& [brick, asked] : db_.outstanding()) t = std::min(t, asked + opts_.request_timeout_s);
+    if (frame_->waiting_reply) t = std::min(t, frame_->offer_sent_at + kHelpReplyTimeout);
+  }
+  return t;
+}
+
+void SlaveCore::add_busy_time(double seconds) {
+  if (frame_) stats_.busy_s += seconds;
+}
+
+}  // namespace vrc::slave

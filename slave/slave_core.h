@@ -1,0 +1,96 @@
+// The slave as a state machine without I/O (DESIGN.md, invariant 3). The
+// daemon's zmq_poll loop and the multi-node tests drive the same code: they
+// hand it messages and the time, let it run rounds of its ray processes, and
+// send what it puts in its outbox.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "brick_database.h"
+#include "common/frame_setup.h"
+#include "proto/messages.h"
+#include "ray_processes.h"
+
+namespace vrc::slave {
+
+struct SlaveOptions {
+  std::string name = "slave";
+  std::string endpoint;              // where neighbours reach this slave
+  std::uint32_t processes = 40;      // Number_Of_Processes (the master's job setup may override)
+  std::uint32_t budget = 256;        // cost units a process runs per turn
+  double heartbeat_s = 1.0;
+  double request_timeout_s = 3.0;    // then ask the master, which always has the data
+};
+
+struct Send {
+  proto::SlaveId to;  // a slave id, or proto::kMaster
+  proto::Message msg;
+};
+
+class SlaveCore {
+ public:
+  explicit SlaveCore(SlaveOptions opts);
+  ~SlaveCore();
+
+  // Says Hello to the master (again, after a reconnect).
+  void start(double now);
+  void handle(double now, proto::Message msg);
+  // Resumes every running process once; returns the cost units spent.
+  std::uint64_t run_round(double now);
+  bool runnable() const;
+  // Heartbeats and request time-outs.
+  void tick(double now);
+  double next_wakeup() const;
+  void add_busy_time(double seconds);
+  std::vector<Send> take_outbox();
+
+  // For the driver, tests and logs.
+  bool registered() const { return id_.has_value(); }
+  proto::SlaveId id() const { return id_.value_or(0); }
+  const std::string& name() const { return opts_.name; }
+  std::string peer_endpoint(proto::SlaveId id) const;
+  const proto::SlaveFrameStats& stats() const { return stats_; }
+  const Dataset* dataset(std::uint64_t hash);
+  std::uint32_t pixels_remaining() const;
+  bool in_frame() const { return frame_ != nullptr; }
+
+ private:
+  struct Job;
+  struct Frame;
+  void on(double now, const proto::Welcome& m);
+  void on(double now, const proto::JobSetup& m);
+  void on(double now, const proto::NewComputation& m);
+  void on(double now, const proto::FrameEnd& m);
+  void on(double now, const proto::VoxelRequest& m);
+  void on(double now, const proto::VoxelData& m);
+  void on(double now, const proto::HelpOffer& m);
+  void on(double now, const proto::HelpReply& m);
+  void on(double now, const proto::NotifyWork& m);
+  template <class M>
+  void on(double, const M&) {}  // messages a slave does not take are dropped
+
+  bool current(proto::JobId job, std::uint32_t frame) const;
+  void send(proto::SlaveId to, proto::Message m);
+  void request_brick(double now, BrickId brick, std::uint32_t pixel);
+  void flush_results();
+  void idle_actions();
+  void notify_if_worth_it();
+  std::optional<proto::SlaveId> neighbour(int side) const;  // side -1: up, +1: down
+
+  SlaveOptions opts_;
+  std::optional<proto::SlaveId> id_;
+  BrickDatabase db_;
+  std::unique_ptr<Job> job_;
+  std::unique_ptr<Frame> frame_;
+  RayProcesses procs_;
+  proto::SlaveFrameStats stats_;
+  std::vector<Send> outbox_;
+  double last_to_master_ = -1e300;
+  double now_ = 0;
+};
+
+}  // namespace vrc::slave

@@ -1,0 +1,50 @@
+// Jobs and reference images for the cluster tests.
+#pragma once
+
+#include <cstring>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "common/render_image.h"
+#include "common/synthetic_volumes.h"
+#include "proto/convert.h"
+
+namespace vrc::test {
+
+inline proto::SubmitJob orbit_job(const std::string& volume, const std::string& tf_preset, std::uint32_t w,
+                                  std::uint32_t h, std::vector<double> azimuths, double elevation = 15.0) {
+  proto::SubmitJob j;
+  j.volume = volume;
+  j.tf_json = to_json(load_transfer_function(tf_preset)).dump();
+  j.settings = proto::to_msg(RenderSettings{});
+  j.width = w;
+  j.height = h;
+  j.elevation_deg = elevation;
+  j.azimuths_deg = std::move(azimuths);
+  return j;
+}
+
+// vrc render of the same frame in one process: the bytes every cluster frame must equal.
+inline std::vector<PixelColor> reference_frame(const BrickedVolume& vol, const proto::SubmitJob& j, std::size_t frame) {
+  OrbitSpec o;
+  o.up_axis = proto::from_msg(j.up_axis);
+  o.azimuth_deg = j.azimuths_deg[frame];
+  o.elevation_deg = j.elevation_deg;
+  o.distance = j.distance;
+  o.fov_deg = j.fov_deg;
+  const Camera cam = orbit_camera(vol.meta, o, static_cast<double>(j.width) / j.height);
+  const FrameSetup f(vol.meta, parse_transfer_function(nlohmann::json::parse(j.tf_json), "tf"),
+                     proto::from_msg(j.settings), cam, static_cast<int>(j.width), static_cast<int>(j.height));
+  return render_image(f, vol.bricks, 2).pixels;
+}
+
+inline bool same_colors(const std::vector<char>& wire, const std::vector<PixelColor>& ref) {
+  return wire.size() == ref.size() * sizeof(PixelColor) && std::memcmp(wire.data(), ref.data(), wire.size()) == 0;
+}
+
+inline std::shared_ptr<const BrickedVolume> shared_phantom(std::int64_t n, int brick) {
+  return std::make_shared<const BrickedVolume>(make_bricks(shepp_logan_volume(n), brick));
+}
+
+}  // namespace vrc::test

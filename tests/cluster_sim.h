@@ -1,0 +1,199 @@
+// A deterministic multi-node harness: the real master and slave state
+// machines, no sockets, a virtual clock. Slaves compute at a fixed rate of
+// cost units per second; every message takes a latency (plus optional
+// jitter, which reorders them) and travels encoded and decoded through the
+// real codec. A step cap guarantees the run ends.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <queue>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "master/master_core.h"
+#include "proto/codec.h"
+#include "slave/slave_core.h"
+
+namespace vrc::test {
+
+struct SimOptions {
+  double latency_s = 0.002;
+  double jitter_s = 0.0;             // uniform extra delay: reorders messages
+  double rate = 2e6;                 // cost units per second per slave
+  std::uint32_t processes = 40;
+  std::uint32_t minimum_cooperate_limit = 10;
+  std::uint32_t budget = 256;
+  std::vector<double> slowdown;      // per slave: divides its rate (1: normal)
+  std::uint64_t seed = 1;
+  std::uint64_t step_cap = 20'000'000;
+  double time_cap_s = 600.0;  // virtual seconds
+};
+
+class ClusterSim {
+ public:
+  ClusterSim(int slaves, SimOptions opt, master::VolumeLoader loader) : opt_(std::move(opt)) {
+    master::MasterOptions mo;
+    mo.processes = opt_.processes;
+    mo.minimum_cooperate_limit = opt_.minimum_cooperate_limit;
+    for (int i = 0; i < slaves; ++i) mo.slave_order.push_back("s" + std::to_string(i));
+    master_ = std::make_unique<master::MasterCore>(mo, std::move(loader));
+    rng_.seed(opt_.seed);
+    for (int i = 0; i < slaves; ++i) {
+      slave::SlaveOptions so;
+      so.name = "s" + std::to_string(i);
+      so.endpoint = "sim://" + so.name;
+      so.budget = opt_.budget;
+      nodes_.push_back({std::make_unique<slave::SlaveCore>(so), 0.0});
+      nodes_.back().core->start(0.0);
+      route_slave(i, 0.0);
+    }
+  }
+
+  // Waits for every slave to register, then sends the job as a client would.
+  void submit(const proto::SubmitJob& job) {
+    run([](ClusterSim& s) { return s.master().order().size() == s.nodes_.size(); });
+    post(now_, kMasterNode, "client", job);
+  }
+
+  // Runs until nothing is left to do or `until(this)` holds; false if the step cap was hit.
+  bool run(const std::function<bool(ClusterSim&)>& until = nullptr) {
+    for (std::uint64_t steps = 0; steps < opt_.step_cap; ++steps) {
+      if (until && until(*this)) return true;
+      double t = std::numeric_limits<double>::infinity();
+      if (!queue_.empty()) t = queue_.top().at;
+      for (auto& n : nodes_)
+        if (n.core->runnable()) t = std::min(t, std::max(n.free_at, now_));
+      if (job_finished()) return true;
+      if (t == std::numeric_limits<double>::infinity()) {
+        // Only timers left: jump to the earliest.
+        t = master_->next_wakeup();
+        for (auto& n : nodes_) t = std::min(t, n.core->next_wakeup());
+      }
+      if (t > opt_.time_cap_s) return false;
+      now_ = std::max(now_, t);
+      step();
+    }
+    return false;
+  }
+
+  bool job_finished() const { return done_ || failed_; }
+  double now() const { return now_; }
+  master::MasterCore& master() { return *master_; }
+  slave::SlaveCore& slave(int i) { return *nodes_[static_cast<std::size_t>(i)].core; }
+  int slaves() const { return static_cast<int>(nodes_.size()); }
+
+  std::vector<proto::FrameDelivery> frames;
+  std::vector<proto::Message> to_client;
+  std::map<std::string, int> sent_by_type;  // message name -> count
+  bool done_ = false, failed_ = false;
+
+ private:
+  static constexpr int kMasterNode = -1, kClientNode = -2;
+  struct Pending {
+    double at;
+    std::uint64_t seq;
+    int dest;
+    std::string from;
+    std::string bytes;
+    bool operator>(const Pending& o) const { return at != o.at ? at > o.at : seq > o.seq; }
+  };
+  struct Node {
+    std::unique_ptr<slave::SlaveCore> core;
+    double free_at;
+  };
+
+  void post(double at, int dest, std::string from, const proto::Message& m) {
+    sent_by_type[proto::message_name(m)]++;
+    double delay = opt_.latency_s;
+    if (opt_.jitter_s > 0) delay += std::uniform_real_distribution<double>(0.0, opt_.jitter_s)(rng_);
+    // One link is one TCP connection, first in first out; only messages on
+    // different links overtake each other.
+    double& last = link_last_[{from, dest}];
+    last = std::max(last, at + delay);
+    queue_.push({last, seq_++, dest, std::move(from), proto::encode(m)});
+  }
+
+  int node_of_slave_id(proto::SlaveId id) const {
+    for (std::size_t i = 0; i < nodes_.size(); ++i)
+      if (nodes_[i].core->registered() && nodes_[i].core->id() == id) return static_cast<int>(i);
+    return kClientNode - 1;  // nowhere: the message is lost
+  }
+
+  void route_slave(int i, double at) {
+    auto& n = nodes_[static_cast<std::size_t>(i)];
+    for (auto& s : n.core->take_outbox()) {
+      const int dest = s.to == proto::kMaster ? kMasterNode : node_of_slave_id(s.to);
+      if (dest >= kMasterNode) post(at, dest, n.core->name(), s.msg);
+    }
+  }
+
+  void route_master(double at) {
+    for (auto& o : master_->take_outbox()) {
+      if (o.peer == "client") {
+        sent_by_type[proto::message_name(o.msg)]++;
+        if (auto* f = std::get_if<proto::FrameDelivery>(&o.msg)) frames.push_back(*f);
+        if (std::holds_alternative<proto::JobDone>(o.msg)) done_ = true;
+        if (std::holds_alternative<proto::JobFailed>(o.msg) || std::holds_alternative<proto::JobRejected>(o.msg)) failed_ = true;
+        to_client.push_back(std::move(o.msg));
+        continue;
+      }
+      for (std::size_t i = 0; i < nodes_.size(); ++i)
+        if (nodes_[i].core->name() == o.peer) post(at, static_cast<int>(i), "master", o.msg);
+    }
+  }
+
+  void step() {
+    // Deliver what is due; a busy slave takes its mail when its round ends.
+    while (!queue_.empty() && queue_.top().at <= now_) {
+      Pending p = queue_.top();
+      queue_.pop();
+      auto decoded = proto::decode(p.bytes);
+      if (!decoded.message) throw std::runtime_error("sim: undecodable message: " + decoded.error);
+      if (p.dest == kMasterNode) {
+        master_->handle(now_, p.from, std::move(*decoded.message));
+        route_master(now_);
+      } else {
+        auto& n = nodes_[static_cast<std::size_t>(p.dest)];
+        if (n.free_at > now_) {
+          p.at = n.free_at;
+          p.seq = seq_++;
+          queue_.push(std::move(p));
+          continue;
+        }
+        n.core->handle(now_, std::move(*decoded.message));
+        route_slave(p.dest, now_);
+      }
+    }
+    for (std::size_t i = 0; i < nodes_.size(); ++i) {
+      auto& n = nodes_[i];
+      if (n.free_at > now_) continue;
+      n.core->tick(now_);
+      if (n.core->runnable()) {
+        const double slow = i < opt_.slowdown.size() ? opt_.slowdown[i] : 1.0;
+        const std::uint64_t spent = n.core->run_round(now_);
+        const double took = (static_cast<double>(spent) + 1.0) * slow / opt_.rate;
+        n.core->add_busy_time(took);
+        n.free_at = now_ + took;
+        route_slave(static_cast<int>(i), n.free_at);
+      } else {
+        route_slave(static_cast<int>(i), now_);
+      }
+    }
+    master_->tick(now_);
+    route_master(now_);
+  }
+
+  SimOptions opt_;
+  std::unique_ptr<master::MasterCore> master_;
+  std::vector<Node> nodes_;
+  std::priority_queue<Pending, std::vector<Pending>, std::greater<>> queue_;
+  std::map<std::pair<std::string, int>, double> link_last_;
+  std::uint64_t seq_ = 0;
+  double now_ = 0;
+  std::mt19937_64 rng_;
+};
+
+}  // namespace vrc::test
