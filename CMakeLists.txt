@@ -25,6 +25,8 @@ find_package(glm REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(cppzmq REQUIRED)
 # Debian's OpenImageIO CMake package names files of optional packages
 # (opencv, the command-line tools); its pkg-config file does not.
 find_package(PkgConfig REQUIRED)

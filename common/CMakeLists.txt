@@ -15,6 +15,7 @@ add_library(vrc_common STATIC
   bricks.cpp
   camera.cpp
   classification.cpp
+  cluster_config.cpp
   frame_setup.cpp
   ray_caster.cpp
   render_image.cpp
@@ -35,7 +36,7 @@ add_library(vrc_common STATIC
 )
 target_include_directories(vrc_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(vrc_common PUBLIC glm::glm nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads
-                      PRIVATE ZLIB::ZLIB)
+                      PRIVATE ZLIB::ZLIB tomlplusplus::tomlplusplus)
 
 # Image files. OpenImageIO's headers are slow to compile and its library pulls
 # in dozens of others at start-up, so it stays in this one file, linked only by

@@ -2,3 +2,6 @@
 # same code as the daemon) and its thin zmq_poll driver.
 add_library(vrc_master_core STATIC brick_dealer.cpp frame_assembly.cpp master_core.cpp partition.cpp)
 target_link_libraries(vrc_master_core PUBLIC vrc_proto)
+
+add_executable(vrc-master main.cpp volume_store.cpp)
+target_link_libraries(vrc-master PRIVATE vrc_master_core vrc_transport CLI11::CLI11)

@@ -23,6 +23,7 @@ using namespace vrc::proto;
 struct MasterCore::Job {
   JobId id = 0;
   std::string client;
+  double submitted_at = 0;
   SubmitJob spec;
   std::shared_ptr<const BrickedVolume> volume;
   TransferFunction tf;
@@ -125,23 +126,36 @@ void MasterCore::on(double now, const std::string& peer, const SubmitJob& m) {
     send(peer, JobRejected{e.what()});
     return;
   }
-  if (order().empty()) {
-    send(peer, JobRejected{"no slaves are registered with the master"});
-    return;
-  }
   job->id = next_job_++;
+  job->submitted_at = now;
   job->client = peer;
   job->spec = m;
   spdlog::info("master: job {} accepted: {} frames of {}x{} of {}", job->id, m.azimuths_deg.size(), m.width, m.height,
                m.volume);
   send(peer, JobAccepted{job->id, static_cast<std::uint32_t>(m.azimuths_deg.size()),
-                         static_cast<std::uint32_t>(order().size())});
+                         static_cast<std::uint32_t>(std::max(order().size(), opts_.slave_order.size()))});
   queue_.push_back(std::move(job));
   if (!job_) start_next_job(now);
 }
 
 void MasterCore::start_next_job(double now) {
-  if (job_ || queue_.empty() || order().empty()) return;
+  if (job_ || queue_.empty()) return;
+  // Wait a while for every configured slave, then go with those present.
+  const auto present = order();
+  const bool all = std::all_of(opts_.slave_order.begin(), opts_.slave_order.end(), [&](const std::string& n) {
+    return std::any_of(present.begin(), present.end(), [&](const SlaveInfo* s) { return s->name == n; });
+  });
+  const bool waited = now - queue_.front()->submitted_at >= opts_.wait_for_slaves_s;
+  if (present.empty() || (!all && !waited)) {
+    if (present.empty() && waited) {
+      auto& j = *queue_.front();
+      spdlog::error("master: job {} failed: no slave registered within {:.0f} s", j.id, opts_.wait_for_slaves_s);
+      send(j.client, JobFailed{j.id, "no slave registered with the master within " +
+                                         std::to_string(static_cast<int>(opts_.wait_for_slaves_s)) + " s", 0});
+      queue_.pop_front();
+    }
+    return;
+  }
   job_ = std::move(queue_.front());
   queue_.pop_front();
   Job& j = *job_;
@@ -357,6 +371,7 @@ double MasterCore::next_wakeup() const {
   for (const auto& [id, s] : slaves_)
     if (s.alive) t = std::min(t, s.last_seen + opts_.heartbeat_ms / 1000.0 * opts_.liveness);
   if (job_ && job_->ending) t = std::min(t, job_->end_deadline);
+  if (!job_ && !queue_.empty()) t = std::min(t, queue_.front()->submitted_at + opts_.wait_for_slaves_s);
   return t;
 }
 

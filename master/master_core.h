@@ -26,6 +26,7 @@ struct MasterOptions {
   std::uint32_t minimum_cooperate_limit = 10;
   std::vector<std::string> slave_order;  // names from the config, up to down
   double frame_stats_timeout_s = 2.0;
+  double wait_for_slaves_s = 5.0;  // a job waits this long for every configured slave
   std::uint32_t max_width = 16384, max_height = 16384, max_frames = 100000;
 };
 

@@ -2,3 +2,7 @@ add_library(vrc_proto STATIC codec.cpp convert.cpp)
 target_include_directories(vrc_proto PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(vrc_proto PUBLIC MSGPACK_NO_BOOST)
 target_link_libraries(vrc_proto PUBLIC vrc_common)
+
+# ZeroMQ sockets: only the daemons and the client link this.
+add_library(vrc_transport STATIC transport.cpp)
+target_link_libraries(vrc_transport PUBLIC vrc_proto cppzmq)

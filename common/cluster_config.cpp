@@ -1,0 +1,95 @@
+#include "cluster_config.h"
+
+#include <cstdlib>
+
+#include <toml++/toml.h>
+
+namespace vrc {
+
+const SlaveEntry* ClusterConfig::slave(const std::string& name) const {
+  for (const auto& s : slaves)
+    if (s.name == name) return &s;
+  return nullptr;
+}
+
+namespace {
+
+std::uint32_t positive(std::int64_t v, const std::string& where, const char* key, std::int64_t max) {
+  if (v < 1 || v > max)
+    throw ConfigError(where + ": " + key + " must lie in 1.." + std::to_string(max) + ", not " + std::to_string(v));
+  return static_cast<std::uint32_t>(v);
+}
+
+void read_file(ClusterConfig& c, const std::string& path) {
+  toml::table t;
+  try {
+    t = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(path + ": " + std::string(e.description()) + " (line " +
+                      std::to_string(e.source().begin.line) + ")");
+  }
+  auto str = [&](const toml::node_view<toml::node>& n, const char* key, std::string& out) {
+    if (!n) return;
+    if (!n.is_string()) throw ConfigError(path + ": " + key + " must be a string");
+    out = *n.value<std::string>();
+  };
+  auto num = [&](const toml::node_view<toml::node>& n, const char* key, std::uint32_t& out, std::int64_t max) {
+    if (!n) return;
+    if (!n.is_integer()) throw ConfigError(path + ": " + key + " must be an integer");
+    out = positive(*n.value<std::int64_t>(), path, key, max);
+  };
+  str(t["master"]["endpoint"], "master.endpoint", c.master_endpoint);
+  str(t["master"]["data_root"], "master.data_root", c.data_root);
+  num(t["master"]["heartbeat_ms"], "master.heartbeat_ms", c.heartbeat_ms, 600000);
+  num(t["master"]["liveness"], "master.liveness", c.liveness, 1000);
+  if (auto w = t["master"]["wait_for_slaves_s"]) {
+    if (!w.is_number()) throw ConfigError(path + ": master.wait_for_slaves_s must be a number");
+    c.wait_for_slaves_s = *w.value<double>();
+  }
+  num(t["cluster"]["processes"], "cluster.processes", c.processes, 100000);
+  num(t["cluster"]["minimum_cooperate_limit"], "cluster.minimum_cooperate_limit", c.minimum_cooperate_limit, 1 << 30);
+  num(t["cluster"]["brick_size"], "cluster.brick_size", c.brick_size, 1024);
+  if (auto arr = t["slaves"]) {
+    if (!arr.is_array_of_tables()) throw ConfigError(path + ": [[slaves]] must be an array of tables");
+    for (const auto& node : *arr.as_array()) {
+      const toml::table& s = *node.as_table();
+      SlaveEntry e;
+      if (!s["name"].is_string() || !s["endpoint"].is_string())
+        throw ConfigError(path + ": every [[slaves]] entry needs name and endpoint strings");
+      e.name = *s["name"].value<std::string>();
+      e.endpoint = *s["endpoint"].value<std::string>();
+      if (c.slave(e.name)) throw ConfigError(path + ": slave name '" + e.name + "' appears twice");
+      c.slaves.push_back(std::move(e));
+    }
+  }
+}
+
+void from_env(ClusterConfig& c) {
+  auto env = [](const char* k) -> const char* { return std::getenv(k); };
+  auto num = [&](const char* key, std::uint32_t& out, std::int64_t max) {
+    if (const char* v = env(key)) {
+      char* end = nullptr;
+      const long long n = std::strtoll(v, &end, 10);
+      if (!*v || *end) throw ConfigError(std::string(key) + ": '" + v + "' is not an integer");
+      out = positive(n, "environment", key, max);
+    }
+  };
+  if (const char* v = env("VRC_MASTER_ENDPOINT")) c.master_endpoint = v;
+  if (const char* v = env("VRC_DATA_ROOT")) c.data_root = v;
+  num("VRC_PROCESSES", c.processes, 100000);
+  num("VRC_MINIMUM_COOPERATE_LIMIT", c.minimum_cooperate_limit, 1 << 30);
+  num("VRC_BRICK_SIZE", c.brick_size, 1024);
+  num("VRC_HEARTBEAT_MS", c.heartbeat_ms, 600000);
+  num("VRC_LIVENESS", c.liveness, 1000);
+}
+
+}  // namespace
+
+ClusterConfig load_cluster_config(const std::string& path) {
+  ClusterConfig c;
+  if (!path.empty()) read_file(c, path);
+  from_env(c);
+  return c;
+}
+
+}  // namespace vrc

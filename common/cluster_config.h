@@ -1,0 +1,42 @@
+// The cluster's config file (TOML): where the master is, the slaves in
+// neighbour order, and the tunables. Command-line flags and environment
+// variables (VRC_*) override it, so containers need no file at all.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace vrc {
+
+struct ConfigError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct SlaveEntry {
+  std::string name;
+  std::string endpoint;  // where its neighbours reach it, e.g. tcp://10.0.0.5:5561
+};
+
+struct ClusterConfig {
+  std::string master_endpoint = "tcp://127.0.0.1:5555";
+  std::string data_root = ".";        // the master loads datasets only from below here
+  std::uint32_t heartbeat_ms = 1000;
+  std::uint32_t liveness = 3;
+  std::uint32_t processes = 40;               // Number_Of_Processes per slave
+  std::uint32_t minimum_cooperate_limit = 10; // Minimum_Cooperate_Limit
+  std::uint32_t brick_size = 32;
+  double wait_for_slaves_s = 5.0;  // a job waits this long for the configured slaves
+  std::vector<SlaveEntry> slaves;
+
+  const SlaveEntry* slave(const std::string& name) const;
+};
+
+// Reads the file (empty path: defaults only), then applies VRC_MASTER_ENDPOINT,
+// VRC_DATA_ROOT, VRC_PROCESSES, VRC_MINIMUM_COOPERATE_LIMIT, VRC_BRICK_SIZE,
+// VRC_HEARTBEAT_MS, VRC_LIVENESS. Throws ConfigError naming the file and key.
+ClusterConfig load_cluster_config(const std::string& path);
+
+}  // namespace vrc

@@ -1,0 +1,84 @@
+// vrc-master: a thin zmq_poll driver around MasterCore.
+#include <csignal>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "common/cluster_config.h"
+#include "master_core.h"
+#include "proto/transport.h"
+#include "volume_store.h"
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"vrc-master: splits frames among the slaves and assembles them for clients"};
+  std::string config_path, endpoint, bind, data_root, log_level = "info";
+  app.add_option("--config", config_path, "Cluster config (TOML); VRC_* environment variables override it");
+  app.add_option("--endpoint", endpoint, "Where slaves and clients reach the master (overrides the config)");
+  app.add_option("--bind", bind, "Address to bind (default: derived from the endpoint)");
+  app.add_option("--data-root", data_root, "Datasets are loaded only from below this folder (overrides the config)");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(spdlog::level::from_str(log_level));
+
+  vrc::ClusterConfig cfg;
+  try {
+    cfg = vrc::load_cluster_config(config_path);
+  } catch (const vrc::ConfigError& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
+  if (!endpoint.empty()) cfg.master_endpoint = endpoint;
+  if (!data_root.empty()) cfg.data_root = data_root;
+  if (bind.empty()) bind = vrc::proto::bind_address(cfg.master_endpoint);
+
+  vrc::master::MasterOptions opts;
+  opts.heartbeat_ms = cfg.heartbeat_ms;
+  opts.liveness = cfg.liveness;
+  opts.processes = cfg.processes;
+  opts.minimum_cooperate_limit = cfg.minimum_cooperate_limit;
+  opts.wait_for_slaves_s = cfg.wait_for_slaves_s;
+  for (const auto& s : cfg.slaves) opts.slave_order.push_back(s.name);
+  vrc::master::VolumeStore store(cfg.data_root);
+  vrc::master::MasterCore core(opts, [&](const std::string& path, int brick) { return store.load(path, brick); });
+
+  zmq::context_t ctx;
+  zmq::socket_t router(ctx, zmq::socket_type::router);
+  vrc::proto::no_drop(router);
+
+  try {
+    router.bind(bind);
+  } catch (const zmq::error_t& e) {
+    spdlog::error("master: cannot bind {}: {}", bind, e.what());
+    return 1;
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  spdlog::info("master: listening on {} (data root {}), expecting {} slaves", bind, cfg.data_root, cfg.slaves.size());
+
+  while (!g_stop) {
+    for (auto& o : core.take_outbox()) vrc::proto::send_routed(router, o.peer, o.msg);
+    const double now = vrc::proto::monotonic_now();
+    const long timeout_ms = static_cast<long>(std::clamp((core.next_wakeup() - now) * 1000.0, 0.0, 1000.0));
+    zmq::pollitem_t items[] = {{router.handle(), 0, ZMQ_POLLIN, 0}};
+    try {
+      zmq::poll(items, 1, std::chrono::milliseconds(timeout_ms));
+    } catch (const zmq::error_t& e) {
+      if (e.num() == EINTR) continue;
+      throw;
+    }
+    for (int i = 0; i < 1024; ++i) {
+      auto r = vrc::proto::receive(router, true);
+      if (!r) break;
+      core.handle(vrc::proto::monotonic_now(), r->peer, std::move(r->message));
+      for (auto& o : core.take_outbox()) vrc::proto::send_routed(router, o.peer, o.msg);
+    }
+    core.tick(vrc::proto::monotonic_now());
+  }
+  spdlog::info("master: stopping");
+  return 0;
+}

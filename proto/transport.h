@@ -1,0 +1,43 @@
+// ZeroMQ plumbing shared by the daemons and the client: one frame per message
+// (plus the routing id on ROUTER sockets), decoded and checked on arrival.
+#pragma once
+
+#include <chrono>
+#include <optional>
+#include <string>
+
+#include <zmq.hpp>
+
+#include "codec.h"
+
+namespace vrc::proto {
+
+// "tcp://10.1.2.3:5555" binds as is; "tcp://master:5555" (a host name, as in
+// containers) binds on every interface: "tcp://*:5555".
+std::string bind_address(const std::string& endpoint);
+
+// Our sockets queue without limit rather than drop: a frame's bricks and
+// results must all arrive, and their number is bounded by the job.
+inline void no_drop(zmq::socket_t& s) {
+  s.set(zmq::sockopt::sndhwm, 0);
+  s.set(zmq::sockopt::rcvhwm, 0);
+  s.set(zmq::sockopt::linger, 0);
+}
+
+void send_message(zmq::socket_t& s, const Message& m);
+void send_routed(zmq::socket_t& router, const std::string& peer, const Message& m);
+
+struct Received {
+  std::string peer;  // routing id, for ROUTER sockets
+  Message message;
+};
+// Non-blocking. Undecodable messages are logged (at most once a second per
+// socket kind) and skipped; nullopt when nothing is waiting.
+std::optional<Received> receive(zmq::socket_t& s, bool routed, std::size_t max_bytes = kDefaultMaxMessageBytes);
+
+// Seconds on a monotonic clock: the `now` the state machines are given.
+inline double monotonic_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace vrc::proto

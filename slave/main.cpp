@@ -1,0 +1,135 @@
+// vrc-slave: a thin zmq_poll driver around SlaveCore (DESIGN.md, invariant 2:
+// it polls with timeout 0 while a ray process can run, else until the core's
+// next timer, and never sleeps or blocks on a receive).
+#include <csignal>
+#include <map>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "common/cluster_config.h"
+#include "proto/transport.h"
+#include "slave_core.h"
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"vrc-slave: renders its share of each frame and cooperates with its neighbours"};
+  std::string config_path, name, endpoint, bind, master, log_level = "info";
+  app.add_option("--config", config_path, "Cluster config (TOML); VRC_* environment variables override it");
+  app.add_option("--name", name, "This slave's name (as listed in the config; default $VRC_SLAVE_NAME)");
+  app.add_option("--endpoint", endpoint, "Where neighbours reach this slave (default: the config's entry, $VRC_SLAVE_ENDPOINT)");
+  app.add_option("--bind", bind, "Address to bind (default: derived from --endpoint)");
+  app.add_option("--master", master, "The master's endpoint (overrides the config)");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(spdlog::level::from_str(log_level));
+
+  vrc::ClusterConfig cfg;
+  try {
+    cfg = vrc::load_cluster_config(config_path);
+  } catch (const vrc::ConfigError& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
+  if (name.empty() && std::getenv("VRC_SLAVE_NAME")) name = std::getenv("VRC_SLAVE_NAME");
+  if (endpoint.empty() && std::getenv("VRC_SLAVE_ENDPOINT")) endpoint = std::getenv("VRC_SLAVE_ENDPOINT");
+  if (name.empty()) {
+    spdlog::error("vrc-slave needs --name (or VRC_SLAVE_NAME)");
+    return 2;
+  }
+  if (endpoint.empty()) {
+    const vrc::SlaveEntry* e = cfg.slave(name);
+    if (!e) {
+      spdlog::error("slave '{}' is not in the config: give --endpoint", name);
+      return 2;
+    }
+    endpoint = e->endpoint;
+  }
+  if (!master.empty()) cfg.master_endpoint = master;
+  if (bind.empty()) bind = vrc::proto::bind_address(endpoint);
+
+  vrc::slave::SlaveOptions opts;
+  opts.name = name;
+  opts.endpoint = endpoint;
+  opts.processes = cfg.processes;
+  opts.heartbeat_s = cfg.heartbeat_ms / 1000.0;
+  vrc::slave::SlaveCore core(opts);
+
+  zmq::context_t ctx;
+  zmq::socket_t to_master(ctx, zmq::socket_type::dealer);
+  to_master.set(zmq::sockopt::routing_id, name);
+  vrc::proto::no_drop(to_master);
+
+  zmq::socket_t inbox(ctx, zmq::socket_type::router);
+  vrc::proto::no_drop(inbox);
+
+  try {
+    inbox.bind(bind);
+    to_master.connect(cfg.master_endpoint);
+  } catch (const zmq::error_t& e) {
+    spdlog::error("slave {}: cannot bind {} or reach {}: {}", name, bind, cfg.master_endpoint, e.what());
+    return 1;
+  }
+  std::map<vrc::proto::SlaveId, zmq::socket_t> peers;  // DEALERs to other slaves' inboxes, opened on first use
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  spdlog::info("slave {}: listening on {}, master {}", name, bind, cfg.master_endpoint);
+
+  auto flush = [&] {
+    for (auto& s : core.take_outbox()) {
+      if (s.to == vrc::proto::kMaster) {
+        vrc::proto::send_message(to_master, s.msg);
+        continue;
+      }
+      auto it = peers.find(s.to);
+      if (it == peers.end()) {
+        const std::string ep = core.peer_endpoint(s.to);
+        if (ep.empty()) {
+          spdlog::warn("slave {}: no endpoint for slave {}; {} dropped", name, s.to, vrc::proto::message_name(s.msg));
+          continue;
+        }
+        zmq::socket_t sock(ctx, zmq::socket_type::dealer);
+        vrc::proto::no_drop(sock);
+
+        sock.connect(ep);
+        it = peers.emplace(s.to, std::move(sock)).first;
+      }
+      vrc::proto::send_message(it->second, s.msg);
+    }
+  };
+
+  core.start(vrc::proto::monotonic_now());
+  while (!g_stop) {
+    flush();
+    const double now = vrc::proto::monotonic_now();
+    const long timeout_ms =
+        core.runnable() ? 0 : static_cast<long>(std::clamp((core.next_wakeup() - now) * 1000.0, 0.0, 1000.0));
+    zmq::pollitem_t items[] = {{to_master.handle(), 0, ZMQ_POLLIN, 0}, {inbox.handle(), 0, ZMQ_POLLIN, 0}};
+    try {
+      zmq::poll(items, 2, std::chrono::milliseconds(timeout_ms));
+    } catch (const zmq::error_t& e) {
+      if (e.num() == EINTR) continue;
+      throw;
+    }
+    // Take what has arrived (a bounded batch, so the ray processes keep running).
+    for (int i = 0; i < 256; ++i) {
+      auto a = vrc::proto::receive(to_master, false);
+      auto b = vrc::proto::receive(inbox, true);
+      if (!a && !b) break;
+      if (a) core.handle(vrc::proto::monotonic_now(), std::move(a->message));
+      if (b) core.handle(vrc::proto::monotonic_now(), std::move(b->message));
+    }
+    if (core.runnable()) {
+      const double t0 = vrc::proto::monotonic_now();
+      core.run_round(t0);
+      core.add_busy_time(vrc::proto::monotonic_now() - t0);
+    }
+    core.tick(vrc::proto::monotonic_now());
+  }
+  spdlog::info("slave {}: stopping", name);
+  return 0;
+}
