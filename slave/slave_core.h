@@ -57,6 +57,7 @@ class SlaveCore {
   const Dataset* dataset(std::uint64_t hash);
   std::uint32_t pixels_remaining() const;
   bool in_frame() const { return frame_ != nullptr; }
+  bool brick_movable(BrickId id) const { return db_.movable(id); }
 
  private:
   struct Job;

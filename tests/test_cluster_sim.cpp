@@ -3,7 +3,11 @@
 // for byte, and the paper's mechanisms must show up.
 #include <doctest/doctest.h>
 
+#include <filesystem>
+
 #include <nlohmann/json.hpp>
+
+#include "common/volume_io.h"
 
 #include "cluster_helpers.h"
 #include "cluster_sim.h"
@@ -36,4 +40,51 @@ TEST_CASE("cluster frames equal single-process renders, for several slave and pr
       for (std::size_t f = 0; f < 3; ++f) CHECK(test::same_colors(sim.frames[f].colors, refs[f]));
     }
   }
+}
+
+TEST_CASE("the paper's second run: 3 slaves, 200x200, 40 processes, limit 10, views 0, 5 and 5 degrees") {
+  const char* dir = std::getenv("VRC_DATA_DIR");
+  REQUIRE_MESSAGE(dir, "VRC_DATA_DIR is not set (ctest sets it)");
+  const std::string path = std::string(dir) + "/cranium/cranium.nhdr";
+  REQUIRE_MESSAGE(std::filesystem::exists(path), path << " is missing: run scripts/prepare-data");
+  const auto vol = std::make_shared<const BrickedVolume>(make_bricks(load_volume(path), 32));
+  const auto job = test::orbit_job("cranium", "ct-bone", 200, 200, {0.0, 5.0, 5.0}, 0.0);
+  test::SimOptions o;
+  o.processes = 40;
+  o.minimum_cooperate_limit = 10;
+  o.latency_s = 0.001;
+  test::ClusterSim sim(3, o, loader_of(vol));
+  sim.submit(job);
+  REQUIRE(sim.run());
+  REQUIRE(sim.done_);
+  REQUIRE(sim.frames.size() == 3);
+  std::vector<nlohmann::json> stats;
+  for (const auto& f : sim.frames) stats.push_back(nlohmann::json::parse(f.stats_json));
+  // Frame 1: no weights yet, so equal ranges.
+  CHECK(stats[0]["slaves"][0]["assigned"] == 13333);
+  CHECK(stats[0]["slaves"][1]["assigned"] == 13333);
+  CHECK(stats[0]["slaves"][2]["assigned"] == 13334);
+  // Frame 3 repeats frame 2's view: the weights are exact, so each slave
+  // computes (nearly) what it was assigned.
+  for (int s = 0; s < 3; ++s) {
+    const double assigned = stats[2]["slaves"][s]["assigned"], computed = stats[2]["slaves"][s]["computed"];
+    CAPTURE(s); CAPTURE(assigned); CAPTURE(computed);
+    CHECK(std::abs(computed - assigned) <= 0.02 * assigned);
+  }
+  MESSAGE("Table 1 (assigned / computed): "
+          << stats[0]["slaves"][0]["assigned"] << "/" << stats[0]["slaves"][0]["computed"] << " "
+          << stats[0]["slaves"][1]["assigned"] << "/" << stats[0]["slaves"][1]["computed"] << " "
+          << stats[0]["slaves"][2]["assigned"] << "/" << stats[0]["slaves"][2]["computed"] << " | "
+          << stats[1]["slaves"][0]["assigned"] << "/" << stats[1]["slaves"][0]["computed"] << " "
+          << stats[1]["slaves"][1]["assigned"] << "/" << stats[1]["slaves"][1]["computed"] << " "
+          << stats[1]["slaves"][2]["assigned"] << "/" << stats[1]["slaves"][2]["computed"] << " | "
+          << stats[2]["slaves"][0]["assigned"] << "/" << stats[2]["slaves"][0]["computed"] << " "
+          << stats[2]["slaves"][1]["assigned"] << "/" << stats[2]["slaves"][1]["computed"] << " "
+          << stats[2]["slaves"][2]["assigned"] << "/" << stats[2]["slaves"][2]["computed"]);
+  // Every frame is the single-process render, byte for byte.
+  for (std::size_t f = 0; f < 3; ++f) CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
+  // Frame 1 had cooperation: some slave gave pixels to a neighbour.
+  int given = 0;
+  for (int s = 0; s < 3; ++s) given += stats[0]["slaves"][s]["pixels_given"].get<int>();
+  CHECK(given > 0);
 }

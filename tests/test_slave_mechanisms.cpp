@@ -1,0 +1,199 @@
+// The paper's slave mechanisms, one at a time: slave state machines wired
+// together by hand, with the test choosing who runs and when.
+#include <doctest/doctest.h>
+
+#include <map>
+
+#include "cluster_helpers.h"
+#include "proto/codec.h"
+#include "slave/slave_core.h"
+
+using namespace vrc;
+using namespace vrc::proto;
+
+namespace {
+
+constexpr std::uint32_t kW = 32, kH = 32;
+
+// Slaves with ids 1..n in neighbour order; messages go through the real codec.
+struct MiniNet {
+  std::shared_ptr<const BrickedVolume> vol = test::shared_phantom(40, 8);
+  std::vector<std::unique_ptr<slave::SlaveCore>> cores;
+  std::vector<Message> to_master;
+  std::map<std::string, int> count;  // message name -> sent
+
+  explicit MiniNet(int n, std::uint32_t processes = 40, std::uint32_t limit = 10) {
+    JobSetup setup{7, to_msg(vol->meta), to_json(load_transfer_function("ct-skin-bone")).dump(),
+                   to_msg(RenderSettings{}), kW, kH, processes, limit};
+    for (int i = 0; i < n; ++i) {
+      slave::SlaveOptions o;
+      o.name = "s" + std::to_string(i + 1);
+      cores.push_back(std::make_unique<slave::SlaveCore>(o));
+      cores.back()->handle(0, Welcome{static_cast<SlaveId>(i + 1), 1000, 3});
+      cores.back()->handle(0, setup);
+    }
+    drain();
+  }
+  slave::SlaveCore& at(SlaveId id) { return *cores[id - 1]; }
+  std::vector<Peer> order() const {
+    std::vector<Peer> p;
+    for (std::size_t i = 0; i < cores.size(); ++i) p.push_back({static_cast<SlaveId>(i + 1), "x"});
+    return p;
+  }
+  void give(SlaveId id, BrickId b) {
+    VoxelData d = to_voxel_data(*vol->bricks.find(b), vol->meta.content_hash);
+    d.sender = kMaster;
+    at(id).handle(0, d);
+  }
+  void give_all(SlaveId id) {
+    for (BrickId b = 0; b < vol->meta.grid.brick_count(); ++b) give(id, b);
+  }
+  void start(SlaveId id, PixelRange r) {
+    OrbitSpec o;
+    o.azimuth_deg = 20;
+    at(id).handle(0, NewComputation{7, 1, to_msg(orbit_camera(vol->meta, o, 1.0)), r, order()});
+  }
+  // Delivers messages until none are left (slaves do not compute meanwhile).
+  void drain() {
+    for (bool any = true; any;) {
+      any = false;
+      for (auto& c : cores)
+        for (auto& s : c->take_outbox()) {
+          any = true;
+          count[message_name(s.msg)]++;
+          auto d = decode(encode(s.msg));
+          REQUIRE(d.message);
+          if (s.to == kMaster) to_master.push_back(std::move(*d.message));
+          else at(s.to).handle(0, std::move(*d.message));
+        }
+    }
+  }
+  void run_until_idle(SlaveId id) {
+    for (int i = 0; i < 100000 && at(id).runnable(); ++i) {
+      at(id).run_round(0);
+      drain();
+    }
+  }
+  bool holds(SlaveId id, BrickId b) { return at(id).dataset(vol->meta.content_hash)->bricks.find(b) != nullptr; }
+};
+
+template <class M>
+std::vector<M> of_type(const std::vector<Message>& ms) {
+  std::vector<M> out;
+  for (const auto& m : ms)
+    if (auto* p = std::get_if<M>(&m)) out.push_back(*p);
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("MOVE hands a brick over and leaves the holder without it; a brick read this frame is only copied") {
+  MiniNet net(2);
+  net.give_all(2);
+  net.start(2, {0, kW * kH});
+  net.run_until_idle(2);  // slave 2 renders everything: its rays read the bricks they cross
+  const BrickId read = [&] {
+    for (BrickId b = 0; b < net.vol->meta.grid.brick_count(); ++b)
+      if (!net.at(2).brick_movable(b)) return b;
+    return kNoBrick;
+  }();
+  const BrickId unread = [&] {
+    for (BrickId b = 0; b < net.vol->meta.grid.brick_count(); ++b)
+      if (net.at(2).brick_movable(b)) return b;
+    return kNoBrick;
+  }();
+  REQUIRE(read != kNoBrick);
+  REQUIRE(unread != kNoBrick);
+  const std::uint64_t ds = net.vol->meta.content_hash;
+  net.at(2).handle(0, VoxelRequest{7, 1, ds, unread, 0, 1, 1});
+  net.at(2).handle(0, VoxelRequest{7, 1, ds, read, 0, 1, 1});
+  auto out = net.at(2).take_outbox();
+  REQUIRE(out.size() == 2);
+  const auto& moved = std::get<VoxelData>(out[0].msg);
+  const auto& copied = std::get<VoxelData>(out[1].msg);
+  CHECK(out[0].to == 1);
+  CHECK(moved.moved);
+  CHECK_FALSE(net.holds(2, unread));
+  CHECK_FALSE(copied.moved);
+  CHECK(net.holds(2, read));
+  CHECK(net.at(2).stats().bricks_moved_out == 1);
+  CHECK(net.at(2).stats().bricks_copied_out == 1);
+  // COPY mode keeps the brick even when it is Movable.
+  const BrickId other = unread + 1 < net.vol->meta.grid.brick_count() && net.at(2).brick_movable(unread + 1) ? unread + 1 : read;
+  net.at(2).handle(0, VoxelRequest{7, 1, ds, other, 1, 1, 1});
+  CHECK_FALSE(std::get<VoxelData>(net.at(2).take_outbox().at(0).msg).moved);
+  CHECK(net.holds(2, other));
+}
+
+TEST_CASE("a slave that lacks a brick forwards the request; the far slave serves it; the chain's end asks the master") {
+  MiniNet net(3);
+  const BrickId b = 5, c = 6;
+  net.give(3, b);
+  for (SlaveId id : {1u, 2u, 3u}) net.start(id, {0, 0});
+  net.drain();
+  net.to_master.clear();
+  const std::uint64_t ds = net.vol->meta.content_hash;
+  // Slave 1 asks its down neighbour; 2 does not have it and passes it on to 3.
+  net.at(2).handle(0, VoxelRequest{7, 1, ds, b, 1, 1, 1});
+  net.drain();
+  CHECK(net.at(2).stats().voxel_requests_forwarded == 1);
+  CHECK(net.at(3).stats().voxel_requests_served == 1);
+  CHECK(net.holds(1, b));
+  CHECK(net.holds(3, b));  // COPY
+  // Nobody has c: 3 is the end of the chain, so the master gets the request.
+  net.at(2).handle(0, VoxelRequest{7, 1, ds, c, 1, 1, 1});
+  net.drain();
+  const auto to_master = of_type<VoxelRequest>(net.to_master);
+  REQUIRE(to_master.size() == 1);
+  CHECK(to_master[0].brick == c);
+  CHECK(to_master[0].origin == 1);
+}
+
+TEST_CASE("a brick is requested once however many processes wait for it") {
+  MiniNet net(1, 40);
+  net.start(1, {0, kW * kH});
+  net.to_master.clear();
+  for (int round = 0; round < 20; ++round) net.at(1).run_round(0);  // no data arrives meanwhile
+  net.drain();
+  const auto requests = of_type<VoxelRequest>(net.to_master);  // a lone slave asks the master
+  REQUIRE(requests.size() > 0);
+  std::map<BrickId, int> per_brick;
+  for (const auto& r : requests) per_brick[r.brick]++;
+  for (const auto& [brick, n] : per_brick) CHECK(n == 1);
+  // Every waiting process resumes once the bricks arrive, and the frame completes.
+  net.give_all(1);
+  net.run_until_idle(1);
+  CHECK(net.at(1).stats().computed == kW * kH);
+}
+
+TEST_CASE("a refused helper is notified when its neighbour gets work, then helps: work ripples over three slaves") {
+  MiniNet net(3, 4, 10);
+  for (SlaveId id : {1u, 2u, 3u}) net.give_all(id);
+  // 1 has nothing, 2 a few pixels (below the limit), 3 a lot.
+  net.start(1, {0, 0});
+  net.start(2, {0, 5});
+  net.start(3, {5, kW * kH - 5});
+  net.drain();
+  // 1 offered help to 2, which refused: too little left.
+  CHECK(net.at(1).stats().help_offers_sent == 1);
+  CHECK(net.at(1).stats().help_offers_refused == 1);
+  // 2 finishes, is refused by 1 (idle), offers to 3, is given half of 3's
+  // pixels, and so tells 1 there is work; 1 offers again and is given half of that.
+  net.run_until_idle(2);
+  CHECK(net.at(2).stats().notify_work_sent >= 1);
+  CHECK(net.at(2).stats().help_offers_accepted >= 1);
+  CHECK(net.at(1).stats().help_offers_sent >= 2);
+  CHECK(net.at(1).stats().help_offers_accepted >= 1);
+  CHECK(net.at(1).stats().pixels_received > 0);
+  for (SlaveId id : {1u, 2u, 3u}) net.run_until_idle(id);
+  // Slave 1 computed pixels of slave 3's range, two hops away.
+  std::uint32_t from_3 = 0;
+  for (const auto& r : of_type<ComputationResult>(net.to_master))
+    if (r.from == 1)
+      for (const auto& range : r.ranges)
+        for (std::uint32_t p = range.first; p < range.first + range.count; ++p) from_3 += p >= 5;
+  CHECK(from_3 > 0);
+  std::uint32_t total = 0;
+  for (SlaveId id : {1u, 2u, 3u}) total += net.at(id).stats().computed;
+  CHECK(total == kW * kH);
+}
