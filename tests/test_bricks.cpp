@@ -1,0 +1,71 @@
+#include <doctest/doctest.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+
+#include "common/bricks.h"
+#include "common/image_write.h"
+#include "common/synthetic_volumes.h"
+#include "common/volume_io.h"
+
+using namespace vrc;
+
+TEST_CASE("a loaded volume costs about 1.3x its raw bytes: the real CT in 32^3 bricks") {
+  const char* dir = std::getenv("VRC_DATA_DIR");
+  REQUIRE(dir);
+  const std::string path = std::string(dir) + "/cranium/cranium.nhdr";
+  REQUIRE_MESSAGE(std::filesystem::exists(path), path << " is missing: run scripts/prepare-data");
+  Volume v = load_volume(path);
+  const std::size_t raw = v.byte_size();
+  const BrickedVolume b = make_bricks(std::move(v), 32);
+  CHECK(v.voxels.empty());  // the raw buffer is freed once bricked
+  const double ratio = static_cast<double>(b.bricks.held_bytes()) / static_cast<double>(raw);
+  MESSAGE("bricks / raw bytes = " << ratio);
+  CHECK(ratio <= 1.32);
+  const std::size_t meta = b.meta.block_ranges.size() * sizeof(BrickRange) + b.meta.ranges.size() * sizeof(BrickRange);
+  CHECK(meta < raw / 50);
+}
+
+TEST_CASE("bricks carry ghost voxels clamped at the volume's edge, and ranges cover their blocks") {
+  Volume v = function_volume({10, 7, 5}, {1, 1, 1}, ScalarType::Int16, [](auto i, auto j, auto k) { return i + 10 * j + 100 * k; });
+  const Volume copy = v;
+  const BrickedVolume b = make_bricks(std::move(v), 4);
+  const BrickGrid& g = b.meta.grid;
+  CHECK(g.brick_count() == 3u * 2u * 1u);  // 9, 6 and 4 cells
+  for (BrickId id = 0; id < g.brick_count(); ++id) {
+    const Brick& br = *b.bricks.find(id);
+    for (std::int64_t z = 0; z < br.size[2]; ++z)
+      for (std::int64_t y = 0; y < br.size[1]; ++y)
+        for (std::int64_t x = 0; x < br.size[0]; ++x) {
+          const auto gx = std::clamp<std::int64_t>(br.origin[0] + x, 0, 9);
+          const auto gy = std::clamp<std::int64_t>(br.origin[1] + y, 0, 6);
+          const auto gz = std::clamp<std::int64_t>(br.origin[2] + z, 0, 4);
+          std::int16_t val;
+          std::memcpy(&val, br.data.data() + 2 * (x + br.size[0] * (y + br.size[1] * z)), 2);
+          REQUIRE(val == copy.value_at(gx, gy, gz));
+        }
+  }
+  CHECK(b.meta.ranges[0].min == 0);
+  for (const auto& r : b.meta.block_ranges) CHECK(r.min <= r.max);
+}
+
+TEST_CASE("images: PNG rounds to 8 bits, EXR keeps floats, weights darken with cost") {
+  Image img;
+  img.width = 2;
+  img.height = 1;
+  img.pixels = {{0.0f, 0.5f, 1.0f, 1.0f}, {2.0f, -1.0f, 0.25f, 0.5f}};
+  const auto dir = std::filesystem::temp_directory_path();
+  const std::string png = (dir / "vrc_test.png").string(), exr = (dir / "vrc_test.exr").string();
+  write_color_image(png, img);
+  write_color_image(exr, img);
+  int w, h;
+  const auto rgb = read_rgb8(png, &w, &h);
+  CHECK(w == 2);
+  CHECK(rgb == std::vector<std::uint8_t>{0, 128, 255, 255, 0, 64});
+  CHECK(std::filesystem::file_size(exr) > 0);
+  write_weight_image(png, 2, 1, {10, 40});
+  const auto grey = read_rgb8(png, &w, &h);
+  CHECK(grey[0] > grey[3]);  // costlier is darker
+  CHECK(grey[3] == 0);
+}

@@ -1,0 +1,85 @@
+// Every inbound message is checked before use (DESIGN.md, invariant 4).
+#include <doctest/doctest.h>
+
+#include <random>
+
+#include "proto/codec.h"
+#include "proto/convert.h"
+#include "proto/transport.h"
+
+using namespace vrc::proto;
+
+TEST_CASE("every message type survives encoding") {
+  ComputationResult r{3, 2, 1, {{10, 2}, {20, 1}}, std::vector<char>(48, 'x'), std::vector<char>(12, 'y')};
+  auto d = decode(encode(r));
+  REQUIRE(d.message);
+  const auto& back = std::get<ComputationResult>(*d.message);
+  CHECK(back.ranges.size() == 2);
+  CHECK(back.ranges[1].first == 20);
+  CHECK(back.colors == r.colors);
+  Message all[] = {Hello{"a", "tcp://x:1", 40}, Welcome{}, Heartbeat{}, SubmitJob{}, JobAccepted{}, JobRejected{"no"},
+                   FrameDelivery{}, JobDone{}, JobFailed{}, JobSetup{}, NewComputation{}, FrameEnd{}, VoxelRequest{},
+                   VoxelData{}, HelpOffer{}, HelpReply{}, NotifyWork{}, ComputationResult{}, FrameStats{}, ErrorMsg{}};
+  for (const auto& m : all) {
+    auto x = decode(encode(m));
+    CAPTURE(message_name(m));
+    REQUIRE(x.message);
+    CHECK(x.message->index() == m.index());
+  }
+}
+
+TEST_CASE("malformed messages come back as errors, never as exceptions") {
+  const std::string good = encode(HelpOffer{1, 2, 3});
+  CHECK(decode("").error.size() > 0);
+  CHECK(decode("\xc1").error.size() > 0);
+  CHECK(decode(good.substr(0, good.size() - 1)).error.size() > 0);  // truncated
+  CHECK(decode(good + "x").error.find("trailing") != std::string::npos);
+  // Wrong version, unknown type, wrong field types.
+  msgpack::sbuffer b1;
+  msgpack::pack(b1, std::make_tuple(99, 14, std::make_tuple(1, 2, 3)));
+  CHECK(decode(std::string(b1.data(), b1.size())).error.find("protocol version 99") != std::string::npos);
+  msgpack::sbuffer b2;
+  msgpack::pack(b2, std::make_tuple(kProtocolVersion, 200, std::make_tuple(1)));
+  CHECK(decode(std::string(b2.data(), b2.size())).error.find("unknown message type") != std::string::npos);
+  msgpack::sbuffer b3;
+  msgpack::pack(b3, std::make_tuple(kProtocolVersion, 14, std::make_tuple("job", "frame", "from")));
+  CHECK(decode(std::string(b3.data(), b3.size())).error.find("malformed") != std::string::npos);
+  // Over the size limit.
+  CHECK(decode(good, 4).error.find("over the limit") != std::string::npos);
+  // A few bytes claiming a gigantic array do not allocate it.
+  const std::string huge("\x93\x01\x0e\xdd\xff\xff\xff\xff", 8);
+  CHECK_FALSE(decode(huge).message);
+}
+
+TEST_CASE("random and mutated bytes never crash the decoder") {
+  std::mt19937 rng(3);
+  const std::string seeds[] = {encode(VoxelRequest{1, 2, 3, 4, 0, 5, 6}), encode(ComputationResult{1, 1, 1, {{0, 1}}, std::vector<char>(16), std::vector<char>(4)}),
+                               encode(SubmitJob{})};
+  int decoded = 0;
+  for (int i = 0; i < 20000; ++i) {
+    std::string s = seeds[i % 3];
+    const int flips = 1 + static_cast<int>(rng() % 4);
+    for (int f = 0; f < flips; ++f) s[rng() % s.size()] = static_cast<char>(rng());
+    if (rng() % 4 == 0) s.resize(rng() % s.size());
+    decoded += decode(s).message.has_value();
+  }
+  CHECK(decoded < 20000);  // most mutations are refused; none threw
+}
+
+TEST_CASE("wire conversions refuse out-of-range values") {
+  CameraMsg c;
+  c.fov_deg = 200;
+  CHECK_THROWS_AS(from_msg(c), ProtocolError);
+  SettingsMsg s;
+  s.early_termination = 2;
+  CHECK_THROWS_AS(from_msg(s), ProtocolError);
+  VolumeMetaMsg m;
+  m.dims = {4, 4};
+  CHECK_THROWS_AS(from_msg(m), ProtocolError);
+}
+
+TEST_CASE("bind addresses: IPs bind as given, host names bind everywhere") {
+  CHECK(bind_address("tcp://127.0.0.1:5555") == "tcp://127.0.0.1:5555");
+  CHECK(bind_address("tcp://master:5555") == "tcp://*:5555");
+  CHECK(bind_address("ipc:///tmp/x") == "ipc:///tmp/x");
+}

@@ -1,0 +1,59 @@
+#include <doctest/doctest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "common/cluster_config.h"
+
+using namespace vrc;
+
+namespace {
+std::string write_temp(const std::string& text) {
+  const auto p = std::filesystem::temp_directory_path() / ("vrc_cfg_" + std::to_string(std::rand()) + ".toml");
+  std::ofstream(p) << text;
+  return p.string();
+}
+}  // namespace
+
+TEST_CASE("the shipped local config lists a master and three slaves in order") {
+  const char* src = std::getenv("VRC_SOURCE_DIR");
+  REQUIRE(src);
+  const ClusterConfig c = load_cluster_config(std::string(src) + "/configs/local.toml");
+  CHECK(c.master_endpoint == "tcp://127.0.0.1:5555");
+  REQUIRE(c.slaves.size() == 3);
+  CHECK(c.slaves[0].name == "slave-1");
+  CHECK(c.slaves[2].endpoint == "tcp://127.0.0.1:5563");
+  CHECK(c.processes == 40);
+  CHECK(c.minimum_cooperate_limit == 10);
+}
+
+TEST_CASE("environment variables override the file") {
+  const std::string p = write_temp("[cluster]\nprocesses = 8\n");
+  setenv("VRC_PROCESSES", "12", 1);
+  setenv("VRC_MASTER_ENDPOINT", "tcp://master:6000", 1);
+  const ClusterConfig c = load_cluster_config(p);
+  unsetenv("VRC_PROCESSES");
+  unsetenv("VRC_MASTER_ENDPOINT");
+  CHECK(c.processes == 12);
+  CHECK(c.master_endpoint == "tcp://master:6000");
+}
+
+TEST_CASE("bad configs name the file and the key") {
+  auto err = [](const std::string& text) {
+    try {
+      load_cluster_config(write_temp(text));
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  CHECK(err("[cluster]\nprocesses = 0\n").find("cluster.processes") != std::string::npos);
+  CHECK(err("[cluster]\nprocesses = \"many\"\n").find("must be an integer") != std::string::npos);
+  CHECK(err("[[slaves]]\nname = \"a\"\n").find("name and endpoint") != std::string::npos);
+  CHECK(err("[[slaves]]\nname=\"a\"\nendpoint=\"x\"\n[[slaves]]\nname=\"a\"\nendpoint=\"y\"\n").find("twice") != std::string::npos);
+  CHECK(err("this is not toml").find("line") != std::string::npos);
+  setenv("VRC_BRICK_SIZE", "abc", 1);
+  CHECK(err("").find("VRC_BRICK_SIZE") != std::string::npos);
+  unsetenv("VRC_BRICK_SIZE");
+}

@@ -1,0 +1,53 @@
+#include <doctest/doctest.h>
+
+#include <numeric>
+
+#include "master/partition.h"
+
+using namespace vrc::master;
+
+TEST_CASE("frame 1: equal contiguous ranges, the last taking the remainder") {
+  const auto r = equal_ranges(40000, 3);
+  REQUIRE(r.size() == 3);
+  CHECK(r[0].first == 0);
+  CHECK(r[0].count == 13333);
+  CHECK(r[1].first == 13333);
+  CHECK(r[1].count == 13333);
+  CHECK(r[2].first == 26666);
+  CHECK(r[2].count == 13334);
+  const auto tiny = equal_ranges(2, 5);  // more slaves than pixels
+  std::uint32_t total = 0;
+  for (auto x : tiny) total += x.count;
+  CHECK(total == 2);
+}
+
+TEST_CASE("later frames: ranges of equal previous-frame weight") {
+  // The first half of the pixels costs three times the second half.
+  std::vector<std::uint32_t> w(1000, 1);
+  for (int i = 0; i < 500; ++i) w[i] = 3;
+  const auto r = weighted_ranges(w, 2);
+  REQUIRE(r.size() == 2);
+  CHECK(r[0].first == 0);
+  CHECK(r[0].count == 333);  // 333 * 3 = 999, half of 2000 is 1000
+  CHECK(r[1].first + r[1].count == 1000);
+  for (std::size_t k : {1u, 3u, 7u}) {
+    const auto rk = weighted_ranges(w, k);
+    std::uint32_t next = 0;
+    for (auto x : rk) {
+      CHECK(x.first == next);
+      CHECK(x.count > 0);
+      next += x.count;
+    }
+    CHECK(next == 1000);
+  }
+}
+
+TEST_CASE("weighted ranges keep every slave busy even when one pixel holds all the weight") {
+  std::vector<std::uint32_t> w(10, 0);
+  w[9] = 100;
+  const auto r = weighted_ranges(w, 4);
+  for (auto x : r) CHECK(x.count >= 1);
+  CHECK(r.back().first + r.back().count == 10);
+  const auto zero = weighted_ranges(std::vector<std::uint32_t>(9, 0), 3);  // no weights: equal split
+  CHECK(zero[0].count == 3);
+}
