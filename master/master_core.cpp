@@ -274,6 +274,7 @@ nlohmann::json to_json(const SlaveFrameStats& s) {
           {"bricks_copied_out", s.bricks_copied_out},
           {"bricks_from_master", s.bricks_from_master},
           {"bytes_received", s.bytes_received},
+          {"bytes_from_master", s.bytes_from_master},
           {"bricks_held", s.bricks_held},
           {"samples", s.samples},
           {"samples_skipped", s.samples_skipped}};

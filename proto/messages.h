@@ -217,10 +217,11 @@ struct SlaveFrameStats {
   std::uint64_t bytes_received = 0;
   std::uint32_t bricks_held = 0;
   std::uint64_t samples = 0, samples_skipped = 0;
+  std::uint64_t bytes_from_master = 0;  // of bytes_received
   MSGPACK_DEFINE(assigned, computed, cost, busy_s, idle_s, help_offers_sent, help_offers_accepted,
                  help_offers_refused, pixels_given, pixels_received, notify_work_sent, voxel_requests_sent,
                  voxel_requests_forwarded, voxel_requests_served, bricks_moved_out, bricks_copied_out,
-                 bricks_from_master, bytes_received, bricks_held, samples, samples_skipped)
+                 bricks_from_master, bytes_received, bricks_held, samples, samples_skipped, bytes_from_master)
 };
 struct FrameStats {
   JobId job = 0;

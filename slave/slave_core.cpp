@@ -216,7 +216,10 @@ void SlaveCore::on(double, const VoxelData& m) {
     return;
   }
   stats_.bytes_received += m.data.size();
-  if (m.sender == kMaster) stats_.bricks_from_master++;
+  if (m.sender == kMaster) {
+    stats_.bricks_from_master++;
+    stats_.bytes_from_master += m.data.size();
+  }
   db_.clear_requested(m.brick);
 }
 
