@@ -40,6 +40,10 @@ void write_json(const std::string& path, const nlohmann::json& j) {
 }
 
 void RenderCommand::run() const {
+  // Refuse an unwritable destination before the work, not after it.
+  const auto parent = std::filesystem::absolute(out).parent_path();
+  if (orbit_frames == 0 && !std::filesystem::is_directory(parent))
+    throw std::runtime_error(out + ": folder " + parent.string() + " does not exist");
   const TransferFunction tf = opt.load_tf();
   const BrickedVolume vol = opt.load();
   const bool orbit = orbit_frames > 0;
