@@ -19,25 +19,12 @@ std::size_t BrickSet::held_bytes() const {
 
 namespace {
 
-template <class T>
-float stored_float(const std::byte* p) {
-  T v;
-  std::memcpy(&v, p, sizeof v);
-  return static_cast<float>(v);
-}
-
 float stored_as_float(ScalarType t, const std::byte* p) {
-  switch (t) {
-    case ScalarType::Int8: return stored_float<std::int8_t>(p);
-    case ScalarType::UInt8: return stored_float<std::uint8_t>(p);
-    case ScalarType::Int16: return stored_float<std::int16_t>(p);
-    case ScalarType::UInt16: return stored_float<std::uint16_t>(p);
-    case ScalarType::Int32: return stored_float<std::int32_t>(p);
-    case ScalarType::UInt32: return stored_float<std::uint32_t>(p);
-    case ScalarType::Float32: return stored_float<float>(p);
-    case ScalarType::Float64: return stored_float<double>(p);
-  }
-  return 0.0f;
+  return with_scalar_type(t, [&](auto zero) {
+    decltype(zero) x;
+    std::memcpy(&x, p, sizeof x);
+    return static_cast<float>(x);
+  });
 }
 
 // FNV-1a, 64 bit: cheap, stable across machines and releases.

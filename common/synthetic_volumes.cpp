@@ -6,25 +6,14 @@
 namespace vrc {
 
 namespace {
-template <class T>
-void store(std::byte* p, double v) {
-  T t;
-  if constexpr (std::is_integral_v<T>) t = static_cast<T>(std::llround(v));
-  else t = static_cast<T>(v);
-  std::memcpy(p, &t, sizeof t);
-}
-
 void store_as(ScalarType type, std::byte* p, double v) {
-  switch (type) {
-    case ScalarType::Int8: store<std::int8_t>(p, v); break;
-    case ScalarType::UInt8: store<std::uint8_t>(p, v); break;
-    case ScalarType::Int16: store<std::int16_t>(p, v); break;
-    case ScalarType::UInt16: store<std::uint16_t>(p, v); break;
-    case ScalarType::Int32: store<std::int32_t>(p, v); break;
-    case ScalarType::UInt32: store<std::uint32_t>(p, v); break;
-    case ScalarType::Float32: store<float>(p, v); break;
-    case ScalarType::Float64: store<double>(p, v); break;
-  }
+  with_scalar_type(type, [&](auto zero) {
+    using T = decltype(zero);
+    T t;
+    if constexpr (std::is_integral_v<T>) t = static_cast<T>(std::llround(v));
+    else t = static_cast<T>(v);
+    std::memcpy(p, &t, sizeof t);
+  });
 }
 }  // namespace
 

@@ -8,13 +8,7 @@
 namespace vrc {
 
 std::size_t scalar_size(ScalarType t) {
-  switch (t) {
-    case ScalarType::Int8: case ScalarType::UInt8: return 1;
-    case ScalarType::Int16: case ScalarType::UInt16: return 2;
-    case ScalarType::Int32: case ScalarType::UInt32: case ScalarType::Float32: return 4;
-    case ScalarType::Float64: return 8;
-  }
-  return 1;
+  return with_scalar_type(t, [](auto v) { return sizeof v; });
 }
 
 std::string_view scalar_name(ScalarType t) {
@@ -57,26 +51,12 @@ bool parse_scalar_name(std::string_view s, ScalarType& out) {
 }
 
 namespace {
-template <class T>
-T load_as(const std::byte* p) {
-  T v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-
 double stored_at(const Volume& v, std::size_t index) {
-  const std::byte* p = v.voxels.data() + index * scalar_size(v.type);
-  switch (v.type) {
-    case ScalarType::Int8: return load_as<std::int8_t>(p);
-    case ScalarType::UInt8: return load_as<std::uint8_t>(p);
-    case ScalarType::Int16: return load_as<std::int16_t>(p);
-    case ScalarType::UInt16: return load_as<std::uint16_t>(p);
-    case ScalarType::Int32: return load_as<std::int32_t>(p);
-    case ScalarType::UInt32: return load_as<std::uint32_t>(p);
-    case ScalarType::Float32: return load_as<float>(p);
-    case ScalarType::Float64: return load_as<double>(p);
-  }
-  return 0.0;
+  return with_scalar_type(v.type, [&](auto zero) {
+    decltype(zero) x;
+    std::memcpy(&x, v.voxels.data() + index * sizeof x, sizeof x);
+    return static_cast<double>(x);
+  });
 }
 }  // namespace
 

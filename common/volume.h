@@ -16,6 +16,22 @@ namespace vrc {
 
 enum class ScalarType : std::uint8_t { Int8, UInt8, Int16, UInt16, Int32, UInt32, Float32, Float64 };
 
+// Calls f(T{}) with T the C++ type of t: the one place that maps the enum to types.
+template <class F>
+decltype(auto) with_scalar_type(ScalarType t, F&& f) {
+  switch (t) {
+    case ScalarType::Int8: return f(std::int8_t{});
+    case ScalarType::UInt8: return f(std::uint8_t{});
+    case ScalarType::Int16: return f(std::int16_t{});
+    case ScalarType::UInt16: return f(std::uint16_t{});
+    case ScalarType::Int32: return f(std::int32_t{});
+    case ScalarType::UInt32: return f(std::uint32_t{});
+    case ScalarType::Float32: return f(float{});
+    case ScalarType::Float64: break;
+  }
+  return f(double{});
+}
+
 std::size_t scalar_size(ScalarType t);
 std::string_view scalar_name(ScalarType t);  // "int16", "float32", ...
 // Accepts our names and the common aliases of NRRD/MetaImage ("short", "MET_SHORT", ...).

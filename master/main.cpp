@@ -1,37 +1,24 @@
 // vrc-master: a thin zmq_poll driver around MasterCore.
-#include <csignal>
-
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
-#include "common/cluster_config.h"
 #include "master_core.h"
+#include "proto/daemon.h"
 #include "proto/transport.h"
 #include "volume_store.h"
 
-namespace {
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
-}  // namespace
-
 int main(int argc, char** argv) {
   CLI::App app{"vrc-master: splits frames among the slaves and assembles them for clients"};
-  std::string config_path, endpoint, bind, data_root, log_level = "info";
-  app.add_option("--config", config_path, "Cluster config (TOML); VRC_* environment variables override it");
+  vrc::proto::DaemonFlags flags;
+  flags.add_to(app);
+  std::string endpoint, bind, data_root;
   app.add_option("--endpoint", endpoint, "Where slaves and clients reach the master (overrides the config)");
   app.add_option("--bind", bind, "Address to bind (default: derived from the endpoint)");
   app.add_option("--data-root", data_root, "Datasets are loaded only from below this folder (overrides the config)");
-  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
-  spdlog::set_level(spdlog::level::from_str(log_level));
-
-  vrc::ClusterConfig cfg;
-  try {
-    cfg = vrc::load_cluster_config(config_path);
-  } catch (const vrc::ConfigError& e) {
-    spdlog::error("{}", e.what());
-    return 2;
-  }
+  auto loaded = vrc::proto::start_daemon(flags);
+  if (!loaded) return 2;
+  vrc::ClusterConfig& cfg = *loaded;
   if (!endpoint.empty()) cfg.master_endpoint = endpoint;
   if (!data_root.empty()) cfg.data_root = data_root;
   if (bind.empty()) bind = vrc::proto::bind_address(cfg.master_endpoint);
@@ -56,21 +43,14 @@ int main(int argc, char** argv) {
     spdlog::error("master: cannot bind {}: {}", bind, e.what());
     return 1;
   }
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
   spdlog::info("master: listening on {} (data root {}), expecting {} slaves", bind, cfg.data_root, cfg.slaves.size());
 
-  while (!g_stop) {
+  while (!vrc::proto::stop_requested()) {
     for (auto& o : core.take_outbox()) vrc::proto::send_routed(router, o.peer, o.msg);
     const double now = vrc::proto::monotonic_now();
     const long timeout_ms = static_cast<long>(std::clamp((core.next_wakeup() - now) * 1000.0, 0.0, 1000.0));
     zmq::pollitem_t items[] = {{router.handle(), 0, ZMQ_POLLIN, 0}};
-    try {
-      zmq::poll(items, 1, std::chrono::milliseconds(timeout_ms));
-    } catch (const zmq::error_t& e) {
-      if (e.num() == EINTR) continue;
-      throw;
-    }
+    if (!vrc::proto::poll_input(items, 1, timeout_ms)) continue;
     for (int i = 0; i < 1024; ++i) {
       auto r = vrc::proto::receive(router, true);
       if (!r) break;

@@ -1,40 +1,28 @@
 // vrc-slave: a thin zmq_poll driver around SlaveCore (DESIGN.md, invariant 2:
 // it polls with timeout 0 while a ray process can run, else until the core's
 // next timer, and never sleeps or blocks on a receive).
-#include <csignal>
 #include <map>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
-#include "common/cluster_config.h"
+#include "proto/daemon.h"
 #include "proto/transport.h"
 #include "slave_core.h"
 
-namespace {
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
-}  // namespace
-
 int main(int argc, char** argv) {
   CLI::App app{"vrc-slave: renders its share of each frame and cooperates with its neighbours"};
-  std::string config_path, name, endpoint, bind, master, log_level = "info";
-  app.add_option("--config", config_path, "Cluster config (TOML); VRC_* environment variables override it");
+  vrc::proto::DaemonFlags flags;
+  flags.add_to(app);
+  std::string name, endpoint, bind, master;
   app.add_option("--name", name, "This slave's name (as listed in the config; default $VRC_SLAVE_NAME)");
   app.add_option("--endpoint", endpoint, "Where neighbours reach this slave (default: the config's entry, $VRC_SLAVE_ENDPOINT)");
   app.add_option("--bind", bind, "Address to bind (default: derived from --endpoint)");
   app.add_option("--master", master, "The master's endpoint (overrides the config)");
-  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
-  spdlog::set_level(spdlog::level::from_str(log_level));
-
-  vrc::ClusterConfig cfg;
-  try {
-    cfg = vrc::load_cluster_config(config_path);
-  } catch (const vrc::ConfigError& e) {
-    spdlog::error("{}", e.what());
-    return 2;
-  }
+  auto loaded = vrc::proto::start_daemon(flags);
+  if (!loaded) return 2;
+  vrc::ClusterConfig& cfg = *loaded;
   if (name.empty() && std::getenv("VRC_SLAVE_NAME")) name = std::getenv("VRC_SLAVE_NAME");
   if (endpoint.empty() && std::getenv("VRC_SLAVE_ENDPOINT")) endpoint = std::getenv("VRC_SLAVE_ENDPOINT");
   if (name.empty()) {
@@ -75,8 +63,6 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::map<vrc::proto::SlaveId, zmq::socket_t> peers;  // DEALERs to other slaves' inboxes, opened on first use
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
   spdlog::info("slave {}: listening on {}, master {}", name, bind, cfg.master_endpoint);
 
   auto flush = [&] {
@@ -103,18 +89,13 @@ int main(int argc, char** argv) {
   };
 
   core.start(vrc::proto::monotonic_now());
-  while (!g_stop) {
+  while (!vrc::proto::stop_requested()) {
     flush();
     const double now = vrc::proto::monotonic_now();
     const long timeout_ms =
         core.runnable() ? 0 : static_cast<long>(std::clamp((core.next_wakeup() - now) * 1000.0, 0.0, 1000.0));
     zmq::pollitem_t items[] = {{to_master.handle(), 0, ZMQ_POLLIN, 0}, {inbox.handle(), 0, ZMQ_POLLIN, 0}};
-    try {
-      zmq::poll(items, 2, std::chrono::milliseconds(timeout_ms));
-    } catch (const zmq::error_t& e) {
-      if (e.num() == EINTR) continue;
-      throw;
-    }
+    if (!vrc::proto::poll_input(items, 2, timeout_ms)) continue;
     // Take what has arrived (a bounded batch, so the ray processes keep running).
     for (int i = 0; i < 256; ++i) {
       auto a = vrc::proto::receive(to_master, false);

@@ -1,0 +1,44 @@
+#include "daemon.h"
+
+#include <csignal>
+
+#include <spdlog/spdlog.h>
+
+namespace vrc::proto {
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+}  // namespace
+
+void DaemonFlags::add_to(CLI::App& app) {
+  app.add_option("--config", config_path, "Cluster config (TOML); VRC_* environment variables override it");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->capture_default_str()
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+}
+
+std::optional<ClusterConfig> start_daemon(const DaemonFlags& flags) {
+  spdlog::set_level(spdlog::level::from_str(flags.log_level));
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    return load_cluster_config(flags.config_path);
+  } catch (const ConfigError& e) {
+    spdlog::error("{}", e.what());
+    return std::nullopt;
+  }
+}
+
+bool stop_requested() { return g_stop != 0; }
+
+bool poll_input(zmq::pollitem_t* items, int count, long timeout_ms) {
+  try {
+    zmq::poll(items, static_cast<std::size_t>(count), std::chrono::milliseconds(timeout_ms));
+    return true;
+  } catch (const zmq::error_t& e) {
+    if (e.num() == EINTR) return false;
+    throw;
+  }
+}
+
+}  // namespace vrc::proto

@@ -1,0 +1,28 @@
+// What both daemons' main() share: the common flags, the config, stopping on
+// SIGINT/SIGTERM, and a poll that a signal interrupts cleanly.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <zmq.hpp>
+
+#include "common/cluster_config.h"
+
+namespace vrc::proto {
+
+struct DaemonFlags {
+  std::string config_path;
+  std::string log_level = "info";
+  void add_to(CLI::App& app);
+};
+
+// Sets the log level and loads the config; logs the error and returns nullopt if it is bad.
+std::optional<ClusterConfig> start_daemon(const DaemonFlags& flags);
+
+bool stop_requested();
+// Waits at most timeout_ms for input; false if a signal cut it short.
+bool poll_input(zmq::pollitem_t* items, int count, long timeout_ms);
+
+}  // namespace vrc::proto
