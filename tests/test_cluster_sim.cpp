@@ -88,3 +88,25 @@ TEST_CASE("the paper's second run: 3 slaves, 200x200, 40 processes, limit 10, vi
   for (int s = 0; s < 3; ++s) given += stats[0]["slaves"][s]["pixels_given"].get<int>();
   CHECK(given > 0);
 }
+
+TEST_CASE("slaves keep their bricks across jobs on the same dataset: the second job deals nothing") {
+  const auto vol = test::shared_phantom(40, 8);
+  const auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0.0, 10.0});
+  test::ClusterSim sim(3, test::SimOptions{}, loader_of(vol));
+  sim.submit(job);
+  REQUIRE(sim.run());
+  REQUIRE(sim.done_);
+  const auto first = nlohmann::json::parse(sim.frames[0].stats_json);
+  CHECK(first["bricks_dealt"].get<int>() > 0);
+  sim.done_ = false;
+  sim.frames.clear();
+  sim.submit(job);
+  REQUIRE(sim.run());
+  REQUIRE(sim.done_);
+  const auto again = nlohmann::json::parse(sim.frames[0].stats_json);
+  CHECK(again["bricks_dealt"] == 0);
+  int from_master = 0;
+  for (const auto& s : again["slaves"]) from_master += s["bricks_from_master"].get<int>();
+  CHECK(from_master == 0);
+  CHECK(test::same_colors(sim.frames[0].colors, test::reference_frame(*vol, job, 0)));
+}
