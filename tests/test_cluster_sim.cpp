@@ -110,3 +110,14 @@ TEST_CASE("slaves keep their bricks across jobs on the same dataset: the second 
   CHECK(from_master == 0);
   CHECK(test::same_colors(sim.frames[0].colors, test::reference_frame(*vol, job, 0)));
 }
+
+TEST_CASE("more slaves and processes than pixels") {
+  const auto vol = test::shared_phantom(24, 8);
+  const auto job = test::orbit_job("phantom", "ct-skin-bone", 3, 2, {0.0, 30.0});
+  test::ClusterSim sim(8, test::SimOptions{}, loader_of(vol));
+  sim.submit(job);
+  REQUIRE(sim.run());
+  REQUIRE(sim.done_);
+  REQUIRE(sim.frames.size() == 2);
+  for (std::size_t f = 0; f < 2; ++f) CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
+}
