@@ -33,3 +33,14 @@ std::uint32_t FrameAssembly::computed_by(std::uint8_t position) const {
 }
 
 }  // namespace vrc::master
+
+namespace vrc::master {
+
+proto::PixelRange FrameAssembly::missing_span() const {
+  const auto first = std::find(owners_.begin(), owners_.end(), 0);
+  if (first == owners_.end()) return {0, 0};
+  const auto last = std::find(owners_.rbegin(), owners_.rend(), 0).base();
+  return {static_cast<std::uint32_t>(first - owners_.begin()), static_cast<std::uint32_t>(last - first)};
+}
+
+}  // namespace vrc::master

@@ -21,6 +21,8 @@ class FrameAssembly {
   bool complete() const { return received_ == colors_.size(); }
   std::uint32_t received() const { return received_; }
   std::uint32_t computed_by(std::uint8_t position) const;
+  // The smallest range holding every pixel not yet received (count 0 when complete).
+  proto::PixelRange missing_span() const;
 
   const std::vector<PixelColor>& colors() const { return colors_; }
   const std::vector<std::uint32_t>& weights() const { return weights_; }

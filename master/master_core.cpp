@@ -28,7 +28,10 @@ struct MasterCore::Job {
   std::shared_ptr<const BrickedVolume> volume;
   TransferFunction tf;
   RenderSettings settings;
-  std::vector<SlaveId> slaves;  // neighbour order, fixed for the job
+  std::set<SlaveId> set_up;     // slaves that have this job's JobSetup
+  std::vector<SlaveId> slaves;  // this frame's slaves in neighbour order (owners and stats use these positions)
+  std::set<SlaveId> lost;       // ... of which lost during the frame
+  std::uint32_t reissued = 0;   // pixels handed out again this frame
   std::uint32_t frame = 0;      // 1-based; 0 before the first
   Camera camera;
   std::unique_ptr<FrameSetup> setup;
@@ -80,7 +83,13 @@ int MasterCore::position_in_job(SlaveId id) const {
 }
 
 void MasterCore::handle(double now, const std::string& peer, Message msg) {
-  if (SlaveInfo* s = slave_by_peer(peer)) s->last_seen = now;  // any message counts as a heartbeat
+  if (SlaveInfo* s = slave_by_peer(peer)) {
+    s->last_seen = now;  // any message counts as a heartbeat
+    if (!s->alive) {
+      s->alive = true;  // back (say, after SIGSTOP): it rejoins the order from the next frame
+      spdlog::info("master: slave {} ({}) is back", s->name, s->id);
+    }
+  }
   std::visit([&](const auto& m) { on(now, peer, m); }, msg);
 }
 
@@ -94,6 +103,7 @@ void MasterCore::on(double now, const std::string& peer, const Hello& m) {
     s->id = id;
     s->name = m.name;
   }
+  if (job_) job_->set_up.erase(s->id);  // a (re)started slave knows no job yet
   s->peer = peer;
   s->endpoint = m.endpoint;
   s->processes = m.processes;
@@ -145,7 +155,7 @@ void MasterCore::start_next_job(double now) {
   const bool all = std::all_of(opts_.slave_order.begin(), opts_.slave_order.end(), [&](const std::string& n) {
     return std::any_of(present.begin(), present.end(), [&](const SlaveInfo* s) { return s->name == n; });
   });
-  const bool waited = now - queue_.front()->submitted_at >= opts_.wait_for_slaves_s;
+  const bool waited = now >= queue_.front()->submitted_at + opts_.wait_for_slaves_s;
   if (present.empty() || (!all && !waited)) {
     if (present.empty() && waited) {
       auto& j = *queue_.front();
@@ -158,18 +168,27 @@ void MasterCore::start_next_job(double now) {
   }
   job_ = std::move(queue_.front());
   queue_.pop_front();
-  Job& j = *job_;
-  for (const SlaveInfo* s : order()) j.slaves.push_back(s->id);
-  if (j.slaves.size() > 255) j.slaves.resize(255);  // owners travel as one byte per pixel
-  const VolumeMeta& meta = j.volume->meta;
-  JobSetup setup{j.id, to_msg(meta), j.spec.tf_json, j.spec.settings, j.spec.width, j.spec.height,
-                 opts_.processes, opts_.minimum_cooperate_limit};
-  for (SlaveId id : j.slaves) send(slave_by_id(id)->peer, setup);
   start_frame(now);
 }
 
 void MasterCore::start_frame(double now) {
   Job& j = *job_;
+  // The order is taken afresh each frame: slaves that joined come in, lost ones drop out.
+  j.slaves.clear();
+  j.lost.clear();
+  j.reissued = 0;
+  for (const SlaveInfo* s : order()) j.slaves.push_back(s->id);
+  if (j.slaves.size() > 255) j.slaves.resize(255);  // owners travel as one byte per pixel
+  if (j.slaves.empty()) {
+    fail_job("no slave is alive");
+    start_next_job(now);
+    return;
+  }
+  for (SlaveId id : j.slaves) {
+    if (!j.set_up.insert(id).second) continue;
+    send(slave_by_id(id)->peer, JobSetup{j.id, to_msg(j.volume->meta), j.spec.tf_json, j.spec.settings, j.spec.width,
+                                         j.spec.height, opts_.processes, opts_.minimum_cooperate_limit});
+  }
   j.frame += 1;
   const SubmitJob& s = j.spec;
   OrbitSpec orbit;
@@ -190,9 +209,6 @@ void MasterCore::start_frame(double now) {
   j.stats.clear();
   j.ending = false;
   j.frame_started = now;
-  std::vector<Peer> peers;
-  for (SlaveId id : j.slaves) peers.push_back({id, slave_by_id(id)->endpoint});
-
   if (j.frame == 1) {
     // Deal out the bricks no slave holds yet, as slabs matched to the bands.
     const std::uint64_t hash = j.volume->meta.content_hash;
@@ -216,8 +232,49 @@ void MasterCore::start_frame(double now) {
     spdlog::info("master: job {}: dealt {} bricks ({} bytes) to {} slaves", j.id, j.bricks_dealt, j.bytes_dealt,
                  j.slaves.size());
   }
+  const std::vector<Peer> peers = active_peers();
   for (std::size_t i = 0; i < j.slaves.size(); ++i)
     send(slave_by_id(j.slaves[i])->peer, NewComputation{j.id, j.frame, to_msg(j.camera), j.ranges[i], peers});
+}
+
+std::vector<Peer> MasterCore::active_peers() const {
+  std::vector<Peer> peers;
+  for (SlaveId id : job_->slaves)
+    if (!job_->lost.count(id)) peers.push_back({id, slaves_.at(id).endpoint});
+  return peers;
+}
+
+std::size_t MasterCore::reports_expected() const { return job_->slaves.size() - job_->lost.size(); }
+
+void MasterCore::lose_slave(double now, SlaveInfo& s) {
+  s.alive = false;
+  spdlog::warn("master: slave {} ({}) lost: nothing heard for {:.1f} s", s.name, s.id, now - s.last_seen);
+  if (job_) job_->set_up.erase(s.id);
+  if (!job_ || position_in_job(s.id) < 0 || job_->lost.count(s.id)) return;
+  job_->lost.insert(s.id);
+  if (!job_->ending) reissue(now);
+  else if (job_->stats.size() >= reports_expected()) deliver_frame(now);
+}
+
+void MasterCore::reissue(double now) {
+  Job& j = *job_;
+  const std::vector<Peer> peers = active_peers();
+  if (peers.empty()) {
+    fail_job("every slave of the job was lost");
+    start_next_job(now);
+    return;
+  }
+  // Whatever is still missing is handed out again, split among the slaves
+  // left; pixels that still arrive from before are simply taken (a pixel is
+  // the same wherever it was computed).
+  const PixelRange span = j.assembly->missing_span();
+  const auto parts = equal_ranges(span.count, peers.size());
+  j.reissued += span.count;
+  spdlog::warn("master: job {} frame {}: re-issuing pixels {}..{} to {} slaves", j.id, j.frame, span.first,
+               span.first + span.count, peers.size());
+  for (std::size_t i = 0; i < peers.size(); ++i)
+    send(slave_by_id(peers[i].id)->peer,
+         NewComputation{j.id, j.frame, to_msg(j.camera), {span.first + parts[i].first, parts[i].count}, peers});
 }
 
 void MasterCore::on(double now, const std::string& peer, const ComputationResult& m) {
@@ -239,19 +296,20 @@ void MasterCore::end_frame(double now) {
   Job& j = *job_;
   j.ending = true;
   j.end_deadline = now + opts_.frame_stats_timeout_s;
-  for (SlaveId id : j.slaves) send(slave_by_id(id)->peer, FrameEnd{j.id, j.frame});
+  for (const Peer& p : active_peers()) send(slave_by_id(p.id)->peer, FrameEnd{j.id, j.frame});
   j.frame_started = now - j.frame_started;  // now the frame's wall time
 }
 
 void MasterCore::on(double now, const std::string& peer, const FrameStats& m) {
   SlaveInfo* s = slave_by_peer(peer);
   if (!job_ || !s || m.job != job_->id || m.frame != job_->frame || !job_->ending || position_in_job(s->id) < 0) return;
+  if (job_->lost.count(s->id)) return;
   job_->stats[s->id] = m.stats;
   auto& held = holdings_[job_->volume->meta.content_hash][s->id];
   held.clear();
   for (auto b : m.bricks_held)
     if (b < job_->volume->meta.grid.brick_count()) held.insert(b);
-  if (job_->stats.size() == job_->slaves.size()) deliver_frame(now);
+  if (job_->stats.size() >= reports_expected()) deliver_frame(now);
 }
 
 namespace {
@@ -291,6 +349,7 @@ void MasterCore::deliver_frame(double now) {
                        {"bricks_dealt", j.frame == 1 ? j.bricks_dealt : 0},
                        {"bytes_dealt", j.frame == 1 ? j.bytes_dealt : 0},
                        {"volume_bytes", j.volume->meta.voxel_bytes()},
+                       {"pixels_reissued", j.reissued},
                        {"slaves", nlohmann::json::array()}};
   for (std::size_t i = 0; i < j.slaves.size(); ++i) {
     const SlaveInfo* s = slave_by_id(j.slaves[i]);
@@ -299,7 +358,8 @@ void MasterCore::deliver_frame(double now) {
                       {"position", i},
                       {"assigned", j.ranges[i].count},
                       {"assigned_first", j.ranges[i].first},
-                      {"computed", a.computed_by(static_cast<std::uint8_t>(i))}};
+                      {"computed", a.computed_by(static_cast<std::uint8_t>(i))},
+                      {"lost", j.lost.count(s->id) > 0}};
     if (auto it = j.stats.find(s->id); it != j.stats.end()) js.update(to_json(it->second));
     else js["stats_missing"] = true;
     stats["slaves"].push_back(std::move(js));
@@ -353,16 +413,13 @@ void MasterCore::fail_job(const std::string& reason) {
 
 void MasterCore::tick(double now) {
   const double hb = opts_.heartbeat_ms / 1000.0;
-  if (now - last_heartbeat_ >= hb) {
+  if (now >= last_heartbeat_ + hb) {
     last_heartbeat_ = now;
     for (auto& [id, s] : slaves_)
       if (s.alive) send(s.peer, Heartbeat{});
   }
   for (auto& [id, s] : slaves_)
-    if (s.alive && now - s.last_seen > hb * opts_.liveness) {
-      s.alive = false;
-      spdlog::warn("master: slave {} ({}) lost: nothing heard for {:.1f} s", s.name, id, now - s.last_seen);
-    }
+    if (s.alive && now >= s.last_seen + hb * opts_.liveness) lose_slave(now, s);
   if (job_ && job_->ending && now >= job_->end_deadline) deliver_frame(now);  // stats are late: deliver without them
   if (!job_) start_next_job(now);
 }

@@ -17,6 +17,10 @@
 #include "common/bricks.h"
 #include "proto/messages.h"
 
+namespace vrc::proto {
+struct Peer;
+}
+
 namespace vrc::master {
 
 struct MasterOptions {
@@ -79,6 +83,10 @@ class MasterCore {
   void end_frame(double now);
   void deliver_frame(double now);
   void fail_job(const std::string& reason);
+  void lose_slave(double now, SlaveInfo& s);
+  void reissue(double now);
+  std::vector<proto::Peer> active_peers() const;
+  std::size_t reports_expected() const;
 
   MasterOptions opts_;
   VolumeLoader loader_;

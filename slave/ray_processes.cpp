@@ -40,7 +40,12 @@ std::uint64_t RayProcesses::resume_all(const FrameSetup& frame, BrickDatabase& d
         if (!p.ray.done) continue;  // the next turn computes; a miss is finished already
         break;
       case Step::DataWait:
-        if (!bricks.find(p.waiting)) continue;
+        if (!bricks.find(p.waiting)) {
+          // Not here and not asked for: it came and went again (a copy dropped,
+          // a re-issue); ask once more rather than wait forever.
+          if (!db.requested(p.waiting)) host.need_brick(p.waiting, p.ray.pixel);
+          continue;
+        }
         p.waiting = kNoBrick;
         p.step = Step::Compute;
         [[fallthrough]];

@@ -145,16 +145,22 @@ void SlaveCore::on(double now, const NewComputation& m) {
     send(kMaster, ErrorMsg{"job " + std::to_string(m.job) + " frame " + std::to_string(m.frame) + ": " + e.what()});
     return;
   }
+  // The same frame again means the master re-issued work (a slave was lost):
+  // send what is done, keep the frame's Movable marks and statistics, start over.
+  const bool again = current(m.job, m.frame);
+  if (again) flush_results();
   f->number = m.frame;
   f->order = m.order;
   f->assigned = m.assigned;
   f->next = m.assigned.first;
   f->end = m.assigned.first + m.assigned.count;
-  f->started = now;
+  f->started = again ? frame_->started : now;
   frame_ = std::move(f);
-  db_.start_frame(*job_->dataset);
-  stats_ = {};
-  stats_.assigned = m.assigned.count;
+  if (!again) {
+    db_.start_frame(*job_->dataset);
+    stats_ = {};
+  }
+  stats_.assigned += m.assigned.count;
   procs_.resize(job_->processes);
   spdlog::debug("slave {}: job {} frame {}: pixels {}..{}", opts_.name, m.job, m.frame, m.assigned.first,
                 m.assigned.first + m.assigned.count);
@@ -215,6 +221,8 @@ void SlaveCore::on(double, const VoxelData& m) {
     spdlog::warn("slave {}: brick {} from {} dropped: {}", opts_.name, m.brick, m.sender, e.what());
     return;
   }
+  // A brick we asked for is one our rays are waiting to read: not Movable.
+  if (frame_ && ds == job_->dataset && db_.requested(m.brick)) db_.used()[m.brick] = 1;
   stats_.bytes_received += m.data.size();
   if (m.sender == kMaster) {
     stats_.bricks_from_master++;
@@ -346,7 +354,9 @@ std::uint64_t SlaveCore::run_round(double now) {
 
 bool SlaveCore::runnable() const {
   if (!frame_) return false;
-  if (frame_->remaining() > 0) return true;
+  // A free process could start a pixel, or a process can go on; a slave whose
+  // processes all wait for bricks is not runnable, so its loop sleeps in poll.
+  if (frame_->remaining() > 0 && procs_.running() < procs_.size()) return true;
   return procs_.runnable(job_->dataset->bricks);
 }
 
@@ -387,16 +397,16 @@ void SlaveCore::idle_actions() {
 
 void SlaveCore::tick(double now) {
   now_ = now;
-  if (now - last_to_master_ >= opts_.heartbeat_s) send(kMaster, Heartbeat{});
+  if (now >= last_to_master_ + opts_.heartbeat_s) send(kMaster, Heartbeat{});
   if (!frame_) return;
   // A request that was lost (or a chain that is slow) falls back to the master.
   for (const auto& [brick, asked] : db_.outstanding()) {
-    if (now - asked < opts_.request_timeout_s) continue;
+    if (now < asked + opts_.request_timeout_s) continue;
     db_.mark_requested(brick, now);
     send(kMaster, VoxelRequest{job_->id, frame_->number, job_->dataset->meta.content_hash, brick,
                                static_cast<std::uint8_t>(RequestMode::Copy), id(), id()});
   }
-  if (frame_->waiting_reply && now - frame_->offer_sent_at > kHelpReplyTimeout) {
+  if (frame_->waiting_reply && now >= frame_->offer_sent_at + kHelpReplyTimeout) {
     frame_->waiting_reply = false;  // the neighbour may be gone; try the other side
     idle_actions();
   }

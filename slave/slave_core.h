@@ -42,7 +42,9 @@ class SlaveCore {
   // Resumes every running process once; returns the cost units spent.
   std::uint64_t run_round(double now);
   bool runnable() const;
-  // Heartbeats and request time-outs.
+  // Heartbeats and request time-outs. Each timer fires when now >= the time
+  // next_wakeup() reported, computed by the same expression, so a driver that
+  // wakes exactly then always finds the timer due.
   void tick(double now);
   double next_wakeup() const;
   void add_busy_time(double seconds);

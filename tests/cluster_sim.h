@@ -6,6 +6,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <queue>
@@ -30,6 +31,10 @@ struct SimOptions {
   std::uint64_t seed = 1;
   std::uint64_t step_cap = 20'000'000;
   double time_cap_s = 600.0;  // virtual seconds
+  // A slave that stops dead at a moment (as under SIGKILL), or pauses (SIGSTOP) until resume_s.
+  int stop_slave = -1;
+  double stop_at_s = 0.0;
+  double resume_at_s = std::numeric_limits<double>::infinity();
 };
 
 class ClusterSim {
@@ -62,16 +67,16 @@ class ClusterSim {
   bool run(const std::function<bool(ClusterSim&)>& until = nullptr) {
     for (std::uint64_t steps = 0; steps < opt_.step_cap; ++steps) {
       if (until && until(*this)) return true;
-      double t = std::numeric_limits<double>::infinity();
-      if (!queue_.empty()) t = queue_.top().at;
-      for (auto& n : nodes_)
+      // The next event: a delivery, a slave free to run a round, or a timer.
+      double t = master_->next_wakeup();
+      if (!queue_.empty()) t = std::min(t, queue_.top().at);
+      for (std::size_t i = 0; i < nodes_.size(); ++i) {
+        auto& n = nodes_[i];
+        if (stopped(i)) continue;
+        t = std::min(t, std::max(n.core->next_wakeup(), n.free_at));  // a busy slave ticks when its round ends
         if (n.core->runnable()) t = std::min(t, std::max(n.free_at, now_));
-      if (job_finished()) return true;
-      if (t == std::numeric_limits<double>::infinity()) {
-        // Only timers left: jump to the earliest.
-        t = master_->next_wakeup();
-        for (auto& n : nodes_) t = std::min(t, n.core->next_wakeup());
       }
+      if (job_finished()) return true;
       if (t > opt_.time_cap_s) return false;
       now_ = std::max(now_, t);
       step();
@@ -80,6 +85,7 @@ class ClusterSim {
   }
 
   bool job_finished() const { return done_ || failed_; }
+  SimOptions& options() { return opt_; }
   double now() const { return now_; }
   master::MasterCore& master() { return *master_; }
   slave::SlaveCore& slave(int i) { return *nodes_[static_cast<std::size_t>(i)].core; }
@@ -145,7 +151,14 @@ class ClusterSim {
     }
   }
 
+  bool stopped(std::size_t i) const {
+    return static_cast<int>(i) == opt_.stop_slave && now_ >= opt_.stop_at_s && now_ < opt_.resume_at_s;
+  }
+
   void step() {
+    // A stopped slave's mail waits (SIGSTOP) or is lost for good (SIGKILL: it never resumes).
+    if (opt_.stop_slave >= 0 && now_ >= opt_.stop_at_s && now_ < opt_.resume_at_s)
+      nodes_[static_cast<std::size_t>(opt_.stop_slave)].free_at = std::max(nodes_[static_cast<std::size_t>(opt_.stop_slave)].free_at, opt_.resume_at_s);
     // Deliver what is due; a busy slave takes its mail when its round ends.
     while (!queue_.empty() && queue_.top().at <= now_) {
       Pending p = queue_.top();
@@ -169,7 +182,7 @@ class ClusterSim {
     }
     for (std::size_t i = 0; i < nodes_.size(); ++i) {
       auto& n = nodes_[i];
-      if (n.free_at > now_) continue;
+      if (n.free_at > now_ || stopped(i)) continue;
       n.core->tick(now_);
       if (n.core->runnable()) {
         const double slow = i < opt_.slowdown.size() ? opt_.slowdown[i] : 1.0;
