@@ -51,6 +51,14 @@ struct SlaveCore::Frame {
 namespace {
 int side_index(int side) { return side < 0 ? 0 : 1; }
 constexpr double kHelpReplyTimeout = 2.0;
+constexpr double kMaxHelloBackoff = 30.0;
+
+// Only the master sends these, so they prove it is there.
+bool from_master(const Message& m) {
+  return std::holds_alternative<Welcome>(m) || std::holds_alternative<Heartbeat>(m) ||
+         std::holds_alternative<JobSetup>(m) || std::holds_alternative<NewComputation>(m) ||
+         std::holds_alternative<FrameEnd>(m);
+}
 }  // namespace
 
 SlaveCore::SlaveCore(SlaveOptions opts) : opts_(std::move(opts)) {}
@@ -58,6 +66,7 @@ SlaveCore::~SlaveCore() = default;
 
 void SlaveCore::start(double now) {
   now_ = now;
+  last_from_master_ = now;
   send(kMaster, Hello{opts_.name, opts_.endpoint, opts_.processes});
 }
 
@@ -92,6 +101,10 @@ std::optional<SlaveId> SlaveCore::neighbour(int side) const {
 
 void SlaveCore::handle(double now, Message msg) {
   now_ = now;
+  if (from_master(msg)) {
+    last_from_master_ = now;
+    hello_backoff_ = 0;
+  }
   std::visit([&](const auto& m) { on(now, m); }, msg);
   if (frame_) idle_actions();
 }
@@ -99,6 +112,7 @@ void SlaveCore::handle(double now, Message msg) {
 void SlaveCore::on(double, const Welcome& m) {
   id_ = m.id;
   opts_.heartbeat_s = m.heartbeat_ms / 1000.0;
+  liveness_ = std::max<std::uint32_t>(1, m.liveness);
   spdlog::info("slave {}: registered with the master as slave {}", opts_.name, m.id);
 }
 
@@ -397,6 +411,12 @@ void SlaveCore::idle_actions() {
 
 void SlaveCore::tick(double now) {
   now_ = now;
+  if (now >= master_deadline()) {
+    hello_backoff_ = std::min(kMaxHelloBackoff, std::max(opts_.heartbeat_s, 2 * hello_backoff_));
+    spdlog::warn("slave {}: nothing from the master for {:.1f} s; saying hello again", opts_.name, now - last_from_master_);
+    last_from_master_ = now;
+    start(now);
+  }
   if (now >= last_to_master_ + opts_.heartbeat_s) send(kMaster, Heartbeat{});
   if (!frame_) return;
   // A request that was lost (or a chain that is slow) falls back to the master.
@@ -413,12 +433,16 @@ void SlaveCore::tick(double now) {
 }
 
 double SlaveCore::next_wakeup() const {
-  double t = last_to_master_ + opts_.heartbeat_s;
+  double t = std::min(last_to_master_ + opts_.heartbeat_s, master_deadline());
   if (frame_) {
     for (const auto& [brick, asked] : db_.outstanding()) t = std::min(t, asked + opts_.request_timeout_s);
     if (frame_->waiting_reply) t = std::min(t, frame_->offer_sent_at + kHelpReplyTimeout);
   }
   return t;
+}
+
+double SlaveCore::master_deadline() const {
+  return last_from_master_ + std::max(opts_.heartbeat_s * liveness_, hello_backoff_);
 }
 
 void SlaveCore::add_busy_time(double seconds) {

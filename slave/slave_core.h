@@ -83,6 +83,7 @@ class SlaveCore {
   void idle_actions();
   void notify_if_worth_it();
   std::optional<proto::SlaveId> neighbour(int side) const;  // side -1: up, +1: down
+  double master_deadline() const;
 
   SlaveOptions opts_;
   std::optional<proto::SlaveId> id_;
@@ -93,6 +94,11 @@ class SlaveCore {
   proto::SlaveFrameStats stats_;
   std::vector<Send> outbox_;
   double last_to_master_ = -1e300;
+  // The master's silence: past liveness heartbeats, say Hello again (it may
+  // have restarted), backing off up to kMaxHelloBackoff between tries.
+  double last_from_master_ = 0;
+  double hello_backoff_ = 0;
+  std::uint32_t liveness_ = 3;
   double now_ = 0;
 };
 

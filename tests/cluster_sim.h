@@ -44,6 +44,8 @@ class ClusterSim {
     mo.processes = opt_.processes;
     mo.minimum_cooperate_limit = opt_.minimum_cooperate_limit;
     for (int i = 0; i < slaves; ++i) mo.slave_order.push_back("s" + std::to_string(i));
+    master_options_ = mo;
+    loader_ = loader;
     master_ = std::make_unique<master::MasterCore>(mo, std::move(loader));
     rng_.seed(opt_.seed);
     for (int i = 0; i < slaves; ++i) {
@@ -86,6 +88,8 @@ class ClusterSim {
 
   bool job_finished() const { return done_ || failed_; }
   SimOptions& options() { return opt_; }
+  // A new master process in the old one's place: it knows no slave and no job.
+  void restart_master() { master_ = std::make_unique<master::MasterCore>(master_options_, loader_); }
   double now() const { return now_; }
   master::MasterCore& master() { return *master_; }
   slave::SlaveCore& slave(int i) { return *nodes_[static_cast<std::size_t>(i)].core; }
@@ -200,6 +204,8 @@ class ClusterSim {
   }
 
   SimOptions opt_;
+  master::MasterOptions master_options_;
+  master::VolumeLoader loader_;
   std::unique_ptr<master::MasterCore> master_;
   std::vector<Node> nodes_;
   std::priority_queue<Pending, std::vector<Pending>, std::greater<>> queue_;

@@ -165,3 +165,22 @@ TEST_CASE("a slave paused for seconds: its work is taken over; when it resumes, 
   CHECK(stats.back()["slaves"].size() == 3);  // back in the order
   CHECK(sim->master().order().size() == 3);
 }
+
+TEST_CASE("a restarted master is found again: the slaves say hello once it has been silent, and the next job runs") {
+  const auto vol = test::shared_phantom(40, 8);
+  const auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0.0, 5.0});
+  test::ClusterSim sim(3, test::SimOptions{}, loader_of(vol));
+  sim.submit(job);
+  REQUIRE(sim.run());
+  REQUIRE(sim.done_);
+  sim.restart_master();
+  const double restarted = sim.now();
+  REQUIRE(sim.run([](test::ClusterSim& s) { return s.master().order().size() == 3; }));
+  CHECK(sim.now() - restarted < 10.0);  // liveness (3 s) plus a heartbeat or two
+  sim.done_ = false;
+  sim.frames.clear();
+  sim.submit(job);
+  REQUIRE(sim.run());
+  REQUIRE(sim.done_);
+  CHECK(test::same_colors(sim.frames[1].colors, test::reference_frame(*vol, job, 1)));
+}
