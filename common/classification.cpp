@@ -18,7 +18,7 @@ double ClassificationTable::correct(double alpha_step, double step_mm, double ds
 }
 
 ClassificationTable::ClassificationTable(const TransferFunction& tf, double step_mm)
-    : entries_(kEntries), opaque_prefix_(kEntries + 1, 0), step_mm_(step_mm) {
+    : entries_(kEntries), alpha_(kEntries), clear_(kEntries, 0), opaque_prefix_(kEntries + 1, 0), step_mm_(step_mm) {
   double lo = tf.domain_lo(), hi = tf.domain_hi();
   if (!(hi > lo)) hi = lo + 1.0;  // one-point functions are constant; any span will do
   const double step = (hi - lo) / (kEntries - 1);
@@ -29,8 +29,12 @@ ClassificationTable::ClassificationTable(const TransferFunction& tf, double step
     const auto c = tf.color_at(v);
     entries_[i] = {static_cast<float>(c.r), static_cast<float>(c.g), static_cast<float>(c.b),
                    static_cast<float>(corrected_opacity(tf.opacity_at(v), step_mm, tf.unit_length))};
+    alpha_[i] = entries_[i].alpha;
     opaque_prefix_[i + 1] = opaque_prefix_[i] + (entries_[i].alpha > 0.0f ? 1 : 0);
   }
+  // a + f (b - a) with a and b zero (of either sign) and f >= 0 is a zero, which
+  // the ray loop's alpha <= 0 test drops like any other.
+  for (int i = 0; i + 1 < kEntries; ++i) clear_[i] = alpha_[i] == 0.0f && alpha_[i + 1] == 0.0f;
 }
 
 bool ClassificationTable::transparent(float lo, float hi) const {

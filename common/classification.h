@@ -20,24 +20,34 @@ class ClassificationTable {
   struct Entry {
     float r, g, b, alpha;  // alpha corrected for step_mm
   };
-  // The step-corrected opacity alone, as lookup(c).alpha computes it: the
-  // ray loop asks this first and reads colour only for visible samples.
-  float alpha(float c) const {
+  // Where a coordinate falls in the table: entry i and the weight f of entry i + 1.
+  struct Slot {
+    int i;
+    float f;
+  };
+  Slot slot(float c) const {
     c = c < 0.0f ? 0.0f : (c > kEntries - 1 ? static_cast<float>(kEntries - 1) : c);
     int i = static_cast<int>(c);
     if (i > kEntries - 2) i = kEntries - 2;
-    const float f = c - static_cast<float>(i);
-    return entries_[i].alpha + f * (entries_[i + 1].alpha - entries_[i].alpha);
+    return {i, c - static_cast<float>(i)};
   }
-  Entry lookup(float c) const {
-    c = c < 0.0f ? 0.0f : (c > kEntries - 1 ? static_cast<float>(kEntries - 1) : c);
-    int i = static_cast<int>(c);
-    if (i > kEntries - 2) i = kEntries - 2;
-    const float f = c - static_cast<float>(i);
-    const Entry& a = entries_[i];
-    const Entry& b = entries_[i + 1];
+  // The step-corrected opacity alone, as lookup(c).alpha computes it: the
+  // ray loop asks this first and reads colour only for visible samples. The
+  // opacities also live in their own array, a quarter of the entries' bytes,
+  // so the test that most samples end at stays in the L1 cache.
+  float alpha(Slot s) const { return alpha_[s.i] + s.f * (alpha_[s.i + 1] - alpha_[s.i]); }
+  // True if entries i and i + 1 both have opacity 0, so that alpha() is 0 in
+  // the slot whatever its weight: the ray loop can drop most transparent
+  // samples without waiting for the weight.
+  bool clear(int i) const { return clear_[i] != 0; }
+  float alpha(float c) const { return alpha(slot(c)); }
+  Entry lookup(Slot s) const {
+    const Entry& a = entries_[s.i];
+    const Entry& b = entries_[s.i + 1];
+    const float f = s.f;
     return {a.r + f * (b.r - a.r), a.g + f * (b.g - a.g), a.b + f * (b.b - a.b), a.alpha + f * (b.alpha - a.alpha)};
   }
+  Entry lookup(float c) const { return lookup(slot(c)); }
   // True if every value in [lo, hi] classifies to opacity exactly 0, as lookup() computes it.
   bool transparent(float lo, float hi) const;
   // Opacity for a segment of length ds instead of the table's step (a ray's last, shorter segment).
@@ -46,6 +56,8 @@ class ClassificationTable {
 
  private:
   std::vector<Entry> entries_;
+  std::vector<float> alpha_;        // entries_[i].alpha
+  std::vector<unsigned char> clear_;  // clear_[i]: alpha_[i] == alpha_[i + 1] == 0
   std::vector<int> opaque_prefix_;  // opaque_prefix_[i]: entries before i with alpha > 0
   float scale_ = 1.0f, bias_ = 0.0f;
   double step_mm_;

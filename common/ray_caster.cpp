@@ -1,11 +1,27 @@
 #include "ray_caster.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstring>
+#include <type_traits>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include <glm/geometric.hpp>
 
 namespace vrc {
+
+namespace {
+// std::ceil for x > 0 (a library call on baseline x86-64): the same double.
+inline double ceil_positive(double x) {
+  if (!(x < 4503599627370496.0)) return std::ceil(x);  // 2^52: from here on, x is an integer (or inf, NaN)
+  const auto i = static_cast<std::int64_t>(x);
+  return static_cast<double>(i) < x ? static_cast<double>(i + 1) : static_cast<double>(i);
+}
+}  // namespace
 
 void begin_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel) {
   ray = RayState{};
@@ -31,10 +47,12 @@ void begin_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel) {
     if (ta > tb) std::swap(ta, tb);
     t0 = std::max(t0, ta);
     t1 = std::min(t1, tb);
+    // t0 only grows and t1 only shrinks: a ray that misses stops paying here.
+    if (!(t1 - t0 > 0.0)) return;
   }
   const double length = t1 - t0;
   if (!(length > 0.0)) return;
-  const double steps = std::ceil(length / frame.step_mm);
+  const double steps = ceil_positive(length / frame.step_mm);
   ray.count = static_cast<std::uint64_t>(std::max(1.0, steps));
   ray.last_ds = length - static_cast<double>(ray.count - 1) * frame.step_mm;
   if (ray.last_ds <= 0.0) {  // rounding put the exit on a segment boundary
@@ -49,57 +67,239 @@ void begin_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel) {
 
 namespace {
 
-// The block a ray is in, and the cells it covers. At the volume's faces the
-// cover extends to infinity, because samples there are clamped into the
-// border blocks. Rays move to a neighbouring block nearly always, so the
-// cursor steps there instead of dividing.
+#if defined(__SSE2__)
+#define VRC_SSE2 1
+#else
+#define VRC_SSE2 0
+#endif
+// The per-sample helpers must be inlined into the sample loop (GCC leaves some
+// out once the loop grows big).
+#define VRC_HOT [[gnu::always_inline]] inline
+#define VRC_HOT_LAMBDA __attribute__((always_inline))
+
+// floor() for the sample loop: std::floor is a library call on baseline x86-64.
+inline std::int64_t floor_to_int(double x) {
+  const auto i = static_cast<std::int64_t>(x);
+  return static_cast<double>(i) > x ? i - 1 : i;
+}
+
+// Where a sample lies: its index-space position p, its cell floor(p) clamped
+// into the volume, and (on demand) the position's fraction within that cell.
+struct Where {
+  std::int64_t c[3];
+#if VRC_SSE2
+  __m128d pxy, cxy;  // x and y of p and of the cell, as doubles
+  double pz, cz;
+#else
+  double p[3];
+#endif
+
+  // clamp(float(p - c), 0, 1) per axis.
+  VRC_HOT void fractions(float& fx, float& fy, float& fz) const {
+#if VRC_SSE2
+    // std::clamp(v, 0, 1) is v < 0 ? 0 : (1 < v ? 1 : v): maxps(0, minps(1, v)), NaN and -0 included.
+    const __m128 f = _mm_max_ps(_mm_setzero_ps(), _mm_min_ps(_mm_set1_ps(1.0f), _mm_cvtpd_ps(_mm_sub_pd(pxy, cxy))));
+    fx = _mm_cvtss_f32(f);
+    fy = _mm_cvtss_f32(_mm_shuffle_ps(f, f, 1));
+    fz = std::clamp(static_cast<float>(pz - cz), 0.0f, 1.0f);
+#else
+    fx = std::clamp(static_cast<float>(p[0] - static_cast<double>(c[0])), 0.0f, 1.0f);
+    fy = std::clamp(static_cast<float>(p[1] - static_cast<double>(c[1])), 0.0f, 1.0f);
+    fz = std::clamp(static_cast<float>(p[2] - static_cast<double>(c[2])), 0.0f, 1.0f);
+#endif
+  }
+#if VRC_SSE2
+  // fractions() where p lies in the cell c: p - c is in [0, 1) and the clamp changes nothing.
+  VRC_HOT void fractions_inside(float& fx, float& fy, float& fz) const {
+    const __m128 f = _mm_cvtpd_ps(_mm_sub_pd(pxy, cxy));
+    fx = _mm_cvtss_f32(f);
+    fy = _mm_cvtss_f32(_mm_shuffle_ps(f, f, 1));
+    fz = static_cast<float>(pz - cz);
+  }
+#endif
+  // origin + p * spacing, in float: the sample's world position.
+  void world(const glm::dvec3& origin, const glm::dvec3& spacing, float out[3]) const {
+#if VRC_SSE2
+    const __m128 w = _mm_cvtpd_ps(_mm_add_pd(_mm_set_pd(origin.y, origin.x),
+                                             _mm_mul_pd(pxy, _mm_set_pd(spacing.y, spacing.x))));
+    out[0] = _mm_cvtss_f32(w);
+    out[1] = _mm_cvtss_f32(_mm_shuffle_ps(w, w, 1));
+    out[2] = static_cast<float>(origin.z + pz * spacing.z);
+#else
+    for (int a = 0; a < 3; ++a) out[a] = static_cast<float>(origin[a] + p[a] * spacing[a]);
+#endif
+  }
+};
+
+// A ray's samples: sample i sits at distance s(i) from the entry, at
+// index-space position entry + s * dir, in cell floor(position) clamped into
+// the volume. Every test of where a sample lies goes through here, so the
+// sample loop and the skipped-block jump agree to the bit. Along the ray the
+// cells move monotonically on every axis (each step of the arithmetic rounds
+// monotonically), so the samples inside any box of cells are consecutive.
+struct SampleWalk {
+  double e[3], d[3];
+  double step, s_last;
+  std::uint64_t count;
+  std::int64_t cmax[3];  // last cell per axis
+#if VRC_SSE2
+  __m128d exy, dxy, cmaxxy, ezz, dzz;
+
+  void init() {
+    exy = _mm_set_pd(e[1], e[0]);
+    dxy = _mm_set_pd(d[1], d[0]);
+    ezz = _mm_set1_pd(e[2]);
+    dzz = _mm_set1_pd(d[2]);
+    cmaxxy = _mm_set_pd(static_cast<double>(cmax[1]), static_cast<double>(cmax[0]));
+  }
+#else
+  void init() {}
+#endif
+
+  VRC_HOT double distance(std::uint64_t i) const {
+    // i < count < 2^63: the signed conversion gives the same double as the unsigned one, in one instruction.
+    return i + 1 == count ? s_last : (static_cast<double>(static_cast<std::int64_t>(i)) + 0.5) * step;
+  }
+  VRC_HOT Where locate(std::uint64_t i) const {
+    const double s = distance(i);
+    Where w;
+#if VRC_SSE2
+    // x and y in one register. The volume has fewer than 2^31 cells per
+    // axis and p lies within half a cell of it, so the 32-bit truncation is
+    // exact; floor and clamp then happen in double on integers, exactly.
+    w.pxy = _mm_add_pd(exy, _mm_mul_pd(_mm_set1_pd(s), dxy));
+    const __m128d t = _mm_cvtepi32_pd(_mm_cvttpd_epi32(w.pxy));
+    const __m128d fl = _mm_sub_pd(t, _mm_and_pd(_mm_cmpgt_pd(t, w.pxy), _mm_set1_pd(1.0)));
+    w.cxy = _mm_min_pd(_mm_max_pd(fl, _mm_setzero_pd()), cmaxxy);
+    const __m128i ci = _mm_cvttpd_epi32(w.cxy);
+    w.c[0] = _mm_cvtsi128_si32(ci);
+    w.c[1] = _mm_cvtsi128_si32(_mm_shuffle_epi32(ci, 1));
+    w.pz = e[2] + s * d[2];
+    w.c[2] = std::clamp<std::int64_t>(floor_to_int(w.pz), 0, cmax[2]);
+    w.cz = static_cast<double>(w.c[2]);
+#else
+    for (int a = 0; a < 3; ++a) {
+      w.p[a] = e[a] + s * d[a];
+      w.c[a] = std::clamp<std::int64_t>(floor_to_int(w.p[a]), 0, cmax[a]);
+    }
+#endif
+    return w;
+  }
+#if VRC_SSE2
+  // locate() for a sample known to lie in an interior block, where the
+  // clamps change nothing: position and cell (as doubles) only.
+  VRC_HOT Where locate_inside(std::uint64_t i) const {
+    const double s = distance(i);
+    Where w;
+    const __m128d sv = _mm_set1_pd(s);
+    w.pxy = _mm_add_pd(exy, _mm_mul_pd(sv, dxy));
+    const __m128d pzz = _mm_add_pd(ezz, _mm_mul_pd(sv, dzz));
+    const __m128d one = _mm_set1_pd(1.0);
+    const __m128d t = _mm_cvtepi32_pd(_mm_cvttpd_epi32(w.pxy));
+    w.cxy = _mm_sub_pd(t, _mm_and_pd(_mm_cmpgt_pd(t, w.pxy), one));
+    const __m128d tz = _mm_cvtepi32_pd(_mm_cvttpd_epi32(pzz));
+    w.pz = _mm_cvtsd_f64(pzz);
+    w.cz = _mm_cvtsd_f64(_mm_sub_pd(tz, _mm_and_pd(_mm_cmpgt_pd(tz, pzz), one)));
+    return w;
+  }
+#endif
+};
+
+// The grid's block and brick counts. BrickGrid derives them with divisions
+// (and block_size() with a search); a ray pays for them once, so the usual
+// power-of-two brick sizes take shifts instead. Same numbers either way.
+struct GridConsts {
+  int block = 1, block_shift = -1;  // S, and log2(S) if S is a power of two
+  int brick = 1, brick_shift = -1;  // B, and log2(B) if B is a power of two
+  int blocks[3]{}, bricks[3]{};
+  std::int64_t cells[3]{};
+
+  static bool pow2(int x) { return x > 0 && (x & (x - 1)) == 0; }
+  explicit GridConsts(const BrickGrid& g) : brick(g.brick_size) {
+    for (int a = 0; a < 3; ++a) cells[a] = g.cells(a);
+    if (pow2(brick)) {
+      brick_shift = std::countr_zero(static_cast<unsigned>(brick));
+      block = std::min(brick, 8);  // the largest divisor of a power of two up to 8
+      block_shift = std::countr_zero(static_cast<unsigned>(block));
+      for (int a = 0; a < 3; ++a) {
+        blocks[a] = static_cast<int>((cells[a] + block - 1) >> block_shift);
+        bricks[a] = static_cast<int>((cells[a] + brick - 1) >> brick_shift);
+      }
+    } else {
+      block = g.block_size();
+      if (pow2(block)) block_shift = std::countr_zero(static_cast<unsigned>(block));
+      for (int a = 0; a < 3; ++a) {
+        blocks[a] = g.blocks(a);
+        bricks[a] = g.bricks(a);
+      }
+    }
+  }
+};
+
+// The block a ray is in. Samples are clamped into the volume, so the first
+// block on an axis covers everything below it and the last everything above
+// it; for clamped cells, testing c against [b S, (b + 1) S) gives the same
+// answer. Rays move to a neighbouring block nearly always, so for a block
+// size that is not a power of two the cursor steps there instead of dividing.
 struct BlockCursor {
-  static constexpr std::int64_t kMin = std::numeric_limits<std::int64_t>::min();
-  static constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
   int size = 1;      // S
+  int shift = -1;    // log2(S) if S is a power of two (cells are >= 0: c >> shift == c / S)
   int count[3]{};    // blocks per axis
   int bc[3]{-1, -1, -1};
-  std::int64_t lo[3]{}, hi[3]{};
+  std::int64_t lo[3]{0, 0, 0};
+  std::uint64_t width = 0;  // 0 until the first move, so that contains() is false
 
-  explicit BlockCursor(const BrickGrid& g) : size(g.block_size()) {
-    for (int a = 0; a < 3; ++a) count[a] = g.blocks(a);
+  explicit BlockCursor(const GridConsts& k) : size(k.block), shift(k.block_shift) {
+    for (int a = 0; a < 3; ++a) count[a] = k.blocks[a];
   }
-  bool valid() const { return bc[0] >= 0; }
-  bool contains(const std::int64_t c[3]) const {
-    return c[0] >= lo[0] && c[0] < hi[0] && c[1] >= lo[1] && c[1] < hi[1] && c[2] >= lo[2] && c[2] < hi[2];
+  VRC_HOT bool contains(const std::int64_t c[3]) const {
+    return (static_cast<std::uint64_t>(c[0] - lo[0]) < width) & (static_cast<std::uint64_t>(c[1] - lo[1]) < width) &
+           (static_cast<std::uint64_t>(c[2] - lo[2]) < width);
   }
   std::uint32_t id() const { return static_cast<std::uint32_t>(bc[0] + count[0] * (bc[1] + count[1] * bc[2])); }
+  // No face of the block is a face of the volume, so its cells need no clamping.
+  bool interior() const {
+    return bc[0] > 0 && bc[0] < count[0] - 1 && bc[1] > 0 && bc[1] < count[1] - 1 && bc[2] > 0 &&
+           bc[2] < count[2] - 1;
+  }
   // Moves to the block holding cell c (which lies inside the volume).
-  void move_to(const std::int64_t c[3]) {
+  VRC_HOT void move_to(const std::int64_t c[3]) {
+#pragma GCC unroll 3
     for (int a = 0; a < 3; ++a) {
       int b = bc[a];
-      if (b < 0) {
+      if (shift >= 0) {
+        b = static_cast<int>(c[a] >> shift);
+      } else if (b < 0) {
         b = static_cast<int>(c[a] / size);
       } else {
         while (c[a] < std::int64_t{b} * size) --b;
         while (c[a] >= std::int64_t{b + 1} * size) ++b;
       }
       bc[a] = b;
-      lo[a] = b == 0 ? kMin : std::int64_t{b} * size;
-      hi[a] = b == count[a] - 1 ? kMax : std::int64_t{b + 1} * size;
+      lo[a] = std::int64_t{b} * size;
     }
+    width = static_cast<std::uint64_t>(size);
   }
-  // Distance along the ray at which it leaves the cover.
-  double exit_distance(const glm::dvec3& entry, const glm::dvec3& dir) const {
+  // About where along the ray it leaves the block's cover (infinity if it
+  // never does). Only an estimate: the caller checks the sample it jumps to.
+  VRC_HOT double exit_estimate(const SampleWalk& w, const double inv_d[3]) const {
     double s = std::numeric_limits<double>::infinity();
+#pragma GCC unroll 3
     for (int a = 0; a < 3; ++a) {
-      if (dir[a] > 0.0 && hi[a] != kMax)
-        s = std::min(s, (static_cast<double>(hi[a]) - entry[a]) / dir[a]);
-      else if (dir[a] < 0.0 && lo[a] != kMin)
-        s = std::min(s, (static_cast<double>(lo[a]) - entry[a]) / dir[a]);
+      if (w.d[a] > 0.0 && bc[a] != count[a] - 1)
+        s = std::min(s, (static_cast<double>(lo[a] + size) - w.e[a]) * inv_d[a]);
+      else if (w.d[a] < 0.0 && bc[a] != 0)
+        s = std::min(s, (static_cast<double>(lo[a]) - w.e[a]) * inv_d[a]);
     }
     return s;
   }
 };
 
-// The brick that holds a cell, found by stepping like the block cursor.
+// The brick that holds a cell (BrickGrid::id of its brick coordinates),
+// remembered with the brick's cell range so that it is recomputed only when
+// the ray crosses into another brick.
 struct BrickLocator {
-  const BrickGrid& g;
+  const GridConsts& k;
   std::int64_t lo[3]{1, 1, 1}, hi[3]{0, 0, 0};  // empty until the first find
   BrickId id = kNoBrick;
 
@@ -107,21 +307,14 @@ struct BrickLocator {
     if (!(c[0] >= lo[0] && c[0] < hi[0] && c[1] >= lo[1] && c[1] < hi[1] && c[2] >= lo[2] && c[2] < hi[2])) {
       int b[3];
       for (int a = 0; a < 3; ++a) {
-        b[a] = static_cast<int>(c[a] / g.brick_size);
-        lo[a] = g.cell_begin(a, b[a]);
-        hi[a] = g.cell_end(a, b[a]);
+        b[a] = static_cast<int>(k.brick_shift >= 0 ? c[a] >> k.brick_shift : c[a] / k.brick);
+        lo[a] = std::int64_t{b[a]} * k.brick;
+        hi[a] = std::min<std::int64_t>(lo[a] + k.brick, k.cells[a]);
       }
-      id = g.id(b[0], b[1], b[2]);
+      id = static_cast<BrickId>(b[0] + k.bricks[0] * (b[1] + k.bricks[1] * b[2]));
     }
     return id;
   }
-};
-
-template <class T>
-struct Voxels {
-  const T* d;
-  std::int64_t sx, sxy;
-  float at(std::int64_t i) const { return static_cast<float>(d[i]); }
 };
 
 inline float lerp(float a, float b, float t) { return a + t * (b - a); }
@@ -133,99 +326,377 @@ inline float trilinear(const float v[8], float fx, float fy, float fz) {
   return lerp(lerp(x00, x10, fy), lerp(x01, x11, fy), fz);
 }
 
-// The 8 corner values of the cell at `base`, each shifted by `off` voxels
-// (off = 0: the cell itself; the gradient takes the +-1 shifts).
+// The interpolated central differences at a cell: for each axis, the
+// trilinear blend of v(corner + 1) - v(corner - 1) over the cell's 8 corners,
+// in stored units per voxel. The corner values v are those the sample read;
+// only the 24 voxels one beyond the cell on each side are added, each read
+// once (instead of reading 16 per axis).
 template <class T>
-inline void corners(const Voxels<T>& v, std::int64_t base, std::int64_t off, float out[8]) {
-  const std::int64_t b = base + off;
-  out[0] = v.at(b);
-  out[1] = v.at(b + 1);
-  out[2] = v.at(b + v.sx);
-  out[3] = v.at(b + v.sx + 1);
-  out[4] = v.at(b + v.sxy);
-  out[5] = v.at(b + v.sxy + 1);
-  out[6] = v.at(b + v.sxy + v.sx);
-  out[7] = v.at(b + v.sxy + v.sx + 1);
+VRC_HOT void gradient(const T* q, std::int64_t sx, std::int64_t sxy, const float v[8], float fx, float fy, float fz,
+                     float out[3]) {
+  auto at = [q](std::int64_t i) { return static_cast<float>(q[i]); };
+  float d[8];
+  // x: corner (0, j, k) takes v(1, j, k) - v(-1, j, k); corner (1, j, k) takes v(2, j, k) - v(0, j, k).
+#pragma GCC unroll 4
+  for (int jk = 0; jk < 4; ++jk) {
+    const std::int64_t o = (jk & 1) * sx + (jk >> 1) * sxy;
+    d[2 * jk] = v[2 * jk + 1] - at(o - 1);
+    d[2 * jk + 1] = at(o + 2) - v[2 * jk];
+  }
+  out[0] = trilinear(d, fx, fy, fz);
+  // y: corner (i, 0, k) takes v(i, 1, k) - v(i, -1, k); corner (i, 1, k) takes v(i, 2, k) - v(i, 0, k).
+#pragma GCC unroll 4
+  for (int ik = 0; ik < 4; ++ik) {
+    const int i = ik & 1, k = ik >> 1;
+    const std::int64_t o = i + k * sxy;
+    d[4 * k + i] = v[4 * k + 2 + i] - at(o - sx);
+    d[4 * k + 2 + i] = at(o + 2 * sx) - v[4 * k + i];
+  }
+  out[1] = trilinear(d, fx, fy, fz);
+  // z: corner (i, j, 0) takes v(i, j, 1) - v(i, j, -1); corner (i, j, 1) takes v(i, j, 2) - v(i, j, 0).
+#pragma GCC unroll 4
+  for (int ij = 0; ij < 4; ++ij) {
+    const std::int64_t o = (ij & 1) + (ij >> 1) * sx;
+    d[ij] = v[4 + ij] - at(o - sxy);
+    d[4 + ij] = at(o + 2 * sxy) - v[ij];
+  }
+  out[2] = trilinear(d, fx, fy, fz);
 }
 
-// Interpolated central difference along one axis (stride), in stored units per voxel.
+// The 8 voxels of a cell (q points at its corner (0, 0, 0)) as floats, in
+// the order corner i + 2 j + 4 k, and their trilinear blend.
 template <class T>
-inline float difference(const Voxels<T>& v, std::int64_t base, std::int64_t stride, float fx, float fy, float fz) {
-  float plus[8], minus[8];
-  corners(v, base, stride, plus);
-  corners(v, base, -stride, minus);
-  float diff[8];
-  for (int i = 0; i < 8; ++i) diff[i] = plus[i] - minus[i];
-  return trilinear(diff, fx, fy, fz);
-}
+struct Cell {
+  float v[8];
+  Cell(const T* q, std::int64_t sx, std::int64_t sxy) {
+    const T* r[4] = {q, q + sx, q + sxy, q + sxy + sx};
+    for (int jk = 0; jk < 4; ++jk) {
+      v[2 * jk] = static_cast<float>(r[jk][0]);
+      v[2 * jk + 1] = static_cast<float>(r[jk][1]);
+    }
+  }
+  float blend(float fx, float fy, float fz) const { return trilinear(v, fx, fy, fz); }
+  void gradient(const T* q, std::int64_t sx, std::int64_t sxy, float fx, float fy, float fz, float out[3]) const {
+    vrc::gradient(q, sx, sxy, v, fx, fy, fz, out);
+  }
+};
+
+#if VRC_SSE2
+// 16-bit voxels, four lerps at a time. lerp is a + t (b - a) lane by lane
+// exactly as in trilinear(), and the int-to-float conversions are exact, so
+// the result is the same float to the bit.
+template <class T>
+struct Cell16 {
+  __m128 a, b;  // corners (0, j, k) and (1, j, k) for jk = 00, 10, 01, 11
+
+  static __m128i pair(const T* p) {
+    std::int32_t x;
+    std::memcpy(&x, p, sizeof x);
+    return _mm_cvtsi32_si128(x);
+  }
+  VRC_HOT Cell16(const T* q, std::int64_t sx, std::int64_t sxy) {
+    const __m128i all = _mm_unpacklo_epi64(_mm_unpacklo_epi32(pair(q), pair(q + sx)),
+                                           _mm_unpacklo_epi32(pair(q + sxy), pair(q + sxy + sx)));
+    __m128i lo, hi;  // the even (x = 0) and odd (x = 1) 16-bit lanes, widened to 32 bits
+    if constexpr (std::is_signed_v<T>) {
+      lo = _mm_srai_epi32(_mm_slli_epi32(all, 16), 16);
+      hi = _mm_srai_epi32(all, 16);
+    } else {
+      lo = _mm_and_si128(all, _mm_set1_epi32(0xffff));
+      hi = _mm_srli_epi32(all, 16);
+    }
+    a = _mm_cvtepi32_ps(lo);
+    b = _mm_cvtepi32_ps(hi);
+  }
+  VRC_HOT float blend(float fx, float fy, float fz) const {
+    const __m128 x = _mm_add_ps(a, _mm_mul_ps(_mm_set1_ps(fx), _mm_sub_ps(b, a)));  // x00 x10 x01 x11
+    const __m128 y0 = _mm_shuffle_ps(x, x, _MM_SHUFFLE(2, 0, 2, 0));                 // x00 x01
+    const __m128 y1 = _mm_shuffle_ps(x, x, _MM_SHUFFLE(3, 1, 3, 1));                 // x10 x11
+    const __m128 y = _mm_add_ps(y0, _mm_mul_ps(_mm_set1_ps(fy), _mm_sub_ps(y1, y0)));
+    return lerp(_mm_cvtss_f32(y), _mm_cvtss_f32(_mm_shuffle_ps(y, y, 1)), fz);
+  }
+  // Four 16-bit pairs (p[0], p[1]) at the given offsets from q, widened: the
+  // first elements in `first`, the second in `second`.
+  static void pairs(const T* q, std::int64_t o0, std::int64_t o1, std::int64_t o2, std::int64_t o3, __m128& first,
+                    __m128& second) {
+    const __m128i all = _mm_unpacklo_epi64(_mm_unpacklo_epi32(pair(q + o0), pair(q + o1)),
+                                           _mm_unpacklo_epi32(pair(q + o2), pair(q + o3)));
+    if constexpr (std::is_signed_v<T>) {
+      first = _mm_cvtepi32_ps(_mm_srai_epi32(_mm_slli_epi32(all, 16), 16));
+      second = _mm_cvtepi32_ps(_mm_srai_epi32(all, 16));
+    } else {
+      first = _mm_cvtepi32_ps(_mm_and_si128(all, _mm_set1_epi32(0xffff)));
+      second = _mm_cvtepi32_ps(_mm_srli_epi32(all, 16));
+    }
+  }
+  static __m128 lerp4(__m128 a, __m128 b, __m128 t) { return _mm_add_ps(a, _mm_mul_ps(t, _mm_sub_ps(b, a))); }
+
+  // The scalar gradient() with the lanes of four of its lerps in one register:
+  // every lane computes the same float from the same voxels as the scalar code.
+  // Lanes run over the corners' (j, k) = 00, 10, 01, 11 as in a and b, A holds
+  // the differences at the x = 0 corners and B at the x = 1 corners.
+  VRC_HOT void gradient(const T* q, std::int64_t sx, std::int64_t sxy, float fx, float fy, float fz,
+                        float out[3]) const {
+    __m128 lo, hi;
+    // x: A = v(1, j, k) - v(-1, j, k), B = v(2, j, k) - v(0, j, k).
+    __m128 m1, p2, unused;
+    pairs(q, -1, sx - 1, sxy - 1, sxy + sx - 1, m1, unused);  // v(-1, j, k)
+    pairs(q, 1, sx + 1, sxy + 1, sxy + sx + 1, unused, p2);   // v(2, j, k)
+    const __m128 ax = _mm_sub_ps(b, m1), bx = _mm_sub_ps(p2, a);
+    // y: for j = 0, v(i, 1, k) - v(i, -1, k); for j = 1, v(i, 2, k) - v(i, 0, k). The pairs
+    // give e(i) = v(i, -1, 0), v(i, 2, 0), v(i, -1, 1), v(i, 2, 1).
+    pairs(q, -sx, 2 * sx, sxy - sx, sxy + 2 * sx, lo, hi);
+    auto ydiff = [](__m128 c, __m128 e) {
+      const __m128 l = _mm_unpacklo_ps(c, e), h = _mm_unpackhi_ps(c, e);  // c0 e0 c1 e1, c2 e2 c3 e3
+      return _mm_sub_ps(_mm_shuffle_ps(l, h, _MM_SHUFFLE(3, 2, 3, 2)),   // c1 e1 c3 e3
+                        _mm_shuffle_ps(l, h, _MM_SHUFFLE(0, 1, 0, 1)));  // e0 c0 e2 c2
+    };
+    const __m128 ay = ydiff(a, lo), by = ydiff(b, hi);
+    // z: for k = 0, v(i, j, 1) - v(i, j, -1); for k = 1, v(i, j, 2) - v(i, j, 0). The pairs
+    // give f(i) = v(i, 0, -1), v(i, 1, -1), v(i, 0, 2), v(i, 1, 2).
+    pairs(q, -sxy, sx - sxy, 2 * sxy, 2 * sxy + sx, lo, hi);
+    auto zdiff = [](__m128 c, __m128 f) {
+      return _mm_sub_ps(_mm_shuffle_ps(c, f, _MM_SHUFFLE(3, 2, 3, 2)),  // c2 c3 f2 f3
+                        _mm_movelh_ps(f, c));                           // f0 f1 c0 c1
+    };
+    const __m128 az = zdiff(a, lo), bz = zdiff(b, hi);
+    // trilinear(): x, then y (pairs 00-10 and 01-11), then z.
+    const __m128 tx = _mm_set1_ps(fx), ty = _mm_set1_ps(fy), tz = _mm_set1_ps(fz);
+    const __m128 xx = lerp4(ax, bx, tx), xy = lerp4(ay, by, tx), xz = lerp4(az, bz, tx);
+    const __m128 yxy = lerp4(_mm_shuffle_ps(xx, xy, _MM_SHUFFLE(2, 0, 2, 0)),  // x axis lo hi, y axis lo hi
+                             _mm_shuffle_ps(xx, xy, _MM_SHUFFLE(3, 1, 3, 1)), ty);
+    const __m128 yz = lerp4(_mm_shuffle_ps(xz, xz, _MM_SHUFFLE(2, 0, 2, 0)), _mm_shuffle_ps(xz, xz, _MM_SHUFFLE(3, 1, 3, 1)),
+                            ty);
+    const __m128 g = lerp4(_mm_shuffle_ps(yxy, yz, _MM_SHUFFLE(0, 0, 2, 0)),  // lo of x, y, z
+                           _mm_shuffle_ps(yxy, yz, _MM_SHUFFLE(1, 1, 3, 1)), tz);
+    alignas(16) float r[4];
+    _mm_store_ps(r, g);
+    out[0] = r[0];
+    out[1] = r[1];
+    out[2] = r[2];
+  }
+};
+template <>
+struct Cell<std::int16_t> : Cell16<std::int16_t> {
+  using Cell16::Cell16;
+};
+template <>
+struct Cell<std::uint16_t> : Cell16<std::uint16_t> {
+  using Cell16::Cell16;
+};
+#endif
 
 struct SampleColor {
   float r, g, b;
 };
 
 // Blinn-Phong with a two-sided normal; no diffuse or specular where the
-// gradient vanishes.
-inline SampleColor shade(const FrameSetup& f, const ClassificationTable::Entry& e, const glm::vec3& grad,
-                         const glm::vec3& world_pos, const glm::vec3& view) {
-  const auto& sh = f.settings.shading;
-  const float ka = static_cast<float>(sh.ambient), kd = static_cast<float>(sh.diffuse),
-              ks = static_cast<float>(sh.specular);
-  const glm::vec3 lc(sh.light_color);
-  const float g2 = glm::dot(grad, grad);
-  float diffuse = 0.0f, specular = 0.0f;
-  if (g2 > 1e-30f) {
-    const glm::vec3 n = grad / std::sqrt(g2);
-    glm::vec3 l = glm::vec3(f.light_position) - world_pos;
-    const float l2 = glm::dot(l, l);
-    l = l2 > 0.0f ? l / std::sqrt(l2) : view;
-    glm::vec3 h = l + view;
-    const float h2 = glm::dot(h, h);
-    h = h2 > 0.0f ? h / std::sqrt(h2) : l;
-    diffuse = std::abs(glm::dot(n, l));
-    const float nh = std::min(1.0f, std::abs(glm::dot(n, h))) * static_cast<float>(f.specular_table.size() - 1);
-    const auto i = std::min(static_cast<std::size_t>(nh), f.specular_table.size() - 2);
-    specular = lerp(f.specular_table[i], f.specular_table[i + 1], nh - static_cast<float>(i));
+// gradient vanishes. This is the reference, one sample at a time.
+struct Shader {
+  float ka, kd, ks;
+  glm::vec3 lc, light, view;
+  const float* spec;
+  std::int64_t spec_last;  // specular table size - 1
+
+  Shader(const FrameSetup& f, const glm::vec3& v)
+      : ka(static_cast<float>(f.settings.shading.ambient)),
+        kd(static_cast<float>(f.settings.shading.diffuse)),
+        ks(static_cast<float>(f.settings.shading.specular)),
+        lc(f.settings.shading.light_color),
+        light(f.light_position),
+        view(v),
+        spec(f.specular_table.data()),
+        spec_last(static_cast<std::int64_t>(f.specular_table.size()) - 1) {}
+
+  SampleColor operator()(const glm::vec3& color, const glm::vec3& grad, const glm::vec3& world_pos) const {
+    const float g2 = glm::dot(grad, grad);
+    float diffuse = 0.0f, specular = 0.0f;
+    if (g2 > 1e-30f) {
+      const glm::vec3 n = grad / std::sqrt(g2);
+      glm::vec3 l = light - world_pos;
+      const float l2 = glm::dot(l, l);
+      l = l2 > 0.0f ? l / std::sqrt(l2) : view;
+      glm::vec3 h = l + view;
+      const float h2 = glm::dot(h, h);
+      h = h2 > 0.0f ? h / std::sqrt(h2) : l;
+      diffuse = std::abs(glm::dot(n, l));
+      const float nh = std::min(1.0f, std::abs(glm::dot(n, h))) * static_cast<float>(spec_last);
+      // nh is in [0, spec_last]: the signed conversion truncates as the unsigned one would.
+      const auto i = std::min(static_cast<std::int64_t>(nh), spec_last - 1);
+      specular = lerp(spec[i], spec[i + 1], nh - static_cast<float>(i));
+    }
+    const float k = ka + kd * diffuse, s = ks * specular;
+    return {std::min(1.0f, (color.r * k + s) * lc.r), std::min(1.0f, (color.g * k + s) * lc.g),
+            std::min(1.0f, (color.b * k + s) * lc.b)};
   }
-  const float k = ka + kd * diffuse, s = ks * specular;
-  return {std::min(1.0f, (e.r * k + s) * lc.r), std::min(1.0f, (e.g * k + s) * lc.g),
-          std::min(1.0f, (e.b * k + s) * lc.b)};
-}
+};
 
-// floor() for the sample loop: std::floor is a library call on baseline x86-64.
-inline std::int64_t floor_to_int(double x) {
-  const auto i = static_cast<std::int64_t>(x);
-  return static_cast<double>(i) > x ? i - 1 : i;
-}
+// Visible samples whose colour is still to be shaded. Shading does not feed
+// the opacity, so the sample loop only queues a sample's classified colour,
+// gradient, world position and weight; the queue is shaded a batch at a time
+// and added to the ray's colour in sample order, so the sums are the same.
+// With SSE2 a batch is shaded four samples to a register, one sample per lane,
+// each lane doing exactly the reference's float operations (the branches
+// become selects; lanes that took the other branch are discarded), which
+// turns the long chain of square roots and divisions of one sample into one
+// chain for four.
+struct ShadeQueue {
+  static constexpr int kSize = 8;
+  alignas(16) float r[kSize], g[kSize], b[kSize];     // classified colour
+  alignas(16) float gx[kSize], gy[kSize], gz[kSize];  // gradient (pointing into the surface: -grad)
+  alignas(16) float wx[kSize], wy[kSize], wz[kSize];  // world position
+  double wt[kSize];                                   // transmittance * alpha
+  int n = 0;
 
-template <class T>
+  void push(const ClassificationTable::Entry& e, const float grad[3], const float world[3], double weight) {
+    r[n] = e.r;
+    g[n] = e.g;
+    b[n] = e.b;
+    gx[n] = grad[0];
+    gy[n] = grad[1];
+    gz[n] = grad[2];
+    wx[n] = world[0];
+    wy[n] = world[1];
+    wz[n] = world[2];
+    wt[n] = weight;
+    ++n;
+  }
+
+  // Shades the queue and adds it to the accumulators, in order.
+  void flush(const Shader& sh, double& acc_r, double& acc_g, double& acc_b) {
+#if VRC_SSE2
+    alignas(16) float cr[kSize], cg[kSize], cb[kSize];
+    for (int i = n; i < (n + 3) / 4 * 4; ++i) {  // pad the last group with harmless lanes
+      r[i] = g[i] = b[i] = gx[i] = gy[i] = gz[i] = wx[i] = wy[i] = wz[i] = 0.0f;
+    }
+    for (int i = 0; i < n; i += 4) shade4(sh, i, cr + i, cg + i, cb + i);
+    for (int i = 0; i < n; ++i) {
+      acc_r += wt[i] * cr[i];
+      acc_g += wt[i] * cg[i];
+      acc_b += wt[i] * cb[i];
+    }
+#else
+    for (int i = 0; i < n; ++i) {
+      const SampleColor c = sh({r[i], g[i], b[i]}, {gx[i], gy[i], gz[i]}, {wx[i], wy[i], wz[i]});
+      acc_r += wt[i] * c.r;
+      acc_g += wt[i] * c.g;
+      acc_b += wt[i] * c.b;
+    }
+#endif
+    n = 0;
+  }
+
+#if VRC_SSE2
+  static __m128 select(__m128 mask, __m128 a, __m128 b) {
+    return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b));
+  }
+  // glm::dot's order: (x x' + y y') + z z'.
+  static __m128 dot(__m128 ax, __m128 ay, __m128 az, __m128 bx, __m128 by, __m128 bz) {
+    return _mm_add_ps(_mm_add_ps(_mm_mul_ps(ax, bx), _mm_mul_ps(ay, by)), _mm_mul_ps(az, bz));
+  }
+  // Shader::operator() for samples i .. i + 3, one per lane.
+  void shade4(const Shader& sh, int i, float* out_r, float* out_g, float* out_b) const {
+    const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+    const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+    const __m128 Gx = _mm_load_ps(gx + i), Gy = _mm_load_ps(gy + i), Gz = _mm_load_ps(gz + i);
+    const __m128 g2 = dot(Gx, Gy, Gz, Gx, Gy, Gz);
+    const __m128 lit = _mm_cmpgt_ps(g2, _mm_set1_ps(1e-30f));  // the reference's `if`
+    const __m128 gl = _mm_sqrt_ps(g2);
+    const __m128 nx = _mm_div_ps(Gx, gl), ny = _mm_div_ps(Gy, gl), nz = _mm_div_ps(Gz, gl);
+    const __m128 vx = _mm_set1_ps(sh.view.x), vy = _mm_set1_ps(sh.view.y), vz = _mm_set1_ps(sh.view.z);
+    __m128 lx = _mm_sub_ps(_mm_set1_ps(sh.light.x), _mm_load_ps(wx + i));
+    __m128 ly = _mm_sub_ps(_mm_set1_ps(sh.light.y), _mm_load_ps(wy + i));
+    __m128 lz = _mm_sub_ps(_mm_set1_ps(sh.light.z), _mm_load_ps(wz + i));
+    const __m128 l2 = dot(lx, ly, lz, lx, ly, lz);
+    const __m128 l_ok = _mm_cmpgt_ps(l2, zero);
+    const __m128 ll = _mm_sqrt_ps(l2);
+    lx = select(l_ok, _mm_div_ps(lx, ll), vx);
+    ly = select(l_ok, _mm_div_ps(ly, ll), vy);
+    lz = select(l_ok, _mm_div_ps(lz, ll), vz);
+    __m128 hx = _mm_add_ps(lx, vx), hy = _mm_add_ps(ly, vy), hz = _mm_add_ps(lz, vz);
+    const __m128 h2 = dot(hx, hy, hz, hx, hy, hz);
+    const __m128 h_ok = _mm_cmpgt_ps(h2, zero);
+    const __m128 hl = _mm_sqrt_ps(h2);
+    hx = select(h_ok, _mm_div_ps(hx, hl), lx);
+    hy = select(h_ok, _mm_div_ps(hy, hl), ly);
+    hz = select(h_ok, _mm_div_ps(hz, hl), lz);
+    const __m128 diffuse = _mm_and_ps(lit, _mm_and_ps(abs_mask, dot(nx, ny, nz, lx, ly, lz)));
+    // std::min(1.0f, x) is x < 1 ? x : 1, which is what minps(x, 1) returns (NaN included).
+    __m128 nh = _mm_mul_ps(_mm_min_ps(_mm_and_ps(abs_mask, dot(nx, ny, nz, hx, hy, hz)), one),
+                           _mm_set1_ps(static_cast<float>(sh.spec_last)));
+    nh = _mm_and_ps(lit, nh);  // unlit lanes (possibly NaN) index entry 0; their result is dropped
+    alignas(16) std::int32_t idx[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(idx), _mm_cvttps_epi32(nh));
+    alignas(16) float s0[4], s1[4];
+    for (int k = 0; k < 4; ++k) {
+      const std::int64_t j = std::clamp<std::int64_t>(idx[k], 0, sh.spec_last - 1);
+      idx[k] = static_cast<std::int32_t>(j);
+      s0[k] = sh.spec[j];
+      s1[k] = sh.spec[j + 1];
+    }
+    const __m128 t = _mm_sub_ps(nh, _mm_cvtepi32_ps(_mm_load_si128(reinterpret_cast<const __m128i*>(idx))));
+    const __m128 a = _mm_load_ps(s0);
+    const __m128 specular = _mm_and_ps(lit, _mm_add_ps(a, _mm_mul_ps(t, _mm_sub_ps(_mm_load_ps(s1), a))));
+    const __m128 k = _mm_add_ps(_mm_set1_ps(sh.ka), _mm_mul_ps(_mm_set1_ps(sh.kd), diffuse));
+    const __m128 s = _mm_mul_ps(_mm_set1_ps(sh.ks), specular);
+    auto channel = [&](const float* c, float lc) {
+      return _mm_min_ps(_mm_mul_ps(_mm_add_ps(_mm_mul_ps(_mm_load_ps(c + i), k), s), _mm_set1_ps(lc)), one);
+    };
+    _mm_store_ps(out_r, channel(r, sh.lc.r));
+    _mm_store_ps(out_g, channel(g, sh.lc.g));
+    _mm_store_ps(out_b, channel(b, sh.lc.b));
+  }
+#endif
+};
+
+enum class Mode { Mip, Flat, Shaded };
+
+template <class T, Mode M>
 RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std::uint32_t budget, BrickId* needed,
                 std::vector<std::uint8_t>* used) {
+  constexpr bool mip = M == Mode::Mip;
   const VolumeMeta& m = f.meta;
   const BrickGrid& g = m.grid;
-  const std::int64_t cells[3] = {g.cells(0), g.cells(1), g.cells(2)};
-  const bool mip = f.blend == Blend::Mip;
-  const bool shading = f.settings.shading.enabled && !mip;
+  const ClassificationTable& table = f.table;
   const double ert = f.settings.early_termination;
   const double step = f.step_mm;
+  const double last_ds = ray.last_ds;
+  const bool last_short = last_ds < step;
   const float vscale = static_cast<float>(m.value_scale), voffset = static_cast<float>(m.value_offset);
-  const glm::vec3 view = -glm::vec3(ray.world_dir);
   const glm::vec3 grad_scale(static_cast<float>(m.value_scale / (2.0 * m.spacing.x)),
                              static_cast<float>(m.value_scale / (2.0 * m.spacing.y)),
                              static_cast<float>(m.value_scale / (2.0 * m.spacing.z)));
-  BlockCursor cur(g);
-  BrickLocator locate{g};
-  const Brick* brick = nullptr;
+  const Shader shade(f, -glm::vec3(ray.world_dir));
+  ShadeQueue queue;
+  const std::uint64_t count = ray.count;
+  SampleWalk walk;
+  double inv_d[3];
+  for (int a = 0; a < 3; ++a) {
+    walk.e[a] = ray.entry[a];
+    walk.d[a] = ray.dir[a];
+    walk.cmax[a] = g.cells(a) - 1;
+    inv_d[a] = walk.d[a] != 0.0 ? 1.0 / walk.d[a] : 0.0;
+  }
+  walk.step = step;
+  walk.s_last = static_cast<double>(count - 1) * step + 0.5 * last_ds;
+  walk.count = count;
+  walk.init();
+  const double inv_step = 1.0 / step;
+  const GridConsts grid(g);
+  BlockCursor cur(grid);
+  BrickLocator locate{grid};
   BrickId brick_id = kNoBrick;
   bool in_skipped = false;
-  Voxels<T> vox{nullptr, 0, 0};
-  std::uint32_t spent = 0;
+  const T* vox = nullptr;
+  std::int64_t sx = 0, sxy = 0, org[3] = {0, 0, 0};
+  std::uint32_t spent = 0;  // cost units this call
   // The hot state lives in locals for the loop and goes back into `ray` on the way out.
   std::uint64_t next = ray.next;
-  const std::uint64_t count = ray.count;
   double acc_r = ray.r, acc_g = ray.g, acc_b = ray.b, trans = ray.transmittance;
   float mip_max = ray.mip_max;
   std::uint32_t samples = 0;
   auto save = [&](RayStatus st) {
+    if constexpr (M == Mode::Shaded) queue.flush(shade, acc_r, acc_g, acc_b);
     ray.next = next;
     ray.r = acc_r;
     ray.g = acc_g;
@@ -238,17 +709,69 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
     return st;
   };
 
+  // The first sample after `next` that is not in the current block, or an
+  // index before it. The block's samples are consecutive, so if the one
+  // before the target is still inside, all those before it are. The exit
+  // distance is only an estimate: the target is checked with the loop's own
+  // arithmetic and moved back if rounding put it one too far; if it still
+  // fails, next + 1 is safe (sample `next` is in the block).
+  auto block_end = [&]() VRC_HOT_LAMBDA {
+    const double x = cur.exit_estimate(walk, inv_d) * inv_step - 0.5;  // first sample at or past the exit
+    std::uint64_t to = next + 1;
+    if (x >= static_cast<double>(count))
+      to = count;
+    else if (x > static_cast<double>(to))
+      to = std::min(count, static_cast<std::uint64_t>(x) + 1);  // x > 0: truncation is floor
+    for (int tries = 0; tries < 2 && to > next + 1; ++tries) {
+      if (cur.contains(walk.locate(to - 1).c)) return to;
+      --to;
+    }
+    return next + 1;
+  };
+
+  // One sample of a visible block: q points at its cell in the brick, fx, fy,
+  // fz are its fractions and w its position. True if the ray terminates.
+  auto take = [&](const T* q, float fx, float fy, float fz, bool last, const Where& w) VRC_HOT_LAMBDA {
+    const Cell<T> cell(q, sx, sxy);
+    const float value = cell.blend(fx, fy, fz) * vscale + voffset;
+    if constexpr (mip) {
+      mip_max = std::max(mip_max, value);
+      return false;
+    } else {
+      const ClassificationTable::Slot slot = table.slot(table.coord(value));
+      const float alpha_f = table.clear(slot.i) ? 0.0f : table.alpha(slot);
+      if (alpha_f <= 0.0f) return false;
+      const ClassificationTable::Entry e = table.lookup(slot);
+      double alpha = alpha_f;
+      if (last && last_short) alpha = ClassificationTable::correct(alpha, step, last_ds);
+      const double wt = trans * alpha;
+      if constexpr (M == Mode::Shaded) {
+        float d[3], wp[3];
+        cell.gradient(q, sx, sxy, fx, fy, fz, d);
+        w.world(m.origin, m.spacing, wp);
+        // -grad, as the reference shades it.
+        const float grad[3] = {-(d[0] * grad_scale.x), -(d[1] * grad_scale.y), -(d[2] * grad_scale.z)};
+        queue.push(e, grad, wp, wt);
+        if (queue.n == ShadeQueue::kSize) queue.flush(shade, acc_r, acc_g, acc_b);
+      } else {
+        acc_r += wt * e.r;
+        acc_g += wt * e.g;
+        acc_b += wt * e.b;
+      }
+      trans *= 1.0 - alpha;
+      return ert < 1.0 && 1.0 - trans >= ert;
+    }
+  };
+
+  Where w{};
+  bool located = false;  // w already holds sample `next`
   while (next < count) {
     if (spent >= budget) return save(RayStatus::OutOfBudget);
-    const bool last = next + 1 == count;
-    const double s = last ? static_cast<double>(count - 1) * step + 0.5 * ray.last_ds
-                          : (static_cast<double>(next) + 0.5) * step;
-    const glm::dvec3 p = ray.entry + s * ray.dir;
-    std::int64_t c[3];
-    for (int a = 0; a < 3; ++a) c[a] = std::clamp<std::int64_t>(floor_to_int(p[a]), 0, cells[a] - 1);
+    if (!located) w = walk.locate(next);
+    located = false;
 
-    if (!cur.valid() || !cur.contains(c)) {
-      cur.move_to(c);
+    if (!cur.contains(w.c)) {
+      cur.move_to(w.c);
       const std::uint32_t blk = cur.id();
       // A ray resumed inside the block it was in must neither pay for entering
       // it again nor decide afresh whether to skip it: cost and image may not
@@ -263,81 +786,103 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
       }
       ray.block = blk;
       ray.block_skipped = in_skipped;
-      if (in_skipped) {
-        // Jump to two samples short of where the ray leaves this block; the
-        // per-sample test above takes it from there, so rounding in the
-        // jump can never skip a sample of the next block.
-        const double exit = cur.exit_distance(ray.entry, ray.dir);
-        const double k = std::floor(exit / step - 0.5) - 1.0;
-        std::uint64_t to = next + 1;
-        if (k > static_cast<double>(to)) to = k >= static_cast<double>(count) ? count : static_cast<std::uint64_t>(k);
-        ray.samples_skipped += to - next;
-        next = to;
-        continue;
-      }
-      const BrickId bid = locate.find(c);
-      if (bid != brick_id) {
-        brick = bricks.find(bid);
-        if (!brick) {
-          if (new_visit) {  // not entered after all: the visit is paid when the ray resumes
-            ray.block = kNoBrick;
-            ray.cost -= 1;
+      if (!in_skipped) {
+        const BrickId bid = locate.find(w.c);
+        if (bid != brick_id) {
+          const Brick* brick = bricks.find(bid);
+          if (!brick) {
+            if (new_visit) {  // not entered after all: the visit is paid when the ray resumes
+              ray.block = kNoBrick;
+              ray.cost -= 1;
+            }
+            *needed = bid;
+            return save(RayStatus::NeedBrick);
           }
-          *needed = bid;
-          return save(RayStatus::NeedBrick);
+          brick_id = bid;
+          if (used) (*used)[bid] = 1;
+          vox = reinterpret_cast<const T*>(brick->data.data());
+          sx = brick->size[0];
+          sxy = brick->size[0] * brick->size[1];
+          for (int a = 0; a < 3; ++a) org[a] = brick->origin[a];
         }
-        brick_id = bid;
-        if (used) (*used)[bid] = 1;
-        vox = {reinterpret_cast<const T*>(brick->data.data()), brick->size[0], brick->size[0] * brick->size[1]};
       }
-    } else if (in_skipped) {
-      // Still inside a skipped block (the jump above is conservative).
-      ray.samples_skipped += 1;
-      next += 1;
+    }
+    if (in_skipped) {
+      // Jump past the block (or, if the jump fell short, on through it).
+      const std::uint64_t to = block_end();
+      ray.samples_skipped += to - next;
+      next = to;
       continue;
     }
 
-    const Brick& br = *brick;
-    const std::int64_t base = (c[0] - br.origin[0]) + vox.sx * (c[1] - br.origin[1]) + vox.sxy * (c[2] - br.origin[2]);
-    const float fx = std::clamp(static_cast<float>(p[0] - static_cast<double>(c[0])), 0.0f, 1.0f);
-    const float fy = std::clamp(static_cast<float>(p[1] - static_cast<double>(c[1])), 0.0f, 1.0f);
-    const float fz = std::clamp(static_cast<float>(p[2] - static_cast<double>(c[2])), 0.0f, 1.0f);
-    float v8[8];
-    corners(vox, base, 0, v8);
-    const float value = trilinear(v8, fx, fy, fz) * vscale + voffset;
-    samples += 1;
-    spent += 1;
-    next += 1;
-
-    if (mip) {
-      mip_max = std::max(mip_max, value);
-      continue;
-    }
-    const float tc = f.table.coord(value);
-    const float alpha_f = f.table.alpha(tc);
-    if (alpha_f <= 0.0f) continue;
-    const ClassificationTable::Entry e = f.table.lookup(tc);
-    double alpha = alpha_f;
-    if (last && ray.last_ds < step) alpha = ClassificationTable::correct(alpha, step, ray.last_ds);
-    SampleColor col{e.r, e.g, e.b};
-    if (shading) {
-      const glm::vec3 grad(difference(vox, base, 1, fx, fy, fz) * grad_scale.x,
-                           difference(vox, base, vox.sx, fx, fy, fz) * grad_scale.y,
-                           difference(vox, base, vox.sxy, fx, fy, fz) * grad_scale.z);
-      const glm::vec3 wp = glm::vec3(m.origin + p * m.spacing);
-      col = shade(f, e, -grad, wp, view);
-    }
-    const double w = trans * alpha;
-    acc_r += w * col.r;
-    acc_g += w * col.g;
-    acc_b += w * col.b;
-    trans *= 1.0 - alpha;
-    if (ert < 1.0 && 1.0 - trans >= ert) {
+    // The samples from `next` on that lie in this (visible) block, up to the
+    // budget: each costs one unit, so the budget test is the sample index.
+    const std::uint64_t first = next;
+    const std::uint64_t stop = std::min<std::uint64_t>(count, next + (budget - spent));
+    bool terminated = false;
+#if VRC_SSE2
+    if (cur.interior()) {
+      // Inside the volume the clamps do nothing: a block's cells lie within
+      // it, and so do the cells of the samples block_end() vouches for. The
+      // run needs neither them nor the per-sample block test, and finds the
+      // voxel offset in double (exact: small integers).
+      const std::uint64_t end = std::min(block_end(), stop);
+      const double base = -static_cast<double>(org[0] + sx * org[1] + sxy * org[2]);
+      const __m128d strides = _mm_set_pd(static_cast<double>(sx), 1.0);
+      const double dsxy = static_cast<double>(sxy);
+      for (; next < end; ++next) {
+        const bool last = next + 1 == count;
+        const Where r = walk.locate_inside(next);
+        const __m128d o = _mm_mul_pd(r.cxy, strides);  // cx, sx cy
+        const double off = _mm_cvtsd_f64(o) + _mm_cvtsd_f64(_mm_unpackhi_pd(o, o)) + (dsxy * r.cz + base);
+        const T* q = vox + static_cast<std::int64_t>(off);
+        float fx, fy, fz;
+        r.fractions_inside(fx, fy, fz);
+        if (take(q, fx, fy, fz, last, r)) {
+          terminated = true;
+          ++next;
+          break;
+        }
+      }
+      if (!terminated && next < stop) {
+        w = walk.locate(next);
+        located = true;
+      }
+    } else
+#endif
+      for (;;) {
+        const bool last = next + 1 == count;
+        const T* q = vox + ((w.c[0] - org[0]) + sx * (w.c[1] - org[1]) + sxy * (w.c[2] - org[2]));
+        float fx, fy, fz;
+        w.fractions(fx, fy, fz);
+        ++next;
+        if (take(q, fx, fy, fz, last, w)) {
+          terminated = true;
+          break;
+        }
+        if (next >= stop) break;
+        w = walk.locate(next);
+        if (!cur.contains(w.c)) {
+          located = true;
+          break;
+        }
+      }
+    samples += static_cast<std::uint32_t>(next - first);
+    spent += static_cast<std::uint32_t>(next - first);
+    if (terminated) {
       next = count;
       break;
     }
   }
   return save(RayStatus::Done);
+}
+
+template <class T>
+RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std::uint32_t budget, BrickId* needed,
+                std::vector<std::uint8_t>* used) {
+  if (f.blend == Blend::Mip) return march<T, Mode::Mip>(ray, f, bricks, budget, needed, used);
+  if (f.settings.shading.enabled) return march<T, Mode::Shaded>(ray, f, bricks, budget, needed, used);
+  return march<T, Mode::Flat>(ray, f, bricks, budget, needed, used);
 }
 
 }  // namespace
