@@ -4,12 +4,14 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cmd_orbit.h"
 #include "cmd_render.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"vrc: distributed volume ray casting of CT and MRI data"};
   app.require_subcommand(1);
   vrc::cli::add_render_command(app);
+  vrc::cli::add_orbit_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

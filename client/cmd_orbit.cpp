@@ -1,0 +1,328 @@
+#include "cmd_orbit.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include <fmt/format.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "frame_files.h"
+#include "interrupt.h"
+#include "local_cluster.h"
+#include "master_session.h"
+#include "orbit_report.h"
+#include "progress_line.h"
+#include "proto/convert.h"
+#include "render_options.h"
+
+namespace vrc::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+constexpr auto kPollSlice = std::chrono::milliseconds(200);  // how often signals and children are looked at
+
+struct OrbitCommand {
+  RenderOptions opt;
+  int frames = 0;
+  double step_deg = 5.0;
+  double start_azimuth = 0.0;
+  std::vector<double> azimuths;
+  std::string master;
+  int local = 0;
+  std::uint32_t processes = 40, limit = 10;
+  std::string daemon_log_level = "info";
+  double timeout_s = 60.0;
+  std::string out;
+  CLI::Option *frames_opt = nullptr, *start_opt = nullptr, *azimuths_opt = nullptr;
+  std::vector<std::pair<std::string, CLI::Option*>> unsupported;  // RenderOptions flags orbit cannot honour (hidden)
+
+  void check() const;
+  std::vector<double> frame_azimuths() const;
+  proto::SubmitJob job() const;
+  void run() const;
+};
+
+void OrbitCommand::check() const {
+  for (const auto& [n, o] : unsupported)
+    if (o->count() > 0) {
+      if (n == "--eye" || n == "--center" || n == "--up")
+        throw CLI::ValidationError(n, "vrc orbit does not take an explicit camera: the orbit turns the eye about "
+                                      "the volume centre; use --azimuth/--elevation/--up-axis/--distance");
+      throw CLI::ValidationError(n, "vrc orbit cannot send raw volumes: the master loads a volume by its file type; "
+                                    "give it an NRRD header (.nhdr) that points at the raw data");
+    }
+  if (master.empty() == (local == 0)) throw CLI::ValidationError("--master", "give exactly one of --master and --local");
+  if (frames_opt->count() == 0 && azimuths_opt->count() == 0)
+    throw CLI::ValidationError("--frames", "give --frames N (with --step-deg) or --azimuths A,B,...");
+  if (azimuths_opt->count() > 0 && azimuths.empty()) throw CLI::ValidationError("--azimuths", "the list is empty");
+  for (double a : frame_azimuths())
+    if (!std::isfinite(a)) throw CLI::ValidationError("--azimuths", "azimuths must be finite");
+}
+
+std::vector<double> OrbitCommand::frame_azimuths() const {
+  if (!azimuths.empty()) return azimuths;
+  // As `vrc render --orbit-frames`: start + i * step, not a running sum, so frame i's camera can be re-rendered.
+  const double start = start_opt->count() > 0 ? start_azimuth : opt.orbit.azimuth_deg;
+  std::vector<double> a;
+  for (int i = 0; i < frames; ++i) a.push_back(start + i * step_deg);
+  return a;
+}
+
+proto::SubmitJob OrbitCommand::job() const {
+  proto::SubmitJob j;
+  // The path as the master sees it: ours made absolute for our own master
+  // (started with --data-root /), else as given, relative to its data root.
+  j.volume = local > 0 ? fs::absolute(opt.volume).lexically_normal().string() : opt.volume;
+  j.tf_json = to_json(opt.load_tf()).dump();
+  j.settings = proto::to_msg(opt.settings);
+  j.width = static_cast<std::uint32_t>(opt.width);
+  j.height = static_cast<std::uint32_t>(opt.height);
+  j.brick_size = opt.brick_size;
+  j.up_axis = proto::to_msg(opt.orbit.up_axis);
+  j.elevation_deg = opt.orbit.elevation_deg;
+  j.distance = opt.orbit.distance;
+  j.fov_deg = opt.orbit.fov_deg;
+  j.orthographic = opt.orbit.projection == Projection::Orthographic ? 1 : 0;
+  j.azimuths_deg = frame_azimuths();
+  return j;
+}
+
+std::string plural(std::uint64_t n, const char* word) { return fmt::format("{} {}{}", n, word, n == 1 ? "" : "s"); }
+
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// What the loop knows of the job so far, for messages that must say how far it got.
+struct JobProgress {
+  std::optional<proto::JobId> job;
+  std::uint32_t total = 0;
+  std::vector<int> written;
+  fs::path dir;
+
+  std::string written_text() const {
+    return written.empty() ? "no frames written" : "frames written: " + frame_list(written) + " in " + dir.string();
+  }
+};
+
+void OrbitCommand::run() const {
+  const proto::SubmitJob spec = job();  // loads the transfer function: a bad one fails before anything starts
+  const fs::path dir = out;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create the output folder " + dir.string() + ": " + ec.message());
+  install_interrupt_handlers();
+
+  std::unique_ptr<LocalCluster> cluster;
+  std::string endpoint = master;
+  const bool tty = ::isatty(2) == 1;
+  ProgressLine progress(static_cast<int>(spec.azimuths_deg.size()), tty);
+  OrbitReport report;
+  report.volume = spec.volume;
+  report.width = opt.width;
+  report.height = opt.height;
+  JobProgress state;
+  state.total = static_cast<std::uint32_t>(spec.azimuths_deg.size());
+  state.dir = dir;
+
+  try {
+    if (local > 0) {
+      LocalClusterSpec cs;
+      cs.slaves = local;
+      cs.processes = processes;
+      cs.minimum_cooperate_limit = limit;
+      cs.brick_size = opt.brick_size;
+      cs.log_dir = dir / "logs";
+      cs.log_level = daemon_log_level;
+      cs.master_bin = find_daemon("vrc-master", "VRC_MASTER_BIN", "master");
+      cs.slave_bin = find_daemon("vrc-slave", "VRC_SLAVE_BIN", "slave");
+      progress.status(fmt::format("starting a master and {} on loopback (logs in {})", plural(local, "slave"),
+                                  cs.log_dir.string()));
+      cluster = std::make_unique<LocalCluster>(cs, [] { return interrupt_signal() != 0; });
+      throw_if_interrupted();
+      endpoint = cluster->master_endpoint();
+    }
+    report.master = endpoint;
+
+    MasterSession session(endpoint);
+    const auto submitted = Clock::now();
+    session.submit(spec);
+    auto last_heard = Clock::now();
+    std::uint32_t next_frame = 1;
+    auto finish_report = [&](const std::string& error) {
+      report.total_s = seconds_since(submitted);
+      report.error = error;
+      report.write((dir / "stats.json").string());
+    };
+
+    for (;;) {
+      throw_if_interrupted();
+      if (cluster)
+        if (const std::string dead = cluster->check_alive(); !dead.empty()) {
+          const std::string why = dead + "; " + state.written_text();
+          finish_report(why);
+          throw std::runtime_error(why);
+        }
+      std::optional<proto::Message> msg = session.next(kPollSlice);
+      if (!msg) {
+        if (seconds_since(last_heard) < timeout_s) continue;
+        const std::string why =
+            !state.job ? fmt::format("no answer from the master at {} within {:g} s: is it running and reachable?",
+                                     endpoint, timeout_s)
+                       : fmt::format("the master at {} sent nothing for {:g} s while frame {} of {} was due "
+                                     "(raise --timeout for slow frames); {}",
+                                     endpoint, timeout_s, next_frame, state.total, state.written_text());
+        if (state.job) finish_report(why);
+        throw std::runtime_error(why);
+      }
+      last_heard = Clock::now();
+
+      if (const auto* m = std::get_if<proto::JobRejected>(&*msg)) throw std::runtime_error(m->reason);
+      if (const auto* m = std::get_if<proto::JobAccepted>(&*msg)) {
+        if (state.job) continue;
+        state.job = m->job;
+        report.job = m->job;
+        if (m->frames != state.total)
+          throw std::runtime_error(fmt::format("the master accepted job {} with {} frames, not the {} submitted",
+                                               m->job, m->frames, state.total));
+        progress.status(fmt::format("job {} accepted by {}: {} of {}x{}, {}", m->job, endpoint,
+                                    plural(m->frames, "frame"), opt.width, opt.height, plural(m->slaves, "slave")));
+        continue;
+      }
+      if (const auto* m = std::get_if<proto::JobFailed>(&*msg)) {
+        if (state.job && m->job != *state.job) continue;
+        const std::string why = fmt::format("job {} failed: {} (the master delivered {} of {} frames; {})", m->job,
+                                            m->reason, m->frames_delivered, state.total, state.written_text());
+        finish_report(why);
+        throw std::runtime_error(why);
+      }
+      if (auto* m = std::get_if<proto::FrameDelivery>(&*msg)) {
+        if (!state.job || m->job != *state.job) {
+          spdlog::warn("a frame of job {} that is not ours was dropped", m->job);
+          continue;
+        }
+        if (m->frame < next_frame) continue;  // a repeat
+        if (m->frame != next_frame || m->width != spec.width || m->height != spec.height)
+          throw std::runtime_error(fmt::format("the master sent frame {} ({}x{}) where frame {} ({}x{}) was due",
+                                               m->frame, m->width, m->height, next_frame, spec.width, spec.height));
+        const FrameFiles files = write_frame_files(dir, *m);
+        nlohmann::json stats = nlohmann::json::parse(m->stats_json, nullptr, false);
+        if (stats.is_discarded() || !stats.is_object())
+          stats = nlohmann::json{{"frame", m->frame}, {"stats_unreadable", m->stats_json}};
+        stats["files"] = {{"frame", files.frame}, {"ownership", files.ownership}, {"weights", files.weights}};
+        const double wall = stats.value("wall_s", 0.0);
+        report.frames.push_back(std::move(stats));
+        state.written.push_back(static_cast<int>(m->frame));
+        progress.frame_done(static_cast<int>(m->frame), wall, files.frame);
+        ++next_frame;
+        continue;
+      }
+      if (const auto* m = std::get_if<proto::JobDone>(&*msg)) {
+        if (state.job && m->job != *state.job) continue;
+        if (next_frame - 1 != state.total) {
+          const std::string why = fmt::format("the master ended job {} after {} of {} frames; {}", m->job,
+                                              next_frame - 1, state.total, state.written_text());
+          finish_report(why);
+          throw std::runtime_error(why);
+        }
+        finish_report({});
+        progress.finish();
+        if (cluster) cluster->stop();
+        std::fputs(report.table().c_str(), stdout);
+        std::fprintf(stdout, "\nwrote %s, their ownership and weight images and stats.json to %s\n",
+                     plural(state.total, "frame").c_str(), dir.c_str());
+        std::fflush(stdout);
+        return;
+      }
+      // Anything else is not for a client: ignore it.
+    }
+  } catch (const Interrupted& e) {
+    progress.finish();
+    std::fprintf(stderr, "vrc: interrupted%s; %s\n", cluster ? ", stopping the local cluster" : "",
+                 state.written_text().c_str());
+    cluster.reset();
+    throw CLI::RuntimeError(128 + e.signal);
+  } catch (...) {
+    progress.finish();
+    throw;
+  }
+}
+
+}  // namespace
+
+void add_orbit_command(CLI::App& app) {
+  auto cmd = std::make_shared<OrbitCommand>();
+  CLI::App* sub = app.add_subcommand(
+      "orbit", "Render an orbit on a cluster: submit it to a master (--master), or start one on loopback (--local N)");
+  cmd->opt.add_to(*sub);
+  sub->get_option("volume")->description(
+      "Volume file (.nrrd .nhdr .mhd .mha .nii .nii.gz). With --master: the path on the master, relative to its "
+      "data root; with --local: a path here");
+  sub->get_option("--azimuth")->description("Azimuth of the first frame in degrees (0 faces the volume's -y side)");
+  for (const char* name : {"--eye", "--center", "--up", "--raw-dims", "--raw-type", "--raw-spacing",
+                           "--raw-big-endian", "--raw-skip"}) {
+    CLI::Option* o = sub->get_option(name);
+    o->group("");  // hidden: check() explains why orbit refuses them
+    cmd->unsupported.emplace_back(name, o);
+  }
+
+  cmd->frames_opt = sub->add_option("--frames", cmd->frames, "Number of frames, --step-deg apart")
+                        ->check(CLI::Range(1, 100000));
+  sub->add_option("--step-deg", cmd->step_deg, "Azimuth step per frame in degrees")->capture_default_str();
+  cmd->start_opt = sub->add_option("--start-azimuth", cmd->start_azimuth, "Azimuth of frame 1 (default: --azimuth)");
+  cmd->azimuths_opt = sub->add_option("--azimuths", cmd->azimuths,
+                                      "Explicit azimuths in degrees, one per frame, e.g. 0,5,5")
+                          ->delimiter(',')
+                          ->excludes(cmd->frames_opt)
+                          ->excludes(cmd->start_opt);
+  sub->get_option("--step-deg")->excludes(cmd->azimuths_opt);
+
+  auto* master = sub->add_option("--master", cmd->master, "Submit to this master, e.g. tcp://HOST:5555");
+  auto* local = sub->add_option("--local", cmd->local,
+                                "Start a master and N slaves on free loopback ports for this job, and stop them after")
+                    ->check(CLI::Range(1, 255))
+                    ->excludes(master);
+  sub->add_option("--processes", cmd->processes, "With --local: Number_Of_Processes (ray processes per slave)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000))
+      ->needs(local);
+  sub->add_option("--limit", cmd->limit,
+                  "With --local: Minimum_Cooperate_Limit (a slave with fewer pixels left refuses help)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1 << 30))
+      ->needs(local);
+  sub->add_option("--log-level", cmd->daemon_log_level, "With --local: the daemons' log level")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}))
+      ->needs(local);
+  sub->add_option("--timeout", cmd->timeout_s,
+                  "Fail if nothing arrives from the master for this many seconds (longer than the slowest frame)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 1e7));
+  sub->add_option("--out", cmd->out, "Output folder")->required();
+  sub->footer(
+      "Writes, in --out: frame_NNNN.png (the bytes `vrc render` writes for that frame's camera), ownership_NNNN.png\n"
+      "(each pixel coloured by the position of the slave that computed it), weights_NNNN.png (pixel cost, darker\n"
+      "is costlier), stats.json (the master's statistics of every frame; also written, with \"error\", when a job\n"
+      "fails) and, with --local, logs/master.log and logs/slave-K.log. Prints Table 1 (pixels assigned and\n"
+      "computed per slave and frame, and the frame times) on stdout when the job is done.\n"
+      "Exit status: 0 done; 1 rejected, failed, timed out or a daemon died; 128+N on signal N (130: Ctrl-C, which\n"
+      "stops a --local cluster; a job on a --master cluster keeps running there).");
+  sub->callback([cmd] {
+    cmd->opt.finish();
+    cmd->check();
+    // The client's own log lines go to stderr: stdout carries the table.
+    spdlog::set_default_logger(spdlog::stderr_color_mt("vrc-orbit"));
+    cmd->run();
+  });
+}
+
+}  // namespace vrc::cli

@@ -1,0 +1,33 @@
+#include "master_session.h"
+
+#include "proto/transport.h"
+
+namespace vrc::cli {
+
+MasterSession::MasterSession(const std::string& endpoint)
+    : endpoint_(endpoint), ctx_(1), sock_(ctx_, zmq::socket_type::dealer) {
+  proto::no_drop(sock_);
+  try {
+    sock_.connect(endpoint);
+  } catch (const zmq::error_t& e) {
+    throw std::runtime_error("cannot connect to the master at '" + endpoint + "': " + e.what());
+  }
+}
+
+void MasterSession::submit(const proto::SubmitJob& job) { proto::send_message(sock_, job); }
+
+std::optional<proto::Message> MasterSession::next(std::chrono::milliseconds wait) {
+  // A message may already be queued from the last batch.
+  if (auto r = proto::receive(sock_, false)) return std::move(r->message);
+  zmq::pollitem_t items[] = {{sock_.handle(), 0, ZMQ_POLLIN, 0}};
+  try {
+    zmq::poll(items, 1, wait);
+  } catch (const zmq::error_t& e) {
+    if (e.num() == EINTR) return std::nullopt;
+    throw;
+  }
+  if (auto r = proto::receive(sock_, false)) return std::move(r->message);
+  return std::nullopt;
+}
+
+}  // namespace vrc::cli

@@ -1,0 +1,31 @@
+// What `vrc orbit` tells about a job: stats.json (every frame's statistics as
+// the master sent them) and the paper's Table 1 (pixels assigned by the master
+// and computed by each slave, per frame, with the frame time of Figure 1).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace vrc::cli {
+
+struct OrbitReport {
+  std::uint64_t job = 0;
+  std::string master, volume;
+  int width = 0, height = 0;
+  std::vector<nlohmann::json> frames;  // each FrameDelivery's stats_json, parsed, in frame order
+  double total_s = 0;                  // submit to the last message, as the client saw it
+  std::string error;                   // set when the job did not finish
+
+  nlohmann::json to_json() const;
+  // Writes to_json() to `path`; throws std::runtime_error.
+  void write(const std::string& path) const;
+  // The table as text, one row per frame; a line per slave would not fit 35 frames.
+  std::string table() const;
+};
+
+// "none", "1", "1-3", "1-3, 5"
+std::string frame_list(const std::vector<int>& frames);
+
+}  // namespace vrc::cli
