@@ -31,3 +31,9 @@ vrc_cli_test(cli_unknown_tf "no such transfer-function file or preset" render da
 vrc_cli_test(cli_partial_camera "needs all of --eye, --center and --up" render data/cranium/cranium.nhdr --eye 1,2,3)
 vrc_cli_test(cli_unwritable_output "does not exist" render data/cranium/cranium.nhdr --out /nonexistent/x.png)
 vrc_cli_test(cli_help "Sample step in mm" render --help)
+# Real daemons on loopback ports, driven through the real `vrc` binary.
+vrc_test(test_integration test_integration.cpp)
+target_compile_definitions(test_integration PRIVATE VRC_BIN="$<TARGET_FILE:vrc>"
+                           VRC_MASTER_BIN="$<TARGET_FILE:vrc-master>" VRC_SLAVE_BIN="$<TARGET_FILE:vrc-slave>")
+add_dependencies(test_integration vrc vrc-master vrc-slave)
+set_tests_properties(test_integration PROPERTIES TIMEOUT 300)

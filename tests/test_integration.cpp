@@ -1,0 +1,214 @@
+// The real daemons on loopback: `vrc orbit` (which starts them with --local,
+// or talks to ones this test starts) must write frames byte-identical to
+// `vrc render` of each frame's camera, whatever the number of slaves and ray
+// processes, and must fail clearly, and clean up, when things go wrong.
+#include <doctest/doctest.h>
+
+#include <csignal>
+#include <map>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "common/synthetic_volumes.h"
+#include "integration_files.h"
+#include "integration_process.h"
+
+using namespace vrc;
+using test::ProcessResult;
+
+namespace {
+
+constexpr int kWidth = 64, kHeight = 48;
+constexpr double kElevation = 15.0;
+const std::string kSize = "64x48";
+const std::string kTf = "ct-bone";
+
+// The phantom every test renders, written once.
+const std::string& phantom_path() {
+  static test::ScratchDir dir("integration-data");
+  static const std::string path = [] {
+    const std::string p = dir.file("phantom.nrrd");
+    test::write_attached_nrrd(p, shepp_logan_volume(48));
+    return p;
+  }();
+  return path;
+}
+
+std::string describe(const ProcessResult& r) {
+  return fmt::format("exit {} signal {}{} after {:.2f} s\n--- stdout\n{}--- stderr\n{}", r.exit_code, r.signal,
+                     r.timed_out ? " (timed out)" : "", r.seconds, r.out, r.err);
+}
+
+ProcessResult run_vrc(std::vector<std::string> args, double timeout_s = 60) {
+  args.insert(args.begin(), VRC_BIN);
+  return test::run(std::move(args), timeout_s);
+}
+
+// `vrc render` of one orbit frame: the bytes a cluster frame must equal. Cached by azimuth.
+const std::vector<char>& reference_png(double azimuth) {
+  static test::ScratchDir dir("integration-ref");
+  static std::map<double, std::vector<char>> cache;
+  if (auto it = cache.find(azimuth); it != cache.end()) return it->second;
+  const std::string out = dir.file(fmt::format("ref_{}.png", cache.size()));
+  const ProcessResult r = run_vrc({"render", phantom_path(), "--tf", kTf, "--size", kSize, "--azimuth",
+                               fmt::format("{}", azimuth), "--elevation", fmt::format("{}", kElevation), "--out", out});
+  REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
+  return cache[azimuth] = test::file_bytes(out);
+}
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream f(path);
+  REQUIRE_MESSAGE(f.good(), path);
+  return nlohmann::json::parse(f);
+}
+
+// Every frame in stats.json, each frame's pixels counted once, and the PNGs equal to vrc render's.
+void check_orbit_output(const std::filesystem::path& out, const std::vector<double>& azimuths, int slaves) {
+  const nlohmann::json stats = read_json((out / "stats.json").string());
+  REQUIRE(stats.at("frames").size() == azimuths.size());
+  CHECK(stats.at("total_s").get<double>() > 0);
+  for (std::size_t f = 0; f < azimuths.size(); ++f) {
+    CAPTURE(f);
+    const auto& fr = stats["frames"][f];
+    CHECK(fr.at("frame").get<std::size_t>() == f + 1);
+    CHECK(fr.at("azimuth_deg").get<double>() == azimuths[f]);
+    CHECK(fr.contains("camera"));
+    REQUIRE(fr.at("slaves").size() == static_cast<std::size_t>(slaves));
+    long computed = 0, assigned = 0;
+    for (const auto& s : fr["slaves"]) {
+      computed += s.at("computed").get<long>();
+      assigned += s.at("assigned").get<long>();
+    }
+    CHECK(computed == kWidth * kHeight);
+    CHECK(assigned == kWidth * kHeight);
+    const std::string frame = (out / fmt::format("frame_{:04d}.png", f + 1)).string();
+    CHECK_MESSAGE(test::file_bytes(frame) == reference_png(azimuths[f]), frame);
+    CHECK(std::filesystem::file_size(out / fmt::format("ownership_{:04d}.png", f + 1)) > 0);
+    CHECK(std::filesystem::file_size(out / fmt::format("weights_{:04d}.png", f + 1)) > 0);
+  }
+}
+
+struct Subreaper {
+  Subreaper() { test::become_subreaper(); }
+};
+const Subreaper subreaper;
+
+}  // namespace
+
+TEST_CASE("vrc orbit --local equals vrc render for 1, 2, 3, 5 and 8 slaves and 1, 4 and 40 processes") {
+  const std::vector<double> azimuths{0.0, 5.0, 10.0};
+  for (int slaves : {1, 2, 3, 5, 8}) {
+    for (int processes : {1, 4, 40}) {
+      CAPTURE(slaves);
+      CAPTURE(processes);
+      test::ScratchDir out("integration-orbit");
+      // Bricks of 16 (27 of them) rather than the 32 of the references: the image must not depend on it.
+      const ProcessResult r =
+          run_vrc({"orbit", phantom_path(), "--tf", kTf, "--size", kSize, "--elevation", fmt::format("{}", kElevation),
+               "--local", std::to_string(slaves), "--processes", std::to_string(processes), "--brick-size", "16",
+               "--frames", "3", "--step-deg", "5", "--timeout", "20", "--out", out.path().string()});
+      REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
+      CHECK(r.out.find("Table 1") != std::string::npos);
+      check_orbit_output(out.path(), azimuths, slaves);
+      for (int k = 1; k <= slaves; ++k) CHECK(std::filesystem::exists(out.path() / fmt::format("logs/slave-{}.log", k)));
+      CHECK(test::live_children().empty());
+    }
+  }
+}
+
+TEST_CASE("vrc orbit --azimuths repeats a view: the paper's second run, 0, 5, 5 degrees") {
+  test::ScratchDir out("integration-azimuths");
+  const ProcessResult r = run_vrc({"orbit", phantom_path(), "--tf", kTf, "--size", kSize, "--elevation",
+                               fmt::format("{}", kElevation), "--local", "3", "--azimuths", "0,5,5", "--out",
+                               out.path().string()});
+  REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
+  check_orbit_output(out.path(), {0.0, 5.0, 5.0}, 3);
+}
+
+TEST_CASE("vrc orbit --master with nobody listening fails within a few seconds, naming the endpoint") {
+  test::ScratchDir out("integration-timeout");
+  const std::string endpoint = fmt::format("tcp://127.0.0.1:{}", test::unused_port());
+  const ProcessResult r = run_vrc({"orbit", "phantom.nrrd", "--size", kSize, "--frames", "2", "--master", endpoint,
+                               "--timeout", "2", "--out", out.path().string()},
+                              15);
+  CHECK_MESSAGE(r.exit_code == 1, describe(r));
+  CHECK(r.seconds < 5);
+  CHECK_MESSAGE(r.err.find("vrc: error: no answer from the master at " + endpoint + " within 2 s") != std::string::npos,
+                r.err);
+}
+
+TEST_CASE("a volume the master cannot load is rejected: exit 1 with the master's reason") {
+  test::ScratchDir out("integration-reject");
+  const std::string missing = (out.path() / "no-such-volume.nrrd").string();
+  const ProcessResult r = run_vrc({"orbit", missing, "--size", kSize, "--frames", "2", "--local", "2", "--timeout", "20",
+                               "--out", out.path().string()});
+  CHECK_MESSAGE(r.exit_code == 1, describe(r));
+  CHECK_MESSAGE(r.err.find("vrc: error: ") != std::string::npos, r.err);
+  CHECK_MESSAGE(r.err.find("no-such-volume.nrrd") != std::string::npos, r.err);
+  CHECK(test::live_children().empty());
+}
+
+TEST_CASE("vrc orbit --master: paths are relative to the master's data root, and may not leave it") {
+  const std::filesystem::path data = std::filesystem::path(phantom_path()).parent_path();
+  test::ScratchDir run("integration-master");
+  const int master_port = test::unused_port(), slave_port = test::unused_port();
+  const std::string master_ep = fmt::format("tcp://127.0.0.1:{}", master_port);
+  test::Background master({VRC_MASTER_BIN, "--endpoint", master_ep, "--data-root", data.string()},
+                          run.file("master.log"));
+  test::Background slave({VRC_SLAVE_BIN, "--name", "solo", "--endpoint", fmt::format("tcp://127.0.0.1:{}", slave_port),
+                          "--master", master_ep},
+                         run.file("slave.log"));
+  REQUIRE_MESSAGE(master.wait_for_output("listening", 10), master.output());
+  REQUIRE_MESSAGE(slave.wait_for_output("registered", 10), slave.output());
+
+  SUBCASE("a relative path inside the root renders") {
+    const ProcessResult r = run_vrc({"orbit", "phantom.nrrd", "--tf", kTf, "--size", kSize, "--elevation",
+                                 fmt::format("{}", kElevation), "--frames", "2", "--start-azimuth", "5",
+                                 "--master", master_ep, "--timeout", "20", "--out", run.file("out")});
+    REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
+    check_orbit_output(run.file("out"), {5.0, 10.0}, 1);
+  }
+  SUBCASE("a path outside the root is refused with the master's reason") {
+    const ProcessResult r = run_vrc({"orbit", "../outside.nrrd", "--size", kSize, "--frames", "1", "--master", master_ep,
+                                 "--timeout", "20", "--out", run.file("out")});
+    CHECK_MESSAGE(r.exit_code == 1, describe(r));
+    CHECK_MESSAGE(r.err.find("vrc: error: '../outside.nrrd' is outside the master's data root") != std::string::npos,
+                  r.err);
+  }
+}
+
+TEST_CASE("Ctrl-C stops the local cluster and exits 130; a slave that dies is reported with its log") {
+  test::ScratchDir out("integration-signals");
+  // Many frames, so the job is still running when the test steps in.
+  const std::vector<std::string> args{VRC_BIN,      "orbit",   phantom_path(), "--size", kSize, "--local", "3",
+                                      "--frames",   "100000",  "--step-deg",   "1",      "--timeout", "20",
+                                      "--out",      out.path().string()};
+  SUBCASE("SIGINT") {
+    test::Background orbit(args, out.file("vrc.log"));
+    REQUIRE_MESSAGE(orbit.wait_for_output("frame 2/", 20), orbit.output());
+    const ProcessResult r = orbit.signal_and_wait(SIGINT, 10);
+    CHECK_MESSAGE(r.exit_code == 130, describe(r));
+    CHECK(r.seconds < 5);
+    CHECK(r.err.find("vrc: interrupted, stopping the local cluster") != std::string::npos);
+    // Daemons vrc failed to stop would now be orphans, and so our children.
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    CHECK(test::live_children().empty());
+  }
+  SUBCASE("a slave killed during the job") {
+    test::Background orbit(args, out.file("vrc.log"));
+    REQUIRE_MESSAGE(orbit.wait_for_output("frame 2/", 20), orbit.output());
+    // The daemons are vrc's children: find slave-2 by its command line.
+    pid_t victim = -1;
+    for (pid_t p : test::live_children(orbit.pid()))
+      if (test::cmdline(p).find("--name slave-2") != std::string::npos) victim = p;
+    REQUIRE(victim > 0);
+    ::kill(victim, SIGKILL);
+    const ProcessResult r = orbit.signal_and_wait(0, 10);  // signal 0: just wait for its end
+    CHECK_MESSAGE(r.exit_code == 1, describe(r));
+    CHECK_MESSAGE(r.err.find("vrc: error: vrc-slave slave-2 was killed by signal 9") != std::string::npos, r.err);
+    CHECK(r.err.find((out.path() / "logs" / "slave-2.log").string()) != std::string::npos);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    CHECK(test::live_children().empty());
+  }
+}
