@@ -48,15 +48,18 @@ class ClusterSim {
     loader_ = loader;
     master_ = std::make_unique<master::MasterCore>(mo, std::move(loader));
     rng_.seed(opt_.seed);
-    for (int i = 0; i < slaves; ++i) {
-      slave::SlaveOptions so;
-      so.name = "s" + std::to_string(i);
-      so.endpoint = "sim://" + so.name;
-      so.budget = opt_.budget;
-      nodes_.push_back({std::make_unique<slave::SlaveCore>(so), 0.0});
-      nodes_.back().core->start(0.0);
-      route_slave(i, 0.0);
-    }
+    for (int i = 0; i < slaves; ++i) add_slave("s" + std::to_string(i));
+  }
+
+  // Starts a slave (one the config need not list) that says hello now.
+  void add_slave(const std::string& name) {
+    slave::SlaveOptions so;
+    so.name = name;
+    so.endpoint = "sim://" + name;
+    so.budget = opt_.budget;
+    nodes_.push_back({std::make_unique<slave::SlaveCore>(so), now_});
+    nodes_.back().core->start(now_);
+    route_slave(static_cast<int>(nodes_.size()) - 1, now_);
   }
 
   // Waits for every slave to register, then sends the job as a client would.

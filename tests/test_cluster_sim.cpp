@@ -184,3 +184,21 @@ TEST_CASE("a restarted master is found again: the slaves say hello once it has b
   REQUIRE(sim.done_);
   CHECK(test::same_colors(sim.frames[1].colors, test::reference_frame(*vol, job, 1)));
 }
+
+TEST_CASE("a slave the config does not list joins a running job and is placed in the order from the next frame") {
+  const auto vol = test::shared_phantom(40, 8);
+  const auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0, 5, 10, 15});
+  test::ClusterSim sim(2, test::SimOptions{}, loader_of(vol));
+  sim.submit(job);
+  REQUIRE(sim.run([](test::ClusterSim& s) { return !s.frames.empty(); }));
+  sim.add_slave("workstation");
+  REQUIRE(sim.run());
+  REQUIRE(sim.done_);
+  REQUIRE(sim.frames.size() == 4);
+  const auto first = nlohmann::json::parse(sim.frames[0].stats_json), last = nlohmann::json::parse(sim.frames[3].stats_json);
+  CHECK(first["slaves"].size() == 2);
+  REQUIRE(last["slaves"].size() == 3);
+  CHECK(last["slaves"][2]["name"] == "workstation");  // after the configured ones
+  CHECK(last["slaves"][2]["computed"].get<int>() > 0);
+  for (std::size_t f = 0; f < 4; ++f) CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
+}
