@@ -9,7 +9,9 @@
 #include <variant>
 #include <vector>
 
+#ifndef MSGPACK_NO_BOOST
 #define MSGPACK_NO_BOOST
+#endif
 #include <msgpack.hpp>
 
 namespace vrc::proto {

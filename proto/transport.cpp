@@ -14,31 +14,49 @@ std::string bind_address(const std::string& endpoint) {
   return endpoint;
 }
 
+namespace {
+// A signal (SIGTERM on the way out) may interrupt a call: retry it rather than
+// let the exception end the daemon.
+template <class F>
+auto retry_on_eintr(F&& f) {
+  for (;;) {
+    try {
+      return f();
+    } catch (const zmq::error_t& e) {
+      if (e.num() != EINTR) throw;
+    }
+  }
+}
+}  // namespace
+
 void send_message(zmq::socket_t& s, const Message& m) {
   const std::string bytes = encode(m);
-  s.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
+  retry_on_eintr([&] { return s.send(zmq::buffer(bytes), zmq::send_flags::dontwait); });
 }
 
 void send_routed(zmq::socket_t& router, const std::string& peer, const Message& m) {
   const std::string bytes = encode(m);
-  router.send(zmq::buffer(peer), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
-  router.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
+  retry_on_eintr([&] { return router.send(zmq::buffer(peer), zmq::send_flags::sndmore | zmq::send_flags::dontwait); });
+  retry_on_eintr([&] { return router.send(zmq::buffer(bytes), zmq::send_flags::dontwait); });
 }
 
 std::optional<Received> receive(zmq::socket_t& s, bool routed, std::size_t max_bytes) {
   for (;;) {
     Received r;
     zmq::message_t part;
-    if (!s.recv(part, zmq::recv_flags::dontwait)) return std::nullopt;
+    auto next = [&](zmq::message_t& into) {
+      return retry_on_eintr([&] { return s.recv(into, zmq::recv_flags::dontwait); }).has_value();
+    };
+    if (!next(part)) return std::nullopt;
     if (routed) {
       r.peer = part.to_string();
-      if (!part.more() || !s.recv(part, zmq::recv_flags::dontwait)) continue;
+      if (!part.more() || !next(part)) continue;
     }
     // Drop any further parts: our messages have one.
     bool extra = false;
     while (part.more()) {
       zmq::message_t rest;
-      if (!s.recv(rest, zmq::recv_flags::dontwait)) break;
+      if (!next(rest)) break;
       extra = true;
     }
     Decoded d = extra ? Decoded{std::nullopt, "unexpected extra frames"}

@@ -40,8 +40,10 @@ struct SlaveCore::Frame {
   };
   std::vector<Done> results;  // finished, not yet sent
   double started = 0;
+  // An offer is never given up on: an accepting reply carries pixels its
+  // sender no longer computes. If the neighbour dies, the master re-issues
+  // the frame and that resets this.
   bool waiting_reply = false;
-  double offer_sent_at = 0;
   bool refused_by[2] = {false, false};  // [0] up, [1] down: they refused our offer
   bool refused_to[2] = {false, false};  // we refused theirs, so owe them NOTIFY_WORK
 
@@ -50,7 +52,6 @@ struct SlaveCore::Frame {
 
 namespace {
 int side_index(int side) { return side < 0 ? 0 : 1; }
-constexpr double kHelpReplyTimeout = 2.0;
 constexpr double kMaxHelloBackoff = 30.0;
 
 // Only the master sends these, so they prove it is there.
@@ -402,7 +403,6 @@ void SlaveCore::idle_actions() {
     const auto n = neighbour(side);
     if (!n || f.refused_by[side_index(side)]) continue;
     f.waiting_reply = true;
-    f.offer_sent_at = now_;
     stats_.help_offers_sent++;
     send(*n, HelpOffer{job_->id, f.number, id()});
     return;
@@ -426,17 +426,12 @@ void SlaveCore::tick(double now) {
     send(kMaster, VoxelRequest{job_->id, frame_->number, job_->dataset->meta.content_hash, brick,
                                static_cast<std::uint8_t>(RequestMode::Copy), id(), id()});
   }
-  if (frame_->waiting_reply && now >= frame_->offer_sent_at + kHelpReplyTimeout) {
-    frame_->waiting_reply = false;  // the neighbour may be gone; try the other side
-    idle_actions();
-  }
 }
 
 double SlaveCore::next_wakeup() const {
   double t = std::min(last_to_master_ + opts_.heartbeat_s, master_deadline());
   if (frame_) {
     for (const auto& [brick, asked] : db_.outstanding()) t = std::min(t, asked + opts_.request_timeout_s);
-    if (frame_->waiting_reply) t = std::min(t, frame_->offer_sent_at + kHelpReplyTimeout);
   }
   return t;
 }
