@@ -143,7 +143,7 @@ struct SampleWalk {
   std::uint64_t count;
   std::int64_t cmax[3];  // last cell per axis
 #if VRC_SSE2
-  __m128d exy, dxy, cmaxxy, ezz, dzz;
+  __m128d exy, dxy, cmaxxy, cellsxy, ezz, dzz;
 
   void init() {
     exy = _mm_set_pd(e[1], e[0]);
@@ -151,6 +151,7 @@ struct SampleWalk {
     ezz = _mm_set1_pd(e[2]);
     dzz = _mm_set1_pd(d[2]);
     cmaxxy = _mm_set_pd(static_cast<double>(cmax[1]), static_cast<double>(cmax[0]));
+    cellsxy = _mm_set_pd(static_cast<double>(cmax[1] + 1), static_cast<double>(cmax[0] + 1));
   }
 #else
   void init() {}
@@ -201,6 +202,11 @@ struct SampleWalk {
     w.pz = _mm_cvtsd_f64(pzz);
     w.cz = _mm_cvtsd_f64(_mm_sub_pd(tz, _mm_and_pd(_mm_cmpgt_pd(tz, pzz), one)));
     return w;
+  }
+  // 0 <= p < cells on every axis: floor(p) needs no clamping.
+  VRC_HOT bool unclamped(const Where& w) const {
+    const __m128d in = _mm_and_pd(_mm_cmpge_pd(w.pxy, _mm_setzero_pd()), _mm_cmplt_pd(w.pxy, cellsxy));
+    return _mm_movemask_pd(in) == 3 && w.pz >= 0.0 && w.pz < static_cast<double>(cmax[2] + 1);
   }
 #endif
 };
@@ -262,6 +268,21 @@ struct BlockCursor {
     return bc[0] > 0 && bc[0] < count[0] - 1 && bc[1] > 0 && bc[1] < count[1] - 1 && bc[2] > 0 &&
            bc[2] < count[2] - 1;
   }
+  // The block the ray is expected to enter next (see march()): the
+  // neighbour across one face, or this block itself if there is none.
+  int gbc[3]{};
+  std::int64_t glo[3]{};
+  VRC_HOT bool guess_contains(const std::int64_t c[3]) const {
+    return (static_cast<std::uint64_t>(c[0] - glo[0]) < width) & (static_cast<std::uint64_t>(c[1] - glo[1]) < width) &
+           (static_cast<std::uint64_t>(c[2] - glo[2]) < width);
+  }
+  VRC_HOT void take_guess() {
+#pragma GCC unroll 3
+    for (int a = 0; a < 3; ++a) {
+      bc[a] = gbc[a];
+      lo[a] = glo[a];
+    }
+  }
   // Moves to the block holding cell c (which lies inside the volume).
   VRC_HOT void move_to(const std::int64_t c[3]) {
 #pragma GCC unroll 3
@@ -279,19 +300,6 @@ struct BlockCursor {
       lo[a] = std::int64_t{b} * size;
     }
     width = static_cast<std::uint64_t>(size);
-  }
-  // About where along the ray it leaves the block's cover (infinity if it
-  // never does). Only an estimate: the caller checks the sample it jumps to.
-  VRC_HOT double exit_estimate(const SampleWalk& w, const double inv_d[3]) const {
-    double s = std::numeric_limits<double>::infinity();
-#pragma GCC unroll 3
-    for (int a = 0; a < 3; ++a) {
-      if (w.d[a] > 0.0 && bc[a] != count[a] - 1)
-        s = std::min(s, (static_cast<double>(lo[a] + size) - w.e[a]) * inv_d[a]);
-      else if (w.d[a] < 0.0 && bc[a] != 0)
-        s = std::min(s, (static_cast<double>(lo[a]) - w.e[a]) * inv_d[a]);
-    }
-    return s;
   }
 };
 
@@ -715,15 +723,66 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
   // distance is only an estimate: the target is checked with the loop's own
   // arithmetic and moved back if rounding put it one too far; if it still
   // fails, next + 1 is safe (sample `next` is in the block).
-  auto block_end = [&]() VRC_HOT_LAMBDA {
-    const double x = cur.exit_estimate(walk, inv_d) * inv_step - 0.5;  // first sample at or past the exit
+  // Where the ray leaves the current block, about: for each axis it can leave
+  // through, (b S + face - e) / d, with b the block coordinate and face S or
+  // 0 by the direction; none through the volume's faces or along a zero d.
+  // The axis of the nearest exit also gives the block the ray most likely
+  // enters next, the neighbour across that face: the cursor keeps it as its
+  // guess. Entering a block tries the guess first (the sample's own cell
+  // decides, exactly), which keeps the next block's coordinates off the chain
+  // of arithmetic from one block's exit to the next block's: the processor
+  // can work several blocks ahead, which matters in long runs of skipped
+  // blocks.
+  double exit_a[3], exit_b[3];  // the distance is b exit_a + exit_b
+  int edge[3];                  // the block coordinate with no exit on the axis (-1: none)
+  int dir[3];                   // +1 or -1: where the block coordinate goes
+  for (int a = 0; a < 3; ++a) {
+    const double d = walk.d[a];
+    edge[a] = d > 0.0 ? grid.blocks[a] - 1 : (d < 0.0 ? 0 : -1);
+    dir[a] = d > 0.0 ? 1 : -1;
+    exit_a[a] = d != 0.0 ? grid.block * inv_d[a] : 0.0;
+    exit_b[a] = d != 0.0 ? ((d > 0.0 ? grid.block : 0) - walk.e[a]) * inv_d[a] : std::numeric_limits<double>::infinity();
+  }
+  const double count_d = static_cast<double>(static_cast<std::int64_t>(count));
+  auto exit_estimate = [&]() VRC_HOT_LAMBDA {
+    double t = std::numeric_limits<double>::infinity();
+    int axis = -1;
+#pragma GCC unroll 3
+    for (int a = 0; a < 3; ++a) {
+      const double ta = cur.bc[a] == edge[a] ? std::numeric_limits<double>::infinity()
+                                             : static_cast<double>(cur.bc[a]) * exit_a[a] + exit_b[a];
+      axis = ta < t ? a : axis;
+      t = ta < t ? ta : t;
+    }
+#pragma GCC unroll 3
+    for (int a = 0; a < 3; ++a) {
+      const int s = axis == a ? dir[a] : 0;
+      cur.gbc[a] = cur.bc[a] + s;
+      cur.glo[a] = cur.lo[a] + s * cur.size;
+    }
+    return t;
+  };
+
+  // The first sample after `next` that is not in the current block, or an
+  // index before it; *last gets where the sample before it lies. The block's
+  // samples are consecutive, so if the one before the target is still inside,
+  // all those before it are. The exit distance is only an estimate: the target
+  // is checked with the loop's own arithmetic and moved back if rounding put
+  // it one too far; if it still fails, next + 1 is safe (sample `next` is in
+  // the block, and *last is left alone).
+  auto block_end = [&](Where* last) VRC_HOT_LAMBDA {
+    const double x = exit_estimate() * inv_step - 0.5;  // first sample at or past the exit
     std::uint64_t to = next + 1;
-    if (x >= static_cast<double>(count))
+    if (!(x < count_d))
       to = count;
-    else if (x > static_cast<double>(to))
+    else if (x > static_cast<double>(static_cast<std::int64_t>(to)))
       to = std::min(count, static_cast<std::uint64_t>(x) + 1);  // x > 0: truncation is floor
     for (int tries = 0; tries < 2 && to > next + 1; ++tries) {
-      if (cur.contains(walk.locate(to - 1).c)) return to;
+      const Where l = walk.locate(to - 1);
+      if (cur.contains(l.c)) {
+        if (last) *last = l;
+        return to;
+      }
       --to;
     }
     return next + 1;
@@ -771,7 +830,10 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
     located = false;
 
     if (!cur.contains(w.c)) {
-      cur.move_to(w.c);
+      if (cur.guess_contains(w.c))
+        cur.take_guess();
+      else
+        cur.move_to(w.c);
       const std::uint32_t blk = cur.id();
       // A ray resumed inside the block it was in must neither pay for entering
       // it again nor decide afresh whether to skip it: cost and image may not
@@ -809,7 +871,7 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
     }
     if (in_skipped) {
       // Jump past the block (or, if the jump fell short, on through it).
-      const std::uint64_t to = block_end();
+      const std::uint64_t to = block_end(nullptr);
       ray.samples_skipped += to - next;
       next = to;
       continue;
@@ -821,12 +883,16 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
     const std::uint64_t stop = std::min<std::uint64_t>(count, next + (budget - spent));
     bool terminated = false;
 #if VRC_SSE2
-    if (cur.interior()) {
-      // Inside the volume the clamps do nothing: a block's cells lie within
-      // it, and so do the cells of the samples block_end() vouches for. The
-      // run needs neither them nor the per-sample block test, and finds the
-      // voxel offset in double (exact: small integers).
-      const std::uint64_t end = std::min(block_end(), stop);
+    Where last_in = w;
+    const std::uint64_t run_end = block_end(&last_in);
+    if (cur.interior() || (walk.unclamped(w) && walk.unclamped(last_in))) {
+      // The samples block_end() vouches for lie in this block, and none of
+      // them is clamped into the volume: inside the volume a block's cells
+      // lie within it, and at its faces the positions of the run's ends (and
+      // so of all its samples, each coordinate moving monotonically) are in
+      // range. The run needs neither clamps nor a per-sample block test, and
+      // finds the voxel offset in double (exact: small integers).
+      const std::uint64_t end = std::min(run_end, stop);
       const double base = -static_cast<double>(org[0] + sx * org[1] + sxy * org[2]);
       const __m128d strides = _mm_set_pd(static_cast<double>(sx), 1.0);
       const double dsxy = static_cast<double>(sxy);
