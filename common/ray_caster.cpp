@@ -144,8 +144,10 @@ struct SampleWalk {
   std::int64_t cmax[3];  // last cell per axis
 #if VRC_SSE2
   __m128d exy, dxy, cmaxxy, cellsxy, ezz, dzz;
+  bool narrow = true;  // every axis has fewer than 2^30 cells: the 32-bit conversions below are exact
 
   void init() {
+    narrow = cmax[0] < (1 << 30) && cmax[1] < (1 << 30) && cmax[2] < (1 << 30);
     exy = _mm_set_pd(e[1], e[0]);
     dxy = _mm_set_pd(d[1], d[0]);
     ezz = _mm_set1_pd(e[2]);
@@ -165,9 +167,21 @@ struct SampleWalk {
     const double s = distance(i);
     Where w;
 #if VRC_SSE2
-    // x and y in one register. The volume has fewer than 2^31 cells per
-    // axis and p lies within half a cell of it, so the 32-bit truncation is
-    // exact; floor and clamp then happen in double on integers, exactly.
+    if (!narrow) [[unlikely]] {  // the scalar arithmetic, in the SSE2 layout
+      double p[3];
+      for (int a = 0; a < 3; ++a) {
+        p[a] = e[a] + s * d[a];
+        w.c[a] = std::clamp<std::int64_t>(floor_to_int(p[a]), 0, cmax[a]);
+      }
+      w.pxy = _mm_set_pd(p[1], p[0]);
+      w.cxy = _mm_set_pd(static_cast<double>(w.c[1]), static_cast<double>(w.c[0]));
+      w.pz = p[2];
+      w.cz = static_cast<double>(w.c[2]);
+      return w;
+    }
+    // x and y in one register. The axes have fewer than 2^30 cells and p
+    // lies within the box [-0.5, N - 0.5], so the 32-bit truncation is exact;
+    // floor and clamp then happen in double on integers, exactly.
     w.pxy = _mm_add_pd(exy, _mm_mul_pd(_mm_set1_pd(s), dxy));
     const __m128d t = _mm_cvtepi32_pd(_mm_cvttpd_epi32(w.pxy));
     const __m128d fl = _mm_sub_pd(t, _mm_and_pd(_mm_cmpgt_pd(t, w.pxy), _mm_set1_pd(1.0)));
@@ -187,8 +201,8 @@ struct SampleWalk {
     return w;
   }
 #if VRC_SSE2
-  // locate() for a sample known to lie in an interior block, where the
-  // clamps change nothing: position and cell (as doubles) only.
+  // locate() for a sample whose position needs no clamping (see unclamped()):
+  // position and cell, the cell as doubles only.
   VRC_HOT Where locate_inside(std::uint64_t i) const {
     const double s = distance(i);
     Where w;
@@ -717,12 +731,6 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
     return st;
   };
 
-  // The first sample after `next` that is not in the current block, or an
-  // index before it. The block's samples are consecutive, so if the one
-  // before the target is still inside, all those before it are. The exit
-  // distance is only an estimate: the target is checked with the loop's own
-  // arithmetic and moved back if rounding put it one too far; if it still
-  // fails, next + 1 is safe (sample `next` is in the block).
   // Where the ray leaves the current block, about: for each axis it can leave
   // through, (b S + face - e) / d, with b the block coordinate and face S or
   // 0 by the direction; none through the volume's faces or along a zero d.
@@ -885,7 +893,7 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
 #if VRC_SSE2
     Where last_in = w;
     const std::uint64_t run_end = block_end(&last_in);
-    if (cur.interior() || (walk.unclamped(w) && walk.unclamped(last_in))) {
+    if (walk.narrow && (cur.interior() || (walk.unclamped(w) && walk.unclamped(last_in)))) {
       // The samples block_end() vouches for lie in this block, and none of
       // them is clamped into the volume: inside the volume a block's cells
       // lie within it, and at its faces the positions of the run's ends (and
