@@ -10,6 +10,10 @@
 #include "proto/transport.h"
 #include "slave_core.h"
 
+namespace {
+constexpr double kRoundSliceSeconds = 0.002;
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"vrc-slave: renders its share of each frame and cooperates with its neighbours"};
   vrc::proto::DaemonFlags flags;
@@ -104,10 +108,18 @@ int main(int argc, char** argv) {
       if (a) core.handle(vrc::proto::monotonic_now(), std::move(a->message));
       if (b) core.handle(vrc::proto::monotonic_now(), std::move(b->message));
     }
+    // Rounds for a slice of a couple of milliseconds between polls: a poll
+    // costs system calls, a round of few processes only microseconds. What
+    // the rounds send (brick requests above all) leaves at once.
     if (core.runnable()) {
       const double t0 = vrc::proto::monotonic_now();
-      core.run_round(t0);
-      core.add_busy_time(vrc::proto::monotonic_now() - t0);
+      double t = t0;
+      do {
+        core.run_round(t);
+        flush();
+        t = vrc::proto::monotonic_now();
+      } while (core.runnable() && t - t0 < kRoundSliceSeconds);
+      core.add_busy_time(t - t0);
     }
     core.tick(vrc::proto::monotonic_now());
   }
