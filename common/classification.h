@@ -26,7 +26,8 @@ class ClassificationTable {
     float f;
   };
   Slot slot(float c) const {
-    c = c < 0.0f ? 0.0f : (c > kEntries - 1 ? static_cast<float>(kEntries - 1) : c);
+    // Written so that NaN (a corrupt voxel) lands on entry 0, not on an undefined cast.
+    c = c > 0.0f ? (c < kEntries - 1 ? c : static_cast<float>(kEntries - 1)) : 0.0f;
     int i = static_cast<int>(c);
     if (i > kEntries - 2) i = kEntries - 2;
     return {i, c - static_cast<float>(i)};
