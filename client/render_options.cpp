@@ -50,7 +50,7 @@ void RenderOptions::add_to(CLI::App& app) {
       ->check(CLI::Range(0.0, 1e6));
   app.add_option("--ert", s.early_termination, "Early ray termination opacity (1: off)")
       ->capture_default_str()->check(CLI::Range(0.0, 1.0));
-  app.add_flag("!--no-skip", s.skip_empty, "Do not skip bricks the transfer function makes transparent");
+  app.add_flag("!--no-skip", s.skip_empty, "Do not skip empty space (blocks the transfer function makes transparent)");
   app.add_option("--shading", shading, "Blinn-Phong shading: on or off")->capture_default_str()
       ->check(CLI::IsMember({"on", "off"}));
   app.add_option("--ambient", s.shading.ambient, "Ambient coefficient")->capture_default_str();
