@@ -10,7 +10,7 @@ endif()
 
 # Invariant 1 (DESIGN.md): a pixel is a pure function of its inputs on every
 # slave, so floating point must not depend on the compiler's mood or the CPU:
-# no contraction into FMA, no fast-math, no -march=native.
+# no contraction into FMA, no fast-math, no tuning for the build machine's CPU.
 add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra)
 set(CMAKE_CXX_FLAGS_RELEASE "-O2")
 
