@@ -171,6 +171,7 @@ void SlaveCore::on(double now, const NewComputation& m) {
   f->end = m.assigned.first + m.assigned.count;
   f->started = again ? frame_->started : now;
   frame_ = std::move(f);
+  frame_->results.reserve(m.assigned.count);  // no regrowth copies in the hot loop
   if (!again) {
     db_.start_frame(*job_->dataset);
     stats_ = {};
