@@ -51,9 +51,11 @@ void RenderCommand::run() const {
   const int frames = orbit ? orbit_frames : 1;
   nlohmann::json all = nlohmann::json::array();
 
+  std::shared_ptr<const CellMasks> cells;  // shared by the frames
   for (int f = 0; f < frames; ++f) {
     const Camera cam = opt.camera(vol.meta, opt.orbit.azimuth_deg + f * step_deg);
-    const FrameSetup setup(vol.meta, tf, opt.settings, cam, opt.width, opt.height);
+    const FrameSetup setup(vol.meta, tf, opt.settings, cam, opt.width, opt.height, cells);
+    cells = setup.cells;
     // With --repeat the first render warms caches and the median of the rest is reported.
     const int runs = repeat > 1 ? repeat + 1 : 1;
     std::vector<double> times;

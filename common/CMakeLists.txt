@@ -14,6 +14,7 @@ add_library(vrc_common STATIC
   ${CMAKE_CURRENT_BINARY_DIR}/tf_presets.cpp
   bricks.cpp
   camera.cpp
+  cell_masks.cpp
   classification.cpp
   cluster_config.cpp
   frame_setup.cpp

@@ -51,6 +51,10 @@ class ClassificationTable {
   Entry lookup(float c) const { return lookup(slot(c)); }
   // True if every value in [lo, hi] classifies to opacity exactly 0, as lookup() computes it.
   bool transparent(float lo, float hi) const;
+  // True if transparent() answers the same as o.transparent() for every range.
+  bool same_transparency(const ClassificationTable& o) const {
+    return scale_ == o.scale_ && bias_ == o.bias_ && opaque_prefix_ == o.opaque_prefix_;
+  }
   // Opacity for a segment of length ds instead of the table's step (a ray's last, shorter segment).
   static double correct(double alpha_step, double step_mm, double ds);
   double step_mm() const { return step_mm_; }

@@ -11,7 +11,7 @@ constexpr int kSpecularEntries = 1024;
 }  // namespace
 
 FrameSetup::FrameSetup(const VolumeMeta& m, const TransferFunction& t, const RenderSettings& s, const Camera& c,
-                       int w, int h)
+                       int w, int h, std::shared_ptr<const CellMasks> reuse)
     : meta(m),
       tf(t),
       settings(s),
@@ -31,6 +31,8 @@ FrameSetup::FrameSetup(const VolumeMeta& m, const TransferFunction& t, const Ren
   if (s.skip_empty && blend == Blend::Composite)
     for (std::uint32_t b = 0; b < skippable.size(); ++b)
       skippable[b] = table.transparent(m.block_ranges[b].min, m.block_ranges[b].max) ? 1 : 0;
+  if (s.skip_empty && blend == Blend::Composite)
+    cells = reuse && reuse->fits(m, table) ? std::move(reuse) : std::make_shared<const CellMasks>(m, table);
 }
 
 std::uint32_t FrameSetup::transparent_bricks() const {

@@ -2,10 +2,12 @@
 // volume geometry, classification table, settings, camera and image size.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "bricks.h"
 #include "camera.h"
+#include "cell_masks.h"
 #include "classification.h"
 #include "render_settings.h"
 #include "transfer_function.h"
@@ -13,8 +15,10 @@
 namespace vrc {
 
 struct FrameSetup {
+  // `reuse`: the cell masks of an earlier frame of the same job, kept if
+  // they still fit (they cost a pass over each brick the first time).
   FrameSetup(const VolumeMeta& meta, const TransferFunction& tf, const RenderSettings& settings,
-             const Camera& camera, int width, int height);
+             const Camera& camera, int width, int height, std::shared_ptr<const CellMasks> reuse = nullptr);
 
   const VolumeMeta& meta;
   TransferFunction tf;
@@ -28,6 +32,7 @@ struct FrameSetup {
   glm::dvec3 light_position;
   std::vector<float> specular_table;   // (n.h)^shininess over [0, 1]
   std::vector<unsigned char> skippable;  // per block: transparent under the table (composite, skipping on)
+  std::shared_ptr<const CellMasks> cells;  // transparent cells (composite, skipping on), else null
 
   // Bricks whose every block is skippable: no ray ever needs them.
   std::uint32_t transparent_bricks() const;

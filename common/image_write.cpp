@@ -22,6 +22,10 @@ void write_pixels(const std::string& path, int width, int height, int channels, 
   auto out = OIIO::ImageOutput::create(path);
   if (!out) throw std::runtime_error(path + ": cannot write this image format (" + OIIO::geterror() + ")");
   OIIO::ImageSpec spec(width, height, channels, type);
+  // zlib's fastest level: an orbit writes three PNGs a frame on the cores
+  // that render it, and level 6 (the default) took twice as long for a
+  // 512x512 frame, for a file a tenth smaller. The pixels are the same.
+  spec.attribute("png:compressionLevel", 1);
   if (!out->open(path, spec) || !out->write_image(type, data) || !out->close())
     throw std::runtime_error(path + ": " + out->geterror());
 }

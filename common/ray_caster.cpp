@@ -710,6 +710,8 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
   BrickId brick_id = kNoBrick;
   bool in_skipped = false;
   const T* vox = nullptr;
+  const CellMasks* masks = mip ? nullptr : f.cells.get();
+  const std::uint64_t* clear_cells = nullptr;  // the brick's transparent cells, if masks
   std::int64_t sx = 0, sxy = 0, org[3] = {0, 0, 0};
   std::uint32_t spent = 0;  // cost units this call
   // The hot state lives in locals for the loop and goes back into `ray` on the way out.
@@ -871,6 +873,7 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
           brick_id = bid;
           if (used) (*used)[bid] = 1;
           vox = reinterpret_cast<const T*>(brick->data.data());
+          if (masks) clear_cells = masks->of(*brick);
           sx = brick->size[0];
           sxy = brick->size[0] * brick->size[1];
           for (int a = 0; a < 3; ++a) org[a] = brick->origin[a];
@@ -909,7 +912,9 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
         const Where r = walk.locate_inside(next);
         const __m128d o = _mm_mul_pd(r.cxy, strides);  // cx, sx cy
         const double off = _mm_cvtsd_f64(o) + _mm_cvtsd_f64(_mm_unpackhi_pd(o, o)) + (dsxy * r.cz + base);
-        const T* q = vox + static_cast<std::int64_t>(off);
+        const auto cell = static_cast<std::int64_t>(off);
+        if (clear_cells && cell_transparent(clear_cells, cell)) continue;
+        const T* q = vox + cell;
         float fx, fy, fz;
         r.fractions_inside(fx, fy, fz);
         if (take(q, fx, fy, fz, last, r)) {
@@ -926,11 +931,11 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
 #endif
       for (;;) {
         const bool last = next + 1 == count;
-        const T* q = vox + ((w.c[0] - org[0]) + sx * (w.c[1] - org[1]) + sxy * (w.c[2] - org[2]));
+        const std::int64_t cell = (w.c[0] - org[0]) + sx * (w.c[1] - org[1]) + sxy * (w.c[2] - org[2]);
         float fx, fy, fz;
         w.fractions(fx, fy, fz);
         ++next;
-        if (take(q, fx, fy, fz, last, w)) {
+        if (!(clear_cells && cell_transparent(clear_cells, cell)) && take(vox + cell, fx, fy, fz, last, w)) {
           terminated = true;
           break;
         }

@@ -18,6 +18,7 @@ struct SlaveCore::Job {
   TransferFunction tf;
   RenderSettings settings;
   std::uint32_t width = 0, height = 0, processes = 40, limit = 10;
+  std::shared_ptr<const CellMasks> cells;  // the last frame's, for the next to reuse
 };
 
 struct SlaveCore::Frame {
@@ -154,7 +155,9 @@ void SlaveCore::on(double now, const NewComputation& m) {
     if (me == m.order.end()) throw ProtocolError("this slave is not in the frame's order");
     f->pos = static_cast<std::size_t>(me - m.order.begin());
     f->setup = std::make_unique<FrameSetup>(job_->dataset->meta, job_->tf, job_->settings, from_msg(m.camera),
-                                            static_cast<int>(job_->width), static_cast<int>(job_->height));
+                                            static_cast<int>(job_->width), static_cast<int>(job_->height),
+                                            job_->cells);
+    job_->cells = f->setup->cells;
   } catch (const std::exception& e) {
     spdlog::warn("slave {}: job {} frame {}: refused: {}", opts_.name, m.job, m.frame, e.what());
     send(kMaster, ErrorMsg{"job " + std::to_string(m.job) + " frame " + std::to_string(m.frame) + ": " + e.what()});

@@ -12,7 +12,7 @@ endfunction()
 vrc_test(test_volume_io test_volume_io.cpp test_volume_files.cpp)
 # volume_files.h writes gzip and zlib test files.
 target_link_libraries(test_volume_io PRIVATE ZLIB::ZLIB)
-vrc_test(test_render test_render_analytic.cpp test_render_determinism.cpp)
+vrc_test(test_render test_render_analytic.cpp test_render_determinism.cpp test_cell_masks.cpp)
 vrc_test(test_camera test_camera.cpp)
 vrc_test(test_transfer_function test_transfer_function.cpp test_det_math.cpp)
 vrc_test(test_cluster_sim test_cluster_sim.cpp test_slave_mechanisms.cpp)

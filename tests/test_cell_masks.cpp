@@ -1,0 +1,66 @@
+#include <doctest/doctest.h>
+
+#include "common/cell_masks.h"
+#include "common/classification.h"
+#include "render_helpers.h"
+
+using namespace vrc;
+
+namespace {
+// Transparent up to 100, opaque from 101 on: the bone-like step of a CT preset.
+TransferFunction step_tf(glm::dvec3 rgb) {
+  TransferFunction tf;
+  tf.name = "step";
+  tf.color = {{0.0, rgb}, {255.0, rgb}};
+  tf.opacity = {{0.0, 0.0}, {100.0, 0.0}, {101.0, 0.5}, {255.0, 0.5}};
+  return tf;
+}
+}  // namespace
+
+TEST_CASE("a cell is marked transparent exactly when its 8 corners classify to opacity 0") {
+  // One bright voxel at (2, 2, 2) in a dark 5^3 volume: only the 8 cells that
+  // have it as a corner can yield a visible sample.
+  Volume v = function_volume({5, 5, 5}, {1, 1, 1}, ScalarType::UInt8,
+                             [](auto i, auto j, auto k) { return i == 2 && j == 2 && k == 2 ? 200.0 : 10.0; });
+  const BrickedVolume b = make_bricks(std::move(v), 32);
+  const ClassificationTable table(step_tf({1, 1, 1}), 0.5);
+  const CellMasks masks(b.meta, table);
+  const Brick& br = *b.bricks.find(0);
+  const std::uint64_t* bits = masks.of(br);
+  CHECK(masks.of(br) == bits);  // computed once
+  int visible = 0;
+  for (std::int64_t z = 0; z + 1 < br.size[2]; ++z)
+    for (std::int64_t y = 0; y + 1 < br.size[1]; ++y)
+      for (std::int64_t x = 0; x + 1 < br.size[0]; ++x) {
+        // Stored voxel (x, y, z) is global voxel (x, y, z) + origin.
+        const std::int64_t gx = x + br.origin[0], gy = y + br.origin[1], gz = z + br.origin[2];
+        const bool touches = gx >= 1 && gx <= 2 && gy >= 1 && gy <= 2 && gz >= 1 && gz <= 2;
+        const bool clear = cell_transparent(bits, x + br.size[0] * (y + br.size[1] * z));
+        CHECK_MESSAGE(clear == !touches, "cell " << gx << "," << gy << "," << gz);
+        visible += !clear;
+      }
+  CHECK(visible == 8);
+}
+
+TEST_CASE("cell masks are kept across frames only while the transparency is the same") {
+  Volume v = function_volume({6, 6, 6}, {1, 1, 1}, ScalarType::UInt8, [](auto i, auto, auto) { return 40.0 * i; });
+  const BrickedVolume b = make_bricks(std::move(v), 4);
+  const ClassificationTable table(step_tf({1, 0, 0}), 0.5);
+  const CellMasks masks(b.meta, table);
+  CHECK(masks.fits(b.meta, ClassificationTable(step_tf({0, 1, 0}), 0.25)));  // other colour and step, same zeros
+  TransferFunction wider = step_tf({1, 0, 0});
+  wider.opacity[1].value = 50.0;
+  wider.opacity[2].value = 51.0;
+  CHECK_FALSE(masks.fits(b.meta, ClassificationTable(wider, 0.5)));
+  // A frame setup takes the earlier masks when they fit and makes new ones when not.
+  const Camera cam = test::ortho_along_x(b.meta);
+  const FrameSetup first(b.meta, step_tf({1, 0, 0}), RenderSettings{}, cam, 4, 4);
+  REQUIRE(first.cells);
+  const FrameSetup same(b.meta, step_tf({1, 1, 0}), RenderSettings{}, cam, 4, 4, first.cells);
+  CHECK(same.cells == first.cells);
+  const FrameSetup other(b.meta, wider, RenderSettings{}, cam, 4, 4, first.cells);
+  CHECK(other.cells != first.cells);
+  RenderSettings off;
+  off.skip_empty = false;
+  CHECK_FALSE(FrameSetup(b.meta, wider, off, cam, 4, 4).cells);
+}
