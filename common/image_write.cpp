@@ -22,10 +22,12 @@ void write_pixels(const std::string& path, int width, int height, int channels, 
   auto out = OIIO::ImageOutput::create(path);
   if (!out) throw std::runtime_error(path + ": cannot write this image format (" + OIIO::geterror() + ")");
   OIIO::ImageSpec spec(width, height, channels, type);
-  // zlib's fastest level: an orbit writes three PNGs a frame on the cores
-  // that render it, and level 6 (the default) took twice as long for a
-  // 512x512 frame, for a file a tenth smaller. The pixels are the same.
+  // An orbit writes three PNGs a frame on the cores that render it. zlib's
+  // fastest level with libpng's Up filter alone (0x20) wrote a 512x512 CT
+  // frame in a third of the time of the defaults (level 6, every filter
+  // tried per row), for a file 11% larger. The pixels are the same.
   spec.attribute("png:compressionLevel", 1);
+  spec.attribute("png:filter", 0x20);
   if (!out->open(path, spec) || !out->write_image(type, data) || !out->close())
     throw std::runtime_error(path + ": " + out->geterror());
 }
