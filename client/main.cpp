@@ -6,8 +6,10 @@
 
 #include "cmd_orbit.h"
 #include "cmd_render.h"
+#include "common/heap_tuning.h"
 
 int main(int argc, char** argv) {
+  vrc::keep_freed_memory_in_heap();  // an orbit receives and writes megabytes a frame
   CLI::App app{"vrc: distributed volume ray casting of CT and MRI data"};
   app.require_subcommand(1);
   vrc::cli::add_render_command(app);

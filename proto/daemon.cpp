@@ -1,10 +1,10 @@
 #include "daemon.h"
 
-#include <malloc.h>
-
 #include <csignal>
 
 #include <spdlog/spdlog.h>
+
+#include "common/heap_tuning.h"
 
 namespace vrc::proto {
 
@@ -21,11 +21,7 @@ void DaemonFlags::add_to(CLI::App& app) {
 
 std::optional<ClusterConfig> start_daemon(const DaemonFlags& flags) {
   spdlog::set_level(spdlog::level::from_str(flags.log_level));
-  // Every frame allocates and frees megabytes (results, encoded messages).
-  // Above glibc's default threshold those go back to the kernel at once and
-  // fault in again, page by page, on the next frame: keep them in the heap.
-  mallopt(M_MMAP_THRESHOLD, 512 << 20);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  keep_freed_memory_in_heap();
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
