@@ -38,6 +38,7 @@ struct OrbitCommand {
   double start_azimuth = 0.0;
   std::vector<double> azimuths;
   std::string master;
+  std::string key_file, master_key_file;  // CURVE
   int local = 0;
   std::uint32_t processes = 40, limit = 10;
   std::string daemon_log_level = "info";
@@ -49,6 +50,7 @@ struct OrbitCommand {
   void check() const;
   std::vector<double> frame_azimuths() const;
   proto::SubmitJob job() const;
+  std::optional<ClientCurve> curve() const;
   void run() const;
 };
 
@@ -97,6 +99,11 @@ proto::SubmitJob OrbitCommand::job() const {
   return j;
 }
 
+std::optional<ClientCurve> OrbitCommand::curve() const {
+  if (key_file.empty()) return std::nullopt;
+  return ClientCurve{proto::read_key_pair_file(key_file), proto::read_public_key_file(master_key_file)};
+}
+
 std::string plural(std::uint64_t n, const char* word) { return fmt::format("{} {}{}", n, word, n == 1 ? "" : "s"); }
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -115,6 +122,7 @@ struct JobProgress {
 
 void OrbitCommand::run() const {
   const proto::SubmitJob spec = job();  // loads the transfer function: a bad one fails before anything starts
+  const std::optional<ClientCurve> keys = curve();
   const fs::path dir = out;
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -152,7 +160,7 @@ void OrbitCommand::run() const {
     }
     report.master = endpoint;
 
-    MasterSession session(endpoint);
+    MasterSession session(endpoint, keys);
     const auto submitted = Clock::now();
     session.submit(spec);
     auto last_heard = Clock::now();
@@ -175,8 +183,11 @@ void OrbitCommand::run() const {
       if (!msg) {
         if (seconds_since(last_heard) < timeout_s) continue;
         const std::string why =
-            !state.job ? fmt::format("no answer from the master at {} within {:g} s: is it running and reachable?",
-                                     endpoint, timeout_s)
+            !state.job ? fmt::format("no answer from the master at {} within {:g} s: is it running and reachable{}?",
+                                     endpoint, timeout_s,
+                                     keys ? ", and is --master-key its public key (a master with another key "
+                                            "cannot read this client's handshake and stays silent)"
+                                          : "")
                        : fmt::format("the master at {} sent nothing for {:g} s while frame {} of {} was due "
                                      "(raise --timeout for slow frames); {}",
                                      endpoint, timeout_s, next_frame, state.total, state.written_text());
@@ -290,6 +301,14 @@ void add_orbit_command(CLI::App& app) {
                                 "Start a master and N slaves on free loopback ports for this job, and stop them after")
                     ->check(CLI::Range(1, 255))
                     ->excludes(master);
+  auto* key = sub->add_option("--key", cmd->key_file,
+                               "With --master: this client's CURVE key pair (NAME.key of `vrc keygen`), for a master "
+                               "with security.curve on that lists its public key among [[clients]]")
+                   ->needs(master);
+  auto* master_key = sub->add_option("--master-key", cmd->master_key_file,
+                                     "With --key: the master's public key file (NAME.pub of `vrc keygen`)")
+                         ->needs(key);
+  key->needs(master_key);
   sub->add_option("--processes", cmd->processes, "With --local: Number_Of_Processes (ray processes per slave)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000))

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cmd_keygen.h"
 #include "cmd_orbit.h"
 #include "cmd_render.h"
 #include "common/heap_tuning.h"
@@ -14,6 +15,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   vrc::cli::add_render_command(app);
   vrc::cli::add_orbit_command(app);
+  vrc::cli::add_keygen_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,12 +1,17 @@
 #include "master_session.h"
 
+#include "proto/curve_security.h"
 #include "proto/transport.h"
 
 namespace vrc::cli {
 
-MasterSession::MasterSession(const std::string& endpoint)
-    : endpoint_(endpoint), ctx_(1), sock_(ctx_, zmq::socket_type::dealer) {
+MasterSession::MasterSession(const std::string& endpoint, const std::optional<ClientCurve>& curve)
+    : endpoint_(endpoint), ctx_(1), sock_(ctx_, zmq::socket_type::dealer), monitor_(ctx_, sock_) {
   proto::no_drop(sock_);
+  if (curve) {
+    proto::make_curve_client(sock_, curve->own, curve->master_public_key);
+    public_key_ = curve->own.public_key;
+  }
   try {
     sock_.connect(endpoint);
   } catch (const zmq::error_t& e) {
@@ -19,13 +24,16 @@ void MasterSession::submit(const proto::SubmitJob& job) { proto::send_message(so
 std::optional<proto::Message> MasterSession::next(std::chrono::milliseconds wait) {
   // A message may already be queued from the last batch.
   if (auto r = proto::receive(sock_, false)) return std::move(r->message);
-  zmq::pollitem_t items[] = {{sock_.handle(), 0, ZMQ_POLLIN, 0}};
+  zmq::pollitem_t items[] = {{sock_.handle(), 0, ZMQ_POLLIN, 0}, {monitor_.socket().handle(), 0, ZMQ_POLLIN, 0}};
   try {
-    zmq::poll(items, 1, wait);
+    zmq::poll(items, 2, wait);
   } catch (const zmq::error_t& e) {
     if (e.num() == EINTR) return std::nullopt;
     throw;
   }
+  if (auto why = monitor_.take_failure())
+    throw std::runtime_error("the master at " + endpoint_ + " " + *why +
+                             (public_key_.empty() ? "" : " (this client's public key: " + public_key_ + ")"));
   if (auto r = proto::receive(sock_, false)) return std::move(r->message);
   return std::nullopt;
 }

@@ -17,6 +17,7 @@ add_library(vrc_common STATIC
   cell_masks.cpp
   classification.cpp
   cluster_config.cpp
+  curve_config.cpp
   frame_setup.cpp
   ray_caster.cpp
   render_image.cpp

@@ -4,6 +4,8 @@
 
 #include <toml++/toml.h>
 
+#include "curve_config.h"
+
 namespace vrc {
 
 const SlaveEntry* ClusterConfig::slave(const std::string& name) const {
@@ -62,6 +64,7 @@ void read_file(ClusterConfig& c, const std::string& path) {
       c.slaves.push_back(std::move(e));
     }
   }
+  read_curve_config(t, path, c);
 }
 
 void from_env(ClusterConfig& c) {

@@ -18,6 +18,22 @@ struct ConfigError : std::runtime_error {
 struct SlaveEntry {
   std::string name;
   std::string endpoint;  // where its neighbours reach it, e.g. tcp://10.0.0.5:5561
+  std::string public_key;  // CURVE: the key the master and its neighbours accept from it (Z85)
+  std::string key_file;    // CURVE: its key pair, read by this slave alone
+};
+
+struct NamedKey {
+  std::string name, public_key;
+};
+
+// CurveZMQ: with `on`, every connection is encrypted, and the master and the
+// slaves accept only the public keys listed here. Key files are relative to
+// the config file's folder.
+struct CurveConfig {
+  bool on = false;                 // security.curve
+  std::string master_public_key;   // master.public_key
+  std::string master_key_file;     // master.key_file, read by the master alone
+  std::vector<NamedKey> clients;   // [[clients]]: who may submit jobs
 };
 
 struct ClusterConfig {
@@ -30,6 +46,7 @@ struct ClusterConfig {
   std::uint32_t brick_size = 32;
   double wait_for_slaves_s = 5.0;  // a job waits this long for the configured slaves
   std::vector<SlaveEntry> slaves;
+  CurveConfig curve;
 
   const SlaveEntry* slave(const std::string& name) const;
 };

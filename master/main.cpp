@@ -34,8 +34,11 @@ int main(int argc, char** argv) {
   vrc::master::MasterCore core(opts, [&](const std::string& path, int brick) { return store.load(path, brick); });
 
   zmq::context_t ctx;
+  auto security = vrc::proto::start_security(ctx, cfg, flags, "");
+  if (!security) return 2;
   zmq::socket_t router(ctx, zmq::socket_type::router);
   vrc::proto::no_drop(router);
+  security->serve(router);
 
   try {
     router.bind(bind);
@@ -44,6 +47,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   spdlog::info("master: listening on {} (data root {}), expecting {} slaves", bind, cfg.data_root, cfg.slaves.size());
+  spdlog::info("master: {}", security->describe());
 
   while (!vrc::proto::stop_requested()) {
     for (auto& o : core.take_outbox()) vrc::proto::send_routed(router, o.peer, o.msg);

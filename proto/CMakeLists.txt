@@ -4,5 +4,6 @@ target_compile_definitions(vrc_proto PUBLIC MSGPACK_NO_BOOST)
 target_link_libraries(vrc_proto PUBLIC vrc_common)
 
 # ZeroMQ sockets: only the daemons and the client link this.
-add_library(vrc_transport STATIC transport.cpp daemon.cpp)
-target_link_libraries(vrc_transport PUBLIC vrc_proto cppzmq CLI11::CLI11)
+add_library(vrc_transport STATIC transport.cpp daemon.cpp
+  curve_keys.cpp curve_security.cpp handshake_monitor.cpp zap_handler.cpp zap_policy.cpp)
+target_link_libraries(vrc_transport PUBLIC vrc_proto cppzmq CLI11::CLI11 PRIVATE tomlplusplus::tomlplusplus)

@@ -17,6 +17,9 @@ void DaemonFlags::add_to(CLI::App& app) {
   app.add_option("--config", config_path, "Cluster config (TOML); VRC_* environment variables override it");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->capture_default_str()
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  app.add_option("--key-file", key_file,
+                 "With security.curve on: this daemon's CURVE key pair (NAME.key of `vrc keygen`), instead of the "
+                 "config's key_file");
 }
 
 std::optional<ClusterConfig> start_daemon(const DaemonFlags& flags) {
@@ -28,6 +31,17 @@ std::optional<ClusterConfig> start_daemon(const DaemonFlags& flags) {
     return load_cluster_config(flags.config_path);
   } catch (const ConfigError& e) {
     spdlog::error("{}", e.what());
+    return std::nullopt;
+  }
+}
+
+std::optional<DaemonSecurity> start_security(zmq::context_t& ctx, const ClusterConfig& cfg, const DaemonFlags& flags,
+                                             const std::string& slave_name) {
+  try {
+    return slave_name.empty() ? DaemonSecurity::for_master(ctx, cfg, flags.key_file)
+                              : DaemonSecurity::for_slave(ctx, cfg, slave_name, flags.key_file);
+  } catch (const KeyError& e) {
+    spdlog::error("{}: {}", slave_name.empty() ? "master" : "slave " + slave_name, e.what());
     return std::nullopt;
   }
 }

@@ -52,12 +52,16 @@ int main(int argc, char** argv) {
   vrc::slave::SlaveCore core(opts);
 
   zmq::context_t ctx;
+  auto security = vrc::proto::start_security(ctx, cfg, flags, name);
+  if (!security) return 2;
   zmq::socket_t to_master(ctx, zmq::socket_type::dealer);
   to_master.set(zmq::sockopt::routing_id, name);
   vrc::proto::no_drop(to_master);
+  security->connect_to_master(to_master);
 
   zmq::socket_t inbox(ctx, zmq::socket_type::router);
   vrc::proto::no_drop(inbox);
+  security->serve(inbox);
 
   try {
     inbox.bind(bind);
@@ -68,6 +72,7 @@ int main(int argc, char** argv) {
   }
   std::map<vrc::proto::SlaveId, zmq::socket_t> peers;  // DEALERs to other slaves' inboxes, opened on first use
   spdlog::info("slave {}: listening on {}, master {}", name, bind, cfg.master_endpoint);
+  spdlog::info("slave {}: {}", name, security->describe());
 
   auto flush = [&] {
     for (auto& s : core.take_outbox()) {
@@ -84,7 +89,11 @@ int main(int argc, char** argv) {
         }
         zmq::socket_t sock(ctx, zmq::socket_type::dealer);
         vrc::proto::no_drop(sock);
-
+        if (!security->connect_to_slave(sock, ep)) {
+          spdlog::warn("slave {}: no CURVE key is listed for {} (slave {}); {} dropped", name, ep, s.to,
+                       vrc::proto::message_name(s.msg));
+          continue;
+        }
         sock.connect(ep);
         it = peers.emplace(s.to, std::move(sock)).first;
       }

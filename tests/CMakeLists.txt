@@ -19,6 +19,8 @@ vrc_test(test_cluster_sim test_cluster_sim.cpp test_slave_mechanisms.cpp)
 target_link_libraries(test_cluster_sim PRIVATE vrc_master_core vrc_slave_core)
 vrc_test(test_units test_partition.cpp test_codec.cpp test_config.cpp test_bricks.cpp)
 target_link_libraries(test_units PRIVATE vrc_master_core vrc_transport)
+vrc_test(test_curve test_curve_keys.cpp test_zap.cpp)
+target_link_libraries(test_curve PRIVATE vrc_transport)
 
 # The command line: one clear line and a non-zero exit for bad input.
 function(vrc_cli_test name regex)
@@ -32,9 +34,18 @@ vrc_cli_test(cli_unknown_tf "no such transfer-function file or preset" render ${
 vrc_cli_test(cli_partial_camera "needs all of --eye, --center and --up" render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --eye 1,2,3)
 vrc_cli_test(cli_unwritable_output "does not exist" render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --out /nonexistent/x.png)
 vrc_cli_test(cli_help "Sample step in mm" render --help)
+vrc_cli_test(cli_help_lists_keygen "keygen +Make a CURVE key pair" --help)
+vrc_cli_test(cli_keygen_help "NAME: writes NAME.key and NAME.pub" keygen --help)
+vrc_cli_test(cli_keygen_unwritable "vrc: error: cannot create /nonexistent/k.key" keygen --out /nonexistent/k)
+vrc_cli_test(cli_orbit_key_needs_master_key "--key requires --master-key" orbit x.nrrd --frames 1 --out o --master tcp://127.0.0.1:1 --key k.key)
 # Real daemons on loopback ports, driven through the real `vrc` binary.
-vrc_test(test_integration test_integration.cpp)
-target_compile_definitions(test_integration PRIVATE VRC_BIN="$<TARGET_FILE:vrc>"
-                           VRC_MASTER_BIN="$<TARGET_FILE:vrc-master>" VRC_SLAVE_BIN="$<TARGET_FILE:vrc-slave>")
-add_dependencies(test_integration vrc vrc-master vrc-slave)
-set_tests_properties(test_integration PROPERTIES TIMEOUT 300)
+function(vrc_integration_test name timeout_s)
+  vrc_test(${name} ${ARGN})
+  target_compile_definitions(${name} PRIVATE VRC_BIN="$<TARGET_FILE:vrc>"
+                             VRC_MASTER_BIN="$<TARGET_FILE:vrc-master>" VRC_SLAVE_BIN="$<TARGET_FILE:vrc-slave>")
+  add_dependencies(${name} vrc vrc-master vrc-slave)
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout_s})
+endfunction()
+vrc_integration_test(test_integration 300 test_integration.cpp)
+# The same with CURVE on: listed keys render, unknown ones get nothing.
+vrc_integration_test(test_integration_curve 120 test_integration_curve.cpp)

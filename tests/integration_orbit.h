@@ -1,0 +1,93 @@
+// What the integration tests share: the phantom every test renders, `vrc`
+// run as a child, and the check that an orbit's output equals `vrc render` of
+// each frame (the bytes, every pixel counted once, the stats).
+#pragma once
+
+#include <doctest/doctest.h>
+
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include "common/synthetic_volumes.h"
+#include "integration_files.h"
+#include "integration_process.h"
+
+namespace vrc::test {
+
+inline constexpr int kWidth = 64, kHeight = 48;
+inline constexpr double kElevation = 15.0;
+inline const std::string kSize = "64x48";
+inline const std::string kTf = "ct-bone";
+
+// The phantom every test renders, written once.
+inline const std::string& phantom_path() {
+  static ScratchDir dir("integration-data");
+  static const std::string path = [] {
+    const std::string p = dir.file("phantom.nrrd");
+    write_attached_nrrd(p, shepp_logan_volume(48));
+    return p;
+  }();
+  return path;
+}
+
+inline std::string describe(const ProcessResult& r) {
+  return fmt::format("exit {} signal {}{} after {:.2f} s\n--- stdout\n{}--- stderr\n{}", r.exit_code, r.signal,
+                     r.timed_out ? " (timed out)" : "", r.seconds, r.out, r.err);
+}
+
+inline ProcessResult run_vrc(std::vector<std::string> args, double timeout_s = 60) {
+  args.insert(args.begin(), VRC_BIN);
+  return run(std::move(args), timeout_s);
+}
+
+// `vrc render` of one orbit frame: the bytes a cluster frame must equal. Cached by azimuth.
+inline const std::vector<char>& reference_png(double azimuth) {
+  static ScratchDir dir("integration-ref");
+  static std::map<double, std::vector<char>> cache;
+  if (auto it = cache.find(azimuth); it != cache.end()) return it->second;
+  const std::string out = dir.file(fmt::format("ref_{}.png", cache.size()));
+  const ProcessResult r = run_vrc({"render", phantom_path(), "--tf", kTf, "--size", kSize, "--azimuth",
+                               fmt::format("{}", azimuth), "--elevation", fmt::format("{}", kElevation), "--out", out});
+  REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
+  return cache[azimuth] = file_bytes(out);
+}
+
+inline nlohmann::json read_json(const std::string& path) {
+  std::ifstream f(path);
+  REQUIRE_MESSAGE(f.good(), path);
+  return nlohmann::json::parse(f);
+}
+
+// Every frame in stats.json, each frame's pixels counted once, and the PNGs equal to vrc render's.
+inline void check_orbit_output(const std::filesystem::path& out, const std::vector<double>& azimuths, int slaves) {
+  const nlohmann::json stats = read_json((out / "stats.json").string());
+  REQUIRE(stats.at("frames").size() == azimuths.size());
+  CHECK(stats.at("total_s").get<double>() > 0);
+  for (std::size_t f = 0; f < azimuths.size(); ++f) {
+    CAPTURE(f);
+    const auto& fr = stats["frames"][f];
+    CHECK(fr.at("frame").get<std::size_t>() == f + 1);
+    CHECK(fr.at("azimuth_deg").get<double>() == azimuths[f]);
+    CHECK(fr.contains("camera"));
+    REQUIRE(fr.at("slaves").size() == static_cast<std::size_t>(slaves));
+    long computed = 0, assigned = 0;
+    for (const auto& s : fr["slaves"]) {
+      computed += s.at("computed").get<long>();
+      assigned += s.at("assigned").get<long>();
+    }
+    CHECK(computed == kWidth * kHeight);
+    CHECK(assigned == kWidth * kHeight);
+    const std::string frame = (out / fmt::format("frame_{:04d}.png", f + 1)).string();
+    CHECK_MESSAGE(file_bytes(frame) == reference_png(azimuths[f]), frame);
+    CHECK(std::filesystem::file_size(out / fmt::format("ownership_{:04d}.png", f + 1)) > 0);
+    CHECK(std::filesystem::file_size(out / fmt::format("weights_{:04d}.png", f + 1)) > 0);
+  }
+}
+
+struct Subreaper {
+  Subreaper() { become_subreaper(); }
+};
+inline const Subreaper subreaper;
+
+}  // namespace vrc::test
