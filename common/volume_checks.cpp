@@ -2,9 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <type_traits>
 #include <new>
 
 namespace vrc {
@@ -76,19 +79,40 @@ void swap_each(std::byte* p, std::size_t count) {
   }
 }
 
-template <class F>
-void check_finite(const std::string& path, const Volume& v) {
+// The renderer samples, interpolates and differentiates in float32. A NaN or
+// Inf voxel would poison every ray that touches it; a value beyond float32's
+// range would become Inf there, and values spanning more than that range
+// would overflow the differences of neighbouring voxels into Inf and NaN.
+// So all of these are refused here, with the voxel or the range named.
+template <class T>
+void check_values(const std::string& path, const Volume& v) {
   const auto count = static_cast<std::size_t>(v.voxel_count());
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (std::size_t i = 0; i < count; ++i) {
-    F f;
-    std::memcpy(&f, v.voxels.data() + i * sizeof f, sizeof f);
-    if (!std::isfinite(f)) {
-      const auto x = static_cast<std::int64_t>(i) % v.dims[0];
-      const auto y = static_cast<std::int64_t>(i) / v.dims[0] % v.dims[1];
-      const auto z = static_cast<std::int64_t>(i) / (v.dims[0] * v.dims[1]);
-      fail(path, fmt::format("non-finite voxel value {} at index {} (x {}, y {}, z {})", f, i, x, y, z));
+    T t;
+    std::memcpy(&t, v.voxels.data() + i * sizeof t, sizeof t);
+    if constexpr (std::is_floating_point_v<T>) {
+      if (!std::isfinite(t)) {
+        const auto x = static_cast<std::int64_t>(i) % v.dims[0];
+        const auto y = static_cast<std::int64_t>(i) / v.dims[0] % v.dims[1];
+        const auto z = static_cast<std::int64_t>(i) / (v.dims[0] * v.dims[1]);
+        fail(path, fmt::format("non-finite voxel value {} at index {} (x {}, y {}, z {})", t, i, x, y, z));
+      }
     }
+    lo = std::min(lo, static_cast<double>(t));
+    hi = std::max(hi, static_cast<double>(t));
   }
+  constexpr double kFloatMax = std::numeric_limits<float>::max();
+  auto check = [&](std::string_view what, double a, double b) {
+    if (a > b) std::swap(a, b);
+    if (std::max(-a, b) > kFloatMax)
+      fail(path, fmt::format("{} {:g} is beyond float32's range, in which voxels are rendered", what, std::abs(a) > b ? a : b));
+    if (b - a > kFloatMax)
+      fail(path, fmt::format("{}s span {:g} .. {:g}, more than float32 holds: their differences would overflow", what, a, b));
+  };
+  check("voxel value", lo, hi);
+  if (v.value_scale != 1.0 || v.value_offset != 0.0)
+    check("scaled voxel value", lo * v.value_scale + v.value_offset, hi * v.value_scale + v.value_offset);
 }
 }  // namespace
 
@@ -102,8 +126,10 @@ void finish_voxels(const std::string& path, Volume& v, bool big_endian) {
       default: break;
     }
   }
-  if (v.type == ScalarType::Float32) check_finite<float>(path, v);
-  if (v.type == ScalarType::Float64) check_finite<double>(path, v);
+  // Integers of up to 32 bits lie well within float32, unless scaled.
+  const bool floating = v.type == ScalarType::Float32 || v.type == ScalarType::Float64;
+  if (floating || v.value_scale != 1.0 || v.value_offset != 0.0)
+    with_scalar_type(v.type, [&](auto zero) { check_values<decltype(zero)>(path, v); });
 }
 
 }  // namespace vrc

@@ -29,7 +29,8 @@ std::uint64_t check_geometry(const std::string& path, const Volume& v);
 // Sizes v.voxels for its geometry; only after check_geometry has passed.
 void allocate_voxels(const std::string& path, Volume& v);
 // Brings voxels stored in the given byte order to host order, then rejects
-// NaN and Inf, which would poison every ray that touches them.
+// NaN and Inf, and values (stored or scaled) that float32 cannot hold or
+// whose differences it cannot hold: the renderer works in float32.
 void finish_voxels(const std::string& path, Volume& v, bool big_endian);
 
 }  // namespace vrc
