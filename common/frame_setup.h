@@ -30,6 +30,9 @@ struct FrameSetup {
   ClassificationTable table;
   CameraRays rays;
   glm::dvec3 light_position;
+  // Turns a sample's central differences of stored values into its gradient
+  // in value per mm, times a power of two (see frame_setup.cpp).
+  glm::vec3 gradient_scale;
   std::vector<float> specular_table;   // (n.h)^shininess over [0, 1]
   std::vector<unsigned char> skippable;  // per block: transparent under the table (composite, skipping on)
   std::shared_ptr<const CellMasks> cells;  // transparent cells (composite, skipping on), else null

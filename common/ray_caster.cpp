@@ -685,9 +685,7 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
   const double last_ds = ray.last_ds;
   const bool last_short = last_ds < step;
   const float vscale = static_cast<float>(m.value_scale), voffset = static_cast<float>(m.value_offset);
-  const glm::vec3 grad_scale(static_cast<float>(m.value_scale / (2.0 * m.spacing.x)),
-                             static_cast<float>(m.value_scale / (2.0 * m.spacing.y)),
-                             static_cast<float>(m.value_scale / (2.0 * m.spacing.z)));
+  const glm::vec3 grad_scale = f.gradient_scale;
   const Shader shade(f, -glm::vec3(ray.world_dir));
   ShadeQueue queue;
   const std::uint64_t count = ray.count;
@@ -949,6 +947,7 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
     samples += static_cast<std::uint32_t>(next - first);
     spent += static_cast<std::uint32_t>(next - first);
     if (terminated) {
+      ray.samples_terminated = count - next;
       next = count;
       break;
     }

@@ -45,6 +45,7 @@ struct RayState {
   std::uint32_t samples = 0;       // samples taken (interpolated)
   std::uint32_t blocks_skipped = 0;
   std::uint64_t samples_skipped = 0;  // samples jumped over in skipped blocks
+  std::uint64_t samples_terminated = 0;  // sample positions past where early termination stopped the ray
 };
 
 enum class RayStatus { Done, NeedBrick, OutOfBudget };

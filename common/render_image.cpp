@@ -1,5 +1,6 @@
 #include "render_image.h"
 
+#include <algorithm>
 #include <atomic>
 #include <mutex>
 #include <stdexcept>
@@ -10,6 +11,7 @@ namespace vrc {
 void RenderCounters::add(const RayState& r) {
   samples += r.samples;
   samples_skipped += r.samples_skipped;
+  samples_terminated += r.samples_terminated;
   blocks_skipped += r.blocks_skipped;
   cost += r.cost;
 }
@@ -17,19 +19,20 @@ void RenderCounters::add(const RayState& r) {
 RenderCounters& RenderCounters::operator+=(const RenderCounters& o) {
   samples += o.samples;
   samples_skipped += o.samples_skipped;
+  samples_terminated += o.samples_terminated;
   blocks_skipped += o.blocks_skipped;
   cost += o.cost;
   return *this;
 }
 
 RenderCounters render_pixels(const FrameSetup& frame, const BrickSet& bricks, std::uint32_t first, std::uint32_t count,
-                             PixelColor* out, std::uint32_t* cost) {
+                             PixelColor* out, std::uint32_t* cost, std::vector<std::uint8_t>* used) {
   RenderCounters counters;
   RayState ray;
   for (std::uint32_t i = 0; i < count; ++i) {
     begin_ray(ray, frame, first + i);
     BrickId missing = kNoBrick;
-    if (advance_ray(ray, frame, bricks, UINT32_MAX, &missing) == RayStatus::NeedBrick)
+    if (advance_ray(ray, frame, bricks, UINT32_MAX, &missing, used) == RayStatus::NeedBrick)
       throw std::logic_error("render_pixels: brick " + std::to_string(missing) + " is not held");
     out[i] = finish_ray(ray, frame);
     if (cost) cost[i] = ray.cost;
@@ -59,12 +62,15 @@ Image render_image(const FrameSetup& frame, const BrickSet& bricks, int threads,
   std::mutex mu;
   RenderCounters total;
   std::exception_ptr failure;
+  // Which bricks the rays read, per thread, then merged: the bricks the frame never needed.
+  std::vector<std::uint8_t> read(bricks.capacity(), 0);
   auto work = [&] {
     RenderCounters mine;
+    std::vector<std::uint8_t> used(bricks.capacity(), 0);
     try {
       for (std::uint32_t start; (start = next.fetch_add(kChunk)) < n;) {
         const std::uint32_t len = std::min(kChunk, n - start);
-        mine += render_pixels(frame, bricks, start, len, img.pixels.data() + start, img.cost.data() + start);
+        mine += render_pixels(frame, bricks, start, len, img.pixels.data() + start, img.cost.data() + start, &used);
       }
     } catch (...) {
       std::lock_guard lock(mu);
@@ -72,12 +78,14 @@ Image render_image(const FrameSetup& frame, const BrickSet& bricks, int threads,
     }
     std::lock_guard lock(mu);
     total += mine;
+    for (std::size_t b = 0; b < used.size(); ++b) read[b] |= used[b];
   };
   std::vector<std::jthread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(work);
   work();
   pool.clear();
   if (failure) std::rethrow_exception(failure);
+  total.bricks_read = static_cast<std::uint32_t>(std::count(read.begin(), read.end(), 1));
   if (counters) *counters = total;
   return img;
 }

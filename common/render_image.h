@@ -11,10 +11,12 @@
 namespace vrc {
 
 struct RenderCounters {
-  std::uint64_t samples = 0;          // samples taken
-  std::uint64_t samples_skipped = 0;  // samples jumped over in transparent bricks
-  std::uint64_t blocks_skipped = 0;   // block visits skipped
-  std::uint64_t cost = 0;             // sum of pixel costs
+  std::uint64_t samples = 0;             // samples taken
+  std::uint64_t samples_skipped = 0;     // samples jumped over in transparent blocks
+  std::uint64_t samples_terminated = 0;  // sample positions left behind by early termination
+  std::uint64_t blocks_skipped = 0;      // block visits skipped
+  std::uint64_t cost = 0;                // sum of pixel costs
+  std::uint32_t bricks_read = 0;         // bricks some ray read (render_image only: a union, not a sum)
 
   void add(const RayState& r);
   RenderCounters& operator+=(const RenderCounters& o);
@@ -26,9 +28,10 @@ struct Image {
   std::vector<std::uint32_t> cost;  // per-pixel weight
 };
 
-// Renders pixels [first, first + count) into out[0..count) (and cost[0..count) if given).
+// Renders pixels [first, first + count) into out[0..count) (and cost[0..count)
+// if given); used[id], if given, is set for every brick a ray reads.
 RenderCounters render_pixels(const FrameSetup& frame, const BrickSet& bricks, std::uint32_t first, std::uint32_t count,
-                             PixelColor* out, std::uint32_t* cost);
+                             PixelColor* out, std::uint32_t* cost, std::vector<std::uint8_t>* used = nullptr);
 
 // threads <= 0: all cores.
 Image render_image(const FrameSetup& frame, const BrickSet& bricks, int threads, RenderCounters* counters = nullptr);

@@ -1,6 +1,10 @@
 #include "render_settings.h"
 
 #include <algorithm>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <glm/geometric.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -11,6 +15,16 @@ namespace vrc {
 double effective_step(const RenderSettings& s, const VolumeMeta& meta) {
   if (s.step_mm > 0.0) return s.step_mm;
   return 0.5 * std::min({meta.spacing.x, meta.spacing.y, meta.spacing.z});
+}
+
+void check_step(const RenderSettings& s, const VolumeMeta& meta) {
+  const auto& d = meta.dims();
+  const double diagonal = glm::length(glm::dvec3(d[0], d[1], d[2]) * meta.spacing);
+  const double step = effective_step(s, meta), samples = diagonal / step;
+  if (!(samples <= kMaxRaySamples))
+    throw std::invalid_argument(fmt::format("step {:g} mm is too small for this volume: its longest ray would take "
+                                            "{:.3g} samples, more than 2^30",
+                                            step, samples));
 }
 
 nlohmann::json to_json(const RenderSettings& s, const VolumeMeta& meta, const TransferFunction& tf) {

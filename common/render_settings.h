@@ -32,6 +32,11 @@ struct RenderSettings {
 };
 
 double effective_step(const RenderSettings& s, const VolumeMeta& meta);
+// Throws std::invalid_argument if the step would give the volume's longest
+// ray (its box diagonal) more than kMaxRaySamples samples: a pixel's cost is
+// counted in 32 bits, and such a ray would take hours anyway.
+inline constexpr double kMaxRaySamples = 1 << 30;
+void check_step(const RenderSettings& s, const VolumeMeta& meta);
 nlohmann::json to_json(const RenderSettings& s, const VolumeMeta& meta, const TransferFunction& tf);
 
 }  // namespace vrc

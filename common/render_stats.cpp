@@ -29,7 +29,10 @@ nlohmann::json frame_stats(const FrameSetup& frame, const RenderCounters& c, con
                       {"content_hash", frame.meta.content_hash}}},
           {"samples_total", c.samples},
           {"samples_skipped", c.samples_skipped},
+          {"samples_saved_by_termination", c.samples_terminated},
           {"block_visits_skipped", c.blocks_skipped},
+          {"bricks_read", c.bricks_read},
+          {"bricks_unread", frame.meta.grid.brick_count() - c.bricks_read},
           {"cost", cost_summary(cost)}};
 }
 

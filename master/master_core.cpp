@@ -131,6 +131,7 @@ void MasterCore::on(double now, const std::string& peer, const SubmitJob& m) {
     job->settings = from_msg(m.settings);
     if (glm::length(from_msg(m.up_axis)) == 0.0) throw ProtocolError("up axis must not be zero");
     job->volume = loader_(m.volume, m.brick_size);
+    check_step(job->settings, job->volume->meta);  // before any frame: FrameSetup would throw in start_frame
   } catch (const std::exception& e) {
     spdlog::warn("master: job from client refused: {}", e.what());
     send(peer, JobRejected{e.what()});
@@ -244,6 +245,14 @@ std::vector<Peer> MasterCore::active_peers() const {
   return peers;
 }
 
+// Bricks no slave holds, as the slaves last reported: never dealt, fetched or moved to one.
+std::uint32_t MasterCore::bricks_on_no_slave() const {
+  std::set<BrickId> held;
+  if (const auto it = holdings_.find(job_->volume->meta.content_hash); it != holdings_.end())
+    for (const auto& [slave, bricks] : it->second) held.insert(bricks.begin(), bricks.end());
+  return job_->volume->meta.grid.brick_count() - static_cast<std::uint32_t>(held.size());
+}
+
 std::size_t MasterCore::reports_expected() const { return job_->slaves.size() - job_->lost.size(); }
 
 void MasterCore::lose_slave(double now, SlaveInfo& s) {
@@ -334,8 +343,11 @@ nlohmann::json to_json(const SlaveFrameStats& s) {
           {"bytes_received", s.bytes_received},
           {"bytes_from_master", s.bytes_from_master},
           {"bricks_held", s.bricks_held},
+          {"bricks_read", s.bricks_read},
           {"samples", s.samples},
-          {"samples_skipped", s.samples_skipped}};
+          {"samples_skipped", s.samples_skipped},
+          {"samples_saved_by_termination", s.samples_terminated},
+          {"block_visits_skipped", s.blocks_skipped}};
 }
 }  // namespace
 
@@ -349,6 +361,9 @@ void MasterCore::deliver_frame(double now) {
                        {"bricks_dealt", j.frame == 1 ? j.bricks_dealt : 0},
                        {"bytes_dealt", j.frame == 1 ? j.bytes_dealt : 0},
                        {"volume_bytes", j.volume->meta.voxel_bytes()},
+                       {"bricks", j.volume->meta.grid.brick_count()},
+                       {"bricks_transparent", j.setup->transparent_bricks()},
+                       {"bricks_on_no_slave", bricks_on_no_slave()},
                        {"pixels_reissued", j.reissued},
                        {"slaves", nlohmann::json::array()}};
   for (std::size_t i = 0; i < j.slaves.size(); ++i) {

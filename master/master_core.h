@@ -87,6 +87,7 @@ class MasterCore {
   void reissue(double now);
   std::vector<proto::Peer> active_peers() const;
   std::size_t reports_expected() const;
+  std::uint32_t bricks_on_no_slave() const;
 
   MasterOptions opts_;
   VolumeLoader loader_;

@@ -16,7 +16,7 @@
 
 namespace vrc::proto {
 
-inline constexpr std::uint16_t kProtocolVersion = 1;
+inline constexpr std::uint16_t kProtocolVersion = 2;
 
 using JobId = std::uint64_t;
 using SlaveId = std::uint32_t;
@@ -220,10 +220,13 @@ struct SlaveFrameStats {
   std::uint32_t bricks_held = 0;
   std::uint64_t samples = 0, samples_skipped = 0;
   std::uint64_t bytes_from_master = 0;  // of bytes_received
+  std::uint64_t samples_terminated = 0, blocks_skipped = 0;  // as in RenderCounters
+  std::uint32_t bricks_read = 0;  // bricks this slave's rays read (or waited for) in the frame
   MSGPACK_DEFINE(assigned, computed, cost, busy_s, idle_s, help_offers_sent, help_offers_accepted,
                  help_offers_refused, pixels_given, pixels_received, notify_work_sent, voxel_requests_sent,
                  voxel_requests_forwarded, voxel_requests_served, bricks_moved_out, bricks_copied_out,
-                 bricks_from_master, bytes_received, bricks_held, samples, samples_skipped, bytes_from_master)
+                 bricks_from_master, bytes_received, bricks_held, samples, samples_skipped, bytes_from_master,
+                 samples_terminated, blocks_skipped, bricks_read)
 };
 struct FrameStats {
   JobId job = 0;

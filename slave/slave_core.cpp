@@ -191,6 +191,7 @@ void SlaveCore::on(double now, const FrameEnd& m) {
   stats_.idle_s = std::max(0.0, (now - frame_->started) - stats_.busy_s);
   const BrickSet& bricks = job_->dataset->bricks;
   stats_.bricks_held = bricks.held();
+  stats_.bricks_read = static_cast<std::uint32_t>(std::count(db_.used().begin(), db_.used().end(), 1));
   FrameStats out{m.job, m.frame, id(), stats_, {}};
   for (BrickId b = 0; b < bricks.capacity(); ++b)
     if (bricks.find(b)) out.bricks_held.push_back(b);
@@ -364,6 +365,8 @@ std::uint64_t SlaveCore::run_round(double now) {
         stats_.cost += ray.cost;
         stats_.samples += ray.samples;
         stats_.samples_skipped += ray.samples_skipped;
+        stats_.samples_terminated += ray.samples_terminated;
+        stats_.blocks_skipped += ray.blocks_skipped;
       }};
   procs_.fill(host);
   const std::uint64_t spent = procs_.resume_all(*f.setup, db_, job_->dataset->bricks, opts_.budget, host);
