@@ -19,6 +19,12 @@ vrc_test(test_cluster_sim test_cluster_sim.cpp test_slave_mechanisms.cpp)
 target_link_libraries(test_cluster_sim PRIVATE vrc_master_core vrc_slave_core)
 vrc_test(test_units test_partition.cpp test_codec.cpp test_config.cpp test_bricks.cpp)
 target_link_libraries(test_units PRIVATE vrc_master_core vrc_transport)
+# Extreme cases and stability against analytic answers; what a frame leaves out.
+vrc_test(test_extreme test_stability.cpp test_extreme_camera.cpp test_extreme_volumes.cpp test_extreme_images.cpp
+         test_leave_out.cpp)
+target_link_libraries(test_extreme PRIVATE vrc_master_core vrc_slave_core ZLIB::ZLIB)
+# Alone in its process, so that its peak memory is the big image's.
+vrc_test(test_extreme_large_image test_extreme_large_image.cpp)
 
 # The command line: one clear line and a non-zero exit for bad input.
 function(vrc_cli_test name regex)
@@ -38,3 +44,7 @@ target_compile_definitions(test_integration PRIVATE VRC_BIN="$<TARGET_FILE:vrc>"
                            VRC_MASTER_BIN="$<TARGET_FILE:vrc-master>" VRC_SLAVE_BIN="$<TARGET_FILE:vrc-slave>")
 add_dependencies(test_integration vrc vrc-master vrc-slave)
 set_tests_properties(test_integration PROPERTIES TIMEOUT 300)
+vrc_test(test_extreme_cli test_extreme_cli.cpp)
+target_compile_definitions(test_extreme_cli PRIVATE VRC_BIN="$<TARGET_FILE:vrc>")
+add_dependencies(test_extreme_cli vrc vrc-master vrc-slave)
+set_tests_properties(test_extreme_cli PROPERTIES TIMEOUT 120)
