@@ -7,6 +7,9 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
+
+#include <doctest/doctest.h>
 
 #include "common/bricks.h"
 #include "common/frame_setup.h"
@@ -41,15 +44,24 @@ inline double beer_lambert_opacity(double alpha, double unit_length, long double
 }
 
 // Every channel of every pixel finite and within [0, 1]; names the first that is not.
-inline std::string invalid_pixel(const Image& img) {
-  for (std::size_t i = 0; i < img.pixels.size(); ++i) {
-    const PixelColor& p = img.pixels[i];
+inline std::string invalid_pixel(const std::vector<PixelColor>& pixels) {
+  for (std::size_t i = 0; i < pixels.size(); ++i) {
+    const PixelColor& p = pixels[i];
     for (float c : {p.r, p.g, p.b, p.a})
       if (!(c >= 0.0f && c <= 1.0f))
         return "pixel " + std::to_string(i) + " has " + std::to_string(p.r) + " " + std::to_string(p.g) + " " +
                std::to_string(p.b) + " " + std::to_string(p.a);
   }
   return {};
+}
+
+// render_image, checking that every pixel is finite and within [0, 1].
+inline Image render_checked(const FrameSetup& f, const BrickSet& bricks, int threads = 2,
+                            RenderCounters* counters = nullptr) {
+  Image img = render_image(f, bricks, threads, counters);
+  const std::string bad = invalid_pixel(img.pixels);
+  CHECK_MESSAGE(bad.empty(), bad);
+  return img;
 }
 
 struct HomogeneousCheck {
@@ -68,9 +80,8 @@ inline HomogeneousCheck check_homogeneous(const BrickedVolume& vol, const Camera
   RenderSettings s = unshaded_exact();
   s.step_mm = step_mm;
   const FrameSetup f(vol.meta, constant_tf(kRgb, alpha, unit_length), s, cam, w, h);
-  const Image img = render_image(f, vol.bricks, 2);
+  const Image img = render_checked(f, vol.bricks);
   HomogeneousCheck out;
-  if (!invalid_pixel(img).empty()) out.max_error = std::numeric_limits<double>::infinity();
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const long double d = world_path_length(vol.meta, f.rays.ray(x, y));

@@ -46,7 +46,7 @@ double extent(const VolumeMeta& m, int a) { return static_cast<double>(m.dims()[
 
 PixelColor one_pixel(const BrickedVolume& vol, const Camera& cam, std::uint32_t* cost = nullptr) {
   const FrameSetup f(vol.meta, test::constant_tf(test::kRgb, kAlpha), test::unshaded_exact(), cam, 1, 1);
-  const Image img = render_image(f, vol.bricks, 1);
+  const Image img = test::render_checked(f, vol.bricks, 1);
   if (cost) *cost = img.cost[0];
   return img.pixels[0];
 }
@@ -172,8 +172,7 @@ TEST_CASE("a field of view near 0 degrees equals the orthographic view of the sa
   const glm::dvec3 eye = c - far * glm::normalize(glm::dvec3{0.3, 1.0, 0.2});
   const FrameSetup fp(vol.meta, tf, test::unshaded_exact(), perspective(eye, c, {0, 0, 1}, fov), 15, 15);
   const FrameSetup fo(vol.meta, tf, test::unshaded_exact(), orthographic(eye, c, {0, 0, 1}, height), 15, 15);
-  const Image p = render_image(fp, vol.bricks, 2), o = render_image(fo, vol.bricks, 2);
-  CHECK(test::invalid_pixel(p).empty());
+  const Image p = test::render_checked(fp, vol.bricks, 2), o = test::render_checked(fo, vol.bricks, 2);
   double diff = 0.0, lit = 0.0;
   for (std::size_t i = 0; i < p.pixels.size(); ++i) {
     diff = std::max({diff, std::abs(double(p.pixels[i].r) - o.pixels[i].r), std::abs(double(p.pixels[i].a) - o.pixels[i].a)});
@@ -207,7 +206,7 @@ TEST_CASE("an orthographic view larger than the volume: the box's shadow is Beer
   CHECK(r.hits < 128);
   CHECK(r.max_error < 1e-6);
   const FrameSetup f(vol.meta, test::constant_tf(test::kRgb, kAlpha), test::unshaded_exact(), cam, 16, 16);
-  const Image img = render_image(f, vol.bricks, 1);
+  const Image img = test::render_checked(f, vol.bricks, 1);
   for (int y = 0; y < 16; ++y)
     for (int x = 0; x < 16; ++x)
       if (test::world_path_length(vol.meta, f.rays.ray(x, y)) == 0) CHECK(img.cost[y * 16 + x] == kRayBoxCost);

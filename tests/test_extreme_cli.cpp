@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
@@ -50,6 +51,9 @@ TEST_CASE("bad spacing, values float32 cannot hold, and a step too fine: one lin
   const std::string f64 = dir.file("huge.nrrd"), f32 = dir.file("span.nrrd");
   test::write_attached_nrrd(f64, with_values(ScalarType::Float64, {1.0, 1e300, 2.0}));
   test::write_attached_nrrd(f32, with_values(ScalarType::Float32, {-3e38, 0.0, 3e38}));
+  const std::string nan = dir.file("nan.nrrd");
+  test::write_attached_nrrd(nan, with_values(ScalarType::Float32, {1.0, 2.0, std::nan("")}));
+  check_one_line_error(run_vrc({"render", nan, "--out", dir.file("x.png")}), "non-finite voxel value nan at index 2");
   check_one_line_error(run_vrc({"render", f64, "--out", dir.file("x.png")}), "voxel value 1e+300 is beyond float32's range");
   check_one_line_error(run_vrc({"render", f32, "--out", dir.file("x.png")}),
                        "voxel values span -3e+38 .. 3e+38, more than float32 holds");
@@ -82,7 +86,7 @@ TEST_CASE("vrc render --stats: samples skipped and saved, bricks read and unread
   cam.up = {0, 0, 1};
   const FrameSetup f(vol.meta, tf, RenderSettings{}, cam, 40, 30);
   RenderCounters c;
-  const Image img = render_image(f, vol.bricks, 2, &c);
+  const Image img = test::render_checked(f, vol.bricks, 2, &c);
   const nlohmann::json want = frame_stats(f, c, img.cost);
   for (const char* key : {"samples_total", "samples_skipped", "samples_saved_by_termination", "block_visits_skipped",
                           "bricks_read", "bricks_unread"}) {

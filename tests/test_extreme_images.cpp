@@ -23,7 +23,7 @@ TEST_CASE("a 1x1 image is the one ray through the view's centre, in either proje
       CHECK(r.max_error < 1e-6);
       // Azimuth 0 looks along +y through the centre: the depth is the y extent, 7 mm; azimuth 90 along x, 10 mm.
       const FrameSetup f(vol.meta, test::constant_tf(test::kRgb, 0.1), test::unshaded_exact(), cam, 1, 1);
-      CHECK(render_image(f, vol.bricks, 1).pixels[0].a ==
+      CHECK(test::render_checked(f, vol.bricks, 1).pixels[0].a ==
             doctest::Approx(test::beer_lambert_opacity(0.1, 1.0, az == 0.0 ? 7.0L : 10.0L)).epsilon(1e-6));
     }
 }
@@ -42,7 +42,9 @@ TEST_CASE("more slaves and processes than pixels: 1x1 on 6 slaves, 2x1 on 5 with
     REQUIRE(sim.frames.size() == 3);
     for (std::size_t f = 0; f < 3; ++f) {
       CAPTURE(f);
-      CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
+      const std::vector<PixelColor> ref = test::reference_frame(*vol, job, f);
+      CHECK(test::invalid_pixel(ref).empty());
+      CHECK(test::same_colors(sim.frames[f].colors, ref));
       const auto stats = nlohmann::json::parse(sim.frames[f].stats_json);
       REQUIRE(stats["slaves"].size() == static_cast<std::size_t>(slaves));
       std::uint32_t assigned = 0, computed = 0;

@@ -21,12 +21,11 @@ TEST_CASE("8192 x 8192 pixels of a 2x2x2 volume: the box's shadow where it shoul
   cam.ortho_height = 8.0;
   const FrameSetup f(vol.meta, test::constant_tf(test::kRgb, 1.0), test::unshaded_exact(), cam, kSide, kSide);
   const std::uint64_t before = peak_rss_bytes();
-  const Image img = render_image(f, vol.bricks, 0);
+  const Image img = test::render_checked(f, vol.bricks, 0);
   const std::uint64_t pixels = static_cast<std::uint64_t>(kSide) * kSide;
   const std::uint64_t image_bytes = pixels * (sizeof(PixelColor) + sizeof(std::uint32_t));
   MESSAGE("peak RSS " << peak_rss_bytes() / (1 << 20) << " MiB, image " << image_bytes / (1 << 20) << " MiB");
   CHECK(peak_rss_bytes() < before + image_bytes + (std::uint64_t{64} << 20));
-  CHECK(test::invalid_pixel(img).empty());
   // Pixel centres are at (x + 0.5) / 1024 mm from the view's edge; the box spans 2 mm, 2048 pixels, per axis.
   std::uint64_t hits = 0;
   bool inside_exact = true;

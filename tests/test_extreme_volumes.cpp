@@ -67,7 +67,7 @@ TEST_CASE("a 1x1x1 volume renders its constant colour exactly where rays hit its
   s.background = {0.1, 0.1, 0.1};
   // 8x8 pixels over 4 mm: pixel centres at +-0.25, 0.75, 1.25, 1.75 mm; the box is [-1, 1].
   const FrameSetup f(vol.meta, test::constant_tf(test::kRgb, 1.0), s, ortho_along(vol.meta, 1, 4.0), 8, 8);
-  const Image img = render_image(f, vol.bricks, 1);
+  const Image img = test::render_checked(f, vol.bricks, 1);
   for (int y = 0; y < 8; ++y)
     for (int x = 0; x < 8; ++x) {
       const PixelColor& p = img.pixels[y * 8 + x];
@@ -81,7 +81,7 @@ TEST_CASE("a 1x1x1 volume renders its constant colour exactly where rays hit its
   RenderSettings lit = s;
   lit.shading.enabled = true;
   const FrameSetup fl(vol.meta, test::constant_tf(test::kRgb, 1.0), lit, ortho_along(vol.meta, 1, 4.0), 8, 8);
-  const PixelColor p = render_image(fl, vol.bricks, 1).pixels[3 * 8 + 3];
+  const PixelColor p = test::render_checked(fl, vol.bricks, 1).pixels[3 * 8 + 3];
   CHECK(p.g == doctest::Approx(test::kRgb.g * lit.shading.ambient).epsilon(1e-6));
 }
 
@@ -96,8 +96,7 @@ TEST_CASE("1xNxN and Nx1x1 volumes: the value seen through the one-voxel axis is
                         [la](auto i, auto j, auto k) { return 10.0 * (la == 0 ? i : (la == 1 ? j : k)); }),
         4);
     const FrameSetup f(vol.meta, tf, test::unshaded_exact(), ortho_along(vol.meta, view_axis, 13.0), 13, 13);
-    const Image img = render_image(f, vol.bricks, 1);
-    CHECK(test::invalid_pixel(img).empty());
+    const Image img = test::render_checked(f, vol.bricks, 1);
     int hits = 0;
     for (int y = 0; y < 13; ++y)
       for (int x = 0; x < 13; ++x) {
@@ -136,7 +135,7 @@ TEST_CASE("anisotropic spacing 0.3 x 0.3 x 5 mm: path lengths and shading normal
   for (int a : {0, 2}) {
     CAPTURE(a);
     const FrameSetup f(ramp.meta, tf, s, ortho_along(ramp.meta, a, 1.0), 1, 1);
-    const PixelColor p = render_image(f, ramp.bricks, 1).pixels[0];
+    const PixelColor p = test::render_checked(f, ramp.bricks, 1).pixels[0];
     const double nd = std::abs(g[a]);
     const double want = 0.5 * (s.shading.ambient + s.shading.diffuse * nd) + s.shading.specular * std::pow(nd, s.shading.shininess);
     CHECK(p.r == doctest::Approx(want).epsilon(1e-4));
@@ -151,8 +150,7 @@ TEST_CASE("constant volumes of every voxel type have zero gradients: shading giv
     RenderSettings s;  // shaded, early termination on
     s.shading.ambient = 0.4;
     const FrameSetup f(vol.meta, test::constant_tf(test::kRgb, 1.0), s, orbit(vol.meta, 30, 20, Projection::Perspective), 7, 5);
-    const Image img = render_image(f, vol.bricks, 1);
-    CHECK(test::invalid_pixel(img).empty());
+    const Image img = test::render_checked(f, vol.bricks, 1);
     for (int y = 0; y < 5; ++y)
       for (int x = 0; x < 7; ++x) {
         if (test::world_path_length(vol.meta, f.rays.ray(x, y)) == 0) continue;
@@ -169,8 +167,7 @@ TEST_CASE("float32 values up to 3e38 interpolate, classify and shade: huge gradi
   const BrickedVolume vol = make_bricks(
       function_volume({11, 6, 6}, {1, 1, 1}, ScalarType::Float32, [&](auto i, auto, auto) { return big * i / 10.0; }), 4);
   const FrameSetup grey(vol.meta, grey_ramp(0, big, 1.0), test::unshaded_exact(), ortho_along(vol.meta, 1, 3.0), 11, 3);
-  const Image img = render_image(grey, vol.bricks, 1);
-  CHECK(test::invalid_pixel(img).empty());
+  const Image img = test::render_checked(grey, vol.bricks, 1);
   // Opaque: each pixel is the grey level of the value where its ray enters, v = big i / 10.
   for (int x = 0; x < 11; ++x) {
     CAPTURE(x);
@@ -186,7 +183,7 @@ TEST_CASE("float32 values up to 3e38 interpolate, classify and shade: huge gradi
   for (const auto& [view_axis, want] : {std::pair{0, 0.7}, {1, 0.2}}) {
     CAPTURE(view_axis);
     const FrameSetup f(vol.meta, test::constant_tf({1, 1, 1}, 1.0), s, ortho_along(vol.meta, view_axis, 1.0), 1, 1);
-    CHECK(render_image(f, vol.bricks, 1).pixels[0].r == doctest::Approx(want).epsilon(1e-5));
+    CHECK(test::render_checked(f, vol.bricks, 1).pixels[0].r == doctest::Approx(want).epsilon(1e-5));
   }
 }
 
@@ -195,14 +192,14 @@ TEST_CASE("transfer functions of one point are constant: a homogeneous medium of
   const TransferFunction one = parse_transfer_function(
       nlohmann::json::parse(R"({"color": [[-300, 0.3, 0.6, 0.9]], "opacity": [[2000, 0.2]]})"), "one point");
   const FrameSetup f(vol.meta, one, test::unshaded_exact(), orbit(vol.meta, 30, 20, Projection::Perspective), 7, 5);
-  const Image img = render_image(f, vol.bricks, 1);
+  const Image img = test::render_checked(f, vol.bricks, 1);
   const auto ref = test::check_homogeneous(vol, orbit(vol.meta, 30, 20, Projection::Perspective), 7, 5, 0.2);
   CHECK(ref.hits > 0);
   CHECK(ref.max_error < 1e-6);
   // The same bytes as the two-point constant function check_homogeneous used.
   const FrameSetup g(vol.meta, test::constant_tf(test::kRgb, 0.2), test::unshaded_exact(),
                      orbit(vol.meta, 30, 20, Projection::Perspective), 7, 5);
-  CHECK(test::same_bytes(img.pixels, render_image(g, vol.bricks, 1).pixels));
+  CHECK(test::same_bytes(img.pixels, test::render_checked(g, vol.bricks, 1).pixels));
 }
 
 TEST_CASE("an all-clear transfer function gives the background and takes no sample: only the ray-box test and block visits") {
@@ -211,7 +208,7 @@ TEST_CASE("an all-clear transfer function gives the background and takes no samp
   s.background = {0.2, 0.4, 0.6};
   const FrameSetup f(vol.meta, test::constant_tf(test::kRgb, 0.0), s, orbit(vol.meta, 30, 20, Projection::Perspective), 24, 20);
   RenderCounters c;
-  const Image img = render_image(f, vol.bricks, 2, &c);
+  const Image img = test::render_checked(f, vol.bricks, 2, &c);
   for (const PixelColor& p : img.pixels) {
     CHECK(p.r == 0.2f);
     CHECK(p.b == 0.6f);
@@ -235,7 +232,7 @@ TEST_CASE("an all-opaque transfer function: one sample per ray, the colour of th
   const Camera cam = ortho_along(vol.meta, 1, 8.0);
   const FrameSetup f(vol.meta, tf, s, cam, 9, 9);
   RenderCounters c;
-  const Image img = render_image(f, vol.bricks, 1, &c);
+  const Image img = test::render_checked(f, vol.bricks, 1, &c);
   CHECK(c.samples == f.pixel_count());  // every ray hits, and stops at its first sample
   CHECK(c.samples_skipped == 0);
   for (int y = 0; y < 9; ++y)
@@ -249,7 +246,7 @@ TEST_CASE("an all-opaque transfer function: one sample per ray, the colour of th
   all.early_termination = 1.0;
   const FrameSetup g(vol.meta, tf, all, cam, 9, 9);
   RenderCounters ca;
-  const Image full = render_image(g, vol.bricks, 1, &ca);
+  const Image full = test::render_checked(g, vol.bricks, 1, &ca);
   CHECK(ca.samples > 20 * c.samples);
   CHECK(test::same_bytes(full.pixels, img.pixels));
 }

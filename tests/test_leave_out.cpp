@@ -48,7 +48,7 @@ struct Frame {
 Frame render(const BrickedVolume& vol, const TransferFunction& tf, const RenderSettings& s, double azimuth = 30) {
   const FrameSetup f(vol.meta, tf, s, view(vol.meta, azimuth), 48, 40);
   Frame out;
-  out.image = render_image(f, vol.bricks, 2, &out.counters);
+  out.image = test::render_checked(f, vol.bricks, 2, &out.counters);
   out.transparent_bricks = f.transparent_bricks();
   return out;
 }
@@ -66,7 +66,6 @@ TEST_CASE("a transfer function that hides half the volume: half the bricks skipp
   CHECK(half.counters.samples_skipped > 0.4 * all.counters.samples);
   CHECK(all.counters.samples_skipped == 0);
   CHECK(half.counters.cost < 0.7 * all.counters.cost);
-  CHECK(test::invalid_pixel(half.image).empty());
   // What is left out is not seen: along z, rays over the low half are background, over the high half Beer-Lambert.
   Camera down;
   down.projection = Projection::Orthographic;
@@ -75,7 +74,7 @@ TEST_CASE("a transfer function that hides half the volume: half the bricks skipp
   down.up = {0, 1, 0};
   down.ortho_height = 32;
   const FrameSetup f(vol->meta, kHideLow, test::unshaded_exact(), down, 32, 32);
-  const Image img = render_image(f, vol->bricks, 2);
+  const Image img = test::render_checked(f, vol->bricks, 2);
   for (int y = 0; y < 32; ++y)
     for (int x = 0; x < 32; ++x) {
       const double i = f.rays.ray(x, y).origin.x;
@@ -136,7 +135,9 @@ std::vector<ClusterFrame> run_cluster(std::shared_ptr<const BrickedVolume> vol, 
       c.bytes += s["bytes_received"].get<std::uint64_t>();
       c.requests += s["voxel_requests_sent"].get<std::uint64_t>();
     }
-    c.exact = test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f));
+    const std::vector<PixelColor> ref = test::reference_frame(*vol, job, f);
+    CHECK(test::invalid_pixel(ref).empty());
+    c.exact = test::same_colors(sim.frames[f].colors, ref);
     out.push_back(std::move(c));
   }
   return out;

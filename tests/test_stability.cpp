@@ -58,7 +58,7 @@ TEST_CASE("a million samples of a tenth of a thousandth of a voxel do not drift 
     s.step_mm = 1e-4;
     const FrameSetup f(vol.meta, test::constant_tf({1, 1, 1}, alpha), s, test::ortho_along_x(vol.meta), 1, 1);
     RenderCounters c;
-    const Image img = render_image(f, vol.bricks, 1, &c);
+    const Image img = test::render_checked(f, vol.bricks, 1, &c);
     CHECK(std::abs(static_cast<double>(c.samples) - 1e6) <= 1.0);  // 100 mm / 1e-4 mm, give or take the rounding of the last
     const double want = test::beer_lambert_opacity(alpha, 1.0, 100.0L);
     CHECK(std::abs(img.pixels[0].a - want) < 1e-6);
