@@ -21,6 +21,12 @@ vrc_test(test_units test_partition.cpp test_codec.cpp test_config.cpp test_brick
 target_link_libraries(test_units PRIVATE vrc_master_core vrc_transport)
 vrc_test(test_curve test_curve_keys.cpp test_zap.cpp)
 target_link_libraries(test_curve PRIVATE vrc_transport)
+# Extreme cases and stability against analytic answers; what a frame leaves out.
+vrc_test(test_extreme test_stability.cpp test_extreme_camera.cpp test_extreme_volumes.cpp test_extreme_images.cpp
+         test_leave_out.cpp)
+target_link_libraries(test_extreme PRIVATE vrc_master_core vrc_slave_core ZLIB::ZLIB)
+# Alone in its process, so that its peak memory is the big image's.
+vrc_test(test_extreme_large_image test_extreme_large_image.cpp)
 
 # The command line: one clear line and a non-zero exit for bad input.
 function(vrc_cli_test name regex)
@@ -49,3 +55,4 @@ endfunction()
 vrc_integration_test(test_integration 300 test_integration.cpp)
 # The same with CURVE on: listed keys render, unknown ones get nothing.
 vrc_integration_test(test_integration_curve 120 test_integration_curve.cpp)
+vrc_integration_test(test_extreme_cli 120 test_extreme_cli.cpp)
