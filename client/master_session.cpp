@@ -1,5 +1,6 @@
 #include "master_session.h"
 
+#include "common/cluster_config.h"
 #include "proto/curve_security.h"
 #include "proto/transport.h"
 
@@ -8,6 +9,8 @@ namespace vrc::cli {
 MasterSession::MasterSession(const std::string& endpoint, const std::optional<ClientCurve>& curve)
     : endpoint_(endpoint), ctx_(1), sock_(ctx_, zmq::socket_type::dealer), monitor_(ctx_, sock_) {
   proto::no_drop(sock_);
+  // The client has no config file; VRC_MAX_MESSAGE_BYTES raises its limit with the master's.
+  proto::limit_message_size(sock_, load_cluster_config("").limits.max_message_bytes);
   if (curve) {
     proto::make_curve_client(sock_, curve->own, curve->master_public_key);
     public_key_ = curve->own.public_key;

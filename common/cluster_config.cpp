@@ -16,10 +16,15 @@ const SlaveEntry* ClusterConfig::slave(const std::string& name) const {
 
 namespace {
 
-std::uint32_t positive(std::int64_t v, const std::string& where, const char* key, std::int64_t max) {
+// The ranges of the limits: past them a value is a typo, not a choice.
+constexpr std::int64_t kMaxPixels = std::int64_t{1} << 31, kMaxFrames = 10'000'000;
+constexpr std::int64_t kMaxVolume = std::int64_t{16} << 30, kMaxMessage = (std::int64_t{4} << 30) - 1;
+
+template <class T>
+void positive(std::int64_t v, const std::string& where, const char* key, std::int64_t max, T& out) {
   if (v < 1 || v > max)
     throw ConfigError(where + ": " + key + " must lie in 1.." + std::to_string(max) + ", not " + std::to_string(v));
-  return static_cast<std::uint32_t>(v);
+  out = static_cast<T>(v);
 }
 
 void read_file(ClusterConfig& c, const std::string& path) {
@@ -35,10 +40,10 @@ void read_file(ClusterConfig& c, const std::string& path) {
     if (!n.is_string()) throw ConfigError(path + ": " + key + " must be a string");
     out = *n.value<std::string>();
   };
-  auto num = [&](const toml::node_view<toml::node>& n, const char* key, std::uint32_t& out, std::int64_t max) {
+  auto num = [&](const toml::node_view<toml::node>& n, const char* key, auto& out, std::int64_t max) {
     if (!n) return;
     if (!n.is_integer()) throw ConfigError(path + ": " + key + " must be an integer");
-    out = positive(*n.value<std::int64_t>(), path, key, max);
+    positive(*n.value<std::int64_t>(), path, key, max, out);
   };
   str(t["master"]["endpoint"], "master.endpoint", c.master_endpoint);
   str(t["master"]["data_root"], "master.data_root", c.data_root);
@@ -51,6 +56,12 @@ void read_file(ClusterConfig& c, const std::string& path) {
   num(t["cluster"]["processes"], "cluster.processes", c.processes, 100000);
   num(t["cluster"]["minimum_cooperate_limit"], "cluster.minimum_cooperate_limit", c.minimum_cooperate_limit, 1 << 30);
   num(t["cluster"]["brick_size"], "cluster.brick_size", c.brick_size, 1024);
+  Limits& l = c.limits;
+  num(t["limits"]["max_image_pixels"], "limits.max_image_pixels", l.max_image_pixels, kMaxPixels);
+  num(t["limits"]["max_frames"], "limits.max_frames", l.max_frames, kMaxFrames);
+  num(t["limits"]["max_volume_bytes"], "limits.max_volume_bytes", l.max_volume_bytes, kMaxVolume);
+  num(t["limits"]["max_message_bytes"], "limits.max_message_bytes", l.max_message_bytes, kMaxMessage);
+  num(t["limits"]["max_jobs_per_client"], "limits.max_jobs_per_client", l.max_jobs_per_client, 10000);
   if (auto arr = t["slaves"]) {
     if (!arr.is_array_of_tables()) throw ConfigError(path + ": [[slaves]] must be an array of tables");
     for (const auto& node : *arr.as_array()) {
@@ -69,12 +80,12 @@ void read_file(ClusterConfig& c, const std::string& path) {
 
 void from_env(ClusterConfig& c) {
   auto env = [](const char* k) -> const char* { return std::getenv(k); };
-  auto num = [&](const char* key, std::uint32_t& out, std::int64_t max) {
+  auto num = [&](const char* key, auto& out, std::int64_t max) {
     if (const char* v = env(key)) {
       char* end = nullptr;
       const long long n = std::strtoll(v, &end, 10);
       if (!*v || *end) throw ConfigError(std::string(key) + ": '" + v + "' is not an integer");
-      out = positive(n, "environment", key, max);
+      positive(n, "environment", key, max, out);
     }
   };
   if (const char* v = env("VRC_MASTER_ENDPOINT")) c.master_endpoint = v;
@@ -84,6 +95,11 @@ void from_env(ClusterConfig& c) {
   num("VRC_BRICK_SIZE", c.brick_size, 1024);
   num("VRC_HEARTBEAT_MS", c.heartbeat_ms, 600000);
   num("VRC_LIVENESS", c.liveness, 1000);
+  num("VRC_MAX_IMAGE_PIXELS", c.limits.max_image_pixels, kMaxPixels);
+  num("VRC_MAX_FRAMES", c.limits.max_frames, kMaxFrames);
+  num("VRC_MAX_VOLUME_BYTES", c.limits.max_volume_bytes, kMaxVolume);
+  num("VRC_MAX_MESSAGE_BYTES", c.limits.max_message_bytes, kMaxMessage);
+  num("VRC_MAX_JOBS_PER_CLIENT", c.limits.max_jobs_per_client, 10000);
 }
 
 }  // namespace

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "limits.h"
+
 namespace vrc {
 
 struct ConfigError : std::runtime_error {
@@ -45,6 +47,7 @@ struct ClusterConfig {
   std::uint32_t minimum_cooperate_limit = 10; // Minimum_Cooperate_Limit
   std::uint32_t brick_size = 32;
   double wait_for_slaves_s = 5.0;  // a job waits this long for the configured slaves
+  Limits limits;
   std::vector<SlaveEntry> slaves;
   CurveConfig curve;
 
@@ -53,7 +56,9 @@ struct ClusterConfig {
 
 // Reads the file (empty path: defaults only), then applies VRC_MASTER_ENDPOINT,
 // VRC_DATA_ROOT, VRC_PROCESSES, VRC_MINIMUM_COOPERATE_LIMIT, VRC_BRICK_SIZE,
-// VRC_HEARTBEAT_MS, VRC_LIVENESS. Throws ConfigError naming the file and key.
+// VRC_HEARTBEAT_MS, VRC_LIVENESS and the limits' VRC_MAX_IMAGE_PIXELS,
+// VRC_MAX_FRAMES, VRC_MAX_VOLUME_BYTES, VRC_MAX_MESSAGE_BYTES,
+// VRC_MAX_JOBS_PER_CLIENT. Throws ConfigError naming the file and key.
 ClusterConfig load_cluster_config(const std::string& path);
 
 }  // namespace vrc

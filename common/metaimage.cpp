@@ -83,7 +83,7 @@ VoxelSource locate_data(const std::string& path, const HeaderFields& fields, con
 }
 }  // namespace
 
-Volume load_metaimage(const std::string& path) {
+Volume load_metaimage(const std::string& path, const LoadLimits& limits) {
   HeaderLines lines(path);
   const HeaderFields fields = read_fields(path, lines);
 
@@ -101,8 +101,10 @@ Volume load_metaimage(const std::string& path) {
   if (const auto origin = fields.get({"Offset", "Origin", "Position"}))
     v.origin = parse_reals3(path, "Offset", *origin);
   check_axis_aligned(path, fields);
-  check_geometry(path, v);
-  read_voxels(locate_data(path, fields, lines), v);
+  check_geometry(path, v, limits.max_voxel_bytes);
+  const VoxelSource src = locate_data(path, fields, lines);
+  check_confined(path, src.path, limits.confine_to);
+  read_voxels(src, v);
   return v;
 }
 

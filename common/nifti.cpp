@@ -66,7 +66,7 @@ void check_dims(const std::string& path, const FieldReader& r) {
   check_dimension(path, used);
 }
 
-Header parse_header(const std::string& path, const RawHeader& raw) {
+Header parse_header(const std::string& path, const RawHeader& raw, std::uint64_t max_voxel_bytes) {
   std::int32_t sizeof_hdr;
   std::memcpy(&sizeof_hdr, raw.data(), sizeof sizeof_hdr);
   const bool swap = sizeof_hdr != static_cast<std::int32_t>(kHeaderSize);
@@ -106,7 +106,7 @@ Header parse_header(const std::string& path, const RawHeader& raw) {
     v.value_offset = inter;
   }
   if (r.get<std::int16_t>(252) > 0) v.origin = {r.get<float>(268), r.get<float>(272), r.get<float>(276)};
-  check_geometry(path, v);
+  check_geometry(path, v, max_voxel_bytes);
   return h;
 }
 
@@ -120,20 +120,20 @@ bool is_gzip(InputFile& f) {
 }
 }  // namespace
 
-Volume load_nifti(const std::string& path) {
+Volume load_nifti(const std::string& path, const LoadLimits& limits) {
   InputFile f = open_input(path);
   RawHeader raw;
   if (is_gzip(f)) {
     InflateStream z(path, f.stream, f.size);
     z.read(raw.data(), raw.size());
-    Header h = parse_header(path, raw);
+    Header h = parse_header(path, raw, limits.max_voxel_bytes);
     inflate_voxels(path, z, h.vox_offset - kHeaderSize, h.big_endian, h.geometry);
     return std::move(h.geometry);
   }
   if (f.size < kHeaderSize) fail(path, fmt::format("truncated header: file has {} bytes, NIfTI-1 needs 348", f.size));
   f.stream.read(reinterpret_cast<char*>(raw.data()), raw.size());
   if (f.stream.gcount() != static_cast<std::streamsize>(raw.size())) fail(path, "read error in header");
-  Header h = parse_header(path, raw);
+  Header h = parse_header(path, raw, limits.max_voxel_bytes);
   read_voxels({.path = path, .offset = h.vox_offset, .big_endian = h.big_endian}, h.geometry);
   return std::move(h.geometry);
 }

@@ -114,7 +114,7 @@ VoxelSource locate_data(const std::string& path, const HeaderFields& fields, con
 }
 }  // namespace
 
-Volume load_nrrd(const std::string& path) {
+Volume load_nrrd(const std::string& path, const LoadLimits& limits) {
   HeaderLines lines(path);
   bool data_follows;
   const HeaderFields fields = read_fields(path, lines, data_follows);
@@ -129,9 +129,10 @@ Volume load_nrrd(const std::string& path) {
   if (spacings) v.spacing = parse_reals3(path, "spacings", *spacings);
   if (directions) v.spacing = spacing_from_directions(path, *directions);
   if (const auto origin = fields.get({"space origin"})) v.origin = parse_vector(path, "space origin", *origin);
-  check_geometry(path, v);
+  check_geometry(path, v, limits.max_voxel_bytes);
 
   VoxelSource src = locate_data(path, fields, lines, data_follows);
+  check_confined(path, src.path, limits.confine_to);
   if (scalar_size(v.type) > 1) {
     const std::string endian = lower(fields.require("endian"));
     if (endian != "little" && endian != "big") fail(path, fmt::format("malformed 'endian': {}", quote(endian)));

@@ -10,6 +10,8 @@
 #include <type_traits>
 #include <new>
 
+#include "path_confine.h"
+
 namespace vrc {
 
 void fail(const std::string& path, std::string_view what) { throw VolumeError(fmt::format("{}: {}", path, what)); }
@@ -35,7 +37,7 @@ ScalarType parse_type(const std::string& path, std::string_view name) {
   return t;
 }
 
-std::uint64_t check_geometry(const std::string& path, const Volume& v) {
+std::uint64_t check_geometry(const std::string& path, const Volume& v, std::uint64_t max_bytes) {
   std::int64_t count = 1;
   for (int a = 0; a < 3; ++a) {
     if (v.dims[a] <= 0) fail(path, fmt::format("size of axis {} must be positive, got {}", a, v.dims[a]));
@@ -46,8 +48,10 @@ std::uint64_t check_geometry(const std::string& path, const Volume& v) {
     count *= v.dims[a];
   }
   const std::uint64_t bytes = static_cast<std::uint64_t>(count) * scalar_size(v.type);
-  if (bytes > kMaxVolumeBytes) {
-    fail(path, fmt::format("{} bytes of voxels exceeds the limit of {} GiB", bytes, kMaxVolumeBytes >> 30));
+  if (bytes > max_bytes) {
+    const std::string limit = max_bytes % (1 << 30) == 0 ? fmt::format("{} GiB", max_bytes >> 30)
+                                                          : fmt::format("{} bytes", max_bytes);
+    fail(path, fmt::format("{} bytes of voxels exceeds the limit of {}", bytes, limit));
   }
   for (int a = 0; a < 3; ++a) {
     if (!std::isfinite(v.spacing[a]) || v.spacing[a] <= 0) {
@@ -56,6 +60,11 @@ std::uint64_t check_geometry(const std::string& path, const Volume& v) {
     if (!std::isfinite(v.origin[a])) fail(path, fmt::format("origin must be finite, axis {} has {}", a, v.origin[a]));
   }
   return bytes;
+}
+
+void check_confined(const std::string& header_path, const std::string& data_path, const std::string& root) {
+  if (!root.empty() && !confined_path(root, data_path))
+    fail(header_path, fmt::format("its data file {} is outside the data root {}", quote(data_path), root));
 }
 
 void allocate_voxels(const std::string& path, Volume& v) {

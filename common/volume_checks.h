@@ -25,7 +25,9 @@ ScalarType parse_type(const std::string& path, std::string_view name);
 
 // Returns the voxel byte count once dims, spacing and origin are sane and
 // within the limits, so callers can compare it with the data they have.
-std::uint64_t check_geometry(const std::string& path, const Volume& v);
+std::uint64_t check_geometry(const std::string& path, const Volume& v, std::uint64_t max_bytes = kMaxVolumeBytes);
+// A header's data file must lie below `root` (if set), like the header.
+void check_confined(const std::string& header_path, const std::string& data_path, const std::string& root);
 // Sizes v.voxels for its geometry; only after check_geometry has passed.
 void allocate_voxels(const std::string& path, Volume& v);
 // Brings voxels stored in the given byte order to host order, then rejects

@@ -5,11 +5,11 @@
 
 namespace vrc {
 
-Volume load_volume(const std::string& path) {
+Volume load_volume(const std::string& path, const LoadLimits& limits) {
   const std::string name = lower(path);
-  if (name.ends_with(".nrrd") || name.ends_with(".nhdr")) return load_nrrd(path);
-  if (name.ends_with(".mhd") || name.ends_with(".mha")) return load_metaimage(path);
-  if (name.ends_with(".nii") || name.ends_with(".nii.gz")) return load_nifti(path);
+  if (name.ends_with(".nrrd") || name.ends_with(".nhdr")) return load_nrrd(path, limits);
+  if (name.ends_with(".mhd") || name.ends_with(".mha")) return load_metaimage(path, limits);
+  if (name.ends_with(".nii") || name.ends_with(".nii.gz")) return load_nifti(path, limits);
   fail(path,
        "unknown volume format; supported extensions are .nrrd .nhdr .mhd .mha .nii .nii.gz "
        "(headerless raw data needs --raw-dims and the other --raw-* options)");

@@ -6,8 +6,17 @@
 #include <string>
 
 #include "volume.h"
+#include "volume_checks.h"
 
 namespace vrc {
+
+// What a loader may read: at most max_voxel_bytes of voxels (a header asking
+// for more fails before anything is allocated) and, when confine_to is set,
+// only files below that folder, the data file a header names included.
+struct LoadLimits {
+  std::uint64_t max_voxel_bytes = kMaxVolumeBytes;
+  std::string confine_to;
+};
 
 // Headerless raw files need their geometry from the command line.
 struct RawSpec {
@@ -20,10 +29,10 @@ struct RawSpec {
 };
 
 // Picks the loader by extension: .nrrd .nhdr .mhd .mha .nii .nii.gz
-Volume load_volume(const std::string& path);
-Volume load_nrrd(const std::string& path);
-Volume load_metaimage(const std::string& path);
-Volume load_nifti(const std::string& path);
+Volume load_volume(const std::string& path, const LoadLimits& limits = {});
+Volume load_nrrd(const std::string& path, const LoadLimits& limits = {});
+Volume load_metaimage(const std::string& path, const LoadLimits& limits = {});
+Volume load_nifti(const std::string& path, const LoadLimits& limits = {});
 Volume load_raw(const std::string& path, const RawSpec& spec);
 
 }  // namespace vrc

@@ -29,8 +29,9 @@ int main(int argc, char** argv) {
   opts.processes = cfg.processes;
   opts.minimum_cooperate_limit = cfg.minimum_cooperate_limit;
   opts.wait_for_slaves_s = cfg.wait_for_slaves_s;
+  opts.limits = cfg.limits;
   for (const auto& s : cfg.slaves) opts.slave_order.push_back(s.name);
-  vrc::master::VolumeStore store(cfg.data_root);
+  vrc::master::VolumeStore store(cfg.data_root, cfg.limits.max_volume_bytes);
   vrc::master::MasterCore core(opts, [&](const std::string& path, int brick) { return store.load(path, brick); });
 
   zmq::context_t ctx;
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
   if (!security) return 2;
   zmq::socket_t router(ctx, zmq::socket_type::router);
   vrc::proto::no_drop(router);
+  vrc::proto::limit_message_size(router, cfg.limits.max_message_bytes);
   security->serve(router);
 
   try {

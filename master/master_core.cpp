@@ -1,11 +1,11 @@
 #include "master_core.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 
-#include <glm/geometric.hpp>
-
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
@@ -13,12 +13,18 @@
 #include "common/camera.h"
 #include "common/frame_setup.h"
 #include "frame_assembly.h"
+#include "job_checks.h"
 #include "partition.h"
 #include "proto/convert.h"
+#include "proto/endpoint.h"
 
 namespace vrc::master {
 
 using namespace vrc::proto;
+
+namespace {
+constexpr std::size_t kMaxSlaves = 1024;  // names the master keeps (a frame uses at most 255)
+}  // namespace
 
 struct MasterCore::Job {
   JobId id = 0;
@@ -94,9 +100,33 @@ void MasterCore::handle(double now, const std::string& peer, Message msg) {
 }
 
 void MasterCore::on(double now, const std::string& peer, const Hello& m) {
+  // Names go into logs and the statistics' JSON; every slave connects to the endpoint.
+  const bool plain_name = !m.name.empty() && m.name.size() <= 64 &&
+                          std::all_of(m.name.begin(), m.name.end(), [](char c) {
+                            return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
+                          });
+  if (!plain_name || !valid_endpoint(m.endpoint) || m.processes < 1 || m.processes > 100000) {
+    rejects_.reject(now, fmt::format("Hello from a peer: a name of letters, digits, '-', '_' and '.' (up to 64), a "
+                                     "tcp:// or ipc:// endpoint and 1..100000 processes are needed"));
+    return;
+  }
   SlaveInfo* s = nullptr;
   for (auto& [id, info] : slaves_)
     if (info.name == m.name) s = &info;
+  // A slave's connection is named by the slave (its routing id), so a
+  // restarted one comes back on the same; no one takes over another's name.
+  if (const SlaveInfo* other = slave_by_peer(peer); other && other != s) {
+    rejects_.reject(now, fmt::format("Hello as '{}' from the connection of slave {}", m.name, other->name));
+    return;
+  }
+  if (s && s->alive && s->peer != peer) {
+    rejects_.reject(now, fmt::format("Hello as live slave '{}' from another connection", m.name));
+    return;
+  }
+  if (!s && slaves_.size() >= kMaxSlaves) {
+    rejects_.reject(now, fmt::format("Hello from new slave '{}': {} slaves are known already", m.name, kMaxSlaves));
+    return;
+  }
   if (!s) {
     const SlaveId id = next_id_++;
     s = &slaves_[id];
@@ -117,23 +147,20 @@ void MasterCore::on(double now, const std::string& peer, const Hello& m) {
 void MasterCore::on(double now, const std::string& peer, const SubmitJob& m) {
   auto job = std::make_unique<Job>();
   try {
-    if (m.width < 1 || m.height < 1 || m.width > opts_.max_width || m.height > opts_.max_height)
-      throw ProtocolError("image size " + std::to_string(m.width) + "x" + std::to_string(m.height) +
-                          " is outside 1x1.." + std::to_string(opts_.max_width) + "x" + std::to_string(opts_.max_height));
-    if (m.azimuths_deg.empty() || m.azimuths_deg.size() > opts_.max_frames)
-      throw ProtocolError("a job needs 1.." + std::to_string(opts_.max_frames) + " frames");
-    for (double a : m.azimuths_deg)
-      if (!std::isfinite(a)) throw ProtocolError("azimuths must be finite");
-    if (!std::isfinite(m.elevation_deg) || !std::isfinite(m.distance) || !(m.fov_deg > 0 && m.fov_deg < 180))
-      throw ProtocolError("camera numbers out of range");
-    if (m.brick_size < 1 || m.brick_size > 1024) throw ProtocolError("brick size must lie in 1..1024");
+    const auto& lim = opts_.limits;
+    const auto theirs = static_cast<std::size_t>(
+        std::count_if(queue_.begin(), queue_.end(), [&](const auto& j) { return j->client == peer; }) +
+        (job_ && job_->client == peer));
+    if (theirs >= lim.max_jobs_per_client)
+      throw ProtocolError(fmt::format("this client has {} jobs queued or running, the master's limit", theirs));
+    check_submission(m, lim);
     job->tf = parse_transfer_function(nlohmann::json::parse(m.tf_json), "transfer function");
     job->settings = from_msg(m.settings);
-    if (glm::length(from_msg(m.up_axis)) == 0.0) throw ProtocolError("up axis must not be zero");
     job->volume = loader_(m.volume, m.brick_size);
     check_step(job->settings, job->volume->meta);  // before any frame: FrameSetup would throw in start_frame
+    check_dataset(m, *job->volume, lim);
   } catch (const std::exception& e) {
-    spdlog::warn("master: job from client refused: {}", e.what());
+    rejects_.reject(now, std::string("a job from a client: ") + e.what());
     send(peer, JobRejected{e.what()});
     return;
   }
@@ -288,14 +315,18 @@ void MasterCore::reissue(double now) {
 
 void MasterCore::on(double now, const std::string& peer, const ComputationResult& m) {
   SlaveInfo* s = slave_by_peer(peer);
-  const int pos = s ? position_in_job(s->id) : -1;
+  if (!s) {
+    rejects_.reject(now, fmt::format("a result for job {} frame {} from a stranger", m.job, m.frame));
+    return;
+  }
+  const int pos = position_in_job(s->id);
   if (!job_ || m.job != job_->id || m.frame != job_->frame || pos < 0 || job_->ending) {
     spdlog::debug("master: stale or stray result for job {} frame {} dropped", m.job, m.frame);
     return;
   }
   const std::string err = job_->assembly->add(m, static_cast<std::uint8_t>(pos));
   if (!err.empty()) {
-    spdlog::warn("master: job {} frame {}: result from slave {} refused: {}", m.job, m.frame, s->name, err);
+    rejects_.reject(now, fmt::format("job {} frame {}: a result from slave {}: {}", m.job, m.frame, s->name, err));
     return;
   }
   if (job_->assembly->complete()) end_frame(now);
@@ -313,6 +344,12 @@ void MasterCore::on(double now, const std::string& peer, const FrameStats& m) {
   SlaveInfo* s = slave_by_peer(peer);
   if (!job_ || !s || m.job != job_->id || m.frame != job_->frame || !job_->ending || position_in_job(s->id) < 0) return;
   if (job_->lost.count(s->id)) return;
+  // They go into the statistics' JSON, where only finite numbers can go.
+  if (!std::isfinite(m.stats.busy_s) || !std::isfinite(m.stats.idle_s) || m.stats.busy_s < 0 || m.stats.idle_s < 0) {
+    rejects_.reject(now, fmt::format("job {} frame {}: statistics from slave {} with busy {} s, idle {} s", m.job,
+                                     m.frame, s->name, m.stats.busy_s, m.stats.idle_s));
+    return;
+  }
   job_->stats[s->id] = m.stats;
   auto& held = holdings_[job_->volume->meta.content_hash][s->id];
   held.clear();
@@ -400,11 +437,15 @@ void MasterCore::deliver_frame(double now) {
   start_next_job(now);
 }
 
-void MasterCore::on(double, const std::string& peer, const VoxelRequest& m) {
+void MasterCore::on(double now, const std::string& peer, const VoxelRequest& m) {
   // The end of the chain: the master always has the data.
-  if (!job_ || m.dataset != job_->volume->meta.content_hash || m.brick >= job_->volume->meta.grid.brick_count()) return;
   SlaveInfo* origin = slave_by_id(m.origin);
-  if (!origin || !slave_by_peer(peer)) return;
+  if (!job_ || m.dataset != job_->volume->meta.content_hash || m.brick >= job_->volume->meta.grid.brick_count() ||
+      !origin || !slave_by_peer(peer)) {
+    rejects_.reject(now, fmt::format("VoxelRequest for job {} frame {} brick {} of dataset {:016x} for slave {}", m.job,
+                                     m.frame, m.brick, m.dataset, m.origin));
+    return;
+  }
   VoxelData d = to_voxel_data(*job_->volume->bricks.find(m.brick), m.dataset);
   d.job = m.job;
   d.frame = m.frame;
@@ -413,10 +454,14 @@ void MasterCore::on(double, const std::string& peer, const VoxelRequest& m) {
   send(origin->peer, std::move(d));
 }
 
-void MasterCore::on(double, const std::string& peer, const ErrorMsg& m) {
+void MasterCore::on(double now, const std::string& peer, const ErrorMsg& m) {
   const SlaveInfo* s = slave_by_peer(peer);
-  spdlog::warn("master: {} reports: {}", s ? s->name : peer, m.text);
-  if (job_ && s && position_in_job(s->id) >= 0) fail_job("slave " + s->name + " refused the work: " + m.text);
+  if (!job_ || !s || position_in_job(s->id) < 0) {
+    rejects_.reject(now, fmt::format("an error report from {} outside a job of theirs", s ? s->name : "a stranger"));
+    return;
+  }
+  spdlog::warn("master: slave {} reports: {}", s->name, m.text);
+  fail_job("slave " + s->name + " refused the work: " + m.text);
 }
 
 void MasterCore::fail_job(const std::string& reason) {

@@ -15,7 +15,9 @@
 #include <vector>
 
 #include "common/bricks.h"
+#include "common/limits.h"
 #include "proto/messages.h"
+#include "proto/reject_log.h"
 
 namespace vrc::proto {
 struct Peer;
@@ -31,7 +33,7 @@ struct MasterOptions {
   std::vector<std::string> slave_order;  // names from the config, up to down
   double frame_stats_timeout_s = 2.0;
   double wait_for_slaves_s = 5.0;  // a job waits this long for every configured slave
-  std::uint32_t max_width = 16384, max_height = 16384, max_frames = 100000;
+  Limits limits;
 };
 
 // Loads (and bricks) a dataset by the path a client gave; throws with a message for the client.
@@ -62,6 +64,7 @@ class MasterCore {
   // Alive slaves in neighbour order.
   std::vector<const SlaveInfo*> order() const;
   bool busy() const { return job_ != nullptr; }
+  std::uint64_t rejected() const { return rejects_.total(); }
 
  private:
   struct Job;
@@ -71,8 +74,11 @@ class MasterCore {
   void on(double now, const std::string& peer, const proto::FrameStats& m);
   void on(double now, const std::string& peer, const proto::VoxelRequest& m);
   void on(double now, const std::string& peer, const proto::ErrorMsg& m);
+  void on(double, const std::string&, const proto::Heartbeat&) {}  // any message is one: handle() took it
   template <class M>
-  void on(double, const std::string&, const M&) {}
+  void on(double now, const std::string&, const M&) {
+    rejects_.reject(now, std::string(proto::message_name<M>()) + ": not a message the master takes");
+  }
 
   SlaveInfo* slave_by_peer(const std::string& peer);
   SlaveInfo* slave_by_id(proto::SlaveId id);
@@ -99,6 +105,7 @@ class MasterCore {
   // Where bricks live, per dataset: what the slaves reported at frame ends.
   std::map<std::uint64_t, std::map<proto::SlaveId, std::set<BrickId>>> holdings_;
   std::vector<Out> outbox_;
+  proto::RejectLog rejects_{"master"};
   double last_heartbeat_ = -1e300;
 };
 

@@ -1,7 +1,10 @@
-// Datasets as the master loads them for jobs: confined to the data root,
-// bricked once and kept, so later jobs on the same file start at once.
+// Datasets as the master loads them for jobs: confined to the data root (a
+// detached header's data file too), at most the configured voxel bytes,
+// bricked once and kept while a job holds them, the latest one always, so the
+// next job on the same file starts at once.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
@@ -13,14 +16,19 @@ namespace vrc::master {
 
 class VolumeStore {
  public:
-  explicit VolumeStore(std::string data_root) : root_(std::move(data_root)) {}
+  VolumeStore(std::string data_root, std::uint64_t max_voxel_bytes)
+      : root_(std::move(data_root)), max_voxel_bytes_(max_voxel_bytes) {}
   // A path relative to the data root (or absolute, inside it). Throws with a
   // message for the client if it leaves the root or does not load.
   std::shared_ptr<const BrickedVolume> load(const std::string& path, int brick_size);
 
  private:
   std::string root_;
-  std::map<std::pair<std::string, int>, std::shared_ptr<const BrickedVolume>> cache_;
+  std::uint64_t max_voxel_bytes_;
+  // Every brick size a client asks for is another copy of the volume: keep
+  // only those jobs still hold.
+  std::map<std::pair<std::string, int>, std::weak_ptr<const BrickedVolume>> cache_;
+  std::shared_ptr<const BrickedVolume> latest_;
 };
 
 }  // namespace vrc::master

@@ -1,10 +1,16 @@
 #include "codec.h"
 
+#include <algorithm>
 #include <array>
 
 namespace vrc::proto {
 
 namespace {
+
+// Far above what any of our messages holds (a JobSetup's block ranges are
+// the largest array), and a bound on what decoding a message may allocate.
+constexpr std::size_t kMaxElements = std::size_t{1} << 24;
+constexpr int kMaxDepth = 32;
 
 template <std::size_t I = 0>
 const char* name_of(std::size_t index) {
@@ -33,6 +39,29 @@ bool convert_body(std::size_t type, const msgpack::object& body, std::optional<M
   return false;
 }
 
+// A first pass over the bytes, before msgpack builds objects: msgpack sizes an
+// array's objects when it reads the array's header, so a few bytes claiming
+// 2^24 elements at each of 32 levels would ask for gigabytes. Every element
+// takes at least a byte, so a message cannot hold more elements than bytes.
+struct ShapeCheck : msgpack::null_visitor {
+  std::size_t budget;  // elements the rest of the message could still hold
+  int depth = 0;
+  std::string error;
+  explicit ShapeCheck(std::size_t bytes) : budget(std::min(bytes, kMaxElements)) {}
+  bool claim(std::uint64_t n) {
+    if (++depth > kMaxDepth) error = "nested deeper than " + std::to_string(kMaxDepth);
+    else if (n > budget) error = "an array or map claims " + std::to_string(n) + " elements, more than the message holds";
+    else budget -= n;
+    return error.empty();
+  }
+  bool start_array(std::uint32_t n) { return claim(n); }
+  bool end_array() { return --depth, true; }
+  bool start_map(std::uint32_t n) { return claim(std::uint64_t{n} * 2); }
+  bool end_map() { return --depth, true; }
+  void parse_error(std::size_t, std::size_t) { error = "malformed message: not msgpack"; }
+  void insufficient_bytes(std::size_t, std::size_t) { error = "malformed message: truncated"; }
+};
+
 }  // namespace
 
 const char* message_name(const Message& m) { return name_of(m.index()); }
@@ -50,9 +79,13 @@ std::string encode(const Message& m) {
 Decoded decode(std::string_view bytes, std::size_t max_bytes) {
   if (bytes.size() > max_bytes) return {std::nullopt, "message of " + std::to_string(bytes.size()) + " bytes is over the limit"};
   try {
-    // Limits stop a few bytes claiming a huge array from allocating it.
-    const msgpack::unpack_limit limit(1u << 24, 1u << 16, 1u << 30, 1u << 30, 1u << 16, 32);
+    ShapeCheck shape(bytes.size());
     std::size_t offset = 0;
+    if (!msgpack::parse(bytes.data(), bytes.size(), offset, shape))
+      return {std::nullopt, shape.error.empty() ? "malformed message" : shape.error};
+    if (offset != bytes.size()) return {std::nullopt, "trailing bytes after the message"};
+    const msgpack::unpack_limit limit(kMaxElements, kMaxElements, max_bytes, max_bytes, max_bytes, kMaxDepth);
+    offset = 0;
     msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size(), offset, nullptr, nullptr, limit);
     if (offset != bytes.size()) return {std::nullopt, "trailing bytes after the message"};
     const msgpack::object& o = oh.get();

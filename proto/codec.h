@@ -7,11 +7,12 @@
 #include <string>
 #include <string_view>
 
+#include "common/limits.h"
 #include "messages.h"
 
 namespace vrc::proto {
 
-inline constexpr std::size_t kDefaultMaxMessageBytes = 256u << 20;
+inline constexpr std::size_t kDefaultMaxMessageBytes = Limits{}.max_message_bytes;
 
 std::string encode(const Message& m);
 

@@ -111,7 +111,14 @@ VolumeMeta from_msg(const VolumeMetaMsg& in) {
   m.type = static_cast<ScalarType>(in.type);
   m.value_scale = in.value_scale;
   m.value_offset = in.value_offset;
-  require(in.block_ranges.size() == 2 * std::size_t{m.grid.block_count()}, "block ranges do not match the grid");
+  // In 64 bits: the grid's own 32-bit counts would wrap for a huge grid of tiny bricks.
+  std::uint64_t bricks = 1, blocks = 1;
+  for (int a = 0; a < 3; ++a) {
+    bricks *= static_cast<std::uint64_t>(m.grid.bricks(a));
+    blocks *= static_cast<std::uint64_t>(m.grid.blocks(a));
+  }
+  require(bricks < (std::uint64_t{1} << 31) && in.block_ranges.size() == 2 * blocks,
+          "block ranges do not match the grid");
   m.block_ranges.resize(m.grid.block_count());
   m.ranges.assign(m.grid.brick_count(), {INFINITY, -INFINITY});
   for (std::uint32_t b = 0; b < m.grid.block_count(); ++b) {

@@ -249,5 +249,9 @@ using Message = std::variant<Hello, Welcome, Heartbeat, SubmitJob, JobAccepted, 
 
 // For logs: "VoxelRequest", ...
 const char* message_name(const Message& m);
+template <class M>
+const char* message_name() {
+  return message_name(Message(std::in_place_type<M>));
+}
 
 }  // namespace vrc::proto

@@ -2,7 +2,7 @@
 
 #include <regex>
 
-#include <spdlog/spdlog.h>
+#include "reject_log.h"
 
 namespace vrc::proto {
 
@@ -15,6 +15,8 @@ std::string bind_address(const std::string& endpoint) {
 }
 
 namespace {
+constexpr int kMaxRefusedPerCall = 64;
+
 // A signal (SIGTERM on the way out) may interrupt a call: retry it rather than
 // let the exception end the daemon.
 template <class F>
@@ -40,8 +42,13 @@ void send_routed(zmq::socket_t& router, const std::string& peer, const Message& 
   retry_on_eintr([&] { return router.send(zmq::buffer(bytes), zmq::send_flags::dontwait); });
 }
 
-std::optional<Received> receive(zmq::socket_t& s, bool routed, std::size_t max_bytes) {
-  for (;;) {
+std::optional<Received> receive(zmq::socket_t& s, bool routed) {
+  static RejectLog rejects("transport");
+  const std::int64_t limit = s.get(zmq::sockopt::maxmsgsize);
+  const std::size_t max_bytes = limit < 0 ? kDefaultMaxMessageBytes : static_cast<std::size_t>(limit);
+  // A flood of garbage must not hold the caller here: after a batch of
+  // refusals, return as if nothing waited; its next poll comes back at once.
+  for (int refused = 0; refused < kMaxRefusedPerCall; ++refused) {
     Received r;
     zmq::message_t part;
     auto next = [&](zmq::message_t& into) {
@@ -65,17 +72,9 @@ std::optional<Received> receive(zmq::socket_t& s, bool routed, std::size_t max_b
       r.message = std::move(*d.message);
       return r;
     }
-    // One line a second at most, however fast a peer sends garbage.
-    static auto last = std::chrono::steady_clock::time_point{};
-    static std::uint64_t dropped = 0;
-    ++dropped;
-    const auto now = std::chrono::steady_clock::now();
-    if (now - last >= std::chrono::seconds(1)) {
-      spdlog::warn("rejected a message{}: {} ({} rejected so far)", r.peer.empty() ? "" : " from a peer", d.error,
-                   dropped);
-      last = now;
-    }
+    rejects.reject(monotonic_now(), std::string("a message") + (r.peer.empty() ? "" : " from a peer") + ": " + d.error);
   }
+  return std::nullopt;
 }
 
 }  // namespace vrc::proto

@@ -24,6 +24,12 @@ inline void no_drop(zmq::socket_t& s) {
   s.set(zmq::sockopt::linger, 0);
 }
 
+// ZMQ_MAXMSGSIZE: libzmq drops a connection that sends a longer message
+// before buffering it. receive() decodes with the same limit.
+inline void limit_message_size(zmq::socket_t& s, std::uint64_t max_bytes) {
+  s.set(zmq::sockopt::maxmsgsize, static_cast<std::int64_t>(max_bytes));
+}
+
 void send_message(zmq::socket_t& s, const Message& m);
 void send_routed(zmq::socket_t& router, const std::string& peer, const Message& m);
 
@@ -31,9 +37,10 @@ struct Received {
   std::string peer;  // routing id, for ROUTER sockets
   Message message;
 };
-// Non-blocking. Undecodable messages are logged (at most once a second per
-// socket kind) and skipped; nullopt when nothing is waiting.
-std::optional<Received> receive(zmq::socket_t& s, bool routed, std::size_t max_bytes = kDefaultMaxMessageBytes);
+// Non-blocking. Undecodable messages are logged (at most once a second) and
+// skipped; nullopt when nothing is waiting. Messages longer than the socket's
+// limit_message_size() are refused (libzmq enforces it first).
+std::optional<Received> receive(zmq::socket_t& s, bool routed);
 
 // Seconds on a monotonic clock: the `now` the state machines are given.
 inline double monotonic_now() {

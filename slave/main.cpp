@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
   opts.endpoint = endpoint;
   opts.processes = cfg.processes;
   opts.heartbeat_s = cfg.heartbeat_ms / 1000.0;
+  opts.max_image_pixels = cfg.limits.max_image_pixels;
   vrc::slave::SlaveCore core(opts);
 
   zmq::context_t ctx;
@@ -57,10 +58,12 @@ int main(int argc, char** argv) {
   zmq::socket_t to_master(ctx, zmq::socket_type::dealer);
   to_master.set(zmq::sockopt::routing_id, name);
   vrc::proto::no_drop(to_master);
+  vrc::proto::limit_message_size(to_master, cfg.limits.max_message_bytes);
   security->connect_to_master(to_master);
 
   zmq::socket_t inbox(ctx, zmq::socket_type::router);
   vrc::proto::no_drop(inbox);
+  vrc::proto::limit_message_size(inbox, cfg.limits.max_message_bytes);
   security->serve(inbox);
 
   try {
@@ -89,12 +92,19 @@ int main(int argc, char** argv) {
         }
         zmq::socket_t sock(ctx, zmq::socket_type::dealer);
         vrc::proto::no_drop(sock);
+        vrc::proto::limit_message_size(sock, cfg.limits.max_message_bytes);
         if (!security->connect_to_slave(sock, ep)) {
           spdlog::warn("slave {}: no CURVE key is listed for {} (slave {}); {} dropped", name, ep, s.to,
                        vrc::proto::message_name(s.msg));
           continue;
         }
-        sock.connect(ep);
+        try {
+          sock.connect(ep);
+        } catch (const zmq::error_t& e) {
+          spdlog::warn("slave {}: cannot connect to slave {} at {}: {}; {} dropped", name, s.to, ep, e.what(),
+                       vrc::proto::message_name(s.msg));
+          continue;
+        }
         it = peers.emplace(s.to, std::move(sock)).first;
       }
       vrc::proto::send_message(it->second, s.msg);
@@ -114,8 +124,8 @@ int main(int argc, char** argv) {
       auto a = vrc::proto::receive(to_master, false);
       auto b = vrc::proto::receive(inbox, true);
       if (!a && !b) break;
-      if (a) core.handle(vrc::proto::monotonic_now(), std::move(a->message));
-      if (b) core.handle(vrc::proto::monotonic_now(), std::move(b->message));
+      if (a) core.handle(vrc::proto::monotonic_now(), std::move(a->message), vrc::slave::Link::Master);
+      if (b) core.handle(vrc::proto::monotonic_now(), std::move(b->message), vrc::slave::Link::Neighbour);
     }
     // Rounds for a slice of a couple of milliseconds between polls: a poll
     // costs system calls, a round of few processes only microseconds. What

@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <cstring>
+#include <set>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
 #include "proto/convert.h"
+#include "proto/endpoint.h"
 
 namespace vrc::slave {
 
@@ -55,15 +58,19 @@ namespace {
 int side_index(int side) { return side < 0 ? 0 : 1; }
 constexpr double kMaxHelloBackoff = 30.0;
 
-// Only the master sends these, so they prove it is there.
-bool from_master(const Message& m) {
-  return std::holds_alternative<Welcome>(m) || std::holds_alternative<Heartbeat>(m) ||
-         std::holds_alternative<JobSetup>(m) || std::holds_alternative<NewComputation>(m) ||
-         std::holds_alternative<FrameEnd>(m);
+// What each link carries: neighbours send only these (and bricks), the master
+// anything but these. Bricks come from both: the master deals them and ends
+// request chains; neighbours answer requests.
+bool between_slaves(const Message& m) {
+  return std::holds_alternative<VoxelRequest>(m) || std::holds_alternative<HelpOffer>(m) ||
+         std::holds_alternative<HelpReply>(m) || std::holds_alternative<NotifyWork>(m);
+}
+bool expected_on(Link link, const Message& m) {
+  return std::holds_alternative<VoxelData>(m) || between_slaves(m) == (link == Link::Neighbour);
 }
 }  // namespace
 
-SlaveCore::SlaveCore(SlaveOptions opts) : opts_(std::move(opts)) {}
+SlaveCore::SlaveCore(SlaveOptions opts) : opts_(std::move(opts)), rejects_("slave " + opts_.name) {}
 SlaveCore::~SlaveCore() = default;
 
 void SlaveCore::start(double now) {
@@ -80,11 +87,13 @@ void SlaveCore::send(SlaveId to, Message m) {
 }
 
 std::string SlaveCore::peer_endpoint(SlaveId id) const {
-  if (frame_)
-    for (const auto& p : frame_->order)
-      if (p.id == id) return p.endpoint;
-  return {};
+  const auto it = peers_.find(id);
+  return it == peers_.end() ? std::string() : it->second;
 }
+
+bool SlaveCore::known_peer(SlaveId id) const { return peers_.count(id) != 0; }
+
+void SlaveCore::reject(double now, const std::string& what) { rejects_.reject(now, what); }
 
 const Dataset* SlaveCore::dataset(std::uint64_t hash) { return db_.find(hash); }
 
@@ -101,34 +110,45 @@ std::optional<SlaveId> SlaveCore::neighbour(int side) const {
   return frame_->order[static_cast<std::size_t>(p)].id;
 }
 
-void SlaveCore::handle(double now, Message msg) {
+void SlaveCore::handle(double now, Message msg, Link link) {
   now_ = now;
-  if (from_master(msg)) {
+  if (!expected_on(link, msg)) {
+    reject(now, fmt::format("{} on the {} link", message_name(msg), link == Link::Master ? "master" : "neighbour"));
+    return;
+  }
+  if (link == Link::Master) {
     last_from_master_ = now;
     hello_backoff_ = 0;
   }
-  std::visit([&](const auto& m) { on(now, m); }, msg);
+  if (const auto* d = std::get_if<VoxelData>(&msg)) on_voxel_data(now, *d, link);
+  else std::visit([&](const auto& m) { on(now, m); }, msg);
   if (frame_) idle_actions();
 }
 
-void SlaveCore::on(double, const Welcome& m) {
+void SlaveCore::on(double now, const Welcome& m) {
+  // The same ranges as the master's config.
+  if (m.heartbeat_ms < 1 || m.heartbeat_ms > 600000 || m.liveness < 1 || m.liveness > 1000 || m.id == kMaster) {
+    reject(now, fmt::format("Welcome with heartbeat {} ms, liveness {}, id {}", m.heartbeat_ms, m.liveness, m.id));
+    return;
+  }
   id_ = m.id;
   opts_.heartbeat_s = m.heartbeat_ms / 1000.0;
-  liveness_ = std::max<std::uint32_t>(1, m.liveness);
+  liveness_ = m.liveness;
   spdlog::info("slave {}: registered with the master as slave {}", opts_.name, m.id);
 }
 
-void SlaveCore::on(double, const JobSetup& m) {
+void SlaveCore::on(double now, const JobSetup& m) {
   auto job = std::make_unique<Job>();
   try {
     job->tf = parse_transfer_function(nlohmann::json::parse(m.tf_json), "job transfer function");
     job->settings = from_msg(m.settings);
-    if (m.width < 1 || m.height < 1 || std::uint64_t{m.width} * m.height > (1u << 31))
-      throw ProtocolError("image size out of range");
+    if (m.width < 1 || m.height < 1 || std::uint64_t{m.width} * m.height > opts_.max_image_pixels)
+      throw ProtocolError(fmt::format("image size {}x{} is outside this slave's limit of {} pixels", m.width, m.height,
+                                      opts_.max_image_pixels));
     if (m.processes < 1 || m.processes > 100000) throw ProtocolError("processes out of range");
     job->dataset = &db_.open(from_msg(m.volume));
   } catch (const std::exception& e) {
-    spdlog::warn("slave {}: job {}: refused its setup: {}", opts_.name, m.job, e.what());
+    reject(now, fmt::format("the setup of job {}: {}", m.job, e.what()));
     send(kMaster, ErrorMsg{"job " + std::to_string(m.job) + ": " + e.what()});
     return;
   }
@@ -144,7 +164,11 @@ void SlaveCore::on(double, const JobSetup& m) {
 
 void SlaveCore::on(double now, const NewComputation& m) {
   if (!job_ || job_->id != m.job) {
-    spdlog::warn("slave {}: frame {} of unknown job {} dropped", opts_.name, m.frame, m.job);
+    reject(now, fmt::format("frame {} of unknown job {}", m.frame, m.job));
+    return;
+  }
+  if (frame_ && m.frame < frame_->number) {
+    reject(now, fmt::format("job {} frame {}: older than frame {}", m.job, m.frame, frame_->number));
     return;
   }
   auto f = std::make_unique<Frame>();
@@ -153,13 +177,17 @@ void SlaveCore::on(double now, const NewComputation& m) {
     if (std::uint64_t{m.assigned.first} + m.assigned.count > pixels) throw ProtocolError("assigned range outside the image");
     const auto me = std::find_if(m.order.begin(), m.order.end(), [&](const Peer& p) { return p.id == id(); });
     if (me == m.order.end()) throw ProtocolError("this slave is not in the frame's order");
+    std::set<SlaveId> ids;
+    for (const Peer& p : m.order)
+      if (p.id == kMaster || !ids.insert(p.id).second || !valid_endpoint(p.endpoint))
+        throw ProtocolError("the frame's order names a slave twice, or a bad id or endpoint");
     f->pos = static_cast<std::size_t>(me - m.order.begin());
     f->setup = std::make_unique<FrameSetup>(job_->dataset->meta, job_->tf, job_->settings, from_msg(m.camera),
                                             static_cast<int>(job_->width), static_cast<int>(job_->height),
                                             job_->cells);
     job_->cells = f->setup->cells;
   } catch (const std::exception& e) {
-    spdlog::warn("slave {}: job {} frame {}: refused: {}", opts_.name, m.job, m.frame, e.what());
+    reject(now, fmt::format("job {} frame {}: {}", m.job, m.frame, e.what()));
     send(kMaster, ErrorMsg{"job " + std::to_string(m.job) + " frame " + std::to_string(m.frame) + ": " + e.what()});
     return;
   }
@@ -169,6 +197,7 @@ void SlaveCore::on(double now, const NewComputation& m) {
   if (again) flush_results();
   f->number = m.frame;
   f->order = m.order;
+  for (const Peer& p : m.order) peers_[p.id] = p.endpoint;
   f->assigned = m.assigned;
   f->next = m.assigned.first;
   f->end = m.assigned.first + m.assigned.count;
@@ -200,9 +229,15 @@ void SlaveCore::on(double now, const FrameEnd& m) {
   procs_.clear();
 }
 
-void SlaveCore::on(double, const VoxelRequest& m) {
+void SlaveCore::on(double now, const VoxelRequest& m) {
   Dataset* ds = db_.find(m.dataset);
-  std::shared_ptr<const Brick> b = ds ? ds->bricks.get(m.brick) : nullptr;
+  if (m.mode > static_cast<std::uint8_t>(RequestMode::Copy) || (ds && m.brick >= ds->bricks.capacity())) {
+    reject(now, fmt::format("VoxelRequest for job {} frame {} brick {} in mode {}", m.job, m.frame, m.brick, m.mode));
+    return;
+  }
+  // Bricks go only to slaves the master has named to us; for any other the
+  // request goes on, in the end to the master, which knows every slave.
+  std::shared_ptr<const Brick> b = ds && known_peer(m.origin) ? ds->bricks.get(m.brick) : nullptr;
   if (b) {
     // MOVE hands the brick over only if no ray of ours read it this frame.
     const bool move = m.mode == static_cast<std::uint8_t>(RequestMode::Move) && current(m.job, m.frame) &&
@@ -232,26 +267,36 @@ void SlaveCore::on(double, const VoxelRequest& m) {
   send(onward.value_or(kMaster), std::move(fwd));
 }
 
-void SlaveCore::on(double, const VoxelData& m) {
+void SlaveCore::on_voxel_data(double now, const VoxelData& m, Link link) {
   Dataset* ds = db_.find(m.dataset);
-  if (!ds) return;
+  const bool ours = ds && job_ && ds == job_->dataset;
+  // Neighbours send bricks only in answer to our requests; anything else is not theirs to give.
+  if (!ds || (link == Link::Neighbour && !(ours && db_.requested(m.brick)))) {
+    reject(now, fmt::format("brick {} of dataset {:016x} from {} that nobody asked for", m.brick, m.dataset, m.sender));
+    return;
+  }
   try {
     ds->bricks.put(from_voxel_data(m, ds->meta));
   } catch (const ProtocolError& e) {
-    spdlog::warn("slave {}: brick {} from {} dropped: {}", opts_.name, m.brick, m.sender, e.what());
+    reject(now, fmt::format("brick {} from {}: {}", m.brick, m.sender, e.what()));
     return;
   }
-  // A brick we asked for is one our rays are waiting to read: not Movable.
-  if (frame_ && ds == job_->dataset && db_.requested(m.brick)) db_.used()[m.brick] = 1;
   stats_.bytes_received += m.data.size();
   if (m.sender == kMaster) {
     stats_.bricks_from_master++;
     stats_.bytes_from_master += m.data.size();
   }
+  if (!ours) return;
+  // A brick we asked for is one our rays are waiting to read: not Movable.
+  if (frame_ && db_.requested(m.brick)) db_.used()[m.brick] = 1;
   db_.clear_requested(m.brick);
 }
 
-void SlaveCore::on(double, const HelpOffer& m) {
+void SlaveCore::on(double now, const HelpOffer& m) {
+  if (!known_peer(m.from)) {
+    reject(now, fmt::format("HelpOffer for job {} frame {} from unknown slave {}", m.job, m.frame, m.from));
+    return;
+  }
   int side = 0;
   if (m.from == neighbour(-1)) side = -1;
   else if (m.from == neighbour(+1)) side = +1;
@@ -280,7 +325,7 @@ void SlaveCore::on(double, const HelpOffer& m) {
   send(m.from, HelpReply{m.job, m.frame, id(), true, given});
 }
 
-void SlaveCore::on(double, const HelpReply& m) {
+void SlaveCore::on(double now, const HelpReply& m) {
   if (!current(m.job, m.frame) || !frame_->waiting_reply) return;
   Frame& f = *frame_;
   f.waiting_reply = false;
@@ -293,8 +338,8 @@ void SlaveCore::on(double, const HelpReply& m) {
   }
   const auto pixels = std::uint64_t{job_->width} * job_->height;
   if (m.pixels.count == 0 || std::uint64_t{m.pixels.first} + m.pixels.count > pixels || f.remaining() != 0) {
-    spdlog::warn("slave {}: job {} frame {}: help reply from {} with a bad range dropped", opts_.name, m.job, m.frame,
-                 m.from);
+    reject(now, fmt::format("job {} frame {}: help reply from {} with pixels {}+{}", m.job, m.frame, m.from,
+                            m.pixels.first, m.pixels.count));
     return;
   }
   stats_.help_offers_accepted++;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -12,7 +13,9 @@
 
 #include "brick_database.h"
 #include "common/frame_setup.h"
+#include "common/limits.h"
 #include "proto/messages.h"
+#include "proto/reject_log.h"
 #include "ray_processes.h"
 
 namespace vrc::slave {
@@ -24,7 +27,12 @@ struct SlaveOptions {
   std::uint32_t budget = 256;        // cost units a process runs per turn
   double heartbeat_s = 1.0;
   double request_timeout_s = 3.0;    // then ask the master, which always has the data
+  std::uint64_t max_image_pixels = Limits{}.max_image_pixels;  // a job's frames hold a result per pixel
 };
+
+// Which socket a message came in on: the connection to the master, or the
+// inbox neighbours send to. Each carries its own kinds of message only.
+enum class Link : std::uint8_t { Master, Neighbour };
 
 struct Send {
   proto::SlaveId to;  // a slave id, or proto::kMaster
@@ -38,7 +46,7 @@ class SlaveCore {
 
   // Says Hello to the master (again, after a reconnect).
   void start(double now);
-  void handle(double now, proto::Message msg);
+  void handle(double now, proto::Message msg, Link link);
   // Resumes every running process once; returns the cost units spent.
   std::uint64_t run_round(double now);
   bool runnable() const;
@@ -56,6 +64,7 @@ class SlaveCore {
   const std::string& name() const { return opts_.name; }
   std::string peer_endpoint(proto::SlaveId id) const;
   const proto::SlaveFrameStats& stats() const { return stats_; }
+  std::uint64_t rejected() const { return rejects_.total(); }
   const Dataset* dataset(std::uint64_t hash);
   std::uint32_t pixels_remaining() const;
   bool in_frame() const { return frame_ != nullptr; }
@@ -69,12 +78,17 @@ class SlaveCore {
   void on(double now, const proto::NewComputation& m);
   void on(double now, const proto::FrameEnd& m);
   void on(double now, const proto::VoxelRequest& m);
-  void on(double now, const proto::VoxelData& m);
   void on(double now, const proto::HelpOffer& m);
   void on(double now, const proto::HelpReply& m);
   void on(double now, const proto::NotifyWork& m);
+  void on(double, const proto::Heartbeat&) {}  // any message from the master is one: handle() took it
   template <class M>
-  void on(double, const M&) {}  // messages a slave does not take are dropped
+  void on(double now, const M&) {
+    reject(now, std::string(proto::message_name<M>()) + ": not a message slaves take");
+  }
+  void on_voxel_data(double now, const proto::VoxelData& m, Link link);
+  void reject(double now, const std::string& what);
+  bool known_peer(proto::SlaveId id) const;
 
   bool current(proto::JobId job, std::uint32_t frame) const;
   void send(proto::SlaveId to, proto::Message m);
@@ -92,6 +106,8 @@ class SlaveCore {
   std::unique_ptr<Frame> frame_;
   RayProcesses procs_;
   proto::SlaveFrameStats stats_;
+  std::map<proto::SlaveId, std::string> peers_;  // every slave the master has named, and its endpoint
+  proto::RejectLog rejects_;
   std::vector<Send> outbox_;
   double last_to_master_ = -1e300;
   // The master's silence: past liveness heartbeats, say Hello again (it may

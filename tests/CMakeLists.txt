@@ -27,6 +27,9 @@ vrc_test(test_extreme test_stability.cpp test_extreme_camera.cpp test_extreme_vo
 target_link_libraries(test_extreme PRIVATE vrc_master_core vrc_slave_core ZLIB::ZLIB)
 # Alone in its process, so that its peak memory is the big image's.
 vrc_test(test_extreme_large_image test_extreme_large_image.cpp)
+# Hostile and broken input: every check of invariant 4, the limits, the data root.
+vrc_test(test_hostile test_hostile_input.cpp test_hostile_master.cpp test_hostile_slave.cpp)
+target_link_libraries(test_hostile PRIVATE vrc_master_core vrc_slave_core vrc_transport ZLIB::ZLIB)
 
 # The command line: one clear line and a non-zero exit for bad input.
 function(vrc_cli_test name regex)
@@ -56,3 +59,6 @@ vrc_integration_test(test_integration 300 test_integration.cpp)
 # The same with CURVE on: listed keys render, unknown ones get nothing.
 vrc_integration_test(test_integration_curve 120 test_integration_curve.cpp)
 vrc_integration_test(test_extreme_cli 120 test_extreme_cli.cpp)
+# Thousands of hostile frames to live daemons, then an orbit.
+vrc_integration_test(test_flood 180 test_flood.cpp)
+target_link_libraries(test_flood PRIVATE vrc_transport)

@@ -55,7 +55,7 @@ class ClusterSim {
   void add_slave(const std::string& name) {
     slave::SlaveOptions so;
     so.name = name;
-    so.endpoint = "sim://" + name;
+    so.endpoint = "tcp://" + name + ":1";  // never connected to, but of a form the master accepts
     so.budget = opt_.budget;
     nodes_.push_back({std::make_unique<slave::SlaveCore>(so), now_});
     nodes_.back().core->start(now_);
@@ -90,6 +90,9 @@ class ClusterSim {
   }
 
   bool job_finished() const { return done_ || failed_; }
+  // Sees every message as it goes on the wire: its destination (-1 the
+  // master, else a slave's index), its sender's name and its bytes.
+  std::function<void(int dest, const std::string& from, const std::string& bytes)> on_post;
   SimOptions& options() { return opt_; }
   // A new master process in the old one's place: it knows no slave and no job.
   void restart_master() { master_ = std::make_unique<master::MasterCore>(master_options_, loader_); }
@@ -126,7 +129,9 @@ class ClusterSim {
     // different links overtake each other.
     double& last = link_last_[{from, dest}];
     last = std::max(last, at + delay);
-    queue_.push({last, seq_++, dest, std::move(from), proto::encode(m)});
+    std::string bytes = proto::encode(m);
+    if (on_post) on_post(dest, from, bytes);
+    queue_.push({last, seq_++, dest, std::move(from), std::move(bytes)});
   }
 
   int node_of_slave_id(proto::SlaveId id) const {
@@ -183,7 +188,7 @@ class ClusterSim {
           queue_.push(std::move(p));
           continue;
         }
-        n.core->handle(now_, std::move(*decoded.message));
+        n.core->handle(now_, std::move(*decoded.message), p.from == "master" ? slave::Link::Master : slave::Link::Neighbour);
         route_slave(p.dest, now_);
       }
     }

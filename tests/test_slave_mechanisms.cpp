@@ -29,21 +29,22 @@ struct MiniNet {
       slave::SlaveOptions o;
       o.name = "s" + std::to_string(i + 1);
       cores.push_back(std::make_unique<slave::SlaveCore>(o));
-      cores.back()->handle(0, Welcome{static_cast<SlaveId>(i + 1), 1000, 3});
-      cores.back()->handle(0, setup);
+      cores.back()->handle(0, Welcome{static_cast<SlaveId>(i + 1), 1000, 3}, slave::Link::Master);
+      cores.back()->handle(0, setup, slave::Link::Master);
     }
     drain();
   }
   slave::SlaveCore& at(SlaveId id) { return *cores[id - 1]; }
   std::vector<Peer> order() const {
     std::vector<Peer> p;
-    for (std::size_t i = 0; i < cores.size(); ++i) p.push_back({static_cast<SlaveId>(i + 1), "x"});
+    for (std::size_t i = 0; i < cores.size(); ++i)
+      p.push_back({static_cast<SlaveId>(i + 1), "tcp://s" + std::to_string(i + 1) + ":1"});
     return p;
   }
   void give(SlaveId id, BrickId b) {
     VoxelData d = to_voxel_data(*vol->bricks.find(b), vol->meta.content_hash);
     d.sender = kMaster;
-    at(id).handle(0, d);
+    at(id).handle(0, d, slave::Link::Master);
   }
   void give_all(SlaveId id) {
     for (BrickId b = 0; b < vol->meta.grid.brick_count(); ++b) give(id, b);
@@ -51,7 +52,7 @@ struct MiniNet {
   void start(SlaveId id, PixelRange r) {
     OrbitSpec o;
     o.azimuth_deg = 20;
-    at(id).handle(0, NewComputation{7, 1, to_msg(orbit_camera(vol->meta, o, 1.0)), r, order()});
+    at(id).handle(0, NewComputation{7, 1, to_msg(orbit_camera(vol->meta, o, 1.0)), r, order()}, slave::Link::Master);
   }
   // Delivers messages until none are left (slaves do not compute meanwhile).
   void drain() {
@@ -64,7 +65,7 @@ struct MiniNet {
           auto d = decode(encode(s.msg));
           REQUIRE(d.message);
           if (s.to == kMaster) to_master.push_back(std::move(*d.message));
-          else at(s.to).handle(0, std::move(*d.message));
+          else at(s.to).handle(0, std::move(*d.message), slave::Link::Neighbour);
         }
     }
   }
@@ -105,8 +106,8 @@ TEST_CASE("MOVE hands a brick over and leaves the holder without it; a brick rea
   REQUIRE(read != kNoBrick);
   REQUIRE(unread != kNoBrick);
   const std::uint64_t ds = net.vol->meta.content_hash;
-  net.at(2).handle(0, VoxelRequest{7, 1, ds, unread, 0, 1, 1});
-  net.at(2).handle(0, VoxelRequest{7, 1, ds, read, 0, 1, 1});
+  net.at(2).handle(0, VoxelRequest{7, 1, ds, unread, 0, 1, 1}, slave::Link::Neighbour);
+  net.at(2).handle(0, VoxelRequest{7, 1, ds, read, 0, 1, 1}, slave::Link::Neighbour);
   auto out = net.at(2).take_outbox();
   REQUIRE(out.size() == 2);
   const auto& moved = std::get<VoxelData>(out[0].msg);
@@ -120,7 +121,7 @@ TEST_CASE("MOVE hands a brick over and leaves the holder without it; a brick rea
   CHECK(net.at(2).stats().bricks_copied_out == 1);
   // COPY mode keeps the brick even when it is Movable.
   const BrickId other = unread + 1 < net.vol->meta.grid.brick_count() && net.at(2).brick_movable(unread + 1) ? unread + 1 : read;
-  net.at(2).handle(0, VoxelRequest{7, 1, ds, other, 1, 1, 1});
+  net.at(2).handle(0, VoxelRequest{7, 1, ds, other, 1, 1, 1}, slave::Link::Neighbour);
   CHECK_FALSE(std::get<VoxelData>(net.at(2).take_outbox().at(0).msg).moved);
   CHECK(net.holds(2, other));
 }
@@ -134,14 +135,16 @@ TEST_CASE("a slave that lacks a brick forwards the request; the far slave serves
   net.to_master.clear();
   const std::uint64_t ds = net.vol->meta.content_hash;
   // Slave 1 asks its down neighbour; 2 does not have it and passes it on to 3.
-  net.at(2).handle(0, VoxelRequest{7, 1, ds, b, 1, 1, 1});
+  net.at(2).handle(0, VoxelRequest{7, 1, ds, b, 1, 1, 1}, slave::Link::Neighbour);
   net.drain();
   CHECK(net.at(2).stats().voxel_requests_forwarded == 1);
   CHECK(net.at(3).stats().voxel_requests_served == 1);
-  CHECK(net.holds(1, b));
+  CHECK(net.count["VoxelData"] == 1);  // straight to slave 1 ...
+  CHECK_FALSE(net.holds(1, b));        // ... which refuses it: the test, not slave 1, asked for it
+  CHECK(net.at(1).rejected() == 1);
   CHECK(net.holds(3, b));  // COPY
   // Nobody has c: 3 is the end of the chain, so the master gets the request.
-  net.at(2).handle(0, VoxelRequest{7, 1, ds, c, 1, 1, 1});
+  net.at(2).handle(0, VoxelRequest{7, 1, ds, c, 1, 1, 1}, slave::Link::Neighbour);
   net.drain();
   const auto to_master = of_type<VoxelRequest>(net.to_master);
   REQUIRE(to_master.size() == 1);

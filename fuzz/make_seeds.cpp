@@ -1,0 +1,91 @@
+// Writes the fuzzers' seed corpora from real encodings: every message of a
+// simulated cluster run (the real master and slave state machines, the real
+// codec; tests/cluster_sim.h) and volume files of every format
+// (tests/volume_files.h). Usage: make_seeds OUT_DIR; writes OUT_DIR/decode,
+// OUT_DIR/master, OUT_DIR/slave and OUT_DIR/volume.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "frames.h"
+#include "tests/cluster_helpers.h"
+#include "tests/cluster_sim.h"
+#include "tests/volume_files.h"
+
+using namespace vrc;
+namespace fs = std::filesystem;
+
+namespace {
+
+void write(const fs::path& dir, const std::string& name, const std::string& bytes) {
+  fs::create_directories(dir);
+  std::ofstream(dir / name, std::ios::binary) << bytes;
+}
+
+std::string as_string(const std::vector<std::byte>& b) { return std::string(reinterpret_cast<const char*>(b.data()), b.size()); }
+
+// The messages the master and slave s0 received in one orbit, as frames.
+struct Recording {
+  std::string to_master, to_slave;
+  double master_last = 0, slave_last = 0;
+  std::map<std::uint8_t, int> per_type;  // first byte of the type number -> seeds written
+};
+
+std::uint8_t ticks(double dt) { return static_cast<std::uint8_t>(std::clamp(std::lround(dt / 0.01), 0L, 255L)); }
+
+void record_run(const fs::path& out, int run, std::vector<double> azimuths, std::uint32_t w, std::uint32_t h) {
+  const auto vol = test::shared_phantom(16, 8);
+  test::ClusterSim sim(2, {}, [vol](const std::string&, int) { return vol; });
+  Recording r;
+  sim.on_post = [&](int dest, const std::string& from, const std::string& bytes) {
+    const auto type = static_cast<std::uint8_t>(bytes.size() > 2 ? bytes[2] : 0);
+    if (r.per_type[type]++ < 3) write(out / "decode", "run" + std::to_string(run) + "_" + std::to_string(bytes.size()) + "_" + std::to_string(type), bytes);
+    if (dest == -1) {
+      const std::uint8_t who = from == "client" ? 0 : from == "s0" ? 1 : 2;
+      fuzz::append_frame(r.to_master, who, ticks(sim.now() - r.master_last), bytes);
+      r.master_last = sim.now();
+    } else if (dest == 0) {
+      fuzz::append_frame(r.to_slave, from == "master" ? 0 : 1, ticks(sim.now() - r.slave_last), bytes);
+      r.slave_last = sim.now();
+    }
+  };
+  sim.submit(test::orbit_job("phantom", "ct-bone", w, h, std::move(azimuths)));
+  if (!sim.run() || !sim.done_) throw std::runtime_error("the simulated run did not finish");
+  write(out / "master", "run" + std::to_string(run), r.to_master);
+  write(out / "slave", "run" + std::to_string(run), r.to_slave);
+}
+
+void volume_seeds(const fs::path& out) {
+  const test::Sample s = test::make_sample(ScalarType::Int16);
+  const test::Layout raw{}, gz{.compressed = true}, big{.big_endian = true};
+  // The first byte picks the file name, as fuzz_volume.cpp's kNames.
+  write(out, "nrrd_raw", '\0' + test::nrrd_header(s, raw) + "\n" + as_string(test::payload(s, raw, true)));
+  write(out, "nrrd_gzip", '\0' + test::nrrd_header(s, gz) + "\n" + as_string(test::payload(s, gz, true)));
+  write(out, "nrrd_big", '\0' + test::nrrd_header(s, big) + "\n" + as_string(test::payload(s, big, true)));
+  write(out, "nhdr_self", '\x01' + test::nrrd_header(s, raw, "in.nhdr"));
+  const auto zlib = test::payload(s, gz, false);
+  write(out, "mha_raw", '\x02' + test::metaimage_header(s, raw, "LOCAL") + as_string(test::payload(s, raw, false)));
+  write(out, "mha_zlib", '\x02' + test::metaimage_header(s, gz, "LOCAL", zlib.size()) + as_string(zlib));
+  write(out, "mhd_self", '\x03' + test::metaimage_header(s, raw, "in.mhd"));
+  std::vector<std::byte> nii = test::nifti_header(s, false, {2.0f, -5.0f});
+  const auto voxels = test::voxel_bytes(s, false);
+  nii.insert(nii.end(), voxels.begin(), voxels.end());
+  write(out, "nii", '\x04' + as_string(nii));
+  write(out, "nii_gz", '\x05' + as_string(test::compress(nii, true)));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: make_seeds OUT_DIR\n");
+    return 2;
+  }
+  const fs::path out = argv[1];
+  record_run(out, 1, {0.0, 5.0, 5.0}, 16, 12);
+  record_run(out, 2, {90.0}, 5, 3);
+  volume_seeds(out / "volume");
+  return 0;
+}

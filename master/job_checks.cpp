@@ -1,0 +1,68 @@
+#include "job_checks.h"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "proto/codec.h"
+#include "proto/convert.h"
+
+namespace vrc::master {
+
+using proto::ProtocolError;
+
+namespace {
+// A FrameDelivery carries per pixel a float RGBA colour, a uint32 weight and
+// an owner byte, and the frame's statistics (about 1 KB per slave, at most 255).
+constexpr std::uint64_t kDeliveryBytesPerPixel = 16 + 4 + 1;
+constexpr std::uint64_t kDeliveryOverhead = 1 << 20;
+// Envelope and fields of a VoxelData around its voxels.
+constexpr std::uint64_t kBrickOverhead = 256;
+constexpr std::size_t kMaxTransferFunctionBytes = 1 << 20;
+
+void refuse(const std::string& why) { throw ProtocolError(why); }
+}  // namespace
+
+void check_submission(const proto::SubmitJob& m, const Limits& limits) {
+  const std::uint64_t pixels = std::uint64_t{m.width} * m.height;
+  if (m.width < 1 || m.height < 1 || pixels > limits.max_image_pixels)
+    refuse(fmt::format("image size {}x{} is outside the master's limit of {} pixels", m.width, m.height,
+                       limits.max_image_pixels));
+  if (pixels * kDeliveryBytesPerPixel + kDeliveryOverhead > limits.max_message_bytes)
+    refuse(fmt::format("a frame of {}x{} would not fit in one message of at most {} bytes (limits.max_message_bytes)",
+                       m.width, m.height, limits.max_message_bytes));
+  if (m.azimuths_deg.empty() || m.azimuths_deg.size() > limits.max_frames)
+    refuse(fmt::format("a job needs 1..{} frames, not {}", limits.max_frames, m.azimuths_deg.size()));
+  for (double a : m.azimuths_deg)
+    if (!std::isfinite(a)) refuse("azimuths must be finite");
+  if (!std::isfinite(m.elevation_deg) || !std::isfinite(m.distance) || !(m.fov_deg > 0 && m.fov_deg < 180))
+    refuse("camera numbers out of range");
+  const proto::Vec3& u = m.up_axis;
+  const double up_length = std::sqrt(u.x * u.x + u.y * u.y + u.z * u.z);
+  if (!std::isfinite(up_length) || !(up_length > 0)) refuse("the up axis must be finite and not zero");
+  if (m.orthographic > 1) refuse("projection is 0 or 1");
+  if (m.brick_size < 1 || m.brick_size > 1024) refuse("brick size must lie in 1..1024");
+  if (m.tf_json.size() > kMaxTransferFunctionBytes)
+    refuse(fmt::format("the transfer function is over {} bytes", kMaxTransferFunctionBytes));
+}
+
+void check_dataset(const proto::SubmitJob& m, const BrickedVolume& volume, const Limits& limits) {
+  const VolumeMeta& meta = volume.meta;
+  if (meta.voxel_bytes() > limits.max_volume_bytes)
+    refuse(fmt::format("'{}' holds {} bytes of voxels, over the master's limit of {}", m.volume, meta.voxel_bytes(),
+                       limits.max_volume_bytes));
+  // Brick 0 is a largest one: every brick has at most brick_size cells a side, plus 3 voxels of ghosts.
+  std::uint64_t brick_bytes = scalar_size(meta.type);
+  for (int a = 0; a < 3; ++a) brick_bytes *= meta.grid.cell_end(a, 0) - meta.grid.cell_begin(a, 0) + 3;
+  if (brick_bytes + kBrickOverhead > limits.max_message_bytes)
+    refuse(fmt::format("bricks of {} cells of this dataset take {} bytes, over the message limit of {}",
+                       meta.grid.brick_size, brick_bytes, limits.max_message_bytes));
+  // The setup must pass the slaves' own decoder (its size and element count).
+  const proto::JobSetup setup{0, proto::to_msg(meta), m.tf_json, m.settings, m.width, m.height, 1, 1};
+  const proto::Decoded d = proto::decode(proto::encode(setup), limits.max_message_bytes);
+  if (!d.message)
+    refuse(fmt::format("the job's setup for bricks of {} cells would be refused by the slaves: {}",
+                       meta.grid.brick_size, d.error));
+}
+
+}  // namespace vrc::master

@@ -1,0 +1,19 @@
+// What a submitted job must satisfy before the master queues it: sane
+// numbers, the configured limits (common/limits.h), and, once its dataset is
+// loaded, that every message the job will need fits through the sockets, so a
+// job that cannot run is refused at once instead of stalling. Each check
+// throws ProtocolError with the reason the client is given.
+#pragma once
+
+#include "common/bricks.h"
+#include "common/limits.h"
+#include "proto/messages.h"
+
+namespace vrc::master {
+
+// Before loading anything: image size, frames, camera numbers, brick size.
+void check_submission(const proto::SubmitJob& m, const Limits& limits);
+// After loading: the dataset's size, its bricks and its JobSetup as messages.
+void check_dataset(const proto::SubmitJob& m, const BrickedVolume& volume, const Limits& limits);
+
+}  // namespace vrc::master

@@ -1,0 +1,230 @@
+// The master refuses what it must not use (DESIGN.md, invariant 4): jobs past
+// the configured limits, with the reason to the client; malformed Hellos;
+// results, statistics, requests and error reports that do not fit a job and
+// frame that exist. Each refusal leaves the job as it was, and the frame still
+// completes with good input afterwards.
+#include <doctest/doctest.h>
+
+#include <cstring>
+
+#include "cluster_helpers.h"
+#include "master/job_checks.h"
+#include "master/master_core.h"
+
+using namespace vrc;
+using namespace vrc::proto;
+
+namespace {
+
+constexpr std::uint32_t kW = 16, kH = 12, kPixels = kW * kH;
+
+struct Master {
+  std::shared_ptr<const BrickedVolume> vol = test::shared_phantom(24, 8);
+  master::MasterCore core;
+
+  explicit Master(Limits limits = {}) : core(options(limits), [this](const std::string& path, int) {
+      if (path != "phantom") throw std::runtime_error("no such volume");
+      return vol;
+    }) {}
+  static master::MasterOptions options(Limits limits) {
+    master::MasterOptions o;
+    o.limits = limits;
+    return o;
+  }
+  std::vector<master::Out> out() { return core.take_outbox(); }
+  // Registers slave "s1" and starts a one-frame job of the phantom for "client".
+  void start_job() {
+    core.handle(0, "s1", Hello{"s1", "tcp://127.0.0.1:7001", 4});
+    core.handle(0, "client", test::orbit_job("phantom", "ct-bone", kW, kH, {0.0}));
+    out();
+  }
+};
+
+template <class M>
+std::vector<M> sent(const std::vector<master::Out>& out, const std::string& to) {
+  std::vector<M> v;
+  for (const auto& o : out)
+    if (o.peer == to)
+      if (auto* m = std::get_if<M>(&o.msg)) v.push_back(*m);
+  return v;
+}
+
+std::string rejection(Master& m, const SubmitJob& job) {
+  m.core.handle(0, "client", job);
+  const auto r = sent<JobRejected>(m.out(), "client");
+  return r.empty() ? "accepted" : r.front().reason;
+}
+
+ComputationResult result(std::uint32_t first, std::uint32_t count) {
+  return {1, 1, 0, {{first, count}}, std::vector<char>(count * sizeof(PixelColor)), std::vector<char>(count * 4)};
+}
+
+}  // namespace
+
+TEST_CASE("jobs past the configured limits are refused with the reason") {
+  Limits l;
+  l.max_image_pixels = 100;
+  l.max_frames = 3;
+  Master m(l);
+  const auto job = [](std::uint32_t w, std::uint32_t h, std::size_t frames) {
+    return test::orbit_job("phantom", "ct-bone", w, h, std::vector<double>(frames, 0.0));
+  };
+  CHECK(rejection(m, job(11, 10, 1)).find("image size 11x10 is outside the master's limit of 100 pixels") !=
+        std::string::npos);
+  CHECK(rejection(m, job(0, 10, 1)).find("image size 0x10") != std::string::npos);
+  CHECK(rejection(m, job(10, 10, 4)).find("a job needs 1..3 frames, not 4") != std::string::npos);
+  CHECK(rejection(m, job(10, 10, 0)).find("a job needs 1..3 frames, not 0") != std::string::npos);
+  auto bad = job(10, 10, 1);
+  bad.azimuths_deg[0] = NAN;
+  CHECK(rejection(m, bad).find("azimuths must be finite") != std::string::npos);
+  bad = job(10, 10, 1);
+  bad.up_axis = {0, 0, 0};
+  CHECK(rejection(m, bad).find("up axis") != std::string::npos);
+  bad = job(10, 10, 1);
+  bad.tf_json = "{";
+  CHECK(rejection(m, bad) != "accepted");
+  bad = job(10, 10, 1);
+  bad.volume = "elsewhere";
+  CHECK(rejection(m, bad).find("no such volume") != std::string::npos);
+  CHECK(rejection(m, job(10, 10, 3)) == "accepted");
+}
+
+TEST_CASE("the dataset must fit the volume limit, and its frames, bricks and setup the message limit") {
+  Limits small_volume;
+  small_volume.max_volume_bytes = 1000;  // the phantom has 24^3 voxels of int16
+  Master a(small_volume);
+  CHECK(rejection(a, test::orbit_job("phantom", "ct-bone", kW, kH, {0.0}))
+            .find("holds 27648 bytes of voxels, over the master's limit of 1000") != std::string::npos);
+
+  Limits small_messages;
+  small_messages.max_message_bytes = (1 << 20) + 64 * 64 * 21;  // a 64x64 frame fits, with its statistics
+  Master b(small_messages);
+  CHECK(rejection(b, test::orbit_job("phantom", "ct-bone", 64, 64, {0.0})) == "accepted");
+  CHECK(rejection(b, test::orbit_job("phantom", "ct-bone", 64, 65, {0.0}))
+            .find("a frame of 64x65 would not fit in one message") != std::string::npos);
+
+  // 40^3 int16: a brick of 40 cells (39 here) is 42^3 x 2 = 148176 bytes; bricks of 1
+  // cell make 64000 blocks, whose value ranges make a setup of some 640 KB.
+  Limits l;
+  l.max_message_bytes = 100000;
+  const auto job = test::orbit_job("phantom", "ct-bone", 1, 1, {0.0});
+  const Volume v = shepp_logan_volume(40);
+  auto refusal = [&](int brick) {
+    try {
+      master::check_dataset(job, make_bricks(Volume(v), brick), l);
+    } catch (const ProtocolError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  CHECK(refusal(8) == "accepted");
+  CHECK(refusal(40).find("bricks of 40 cells of this dataset take 148176 bytes, over the message limit of 100000") !=
+        std::string::npos);
+  CHECK(refusal(1).find("would be refused by the slaves: message of") != std::string::npos);
+  CHECK(rejection(b, [] {
+          auto j = test::orbit_job("phantom", "ct-bone", 1, 1, {0.0});
+          j.tf_json += std::string(1 << 20, ' ');  // whitespace: still a valid transfer function
+          return j;
+        }()).find("the transfer function is over 1048576 bytes") != std::string::npos);
+}
+
+TEST_CASE("a client may have only so many jobs queued or running") {
+  Limits l;
+  l.max_jobs_per_client = 2;
+  Master m(l);  // no slave: every job waits in the queue
+  const auto job = test::orbit_job("phantom", "ct-bone", kW, kH, {0.0});
+  CHECK(rejection(m, job) == "accepted");
+  CHECK(rejection(m, job) == "accepted");
+  CHECK(rejection(m, job).find("this client has 2 jobs queued or running") != std::string::npos);
+  m.core.handle(0, "other-client", job);  // the limit is per client
+  CHECK(sent<JobAccepted>(m.out(), "other-client").size() == 1);
+}
+
+TEST_CASE("malformed Hellos register nobody; one connection is one slave") {
+  Master m;
+  const Hello bad[] = {{"", "tcp://127.0.0.1:7001", 4},
+                       {"s\n1", "tcp://127.0.0.1:7001", 4},
+                       {std::string(65, 'a'), "tcp://127.0.0.1:7001", 4},
+                       {"s1", "garbage", 4},
+                       {"s1", "tcp://127.0.0.1:0", 4},
+                       {"s1", "tcp://127.0.0.1:99999", 4},
+                       {"s1", "tcp://127.0.0.1:7001", 0}};
+  for (const Hello& h : bad) m.core.handle(0, "s1", h);
+  CHECK(m.out().empty());
+  CHECK(m.core.order().empty());
+  CHECK(m.core.rejected() == std::size(bad));
+  m.core.handle(0, "s1", Hello{"s1", "tcp://[::1]:7001", 4});
+  CHECK(sent<Welcome>(m.out(), "s1").size() == 1);
+  m.core.handle(0, "s1", Hello{"s2", "tcp://127.0.0.1:7002", 4});  // the same connection, another name
+  m.core.handle(0, "s9", Hello{"s1", "tcp://127.0.0.1:7009", 4});  // a live slave's name, another connection
+  CHECK(m.out().empty());
+  REQUIRE(m.core.order().size() == 1);
+  CHECK(m.core.order()[0]->name == "s1");
+}
+
+TEST_CASE("results out of the image, of the wrong size or from strangers are refused; the frame completes") {
+  Master m;
+  m.start_job();
+  auto bad_size = result(0, kPixels);
+  bad_size.colors.pop_back();
+  auto two_ranges = result(0, 10);
+  two_ranges.ranges.push_back({kPixels - 1, 2});  // runs past the last pixel
+  const ComputationResult refused[] = {result(kPixels - 1, 2), result(kPixels, 1), bad_size, two_ranges};
+  for (const auto& r : refused) m.core.handle(1, "s1", r);
+  m.core.handle(1, "stranger", result(0, kPixels));
+  CHECK(m.core.rejected() == std::size(refused) + 1);
+  CHECK(sent<FrameEnd>(m.out(), "s1").empty());
+  // Another job's or frame's results are dropped too.
+  auto other_job = result(0, kPixels);
+  other_job.job = 9;
+  auto other_frame = result(0, kPixels);
+  other_frame.frame = 2;
+  m.core.handle(1, "s1", other_job);
+  m.core.handle(1, "s1", other_frame);
+  CHECK(sent<FrameEnd>(m.out(), "s1").empty());
+  m.core.handle(1, "s1", result(0, kPixels));
+  CHECK(sent<FrameEnd>(m.out(), "s1").size() == 1);
+  // Statistics must be finite numbers: they go into JSON.
+  FrameStats stats{1, 1, 0, {}, {}};
+  stats.stats.busy_s = NAN;
+  m.core.handle(1, "s1", stats);
+  CHECK(sent<FrameDelivery>(m.out(), "client").empty());
+  stats.stats.busy_s = 0.5;
+  m.core.handle(1, "s1", stats);
+  const auto out = m.out();
+  CHECK(sent<FrameDelivery>(out, "client").size() == 1);
+  CHECK(sent<JobDone>(out, "client").size() == 1);
+}
+
+TEST_CASE("the master serves brick requests only for its job's dataset, known bricks and known slaves") {
+  Master m;
+  m.start_job();
+  const std::uint64_t ds = m.vol->meta.content_hash;
+  const BrickId last = m.vol->meta.grid.brick_count() - 1;
+  m.core.handle(1, "s1", VoxelRequest{1, 1, ds, last + 1, 0, 1, 1});
+  m.core.handle(1, "s1", VoxelRequest{1, 1, ds + 1, 0, 0, 1, 1});
+  m.core.handle(1, "s1", VoxelRequest{1, 1, ds, 0, 0, 77, 1});    // for a slave nobody knows
+  m.core.handle(1, "stranger", VoxelRequest{1, 1, ds, 0, 0, 1, 1});  // from a stranger
+  CHECK(m.out().empty());
+  CHECK(m.core.rejected() == 4);
+  m.core.handle(1, "s1", VoxelRequest{1, 1, ds, last, 0, 1, 1});
+  const auto data = sent<VoxelData>(m.out(), "s1");
+  REQUIRE(data.size() == 1);
+  CHECK(data[0].brick == last);
+}
+
+TEST_CASE("error reports from strangers fail no job; messages the master does not take are refused") {
+  Master m;
+  m.start_job();
+  m.core.handle(1, "stranger", ErrorMsg{"give up"});
+  m.core.handle(1, "client", ErrorMsg{"give up"});
+  m.core.handle(1, "s1", Welcome{});
+  m.core.handle(1, "s1", FrameDelivery{});
+  CHECK(m.core.rejected() == 4);
+  CHECK(m.core.busy());
+  CHECK(sent<JobFailed>(m.out(), "client").empty());
+  m.core.handle(1, "s1", ErrorMsg{"job 1: cannot"});  // from the job's slave: the job fails, with the reason
+  const auto failed = sent<JobFailed>(m.out(), "client");
+  REQUIRE(failed.size() == 1);
+  CHECK(failed[0].reason.find("cannot") != std::string::npos);
+}

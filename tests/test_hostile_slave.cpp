@@ -1,0 +1,193 @@
+// A slave refuses what it must not use (DESIGN.md, invariant 4): messages on
+// the wrong link (a neighbour cannot set up jobs, the master does not offer
+// help), frames outside the image or with a bad order, bricks nobody asked
+// for or of the wrong shape, requests for bricks that do not exist, help
+// from strangers. Each refusal changes nothing, and good input still works.
+#include <doctest/doctest.h>
+
+#include "cluster_helpers.h"
+#include "slave/slave_core.h"
+
+using namespace vrc;
+using namespace vrc::proto;
+using slave::Link;
+
+namespace {
+
+constexpr std::uint32_t kW = 16, kH = 16;
+
+struct Slave {
+  std::shared_ptr<const BrickedVolume> vol = test::shared_phantom(24, 8);
+  slave::SlaveCore core{[] {
+    slave::SlaveOptions o;
+    o.name = "s2";
+    return o;
+  }()};
+  JobSetup setup{7, to_msg(vol->meta), to_json(load_transfer_function("ct-bone")).dump(), to_msg(RenderSettings{}),
+                 kW, kH, 4, 10};
+  std::uint64_t ds = vol->meta.content_hash;
+
+  Slave() {
+    core.handle(0, Welcome{2, 1000, 3}, Link::Master);
+    core.handle(0, setup, Link::Master);
+    core.take_outbox();
+  }
+  // Frame 1 of job 7 with slaves 1, 2, 3 in order; this slave (2) takes `range`.
+  NewComputation frame(PixelRange range, std::uint32_t number = 1) const {
+    OrbitSpec o;
+    return {7, number, to_msg(orbit_camera(vol->meta, o, 1.0)), range,
+            {{1, "tcp://127.0.0.1:7001"}, {2, "tcp://127.0.0.1:7002"}, {3, "tcp://127.0.0.1:7003"}}};
+  }
+  VoxelData brick(BrickId b) const {
+    VoxelData d = to_voxel_data(*vol->bricks.find(b), ds);
+    d.job = 7;
+    d.frame = 1;
+    d.sender = 1;
+    return d;
+  }
+  bool holds(BrickId b) { return core.dataset(ds)->bricks.find(b) != nullptr; }
+};
+
+template <class M>
+std::vector<M> of_type(const std::vector<slave::Send>& out) {
+  std::vector<M> v;
+  for (const auto& s : out)
+    if (auto* m = std::get_if<M>(&s.msg)) v.push_back(*m);
+  return v;
+}
+
+}  // namespace
+
+TEST_CASE("each link carries its own messages: neighbours cannot set up work, the master offers no help") {
+  Slave s;
+  s.core.handle(1, s.frame({0, 10}), Link::Neighbour);
+  s.core.handle(1, s.setup, Link::Neighbour);
+  s.core.handle(1, Welcome{9, 1, 1}, Link::Neighbour);
+  s.core.handle(1, FrameEnd{7, 1}, Link::Neighbour);
+  CHECK_FALSE(s.core.in_frame());
+  CHECK(s.core.id() == 2);
+  s.core.handle(1, s.frame({0, 10}), Link::Master);
+  REQUIRE(s.core.in_frame());
+  s.core.take_outbox();
+  s.core.handle(1, HelpOffer{7, 1, 1}, Link::Master);
+  s.core.handle(1, VoxelRequest{7, 1, s.ds, 0, 0, 1, 1}, Link::Master);
+  s.core.handle(1, Hello{"x", "tcp://x:1", 1}, Link::Master);  // a message no slave takes
+  CHECK(s.core.take_outbox().empty());
+  CHECK(s.core.rejected() == 7);
+  CHECK(s.core.pixels_remaining() == 10);
+}
+
+TEST_CASE("a Welcome with a heartbeat of 0 or an impossible id is refused") {
+  slave::SlaveCore core(slave::SlaveOptions{});
+  core.handle(0, Welcome{3, 0, 3}, Link::Master);
+  core.handle(0, Welcome{3, 1000, 0}, Link::Master);
+  core.handle(0, Welcome{kMaster, 1000, 3}, Link::Master);
+  CHECK_FALSE(core.registered());
+  CHECK(core.rejected() == 3);
+  core.handle(0, Welcome{3, 1000, 3}, Link::Master);
+  CHECK(core.registered());
+}
+
+TEST_CASE("frames outside the image, of unknown jobs, older ones or with a bad order are refused") {
+  Slave s;
+  auto twice = s.frame({0, 10});
+  twice.order.push_back({2, "tcp://127.0.0.1:7002"});
+  auto bad_endpoint = s.frame({0, 10});
+  bad_endpoint.order[0].endpoint = "not an endpoint";
+  auto not_in_it = s.frame({0, 10});
+  not_in_it.order.erase(not_in_it.order.begin() + 1);
+  auto other_job = s.frame({0, 10});
+  other_job.job = 8;
+  const NewComputation refused[] = {s.frame({kW * kH - 5, 6}), s.frame({0xffffffffu, 2}), twice, bad_endpoint,
+                                    not_in_it, other_job};
+  for (const auto& f : refused) s.core.handle(1, f, Link::Master);
+  CHECK_FALSE(s.core.in_frame());
+  CHECK(s.core.rejected() == std::size(refused));
+  // The job's own refusals are reported to the master (so the job fails with the reason).
+  CHECK(of_type<ErrorMsg>(s.core.take_outbox()).size() == 5);
+  s.core.handle(1, s.frame({0, 10}, 2), Link::Master);
+  REQUIRE(s.core.in_frame());
+  s.core.handle(1, s.frame({0, 10}, 1), Link::Master);  // older than the frame in hand
+  CHECK(s.core.rejected() == std::size(refused) + 1);
+}
+
+TEST_CASE("bricks from neighbours are taken only when asked for; bricks of the wrong shape never") {
+  Slave s;
+  s.core.handle(1, s.frame({0, kW * kH}), Link::Master);
+  // It holds nothing, so its rays ask for bricks.
+  for (int i = 0; i < 10000 && s.core.runnable(); ++i) s.core.run_round(1);
+  const auto asked = of_type<VoxelRequest>(s.core.take_outbox());
+  REQUIRE_FALSE(asked.empty());
+  const BrickId wanted = asked[0].brick;
+  BrickId unwanted = 0;
+  while (std::any_of(asked.begin(), asked.end(), [&](const VoxelRequest& r) { return r.brick == unwanted; }))
+    ++unwanted;
+  REQUIRE(unwanted < s.vol->meta.grid.brick_count());
+
+  s.core.handle(2, s.brick(unwanted), Link::Neighbour);
+  CHECK_FALSE(s.holds(unwanted));
+  auto wrong_size = s.brick(wanted);
+  wrong_size.data.pop_back();
+  auto wrong_id = s.brick(wanted);
+  wrong_id.brick = s.vol->meta.grid.brick_count();
+  auto wrong_origin = s.brick(wanted);
+  wrong_origin.origin[0] += 1;
+  auto other_dataset = s.brick(wanted);
+  other_dataset.dataset += 1;
+  for (const auto& d : {wrong_size, wrong_id, wrong_origin, other_dataset}) s.core.handle(2, d, Link::Neighbour);
+  CHECK_FALSE(s.holds(wanted));
+  CHECK(s.core.rejected() == 5);
+  s.core.handle(2, s.brick(wanted), Link::Neighbour);
+  CHECK(s.holds(wanted));
+  // The master may deal any brick of the job's dataset.
+  s.core.handle(2, s.brick(unwanted), Link::Master);
+  CHECK(s.holds(unwanted));
+  CHECK(s.core.rejected() == 5);
+}
+
+TEST_CASE("requests for bricks that do not exist, in no mode, or for strangers get no brick") {
+  Slave s;
+  s.core.handle(1, s.brick(0), Link::Master);
+  s.core.handle(1, s.frame({0, 10}), Link::Master);
+  s.core.take_outbox();
+  const BrickId count = s.vol->meta.grid.brick_count();
+  s.core.handle(1, VoxelRequest{7, 1, s.ds, count, 0, 1, 1}, Link::Neighbour);
+  s.core.handle(1, VoxelRequest{7, 1, s.ds, 0, 2, 1, 1}, Link::Neighbour);
+  CHECK(s.core.take_outbox().empty());
+  CHECK(s.core.rejected() == 2);
+  // For a slave the master never named, the request goes on (to the master,
+  // which knows every slave) rather than sending bricks to where it says.
+  s.core.handle(1, VoxelRequest{7, 1, s.ds, 0, 1, 99, 1}, Link::Neighbour);
+  auto out = s.core.take_outbox();
+  REQUIRE(out.size() == 1);
+  CHECK(std::holds_alternative<VoxelRequest>(out[0].msg));
+  CHECK(s.holds(0));
+  s.core.handle(1, VoxelRequest{7, 1, s.ds, 0, 1, 1, 1}, Link::Neighbour);
+  out = s.core.take_outbox();
+  REQUIRE(out.size() == 1);
+  CHECK(out[0].to == 1);
+  CHECK(std::get<VoxelData>(out[0].msg).brick == 0);
+}
+
+TEST_CASE("help from strangers gets no answer; a reply handing over pixels outside the image is refused") {
+  Slave s;
+  s.core.handle(1, s.frame({0, 100}), Link::Master);
+  s.core.take_outbox();
+  s.core.handle(1, HelpOffer{7, 1, 99}, Link::Neighbour);
+  CHECK(s.core.take_outbox().empty());
+  CHECK(s.core.rejected() == 1);
+  s.core.handle(1, HelpOffer{7, 1, 3}, Link::Neighbour);  // the down neighbour: half of the 100 pixels
+  const auto replies = of_type<HelpReply>(s.core.take_outbox());
+  REQUIRE(replies.size() == 1);
+  CHECK(replies[0].accept);
+  CHECK(replies[0].pixels.count == 50);
+
+  // A slave done with its pixels offers help and takes only a range inside the image.
+  Slave idle;
+  idle.core.handle(1, idle.frame({0, 0}), Link::Master);
+  const auto offers = of_type<HelpOffer>(idle.core.take_outbox());
+  REQUIRE(offers.size() == 1);
+  idle.core.handle(1, HelpReply{7, 1, 1, true, {kW * kH - 1, 2}}, Link::Neighbour);
+  CHECK(idle.core.pixels_remaining() == 0);
+  CHECK(idle.core.rejected() == 1);
+}
