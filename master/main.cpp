@@ -65,6 +65,7 @@ int main(int argc, char** argv) {
     }
     core.tick(vrc::proto::monotonic_now());
   }
-  spdlog::info("master: stopping");
+  spdlog::info("master: stopping; refused {} undecodable messages and {} that failed its checks",
+               vrc::proto::undecodable_messages(), core.rejected());
   return 0;
 }

@@ -16,6 +16,7 @@ std::string bind_address(const std::string& endpoint) {
 
 namespace {
 constexpr int kMaxRefusedPerCall = 64;
+RejectLog g_rejects("transport");  // one per process: its daemon's sockets share it
 
 // A signal (SIGTERM on the way out) may interrupt a call: retry it rather than
 // let the exception end the daemon.
@@ -42,8 +43,9 @@ void send_routed(zmq::socket_t& router, const std::string& peer, const Message& 
   retry_on_eintr([&] { return router.send(zmq::buffer(bytes), zmq::send_flags::dontwait); });
 }
 
+std::uint64_t undecodable_messages() { return g_rejects.total(); }
+
 std::optional<Received> receive(zmq::socket_t& s, bool routed) {
-  static RejectLog rejects("transport");
   const std::int64_t limit = s.get(zmq::sockopt::maxmsgsize);
   const std::size_t max_bytes = limit < 0 ? kDefaultMaxMessageBytes : static_cast<std::size_t>(limit);
   // A flood of garbage must not hold the caller here: after a batch of
@@ -59,11 +61,12 @@ std::optional<Received> receive(zmq::socket_t& s, bool routed) {
       r.peer = part.to_string();
       if (!part.more() || !next(part)) continue;
     }
-    // Drop any further parts: our messages have one.
+    // Drop any further parts of this message (ours have one), and only those.
     bool extra = false;
-    while (part.more()) {
+    for (bool more = part.more(); more;) {
       zmq::message_t rest;
       if (!next(rest)) break;
+      more = rest.more();
       extra = true;
     }
     Decoded d = extra ? Decoded{std::nullopt, "unexpected extra frames"}
@@ -72,7 +75,7 @@ std::optional<Received> receive(zmq::socket_t& s, bool routed) {
       r.message = std::move(*d.message);
       return r;
     }
-    rejects.reject(monotonic_now(), std::string("a message") + (r.peer.empty() ? "" : " from a peer") + ": " + d.error);
+    g_rejects.reject(monotonic_now(), std::string("a message") + (r.peer.empty() ? "" : " from a peer") + ": " + d.error);
   }
   return std::nullopt;
 }

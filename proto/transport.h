@@ -41,6 +41,8 @@ struct Received {
 // skipped; nullopt when nothing is waiting. Messages longer than the socket's
 // limit_message_size() are refused (libzmq enforces it first).
 std::optional<Received> receive(zmq::socket_t& s, bool routed);
+// How many messages receive() has refused so far in this process.
+std::uint64_t undecodable_messages();
 
 // Seconds on a monotonic clock: the `now` the state machines are given.
 inline double monotonic_now() {

@@ -142,6 +142,7 @@ int main(int argc, char** argv) {
     }
     core.tick(vrc::proto::monotonic_now());
   }
-  spdlog::info("slave {}: stopping", name);
+  spdlog::info("slave {}: stopping; refused {} undecodable messages and {} that failed its checks", name,
+               vrc::proto::undecodable_messages(), core.rejected());
   return 0;
 }

@@ -14,6 +14,7 @@
 #include "proto/codec.h"
 #include "proto/endpoint.h"
 #include "proto/reject_log.h"
+#include "proto/transport.h"
 #include "volume_files.h"
 
 using namespace vrc;
@@ -61,6 +62,28 @@ TEST_CASE("msgpack that claims more elements than it holds is refused before any
   REQUIRE(ok.message);
   CHECK(std::get<ComputationResult>(*ok.message).colors.size() == 16u << 20);
   CHECK(decode(encode(big), 1000).error.find("over the limit") != std::string::npos);
+}
+
+TEST_CASE("receive() drops a multi-part message alone, refuses one over the socket's limit, and takes the next") {
+  zmq::context_t ctx;
+  zmq::socket_t router(ctx, zmq::socket_type::router), dealer(ctx, zmq::socket_type::dealer);
+  limit_message_size(router, 1000);
+  router.bind("inproc://hostile-receive");
+  dealer.connect("inproc://hostile-receive");
+  const std::string good = encode(HelpOffer{1, 2, 3});
+  dealer.send(zmq::buffer(good), zmq::send_flags::sndmore);
+  dealer.send(zmq::buffer(good), zmq::send_flags::none);
+  dealer.send(zmq::buffer(encode(ErrorMsg{std::string(2000, 'x')})), zmq::send_flags::none);
+  dealer.send(zmq::buffer(encode(NotifyWork{4, 5, 6})), zmq::send_flags::none);
+  const std::uint64_t before = undecodable_messages();
+  zmq::pollitem_t items[] = {{router.handle(), 0, ZMQ_POLLIN, 0}};
+  zmq::poll(items, 1, std::chrono::milliseconds(5000));
+  const auto r = receive(router, true);
+  REQUIRE(r);
+  const auto* n = std::get_if<NotifyWork>(&r->message);
+  REQUIRE(n);
+  CHECK(n->job == 4);
+  CHECK(undecodable_messages() == before + 2);
 }
 
 TEST_CASE("endpoints a slave announces: tcp with a host and a port, or ipc") {
