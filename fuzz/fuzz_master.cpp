@@ -6,12 +6,14 @@
 
 #include "common/synthetic_volumes.h"
 #include "frames.h"
+#include "quiet_log.h"
 #include "master/master_core.h"
 #include "proto/codec.h"
 
 using namespace vrc;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  fuzz::quiet_log();
   static const char* const kPeers[] = {"client", "s0", "s1", "stranger"};
   master::MasterOptions o;
   o.slave_order = {"s0", "s1"};

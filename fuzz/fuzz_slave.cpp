@@ -3,12 +3,14 @@
 // running its ray processes between them. Seeds are what slave s0 received
 // in real runs (make_seeds). Whatever arrives, nothing may crash.
 #include "frames.h"
+#include "quiet_log.h"
 #include "proto/codec.h"
 #include "slave/slave_core.h"
 
 using namespace vrc;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  fuzz::quiet_log();
   slave::SlaveOptions o;
   o.name = "s0";
   o.endpoint = "tcp://s0:1";

@@ -19,6 +19,7 @@ constexpr std::uint64_t kDeliveryOverhead = 1 << 20;
 // Envelope and fields of a VoxelData around its voxels.
 constexpr std::uint64_t kBrickOverhead = 256;
 constexpr std::size_t kMaxTransferFunctionBytes = 1 << 20;
+constexpr double kMaxDegrees = 1e6, kMaxDistanceMm = 1e12;
 
 void refuse(const std::string& why) { throw ProtocolError(why); }
 }  // namespace
@@ -33,9 +34,11 @@ void check_submission(const proto::SubmitJob& m, const Limits& limits) {
                        m.width, m.height, limits.max_message_bytes));
   if (m.azimuths_deg.empty() || m.azimuths_deg.size() > limits.max_frames)
     refuse(fmt::format("a job needs 1..{} frames, not {}", limits.max_frames, m.azimuths_deg.size()));
+  // Angles past a million degrees are typing errors; their sines lose all precision.
   for (double a : m.azimuths_deg)
-    if (!std::isfinite(a)) refuse("azimuths must be finite");
-  if (!std::isfinite(m.elevation_deg) || !std::isfinite(m.distance) || !(m.fov_deg > 0 && m.fov_deg < 180))
+    if (!(std::abs(a) <= kMaxDegrees)) refuse("azimuths must be finite, within a million degrees");
+  if (!(std::abs(m.elevation_deg) <= kMaxDegrees) || !(std::abs(m.distance) <= kMaxDistanceMm) ||
+      !(m.fov_deg > 0 && m.fov_deg < 180))
     refuse("camera numbers out of range");
   const proto::Vec3& u = m.up_axis;
   const double up_length = std::sqrt(u.x * u.x + u.y * u.y + u.z * u.z);

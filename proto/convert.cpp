@@ -9,7 +9,12 @@ namespace {
 void require(bool ok, const char* what) {
   if (!ok) throw ProtocolError(what);
 }
-bool finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+// Lengths in mm and colours: finite, and far below where doubles stop being
+// integers (msgpack-c 4.1 mis-packs a double of exactly 2^64, and the master
+// re-encodes what clients send), and any volume, camera or light.
+constexpr double kMaxMagnitude = 1e15;
+bool sane(double x) { return std::isfinite(x) && std::abs(x) <= kMaxMagnitude; }
+bool finite(const Vec3& v) { return sane(v.x) && sane(v.y) && sane(v.z); }
 }  // namespace
 
 Vec3 to_msg(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
@@ -23,7 +28,7 @@ CameraMsg to_msg(const Camera& c) {
 Camera from_msg(const CameraMsg& m) {
   require(finite(m.eye) && finite(m.center) && finite(m.up), "camera vectors must be finite");
   require(m.fov_deg > 0 && m.fov_deg < 180, "camera field of view must lie in (0, 180)");
-  require(m.ortho_height > 0 && std::isfinite(m.ortho_height), "camera ortho height must be positive");
+  require(m.ortho_height > 0 && sane(m.ortho_height), "camera ortho height must be positive");
   require(m.orthographic <= 1, "camera projection is 0 or 1");
   Camera c;
   c.eye = from_msg(m.eye);
@@ -54,7 +59,7 @@ SettingsMsg to_msg(const RenderSettings& s) {
 }
 
 RenderSettings from_msg(const SettingsMsg& m) {
-  require(std::isfinite(m.step_mm) && m.step_mm >= 0, "step must be >= 0");
+  require(sane(m.step_mm) && m.step_mm >= 0, "step must be >= 0");
   require(m.early_termination >= 0 && m.early_termination <= 1, "early termination lies in [0, 1]");
   for (double k : {m.ambient, m.diffuse, m.specular, m.shininess})
     require(std::isfinite(k) && k >= 0 && k <= 1e4, "shading coefficients must be finite and >= 0");
@@ -99,7 +104,7 @@ VolumeMeta from_msg(const VolumeMetaMsg& in) {
   for (auto d : in.dims) require(d >= 1 && d <= (1 << 20), "volume dims out of range");
   require(in.dims[0] * in.dims[1] * in.dims[2] <= (std::int64_t{1} << 34), "volume too large");
   require(finite(in.spacing) && in.spacing.x > 0 && in.spacing.y > 0 && in.spacing.z > 0, "spacing must be > 0");
-  require(finite(in.origin) && std::isfinite(in.value_scale) && std::isfinite(in.value_offset), "volume numbers must be finite");
+  require(finite(in.origin) && sane(in.value_scale) && sane(in.value_offset), "volume numbers must be finite");
   require(in.type <= static_cast<std::uint8_t>(ScalarType::Float64), "unknown scalar type");
   require(in.brick_size >= 1 && in.brick_size <= 1024, "brick size out of range");
   VolumeMeta m;
@@ -123,7 +128,7 @@ VolumeMeta from_msg(const VolumeMetaMsg& in) {
   m.ranges.assign(m.grid.brick_count(), {INFINITY, -INFINITY});
   for (std::uint32_t b = 0; b < m.grid.block_count(); ++b) {
     const float lo = in.block_ranges[2 * b], hi = in.block_ranges[2 * b + 1];
-    require(std::isfinite(lo) && std::isfinite(hi) && lo <= hi, "block range must be finite and ordered");
+    require(sane(lo) && sane(hi) && lo <= hi, "block range must be finite and ordered");
     m.block_ranges[b] = {lo, hi};
     auto& br = m.ranges[m.grid.brick_of_block(b)];
     br.min = std::min(br.min, lo);

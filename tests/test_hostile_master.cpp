@@ -77,6 +77,14 @@ TEST_CASE("jobs past the configured limits are refused with the reason") {
   auto bad = job(10, 10, 1);
   bad.azimuths_deg[0] = NAN;
   CHECK(rejection(m, bad).find("azimuths must be finite") != std::string::npos);
+  bad.azimuths_deg[0] = 1e7;
+  CHECK(rejection(m, bad).find("within a million degrees") != std::string::npos);
+  bad = job(10, 10, 1);
+  bad.distance = 1e13;
+  CHECK(rejection(m, bad).find("camera numbers out of range") != std::string::npos);
+  bad = job(10, 10, 1);
+  bad.settings.light_color.x = 18446744073709551616.0;  // 2^64, which msgpack-c would mis-pack in the JobSetup
+  CHECK(rejection(m, bad).find("colours must be finite") != std::string::npos);
   bad = job(10, 10, 1);
   bad.up_axis = {0, 0, 0};
   CHECK(rejection(m, bad).find("up axis") != std::string::npos);
