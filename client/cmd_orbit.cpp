@@ -13,6 +13,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "curve_flags.h"
 #include "frame_files.h"
 #include "interrupt.h"
 #include "local_cluster.h"
@@ -38,7 +39,7 @@ struct OrbitCommand {
   double start_azimuth = 0.0;
   std::vector<double> azimuths;
   std::string master;
-  std::string key_file, master_key_file;  // CURVE
+  CurveFlags curve;
   int local = 0;
   std::uint32_t processes = 40, limit = 10;
   std::string daemon_log_level = "info";
@@ -50,7 +51,6 @@ struct OrbitCommand {
   void check() const;
   std::vector<double> frame_azimuths() const;
   proto::SubmitJob job() const;
-  std::optional<ClientCurve> curve() const;
   void run() const;
 };
 
@@ -99,11 +99,6 @@ proto::SubmitJob OrbitCommand::job() const {
   return j;
 }
 
-std::optional<ClientCurve> OrbitCommand::curve() const {
-  if (key_file.empty()) return std::nullopt;
-  return ClientCurve{proto::read_key_pair_file(key_file), proto::read_public_key_file(master_key_file)};
-}
-
 std::string plural(std::uint64_t n, const char* word) { return fmt::format("{} {}{}", n, word, n == 1 ? "" : "s"); }
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -111,6 +106,7 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 // What the loop knows of the job so far, for messages that must say how far it got.
 struct JobProgress {
   std::optional<proto::JobId> job;
+  bool over = false;  // the master ended the job, or is gone: nothing to cancel
   std::uint32_t total = 0;
   std::vector<int> written;
   fs::path dir;
@@ -122,7 +118,7 @@ struct JobProgress {
 
 void OrbitCommand::run() const {
   const proto::SubmitJob spec = job();  // loads the transfer function: a bad one fails before anything starts
-  const std::optional<ClientCurve> keys = curve();
+  const std::optional<ClientCurve> keys = curve.load();
   const fs::path dir = out;
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -140,6 +136,19 @@ void OrbitCommand::run() const {
   JobProgress state;
   state.total = static_cast<std::uint32_t>(spec.azimuths_deg.size());
   state.dir = dir;
+  std::unique_ptr<MasterSession> session;
+  std::optional<Clock::time_point> submitted;
+  auto finish_report = [&](const std::string& error) {
+    report.total_s = seconds_since(*submitted);
+    report.error = error;
+    report.write((dir / "stats.json").string());
+  };
+  // A client that leaves mid-job (error, Ctrl-C) cancels it: the cluster
+  // does not go on rendering for nobody.
+  auto cancel_job = [&] {
+    if (session && state.job && !state.over) session->cancel(*state.job);
+    return session && state.job && !state.over;
+  };
 
   try {
     if (local > 0) {
@@ -160,16 +169,12 @@ void OrbitCommand::run() const {
     }
     report.master = endpoint;
 
-    MasterSession session(endpoint, keys);
-    const auto submitted = Clock::now();
-    session.submit(spec);
-    auto last_heard = Clock::now();
+    session = std::make_unique<MasterSession>(endpoint, keys);
+    submitted = Clock::now();
+    session->send(spec);
+    auto last_progress = Clock::now();  // the job's acceptance, then each frame
     std::uint32_t next_frame = 1;
-    auto finish_report = [&](const std::string& error) {
-      report.total_s = seconds_since(submitted);
-      report.error = error;
-      report.write((dir / "stats.json").string());
-    };
+    std::uint32_t heartbeat_ms = 0;
 
     for (;;) {
       throw_if_interrupted();
@@ -179,28 +184,39 @@ void OrbitCommand::run() const {
           finish_report(why);
           throw std::runtime_error(why);
         }
-      std::optional<proto::Message> msg = session.next(kPollSlice);
-      if (!msg) {
-        if (seconds_since(last_heard) < timeout_s) continue;
+      if (session->master_gone()) {
+        state.over = true;
+        const std::string why = fmt::format(
+            "the master at {} stopped answering: nothing heard for {:.1f} s while frame {} of {} was due (it "
+            "heartbeats every {} ms); {}",
+            endpoint, session->silent_s(), next_frame, state.total, heartbeat_ms, state.written_text());
+        finish_report(why);
+        throw std::runtime_error(why);
+      }
+      if (seconds_since(last_progress) >= timeout_s) {
         const std::string why =
             !state.job ? fmt::format("no answer from the master at {} within {:g} s: is it running and reachable{}?",
                                      endpoint, timeout_s,
                                      keys ? ", and is --master-key its public key (a master with another key "
                                             "cannot read this client's handshake and stays silent)"
                                           : "")
-                       : fmt::format("the master at {} sent nothing for {:g} s while frame {} of {} was due "
+                       : fmt::format("the master at {} delivered no frame for {:g} s while frame {} of {} was due "
                                      "(raise --timeout for slow frames); {}",
                                      endpoint, timeout_s, next_frame, state.total, state.written_text());
         if (state.job) finish_report(why);
         throw std::runtime_error(why);
       }
-      last_heard = Clock::now();
+      std::optional<proto::Message> msg = session->next(kPollSlice);
+      if (!msg) continue;
 
       if (const auto* m = std::get_if<proto::JobRejected>(&*msg)) throw std::runtime_error(m->reason);
       if (const auto* m = std::get_if<proto::JobAccepted>(&*msg)) {
         if (state.job) continue;
         state.job = m->job;
         report.job = m->job;
+        last_progress = Clock::now();
+        heartbeat_ms = m->heartbeat_ms;
+        session->expect_heartbeats(m->heartbeat_ms, m->liveness);
         if (m->frames != state.total)
           throw std::runtime_error(fmt::format("the master accepted job {} with {} frames, not the {} submitted",
                                                m->job, m->frames, state.total));
@@ -210,6 +226,7 @@ void OrbitCommand::run() const {
       }
       if (const auto* m = std::get_if<proto::JobFailed>(&*msg)) {
         if (state.job && m->job != *state.job) continue;
+        state.over = true;
         const std::string why = fmt::format("job {} failed: {} (the master delivered {} of {} frames; {})", m->job,
                                             m->reason, m->frames_delivered, state.total, state.written_text());
         finish_report(why);
@@ -234,10 +251,12 @@ void OrbitCommand::run() const {
         state.written.push_back(static_cast<int>(m->frame));
         progress.frame_done(static_cast<int>(m->frame), wall, files.frame);
         ++next_frame;
+        last_progress = Clock::now();
         continue;
       }
       if (const auto* m = std::get_if<proto::JobDone>(&*msg)) {
         if (state.job && m->job != *state.job) continue;
+        state.over = true;
         if (next_frame - 1 != state.total) {
           const std::string why = fmt::format("the master ended job {} after {} of {} frames; {}", m->job,
                                               next_frame - 1, state.total, state.written_text());
@@ -257,12 +276,17 @@ void OrbitCommand::run() const {
     }
   } catch (const Interrupted& e) {
     progress.finish();
-    std::fprintf(stderr, "vrc: interrupted%s; %s\n", cluster ? ", stopping the local cluster" : "",
-                 state.written_text().c_str());
+    const bool cancelled = cancel_job();
+    if (state.job) finish_report(fmt::format("interrupted by signal {}", e.signal));
+    std::fprintf(stderr, "vrc: interrupted%s%s; %s\n",
+                 cancelled ? fmt::format(", job {} cancelled", *state.job).c_str() : "",
+                 cluster ? ", stopping the local cluster" : "", state.written_text().c_str());
+    session.reset();
     cluster.reset();
     throw CLI::RuntimeError(128 + e.signal);
   } catch (...) {
     progress.finish();
+    cancel_job();
     throw;
   }
 }
@@ -301,14 +325,7 @@ void add_orbit_command(CLI::App& app) {
                                 "Start a master and N slaves on free loopback ports for this job, and stop them after")
                     ->check(CLI::Range(1, 255))
                     ->excludes(master);
-  auto* key = sub->add_option("--key", cmd->key_file,
-                               "With --master: this client's CURVE key pair (NAME.key of `vrc keygen`), for a master "
-                               "with security.curve on that lists its public key among [[clients]]")
-                   ->needs(master);
-  auto* master_key = sub->add_option("--master-key", cmd->master_key_file,
-                                     "With --key: the master's public key file (NAME.pub of `vrc keygen`)")
-                         ->needs(key);
-  key->needs(master_key);
+  cmd->curve.add_to(*sub, master);
   sub->add_option("--processes", cmd->processes, "With --local: Number_Of_Processes (ray processes per slave)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000))
@@ -323,7 +340,8 @@ void add_orbit_command(CLI::App& app) {
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}))
       ->needs(local);
   sub->add_option("--timeout", cmd->timeout_s,
-                  "Fail if nothing arrives from the master for this many seconds (longer than the slowest frame)")
+                  "Fail if the master accepts no job, or then delivers no frame, for this many seconds (longer than "
+                  "the slowest frame); a master that goes away is noticed sooner, by its heartbeats")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 1e7));
   sub->add_option("--out", cmd->out, "Output folder")->required();
@@ -331,10 +349,13 @@ void add_orbit_command(CLI::App& app) {
       "Writes, in --out: frame_NNNN.png (the bytes `vrc render` writes for that frame's camera), ownership_NNNN.png\n"
       "(each pixel coloured by the position of the slave that computed it), weights_NNNN.png (pixel cost, darker\n"
       "is costlier), stats.json (the master's statistics of every frame; also written, with \"error\", when a job\n"
-      "fails) and, with --local, logs/master.log and logs/slave-K.log. Prints Table 1 (pixels assigned and\n"
-      "computed per slave and frame, and the frame times) on stdout when the job is done.\n"
-      "Exit status: 0 done; 1 rejected, failed, timed out or a daemon died; 128+N on signal N (130: Ctrl-C, which\n"
-      "stops a --local cluster; a job on a --master cluster keeps running there).");
+      "fails or is interrupted) and, with --local, logs/master.log and logs/slave-K.log. Prints Table 1 (pixels\n"
+      "assigned and computed per slave and frame, and the frame times) on stdout when the job is done.\n"
+      "vrc and the master heartbeat each other while the job runs: if the master goes quiet for its liveness\n"
+      "(3 heartbeats of 1 s by default), vrc fails naming the frames written; if vrc goes quiet or leaves (an\n"
+      "error, Ctrl-C, a kill), the master cancels the job and frees its slaves.\n"
+      "Exit status: 0 done; 1 rejected, failed, timed out, the master gone or a daemon died; 128+N on signal N\n"
+      "(130: Ctrl-C, which cancels the job and stops a --local cluster).");
   sub->callback([cmd] {
     cmd->opt.finish();
     cmd->check();

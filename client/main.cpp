@@ -7,6 +7,7 @@
 #include "cmd_keygen.h"
 #include "cmd_orbit.h"
 #include "cmd_render.h"
+#include "cmd_status.h"
 #include "common/heap_tuning.h"
 
 int main(int argc, char** argv) {
@@ -16,6 +17,7 @@ int main(int argc, char** argv) {
   vrc::cli::add_render_command(app);
   vrc::cli::add_orbit_command(app);
   vrc::cli::add_keygen_command(app);
+  vrc::cli::add_status_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

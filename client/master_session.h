@@ -1,8 +1,11 @@
-// The client's side of one job: a DEALER socket to the master, the SubmitJob,
-// then whatever the master says back, one message at a time.
+// The client's side of a conversation with the master: a DEALER socket (with
+// CURVE if the master wants it), messages one at a time, and heartbeats both
+// ways once the master has said how often (JobAccepted), so that each side
+// notices when the other is gone.
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -22,22 +25,40 @@ struct ClientCurve {
 
 class MasterSession {
  public:
+  using Clock = std::chrono::steady_clock;
+
   MasterSession(const std::string& endpoint, const std::optional<ClientCurve>& curve);
   const std::string& endpoint() const { return endpoint_; }
 
-  void submit(const proto::SubmitJob& job);
-  // Waits at most `wait` for the next message (zmq_poll, no spinning). Returns
-  // nullopt when nothing came, or when a signal interrupted the wait. Throws
-  // std::runtime_error when the master refuses the connection's handshake
-  // (our key is not listed, or CURVE is on at one end only).
+  void send(const proto::Message& m);
+  // Waits at most `wait` for the next message (zmq_poll, no spinning),
+  // heartbeating meanwhile. Returns nullopt when nothing came, or when a
+  // signal interrupted the wait. Throws std::runtime_error when the master
+  // refuses the connection's handshake (our key is not listed, or CURVE is on
+  // at one end only).
   std::optional<proto::Message> next(std::chrono::milliseconds wait);
 
+  // From now on: heartbeat every `heartbeat_ms`, and count the master as
+  // gone after `liveness` intervals without a word from it.
+  void expect_heartbeats(std::uint32_t heartbeat_ms, std::uint32_t liveness);
+  bool master_gone() const;
+  double silent_s() const;
+
+  // Leaving mid-job: asks the master to cancel it, and lets the message out
+  // before the socket closes.
+  void cancel(proto::JobId job);
+
  private:
+  std::optional<proto::Message> take();
+
   std::string endpoint_;
   std::string public_key_;  // ours, for the message when the master refuses it
   zmq::context_t ctx_;
   zmq::socket_t sock_;
   proto::HandshakeMonitor monitor_;
+  Clock::time_point last_heard_ = Clock::now(), last_sent_ = Clock::now();
+  std::optional<std::chrono::milliseconds> heartbeat_;
+  std::uint32_t liveness_ = 3;
 };
 
 }  // namespace vrc::cli

@@ -15,6 +15,11 @@ int main(int argc, char** argv) {
   app.add_option("--endpoint", endpoint, "Where slaves and clients reach the master (overrides the config)");
   app.add_option("--bind", bind, "Address to bind (default: derived from the endpoint)");
   app.add_option("--data-root", data_root, "Datasets are loaded only from below this folder (overrides the config)");
+  app.footer(
+      "Slaves: the ones the config lists, in its order, then any other that says hello, each from the next frame on.\n"
+      "Every master.heartbeat_ms the master heartbeats its slaves and clients; a slave silent for master.liveness\n"
+      "heartbeats (or that says goodbye) is lost and its missing pixels go to the others; a client silent as long\n"
+      "(or that cancels) has its job cancelled. `vrc status --master ENDPOINT` shows the slaves.");
   CLI11_PARSE(app, argc, argv);
   auto loaded = vrc::proto::start_daemon(flags);
   if (!loaded) return 2;
@@ -40,6 +45,11 @@ int main(int argc, char** argv) {
   zmq::socket_t router(ctx, zmq::socket_type::router);
   vrc::proto::no_drop(router);
   vrc::proto::limit_message_size(router, cfg.limits.max_message_bytes);
+  // A slave whose host died leaves a half-open connection holding its name
+  // (routing id), and no one may take a live connection's name: ZMTP
+  // heartbeats close such a connection, so the restarted slave gets in.
+  router.set(zmq::sockopt::heartbeat_ivl, static_cast<int>(cfg.heartbeat_ms));
+  router.set(zmq::sockopt::heartbeat_timeout, static_cast<int>(cfg.heartbeat_ms * cfg.liveness));
   security->serve(router);
 
   try {

@@ -17,6 +17,7 @@
 #include "partition.h"
 #include "proto/convert.h"
 #include "proto/endpoint.h"
+#include "proto/stats_json.h"
 
 namespace vrc::master {
 
@@ -30,6 +31,7 @@ struct MasterCore::Job {
   JobId id = 0;
   std::string client;
   double submitted_at = 0;
+  double client_seen = 0;  // any message from the client counts as its heartbeat
   SubmitJob spec;
   std::shared_ptr<const BrickedVolume> volume;
   TransferFunction tf;
@@ -37,8 +39,11 @@ struct MasterCore::Job {
   std::set<SlaveId> set_up;     // slaves that have this job's JobSetup
   std::vector<SlaveId> slaves;  // this frame's slaves in neighbour order (owners and stats use these positions)
   std::set<SlaveId> lost;       // ... of which lost during the frame
+  std::uint32_t issue = 0;      // NewComputation::issue: the frame's re-issues so far
   std::uint32_t reissued = 0;   // pixels handed out again this frame
+  std::uint64_t stale_pixels = 0;  // late pixels dropped while this frame ran
   std::uint32_t frame = 0;      // 1-based; 0 before the first
+  std::uint32_t delivered = 0;  // frames 1..delivered went to the client
   Camera camera;
   std::unique_ptr<FrameSetup> setup;
   std::vector<PixelRange> ranges;
@@ -89,6 +94,7 @@ int MasterCore::position_in_job(SlaveId id) const {
 }
 
 void MasterCore::handle(double now, const std::string& peer, Message msg) {
+  note_client(now, peer);
   if (SlaveInfo* s = slave_by_peer(peer)) {
     s->last_seen = now;  // any message counts as a heartbeat
     if (!s->alive) {
@@ -133,7 +139,12 @@ void MasterCore::on(double now, const std::string& peer, const Hello& m) {
     s->id = id;
     s->name = m.name;
   }
-  if (job_) job_->set_up.erase(s->id);  // a (re)started slave knows no job yet
+  // A Hello comes from a process that holds no work: a new one, a restarted
+  // one, or one that gave up on a silent master and dropped its job. Either
+  // way it has no job set up, and a restarted one no bricks.
+  const bool had_work = job_ && position_in_job(s->id) >= 0 && !job_->lost.count(s->id);
+  if (job_) job_->set_up.erase(s->id);
+  for (auto& [hash, held] : holdings_) held.erase(s->id);
   s->peer = peer;
   s->endpoint = m.endpoint;
   s->processes = m.processes;
@@ -141,6 +152,12 @@ void MasterCore::on(double now, const std::string& peer, const Hello& m) {
   s->alive = true;
   spdlog::info("master: slave {} ({}) joined, endpoint {}", s->name, s->id, m.endpoint);
   send(peer, Welcome{s->id, opts_.heartbeat_ms, opts_.liveness});
+  if (had_work && !job_->ending) {
+    // Its pixels of this frame are gone: hand the missing ones out again, to it as well.
+    spdlog::warn("master: job {} frame {}: slave {} ({}) started afresh; its work in this frame is gone", job_->id,
+                 job_->frame, s->name, s->id);
+    reissue(now);
+  }
   if (!job_) start_next_job(now);
 }
 
@@ -166,12 +183,14 @@ void MasterCore::on(double now, const std::string& peer, const SubmitJob& m) {
   }
   job->id = next_job_++;
   job->submitted_at = now;
+  job->client_seen = now;
   job->client = peer;
   job->spec = m;
   spdlog::info("master: job {} accepted: {} frames of {}x{} of {}", job->id, m.azimuths_deg.size(), m.width, m.height,
                m.volume);
   send(peer, JobAccepted{job->id, static_cast<std::uint32_t>(m.azimuths_deg.size()),
-                         static_cast<std::uint32_t>(std::max(order().size(), opts_.slave_order.size()))});
+                         static_cast<std::uint32_t>(std::max(order().size(), opts_.slave_order.size())),
+                         opts_.heartbeat_ms, opts_.liveness});
   queue_.push_back(std::move(job));
   if (!job_) start_next_job(now);
 }
@@ -204,7 +223,9 @@ void MasterCore::start_frame(double now) {
   // The order is taken afresh each frame: slaves that joined come in, lost ones drop out.
   j.slaves.clear();
   j.lost.clear();
+  j.issue = 0;
   j.reissued = 0;
+  j.stale_pixels = 0;
   for (const SlaveInfo* s : order()) j.slaves.push_back(s->id);
   if (j.slaves.size() > 255) j.slaves.resize(255);  // owners travel as one byte per pixel
   if (j.slaves.empty()) {
@@ -212,11 +233,7 @@ void MasterCore::start_frame(double now) {
     start_next_job(now);
     return;
   }
-  for (SlaveId id : j.slaves) {
-    if (!j.set_up.insert(id).second) continue;
-    send(slave_by_id(id)->peer, JobSetup{j.id, to_msg(j.volume->meta), j.spec.tf_json, j.spec.settings, j.spec.width,
-                                         j.spec.height, opts_.processes, opts_.minimum_cooperate_limit});
-  }
+  set_up_slaves();
   j.frame += 1;
   const SubmitJob& s = j.spec;
   OrbitSpec orbit;
@@ -262,7 +279,16 @@ void MasterCore::start_frame(double now) {
   }
   const std::vector<Peer> peers = active_peers();
   for (std::size_t i = 0; i < j.slaves.size(); ++i)
-    send(slave_by_id(j.slaves[i])->peer, NewComputation{j.id, j.frame, to_msg(j.camera), j.ranges[i], peers});
+    send(slave_by_id(j.slaves[i])->peer, NewComputation{j.id, j.frame, to_msg(j.camera), j.ranges[i], peers, 0});
+}
+
+void MasterCore::set_up_slaves() {
+  Job& j = *job_;
+  for (const Peer& p : active_peers()) {
+    if (!j.set_up.insert(p.id).second) continue;
+    send(slave_by_id(p.id)->peer, JobSetup{j.id, to_msg(j.volume->meta), j.spec.tf_json, j.spec.settings, j.spec.width,
+                                           j.spec.height, opts_.processes, opts_.minimum_cooperate_limit});
+  }
 }
 
 std::vector<Peer> MasterCore::active_peers() const {
@@ -282,9 +308,9 @@ std::uint32_t MasterCore::bricks_on_no_slave() const {
 
 std::size_t MasterCore::reports_expected() const { return job_->slaves.size() - job_->lost.size(); }
 
-void MasterCore::lose_slave(double now, SlaveInfo& s) {
+void MasterCore::lose_slave(double now, SlaveInfo& s, const std::string& why) {
   s.alive = false;
-  spdlog::warn("master: slave {} ({}) lost: nothing heard for {:.1f} s", s.name, s.id, now - s.last_seen);
+  spdlog::warn("master: slave {} ({}) lost: {}", s.name, s.id, why);
   if (job_) job_->set_up.erase(s.id);
   if (!job_ || position_in_job(s.id) < 0 || job_->lost.count(s.id)) return;
   job_->lost.insert(s.id);
@@ -301,16 +327,20 @@ void MasterCore::reissue(double now) {
     return;
   }
   // Whatever is still missing is handed out again, split among the slaves
-  // left; pixels that still arrive from before are simply taken (a pixel is
-  // the same wherever it was computed).
+  // left, under a new issue number: what the slaves agreed among themselves
+  // under the old one no longer counts. Pixels that the others still send
+  // from before are taken (a pixel is the same wherever it was computed);
+  // those of a lost slave are not (see drop_stale).
+  set_up_slaves();
   const PixelRange span = j.assembly->missing_span();
   const auto parts = equal_ranges(span.count, peers.size());
   j.reissued += span.count;
-  spdlog::warn("master: job {} frame {}: re-issuing pixels {}..{} to {} slaves", j.id, j.frame, span.first,
-               span.first + span.count, peers.size());
+  j.issue += 1;
+  spdlog::warn("master: job {} frame {}: re-issuing pixels {}..{} to {} slaves (issue {})", j.id, j.frame, span.first,
+               span.first + span.count, peers.size(), j.issue);
   for (std::size_t i = 0; i < peers.size(); ++i)
-    send(slave_by_id(peers[i].id)->peer,
-         NewComputation{j.id, j.frame, to_msg(j.camera), {span.first + parts[i].first, parts[i].count}, peers});
+    send(slave_by_id(peers[i].id)->peer, NewComputation{j.id, j.frame, to_msg(j.camera),
+                                                        {span.first + parts[i].first, parts[i].count}, peers, j.issue});
 }
 
 void MasterCore::on(double now, const std::string& peer, const ComputationResult& m) {
@@ -320,16 +350,23 @@ void MasterCore::on(double now, const std::string& peer, const ComputationResult
     return;
   }
   const int pos = position_in_job(s->id);
-  if (!job_ || m.job != job_->id || m.frame != job_->frame || pos < 0 || job_->ending) {
-    spdlog::debug("master: stale or stray result for job {} frame {} dropped", m.job, m.frame);
-    return;
-  }
+  if (!job_ || m.job != job_->id || m.frame != job_->frame || job_->ending) return drop_stale(m, *s, "that frame is over");
+  if (pos < 0 || job_->lost.count(s->id))
+    return drop_stale(m, *s, "the slave was lost in that frame and its pixels were handed out again");
   const std::string err = job_->assembly->add(m, static_cast<std::uint8_t>(pos));
   if (!err.empty()) {
     rejects_.reject(now, fmt::format("job {} frame {}: a result from slave {}: {}", m.job, m.frame, s->name, err));
     return;
   }
   if (job_->assembly->complete()) end_frame(now);
+}
+
+void MasterCore::drop_stale(const ComputationResult& m, const SlaveInfo& s, const char* why) {
+  std::uint64_t pixels = 0;
+  for (const auto& r : m.ranges) pixels += r.count;
+  if (job_) job_->stale_pixels += pixels;
+  spdlog::info("master: {} late pixels of job {} frame {} from slave {} dropped as stale: {}", pixels, m.job, m.frame,
+               s.name, why);
 }
 
 void MasterCore::end_frame(double now) {
@@ -358,35 +395,6 @@ void MasterCore::on(double now, const std::string& peer, const FrameStats& m) {
   if (job_->stats.size() >= reports_expected()) deliver_frame(now);
 }
 
-namespace {
-nlohmann::json to_json(const SlaveFrameStats& s) {
-  return {{"assigned_reported", s.assigned},
-          {"computed_reported", s.computed},
-          {"cost", s.cost},
-          {"busy_s", s.busy_s},
-          {"idle_s", s.idle_s},
-          {"help_offers_sent", s.help_offers_sent},
-          {"help_offers_accepted", s.help_offers_accepted},
-          {"help_offers_refused", s.help_offers_refused},
-          {"pixels_given", s.pixels_given},
-          {"pixels_received", s.pixels_received},
-          {"notify_work_sent", s.notify_work_sent},
-          {"voxel_requests_sent", s.voxel_requests_sent},
-          {"voxel_requests_forwarded", s.voxel_requests_forwarded},
-          {"voxel_requests_served", s.voxel_requests_served},
-          {"bricks_moved_out", s.bricks_moved_out},
-          {"bricks_copied_out", s.bricks_copied_out},
-          {"bricks_from_master", s.bricks_from_master},
-          {"bytes_received", s.bytes_received},
-          {"bytes_from_master", s.bytes_from_master},
-          {"bricks_held", s.bricks_held},
-          {"bricks_read", s.bricks_read},
-          {"samples", s.samples},
-          {"samples_skipped", s.samples_skipped},
-          {"samples_saved_by_termination", s.samples_terminated},
-          {"block_visits_skipped", s.blocks_skipped}};
-}
-}  // namespace
 
 void MasterCore::deliver_frame(double now) {
   Job& j = *job_;
@@ -402,17 +410,23 @@ void MasterCore::deliver_frame(double now) {
                        {"bricks_transparent", j.setup->transparent_bricks()},
                        {"bricks_on_no_slave", bricks_on_no_slave()},
                        {"pixels_reissued", j.reissued},
+                       {"reissues", j.issue},
+                       {"stale_pixels_dropped", j.stale_pixels},
                        {"slaves", nlohmann::json::array()}};
   for (std::size_t i = 0; i < j.slaves.size(); ++i) {
-    const SlaveInfo* s = slave_by_id(j.slaves[i]);
+    SlaveInfo* s = slave_by_id(j.slaves[i]);
+    const auto reported = j.stats.find(s->id);
+    s->last_frame = {j.id, j.frame, j.lost.count(s->id) > 0, j.ranges[i].count,
+                     a.computed_by(static_cast<std::uint8_t>(i)), std::nullopt};
+    if (reported != j.stats.end()) s->last_frame.stats = reported->second;
     nlohmann::json js{{"id", s->id},
                       {"name", s->name},
                       {"position", i},
-                      {"assigned", j.ranges[i].count},
+                      {"assigned", s->last_frame.assigned},
                       {"assigned_first", j.ranges[i].first},
-                      {"computed", a.computed_by(static_cast<std::uint8_t>(i))},
-                      {"lost", j.lost.count(s->id) > 0}};
-    if (auto it = j.stats.find(s->id); it != j.stats.end()) js.update(to_json(it->second));
+                      {"computed", s->last_frame.computed},
+                      {"lost", s->last_frame.lost}};
+    if (reported != j.stats.end()) js.update(to_json(reported->second));
     else js["stats_missing"] = true;
     stats["slaves"].push_back(std::move(js));
   }
@@ -426,6 +440,7 @@ void MasterCore::deliver_frame(double now) {
   spdlog::info("master: job {} frame {}/{} delivered ({:.3f} s)", j.id, j.frame, j.spec.azimuths_deg.size(),
                j.frame_started);
   send(j.client, std::move(d));
+  j.delivered = j.frame;
   j.prev_weights = a.weights();
   if (j.frame < j.spec.azimuths_deg.size()) {
     start_frame(now);
@@ -466,9 +481,94 @@ void MasterCore::on(double now, const std::string& peer, const ErrorMsg& m) {
 
 void MasterCore::fail_job(const std::string& reason) {
   if (!job_) return;
-  spdlog::error("master: job {} failed after {} frames: {}", job_->id, job_->frame - 1, reason);
-  send(job_->client, JobFailed{job_->id, reason, job_->frame - 1});
+  Job& j = *job_;
+  spdlog::error("master: job {} failed after {} of {} frames: {}", j.id, j.delivered, j.spec.azimuths_deg.size(),
+                reason);
+  send(j.client, JobFailed{j.id, reason, j.delivered});
+  // Free the slaves still at work on the frame: FrameEnd makes them forget it.
+  if (j.frame > 0 && !j.ending)
+    for (const Peer& p : active_peers()) send(slave_by_id(p.id)->peer, FrameEnd{j.id, j.frame});
   job_.reset();
+}
+
+void MasterCore::on(double now, const std::string& peer, const Goodbye&) {
+  if (SlaveInfo* s = slave_by_peer(peer); s && s->alive) lose_slave(now, *s, "it said goodbye");
+}
+
+void MasterCore::on(double now, const std::string& peer, const CancelJob& m) {
+  if (job_ && job_->id == m.job && job_->client == peer) {
+    fail_job("its client cancelled it");
+    start_next_job(now);
+    return;
+  }
+  const auto it = std::find_if(queue_.begin(), queue_.end(),
+                               [&](const auto& j) { return j->id == m.job && j->client == peer; });
+  if (it == queue_.end()) return;
+  spdlog::warn("master: queued job {} cancelled by its client", m.job);
+  send(peer, JobFailed{m.job, "its client cancelled it", 0});
+  queue_.erase(it);
+}
+
+void MasterCore::on(double now, const std::string& peer, const StatusRequest&) {
+  StatusReport r;
+  r.heartbeat_ms = opts_.heartbeat_ms;
+  r.liveness = opts_.liveness;
+  if (job_) {
+    r.job = job_->id;
+    r.frame = job_->frame;
+    r.frames = static_cast<std::uint32_t>(job_->spec.azimuths_deg.size());
+  }
+  r.jobs_queued = static_cast<std::uint32_t>(queue_.size());
+  std::vector<const SlaveInfo*> listed = order();
+  for (const auto& [id, s] : slaves_)
+    if (!s.alive) listed.push_back(&s);
+  for (const SlaveInfo* s : listed) {
+    SlaveStatus st;
+    st.id = s->id;
+    st.name = s->name;
+    st.endpoint = s->endpoint;
+    st.alive = s->alive;
+    st.silent_s = now - s->last_seen;
+    for (const auto& [hash, held] : holdings_)
+      if (auto it = held.find(s->id); it != held.end()) st.bricks_held += static_cast<std::uint32_t>(it->second.size());
+    const LastFrame& lf = s->last_frame;
+    st.last_job = lf.job;
+    st.last_frame = lf.frame;
+    st.lost_in_last_frame = lf.lost;
+    st.assigned = lf.assigned;
+    st.computed = lf.computed;
+    st.stats_reported = lf.stats.has_value();
+    if (lf.stats) st.last = *lf.stats;
+    r.slaves.push_back(std::move(st));
+  }
+  send(peer, std::move(r));
+}
+
+void MasterCore::note_client(double now, const std::string& peer) {
+  if (job_ && job_->client == peer) job_->client_seen = now;
+  for (auto& j : queue_)
+    if (j->client == peer) j->client_seen = now;
+}
+
+double MasterCore::client_timeout() const { return opts_.heartbeat_ms / 1000.0 * opts_.liveness; }
+
+// A client that stopped heartbeating has gone (killed, or its host lost):
+// its job is cancelled so the cluster does not render for nobody.
+void MasterCore::drop_silent_clients(double now) {
+  const auto silent = [&](const Job& j) { return now >= j.client_seen + client_timeout(); };
+  if (job_ && silent(*job_)) {
+    fail_job(fmt::format("its client was silent for {:.1f} s", now - job_->client_seen));
+    start_next_job(now);
+  }
+  for (auto it = queue_.begin(); it != queue_.end();) {
+    if (!silent(**it)) {
+      ++it;
+      continue;
+    }
+    spdlog::warn("master: queued job {} dropped: its client was silent for {:.1f} s", (*it)->id,
+                 now - (*it)->client_seen);
+    it = queue_.erase(it);
+  }
 }
 
 void MasterCore::tick(double now) {
@@ -477,9 +577,13 @@ void MasterCore::tick(double now) {
     last_heartbeat_ = now;
     for (auto& [id, s] : slaves_)
       if (s.alive) send(s.peer, Heartbeat{});
+    if (job_) send(job_->client, Heartbeat{});
+    for (const auto& j : queue_) send(j->client, Heartbeat{});
   }
   for (auto& [id, s] : slaves_)
-    if (s.alive && now >= s.last_seen + hb * opts_.liveness) lose_slave(now, s);
+    if (s.alive && now >= s.last_seen + hb * opts_.liveness)
+      lose_slave(now, s, fmt::format("nothing heard for {:.1f} s", now - s.last_seen));
+  drop_silent_clients(now);
   if (job_ && job_->ending && now >= job_->end_deadline) deliver_frame(now);  // stats are late: deliver without them
   if (!job_) start_next_job(now);
 }
@@ -490,6 +594,8 @@ double MasterCore::next_wakeup() const {
     if (s.alive) t = std::min(t, s.last_seen + opts_.heartbeat_ms / 1000.0 * opts_.liveness);
   if (job_ && job_->ending) t = std::min(t, job_->end_deadline);
   if (!job_ && !queue_.empty()) t = std::min(t, queue_.front()->submitted_at + opts_.wait_for_slaves_s);
+  if (job_) t = std::min(t, job_->client_seen + client_timeout());
+  for (const auto& j : queue_) t = std::min(t, j->client_seen + client_timeout());
   return t;
 }
 

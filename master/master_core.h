@@ -1,7 +1,8 @@
 // The master as a state machine without I/O (DESIGN.md, invariant 3):
-// registration and liveness of slaves, the job queue, the weighted partition
-// of each frame, the initial brick distribution, assembly and delivery. Peers
-// are named by their ZeroMQ routing ids; the driver moves the bytes.
+// registration and liveness of slaves and clients, the job queue, the
+// weighted partition of each frame, the initial brick distribution, assembly,
+// delivery, re-issue after a loss, and status reports. Peers are named by
+// their ZeroMQ routing ids; the driver moves the bytes.
 #pragma once
 
 #include <cstdint>
@@ -54,12 +55,21 @@ class MasterCore {
   double next_wakeup() const;
   std::vector<Out> take_outbox();
 
+  // What a slave did in the last frame it was part of, for `vrc status`.
+  struct LastFrame {
+    proto::JobId job = 0;
+    std::uint32_t frame = 0;  // 0: none yet
+    bool lost = false;
+    std::uint32_t assigned = 0, computed = 0;
+    std::optional<proto::SlaveFrameStats> stats;  // its own report, if it came
+  };
   struct SlaveInfo {
     proto::SlaveId id = 0;
     std::string name, peer, endpoint;
     std::uint32_t processes = 0;
     double last_seen = 0;
     bool alive = false;
+    LastFrame last_frame;
   };
   // Alive slaves in neighbour order.
   std::vector<const SlaveInfo*> order() const;
@@ -75,6 +85,9 @@ class MasterCore {
   void on(double now, const std::string& peer, const proto::VoxelRequest& m);
   void on(double now, const std::string& peer, const proto::ErrorMsg& m);
   void on(double, const std::string&, const proto::Heartbeat&) {}  // any message is one: handle() took it
+  void on(double now, const std::string& peer, const proto::Goodbye& m);
+  void on(double now, const std::string& peer, const proto::CancelJob& m);
+  void on(double now, const std::string& peer, const proto::StatusRequest& m);
   template <class M>
   void on(double now, const std::string&, const M&) {
     rejects_.reject(now, std::string(proto::message_name<M>()) + ": not a message the master takes");
@@ -89,8 +102,13 @@ class MasterCore {
   void end_frame(double now);
   void deliver_frame(double now);
   void fail_job(const std::string& reason);
-  void lose_slave(double now, SlaveInfo& s);
+  void lose_slave(double now, SlaveInfo& s, const std::string& why);
+  void set_up_slaves();
   void reissue(double now);
+  void drop_stale(const proto::ComputationResult& m, const SlaveInfo& s, const char* why);
+  void note_client(double now, const std::string& peer);
+  void drop_silent_clients(double now);
+  double client_timeout() const;
   std::vector<proto::Peer> active_peers() const;
   std::size_t reports_expected() const;
   std::uint32_t bricks_on_no_slave() const;

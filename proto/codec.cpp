@@ -18,7 +18,8 @@ const char* name_of(std::size_t index) {
     static constexpr std::array kNames{"Hello",      "Welcome",        "Heartbeat", "SubmitJob",   "JobAccepted",
                                        "JobRejected", "FrameDelivery", "JobDone",   "JobFailed",   "JobSetup",
                                        "NewComputation", "FrameEnd",   "VoxelRequest", "VoxelData", "HelpOffer",
-                                       "HelpReply",  "NotifyWork",     "ComputationResult", "FrameStats", "Error"};
+                                       "HelpReply",  "NotifyWork",     "ComputationResult", "FrameStats", "Error",
+                                       "Goodbye",    "CancelJob",      "StatusRequest", "StatusReport"};
     static_assert(kNames.size() == std::variant_size_v<Message>);
     return kNames[index];
   }

@@ -16,7 +16,7 @@
 
 namespace vrc::proto {
 
-inline constexpr std::uint16_t kProtocolVersion = 2;
+inline constexpr std::uint16_t kProtocolVersion = 3;  // 3: re-issue numbers, heartbeats in JobAccepted, status
 
 using JobId = std::uint64_t;
 using SlaveId = std::uint32_t;
@@ -103,7 +103,11 @@ struct SubmitJob {
 struct JobAccepted {
   JobId job = 0;
   std::uint32_t frames = 0, slaves = 0;
-  MSGPACK_DEFINE(job, frames, slaves)
+  // The client heartbeats at this interval while its job lives; the master
+  // cancels the job of a client silent for `liveness` intervals, and the
+  // client gives up on a master as silent.
+  std::uint32_t heartbeat_ms = 1000, liveness = 3;
+  MSGPACK_DEFINE(job, frames, slaves, heartbeat_ms, liveness)
 };
 struct JobRejected {
   std::string reason;
@@ -146,7 +150,11 @@ struct NewComputation {
   CameraMsg camera;
   PixelRange assigned;
   std::vector<Peer> order;  // the slaves of this frame, up to down
-  MSGPACK_DEFINE(job, frame, camera, assigned, order)
+  // 0 for the frame's first assignment, one more for each re-issue (after a
+  // slave was lost): cooperation messages carry it, so one left over from an
+  // earlier assignment of the same frame is recognised as stale.
+  std::uint32_t issue = 0;
+  MSGPACK_DEFINE(job, frame, camera, assigned, order, issue)
 };
 struct FrameEnd {  // every pixel is in: report and forget the frame
   JobId job = 0;
@@ -181,7 +189,8 @@ struct HelpOffer {
   JobId job = 0;
   std::uint32_t frame = 0;
   SlaveId from = 0;
-  MSGPACK_DEFINE(job, frame, from)
+  std::uint32_t issue = 0;  // NewComputation::issue
+  MSGPACK_DEFINE(job, frame, from, issue)
 };
 struct HelpReply {
   JobId job = 0;
@@ -189,13 +198,15 @@ struct HelpReply {
   SlaveId from = 0;
   bool accept = false;
   PixelRange pixels;  // handed over when accepted
-  MSGPACK_DEFINE(job, frame, from, accept, pixels)
+  std::uint32_t issue = 0;  // the offer's
+  MSGPACK_DEFINE(job, frame, from, accept, pixels, issue)
 };
 struct NotifyWork {
   JobId job = 0;
   std::uint32_t frame = 0;
   SlaveId from = 0;
-  MSGPACK_DEFINE(job, frame, from)
+  std::uint32_t issue = 0;
+  MSGPACK_DEFINE(job, frame, from, issue)
 };
 
 // --- slaves -> master: the results ---
@@ -242,10 +253,46 @@ struct ErrorMsg {
   MSGPACK_DEFINE(text)
 };
 
+// --- leaving, cancelling, asking ---
+struct Goodbye {  // slave -> master: stopping now; drop me from the order
+  MSGPACK_DEFINE()
+};
+struct CancelJob {  // client -> master: the client is leaving; free the cluster
+  JobId job = 0;
+  MSGPACK_DEFINE(job)
+};
+struct StatusRequest {  // `vrc status` -> master
+  MSGPACK_DEFINE()
+};
+struct SlaveStatus {
+  SlaveId id = 0;
+  std::string name, endpoint;
+  bool alive = false;
+  double silent_s = 0;            // since the master last heard from it
+  std::uint32_t bricks_held = 0;  // over all datasets, as far as the master knows
+  // Its last frame: 0 if none yet.
+  JobId last_job = 0;
+  std::uint32_t last_frame = 0;
+  bool lost_in_last_frame = false;
+  std::uint32_t assigned = 0, computed = 0;  // as the master counted them
+  bool stats_reported = false;                // whether `last` holds its report of that frame
+  SlaveFrameStats last;
+  MSGPACK_DEFINE(id, name, endpoint, alive, silent_s, bricks_held, last_job, last_frame, lost_in_last_frame, assigned,
+                 computed, stats_reported, last)
+};
+struct StatusReport {  // master -> `vrc status`
+  std::uint32_t heartbeat_ms = 0, liveness = 0;
+  JobId job = 0;  // the running job; 0 when idle
+  std::uint32_t frame = 0, frames = 0, jobs_queued = 0;
+  std::vector<SlaveStatus> slaves;  // the alive ones in neighbour order, then the others
+  MSGPACK_DEFINE(heartbeat_ms, liveness, job, frame, frames, jobs_queued, slaves)
+};
+
 // The order of the alternatives is the wire's type number: append only.
 using Message = std::variant<Hello, Welcome, Heartbeat, SubmitJob, JobAccepted, JobRejected, FrameDelivery, JobDone,
                              JobFailed, JobSetup, NewComputation, FrameEnd, VoxelRequest, VoxelData, HelpOffer,
-                             HelpReply, NotifyWork, ComputationResult, FrameStats, ErrorMsg>;
+                             HelpReply, NotifyWork, ComputationResult, FrameStats, ErrorMsg, Goodbye, CancelJob,
+                             StatusRequest, StatusReport>;
 
 // For logs: "VoxelRequest", ...
 const char* message_name(const Message& m);

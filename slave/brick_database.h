@@ -34,6 +34,7 @@ class BrickDatabase {
   bool requested(BrickId id) const { return requested_.count(id) != 0; }
   void mark_requested(BrickId id, double now) { requested_[id] = now; }
   void clear_requested(BrickId id) { requested_.erase(id); }
+  void forget_requests() { requested_.clear(); }
   const std::map<BrickId, double>& outstanding() const { return requested_; }
 
  private:

@@ -19,10 +19,18 @@ int main(int argc, char** argv) {
   vrc::proto::DaemonFlags flags;
   flags.add_to(app);
   std::string name, endpoint, bind, master;
-  app.add_option("--name", name, "This slave's name (as listed in the config; default $VRC_SLAVE_NAME)");
-  app.add_option("--endpoint", endpoint, "Where neighbours reach this slave (default: the config's entry, $VRC_SLAVE_ENDPOINT)");
+  app.add_option("--name", name,
+                 "This slave's name (default $VRC_SLAVE_NAME): one the config lists, or any other, which the master "
+                 "places after the listed ones");
+  app.add_option("--endpoint", endpoint,
+                 "Where neighbours reach this slave (default $VRC_SLAVE_ENDPOINT, else the config's entry for --name)");
   app.add_option("--bind", bind, "Address to bind (default: derived from --endpoint)");
-  app.add_option("--master", master, "The master's endpoint (overrides the config)");
+  app.add_option("--master", master, "The master's endpoint (overrides the config; without one, tcp://127.0.0.1:5555)");
+  app.footer(
+      "It needs no config: --name, --endpoint and --master suffice to join a running master, from the next frame on.\n"
+      "The master sets the heartbeat; if the master is silent for `liveness` heartbeats (it died or restarted), the\n"
+      "slave drops its job and says hello again, backing off up to 30 s. SIGTERM or SIGINT: it sends the pixels it\n"
+      "has finished and a goodbye, so the master re-issues the rest at once, and exits with 0.");
   CLI11_PARSE(app, argc, argv);
   auto loaded = vrc::proto::start_daemon(flags);
   if (!loaded) return 2;
@@ -73,7 +81,13 @@ int main(int argc, char** argv) {
     spdlog::error("slave {}: cannot bind {} or reach {}: {}", name, bind, cfg.master_endpoint, e.what());
     return 1;
   }
-  std::map<vrc::proto::SlaveId, zmq::socket_t> peers;  // DEALERs to other slaves' inboxes, opened on first use
+  // DEALERs to other slaves' inboxes, opened on first use, and opened again
+  // when a slave turns up at a new endpoint (restarted elsewhere, same name, same id).
+  struct PeerSocket {
+    std::string endpoint;
+    zmq::socket_t socket;
+  };
+  std::map<vrc::proto::SlaveId, PeerSocket> peers;
   spdlog::info("slave {}: listening on {}, master {}", name, bind, cfg.master_endpoint);
   spdlog::info("slave {}: {}", name, security->describe());
 
@@ -83,9 +97,9 @@ int main(int argc, char** argv) {
         vrc::proto::send_message(to_master, s.msg);
         continue;
       }
+      const std::string ep = core.peer_endpoint(s.to);
       auto it = peers.find(s.to);
-      if (it == peers.end()) {
-        const std::string ep = core.peer_endpoint(s.to);
+      if (it == peers.end() || (!ep.empty() && ep != it->second.endpoint)) {
         if (ep.empty()) {
           spdlog::warn("slave {}: no endpoint for slave {}; {} dropped", name, s.to, vrc::proto::message_name(s.msg));
           continue;
@@ -105,9 +119,9 @@ int main(int argc, char** argv) {
                        vrc::proto::message_name(s.msg));
           continue;
         }
-        it = peers.emplace(s.to, std::move(sock)).first;
+        it = peers.insert_or_assign(s.to, PeerSocket{ep, std::move(sock)}).first;
       }
-      vrc::proto::send_message(it->second, s.msg);
+      vrc::proto::send_message(it->second.socket, s.msg);
     }
   };
 
@@ -142,6 +156,10 @@ int main(int argc, char** argv) {
     }
     core.tick(vrc::proto::monotonic_now());
   }
+  // Tell the master, and give the message a moment to leave (no_drop set linger 0).
+  core.leave(vrc::proto::monotonic_now());
+  to_master.set(zmq::sockopt::linger, 1000);
+  flush();
   spdlog::info("slave {}: stopping; refused {} undecodable messages and {} that failed its checks", name,
                vrc::proto::undecodable_messages(), core.rejected());
   return 0;

@@ -26,6 +26,7 @@ struct SlaveCore::Job {
 
 struct SlaveCore::Frame {
   std::uint32_t number = 0;
+  std::uint32_t issue = 0;  // NewComputation::issue: cooperation happens only within one
   std::unique_ptr<FrameSetup> setup;
   std::vector<Peer> order;
   std::size_t pos = 0;
@@ -44,10 +45,10 @@ struct SlaveCore::Frame {
   };
   std::vector<Done> results;  // finished, not yet sent
   double started = 0;
-  // An offer is never given up on: an accepting reply carries pixels its
-  // sender no longer computes. If the neighbour dies, the master re-issues
-  // the frame and that resets this.
-  bool waiting_reply = false;
+  // The neighbour our offer went to. An offer is never given up on: an
+  // accepting reply carries pixels its sender no longer computes. If the
+  // neighbour dies, the master re-issues the frame and that resets this.
+  std::optional<SlaveId> offered_to;
   bool refused_by[2] = {false, false};  // [0] up, [1] down: they refused our offer
   bool refused_to[2] = {false, false};  // we refused theirs, so owe them NOTIFY_WORK
 
@@ -101,6 +102,10 @@ std::uint32_t SlaveCore::pixels_remaining() const { return frame_ ? frame_->rema
 
 bool SlaveCore::current(JobId job, std::uint32_t frame) const {
   return job_ && frame_ && job_->id == job && frame_->number == frame;
+}
+
+bool SlaveCore::current(JobId job, std::uint32_t frame, std::uint32_t issue) const {
+  return current(job, frame) && frame_->issue == issue;
 }
 
 std::optional<SlaveId> SlaveCore::neighbour(int side) const {
@@ -157,6 +162,9 @@ void SlaveCore::on(double now, const JobSetup& m) {
   job->height = m.height;
   job->processes = m.processes;
   job->limit = m.minimum_cooperate_limit;
+  // Finished pixels are never thrown away unsent: the master tells whether
+  // they are still of use (after a loss they are stale).
+  if (frame_) flush_results();
   job_ = std::move(job);
   frame_.reset();
   spdlog::info("slave {}: job {}: {} bricks of this dataset held", opts_.name, m.job, job_->dataset->bricks.held());
@@ -192,10 +200,15 @@ void SlaveCore::on(double now, const NewComputation& m) {
     return;
   }
   // The same frame again means the master re-issued work (a slave was lost):
-  // send what is done, keep the frame's Movable marks and statistics, start over.
+  // keep the frame's Movable marks and statistics, start over. The
+  // neighbours are new too: bricks asked of the old ones are asked again
+  // along the new chain rather than awaited from a slave that may be gone.
+  // Either way, what is done goes to the master first.
   const bool again = current(m.job, m.frame);
-  if (again) flush_results();
+  if (frame_) flush_results();
+  if (again) db_.forget_requests();
   f->number = m.frame;
+  f->issue = m.issue;
   f->order = m.order;
   for (const Peer& p : m.order) peers_[p.id] = p.endpoint;
   f->assigned = m.assigned;
@@ -300,15 +313,17 @@ void SlaveCore::on(double now, const HelpOffer& m) {
   int side = 0;
   if (m.from == neighbour(-1)) side = -1;
   else if (m.from == neighbour(+1)) side = +1;
-  if (!current(m.job, m.frame) || side == 0) {
-    send(m.from, HelpReply{m.job, m.frame, id(), false, {}});
+  // An offer made under another assignment of the frame is refused: pixels
+  // may change hands only between slaves that agree on who holds what.
+  if (!current(m.job, m.frame, m.issue) || side == 0) {
+    send(m.from, HelpReply{m.job, m.frame, id(), false, {}, m.issue});
     return;
   }
   Frame& f = *frame_;
   const std::uint32_t remaining = f.remaining();
   if (remaining < std::max<std::uint32_t>(job_->limit, 2)) {
     f.refused_to[side_index(side)] = true;
-    send(m.from, HelpReply{m.job, m.frame, id(), false, {}});
+    send(m.from, HelpReply{m.job, m.frame, id(), false, {}, m.issue});
     return;
   }
   // Half of Pixels_Remaining, the half nearest the helper.
@@ -322,15 +337,16 @@ void SlaveCore::on(double now, const HelpOffer& m) {
     f.end -= half;
   }
   stats_.pixels_given += half;
-  send(m.from, HelpReply{m.job, m.frame, id(), true, given});
+  send(m.from, HelpReply{m.job, m.frame, id(), true, given, m.issue});
 }
 
 void SlaveCore::on(double now, const HelpReply& m) {
-  if (!current(m.job, m.frame) || !frame_->waiting_reply) return;
+  // Only the answer to the offer we are waiting for counts: one to an offer
+  // of an earlier assignment (from before a re-issue) is stale.
+  if (!current(m.job, m.frame, m.issue) || frame_->offered_to != m.from) return;
   Frame& f = *frame_;
-  f.waiting_reply = false;
-  const int side = m.from == neighbour(-1) ? -1 : (m.from == neighbour(+1) ? +1 : 0);
-  if (side == 0) return;
+  f.offered_to.reset();
+  const int side = m.from == neighbour(-1) ? -1 : +1;
   if (!m.accept) {
     f.refused_by[side_index(side)] = true;
     stats_.help_offers_refused++;
@@ -351,7 +367,7 @@ void SlaveCore::on(double now, const HelpReply& m) {
 }
 
 void SlaveCore::on(double, const NotifyWork& m) {
-  if (!current(m.job, m.frame)) return;
+  if (!current(m.job, m.frame, m.issue)) return;
   if (m.from == neighbour(-1)) frame_->refused_by[0] = false;
   if (m.from == neighbour(+1)) frame_->refused_by[1] = false;
 }
@@ -362,7 +378,7 @@ void SlaveCore::notify_if_worth_it() {
   for (int side : {-1, +1}) {
     auto& owed = f.refused_to[side_index(side)];
     if (owed && neighbour(side)) {
-      send(*neighbour(side), NotifyWork{job_->id, f.number, id()});
+      send(*neighbour(side), NotifyWork{job_->id, f.number, id(), f.issue});
       stats_.notify_work_sent++;
       owed = false;
     }
@@ -450,13 +466,13 @@ void SlaveCore::idle_actions() {
   if (f.remaining() > 0 || procs_.running() > 0) return;
   // Appendix A: all our pixels are done: send them, then offer help, up first.
   flush_results();
-  if (f.waiting_reply) return;
+  if (f.offered_to) return;
   for (int side : {-1, +1}) {
     const auto n = neighbour(side);
     if (!n || f.refused_by[side_index(side)]) continue;
-    f.waiting_reply = true;
+    f.offered_to = *n;
     stats_.help_offers_sent++;
-    send(*n, HelpOffer{job_->id, f.number, id()});
+    send(*n, HelpOffer{job_->id, f.number, id(), f.issue});
     return;
   }
 }
@@ -465,11 +481,25 @@ void SlaveCore::tick(double now) {
   now_ = now;
   if (now >= master_deadline()) {
     hello_backoff_ = std::min(kMaxHelloBackoff, std::max(opts_.heartbeat_s, 2 * hello_backoff_));
-    spdlog::warn("slave {}: nothing from the master for {:.1f} s; saying hello again", opts_.name, now - last_from_master_);
+    spdlog::warn("slave {}: nothing from the master for {:.1f} s; saying hello again{}", opts_.name,
+                 now - last_from_master_, job_ ? fmt::format(" and dropping job {}", job_->id) : "");
+    // A Hello tells the master we hold no work: it sets us up afresh (a
+    // restarted master knows nothing of the old job, nor our old id). The
+    // finished pixels go first, in case it is there after all (we may have
+    // been the silent one, stopped): it takes them or drops them as stale.
+    if (frame_) flush_results();
+    job_.reset();
+    frame_.reset();
+    procs_.clear();
     last_from_master_ = now;
     start(now);
   }
-  if (now >= last_to_master_ + opts_.heartbeat_s) send(kMaster, Heartbeat{});
+  // The heartbeat carries the pixels finished so far when there are any, so
+  // a slave lost mid-frame takes at most a heartbeat's work with it.
+  if (now >= last_to_master_ + opts_.heartbeat_s) {
+    if (frame_ && !frame_->results.empty()) flush_results();
+    else send(kMaster, Heartbeat{});
+  }
   if (!frame_) return;
   // A request that was lost (or a chain that is slow) falls back to the master.
   for (const auto& [brick, asked] : db_.outstanding()) {
@@ -490,6 +520,12 @@ double SlaveCore::next_wakeup() const {
 
 double SlaveCore::master_deadline() const {
   return last_from_master_ + std::max(opts_.heartbeat_s * liveness_, hello_backoff_);
+}
+
+void SlaveCore::leave(double now) {
+  now_ = now;
+  if (frame_) flush_results();
+  send(kMaster, Goodbye{});
 }
 
 void SlaveCore::add_busy_time(double seconds) {

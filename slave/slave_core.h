@@ -46,6 +46,9 @@ class SlaveCore {
 
   // Says Hello to the master (again, after a reconnect).
   void start(double now);
+  // Stopping: sends the pixels finished so far and Goodbye, so the master
+  // drops this slave at once instead of after `liveness` heartbeats.
+  void leave(double now);
   void handle(double now, proto::Message msg, Link link);
   // Resumes every running process once; returns the cost units spent.
   std::uint64_t run_round(double now);
@@ -91,6 +94,7 @@ class SlaveCore {
   bool known_peer(proto::SlaveId id) const;
 
   bool current(proto::JobId job, std::uint32_t frame) const;
+  bool current(proto::JobId job, std::uint32_t frame, std::uint32_t issue) const;
   void send(proto::SlaveId to, proto::Message m);
   void request_brick(double now, BrickId brick, std::uint32_t pixel);
   void flush_results();

@@ -15,7 +15,7 @@ target_link_libraries(test_volume_io PRIVATE ZLIB::ZLIB)
 vrc_test(test_render test_render_analytic.cpp test_render_determinism.cpp test_cell_masks.cpp)
 vrc_test(test_camera test_camera.cpp)
 vrc_test(test_transfer_function test_transfer_function.cpp test_det_math.cpp)
-vrc_test(test_cluster_sim test_cluster_sim.cpp test_slave_mechanisms.cpp)
+vrc_test(test_cluster_sim test_cluster_sim.cpp test_cluster_failures.cpp test_slave_mechanisms.cpp)
 target_link_libraries(test_cluster_sim PRIVATE vrc_master_core vrc_slave_core)
 vrc_test(test_units test_partition.cpp test_codec.cpp test_config.cpp test_bricks.cpp)
 target_link_libraries(test_units PRIVATE vrc_master_core vrc_transport)
@@ -62,3 +62,8 @@ vrc_integration_test(test_extreme_cli 120 test_extreme_cli.cpp)
 # Thousands of hostile frames to live daemons, then an orbit.
 vrc_integration_test(test_flood 180 test_flood.cpp)
 target_link_libraries(test_flood PRIVATE vrc_transport)
+# Failures with real daemons on loopback: kills, pauses, restarts, joins, cancels.
+vrc_integration_test(test_failures 300 test_failures.cpp)
+# docker-compose.yml, the Dockerfile, configs/compose.toml and configs/vrc-slave.service agree (no Docker engine here).
+add_test(NAME deployment_files COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_deployment.py ${PROJECT_SOURCE_DIR}
+         ${PROJECT_BINARY_DIR} $<TARGET_FILE:vrc-master> $<TARGET_FILE:vrc-slave> $<TARGET_FILE:vrc>)

@@ -2,7 +2,8 @@
 // machines, no sockets, a virtual clock. Slaves compute at a fixed rate of
 // cost units per second; every message takes a latency (plus optional
 // jitter, which reorders them) and travels encoded and decoded through the
-// real codec. A step cap guarantees the run ends.
+// real codec. The client heartbeats as `vrc orbit` does, until told to fall
+// silent. A step cap guarantees the run ends.
 #pragma once
 
 #include <functional>
@@ -19,6 +20,11 @@
 #include "slave/slave_core.h"
 
 namespace vrc::test {
+
+// A master's loader that always has this one volume.
+inline master::VolumeLoader loader_of(std::shared_ptr<const BrickedVolume> v) {
+  return [v](const std::string&, int) { return v; };
+}
 
 struct SimOptions {
   double latency_s = 0.002;
@@ -66,6 +72,46 @@ class ClusterSim {
   void submit(const proto::SubmitJob& job) {
     run([](ClusterSim& s) { return s.master().order().size() == s.nodes_.size(); });
     post(now_, kMasterNode, "client", job);
+    client_next_heartbeat_ = now_ + heartbeat_s();
+  }
+  // A fresh job from the start: submits it and runs it to its end. True if it completed.
+  bool run_job(const proto::SubmitJob& job) {
+    done_ = failed_ = false;
+    frames.clear();
+    submit(job);
+    return run() && done_;
+  }
+  // The client asks the master to cancel the job (as `vrc orbit` does on Ctrl-C).
+  void cancel(proto::JobId job) { post(now_, kMasterNode, "client", proto::CancelJob{job}); }
+  // The client stops heartbeating (killed, or its host gone).
+  bool client_silent = false;
+
+  // Slave i's process is killed and started again at once: same name, same
+  // endpoint, no state. Mail already on its way reaches the new process.
+  void restart_slave(int i) {
+    auto& n = nodes_[static_cast<std::size_t>(i)];
+    slave::SlaveOptions so;
+    so.name = n.core->name();
+    so.endpoint = "sim://" + so.name;
+    so.budget = opt_.budget;
+    n.core = std::make_unique<slave::SlaveCore>(so);
+    n.free_at = now_;
+    n.core->start(now_);
+    route_slave(i, now_);
+  }
+  // Slave i stops cleanly: it says goodbye and is gone for good.
+  void leave_slave(int i) {
+    nodes_[static_cast<std::size_t>(i)].core->leave(now_);
+    route_slave(i, now_);
+    opt_.stop_slave = i;
+    opt_.stop_at_s = now_;
+    opt_.resume_at_s = std::numeric_limits<double>::infinity();
+  }
+  // `vrc status` now, answered by the master at once.
+  proto::StatusReport status() {
+    master_->handle(now_, "status", proto::StatusRequest{});
+    route_master(now_);
+    return status_report_;
   }
 
   // Runs until nothing is left to do or `until(this)` holds; false if the step cap was hit.
@@ -81,6 +127,7 @@ class ClusterSim {
         t = std::min(t, std::max(n.core->next_wakeup(), n.free_at));  // a busy slave ticks when its round ends
         if (n.core->runnable()) t = std::min(t, std::max(n.free_at, now_));
       }
+      if (!client_silent) t = std::min(t, client_next_heartbeat_);
       if (job_finished()) return true;
       if (t > opt_.time_cap_s) return false;
       now_ = std::max(now_, t);
@@ -108,6 +155,7 @@ class ClusterSim {
 
  private:
   static constexpr int kMasterNode = -1, kClientNode = -2;
+  double heartbeat_s() const { return master_options_.heartbeat_ms / 1000.0; }
   struct Pending {
     double at;
     std::uint64_t seq;
@@ -150,6 +198,10 @@ class ClusterSim {
 
   void route_master(double at) {
     for (auto& o : master_->take_outbox()) {
+      if (o.peer == "status") {
+        status_report_ = std::get<proto::StatusReport>(o.msg);
+        continue;
+      }
       if (o.peer == "client") {
         sent_by_type[proto::message_name(o.msg)]++;
         if (auto* f = std::get_if<proto::FrameDelivery>(&o.msg)) frames.push_back(*f);
@@ -168,6 +220,10 @@ class ClusterSim {
   }
 
   void step() {
+    if (!client_silent && now_ >= client_next_heartbeat_) {
+      post(now_, kMasterNode, "client", proto::Heartbeat{});
+      client_next_heartbeat_ = now_ + heartbeat_s();
+    }
     // A stopped slave's mail waits (SIGSTOP) or is lost for good (SIGKILL: it never resumes).
     if (opt_.stop_slave >= 0 && now_ >= opt_.stop_at_s && now_ < opt_.resume_at_s)
       nodes_[static_cast<std::size_t>(opt_.stop_slave)].free_at = std::max(nodes_[static_cast<std::size_t>(opt_.stop_slave)].free_at, opt_.resume_at_s);
@@ -220,6 +276,8 @@ class ClusterSim {
   std::map<std::pair<std::string, int>, double> link_last_;
   std::uint64_t seq_ = 0;
   double now_ = 0;
+  double client_next_heartbeat_ = std::numeric_limits<double>::infinity();  // from the first submit
+  proto::StatusReport status_report_;
   std::mt19937_64 rng_;
 };
 

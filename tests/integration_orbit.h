@@ -41,16 +41,25 @@ inline ProcessResult run_vrc(std::vector<std::string> args, double timeout_s = 6
   return run(std::move(args), timeout_s);
 }
 
-// `vrc render` of one orbit frame: the bytes a cluster frame must equal. Cached by azimuth.
-inline const std::vector<char>& reference_png(double azimuth) {
+// `vrc render <volume> <flags>`: the bytes a cluster frame must equal. Rendered once per volume and flags.
+inline const std::vector<char>& reference_png(const std::string& volume, const std::vector<std::string>& flags) {
   static ScratchDir dir("integration-ref");
-  static std::map<double, std::vector<char>> cache;
-  if (auto it = cache.find(azimuth); it != cache.end()) return it->second;
+  static std::map<std::vector<std::string>, std::vector<char>> cache;
+  std::vector<std::string> args{"render", volume};
+  args.insert(args.end(), flags.begin(), flags.end());
+  if (auto it = cache.find(args); it != cache.end()) return it->second;
   const std::string out = dir.file(fmt::format("ref_{}.png", cache.size()));
-  const ProcessResult r = run_vrc({"render", phantom_path(), "--tf", kTf, "--size", kSize, "--azimuth",
-                               fmt::format("{}", azimuth), "--elevation", fmt::format("{}", kElevation), "--out", out});
+  std::vector<std::string> with_out = args;
+  with_out.insert(with_out.end(), {"--out", out});
+  const ProcessResult r = run_vrc(with_out);
   REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
-  return cache[azimuth] = file_bytes(out);
+  return cache[args] = file_bytes(out);
+}
+
+// ... of one orbit frame of the phantom, as the tests here render it.
+inline const std::vector<char>& reference_png(double azimuth) {
+  return reference_png(phantom_path(), {"--tf", kTf, "--size", kSize, "--azimuth", fmt::format("{}", azimuth),
+                                        "--elevation", fmt::format("{}", kElevation)});
 }
 
 inline nlohmann::json read_json(const std::string& path) {

@@ -39,9 +39,12 @@ inline std::vector<char*> c_args(std::vector<std::string>& args) {
   return v;
 }
 
-// fork + exec; the child's stdout and stderr go to the given fds (-1: /dev/null).
-inline pid_t start(std::vector<std::string> args, int out_fd, int err_fd) {
+// fork + exec; the child's stdout and stderr go to the given fds (-1: /dev/null);
+// `env` ("NAME=value") is added to our environment.
+inline pid_t start(std::vector<std::string> args, int out_fd, int err_fd, std::vector<std::string> env = {}) {
   auto argv = c_args(args);
+  for (char** e = environ; e && *e; ++e) env.emplace_back(*e);  // ours last: execve takes the first of a name
+  auto envp = c_args(env);
   const int null_fd = ::open("/dev/null", O_RDWR | O_CLOEXEC);
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
@@ -52,7 +55,7 @@ inline pid_t start(std::vector<std::string> args, int out_fd, int err_fd) {
     sigset_t none;
     sigemptyset(&none);
     ::sigprocmask(SIG_SETMASK, &none, nullptr);
-    ::execv(argv[0], argv.data());
+    ::execve(argv[0], argv.data(), envp.data());
     ::_exit(127);
   }
   ::close(null_fd);
@@ -143,10 +146,10 @@ inline ProcessResult run(std::vector<std::string> args, double timeout_s) {
 // A process that runs until stopped (or the object goes), output into a file.
 class Background {
  public:
-  Background(std::vector<std::string> args, const std::string& log) : log_(log) {
+  Background(std::vector<std::string> args, const std::string& log, std::vector<std::string> env = {}) : log_(log) {
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0) throw std::runtime_error("cannot write " + log);
-    pid_ = detail::start(std::move(args), fd, fd);
+    pid_ = detail::start(std::move(args), fd, fd, std::move(env));
     ::close(fd);
   }
   ~Background() {

@@ -14,11 +14,7 @@
 
 using namespace vrc;
 
-namespace {
-master::VolumeLoader loader_of(std::shared_ptr<const BrickedVolume> v) {
-  return [v](const std::string&, int) { return v; };
-}
-}  // namespace
+using test::loader_of;
 
 TEST_CASE("cluster frames equal single-process renders, for several slave and process counts, with reordering") {
   const auto vol = test::shared_phantom(40, 8);
@@ -93,16 +89,10 @@ TEST_CASE("slaves keep their bricks across jobs on the same dataset: the second 
   const auto vol = test::shared_phantom(40, 8);
   const auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0.0, 10.0});
   test::ClusterSim sim(3, test::SimOptions{}, loader_of(vol));
-  sim.submit(job);
-  REQUIRE(sim.run());
-  REQUIRE(sim.done_);
+  REQUIRE(sim.run_job(job));
   const auto first = nlohmann::json::parse(sim.frames[0].stats_json);
   CHECK(first["bricks_dealt"].get<int>() > 0);
-  sim.done_ = false;
-  sim.frames.clear();
-  sim.submit(job);
-  REQUIRE(sim.run());
-  REQUIRE(sim.done_);
+  REQUIRE(sim.run_job(job));
   const auto again = nlohmann::json::parse(sim.frames[0].stats_json);
   CHECK(again["bricks_dealt"] == 0);
   int from_master = 0;
@@ -120,85 +110,4 @@ TEST_CASE("more slaves and processes than pixels") {
   REQUIRE(sim.done_);
   REQUIRE(sim.frames.size() == 2);
   for (std::size_t f = 0; f < 2; ++f) CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
-}
-
-namespace {
-// Runs an orbit and stops slave 1 shortly after frame 1 is delivered, for good
-// or for `pause_s` seconds; every frame must still come, byte for byte.
-std::vector<nlohmann::json> run_with_a_stopped_slave(double pause_s, test::ClusterSim** out_sim = nullptr) {
-  const auto vol = test::shared_phantom(40, 8);
-  const auto job = test::orbit_job("phantom", "ct-skin-bone", 96, 80, {0, 5, 10, 15, 20, 25, 30, 35});
-  test::SimOptions o;
-  o.rate = 1e5;  // about a second a frame, so the pause spans several frames
-  static std::unique_ptr<test::ClusterSim> sim;
-  sim = std::make_unique<test::ClusterSim>(3, o, loader_of(vol));
-  sim->submit(job);
-  REQUIRE(sim->run([](test::ClusterSim& s) { return !s.frames.empty(); }));
-  sim->options().stop_slave = 1;
-  sim->options().stop_at_s = sim->now() + 0.2;
-  sim->options().resume_at_s = sim->now() + 0.2 + pause_s;
-  REQUIRE(sim->run());
-  REQUIRE(sim->done_);
-  REQUIRE(sim->frames.size() == job.azimuths_deg.size());
-  std::vector<nlohmann::json> stats;
-  for (std::size_t f = 0; f < sim->frames.size(); ++f) {
-    CAPTURE(f);
-    CHECK(test::same_colors(sim->frames[f].colors, test::reference_frame(*vol, job, f)));
-    stats.push_back(nlohmann::json::parse(sim->frames[f].stats_json));
-  }
-  if (out_sim) *out_sim = sim.get();
-  return stats;
-}
-}  // namespace
-
-TEST_CASE("a slave that dies mid-frame: its pixels are re-issued, the job completes, every frame is exact") {
-  const auto stats = run_with_a_stopped_slave(std::numeric_limits<double>::infinity());
-  CHECK(stats[1]["pixels_reissued"].get<int>() > 0);
-  CHECK(stats[1]["slaves"][1]["lost"] == true);
-  CHECK(stats.back()["slaves"].size() == 2);  // dropped from the order from the next frame on
-}
-
-TEST_CASE("a slave paused for seconds: its work is taken over; when it resumes, it rejoins and nothing is corrupted") {
-  test::ClusterSim* sim = nullptr;
-  const auto stats = run_with_a_stopped_slave(4.0, &sim);
-  CHECK(stats[1]["pixels_reissued"].get<int>() > 0);
-  CHECK(stats.back()["slaves"].size() == 3);  // back in the order
-  CHECK(sim->master().order().size() == 3);
-}
-
-TEST_CASE("a restarted master is found again: the slaves say hello once it has been silent, and the next job runs") {
-  const auto vol = test::shared_phantom(40, 8);
-  const auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0.0, 5.0});
-  test::ClusterSim sim(3, test::SimOptions{}, loader_of(vol));
-  sim.submit(job);
-  REQUIRE(sim.run());
-  REQUIRE(sim.done_);
-  sim.restart_master();
-  const double restarted = sim.now();
-  REQUIRE(sim.run([](test::ClusterSim& s) { return s.master().order().size() == 3; }));
-  CHECK(sim.now() - restarted < 10.0);  // liveness (3 s) plus a heartbeat or two
-  sim.done_ = false;
-  sim.frames.clear();
-  sim.submit(job);
-  REQUIRE(sim.run());
-  REQUIRE(sim.done_);
-  CHECK(test::same_colors(sim.frames[1].colors, test::reference_frame(*vol, job, 1)));
-}
-
-TEST_CASE("a slave the config does not list joins a running job and is placed in the order from the next frame") {
-  const auto vol = test::shared_phantom(40, 8);
-  const auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0, 5, 10, 15});
-  test::ClusterSim sim(2, test::SimOptions{}, loader_of(vol));
-  sim.submit(job);
-  REQUIRE(sim.run([](test::ClusterSim& s) { return !s.frames.empty(); }));
-  sim.add_slave("workstation");
-  REQUIRE(sim.run());
-  REQUIRE(sim.done_);
-  REQUIRE(sim.frames.size() == 4);
-  const auto first = nlohmann::json::parse(sim.frames[0].stats_json), last = nlohmann::json::parse(sim.frames[3].stats_json);
-  CHECK(first["slaves"].size() == 2);
-  REQUIRE(last["slaves"].size() == 3);
-  CHECK(last["slaves"][2]["name"] == "workstation");  // after the configured ones
-  CHECK(last["slaves"][2]["computed"].get<int>() > 0);
-  for (std::size_t f = 0; f < 4; ++f) CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
 }

@@ -19,13 +19,58 @@ TEST_CASE("every message type survives encoding") {
   CHECK(back.colors == r.colors);
   Message all[] = {Hello{"a", "tcp://x:1", 40}, Welcome{}, Heartbeat{}, SubmitJob{}, JobAccepted{}, JobRejected{"no"},
                    FrameDelivery{}, JobDone{}, JobFailed{}, JobSetup{}, NewComputation{}, FrameEnd{}, VoxelRequest{},
-                   VoxelData{}, HelpOffer{}, HelpReply{}, NotifyWork{}, ComputationResult{}, FrameStats{}, ErrorMsg{}};
+                   VoxelData{}, HelpOffer{}, HelpReply{}, NotifyWork{}, ComputationResult{}, FrameStats{}, ErrorMsg{},
+                   Goodbye{}, CancelJob{}, StatusRequest{}, StatusReport{}};
   for (const auto& m : all) {
     auto x = decode(encode(m));
     CAPTURE(message_name(m));
     REQUIRE(x.message);
     CHECK(x.message->index() == m.index());
   }
+}
+
+TEST_CASE("the messages for failures and status: fields survive, type numbers are appended after Error") {
+  // The variant's order is the wire's type number: new messages go at the end.
+  CHECK(Message(ErrorMsg{}).index() == 19);
+  CHECK(Message(Goodbye{}).index() == 20);
+  CHECK(Message(CancelJob{}).index() == 21);
+  CHECK(Message(StatusRequest{}).index() == 22);
+  CHECK(Message(StatusReport{}).index() == 23);
+  CHECK(std::string(message_name(StatusReport{})) == "StatusReport");
+
+  CHECK(std::get<CancelJob>(*decode(encode(CancelJob{42})).message).job == 42);
+  const auto accepted = std::get<JobAccepted>(*decode(encode(JobAccepted{1, 2, 3, 250, 4})).message);
+  CHECK(accepted.heartbeat_ms == 250);
+  CHECK(accepted.liveness == 4);
+  NewComputation nc;
+  nc.issue = 3;
+  CHECK(std::get<NewComputation>(*decode(encode(nc)).message).issue == 3);
+  CHECK(std::get<HelpOffer>(*decode(encode(HelpOffer{1, 2, 3, 5})).message).issue == 5);
+  CHECK(std::get<HelpReply>(*decode(encode(HelpReply{1, 2, 3, true, {4, 5}, 6})).message).issue == 6);
+  CHECK(std::get<NotifyWork>(*decode(encode(NotifyWork{1, 2, 3, 7})).message).issue == 7);
+
+  StatusReport r{1000, 3, 9, 4, 35, 1, {}};
+  SlaveStatus s;
+  s.id = 2;
+  s.name = "workstation";
+  s.alive = true;
+  s.silent_s = 0.25;
+  s.bricks_held = 17;
+  s.last_job = 9;
+  s.last_frame = 3;
+  s.computed = 1234;
+  s.stats_reported = true;
+  s.last.cost = 99;
+  r.slaves = {s};
+  const auto back = std::get<StatusReport>(*decode(encode(r)).message);
+  CHECK(back.job == 9);
+  CHECK(back.frames == 35);
+  REQUIRE(back.slaves.size() == 1);
+  CHECK(back.slaves[0].name == "workstation");
+  CHECK(back.slaves[0].silent_s == 0.25);
+  CHECK(back.slaves[0].bricks_held == 17);
+  CHECK(back.slaves[0].computed == 1234);
+  CHECK(back.slaves[0].last.cost == 99);
 }
 
 TEST_CASE("malformed messages come back as errors, never as exceptions") {

@@ -106,7 +106,7 @@ TEST_CASE("Ctrl-C stops the local cluster and exits 130; a slave that dies is re
     const ProcessResult r = orbit.signal_and_wait(SIGINT, 10);
     CHECK_MESSAGE(r.exit_code == 130, describe(r));
     CHECK(r.seconds < 5);
-    CHECK(r.err.find("vrc: interrupted, stopping the local cluster") != std::string::npos);
+    CHECK_MESSAGE(r.err.find("vrc: interrupted, job 1 cancelled, stopping the local cluster") != std::string::npos, r.err);
     // Daemons vrc failed to stop would now be orphans, and so our children.
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     CHECK(test::live_children().empty());

@@ -49,11 +49,14 @@ struct MiniNet {
   void give_all(SlaveId id) {
     for (BrickId b = 0; b < vol->meta.grid.brick_count(); ++b) give(id, b);
   }
-  void start(SlaveId id, PixelRange r) {
+  void start(SlaveId id, PixelRange r, std::uint32_t issue = 0) {
     OrbitSpec o;
     o.azimuth_deg = 20;
-    at(id).handle(0, NewComputation{7, 1, to_msg(orbit_camera(vol->meta, o, 1.0)), r, order()}, slave::Link::Master);
+    at(id).handle(0, NewComputation{7, 1, to_msg(orbit_camera(vol->meta, o, 1.0)), r, order(), issue},
+                  slave::Link::Master);
   }
+  // What the slave has sent since last asked, without delivering it.
+  std::vector<slave::Send> sent_by(SlaveId id) { return at(id).take_outbox(); }
   // Delivers messages until none are left (slaves do not compute meanwhile).
   void drain() {
     for (bool any = true; any;) {
@@ -199,4 +202,47 @@ TEST_CASE("a refused helper is notified when its neighbour gets work, then helps
   std::uint32_t total = 0;
   for (SlaveId id : {1u, 2u, 3u}) total += net.at(id).stats().computed;
   CHECK(total == kW * kH);
+}
+
+TEST_CASE("after a re-issue, a help reply to an offer of the old assignment is stale: ignored, and nothing is lost") {
+  MiniNet net(2);
+  for (SlaveId id : {1u, 2u}) net.give_all(id);
+  // Issue 0: slave 1 has nothing and offers help to 2, which accepts; the reply is still on its way...
+  net.start(1, {0, 0});
+  net.start(2, {0, kW * kH});
+  const auto offer0 = net.sent_by(1);
+  REQUIRE(offer0.size() == 1);
+  REQUIRE(std::holds_alternative<HelpOffer>(offer0[0].msg));
+  net.at(2).handle(0, offer0[0].msg, slave::Link::Neighbour);
+  const auto reply0 = net.sent_by(2);
+  REQUIRE(reply0.size() == 1);
+  REQUIRE(std::get<HelpReply>(reply0[0].msg).accept);
+  // ... when the master re-issues the frame (issue 1): slave 1 offers again and 2 accepts again.
+  net.start(1, {0, 0}, 1);
+  net.start(2, {0, kW * kH}, 1);
+  const auto offer1 = net.sent_by(1);
+  REQUIRE(offer1.size() == 1);
+  net.at(2).handle(0, offer1[0].msg, slave::Link::Neighbour);
+  const auto reply1 = net.sent_by(2);
+  REQUIRE(reply1.size() == 1);
+  const HelpReply fresh = std::get<HelpReply>(reply1[0].msg);
+  REQUIRE(fresh.accept);
+  // The old reply arrives first: it must not be taken for the answer to the new offer.
+  net.at(1).handle(0, reply0[0].msg, slave::Link::Neighbour);
+  CHECK(net.at(1).pixels_remaining() == 0);
+  CHECK(net.at(1).stats().help_offers_accepted == 0);
+  net.at(1).handle(0, fresh, slave::Link::Neighbour);
+  CHECK(net.at(1).pixels_remaining() == fresh.pixels.count);
+  // An offer of the old assignment is refused, and takes nothing from the slave's pixels.
+  const std::uint32_t left = net.at(2).pixels_remaining();
+  net.at(2).handle(0, offer0[0].msg, slave::Link::Neighbour);
+  const auto refusal = net.sent_by(2);
+  REQUIRE(refusal.size() == 1);
+  CHECK_FALSE(std::get<HelpReply>(refusal[0].msg).accept);
+  CHECK(net.at(2).pixels_remaining() == left);
+  // Every pixel of the new assignment is computed exactly once.
+  net.drain();
+  while (net.at(1).runnable() || net.at(2).runnable())
+    for (SlaveId id : {1u, 2u}) net.run_until_idle(id);
+  CHECK(net.at(1).stats().computed + net.at(2).stats().computed == kW * kH);
 }
