@@ -1,5 +1,10 @@
+# What `vrc bench accuracy` computes, apart from the command line: tests link it too.
+add_library(vrc_accuracy STATIC accuracy_plot.cpp accuracy_report.cpp accuracy_sweep.cpp image_error.cpp)
+target_include_directories(vrc_accuracy PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(vrc_accuracy PUBLIC vrc_image)
+
 add_executable(vrc main.cpp cmd_render.cpp render_options.cpp
-  cmd_keygen.cpp cmd_orbit.cpp frame_files.cpp interrupt.cpp local_cluster.cpp master_session.cpp orbit_report.cpp
-  ownership_image.cpp progress_line.cpp)
+  cmd_bench_accuracy.cpp cmd_keygen.cpp cmd_orbit.cpp frame_files.cpp interrupt.cpp local_cluster.cpp master_session.cpp
+  orbit_report.cpp ownership_image.cpp progress_line.cpp text_file.cpp)
 target_include_directories(vrc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(vrc PRIVATE vrc_image vrc_transport CLI11::CLI11)
+target_link_libraries(vrc PRIVATE vrc_accuracy vrc_image vrc_transport CLI11::CLI11)

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 
 #include <spdlog/spdlog.h>
@@ -12,6 +11,7 @@
 #include "common/image_write.h"
 #include "common/render_stats.h"
 #include "render_options.h"
+#include "text_file.h"
 
 namespace vrc::cli {
 
@@ -29,15 +29,7 @@ struct RenderCommand {
   void run() const;
 };
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
-}
-
-void write_json(const std::string& path, const nlohmann::json& j) {
-  std::ofstream f(path);
-  if (!f || !(f << j.dump(2) << '\n')) throw std::runtime_error(path + ": cannot write");
-}
+void write_json(const std::string& path, const nlohmann::json& j) { write_text_file(path, j.dump(2) + '\n'); }
 
 void RenderCommand::run() const {
   // Refuse an unwritable destination before the work, not after it.

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cmd_keygen.h"
+#include "cmd_bench_accuracy.h"
 #include "cmd_orbit.h"
 #include "cmd_render.h"
 #include "common/heap_tuning.h"
@@ -16,6 +17,7 @@ int main(int argc, char** argv) {
   vrc::cli::add_render_command(app);
   vrc::cli::add_orbit_command(app);
   vrc::cli::add_keygen_command(app);
+  vrc::cli::add_bench_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

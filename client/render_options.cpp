@@ -18,6 +18,11 @@ glm::dvec3 parse_vec3(const std::string& s, const std::string& what) {
 }
 
 void RenderOptions::add_to(CLI::App& app) {
+  add_scene_options(app);
+  add_sampling_options(app);
+}
+
+void RenderOptions::add_scene_options(CLI::App& app) {
   app.add_option("volume", volume, "Volume file (.nrrd .nhdr .mhd .mha .nii .nii.gz, or raw with --raw-dims)")
       ->required();
   std::string presets;
@@ -46,13 +51,6 @@ void RenderOptions::add_to(CLI::App& app) {
   app.add_option("--up", up, "Explicit camera: up vector X,Y,Z");
 
   auto& s = settings;
-  app.add_option("--step", s.step_mm, "Sample step in mm (0: half the smallest spacing)")->capture_default_str()
-      ->check(CLI::Range(0.0, 1e6));
-  app.add_option("--ert", s.early_termination, "Early ray termination opacity (1: off)")
-      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
-  app.add_flag("!--no-skip", s.skip_empty, "Do not skip empty space (blocks the transfer function makes transparent)");
-  app.add_option("--shading", shading, "Blinn-Phong shading: on or off")->capture_default_str()
-      ->check(CLI::IsMember({"on", "off"}));
   app.add_option("--ambient", s.shading.ambient, "Ambient coefficient")->capture_default_str();
   app.add_option("--diffuse", s.shading.diffuse, "Diffuse coefficient")->capture_default_str();
   app.add_option("--specular", s.shading.specular, "Specular coefficient")->capture_default_str();
@@ -60,9 +58,23 @@ void RenderOptions::add_to(CLI::App& app) {
       ->check(CLI::Range(0.0, 1e4));
   app.add_option("--light-pos", light_pos, "Light position X,Y,Z in mm (default: at the eye)");
   app.add_option("--light-color", light_color, "Light colour R,G,B (default 1,1,1)");
+  app.add_option("--background", background, "Background colour R,G,B (default 0,0,0)");
+}
+
+void RenderOptions::add_sampling_options(CLI::App& app) {
+  auto& s = settings;
+  app.add_option("--step", s.step_mm, "Sample step in mm (0: half the smallest spacing)")->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
+  app.add_option("--ert", s.early_termination, "Early ray termination opacity (1: off)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app.add_flag("!--no-skip", s.skip_empty, "Do not skip empty space (blocks the transfer function makes transparent)");
+  app.add_flag("--preintegrate", s.preintegrate,
+               "Pre-integrated classification: classify each step's whole segment (for steep transfer functions; "
+               "composite only)");
+  app.add_option("--shading", shading, "Blinn-Phong shading: on or off")->capture_default_str()
+      ->check(CLI::IsMember({"on", "off"}));
   app.add_option("--blend", blend, "composite or mip (default: the transfer function's)")
       ->check(CLI::IsMember({"composite", "mip"}));
-  app.add_option("--background", background, "Background colour R,G,B (default 0,0,0)");
 }
 
 void RenderOptions::finish() {
@@ -93,8 +105,7 @@ void RenderOptions::finish() {
   if (!background.empty()) settings.background = parse_vec3(background, "--background");
 }
 
-BrickedVolume RenderOptions::load() const {
-  Volume v;
+Volume RenderOptions::load_voxels() const {
   if (!raw_dims.empty()) {
     RawSpec spec;
     const auto d = parse_vec3(raw_dims, "--raw-dims");
@@ -104,14 +115,19 @@ BrickedVolume RenderOptions::load() const {
     spec.spacing = parse_vec3(raw_spacing, "--raw-spacing");
     spec.big_endian = raw_big_endian;
     spec.header_bytes = raw_skip;
-    v = load_raw(volume, spec);
-  } else {
-    v = load_volume(volume);
+    return load_raw(volume, spec);
   }
-  return make_bricks(std::move(v), brick_size);
+  return load_volume(volume);
 }
 
-TransferFunction RenderOptions::load_tf() const { return load_transfer_function(tf); }
+BrickedVolume RenderOptions::load() const { return make_bricks(load_voxels(), brick_size); }
+
+TransferFunction RenderOptions::load_tf() const {
+  TransferFunction t = load_transfer_function(tf);
+  if (settings.preintegrate && settings.blend.value_or(t.blend) == Blend::Mip)
+    throw CLI::ValidationError("--preintegrate", "pre-integration applies to composite blending only, and this render blends by MIP");
+  return t;
+}
 
 Camera RenderOptions::camera(const VolumeMeta& meta, double azimuth_deg) const {
   if (!eye.empty()) {

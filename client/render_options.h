@@ -34,9 +34,15 @@ struct RenderOptions {
   RenderSettings settings;
   std::string shading = "on", blend, light_pos, light_color, background;
 
+  // Every option: the scene's and the sampling's.
   void add_to(CLI::App& app);
+  // Volume, transfer function, size, bricks, camera, shading coefficients, light, background.
+  void add_scene_options(CLI::App& app);
+  // Step, early termination, skipping, pre-integration, shading on/off, blend.
+  void add_sampling_options(CLI::App& app);
   // Parses the string options; throws CLI::ValidationError with a clear message.
   void finish();
+  Volume load_voxels() const;
   BrickedVolume load() const;
   TransferFunction load_tf() const;
   // The camera for an orbit frame at the given azimuth (explicit cameras ignore it).

@@ -19,7 +19,9 @@ add_library(vrc_common STATIC
   cluster_config.cpp
   curve_config.cpp
   frame_setup.cpp
+  preintegration.cpp
   ray_caster.cpp
+  reference_render.cpp
   render_image.cpp
   render_settings.cpp
   render_stats.cpp

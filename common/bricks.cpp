@@ -95,19 +95,12 @@ BrickedVolume make_bricks(Volume&& volume, int brick_size) {
   out.bricks = BrickSet(count);
   for (BrickId id = 0; id < count; ++id) out.bricks.put(std::make_shared<Brick>(cut_brick(volume, m.grid, id)));
 
-  // Block ranges over voxels [first cell, last cell + 1] of each block.
+  // Block ranges over voxels [first cell, last cell + 1] of each block, and
+  // over kBorderVoxels more on every side (clamped to the volume).
   const BrickGrid& g = m.grid;
   const int S = g.block_size();
   const std::size_t es = scalar_size(volume.type);
-  m.block_ranges.resize(g.block_count());
-  m.ranges.assign(count, {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()});
-  for (std::uint32_t blk = 0; blk < g.block_count(); ++blk) {
-    const auto bc = g.block_coords(blk);
-    std::int64_t lo[3], hi[3];
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::int64_t{bc[a]} * S;
-      hi[a] = std::min<std::int64_t>(std::min<std::int64_t>(lo[a] + S, g.cells(a)), volume.dims[a] - 1);
-    }
+  auto range = [&](const std::int64_t lo[3], const std::int64_t hi[3]) {
     float vmin = std::numeric_limits<float>::infinity(), vmax = -vmin;
     for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
       for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
@@ -117,10 +110,26 @@ BrickedVolume make_bricks(Volume&& volume, int brick_size) {
           vmin = std::min(vmin, p);
           vmax = std::max(vmax, p);
         }
-    m.block_ranges[blk] = {vmin, vmax};
+    return BrickRange{vmin, vmax};
+  };
+  m.block_ranges.resize(g.block_count());
+  m.block_border_ranges.resize(g.block_count());
+  m.ranges.assign(count, {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()});
+  for (std::uint32_t blk = 0; blk < g.block_count(); ++blk) {
+    const auto bc = g.block_coords(blk);
+    std::int64_t lo[3], hi[3], wide_lo[3], wide_hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::int64_t{bc[a]} * S;
+      hi[a] = std::min<std::int64_t>(std::min<std::int64_t>(lo[a] + S, g.cells(a)), volume.dims[a] - 1);
+      wide_lo[a] = std::max<std::int64_t>(lo[a] - kBorderVoxels, 0);
+      wide_hi[a] = std::min<std::int64_t>(hi[a] + kBorderVoxels, volume.dims[a] - 1);
+    }
+    const BrickRange r = range(lo, hi);
+    m.block_ranges[blk] = r;
+    m.block_border_ranges[blk] = range(wide_lo, wide_hi);
     BrickRange& br = m.ranges[g.brick_of_block(blk)];
-    br.min = std::min(br.min, vmin);
-    br.max = std::max(br.max, vmax);
+    br.min = std::min(br.min, r.min);
+    br.max = std::max(br.max, r.max);
   }
   volume.voxels = {};  // the bricks now hold every voxel
   return out;

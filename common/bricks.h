@@ -77,6 +77,7 @@ struct BrickRange {
   float min = 0.0f;
   float max = 0.0f;
 };
+inline constexpr int kBorderVoxels = 2;  // of VolumeMeta::block_border_ranges
 
 struct Brick {
   BrickId id = 0;
@@ -97,6 +98,10 @@ struct VolumeMeta {
   double value_scale = 1.0;
   double value_offset = 0.0;
   std::vector<BrickRange> block_ranges;  // indexed by block id
+  // Per block, over its voxels and kBorderVoxels more on every side: every
+  // value sampled within that many cells of the block lies in it
+  // (pre-integration's skipping: a step shorter than two voxels reaches no further).
+  std::vector<BrickRange> block_border_ranges;
   std::vector<BrickRange> ranges;        // indexed by BrickId: the union of its blocks' ranges
   std::uint64_t content_hash = 0;  // of geometry, voxels and brick size: identifies the dataset across jobs
 

@@ -9,6 +9,7 @@
 #include "camera.h"
 #include "cell_masks.h"
 #include "classification.h"
+#include "preintegration.h"
 #include "render_settings.h"
 #include "transfer_function.h"
 
@@ -28,16 +29,25 @@ struct FrameSetup {
   Blend blend;
   double step_mm;
   ClassificationTable table;
+  std::shared_ptr<const PreintegrationTable> preintegration;  // set when pre-integrating (composite only)
   CameraRays rays;
   glm::dvec3 light_position;
   // Turns a sample's central differences of stored values into its gradient
   // in value per mm, times a power of two (see frame_setup.cpp).
   glm::vec3 gradient_scale;
   std::vector<float> specular_table;   // (n.h)^shininess over [0, 1]
-  std::vector<unsigned char> skippable;  // per block: transparent under the table (composite, skipping on)
-  std::shared_ptr<const CellMasks> cells;  // transparent cells (composite, skipping on), else null
+  // Per block: transparent under the table (composite, skipping on). When
+  // pre-integrating, a segment can reach from a skipped block as far as a
+  // step goes, so a block is skippable only if every segment among the
+  // values within that reach is transparent: then a skipped block changes no
+  // segment, and the first segment past it (whose front sample was jumped
+  // over) is transparent too.
+  std::vector<unsigned char> skippable;
+  std::shared_ptr<const CellMasks> cells;  // transparent cells (composite, skipping on, not pre-integrating), else null
 
-  // Bricks whose every block is skippable: no ray ever needs them.
+  // True if no ray needs the brick: composite, skipping on, and every block
+  // of it skippable.
+  bool brick_transparent(BrickId id) const;
   std::uint32_t transparent_bricks() const;
 
   std::uint32_t pixel_count() const { return static_cast<std::uint32_t>(width) * static_cast<std::uint32_t>(height); }

@@ -140,6 +140,7 @@ struct Where {
 struct SampleWalk {
   double e[3], d[3];
   double step, s_last;
+  double offset;  // sample i lies at (i + offset) step: 0.5, the middle of step i; 0, its front (pre-integration)
   std::uint64_t count;
   std::int64_t cmax[3];  // last cell per axis
 #if VRC_SSE2
@@ -161,10 +162,11 @@ struct SampleWalk {
 
   VRC_HOT double distance(std::uint64_t i) const {
     // i < count < 2^63: the signed conversion gives the same double as the unsigned one, in one instruction.
-    return i + 1 == count ? s_last : (static_cast<double>(static_cast<std::int64_t>(i)) + 0.5) * step;
+    return i + 1 == count ? s_last : (static_cast<double>(static_cast<std::int64_t>(i)) + offset) * step;
   }
-  VRC_HOT Where locate(std::uint64_t i) const {
-    const double s = distance(i);
+  VRC_HOT Where locate(std::uint64_t i) const { return locate_at(distance(i)); }
+  // Where the point at distance s lies.
+  VRC_HOT Where locate_at(double s) const {
     Where w;
 #if VRC_SSE2
     if (!narrow) [[unlikely]] {  // the scalar arithmetic, in the SSE2 layout
@@ -673,13 +675,20 @@ struct ShadeQueue {
 
 enum class Mode { Mip, Flat, Shaded };
 
-template <class T, Mode M>
+// Pre: pre-integrated classification. The ray then samples the ends of its
+// steps instead of their middles, one more sample than steps, and each
+// sample but the first classifies the step from the previous sample to it
+// (shaded with its own gradient). A sample after a skipped block has no
+// previous one; FrameSetup::skippable makes that step transparent.
+template <class T, Mode M, bool Pre>
 RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std::uint32_t budget, BrickId* needed,
                 std::vector<std::uint8_t>* used) {
   constexpr bool mip = M == Mode::Mip;
+  static_assert(!(mip && Pre), "pre-integration is for composite blending");
   const VolumeMeta& m = f.meta;
   const BrickGrid& g = m.grid;
   const ClassificationTable& table = f.table;
+  const PreintegrationTable* pre = f.preintegration.get();
   const double ert = f.settings.early_termination;
   const double step = f.step_mm;
   const double last_ds = ray.last_ds;
@@ -688,7 +697,7 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
   const glm::vec3 grad_scale = f.gradient_scale;
   const Shader shade(f, -glm::vec3(ray.world_dir));
   ShadeQueue queue;
-  const std::uint64_t count = ray.count;
+  const std::uint64_t count = ray.count + (Pre ? 1 : 0);  // samples
   SampleWalk walk;
   double inv_d[3];
   for (int a = 0; a < 3; ++a) {
@@ -698,7 +707,8 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
     inv_d[a] = walk.d[a] != 0.0 ? 1.0 / walk.d[a] : 0.0;
   }
   walk.step = step;
-  walk.s_last = static_cast<double>(count - 1) * step + 0.5 * last_ds;
+  walk.offset = Pre ? 0.0 : 0.5;
+  walk.s_last = static_cast<double>(ray.count - 1) * step + (1.0 - walk.offset) * last_ds;
   walk.count = count;
   walk.init();
   const double inv_step = 1.0 / step;
@@ -716,8 +726,31 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
   std::uint64_t next = ray.next;
   double acc_r = ray.r, acc_g = ray.g, acc_b = ray.b, trans = ray.transmittance;
   float mip_max = ray.mip_max;
+  // Pre: the previous sample (the step's front) and, shading, its gradient.
+  float front = ray.front;
+  bool front_ok = ray.front_ok;
+  float front_grad[3] = {ray.front_grad[0], ray.front_grad[1], ray.front_grad[2]};
+  bool front_grad_ok = ray.front_grad_ok;
+  // The gradient at sample j, from the current brick.
+  auto gradient_at = [&](std::uint64_t j, float out[3]) {
+    const Where wj = walk.locate(j);
+    const T* qj = vox + ((wj.c[0] - org[0]) + sx * (wj.c[1] - org[1]) + sxy * (wj.c[2] - org[2]));
+    float fx, fy, fz;
+    wj.fractions(fx, fy, fz);
+    Cell<T>(qj, sx, sxy).gradient(qj, sx, sxy, fx, fy, fz, out);
+  };
+  // A step is shaded with its ends' gradients, and its front may lie in a
+  // brick the ray is about to leave: its gradient is kept before that.
+  auto keep_front_gradient = [&] {
+    if constexpr (Pre && M == Mode::Shaded)
+      if (front_ok && !front_grad_ok && vox) {
+        gradient_at(next - 1, front_grad);
+        front_grad_ok = true;
+      }
+  };
   std::uint32_t samples = 0;
   auto save = [&](RayStatus st) {
+    if (st != RayStatus::Done) keep_front_gradient();
     if constexpr (M == Mode::Shaded) queue.flush(shade, acc_r, acc_g, acc_b);
     ray.next = next;
     ray.r = acc_r;
@@ -725,6 +758,10 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
     ray.b = acc_b;
     ray.transmittance = trans;
     ray.mip_max = mip_max;
+    ray.front = front;
+    ray.front_ok = front_ok;
+    for (int a = 0; a < 3; ++a) ray.front_grad[a] = front_grad[a];
+    ray.front_grad_ok = front_grad_ok;
     ray.samples += samples;
     ray.cost += samples;
     ray.done = st == RayStatus::Done;
@@ -779,7 +816,7 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
   // it one too far; if it still fails, next + 1 is safe (sample `next` is in
   // the block, and *last is left alone).
   auto block_end = [&](Where* last) VRC_HOT_LAMBDA {
-    const double x = exit_estimate() * inv_step - 0.5;  // first sample at or past the exit
+    const double x = exit_estimate() * inv_step - walk.offset;  // first sample at or past the exit
     std::uint64_t to = next + 1;
     if (!(x < count_d))
       to = count;
@@ -797,25 +834,58 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
   };
 
   // One sample of a visible block: q points at its cell in the brick, fx, fy,
-  // fz are its fractions and w its position. True if the ray terminates.
-  auto take = [&](const T* q, float fx, float fy, float fz, bool last, const Where& w) VRC_HOT_LAMBDA {
+  // fz are its fractions and w its position, i its index. True if the ray terminates.
+  auto take = [&](const T* q, float fx, float fy, float fz, bool last, std::uint64_t i, const Where& w) VRC_HOT_LAMBDA {
     const Cell<T> cell(q, sx, sxy);
     const float value = cell.blend(fx, fy, fz) * vscale + voffset;
     if constexpr (mip) {
       mip_max = std::max(mip_max, value);
       return false;
     } else {
-      const ClassificationTable::Slot slot = table.slot(table.coord(value));
-      const float alpha_f = table.clear(slot.i) ? 0.0f : table.alpha(slot);
-      if (alpha_f <= 0.0f) return false;
-      const ClassificationTable::Entry e = table.lookup(slot);
-      double alpha = alpha_f;
+      ClassificationTable::Entry e;
+      [[maybe_unused]] float at = 1.0f;  // Pre: where along the step the colour comes from
+      [[maybe_unused]] const bool had_front_grad = front_grad_ok;
+      if constexpr (Pre) {
+        const float from = front;
+        const bool segment = front_ok;
+        front = value;
+        front_ok = true;
+        front_grad_ok = false;
+        if (!segment) return false;
+        const PreintegrationTable::Segment sg = pre->segment(from, value);
+        if (!(sg.entry.alpha > 0.0f)) return false;
+        e = sg.entry;
+        at = sg.at;
+      } else {
+        const ClassificationTable::Slot slot = table.slot(table.coord(value));
+        const float alpha_f = table.clear(slot.i) ? 0.0f : table.alpha(slot);
+        if (alpha_f <= 0.0f) return false;
+        e = table.lookup(slot);
+        e.alpha = alpha_f;
+      }
+      double alpha = e.alpha;
       if (last && last_short) alpha = ClassificationTable::correct(alpha, step, last_ds);
       const double wt = trans * alpha;
       if constexpr (M == Mode::Shaded) {
         float d[3], wp[3];
-        cell.gradient(q, sx, sxy, fx, fy, fz, d);
-        w.world(m.origin, m.spacing, wp);
+        if constexpr (Pre) {
+          // Shaded where the step's colour comes from: the gradient blended
+          // from its ends' (the front's kept, or in this brick), the light
+          // from that point.
+          if (!had_front_grad) gradient_at(i - 1, front_grad);
+          float back[3];
+          cell.gradient(q, sx, sxy, fx, fy, fz, back);
+          for (int a = 0; a < 3; ++a) {
+            d[a] = lerp(front_grad[a], back[a], at);
+            front_grad[a] = back[a];
+          }
+          front_grad_ok = true;
+          const double sa = walk.distance(i - 1), sb = walk.distance(i);
+          walk.locate_at(sa + static_cast<double>(at) * (sb - sa)).world(m.origin, m.spacing, wp);
+        } else {
+          cell.gradient(q, sx, sxy, fx, fy, fz, d);
+          w.world(m.origin, m.spacing, wp);
+        }
         // -grad, as the reference shades it.
         const float grad[3] = {-(d[0] * grad_scale.x), -(d[1] * grad_scale.y), -(d[2] * grad_scale.z)};
         queue.push(e, grad, wp, wt);
@@ -868,6 +938,7 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
             *needed = bid;
             return save(RayStatus::NeedBrick);
           }
+          keep_front_gradient();
           brick_id = bid;
           if (used) (*used)[bid] = 1;
           vox = reinterpret_cast<const T*>(brick->data.data());
@@ -883,6 +954,7 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
       const std::uint64_t to = block_end(nullptr);
       ray.samples_skipped += to - next;
       next = to;
+      front_ok = false;
       continue;
     }
 
@@ -915,7 +987,7 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
         const T* q = vox + cell;
         float fx, fy, fz;
         r.fractions_inside(fx, fy, fz);
-        if (take(q, fx, fy, fz, last, r)) {
+        if (take(q, fx, fy, fz, last, next, r)) {
           terminated = true;
           ++next;
           break;
@@ -933,7 +1005,7 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
         float fx, fy, fz;
         w.fractions(fx, fy, fz);
         ++next;
-        if (!(clear_cells && cell_transparent(clear_cells, cell)) && take(vox + cell, fx, fy, fz, last, w)) {
+        if (!(clear_cells && cell_transparent(clear_cells, cell)) && take(vox + cell, fx, fy, fz, last, next - 1, w)) {
           terminated = true;
           break;
         }
@@ -958,9 +1030,13 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
 template <class T>
 RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std::uint32_t budget, BrickId* needed,
                 std::vector<std::uint8_t>* used) {
-  if (f.blend == Blend::Mip) return march<T, Mode::Mip>(ray, f, bricks, budget, needed, used);
-  if (f.settings.shading.enabled) return march<T, Mode::Shaded>(ray, f, bricks, budget, needed, used);
-  return march<T, Mode::Flat>(ray, f, bricks, budget, needed, used);
+  if (f.blend == Blend::Mip) return march<T, Mode::Mip, false>(ray, f, bricks, budget, needed, used);
+  const bool pre = f.preintegration != nullptr;
+  if (f.settings.shading.enabled)
+    return pre ? march<T, Mode::Shaded, true>(ray, f, bricks, budget, needed, used)
+               : march<T, Mode::Shaded, false>(ray, f, bricks, budget, needed, used);
+  return pre ? march<T, Mode::Flat, true>(ray, f, bricks, budget, needed, used)
+             : march<T, Mode::Flat, false>(ray, f, bricks, budget, needed, used);
 }
 
 }  // namespace

@@ -9,7 +9,9 @@
 // Sample i sits at the middle of the i-th segment of length step_mm from the
 // ray's entry into the volume box; the last segment is cut at the exit and its
 // opacity corrected for its length, so a homogeneous slab of thickness d gives
-// exactly (1 - alpha)^(d / unit_length).
+// exactly (1 - alpha)^(d / unit_length). With pre-integration the samples sit
+// at the segments' ends instead (count + 1 of them, the last at the exit) and
+// each segment is classified from the values at its two ends.
 #pragma once
 
 #include <cstdint>
@@ -36,9 +38,13 @@ struct RayState {
   glm::dvec3 world_dir{0.0};   // unit, world space
   double last_ds = 0.0;        // length of the final segment, (0, step]
   std::uint64_t next = 0;      // next sample
-  std::uint64_t count = 0;     // samples on the ray
+  std::uint64_t count = 0;     // steps on the ray (its samples; one more with pre-integration)
   double r = 0.0, g = 0.0, b = 0.0, transmittance = 1.0;  // front-to-back accumulators
   float mip_max = -std::numeric_limits<float>::infinity();
+  float front = 0.0f;     // pre-integration: the previous sample's value,
+  bool front_ok = false;  // ... if it was taken,
+  float front_grad[3] = {0.0f, 0.0f, 0.0f};  // ... and its gradient (shading),
+  bool front_grad_ok = false;                // ... if it was computed
   std::uint32_t cost = 0;
   std::uint32_t block = kNoBrick;  // block the last sample was in
   bool block_skipped = false;     // ... and whether it was skipped

@@ -46,6 +46,27 @@ int default_threads() {
   return n == 0 ? 1 : static_cast<int>(n);
 }
 
+void for_pixel_chunks(std::uint32_t n, int threads, const std::function<void(std::uint32_t, std::uint32_t)>& work) {
+  if (threads <= 0) threads = default_threads();
+  constexpr std::uint32_t kChunk = 256;
+  std::atomic<std::uint32_t> next{0};
+  std::mutex mu;
+  std::exception_ptr failure;
+  auto loop = [&] {
+    try {
+      for (std::uint32_t start; (start = next.fetch_add(kChunk)) < n;) work(start, std::min(kChunk, n - start));
+    } catch (...) {
+      std::lock_guard lock(mu);
+      failure = std::current_exception();
+    }
+  };
+  std::vector<std::jthread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(loop);
+  loop();
+  pool.clear();
+  if (failure) std::rethrow_exception(failure);
+}
+
 Image render_image(const FrameSetup& frame, const BrickSet& bricks, int threads, RenderCounters* counters) {
   Image img;
   img.width = frame.width;
@@ -53,38 +74,19 @@ Image render_image(const FrameSetup& frame, const BrickSet& bricks, int threads,
   const std::uint32_t n = frame.pixel_count();
   img.pixels.resize(n);
   img.cost.resize(n);
-  if (threads <= 0) threads = default_threads();
-
-  // Threads take chunks of pixels from a shared counter; each pixel is a pure
-  // function of its index, so the split never shows in the image.
-  constexpr std::uint32_t kChunk = 256;
-  std::atomic<std::uint32_t> next{0};
+  // Each pixel is a pure function of its index, so the split never shows in the image.
   std::mutex mu;
   RenderCounters total;
-  std::exception_ptr failure;
-  // Which bricks the rays read, per thread, then merged: the bricks the frame never needed.
+  // Which bricks the rays read, merged from the chunks: the bricks the frame never needed.
   std::vector<std::uint8_t> read(bricks.capacity(), 0);
-  auto work = [&] {
-    RenderCounters mine;
+  for_pixel_chunks(n, threads, [&](std::uint32_t start, std::uint32_t len) {
     std::vector<std::uint8_t> used(bricks.capacity(), 0);
-    try {
-      for (std::uint32_t start; (start = next.fetch_add(kChunk)) < n;) {
-        const std::uint32_t len = std::min(kChunk, n - start);
-        mine += render_pixels(frame, bricks, start, len, img.pixels.data() + start, img.cost.data() + start, &used);
-      }
-    } catch (...) {
-      std::lock_guard lock(mu);
-      failure = std::current_exception();
-    }
+    const RenderCounters c =
+        render_pixels(frame, bricks, start, len, img.pixels.data() + start, img.cost.data() + start, &used);
     std::lock_guard lock(mu);
-    total += mine;
+    total += c;
     for (std::size_t b = 0; b < used.size(); ++b) read[b] |= used[b];
-  };
-  std::vector<std::jthread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  pool.clear();
-  if (failure) std::rethrow_exception(failure);
+  });
   total.bricks_read = static_cast<std::uint32_t>(std::count(read.begin(), read.end(), 1));
   if (counters) *counters = total;
   return img;

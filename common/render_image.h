@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "ray_caster.h"
@@ -37,5 +38,10 @@ RenderCounters render_pixels(const FrameSetup& frame, const BrickSet& bricks, st
 Image render_image(const FrameSetup& frame, const BrickSet& bricks, int threads, RenderCounters* counters = nullptr);
 
 int default_threads();
+
+// Calls work(first, count) for chunks covering pixels [0, n), on `threads`
+// threads (<= 0: all cores) taking chunks from a shared counter; rethrows the
+// first exception a chunk threw.
+void for_pixel_chunks(std::uint32_t n, int threads, const std::function<void(std::uint32_t, std::uint32_t)>& work);
 
 }  // namespace vrc

@@ -32,6 +32,7 @@ nlohmann::json to_json(const RenderSettings& s, const VolumeMeta& meta, const Tr
   nlohmann::json j{{"step_mm", effective_step(s, meta)},
                    {"early_termination", s.early_termination},
                    {"skip_empty", s.skip_empty},
+                   {"preintegrate", s.preintegrate},
                    {"blend", blend_name(s.blend.value_or(tf.blend))},
                    {"shading", sh.enabled},
                    {"ambient", sh.ambient},

@@ -26,6 +26,7 @@ struct RenderSettings {
   double step_mm = 0.0;          // 0: half the smallest voxel spacing
   double early_termination = 0.99;  // stop a ray at this opacity; 1 turns it off
   bool skip_empty = true;        // skip bricks the transfer function makes transparent
+  bool preintegrate = false;     // classify whole segments (preintegration.h); composite blending only
   Shading shading;
   std::optional<Blend> blend;    // unset: the transfer function's
   glm::dvec3 background{0.0, 0.0, 0.0};

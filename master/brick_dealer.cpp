@@ -38,9 +38,7 @@ std::vector<int> deal_bricks(const FrameSetup& frame, const std::vector<proto::P
   std::vector<int> owner(g.brick_count(), -1);
   if (bands.empty()) return owner;
   for (BrickId id = 0; id < g.brick_count(); ++id) {
-    if (frame.settings.skip_empty && frame.blend == Blend::Composite &&
-        frame.table.transparent(m.ranges[id].min, m.ranges[id].max))
-      continue;
+    if (frame.brick_transparent(id)) continue;
     const auto bc = g.coords(id);
     glm::dvec3 centre;
     for (int a = 0; a < 3; ++a)

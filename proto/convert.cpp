@@ -55,6 +55,7 @@ SettingsMsg to_msg(const RenderSettings& s) {
   if (s.shading.light_position) m.light_position = to_msg(*s.shading.light_position);
   m.blend = !s.blend ? 0 : (*s.blend == Blend::Composite ? 1 : 2);
   m.background = to_msg(s.background);
+  m.preintegrate = s.preintegrate;
   return m;
 }
 
@@ -78,6 +79,7 @@ RenderSettings from_msg(const SettingsMsg& m) {
   if (!m.light_at_eye) s.shading.light_position = from_msg(m.light_position);
   if (m.blend) s.blend = m.blend == 1 ? Blend::Composite : Blend::Mip;
   s.background = from_msg(m.background);
+  s.preintegrate = m.preintegrate;
   return s;
 }
 
@@ -95,6 +97,11 @@ VolumeMetaMsg to_msg(const VolumeMeta& m) {
   for (const auto& r : m.block_ranges) {
     out.block_ranges.push_back(r.min);
     out.block_ranges.push_back(r.max);
+  }
+  out.block_border_ranges.reserve(m.block_border_ranges.size() * 2);
+  for (const auto& r : m.block_border_ranges) {
+    out.block_border_ranges.push_back(r.min);
+    out.block_border_ranges.push_back(r.max);
   }
   return out;
 }
@@ -124,12 +131,18 @@ VolumeMeta from_msg(const VolumeMetaMsg& in) {
   }
   require(bricks < (std::uint64_t{1} << 31) && in.block_ranges.size() == 2 * blocks,
           "block ranges do not match the grid");
+  require(in.block_border_ranges.size() == in.block_ranges.size(), "block border ranges do not match the grid");
   m.block_ranges.resize(m.grid.block_count());
+  m.block_border_ranges.resize(m.grid.block_count());
   m.ranges.assign(m.grid.brick_count(), {INFINITY, -INFINITY});
   for (std::uint32_t b = 0; b < m.grid.block_count(); ++b) {
     const float lo = in.block_ranges[2 * b], hi = in.block_ranges[2 * b + 1];
     require(sane(lo) && sane(hi) && lo <= hi, "block range must be finite and ordered");
     m.block_ranges[b] = {lo, hi};
+    const float wide_lo = in.block_border_ranges[2 * b], wide_hi = in.block_border_ranges[2 * b + 1];
+    require(sane(wide_lo) && sane(wide_hi) && wide_lo <= lo && hi <= wide_hi,
+            "block border range must be finite and hold the block's range");
+    m.block_border_ranges[b] = {wide_lo, wide_hi};
     auto& br = m.ranges[m.grid.brick_of_block(b)];
     br.min = std::min(br.min, lo);
     br.max = std::max(br.max, hi);

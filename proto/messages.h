@@ -16,7 +16,9 @@
 
 namespace vrc::proto {
 
-inline constexpr std::uint16_t kProtocolVersion = 2;
+// 3: SettingsMsg carries preintegrate and VolumeMetaMsg block_border_ranges (a
+// peer without them would render other pixels).
+inline constexpr std::uint16_t kProtocolVersion = 3;
 
 using JobId = std::uint64_t;
 using SlaveId = std::uint32_t;
@@ -44,8 +46,9 @@ struct SettingsMsg {
   Vec3 light_position;
   std::uint8_t blend = 0;  // 0: the transfer function's, 1: composite, 2: mip
   Vec3 background;
+  bool preintegrate = false;
   MSGPACK_DEFINE(step_mm, early_termination, skip_empty, shading, ambient, diffuse, specular, shininess, light_color,
-                 light_at_eye, light_position, blend, background)
+                 light_at_eye, light_position, blend, background, preintegrate)
 };
 
 // What a slave must know of a dataset to render it without holding it.
@@ -56,8 +59,10 @@ struct VolumeMetaMsg {
   std::uint8_t type = 0;  // vrc::ScalarType
   double value_scale = 1, value_offset = 0;
   std::int32_t brick_size = 32;
-  std::vector<float> block_ranges;  // min, max per block
-  MSGPACK_DEFINE(content_hash, dims, spacing, origin, type, value_scale, value_offset, brick_size, block_ranges)
+  std::vector<float> block_ranges;         // min, max per block
+  std::vector<float> block_border_ranges;  // min, max per block and kBorderVoxels around
+  MSGPACK_DEFINE(content_hash, dims, spacing, origin, type, value_scale, value_offset, brick_size, block_ranges,
+                 block_border_ranges)
 };
 
 struct Peer {

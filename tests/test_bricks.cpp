@@ -48,6 +48,14 @@ TEST_CASE("bricks carry ghost voxels clamped at the volume's edge, and ranges co
   }
   CHECK(b.meta.ranges[0].min == 0);
   for (const auto& r : b.meta.block_ranges) CHECK(r.min <= r.max);
+  // Block 0 has cells 0..3 (voxels 0..4); its border range reaches two voxels further, to 6, 6 and (clamped) 4.
+  CHECK(b.meta.block_ranges[0].max == 4 + 40 + 400);
+  CHECK(b.meta.block_border_ranges[0].min == 0);
+  CHECK(b.meta.block_border_ranges[0].max == 6 + 60 + 400);
+  for (std::uint32_t i = 0; i < g.block_count(); ++i) {
+    CHECK(b.meta.block_border_ranges[i].min <= b.meta.block_ranges[i].min);
+    CHECK(b.meta.block_border_ranges[i].max >= b.meta.block_ranges[i].max);
+  }
 }
 
 TEST_CASE("images: PNG rounds to 8 bits, EXR keeps floats, weights darken with cost") {

@@ -11,6 +11,7 @@
 
 #include "cluster_helpers.h"
 #include "cluster_sim.h"
+#include "render_helpers.h"
 
 using namespace vrc;
 
@@ -40,6 +41,29 @@ TEST_CASE("cluster frames equal single-process renders, for several slave and pr
       for (std::size_t f = 0; f < 3; ++f) CHECK(test::same_colors(sim.frames[f].colors, refs[f]));
     }
   }
+}
+
+TEST_CASE("pre-integrated jobs: the setting reaches every slave and frames equal single-process renders") {
+  const auto vol = test::shared_phantom(40, 8);
+  auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0.0, 20.0});
+  RenderSettings s;
+  s.preintegrate = true;
+  job.settings = proto::to_msg(s);
+  std::vector<std::vector<PixelColor>> refs;
+  for (std::size_t f = 0; f < job.azimuths_deg.size(); ++f) refs.push_back(test::reference_frame(*vol, job, f));
+  // Not the point-sampled image: the setting made it through.
+  auto point_sampled = job;
+  point_sampled.settings.preintegrate = false;
+  CHECK_FALSE(test::same_bytes(refs[0], test::reference_frame(*vol, point_sampled, 0)));
+  test::SimOptions o;
+  o.processes = 4;
+  o.jitter_s = 0.004;
+  test::ClusterSim sim(3, o, loader_of(vol));
+  sim.submit(job);
+  REQUIRE(sim.run());
+  REQUIRE(sim.done_);
+  REQUIRE(sim.frames.size() == 2);
+  for (std::size_t f = 0; f < 2; ++f) CHECK(test::same_colors(sim.frames[f].colors, refs[f]));
 }
 
 TEST_CASE("the paper's second run: 3 slaves, 200x200, 40 processes, limit 10, views 0, 5 and 5 degrees") {

@@ -3,6 +3,7 @@
 
 #include <random>
 
+#include "common/synthetic_volumes.h"
 #include "proto/codec.h"
 #include "proto/convert.h"
 #include "proto/transport.h"
@@ -76,6 +77,17 @@ TEST_CASE("wire conversions refuse out-of-range values") {
   VolumeMetaMsg m;
   m.dims = {4, 4};
   CHECK_THROWS_AS(from_msg(m), ProtocolError);
+  // Border ranges (pre-integration's skipping) arrive as sent, and must hold their blocks' ranges.
+  const vrc::BrickedVolume vol = vrc::make_bricks(vrc::shepp_logan_volume(12), 4);
+  VolumeMetaMsg good = to_msg(vol.meta);
+  const vrc::VolumeMeta back = from_msg(good);
+  REQUIRE(back.block_border_ranges.size() == vol.meta.block_border_ranges.size());
+  for (std::size_t i = 0; i < back.block_border_ranges.size(); ++i) {
+    CHECK(back.block_border_ranges[i].min == vol.meta.block_border_ranges[i].min);
+    CHECK(back.block_border_ranges[i].max == vol.meta.block_border_ranges[i].max);
+  }
+  good.block_border_ranges[0] = good.block_ranges[0] + 1.0f;  // a border that misses its block's minimum
+  CHECK_THROWS_AS(from_msg(good), ProtocolError);
 }
 
 TEST_CASE("bind addresses: IPs bind as given, host names bind everywhere") {

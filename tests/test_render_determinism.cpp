@@ -49,22 +49,34 @@ TEST_CASE("random disjoint ranges in random order give the same bytes as one ran
 }
 
 TEST_CASE("thread count and brick size do not change a byte") {
-  const Image ref = render(32, RenderSettings{}, 1, tissue());
-  for (int threads : {2, 3, 8}) CHECK(test::same_bytes(ref.pixels, render(32, RenderSettings{}, threads, tissue()).pixels));
-  for (int b : {1, 3, 7, 16, 64}) {
-    CAPTURE(b);
-    CHECK(test::same_bytes(ref.pixels, render(b, RenderSettings{}, 2, tissue()).pixels));
+  for (bool pre : {false, true}) {
+    RenderSettings s;
+    s.preintegrate = pre;
+    CAPTURE(pre);
+    const Image ref = render(32, s, 1, tissue());
+    for (int threads : {2, 3, 8}) CHECK(test::same_bytes(ref.pixels, render(32, s, threads, tissue()).pixels));
+    for (int b : {1, 3, 7, 16, 64}) {
+      CAPTURE(b);
+      CHECK(test::same_bytes(ref.pixels, render(b, s, 2, tissue()).pixels));
+    }
   }
 }
 
 TEST_CASE("with early termination off, skipping on gives the same bytes as skipping off") {
-  for (const char* preset : {"ct-bone", "ct-skin-bone", "mip-grey"}) {
+  // With pre-integration a step reaches into the neighbouring blocks (on
+  // this small phantom at brick size 8 that leaves none to skip); at brick
+  // size 2 and a step of 2.5 voxels it reaches two blocks.
+  for (const auto& [preset, pre, brick] : {std::tuple{"ct-bone", false, 8}, {"ct-skin-bone", false, 8},
+                                           {"mip-grey", false, 8}, {"ct-bone", true, 4}, {"ct-skin-bone", true, 4},
+                                           {"ct-skin-bone", true, 2}}) {
     RenderSettings on, off;
     on.early_termination = off.early_termination = 1.0;
     off.skip_empty = false;
+    on.preintegrate = off.preintegrate = pre;
+    if (brick == 2) on.step_mm = off.step_mm = 2.5;
     const auto tf = load_transfer_function(preset);
-    const Image a = render(8, on, 2, tf), b = render(8, off, 2, tf);
-    CAPTURE(preset);
+    const Image a = render(brick, on, 2, tf), b = render(brick, off, 2, tf);
+    CAPTURE(preset); CAPTURE(pre); CAPTURE(brick);
     CHECK(test::same_bytes(a.pixels, b.pixels));
     std::uint64_t ca = 0, cb = 0;
     for (auto c : a.cost) ca += c;
@@ -75,8 +87,11 @@ TEST_CASE("with early termination off, skipping on gives the same bytes as skipp
 
 TEST_CASE("a ray advanced in small budgets ends exactly as one advanced in one go, cost included") {
   BrickedVolume vol = make_bricks(shepp_logan_volume(40), 8);
-  for (const char* preset : {"ct-skin-bone", "mip-grey"}) {
-    const FrameSetup f(vol.meta, load_transfer_function(preset), RenderSettings{}, view(vol.meta), kW, kH);
+  RenderSettings pre;
+  pre.preintegrate = true;
+  for (const auto& [preset, s] : {std::pair{"ct-skin-bone", RenderSettings{}}, {"mip-grey", RenderSettings{}},
+                                  {"ct-skin-bone", pre}}) {
+    const FrameSetup f(vol.meta, load_transfer_function(preset), s, view(vol.meta), kW, kH);
     for (std::uint32_t pixel : {0u, 20u * kW + 24u, 25u * kW + 10u, f.pixel_count() - 1}) {
       RayState whole, sliced;
       BrickId need = kNoBrick;
@@ -87,7 +102,7 @@ TEST_CASE("a ray advanced in small budgets ends exactly as one advanced in one g
         int calls = 0;
         while (advance_ray(sliced, f, vol.bricks, budget, &need) == RayStatus::OutOfBudget) ++calls;
         const PixelColor a = finish_ray(whole, f), b = finish_ray(sliced, f);
-        CAPTURE(preset); CAPTURE(pixel); CAPTURE(budget);
+        CAPTURE(preset); CAPTURE(s.preintegrate); CAPTURE(pixel); CAPTURE(budget);
         CHECK(std::memcmp(&a, &b, sizeof a) == 0);
         CHECK(whole.cost == sliced.cost);
         if (whole.cost > 2 * budget + kRayBoxCost) CHECK(calls > 0);
@@ -98,26 +113,31 @@ TEST_CASE("a ray advanced in small budgets ends exactly as one advanced in one g
 
 TEST_CASE("a ray stops at a brick it lacks and resumes to the same result once it has it") {
   BrickedVolume vol = make_bricks(shepp_logan_volume(40), 8);
-  const FrameSetup f(vol.meta, tissue(), RenderSettings{}, view(vol.meta), kW, kH);
-  const std::uint32_t pixel = 20u * kW + 24u;
-  RayState ref, ray;
-  BrickId need = kNoBrick;
-  begin_ray(ref, f, pixel);
-  REQUIRE(advance_ray(ref, f, vol.bricks, UINT32_MAX, &need) == RayStatus::Done);
+  for (bool pre : {false, true}) {
+    RenderSettings s;
+    s.preintegrate = pre;
+    CAPTURE(pre);
+    const FrameSetup f(vol.meta, tissue(), s, view(vol.meta), kW, kH);
+    const std::uint32_t pixel = 20u * kW + 24u;
+    RayState ref, ray;
+    BrickId need = kNoBrick;
+    begin_ray(ref, f, pixel);
+    REQUIRE(advance_ray(ref, f, vol.bricks, UINT32_MAX, &need) == RayStatus::Done);
 
-  BrickSet partial(vol.bricks.capacity());  // starts empty, is handed bricks as the ray asks
-  begin_ray(ray, f, pixel);
-  int fetched = 0;
-  RayStatus st;
-  while ((st = advance_ray(ray, f, partial, UINT32_MAX, &need)) == RayStatus::NeedBrick) {
-    REQUIRE(partial.find(need) == nullptr);
-    CHECK_FALSE(f.table.transparent(vol.meta.ranges[need].min, vol.meta.ranges[need].max));  // transparent bricks are never asked for
-    partial.put(vol.bricks.get(need));
-    ++fetched;
+    BrickSet partial(vol.bricks.capacity());  // starts empty, is handed bricks as the ray asks
+    begin_ray(ray, f, pixel);
+    int fetched = 0;
+    RayStatus st;
+    while ((st = advance_ray(ray, f, partial, UINT32_MAX, &need)) == RayStatus::NeedBrick) {
+      REQUIRE(partial.find(need) == nullptr);
+      CHECK_FALSE(f.brick_transparent(need));  // transparent bricks are never asked for
+      partial.put(vol.bricks.get(need));
+      ++fetched;
+    }
+    CHECK(st == RayStatus::Done);
+    CHECK(fetched > 0);
+    const PixelColor a = finish_ray(ref, f), b = finish_ray(ray, f);
+    CHECK(std::memcmp(&a, &b, sizeof a) == 0);
+    CHECK(ref.cost == ray.cost);
   }
-  CHECK(st == RayStatus::Done);
-  CHECK(fetched > 0);
-  const PixelColor a = finish_ray(ref, f), b = finish_ray(ray, f);
-  CHECK(std::memcmp(&a, &b, sizeof a) == 0);
-  CHECK(ref.cost == ray.cost);
 }
