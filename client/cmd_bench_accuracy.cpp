@@ -158,7 +158,7 @@ void add_bench_command(CLI::App& app) {
       "accuracy", "Error against render time: a converged reference, then a sweep of sampling settings");
   cmd->opt.add_scene_options(*sub);
   sub->add_option("--steps", cmd->spec.steps_voxels, "Steps of the sweep, in voxels (multiples of the smallest spacing)")
-      ->capture_default_str()->delimiter(',')->check(CLI::PositiveNumber);
+      ->capture_default_str()->delimiter(',')->check(CLI::Range(1e-3, 64.0));
   sub->add_option("--erts", cmd->spec.early_terminations, "Early-termination thresholds of the sweep (1: off)")
       ->capture_default_str()->delimiter(',')->check(CLI::Range(0.0, 1.0));
   sub->add_option("--runs", cmd->runs, "Timed renders per setting, after a warm-up; the medians are reported")

@@ -188,12 +188,8 @@ Image reference_render(const FrameSetup& frame, const Volume& volume, int thread
   if (volume.dims != frame.meta.dims() || volume.type != frame.meta.type)
     throw std::invalid_argument("the reference's volume is not the one the frame was set up for");
   const Integrator integ(frame);
-  Image img;
-  img.width = frame.width;
-  img.height = frame.height;
+  Image img = frame_image(frame);
   const std::uint32_t n = frame.pixel_count();
-  img.pixels.resize(n);
-  img.cost.resize(n);
   with_scalar_type(volume.type, [&](auto zero) {
     using T = decltype(zero);
     const Voxels<T> vox{reinterpret_cast<const T*>(volume.voxels.data()), {volume.dims[0], volume.dims[1], volume.dims[2]}};

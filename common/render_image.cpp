@@ -67,13 +67,18 @@ void for_pixel_chunks(std::uint32_t n, int threads, const std::function<void(std
   if (failure) std::rethrow_exception(failure);
 }
 
-Image render_image(const FrameSetup& frame, const BrickSet& bricks, int threads, RenderCounters* counters) {
+Image frame_image(const FrameSetup& frame) {
   Image img;
   img.width = frame.width;
   img.height = frame.height;
+  img.pixels.resize(frame.pixel_count());
+  img.cost.resize(frame.pixel_count());
+  return img;
+}
+
+Image render_image(const FrameSetup& frame, const BrickSet& bricks, int threads, RenderCounters* counters) {
+  Image img = frame_image(frame);
   const std::uint32_t n = frame.pixel_count();
-  img.pixels.resize(n);
-  img.cost.resize(n);
   // Each pixel is a pure function of its index, so the split never shows in the image.
   std::mutex mu;
   RenderCounters total;

@@ -29,6 +29,9 @@ struct Image {
   std::vector<std::uint32_t> cost;  // per-pixel weight
 };
 
+// An image of the frame's size, every pixel and cost zero.
+Image frame_image(const FrameSetup& frame);
+
 // Renders pixels [first, first + count) into out[0..count) (and cost[0..count)
 // if given); used[id], if given, is set for every brick a ray reads.
 RenderCounters render_pixels(const FrameSetup& frame, const BrickSet& bricks, std::uint32_t first, std::uint32_t count,

@@ -46,6 +46,11 @@ vrc_cli_test(cli_unknown_tf "no such transfer-function file or preset" render ${
 vrc_cli_test(cli_partial_camera "needs all of --eye, --center and --up" render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --eye 1,2,3)
 vrc_cli_test(cli_unwritable_output "does not exist" render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --out /nonexistent/x.png)
 vrc_cli_test(cli_help "Sample step in mm" render --help)
+vrc_cli_test(cli_preintegrate_mip "--preintegrate: pre-integration applies to composite blending only"
+             render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --blend mip --preintegrate)
+vrc_cli_test(cli_bench_accuracy_mip "blends by MIP: the bench measures composite rendering only"
+             bench accuracy ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --tf mip-grey)
+vrc_cli_test(cli_bench_accuracy_help "the Pareto front is taken on CPU time" bench accuracy --help)
 vrc_cli_test(cli_help_lists_keygen "keygen +Make a CURVE key pair" --help)
 vrc_cli_test(cli_keygen_help "NAME: writes NAME.key and NAME.pub" keygen --help)
 vrc_cli_test(cli_keygen_unwritable "vrc: error: cannot create /nonexistent/k.key" keygen --out /nonexistent/k)

@@ -6,6 +6,7 @@
 #include <doctest/doctest.h>
 
 #include <map>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -41,16 +42,19 @@ inline ProcessResult run_vrc(std::vector<std::string> args, double timeout_s = 6
   return run(std::move(args), timeout_s);
 }
 
-// `vrc render` of one orbit frame: the bytes a cluster frame must equal. Cached by azimuth.
-inline const std::vector<char>& reference_png(double azimuth) {
+// `vrc render` of one orbit frame, with the orbit's extra settings: the
+// bytes a cluster frame must equal. Cached by azimuth and settings.
+inline const std::vector<char>& reference_png(double azimuth, const std::vector<std::string>& settings = {}) {
   static ScratchDir dir("integration-ref");
-  static std::map<double, std::vector<char>> cache;
-  if (auto it = cache.find(azimuth); it != cache.end()) return it->second;
+  static std::map<std::pair<double, std::vector<std::string>>, std::vector<char>> cache;
+  if (auto it = cache.find({azimuth, settings}); it != cache.end()) return it->second;
   const std::string out = dir.file(fmt::format("ref_{}.png", cache.size()));
-  const ProcessResult r = run_vrc({"render", phantom_path(), "--tf", kTf, "--size", kSize, "--azimuth",
-                               fmt::format("{}", azimuth), "--elevation", fmt::format("{}", kElevation), "--out", out});
+  std::vector<std::string> args{"render", phantom_path(), "--tf", kTf, "--size", kSize, "--azimuth",
+                                fmt::format("{}", azimuth), "--elevation", fmt::format("{}", kElevation), "--out", out};
+  args.insert(args.end(), settings.begin(), settings.end());
+  const ProcessResult r = run_vrc(std::move(args));
   REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
-  return cache[azimuth] = file_bytes(out);
+  return cache[{azimuth, settings}] = file_bytes(out);
 }
 
 inline nlohmann::json read_json(const std::string& path) {
@@ -60,7 +64,8 @@ inline nlohmann::json read_json(const std::string& path) {
 }
 
 // Every frame in stats.json, each frame's pixels counted once, and the PNGs equal to vrc render's.
-inline void check_orbit_output(const std::filesystem::path& out, const std::vector<double>& azimuths, int slaves) {
+inline void check_orbit_output(const std::filesystem::path& out, const std::vector<double>& azimuths, int slaves,
+                               const std::vector<std::string>& settings = {}) {
   const nlohmann::json stats = read_json((out / "stats.json").string());
   REQUIRE(stats.at("frames").size() == azimuths.size());
   CHECK(stats.at("total_s").get<double>() > 0);
@@ -79,7 +84,7 @@ inline void check_orbit_output(const std::filesystem::path& out, const std::vect
     CHECK(computed == kWidth * kHeight);
     CHECK(assigned == kWidth * kHeight);
     const std::string frame = (out / fmt::format("frame_{:04d}.png", f + 1)).string();
-    CHECK_MESSAGE(file_bytes(frame) == reference_png(azimuths[f]), frame);
+    CHECK_MESSAGE(file_bytes(frame) == reference_png(azimuths[f], settings), frame);
     CHECK(std::filesystem::file_size(out / fmt::format("ownership_{:04d}.png", f + 1)) > 0);
     CHECK(std::filesystem::file_size(out / fmt::format("weights_{:04d}.png", f + 1)) > 0);
   }

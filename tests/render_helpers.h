@@ -20,6 +20,17 @@ inline TransferFunction constant_tf(glm::dvec3 rgb, double alpha, double unit_le
   return tf;
 }
 
+// Stiff, over [0, 60 k]: a peak one unit wide at 20 k and a step from 0 to 1
+// within one unit at 40 k, the colour changing across both.
+inline TransferFunction stiff_tf(double k = 1.0) {
+  TransferFunction tf;
+  tf.name = "stiff";
+  tf.color = {{0, {0.2, 0.9, 0.3}}, {20 * k, {0.9, 0.3, 0.2}}, {40 * k, {0.3, 0.4, 1.0}}, {60 * k, {1.0, 1.0, 1.0}}};
+  tf.opacity = {{0, 0.0},          {20 * k - 0.5, 0.0}, {20 * k, 0.6}, {20 * k + 0.5, 0.0},
+                {40 * k - 0.5, 0.0}, {40 * k + 0.5, 1.0}, {60 * k, 1.0}};
+  return tf;
+}
+
 inline RenderSettings unshaded_exact() {
   RenderSettings s;
   s.shading.enabled = false;

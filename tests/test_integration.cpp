@@ -42,6 +42,17 @@ TEST_CASE("vrc orbit --azimuths repeats a view: the paper's second run, 0, 5, 5 
   check_orbit_output(out.path(), {0.0, 5.0, 5.0}, 3);
 }
 
+TEST_CASE("vrc orbit --preintegrate equals vrc render --preintegrate: the setting reaches the slaves") {
+  test::ScratchDir out("integration-preintegrate");
+  const std::vector<std::string> pre{"--preintegrate"};
+  const ProcessResult r = run_vrc({"orbit", phantom_path(), "--tf", kTf, "--size", kSize, "--elevation",
+                               fmt::format("{}", kElevation), "--local", "2", "--azimuths", "0,20", "--preintegrate",
+                               "--out", out.path().string()});
+  REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
+  check_orbit_output(out.path(), {0.0, 20.0}, 2, pre);
+  CHECK(reference_png(0.0, pre) != reference_png(0.0));
+}
+
 TEST_CASE("vrc orbit --master with nobody listening fails within a few seconds, naming the endpoint") {
   test::ScratchDir out("integration-timeout");
   const std::string endpoint = fmt::format("tcp://127.0.0.1:{}", test::unused_port());

@@ -22,15 +22,6 @@ Volume shells() {
   });
 }
 
-// A peak one unit wide at 80, a step from 0 to 1 within one unit at 160.
-TransferFunction stiff_tf() {
-  TransferFunction tf;
-  tf.name = "stiff";
-  tf.color = {{0, {0.2, 0.9, 0.3}}, {80, {0.9, 0.3, 0.2}}, {160, {0.3, 0.4, 1.0}}, {240, {1.0, 1.0, 1.0}}};
-  tf.opacity = {{0, 0.0}, {79.5, 0.0}, {80.0, 0.6}, {80.5, 0.0}, {159.5, 0.0}, {160.5, 1.0}, {240, 1.0}};
-  return tf;
-}
-
 }  // namespace
 
 // Early termination is off in every render: the test is about sampling.
@@ -44,7 +35,7 @@ TEST_CASE("stiff transfer function: pre-integration at 1 voxel errs no more than
   o.azimuth_deg = 30;
   o.elevation_deg = 20;
   const Camera cam = orbit_camera(vol.meta, o, 1.0);
-  const TransferFunction tf = stiff_tf();
+  const TransferFunction tf = test::stiff_tf(4.0);  // a peak one unit wide at 80, a step within one unit at 160
   for (bool shading : {true, false}) {
     auto setup = [&](double step, bool pre) {
       RenderSettings s;

@@ -33,15 +33,6 @@ PreintegrationTable::Segment direct_segment(const TransferFunction& tf, double f
           static_cast<float>(at / alpha)};
 }
 
-// Stiff: opacity from 0 to 1 within one unit at 40, a peak one unit wide at 20, colour changing across both.
-TransferFunction stiff_tf() {
-  TransferFunction tf;
-  tf.name = "stiff";
-  tf.color = {{0, {0.2, 0.9, 0.3}}, {20, {0.9, 0.3, 0.2}}, {40, {0.3, 0.4, 1.0}}, {60, {1.0, 1.0, 1.0}}};
-  tf.opacity = {{0, 0.0}, {19.5, 0.0}, {20.0, 0.6}, {20.5, 0.0}, {39.5, 0.0}, {40.5, 1.0}, {60, 1.0}};
-  return tf;
-}
-
 }  // namespace
 
 TEST_CASE("a constant transfer function: every segment has the step's corrected opacity and the colour") {
@@ -59,7 +50,7 @@ TEST_CASE("a constant transfer function: every segment has the step's corrected 
 }
 
 TEST_CASE("segments through a stiff transfer function match a direct integration of the ramp") {
-  const TransferFunction tf = stiff_tf();
+  const TransferFunction tf = test::stiff_tf();
   for (double ds : {0.25, 1.0, 3.0}) {
     const PreintegrationTable t(tf, ds);
     std::mt19937 rng(11);
@@ -101,7 +92,7 @@ TEST_CASE("segments through a stiff transfer function match a direct integration
 }
 
 TEST_CASE("transparent() holds exactly: where it says so, every segment is zero, and it says so nowhere else") {
-  const TransferFunction tf = stiff_tf();
+  const TransferFunction tf = test::stiff_tf();
   const PreintegrationTable t(tf, 1.0);
   std::mt19937 rng(5);
   for (const auto& [lo, hi, clear] : {std::tuple{-100.0f, 19.4f, true}, {20.6f, 39.4f, true}, {-5.0f, 19.6f, false},
@@ -117,7 +108,7 @@ TEST_CASE("transparent() holds exactly: where it says so, every segment is zero,
 }
 
 TEST_CASE("the table is built once per transfer function and step") {
-  const TransferFunction tf = stiff_tf();
+  const TransferFunction tf = test::stiff_tf();
   const auto a = shared_preintegration_table(tf, 0.5), b = shared_preintegration_table(tf, 0.5);
   CHECK(a.get() == b.get());
   CHECK(shared_preintegration_table(tf, 0.25).get() != a.get());
