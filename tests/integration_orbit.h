@@ -6,6 +6,7 @@
 #include <doctest/doctest.h>
 
 #include <map>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -56,10 +57,12 @@ inline const std::vector<char>& reference_png(const std::string& volume, const s
   return cache[args] = file_bytes(out);
 }
 
-// ... of one orbit frame of the phantom, as the tests here render it.
-inline const std::vector<char>& reference_png(double azimuth) {
-  return reference_png(phantom_path(), {"--tf", kTf, "--size", kSize, "--azimuth", fmt::format("{}", azimuth),
-                                        "--elevation", fmt::format("{}", kElevation)});
+// ... of one orbit frame of the phantom, as the tests here render it, with the orbit's extra settings.
+inline const std::vector<char>& reference_png(double azimuth, const std::vector<std::string>& settings = {}) {
+  std::vector<std::string> flags{"--tf", kTf, "--size", kSize, "--azimuth", fmt::format("{}", azimuth),
+                                 "--elevation", fmt::format("{}", kElevation)};
+  flags.insert(flags.end(), settings.begin(), settings.end());
+  return reference_png(phantom_path(), flags);
 }
 
 inline nlohmann::json read_json(const std::string& path) {
@@ -69,7 +72,8 @@ inline nlohmann::json read_json(const std::string& path) {
 }
 
 // Every frame in stats.json, each frame's pixels counted once, and the PNGs equal to vrc render's.
-inline void check_orbit_output(const std::filesystem::path& out, const std::vector<double>& azimuths, int slaves) {
+inline void check_orbit_output(const std::filesystem::path& out, const std::vector<double>& azimuths, int slaves,
+                               const std::vector<std::string>& settings = {}) {
   const nlohmann::json stats = read_json((out / "stats.json").string());
   REQUIRE(stats.at("frames").size() == azimuths.size());
   CHECK(stats.at("total_s").get<double>() > 0);
@@ -88,7 +92,7 @@ inline void check_orbit_output(const std::filesystem::path& out, const std::vect
     CHECK(computed == kWidth * kHeight);
     CHECK(assigned == kWidth * kHeight);
     const std::string frame = (out / fmt::format("frame_{:04d}.png", f + 1)).string();
-    CHECK_MESSAGE(file_bytes(frame) == reference_png(azimuths[f]), frame);
+    CHECK_MESSAGE(file_bytes(frame) == reference_png(azimuths[f], settings), frame);
     CHECK(std::filesystem::file_size(out / fmt::format("ownership_{:04d}.png", f + 1)) > 0);
     CHECK(std::filesystem::file_size(out / fmt::format("weights_{:04d}.png", f + 1)) > 0);
   }
