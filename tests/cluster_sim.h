@@ -59,11 +59,7 @@ class ClusterSim {
 
   // Starts a slave (one the config need not list) that says hello now.
   void add_slave(const std::string& name) {
-    slave::SlaveOptions so;
-    so.name = name;
-    so.endpoint = "tcp://" + name + ":1";  // never connected to, but of a form the master accepts
-    so.budget = opt_.budget;
-    nodes_.push_back({std::make_unique<slave::SlaveCore>(so), now_});
+    nodes_.push_back({std::make_unique<slave::SlaveCore>(slave_options(name)), now_});
     nodes_.back().core->start(now_);
     route_slave(static_cast<int>(nodes_.size()) - 1, now_);
   }
@@ -90,11 +86,7 @@ class ClusterSim {
   // endpoint, no state. Mail already on its way reaches the new process.
   void restart_slave(int i) {
     auto& n = nodes_[static_cast<std::size_t>(i)];
-    slave::SlaveOptions so;
-    so.name = n.core->name();
-    so.endpoint = "sim://" + so.name;
-    so.budget = opt_.budget;
-    n.core = std::make_unique<slave::SlaveCore>(so);
+    n.core = std::make_unique<slave::SlaveCore>(slave_options(n.core->name()));
     n.free_at = now_;
     n.core->start(now_);
     route_slave(i, now_);
@@ -156,6 +148,13 @@ class ClusterSim {
  private:
   static constexpr int kMasterNode = -1, kClientNode = -2;
   double heartbeat_s() const { return master_options_.heartbeat_ms / 1000.0; }
+  slave::SlaveOptions slave_options(const std::string& name) const {
+    slave::SlaveOptions so;
+    so.name = name;
+    so.endpoint = "tcp://" + name + ":1";  // never connected to, but of a form the master accepts
+    so.budget = opt_.budget;
+    return so;
+  }
   struct Pending {
     double at;
     std::uint64_t seq;
