@@ -73,5 +73,6 @@ target_link_libraries(test_flood PRIVATE vrc_transport)
 # Failures with real daemons on loopback: kills, pauses, restarts, joins, cancels.
 vrc_integration_test(test_failures 300 test_failures.cpp)
 # docker-compose.yml, the Dockerfile, configs/compose.toml and configs/vrc-slave.service agree (no Docker engine here).
-add_test(NAME deployment_files COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_deployment.py ${PROJECT_SOURCE_DIR}
+# Debian's interpreter, which python3-yaml installs for: another python3 (pyenv, venv) may come first on PATH.
+add_test(NAME deployment_files COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_deployment.py ${PROJECT_SOURCE_DIR}
          ${PROJECT_BINARY_DIR} $<TARGET_FILE:vrc-master> $<TARGET_FILE:vrc-slave> $<TARGET_FILE:vrc>)
