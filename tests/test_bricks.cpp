@@ -23,7 +23,8 @@ TEST_CASE("a loaded volume costs about 1.3x its raw bytes: the real CT in 32^3 b
   const double ratio = static_cast<double>(b.bricks.held_bytes()) / static_cast<double>(raw);
   MESSAGE("bricks / raw bytes = " << ratio);
   CHECK(ratio <= 1.32);
-  const std::size_t meta = b.meta.block_ranges.size() * sizeof(BrickRange) + b.meta.ranges.size() * sizeof(BrickRange);
+  const std::size_t meta =
+      (b.meta.block_ranges.size() + b.meta.block_border_ranges.size() + b.meta.ranges.size()) * sizeof(BrickRange);
   CHECK(meta < raw / 50);
 }
 
