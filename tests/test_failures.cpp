@@ -248,8 +248,12 @@ TEST_CASE("a slave stopped with SIGSTOP for seconds: its work is taken over; res
   REQUIRE(c.wait_frames(before + 1, 30));
   const double paused_s = seconds_since(stopped);
   c.signal("slave-2", SIGCONT);
-  REQUIRE_MESSAGE(c.wait_master({"from slave slave-2 dropped as stale"}, 1, 10), c.master_log());
-  REQUIRE_MESSAGE(c.wait_master({"slave slave-2 (", "is back"}, 1, 10), c.master_log());
+  // Whether the slave has finished pixels it has not sent yet when it stops
+  // depends on where the signal lands (just after a heartbeat carried them,
+  // it has none), so here late pixels are counted, not required: the
+  // simulated pause in test_cluster_failures.cpp proves they are dropped as
+  // stale. What must hold here is that it comes back and no frame is hurt.
+  REQUIRE_MESSAGE(c.wait_master({"slave slave-2 (", "is back"}, 1, 30), c.master_log());
   // The frame after the one under way has it again; once the client has that, it stops the job.
   REQUIRE(orbit->wait_for_output(fmt::format("frame {}/1000", c.frames_delivered() + 2), 30));
   const ProcessResult r = orbit->signal_and_wait(SIGINT, 10);
@@ -261,7 +265,6 @@ TEST_CASE("a slave stopped with SIGSTOP for seconds: its work is taken over; res
   CHECK((*lost)["pixels_reissued"].get<int>() > 0);
   std::uint64_t stale = 0;
   for (const auto& f : frames) stale += f["stale_pixels_dropped"].get<std::uint64_t>();
-  CHECK(stale > 0);
   CHECK(slave_in(frames.back(), "slave-2")["computed"].get<int>() > 0);  // back in the order
   MESSAGE(fmt::format("SIGSTOP for {:.1f} s: frame {} re-issued {} pixels in {:.2f} s (median frame {:.2f} s); {} "
                       "stale pixels dropped after SIGCONT",
