@@ -1002,12 +1002,14 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
       for (;;) {
         const bool last = next + 1 == count;
         const std::int64_t cell = (w.c[0] - org[0]) + sx * (w.c[1] - org[1]) + sxy * (w.c[2] - org[2]);
-        float fx, fy, fz;
-        w.fractions(fx, fy, fz);
         ++next;
-        if (!(clear_cells && cell_transparent(clear_cells, cell)) && take(vox + cell, fx, fy, fz, last, next - 1, w)) {
-          terminated = true;
-          break;
+        if (!(clear_cells && cell_transparent(clear_cells, cell))) {
+          float fx, fy, fz;
+          w.fractions(fx, fy, fz);
+          if (take(vox + cell, fx, fy, fz, last, next - 1, w)) {
+            terminated = true;
+            break;
+          }
         }
         if (next >= stop) break;
         w = walk.locate(next);
