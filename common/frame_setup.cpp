@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "clear_distance.h"
 #include "det_math.h"
 
 namespace vrc {
@@ -89,22 +90,24 @@ FrameSetup::FrameSetup(const VolumeMeta& m, const TransferFunction& t, const Ren
     specular_table[i] = static_cast<float>(det::pow(static_cast<double>(i) / kSpecularEntries, s.shading.shininess));
   if (s.preintegrate && blend == Blend::Composite) preintegration = shared_preintegration_table(t, step_mm);
   skippable.assign(m.grid.block_count(), 0);
-  if (!s.skip_empty || blend != Blend::Composite) return;
-  if (preintegration) {
-    // The values within reach of each block: its border range if the reach
-    // is within it, else its range and its neighbours' as far as the reach goes.
-    const double reach = step_reach_in_cells(m, step_mm);
-    const std::vector<BrickRange> around =
-        reach <= kBorderVoxels ? m.block_border_ranges
-                     : dilated_block_ranges(m, static_cast<int>(std::ceil(reach / m.grid.block_size())));
-    for (std::uint32_t b = 0; b < skippable.size(); ++b)
-      skippable[b] = preintegration->transparent(around[b].min, around[b].max) ? 1 : 0;
-  } else {
-    for (std::uint32_t b = 0; b < skippable.size(); ++b)
-      skippable[b] = table.transparent(m.block_ranges[b].min, m.block_ranges[b].max) ? 1 : 0;
-    // Pre-integration does without: a step into or out of a transparent cell need not be transparent.
-    cells = reuse && reuse->fits(m, table) ? std::move(reuse) : std::make_shared<const CellMasks>(m, table);
+  if (s.skip_empty && blend == Blend::Composite) {
+    if (preintegration) {
+      // The values within reach of each block: its border range if the reach
+      // is within it, else its range and its neighbours' as far as the reach goes.
+      const double reach = step_reach_in_cells(m, step_mm);
+      const std::vector<BrickRange> around =
+          reach <= kBorderVoxels ? m.block_border_ranges
+                       : dilated_block_ranges(m, static_cast<int>(std::ceil(reach / m.grid.block_size())));
+      for (std::uint32_t b = 0; b < skippable.size(); ++b)
+        skippable[b] = preintegration->transparent(around[b].min, around[b].max) ? 1 : 0;
+    } else {
+      for (std::uint32_t b = 0; b < skippable.size(); ++b)
+        skippable[b] = table.transparent(m.block_ranges[b].min, m.block_ranges[b].max) ? 1 : 0;
+      // Pre-integration does without: a step into or out of a transparent cell need not be transparent.
+      cells = reuse && reuse->fits(m, table) ? std::move(reuse) : std::make_shared<const CellMasks>(m, table);
+    }
   }
+  distance_to_visible = clear_distance(m.grid, skippable);
 }
 
 bool FrameSetup::brick_transparent(BrickId id) const {

@@ -43,6 +43,10 @@ struct FrameSetup {
   // segment, and the first segment past it (whose front sample was jumped
   // over) is transparent too.
   std::vector<unsigned char> skippable;
+  // Per block: Chebyshev distance in blocks to the nearest unskippable block
+  // (0 for those; see clear_distance.h). A ray leaps out of the cube of
+  // blocks within distance - 1 of a skipped block in one visit.
+  std::vector<std::uint8_t> distance_to_visible;
   std::shared_ptr<const CellMasks> cells;  // transparent cells (composite, skipping on, not pre-integrating), else null
 
   // True if no ray needs the brick: composite, skipping on, and every block

@@ -833,6 +833,38 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
     return next + 1;
   };
 
+  // The first sample past the cube of blocks within `distance` - 1 of the
+  // current one on every axis (all skippable, see clear_distance.h), checked
+  // as block_end() checks its target; 0 if the cube is the block alone or the
+  // check fails. On an axis where the cube reaches the volume's face the ray
+  // cannot leave through it: its samples there are clamped into the cube.
+  auto leap_end = [&](int distance) VRC_HOT_LAMBDA -> std::uint64_t {
+    const int reach = distance - 1;
+    if (reach < 1) return 0;
+    double t = std::numeric_limits<double>::infinity();
+    std::int64_t lo[3], width[3];
+#pragma GCC unroll 3
+    for (int a = 0; a < 3; ++a) {
+      const int b_lo = std::max(0, cur.bc[a] - reach), b_hi = std::min(grid.blocks[a] - 1, cur.bc[a] + reach);
+      lo[a] = std::int64_t{b_lo} * grid.block;
+      width[a] = std::min(grid.cells[a], std::int64_t{b_hi + 1} * grid.block) - lo[a];
+      const int face = dir[a] > 0 ? b_hi : b_lo;
+      if (edge[a] >= 0 && face != edge[a]) t = std::min(t, static_cast<double>(face) * exit_a[a] + exit_b[a]);
+    }
+    const double x = t * inv_step - walk.offset;  // first sample at or past the exit
+    std::uint64_t to = count;
+    if (x < count_d) to = x > static_cast<double>(static_cast<std::int64_t>(next)) ? static_cast<std::uint64_t>(x) + 1 : next + 1;
+    for (int tries = 0; tries < 2 && to > next + 1; ++tries) {
+      const Where l = walk.locate(to - 1);
+      if ((static_cast<std::uint64_t>(l.c[0] - lo[0]) < static_cast<std::uint64_t>(width[0])) &
+          (static_cast<std::uint64_t>(l.c[1] - lo[1]) < static_cast<std::uint64_t>(width[1])) &
+          (static_cast<std::uint64_t>(l.c[2] - lo[2]) < static_cast<std::uint64_t>(width[2])))
+        return to;
+      --to;
+    }
+    return 0;
+  };
+
   // One sample of a visible block: q points at its cell in the brick, fx, fy,
   // fz are its fractions and w its position, i its index. True if the ray terminates.
   auto take = [&](const T* q, float fx, float fy, float fz, bool last, std::uint64_t i, const Where& w) VRC_HOT_LAMBDA {
@@ -950,8 +982,10 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
       }
     }
     if (in_skipped) {
-      // Jump past the block (or, if the jump fell short, on through it).
-      const std::uint64_t to = block_end(nullptr);
+      // Leap out of the clear cube around the block, or jump past the block
+      // (or, if the jump fell short, on through it).
+      std::uint64_t to = leap_end(f.distance_to_visible[ray.block]);
+      if (to == 0) to = block_end(nullptr);
       ray.samples_skipped += to - next;
       next = to;
       front_ok = false;

@@ -26,7 +26,8 @@ namespace vrc {
 
 // Cost units (the paper's pixel weights): deterministic, so tests can check them.
 inline constexpr std::uint32_t kRayBoxCost = 4;  // camera ray and ray-box test
-// plus 1 per sample taken and 1 per block entered (skipped or not).
+// plus 1 per sample taken and 1 per block entered (skipped or not; a leap
+// over a clear cube of blocks counts as the block it starts from).
 
 inline constexpr BrickId kNoBrick = std::numeric_limits<BrickId>::max();
 
