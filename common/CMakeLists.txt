@@ -15,7 +15,7 @@ add_library(vrc_common STATIC
   bricks.cpp
   camera.cpp
   cell_masks.cpp
-  clear_distance.cpp
+  clear_reach.cpp
   classification.cpp
   cluster_config.cpp
   curve_config.cpp

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "clear_distance.h"
 #include "det_math.h"
 
 namespace vrc {
@@ -107,7 +106,7 @@ FrameSetup::FrameSetup(const VolumeMeta& m, const TransferFunction& t, const Ren
       cells = reuse && reuse->fits(m, table) ? std::move(reuse) : std::make_shared<const CellMasks>(m, table);
     }
   }
-  distance_to_visible = clear_distance(m.grid, skippable);
+  clear = clear_reach(m.grid, skippable);
 }
 
 bool FrameSetup::brick_transparent(BrickId id) const {

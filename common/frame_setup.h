@@ -9,6 +9,7 @@
 #include "camera.h"
 #include "cell_masks.h"
 #include "classification.h"
+#include "clear_reach.h"
 #include "preintegration.h"
 #include "render_settings.h"
 #include "transfer_function.h"
@@ -43,10 +44,10 @@ struct FrameSetup {
   // segment, and the first segment past it (whose front sample was jumped
   // over) is transparent too.
   std::vector<unsigned char> skippable;
-  // Per block: Chebyshev distance in blocks to the nearest unskippable block
-  // (0 for those; see clear_distance.h). A ray leaps out of the cube of
-  // blocks within distance - 1 of a skipped block in one visit.
-  std::vector<std::uint8_t> distance_to_visible;
+  // Per octant of ray directions, per block: how many blocks forward on
+  // every axis are all skippable (see clear_reach.h). A ray leaps out of
+  // that cube in one visit.
+  ClearReach clear;
   std::shared_ptr<const CellMasks> cells;  // transparent cells (composite, skipping on, not pre-integrating), else null
 
   // True if no ray needs the brick: composite, skipping on, and every block

@@ -144,15 +144,13 @@ struct SampleWalk {
   std::uint64_t count;
   std::int64_t cmax[3];  // last cell per axis
 #if VRC_SSE2
-  __m128d exy, dxy, cmaxxy, cellsxy, ezz, dzz;
+  __m128d exy, dxy, cmaxxy, cellsxy;
   bool narrow = true;  // every axis has fewer than 2^30 cells: the 32-bit conversions below are exact
 
   void init() {
     narrow = cmax[0] < (1 << 30) && cmax[1] < (1 << 30) && cmax[2] < (1 << 30);
     exy = _mm_set_pd(e[1], e[0]);
     dxy = _mm_set_pd(d[1], d[0]);
-    ezz = _mm_set1_pd(e[2]);
-    dzz = _mm_set1_pd(d[2]);
     cmaxxy = _mm_set_pd(static_cast<double>(cmax[1]), static_cast<double>(cmax[0]));
     cellsxy = _mm_set_pd(static_cast<double>(cmax[1] + 1), static_cast<double>(cmax[0] + 1));
   }
@@ -204,20 +202,28 @@ struct SampleWalk {
   }
 #if VRC_SSE2
   // locate() for a sample whose position needs no clamping (see unclamped()):
-  // position and cell, the cell as doubles only.
+  // there p >= 0, so truncation is floor. Position and cell (c and, as
+  // doubles, cxy and cz).
   VRC_HOT Where locate_inside(std::uint64_t i) const {
     const double s = distance(i);
     Where w;
-    const __m128d sv = _mm_set1_pd(s);
-    w.pxy = _mm_add_pd(exy, _mm_mul_pd(sv, dxy));
-    const __m128d pzz = _mm_add_pd(ezz, _mm_mul_pd(sv, dzz));
-    const __m128d one = _mm_set1_pd(1.0);
-    const __m128d t = _mm_cvtepi32_pd(_mm_cvttpd_epi32(w.pxy));
-    w.cxy = _mm_sub_pd(t, _mm_and_pd(_mm_cmpgt_pd(t, w.pxy), one));
-    const __m128d tz = _mm_cvtepi32_pd(_mm_cvttpd_epi32(pzz));
-    w.pz = _mm_cvtsd_f64(pzz);
-    w.cz = _mm_cvtsd_f64(_mm_sub_pd(tz, _mm_and_pd(_mm_cmpgt_pd(tz, pzz), one)));
+    w.pxy = _mm_add_pd(exy, _mm_mul_pd(_mm_set1_pd(s), dxy));
+    w.pz = e[2] + s * d[2];
+    const __m128i ci = _mm_cvttpd_epi32(w.pxy);
+    w.cxy = _mm_cvtepi32_pd(ci);
+    w.c[0] = _mm_cvtsi128_si32(ci);
+    w.c[1] = _mm_cvtsi128_si32(_mm_shuffle_epi32(ci, 1));
+    w.c[2] = static_cast<std::int64_t>(w.pz);
+    w.cz = static_cast<double>(w.c[2]);
     return w;
+  }
+  // The cell of locate_inside(i) alone.
+  VRC_HOT void cell_inside(std::uint64_t i, std::int64_t c[3]) const {
+    const double s = distance(i);
+    const __m128i ci = _mm_cvttpd_epi32(_mm_add_pd(exy, _mm_mul_pd(_mm_set1_pd(s), dxy)));
+    c[0] = _mm_cvtsi128_si32(ci);
+    c[1] = _mm_cvtsi128_si32(_mm_shuffle_epi32(ci, 1));
+    c[2] = static_cast<std::int64_t>(e[2] + s * d[2]);
   }
   // 0 <= p < cells on every axis: floor(p) needs no clamping.
   VRC_HOT bool unclamped(const Where& w) const {
@@ -226,6 +232,31 @@ struct SampleWalk {
   }
 #endif
 };
+
+// A cell's voxel offset in the current brick.
+struct BrickCells {
+  std::int64_t sx, sxy, base;
+  BrickCells(const std::int64_t org[3], std::int64_t sx_, std::int64_t sxy_)
+      : sx(sx_), sxy(sxy_), base(-(org[0] + sx_ * org[1] + sxy_ * org[2])) {}
+  VRC_HOT std::int64_t of(const std::int64_t c[3]) const { return c[0] + sx * c[1] + sxy * c[2] + base; }
+};
+
+#if VRC_SSE2
+// The first sample from i on, before end, whose cell the brick's mask does
+// not mark transparent; end if none. The samples must need no clamping (see
+// SampleWalk::locate_inside()). Most samples of a visible block end here.
+// Kept out of march() so that this loop's few values stay in registers:
+// inlined there, they were spilled and reloaded every sample.
+[[gnu::noinline]] std::uint64_t first_unclear(const SampleWalk& walk, const BrickCells& cells,
+                                              const std::uint64_t* clear, std::uint64_t i, std::uint64_t end) {
+  for (; i < end; ++i) {
+    std::int64_t c[3];
+    walk.cell_inside(i, c);
+    if (!cell_transparent(clear, cells.of(c))) break;
+  }
+  return i;
+}
+#endif
 
 // The grid's block and brick counts. BrickGrid derives them with divisions
 // (and block_size() with a search); a ray pays for them once, so the usual
@@ -833,22 +864,25 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
     return next + 1;
   };
 
-  // The first sample past the cube of blocks within `distance` - 1 of the
-  // current one on every axis (all skippable, see clear_distance.h), checked
-  // as block_end() checks its target; 0 if the cube is the block alone or the
+  // The first sample past the cube of `reach` blocks from the current one
+  // forward on every axis (all skippable, see clear_reach.h), checked as
+  // block_end() checks its target; 0 if the cube is the block alone or the
   // check fails. On an axis where the cube reaches the volume's face the ray
   // cannot leave through it: its samples there are clamped into the cube.
-  auto leap_end = [&](int distance) VRC_HOT_LAMBDA -> std::uint64_t {
-    const int reach = distance - 1;
-    if (reach < 1) return 0;
+  const std::uint8_t* clear_reach = f.clear[octant_of(walk.d[0], walk.d[1], walk.d[2])].data();
+  auto leap_end = [&](int reach) VRC_HOT_LAMBDA -> std::uint64_t {
+    if (reach < 2) return 0;
     double t = std::numeric_limits<double>::infinity();
     std::int64_t lo[3], width[3];
 #pragma GCC unroll 3
     for (int a = 0; a < 3; ++a) {
-      const int b_lo = std::max(0, cur.bc[a] - reach), b_hi = std::min(grid.blocks[a] - 1, cur.bc[a] + reach);
+      // The octant's sign (+ where d is 0: the ray stays in its block there).
+      const bool back = walk.d[a] < 0.0;
+      const int b_lo = back ? std::max(0, cur.bc[a] - (reach - 1)) : cur.bc[a];
+      const int b_hi = back ? cur.bc[a] : std::min(grid.blocks[a] - 1, cur.bc[a] + (reach - 1));
       lo[a] = std::int64_t{b_lo} * grid.block;
       width[a] = std::min(grid.cells[a], std::int64_t{b_hi + 1} * grid.block) - lo[a];
-      const int face = dir[a] > 0 ? b_hi : b_lo;
+      const int face = back ? b_lo : b_hi;
       if (edge[a] >= 0 && face != edge[a]) t = std::min(t, static_cast<double>(face) * exit_a[a] + exit_b[a]);
     }
     const double x = t * inv_step - walk.offset;  // first sample at or past the exit
@@ -984,7 +1018,7 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
     if (in_skipped) {
       // Leap out of the clear cube around the block, or jump past the block
       // (or, if the jump fell short, on through it).
-      std::uint64_t to = leap_end(f.distance_to_visible[ray.block]);
+      std::uint64_t to = leap_end(clear_reach[ray.block]);
       if (to == 0) to = block_end(nullptr);
       ray.samples_skipped += to - next;
       next = to;
@@ -1005,20 +1039,18 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
       // them is clamped into the volume: inside the volume a block's cells
       // lie within it, and at its faces the positions of the run's ends (and
       // so of all its samples, each coordinate moving monotonically) are in
-      // range. The run needs neither clamps nor a per-sample block test, and
-      // finds the voxel offset in double (exact: small integers).
+      // range (and at least 0, so truncation is floor). The run needs neither
+      // clamps nor a per-sample block test.
       const std::uint64_t end = std::min(run_end, stop);
-      const double base = -static_cast<double>(org[0] + sx * org[1] + sxy * org[2]);
-      const __m128d strides = _mm_set_pd(static_cast<double>(sx), 1.0);
-      const double dsxy = static_cast<double>(sxy);
+      const BrickCells cells(org, sx, sxy);
       for (; next < end; ++next) {
+        if (clear_cells) {
+          next = first_unclear(walk, cells, clear_cells, next, end);
+          if (next == end) break;
+        }
         const bool last = next + 1 == count;
         const Where r = walk.locate_inside(next);
-        const __m128d o = _mm_mul_pd(r.cxy, strides);  // cx, sx cy
-        const double off = _mm_cvtsd_f64(o) + _mm_cvtsd_f64(_mm_unpackhi_pd(o, o)) + (dsxy * r.cz + base);
-        const auto cell = static_cast<std::int64_t>(off);
-        if (clear_cells && cell_transparent(clear_cells, cell)) continue;
-        const T* q = vox + cell;
+        const T* q = vox + cells.of(r.c);
         float fx, fy, fz;
         r.fractions_inside(fx, fy, fz);
         if (take(q, fx, fy, fz, last, next, r)) {

@@ -1,4 +1,4 @@
-// Leaping over empty space: the distance field it reads is exact, and a ray
+// Leaping over empty space: the reach it reads is exact, and a ray
 // that leaps takes exactly the samples it would take block by block, in any
 // budget slices, while visiting far fewer blocks.
 #include <doctest/doctest.h>
@@ -9,30 +9,40 @@
 #include <cstring>
 #include <random>
 
-#include "common/clear_distance.h"
+#include "common/clear_reach.h"
 #include "common/ray_caster.h"
 #include "render_helpers.h"
 
 using namespace vrc;
 
 namespace {
-// The definition, by brute force: the Chebyshev distance to the nearest
-// unskippable block, 255 if there is none or it is farther.
-std::vector<std::uint8_t> brute_force(const BrickGrid& g, const std::vector<unsigned char>& skippable) {
+// The definition, by brute force: the largest forward cube of skippable
+// blocks (or blocks outside the grid), at most 255.
+ClearReach brute_force(const BrickGrid& g, const std::vector<unsigned char>& skippable) {
   const int n[3] = {g.blocks(0), g.blocks(1), g.blocks(2)};
-  std::vector<std::uint8_t> d(skippable.size(), 255);
-  for (int z = 0; z < n[2]; ++z)
-    for (int y = 0; y < n[1]; ++y)
-      for (int x = 0; x < n[0]; ++x) {
-        int best = 255;
-        for (int k = 0; k < n[2]; ++k)
-          for (int j = 0; j < n[1]; ++j)
-            for (int i = 0; i < n[0]; ++i)
-              if (!skippable[g.block_id(i, j, k)])
-                best = std::min({best, std::max({std::abs(i - x), std::abs(j - y), std::abs(k - z)})});
-        d[g.block_id(x, y, z)] = static_cast<std::uint8_t>(best);
-      }
-  return d;
+  auto clear = [&](int x, int y, int z) {
+    return x < 0 || y < 0 || z < 0 || x >= n[0] || y >= n[1] || z >= n[2] || skippable[g.block_id(x, y, z)];
+  };
+  ClearReach r;
+  for (int o = 0; o < 8; ++o) {
+    const int s[3] = {o & 1 ? -1 : 1, o & 2 ? -1 : 1, o & 4 ? -1 : 1};
+    r[o].assign(skippable.size(), 0);
+    for (int z = 0; z < n[2]; ++z)
+      for (int y = 0; y < n[1]; ++y)
+        for (int x = 0; x < n[0]; ++x) {
+          // Past the grid's largest side the cube holds no more blocks: then 255.
+          const int big = std::max({n[0], n[1], n[2]});
+          int k = 0;
+          for (bool all = true; all && k <= big; k += all) {
+            for (int i = 0; i <= k && all; ++i)
+              for (int j = 0; j <= k && all; ++j)
+                for (int l = 0; l <= k && all; ++l) all = clear(x + s[0] * i, y + s[1] * j, z + s[2] * l);
+          }
+          if (k > big) k = 255;
+          r[o][g.block_id(x, y, z)] = static_cast<std::uint8_t>(k);
+        }
+  }
+  return r;
 }
 
 BrickGrid grid_of(std::array<std::int64_t, 3> dims, int brick) {
@@ -43,7 +53,7 @@ BrickGrid grid_of(std::array<std::int64_t, 3> dims, int brick) {
 }
 }  // namespace
 
-TEST_CASE("the clear distance of every block is its Chebyshev distance to the nearest unskippable block") {
+TEST_CASE("a block's clear reach per octant is the side of the largest all-skippable cube ahead of it") {
   std::mt19937 rng(7);
   for (const auto& [dims, density] : {std::pair{std::array<std::int64_t, 3>{96, 72, 40}, 0.02},
                                       {{64, 64, 64}, 0.002}, {{8, 200, 16}, 0.05}, {{40, 40, 40}, 0.0}}) {
@@ -52,7 +62,7 @@ TEST_CASE("the clear distance of every block is its Chebyshev distance to the ne
     std::bernoulli_distribution visible(density);
     for (auto& s : skippable) s = visible(rng) ? 0 : 1;
     CAPTURE(dims[0]); CAPTURE(density);
-    CHECK(clear_distance(g, skippable) == brute_force(g, skippable));
+    CHECK(clear_reach(g, skippable) == brute_force(g, skippable));
   }
 }
 
@@ -65,7 +75,7 @@ TEST_CASE("a ray leaps over empty space: the same pixel and cost in any budget s
   o.elevation_deg = 17;
   constexpr int kW = 40, kH = 40;
   const FrameSetup f(vol.meta, tf, RenderSettings{}, orbit_camera(vol.meta, o, 1.0), kW, kH);
-  REQUIRE(*std::max_element(f.distance_to_visible.begin(), f.distance_to_visible.end()) >= 8);
+  for (const auto& octant : f.clear) REQUIRE(*std::max_element(octant.begin(), octant.end()) >= 8);
 
   RenderSettings off;
   off.skip_empty = false;
