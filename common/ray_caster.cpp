@@ -547,9 +547,16 @@ struct SampleColor {
 
 // Blinn-Phong with a two-sided normal; no diffuse or specular where the
 // gradient vanishes. This is the reference, one sample at a time.
+//
+// A light at the eye of a perspective camera (the default) lies on every
+// ray, behind its samples: the light and half-way vectors are the view
+// vector itself, exactly, so they need no per-sample arithmetic (nor the
+// sample's position). The normal's dot products divide by its length once
+// instead of normalising it first.
 struct Shader {
   float ka, kd, ks;
   glm::vec3 lc, light, view;
+  bool headlight;
   const float* spec;
   std::int64_t spec_last;  // specular table size - 1
 
@@ -560,6 +567,7 @@ struct Shader {
         lc(f.settings.shading.light_color),
         light(f.light_position),
         view(v),
+        headlight(f.camera.projection == Projection::Perspective && f.light_position == f.camera.eye),
         spec(f.specular_table.data()),
         spec_last(static_cast<std::int64_t>(f.specular_table.size()) - 1) {}
 
@@ -567,15 +575,18 @@ struct Shader {
     const float g2 = glm::dot(grad, grad);
     float diffuse = 0.0f, specular = 0.0f;
     if (g2 > 1e-30f) {
-      const glm::vec3 n = grad / std::sqrt(g2);
-      glm::vec3 l = light - world_pos;
-      const float l2 = glm::dot(l, l);
-      l = l2 > 0.0f ? l / std::sqrt(l2) : view;
-      glm::vec3 h = l + view;
-      const float h2 = glm::dot(h, h);
-      h = h2 > 0.0f ? h / std::sqrt(h2) : l;
-      diffuse = std::abs(glm::dot(n, l));
-      const float nh = std::min(1.0f, std::abs(glm::dot(n, h))) * static_cast<float>(spec_last);
+      const float length = std::sqrt(g2);
+      glm::vec3 l = view, h = view;
+      if (!headlight) {
+        l = light - world_pos;
+        const float l2 = glm::dot(l, l);
+        l = l2 > 0.0f ? l / std::sqrt(l2) : view;
+        h = l + view;
+        const float h2 = glm::dot(h, h);
+        h = h2 > 0.0f ? h / std::sqrt(h2) : l;
+      }
+      diffuse = std::abs(glm::dot(grad, l)) / length;
+      const float nh = std::min(1.0f, std::abs(glm::dot(grad, h)) / length) * static_cast<float>(spec_last);
       // nh is in [0, spec_last]: the signed conversion truncates as the unsigned one would.
       const auto i = std::min(static_cast<std::int64_t>(nh), spec_last - 1);
       specular = lerp(spec[i], spec[i + 1], nh - static_cast<float>(i));
@@ -656,28 +667,30 @@ struct ShadeQueue {
     const __m128 Gx = _mm_load_ps(gx + i), Gy = _mm_load_ps(gy + i), Gz = _mm_load_ps(gz + i);
     const __m128 g2 = dot(Gx, Gy, Gz, Gx, Gy, Gz);
     const __m128 lit = _mm_cmpgt_ps(g2, _mm_set1_ps(1e-30f));  // the reference's `if`
-    const __m128 gl = _mm_sqrt_ps(g2);
-    const __m128 nx = _mm_div_ps(Gx, gl), ny = _mm_div_ps(Gy, gl), nz = _mm_div_ps(Gz, gl);
+    const __m128 length = _mm_sqrt_ps(g2);
     const __m128 vx = _mm_set1_ps(sh.view.x), vy = _mm_set1_ps(sh.view.y), vz = _mm_set1_ps(sh.view.z);
-    __m128 lx = _mm_sub_ps(_mm_set1_ps(sh.light.x), _mm_load_ps(wx + i));
-    __m128 ly = _mm_sub_ps(_mm_set1_ps(sh.light.y), _mm_load_ps(wy + i));
-    __m128 lz = _mm_sub_ps(_mm_set1_ps(sh.light.z), _mm_load_ps(wz + i));
-    const __m128 l2 = dot(lx, ly, lz, lx, ly, lz);
-    const __m128 l_ok = _mm_cmpgt_ps(l2, zero);
-    const __m128 ll = _mm_sqrt_ps(l2);
-    lx = select(l_ok, _mm_div_ps(lx, ll), vx);
-    ly = select(l_ok, _mm_div_ps(ly, ll), vy);
-    lz = select(l_ok, _mm_div_ps(lz, ll), vz);
-    __m128 hx = _mm_add_ps(lx, vx), hy = _mm_add_ps(ly, vy), hz = _mm_add_ps(lz, vz);
-    const __m128 h2 = dot(hx, hy, hz, hx, hy, hz);
-    const __m128 h_ok = _mm_cmpgt_ps(h2, zero);
-    const __m128 hl = _mm_sqrt_ps(h2);
-    hx = select(h_ok, _mm_div_ps(hx, hl), lx);
-    hy = select(h_ok, _mm_div_ps(hy, hl), ly);
-    hz = select(h_ok, _mm_div_ps(hz, hl), lz);
-    const __m128 diffuse = _mm_and_ps(lit, _mm_and_ps(abs_mask, dot(nx, ny, nz, lx, ly, lz)));
+    __m128 lx = vx, ly = vy, lz = vz, hx = vx, hy = vy, hz = vz;
+    if (!sh.headlight) {
+      lx = _mm_sub_ps(_mm_set1_ps(sh.light.x), _mm_load_ps(wx + i));
+      ly = _mm_sub_ps(_mm_set1_ps(sh.light.y), _mm_load_ps(wy + i));
+      lz = _mm_sub_ps(_mm_set1_ps(sh.light.z), _mm_load_ps(wz + i));
+      const __m128 l2 = dot(lx, ly, lz, lx, ly, lz);
+      const __m128 l_ok = _mm_cmpgt_ps(l2, zero);
+      const __m128 ll = _mm_sqrt_ps(l2);
+      lx = select(l_ok, _mm_div_ps(lx, ll), vx);
+      ly = select(l_ok, _mm_div_ps(ly, ll), vy);
+      lz = select(l_ok, _mm_div_ps(lz, ll), vz);
+      hx = _mm_add_ps(lx, vx), hy = _mm_add_ps(ly, vy), hz = _mm_add_ps(lz, vz);
+      const __m128 h2 = dot(hx, hy, hz, hx, hy, hz);
+      const __m128 h_ok = _mm_cmpgt_ps(h2, zero);
+      const __m128 hl = _mm_sqrt_ps(h2);
+      hx = select(h_ok, _mm_div_ps(hx, hl), lx);
+      hy = select(h_ok, _mm_div_ps(hy, hl), ly);
+      hz = select(h_ok, _mm_div_ps(hz, hl), lz);
+    }
+    const __m128 diffuse = _mm_and_ps(lit, _mm_div_ps(_mm_and_ps(abs_mask, dot(Gx, Gy, Gz, lx, ly, lz)), length));
     // std::min(1.0f, x) is x < 1 ? x : 1, which is what minps(x, 1) returns (NaN included).
-    __m128 nh = _mm_mul_ps(_mm_min_ps(_mm_and_ps(abs_mask, dot(nx, ny, nz, hx, hy, hz)), one),
+    __m128 nh = _mm_mul_ps(_mm_min_ps(_mm_div_ps(_mm_and_ps(abs_mask, dot(Gx, Gy, Gz, hx, hy, hz)), length), one),
                            _mm_set1_ps(static_cast<float>(sh.spec_last)));
     nh = _mm_and_ps(lit, nh);  // unlit lanes (possibly NaN) index entry 0; their result is dropped
     alignas(16) std::int32_t idx[4];
@@ -933,7 +946,7 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
       if (last && last_short) alpha = ClassificationTable::correct(alpha, step, last_ds);
       const double wt = trans * alpha;
       if constexpr (M == Mode::Shaded) {
-        float d[3], wp[3];
+        float d[3], wp[3] = {0.0f, 0.0f, 0.0f};  // the position only for a light off the eye
         if constexpr (Pre) {
           // Shaded where the step's colour comes from: the gradient blended
           // from its ends' (the front's kept, or in this brick), the light
@@ -947,10 +960,10 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
           }
           front_grad_ok = true;
           const double sa = walk.distance(i - 1), sb = walk.distance(i);
-          walk.locate_at(sa + static_cast<double>(at) * (sb - sa)).world(m.origin, m.spacing, wp);
+          if (!shade.headlight) walk.locate_at(sa + static_cast<double>(at) * (sb - sa)).world(m.origin, m.spacing, wp);
         } else {
           cell.gradient(q, sx, sxy, fx, fy, fz, d);
-          w.world(m.origin, m.spacing, wp);
+          if (!shade.headlight) w.world(m.origin, m.spacing, wp);
         }
         // -grad, as the reference shades it.
         const float grad[3] = {-(d[0] * grad_scale.x), -(d[1] * grad_scale.y), -(d[2] * grad_scale.z)};
