@@ -3,6 +3,8 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <optional>
+#include <string>
 
 #include "common/reference_render.h"
 #include "image_error.h"
@@ -61,4 +63,48 @@ TEST_CASE("the fast path converges to the reference") {
       CHECK(same.linear.max_abs < 3e-3);
     }
   }
+}
+
+// The shader takes the view vector for a light at a perspective camera's eye
+// (exact there) and the light's own direction everywhere else: both converge
+// to the reference, which always computes the light's direction.
+TEST_CASE("shading converges to the reference with the light off the eye and with an orthographic camera") {
+  Volume v = shepp_logan_volume(40);
+  const BrickedVolume vol = make_bricks(Volume(v), 8);
+  const TransferFunction tf = load_transfer_function("ct-skin-bone");
+  OrbitSpec o;
+  o.azimuth_deg = 30;
+  o.elevation_deg = 20;
+  OrbitSpec ortho = o;
+  ortho.projection = Projection::Orthographic;
+  const Camera persp_cam = orbit_camera(vol.meta, o, 1.0), ortho_cam = orbit_camera(vol.meta, ortho, 1.0);
+  struct Case {
+    const char* name;
+    Camera cam;
+    std::optional<glm::dvec3> light;
+  };
+  for (const Case& c : {Case{"light beside the volume", persp_cam, glm::dvec3(-30.0, 10.0, 60.0)},
+                        Case{"orthographic, light at the eye", ortho_cam, std::nullopt}}) {
+    auto setup = [&](double step) {
+      RenderSettings s = test::unshaded_exact();
+      s.shading.enabled = true;
+      s.shading.light_position = c.light;
+      s.step_mm = step;
+      return FrameSetup(vol.meta, tf, s, c.cam, 40, 40);
+    };
+    const Image ref = reference_render(setup(1.0 / 16), v, 2);
+    const auto coarse = cli::image_error(render_image(setup(0.25), vol.bricks, 2), ref);
+    const auto fine = cli::image_error(render_image(setup(1.0 / 16), vol.bricks, 2), ref);
+    const std::string name = c.name;
+    CAPTURE(name); CAPTURE(coarse.linear.rmse); CAPTURE(fine.linear.rmse);
+    // Measured: 0.0031 and 0.0039 at 1/4 voxel, 0.00054 and 0.00059 at 1/16.
+    CHECK(fine.linear.rmse < 0.25 * coarse.linear.rmse);
+    CHECK(fine.linear.rmse < 1e-3);
+  }
+  // A light put at the eye by hand is the default headlight, to the byte.
+  RenderSettings at_eye = test::unshaded_exact(), headlight = at_eye;
+  at_eye.shading.enabled = headlight.shading.enabled = true;
+  at_eye.shading.light_position = persp_cam.eye;
+  CHECK(test::same_bytes(render_image(FrameSetup(vol.meta, tf, at_eye, persp_cam, 40, 40), vol.bricks, 1).pixels,
+                         render_image(FrameSetup(vol.meta, tf, headlight, persp_cam, 40, 40), vol.bricks, 1).pixels));
 }
