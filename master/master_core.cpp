@@ -27,6 +27,30 @@ namespace {
 constexpr std::size_t kMaxSlaves = 1024;  // names the master keeps (a frame uses at most 255)
 }  // namespace
 
+// A frame whose pixels are all in, waiting for its slaves' FrameStats before
+// it goes to the client. The next frame needs only its weights, so it runs
+// meanwhile: the slaves do not idle for a round trip at every frame's end.
+struct MasterCore::Finished {
+  std::uint32_t frame = 0;
+  Camera camera;
+  double wall_s = 0;
+  double deadline = 0;  // then it goes without the statistics still missing
+  std::vector<SlaveId> slaves;
+  std::set<SlaveId> lost;
+  std::vector<PixelRange> ranges;
+  std::unique_ptr<FrameAssembly> assembly;
+  std::uint32_t issue = 0, reissued = 0;
+  std::uint64_t stale_pixels = 0;
+  std::map<SlaveId, SlaveFrameStats> stats;
+
+  bool takes_stats_of(SlaveId id) const {
+    return std::find(slaves.begin(), slaves.end(), id) != slaves.end() && !lost.count(id);
+  }
+  bool reported_all() const {
+    return std::all_of(slaves.begin(), slaves.end(), [&](SlaveId id) { return lost.count(id) || stats.count(id); });
+  }
+};
+
 struct MasterCore::Job {
   JobId id = 0;
   std::string client;
@@ -48,14 +72,12 @@ struct MasterCore::Job {
   std::unique_ptr<FrameSetup> setup;
   std::vector<PixelRange> ranges;
   std::unique_ptr<FrameAssembly> assembly;
-  std::vector<std::uint32_t> prev_weights;
+  std::shared_ptr<const CellMasks> cells;  // the last frame's, for the next to reuse
   double frame_started = 0;
   std::uint32_t bricks_dealt = 0;
   std::uint64_t bytes_dealt = 0;
-  // After the last pixel: waiting for each slave's FrameStats.
-  bool ending = false;
-  double end_deadline = 0;
-  std::map<SlaveId, SlaveFrameStats> stats;
+  bool ending = false;  // the last frame's pixels are in: no frame runs
+  std::unique_ptr<Finished> finished;
 };
 
 MasterCore::MasterCore(MasterOptions opts, VolumeLoader loader) : opts_(std::move(opts)), loader_(std::move(loader)) {}
@@ -245,14 +267,14 @@ void MasterCore::start_frame(double now) {
   orbit.projection = s.orthographic ? Projection::Orthographic : Projection::Perspective;
   j.camera = orbit_camera(j.volume->meta, orbit, static_cast<double>(s.width) / s.height);
   j.setup = std::make_unique<FrameSetup>(j.volume->meta, j.tf, j.settings, j.camera, static_cast<int>(s.width),
-                                         static_cast<int>(s.height));
+                                         static_cast<int>(s.height), j.cells);
+  j.cells = j.setup->cells;
   const std::uint32_t pixels = s.width * s.height;
   // View coherence: frame 1 splits evenly, later frames by the previous frame's cost.
-  j.ranges = j.frame == 1 || j.prev_weights.size() != pixels ? equal_ranges(pixels, j.slaves.size())
-                                                              : weighted_ranges(j.prev_weights, j.slaves.size());
+  const std::vector<std::uint32_t>* prev = j.finished ? &j.finished->assembly->weights() : nullptr;
+  j.ranges = j.frame == 1 || !prev || prev->size() != pixels ? equal_ranges(pixels, j.slaves.size())
+                                                             : weighted_ranges(*prev, j.slaves.size());
   j.assembly = std::make_unique<FrameAssembly>(s.width, s.height);
-  j.stats.clear();
-  j.ending = false;
   j.frame_started = now;
   if (j.frame == 1) {
     // Deal out the bricks no slave holds yet, as slabs matched to the bands.
@@ -306,16 +328,19 @@ std::uint32_t MasterCore::bricks_on_no_slave() const {
   return job_->volume->meta.grid.brick_count() - static_cast<std::uint32_t>(held.size());
 }
 
-std::size_t MasterCore::reports_expected() const { return job_->slaves.size() - job_->lost.size(); }
-
 void MasterCore::lose_slave(double now, SlaveInfo& s, const std::string& why) {
   s.alive = false;
   spdlog::warn("master: slave {} ({}) lost: {}", s.name, s.id, why);
-  if (job_) job_->set_up.erase(s.id);
-  if (!job_ || position_in_job(s.id) < 0 || job_->lost.count(s.id)) return;
+  if (!job_) return;
+  job_->set_up.erase(s.id);
+  if (Finished* f = job_->finished.get(); f && f->takes_stats_of(s.id)) {
+    f->lost.insert(s.id);
+    if (f->reported_all()) deliver_frame(now);
+    if (!job_) return;
+  }
+  if (job_->ending || position_in_job(s.id) < 0 || job_->lost.count(s.id)) return;
   job_->lost.insert(s.id);
-  if (!job_->ending) reissue(now);
-  else if (job_->stats.size() >= reports_expected()) deliver_frame(now);
+  reissue(now);
 }
 
 void MasterCore::reissue(double now) {
@@ -364,92 +389,108 @@ void MasterCore::on(double now, const std::string& peer, const ComputationResult
 void MasterCore::drop_stale(const ComputationResult& m, const SlaveInfo& s, const char* why) {
   std::uint64_t pixels = 0;
   for (const auto& r : m.ranges) pixels += r.count;
-  if (job_) job_->stale_pixels += pixels;
+  if (job_) {
+    Finished* f = job_->finished.get();
+    (f && m.job == job_->id && m.frame == f->frame ? f->stale_pixels : job_->stale_pixels) += pixels;
+  }
   spdlog::info("master: {} late pixels of job {} frame {} from slave {} dropped as stale: {}", pixels, m.job, m.frame,
                s.name, why);
 }
 
 void MasterCore::end_frame(double now) {
   Job& j = *job_;
-  j.ending = true;
-  j.end_deadline = now + opts_.frame_stats_timeout_s;
+  if (j.finished) send_finished(j);  // its statistics are late; frames go out in order
   for (const Peer& p : active_peers()) send(slave_by_id(p.id)->peer, FrameEnd{j.id, j.frame});
-  j.frame_started = now - j.frame_started;  // now the frame's wall time
+  auto f = std::make_unique<Finished>();
+  f->frame = j.frame;
+  f->camera = j.camera;
+  f->wall_s = now - j.frame_started;
+  f->deadline = now + opts_.frame_stats_timeout_s;
+  f->slaves = j.slaves;
+  f->lost = j.lost;
+  f->ranges = j.ranges;
+  f->assembly = std::move(j.assembly);
+  f->issue = j.issue;
+  f->reissued = j.reissued;
+  f->stale_pixels = j.stale_pixels;
+  j.finished = std::move(f);
+  if (j.frame < j.spec.azimuths_deg.size()) start_frame(now);
+  else j.ending = true;
 }
 
 void MasterCore::on(double now, const std::string& peer, const FrameStats& m) {
   SlaveInfo* s = slave_by_peer(peer);
-  if (!job_ || !s || m.job != job_->id || m.frame != job_->frame || !job_->ending || position_in_job(s->id) < 0) return;
-  if (job_->lost.count(s->id)) return;
+  Finished* f = job_ ? job_->finished.get() : nullptr;
+  if (!f || !s || m.job != job_->id || m.frame != f->frame || !f->takes_stats_of(s->id)) return;
   // They go into the statistics' JSON, where only finite numbers can go.
   if (!std::isfinite(m.stats.busy_s) || !std::isfinite(m.stats.idle_s) || m.stats.busy_s < 0 || m.stats.idle_s < 0) {
     rejects_.reject(now, fmt::format("job {} frame {}: statistics from slave {} with busy {} s, idle {} s", m.job,
                                      m.frame, s->name, m.stats.busy_s, m.stats.idle_s));
     return;
   }
-  job_->stats[s->id] = m.stats;
+  f->stats[s->id] = m.stats;
   auto& held = holdings_[job_->volume->meta.content_hash][s->id];
   held.clear();
   for (auto b : m.bricks_held)
     if (b < job_->volume->meta.grid.brick_count()) held.insert(b);
-  if (job_->stats.size() >= reports_expected()) deliver_frame(now);
+  if (f->reported_all()) deliver_frame(now);
 }
 
-
 void MasterCore::deliver_frame(double now) {
-  Job& j = *job_;
-  const FrameAssembly& a = *j.assembly;
-  nlohmann::json stats{{"frame", j.frame},
-                       {"azimuth_deg", j.spec.azimuths_deg[j.frame - 1]},
-                       {"camera", vrc::to_json(j.camera)},
-                       {"wall_s", j.frame_started},
-                       {"bricks_dealt", j.frame == 1 ? j.bricks_dealt : 0},
-                       {"bytes_dealt", j.frame == 1 ? j.bytes_dealt : 0},
+  send_finished(*job_);
+  if (!job_->ending) return;
+  spdlog::info("master: job {} done", job_->id);
+  send(job_->client, JobDone{job_->id, job_->delivered});
+  job_.reset();
+  start_next_job(now);
+}
+
+void MasterCore::send_finished(Job& j) {
+  const Finished& f = *j.finished;
+  const FrameAssembly& a = *f.assembly;
+  nlohmann::json stats{{"frame", f.frame},
+                       {"azimuth_deg", j.spec.azimuths_deg[f.frame - 1]},
+                       {"camera", vrc::to_json(f.camera)},
+                       {"wall_s", f.wall_s},
+                       {"bricks_dealt", f.frame == 1 ? j.bricks_dealt : 0},
+                       {"bytes_dealt", f.frame == 1 ? j.bytes_dealt : 0},
                        {"volume_bytes", j.volume->meta.voxel_bytes()},
                        {"bricks", j.volume->meta.grid.brick_count()},
                        {"bricks_transparent", j.setup->transparent_bricks()},
                        {"bricks_on_no_slave", bricks_on_no_slave()},
-                       {"pixels_reissued", j.reissued},
-                       {"reissues", j.issue},
-                       {"stale_pixels_dropped", j.stale_pixels},
+                       {"pixels_reissued", f.reissued},
+                       {"reissues", f.issue},
+                       {"stale_pixels_dropped", f.stale_pixels},
                        {"slaves", nlohmann::json::array()}};
-  for (std::size_t i = 0; i < j.slaves.size(); ++i) {
-    SlaveInfo* s = slave_by_id(j.slaves[i]);
-    const auto reported = j.stats.find(s->id);
-    s->last_frame = {j.id, j.frame, j.lost.count(s->id) > 0, j.ranges[i].count,
+  for (std::size_t i = 0; i < f.slaves.size(); ++i) {
+    SlaveInfo* s = slave_by_id(f.slaves[i]);
+    const auto reported = f.stats.find(s->id);
+    s->last_frame = {j.id, f.frame, f.lost.count(s->id) > 0, f.ranges[i].count,
                      a.computed_by(static_cast<std::uint8_t>(i)), std::nullopt};
-    if (reported != j.stats.end()) s->last_frame.stats = reported->second;
+    if (reported != f.stats.end()) s->last_frame.stats = reported->second;
     nlohmann::json js{{"id", s->id},
                       {"name", s->name},
                       {"position", i},
                       {"assigned", s->last_frame.assigned},
-                      {"assigned_first", j.ranges[i].first},
+                      {"assigned_first", f.ranges[i].first},
                       {"computed", s->last_frame.computed},
                       {"lost", s->last_frame.lost}};
-    if (reported != j.stats.end()) js.update(to_json(reported->second));
+    if (reported != f.stats.end()) js.update(to_json(reported->second));
     else js["stats_missing"] = true;
     stats["slaves"].push_back(std::move(js));
   }
-  FrameDelivery d{j.id, j.frame, j.spec.width, j.spec.height, {}, {}, {}, stats.dump()};
+  FrameDelivery d{j.id, f.frame, j.spec.width, j.spec.height, {}, {}, {}, stats.dump()};
   d.colors.resize(a.colors().size() * sizeof(PixelColor));
   std::memcpy(d.colors.data(), a.colors().data(), d.colors.size());
   d.weights.resize(a.weights().size() * sizeof(std::uint32_t));
   std::memcpy(d.weights.data(), a.weights().data(), d.weights.size());
   d.owners.resize(a.owners().size());
   for (std::size_t i = 0; i < d.owners.size(); ++i) d.owners[i] = static_cast<char>(a.owners()[i] - 1);
-  spdlog::info("master: job {} frame {}/{} delivered ({:.3f} s)", j.id, j.frame, j.spec.azimuths_deg.size(),
-               j.frame_started);
+  spdlog::info("master: job {} frame {}/{} delivered ({:.3f} s)", j.id, f.frame, j.spec.azimuths_deg.size(),
+               f.wall_s);
   send(j.client, std::move(d));
-  j.delivered = j.frame;
-  j.prev_weights = a.weights();
-  if (j.frame < j.spec.azimuths_deg.size()) {
-    start_frame(now);
-    return;
-  }
-  spdlog::info("master: job {} done", j.id);
-  send(j.client, JobDone{j.id, j.frame});
-  job_.reset();
-  start_next_job(now);
+  j.delivered = f.frame;
+  j.finished.reset();
 }
 
 void MasterCore::on(double now, const std::string& peer, const VoxelRequest& m) {
@@ -482,6 +523,7 @@ void MasterCore::on(double now, const std::string& peer, const ErrorMsg& m) {
 void MasterCore::fail_job(const std::string& reason) {
   if (!job_) return;
   Job& j = *job_;
+  if (j.finished) send_finished(j);  // its pixels are all in: the client gets it
   spdlog::error("master: job {} failed after {} of {} frames: {}", j.id, j.delivered, j.spec.azimuths_deg.size(),
                 reason);
   send(j.client, JobFailed{j.id, reason, j.delivered});
@@ -584,7 +626,7 @@ void MasterCore::tick(double now) {
     if (s.alive && now >= s.last_seen + hb * opts_.liveness)
       lose_slave(now, s, fmt::format("nothing heard for {:.1f} s", now - s.last_seen));
   drop_silent_clients(now);
-  if (job_ && job_->ending && now >= job_->end_deadline) deliver_frame(now);  // stats are late: deliver without them
+  if (job_ && job_->finished && now >= job_->finished->deadline) deliver_frame(now);  // stats are late: deliver without them
   if (!job_) start_next_job(now);
 }
 
@@ -592,7 +634,7 @@ double MasterCore::next_wakeup() const {
   double t = last_heartbeat_ + opts_.heartbeat_ms / 1000.0;
   for (const auto& [id, s] : slaves_)
     if (s.alive) t = std::min(t, s.last_seen + opts_.heartbeat_ms / 1000.0 * opts_.liveness);
-  if (job_ && job_->ending) t = std::min(t, job_->end_deadline);
+  if (job_ && job_->finished) t = std::min(t, job_->finished->deadline);
   if (!job_ && !queue_.empty()) t = std::min(t, queue_.front()->submitted_at + opts_.wait_for_slaves_s);
   if (job_) t = std::min(t, job_->client_seen + client_timeout());
   for (const auto& j : queue_) t = std::min(t, j->client_seen + client_timeout());

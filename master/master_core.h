@@ -78,6 +78,7 @@ class MasterCore {
 
  private:
   struct Job;
+  struct Finished;
   void on(double now, const std::string& peer, const proto::Hello& m);
   void on(double now, const std::string& peer, const proto::SubmitJob& m);
   void on(double now, const std::string& peer, const proto::ComputationResult& m);
@@ -100,7 +101,9 @@ class MasterCore {
   void start_next_job(double now);
   void start_frame(double now);
   void end_frame(double now);
+  // Sends the finished frame; ends the job if it was the last.
   void deliver_frame(double now);
+  void send_finished(Job& j);
   void fail_job(const std::string& reason);
   void lose_slave(double now, SlaveInfo& s, const std::string& why);
   void set_up_slaves();
@@ -110,7 +113,6 @@ class MasterCore {
   void drop_silent_clients(double now);
   double client_timeout() const;
   std::vector<proto::Peer> active_peers() const;
-  std::size_t reports_expected() const;
   std::uint32_t bricks_on_no_slave() const;
 
   MasterOptions opts_;
