@@ -44,6 +44,7 @@ find_package(cppzmq REQUIRED)
 # Debian's OpenImageIO CMake package names files of optional packages
 # (opencv, the command-line tools); its pkg-config file does not.
 find_package(PkgConfig REQUIRED)
+find_package(PNG REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_package(doctest REQUIRED)
 

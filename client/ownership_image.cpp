@@ -1,6 +1,6 @@
 #include "ownership_image.h"
 
-#include "common/image_write.h"
+#include "common/png_write.h"
 
 namespace vrc::cli {
 
@@ -20,19 +20,12 @@ std::array<std::uint8_t, 3> owner_color(std::uint8_t position) {
   return kPalette[position % kPalette.size()];
 }
 
-std::vector<std::uint8_t> ownership_rgb(const std::vector<std::uint8_t>& owners) {
-  std::vector<std::uint8_t> rgb(owners.size() * 3);
-  for (std::size_t i = 0; i < owners.size(); ++i) {
-    const auto c = owner_color(owners[i]);
-    rgb[3 * i] = c[0];
-    rgb[3 * i + 1] = c[1];
-    rgb[3 * i + 2] = c[2];
-  }
-  return rgb;
-}
-
 void write_ownership_image(const std::string& path, int width, int height, const std::vector<std::uint8_t>& owners) {
-  write_rgb8(path, width, height, ownership_rgb(owners));
+  // A palette PNG indexed by the owner bytes themselves: no pass to expand
+  // them, and a third of the bytes to compress.
+  std::vector<std::array<std::uint8_t, 3>> palette(256);
+  for (int i = 0; i < 256; ++i) palette[static_cast<std::size_t>(i)] = owner_color(static_cast<std::uint8_t>(i));
+  write_png_palette(path, width, height, owners.data(), palette);
 }
 
 }  // namespace vrc::cli

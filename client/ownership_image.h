@@ -13,10 +13,7 @@ namespace vrc::cli {
 // distinct colours, then they repeat; 255 (no owner) is black.
 std::array<std::uint8_t, 3> owner_color(std::uint8_t position);
 
-// 8-bit RGB pixels for a row-major owner map.
-std::vector<std::uint8_t> ownership_rgb(const std::vector<std::uint8_t>& owners);
-
-// Writes the map as a PNG. Throws std::runtime_error.
+// Writes a row-major owner map as a PNG of those colours. Throws std::runtime_error.
 void write_ownership_image(const std::string& path, int width, int height, const std::vector<std::uint8_t>& owners);
 
 }  // namespace vrc::cli

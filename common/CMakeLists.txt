@@ -44,8 +44,17 @@ target_include_directories(vrc_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(vrc_common PUBLIC glm::glm nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads
                       PRIVATE ZLIB::ZLIB tomlplusplus::tomlplusplus)
 
-# Image files. OpenImageIO's headers are slow to compile and its library pulls
-# in dozens of others at start-up, so it stays in this one file, linked only by
-# the programs that write images (not the daemons).
-add_library(vrc_image STATIC image_write.cpp)
-target_link_libraries(vrc_image PUBLIC vrc_common PRIVATE PkgConfig::OIIO)
+# Image files. PNG goes through libpng. OpenImageIO (for EXR) maps and
+# relocates some 260 libraries at start-up (0.4 s, 130 MB), so it lives in a
+# module that vrc opens only when it writes an EXR, found beside the build's
+# programs or in the install layout's lib/vrc (exr_write.cpp).
+add_library(vrc_exr MODULE exr_module.cpp)
+target_link_libraries(vrc_exr PRIVATE PkgConfig::OIIO)
+set_target_properties(vrc_exr PROPERTIES CXX_VISIBILITY_PRESET hidden)
+add_library(vrc_image STATIC image_write.cpp png_write.cpp exr_write.cpp)
+target_link_libraries(vrc_image PUBLIC vrc_common PRIVATE PNG::PNG ${CMAKE_DL_LIBS})
+add_dependencies(vrc_image vrc_exr)
+# Reading images back, for tests.
+add_library(vrc_image_read STATIC image_read.cpp)
+target_include_directories(vrc_image_read PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(vrc_image_read PRIVATE PkgConfig::OIIO)

@@ -1,4 +1,4 @@
-// Image files through OpenImageIO (kept to image_write.cpp: its headers are slow).
+// Image files: PNG through libpng, EXR through the OpenImageIO module (exr_write.h).
 #pragma once
 
 #include <cstdint>
@@ -18,7 +18,5 @@ void write_color_image(const std::string& path, const Image& img);
 void write_weight_image(const std::string& path, int width, int height, const std::vector<std::uint32_t>& cost);
 // 8-bit RGB pixels as given.
 void write_rgb8(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb);
-// Reads an 8-bit RGB image (tests and tools).
-std::vector<std::uint8_t> read_rgb8(const std::string& path, int* width, int* height);
 
 }  // namespace vrc

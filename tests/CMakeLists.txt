@@ -1,6 +1,6 @@
 # One doctest binary per area; ctest runs each as one test.
 add_library(vrc_test_main STATIC test_main.cpp)
-target_link_libraries(vrc_test_main PUBLIC doctest::doctest vrc_image)
+target_link_libraries(vrc_test_main PUBLIC doctest::doctest vrc_image vrc_image_read)
 
 function(vrc_test name)
   add_executable(${name} ${ARGN})

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "common/bricks.h"
+#include "common/image_read.h"
 #include "common/image_write.h"
 #include "common/synthetic_volumes.h"
 #include "common/volume_io.h"
@@ -72,7 +73,8 @@ TEST_CASE("images: PNG rounds to 8 bits, EXR keeps floats, weights darken with c
   const auto rgb = read_rgb8(png, &w, &h);
   CHECK(w == 2);
   CHECK(rgb == std::vector<std::uint8_t>{0, 128, 255, 255, 0, 64});
-  CHECK(std::filesystem::file_size(exr) > 0);
+  // Read back by OpenImageIO's own conversion to 8 bits: the module wrote the floats.
+  CHECK(read_rgb8(exr, &w, &h) == rgb);
   write_weight_image(png, 2, 1, {10, 40});
   const auto grey = read_rgb8(png, &w, &h);
   CHECK(grey[0] > grey[3]);  // costlier is darker

@@ -1,0 +1,13 @@
+// EXR files (float RGBA) through the OpenImageIO module, opened on first use.
+#pragma once
+
+#include <string>
+
+#include "render_image.h"
+
+namespace vrc {
+
+// Throws std::runtime_error, also when the module cannot be found or opened.
+void write_exr(const std::string& path, const Image& img);
+
+}  // namespace vrc
