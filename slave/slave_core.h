@@ -24,7 +24,12 @@ struct SlaveOptions {
   std::string name = "slave";
   std::string endpoint;              // where neighbours reach this slave
   std::uint32_t processes = 40;      // Number_Of_Processes (the master's job setup may override)
-  std::uint32_t budget = 256;        // cost units a process runs per turn
+  // Cost units a process runs per turn. A turn that ends early saves and
+  // restores the ray's state; at 256 the slaves of a 2-slave 512x512 CT
+  // orbit spent about a sixth more CPU than one process rendering the same
+  // frames. A turn of 16384 units is still well under a millisecond, so
+  // messages are still taken between rounds within the loop's 2 ms slice.
+  std::uint32_t budget = 16384;
   double heartbeat_s = 1.0;
   double request_timeout_s = 3.0;    // then ask the master, which always has the data
   std::uint64_t max_image_pixels = Limits{}.max_image_pixels;  // a job's frames hold a result per pixel
