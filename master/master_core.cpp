@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <cstring>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -480,12 +479,15 @@ void MasterCore::send_finished(Job& j) {
     stats["slaves"].push_back(std::move(js));
   }
   FrameDelivery d{j.id, f.frame, j.spec.width, j.spec.height, {}, {}, {}, stats.dump()};
-  d.colors.resize(a.colors().size() * sizeof(PixelColor));
-  std::memcpy(d.colors.data(), a.colors().data(), d.colors.size());
-  d.weights.resize(a.weights().size() * sizeof(std::uint32_t));
-  std::memcpy(d.weights.data(), a.weights().data(), d.weights.size());
-  d.owners.resize(a.owners().size());
-  for (std::size_t i = 0; i < d.owners.size(); ++i) d.owners[i] = static_cast<char>(a.owners()[i] - 1);
+  // Copied as they are (no zero-filling resize first).
+  const auto bytes = [](const auto& v) {
+    const auto* p = reinterpret_cast<const char*>(v.data());
+    return std::vector<char>(p, p + v.size() * sizeof(v[0]));
+  };
+  d.colors = bytes(a.colors());
+  d.weights = bytes(a.weights());
+  d.owners.reserve(a.owners().size());
+  for (std::uint8_t o : a.owners()) d.owners.push_back(static_cast<char>(o - 1));
   spdlog::info("master: job {} frame {}/{} delivered ({:.3f} s)", j.id, f.frame, j.spec.azimuths_deg.size(),
                f.wall_s);
   send(j.client, std::move(d));

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
 
 namespace vrc::proto {
 
@@ -67,14 +68,47 @@ struct ShapeCheck : msgpack::null_visitor {
 
 const char* message_name(const Message& m) { return name_of(m.index()); }
 
-std::string encode(const Message& m) {
-  msgpack::sbuffer buf;
-  msgpack::packer<msgpack::sbuffer> pk(buf);
+namespace {
+
+template <class Stream>
+void pack_message(Stream& out, const Message& m) {
+  msgpack::packer<Stream> pk(out);
   pk.pack_array(3);
   pk.pack(kProtocolVersion);
   pk.pack(static_cast<std::uint32_t>(m.index()));
   std::visit([&](const auto& body) { pk.pack(body); }, m);
-  return std::string(buf.data(), buf.size());
+}
+
+struct CountingStream {
+  std::size_t size = 0;
+  void write(const char*, std::size_t n) { size += n; }
+};
+
+struct FixedStream {
+  char* at;
+  void write(const char* p, std::size_t n) {
+    std::memcpy(at, p, n);
+    at += n;
+  }
+};
+
+}  // namespace
+
+std::size_t encoded_size(const Message& m) {
+  CountingStream c;
+  pack_message(c, m);
+  return c.size;
+}
+
+void encode_into(const Message& m, char* out) {
+  FixedStream f{out};
+  pack_message(f, m);
+}
+
+std::string encode(const Message& m) {
+  std::string bytes(encoded_size(m), '\0');
+  encode_into(m, bytes.data());
+  return bytes;
 }
 
 Decoded decode(std::string_view bytes, std::size_t max_bytes) {
@@ -87,7 +121,10 @@ Decoded decode(std::string_view bytes, std::size_t max_bytes) {
     if (offset != bytes.size()) return {std::nullopt, "trailing bytes after the message"};
     const msgpack::unpack_limit limit(kMaxElements, kMaxElements, max_bytes, max_bytes, max_bytes, kMaxDepth);
     offset = 0;
-    msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size(), offset, nullptr, nullptr, limit);
+    // Strings and binaries are read from `bytes` itself, which outlives the
+    // conversion below: a brick or a frame is copied once, into the message.
+    const auto in_place = [](msgpack::type::object_type, std::size_t, void*) { return true; };
+    msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size(), offset, in_place, nullptr, limit);
     if (offset != bytes.size()) return {std::nullopt, "trailing bytes after the message"};
     const msgpack::object& o = oh.get();
     if (o.type != msgpack::type::ARRAY || o.via.array.size != 3) return {std::nullopt, "not a vrc envelope"};

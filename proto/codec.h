@@ -15,6 +15,10 @@ namespace vrc::proto {
 inline constexpr std::size_t kDefaultMaxMessageBytes = Limits{}.max_message_bytes;
 
 std::string encode(const Message& m);
+// The same bytes, written straight into a buffer of encoded_size(m) bytes:
+// a frame of megabytes is packed once, with no growing buffer and no copy.
+std::size_t encoded_size(const Message& m);
+void encode_into(const Message& m, char* out);
 
 struct Decoded {
   std::optional<Message> message;

@@ -32,15 +32,23 @@ auto retry_on_eintr(F&& f) {
 }
 }  // namespace
 
+namespace {
+zmq::message_t encoded(const Message& m) {
+  zmq::message_t msg(encoded_size(m));
+  encode_into(m, static_cast<char*>(msg.data()));
+  return msg;
+}
+}  // namespace
+
 void send_message(zmq::socket_t& s, const Message& m) {
-  const std::string bytes = encode(m);
-  retry_on_eintr([&] { return s.send(zmq::buffer(bytes), zmq::send_flags::dontwait); });
+  zmq::message_t bytes = encoded(m);
+  retry_on_eintr([&] { return s.send(bytes, zmq::send_flags::dontwait); });
 }
 
 void send_routed(zmq::socket_t& router, const std::string& peer, const Message& m) {
-  const std::string bytes = encode(m);
+  zmq::message_t bytes = encoded(m);
   retry_on_eintr([&] { return router.send(zmq::buffer(peer), zmq::send_flags::sndmore | zmq::send_flags::dontwait); });
-  retry_on_eintr([&] { return router.send(zmq::buffer(bytes), zmq::send_flags::dontwait); });
+  retry_on_eintr([&] { return router.send(bytes, zmq::send_flags::dontwait); });
 }
 
 std::uint64_t undecodable_messages() { return g_rejects.total(); }

@@ -69,6 +69,29 @@ bool between_slaves(const Message& m) {
 bool expected_on(Link link, const Message& m) {
   return std::holds_alternative<VoxelData>(m) || between_slaves(m) == (link == Link::Neighbour);
 }
+
+// Rays finish nearly in the order their pixels were taken, which a sort
+// gains nothing from: where the pixels lie close together (a frame's own
+// range, the help taken) they are placed by pixel in one pass instead.
+template <class Done>
+void put_in_pixel_order(std::vector<Done>& results) {
+  const auto [lo, hi] = std::minmax_element(results.begin(), results.end(),
+                                            [](const auto& a, const auto& b) { return a.pixel < b.pixel; });
+  const std::size_t span = std::size_t{hi->pixel} - lo->pixel + 1;
+  if (span > 4 * results.size()) {
+    std::sort(results.begin(), results.end(), [](const auto& a, const auto& b) { return a.pixel < b.pixel; });
+    return;
+  }
+  constexpr std::uint32_t kNone = ~0u;
+  const std::uint32_t first = lo->pixel;
+  std::vector<std::uint32_t> at(span, kNone);
+  for (std::size_t i = 0; i < results.size(); ++i) at[results[i].pixel - first] = static_cast<std::uint32_t>(i);
+  std::vector<Done> sorted;
+  sorted.reserve(results.size());
+  for (std::uint32_t i : at)
+    if (i != kNone) sorted.push_back(results[i]);
+  results.swap(sorted);
+}
 }  // namespace
 
 SlaveCore::SlaveCore(SlaveOptions opts) : opts_(std::move(opts)), rejects_("slave " + opts_.name) {}
@@ -446,7 +469,7 @@ bool SlaveCore::runnable() const {
 void SlaveCore::flush_results() {
   Frame& f = *frame_;
   if (f.results.empty()) return;
-  std::sort(f.results.begin(), f.results.end(), [](const auto& a, const auto& b) { return a.pixel < b.pixel; });
+  put_in_pixel_order(f.results);
   ComputationResult r{job_->id, f.number, id(), {}, {}, {}};
   r.colors.resize(f.results.size() * sizeof(PixelColor));
   r.weights.resize(f.results.size() * sizeof(std::uint32_t));
