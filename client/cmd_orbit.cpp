@@ -157,6 +157,7 @@ void OrbitCommand::run() const {
       cs.processes = processes;
       cs.minimum_cooperate_limit = limit;
       cs.brick_size = opt.brick_size;
+      cs.preload = spec.volume;
       cs.log_dir = dir / "logs";
       cs.log_level = daemon_log_level;
       cs.master_bin = find_daemon("vrc-master", "VRC_MASTER_BIN", "master");

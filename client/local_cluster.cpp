@@ -263,8 +263,9 @@ LocalCluster::Start LocalCluster::start_once(const std::function<bool()>& cancel
   const std::string cfg = config_path_.string();
 
   Child master{"master", spec_.log_dir / "master.log", ports[0]};
-  master.pid =
-      spawn(spec_.master_bin, {"--config", cfg, "--data-root", "/", "--log-level", spec_.log_level}, master.log);
+  std::vector<std::string> master_args{"--config", cfg, "--data-root", "/", "--log-level", spec_.log_level};
+  if (!spec_.preload.empty()) master_args.insert(master_args.end(), {"--preload", spec_.preload});
+  master.pid = spawn(spec_.master_bin, master_args, master.log);
   children_.push_back(master);
   for (int k = 1; k <= spec_.slaves; ++k) {
     const std::string name = "slave-" + std::to_string(k);

@@ -23,6 +23,7 @@ struct LocalClusterSpec {
   std::string log_level = "info";  // the daemons' --log-level
   std::filesystem::path log_dir;  // master.log, slave-K.log
   std::string master_bin, slave_bin;
+  std::string preload;  // a volume for the master to load while the slaves start
 };
 
 // A daemon's binary: $env_var if set, else next to the running vrc, else in

@@ -11,10 +11,13 @@ int main(int argc, char** argv) {
   CLI::App app{"vrc-master: splits frames among the slaves and assembles them for clients"};
   vrc::proto::DaemonFlags flags;
   flags.add_to(app);
-  std::string endpoint, bind, data_root;
+  std::string endpoint, bind, data_root, preload;
   app.add_option("--endpoint", endpoint, "Where slaves and clients reach the master (overrides the config)");
   app.add_option("--bind", bind, "Address to bind (default: derived from the endpoint)");
   app.add_option("--data-root", data_root, "Datasets are loaded only from below this folder (overrides the config)");
+  app.add_option("--preload", preload,
+                 "Load this dataset, at the config's brick size, while the slaves start (vrc orbit --local passes its "
+                 "volume), so the job for it starts without that wait");
   app.footer(
       "Slaves: the ones the config lists, in its order, then any other that says hello, each from the next frame on.\n"
       "Every master.heartbeat_ms the master heartbeats its slaves and clients; a slave silent for master.liveness\n"
@@ -60,6 +63,12 @@ int main(int argc, char** argv) {
   }
   spdlog::info("master: listening on {} (data root {}), expecting {} slaves", bind, cfg.data_root, cfg.slaves.size());
   spdlog::info("master: {}", security->describe());
+  // Connections are accepted meanwhile (ZeroMQ's own thread); messages wait.
+  if (!preload.empty()) try {
+      store.load(preload, static_cast<int>(cfg.brick_size));
+    } catch (const std::exception& e) {
+      spdlog::warn("master: --preload {}: {} (a job for it will be rejected with this)", preload, e.what());
+    }
 
   while (!vrc::proto::stop_requested()) {
     for (auto& o : core.take_outbox()) vrc::proto::send_routed(router, o.peer, o.msg);
