@@ -54,10 +54,15 @@ vrc_cli_test(cli_bench_accuracy_help "the Pareto front is taken on CPU time" ben
 vrc_cli_test(cli_help_lists_keygen "keygen +Make a CURVE key pair" --help)
 vrc_cli_test(cli_keygen_help "NAME: writes NAME.key and NAME.pub" keygen --help)
 vrc_cli_test(cli_keygen_unwritable "vrc: error: cannot create /nonexistent/k.key" keygen --out /nonexistent/k)
+# EXR goes through the OpenImageIO module: without it, one line saying where it was looked for.
+vrc_cli_test(cli_exr_module_missing "EXR output needs vrc's OpenImageIO module libvrc_exr.so, not found \\(looked at /nonexistent/libvrc_exr.so\\)"
+             render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --size 8x8 --out missing_module.exr)
+set_tests_properties(cli_exr_module_missing PROPERTIES ENVIRONMENT "VRC_EXR_MODULE=/nonexistent/libvrc_exr.so")
 vrc_cli_test(cli_orbit_key_needs_master_key "--key requires --master-key" orbit x.nrrd --frames 1 --out o --master tcp://127.0.0.1:1 --key k.key)
 # Real daemons on loopback ports, driven through the real `vrc` binary.
 function(vrc_integration_test name timeout_s)
-  vrc_test(${name} ${ARGN})
+  # The ownership images' colours: integration_orbit.h reads them back.
+  vrc_test(${name} ${ARGN} ${PROJECT_SOURCE_DIR}/client/ownership_image.cpp)
   target_compile_definitions(${name} PRIVATE VRC_BIN="$<TARGET_FILE:vrc>"
                              VRC_MASTER_BIN="$<TARGET_FILE:vrc-master>" VRC_SLAVE_BIN="$<TARGET_FILE:vrc-slave>")
   add_dependencies(${name} vrc vrc-master vrc-slave)

@@ -5,11 +5,14 @@
 
 #include <doctest/doctest.h>
 
+#include <array>
 #include <map>
 #include <utility>
 
 #include <nlohmann/json.hpp>
 
+#include "client/ownership_image.h"
+#include "common/image_read.h"
 #include "common/synthetic_volumes.h"
 #include "integration_files.h"
 #include "integration_process.h"
@@ -93,8 +96,16 @@ inline void check_orbit_output(const std::filesystem::path& out, const std::vect
     CHECK(assigned == kWidth * kHeight);
     const std::string frame = (out / fmt::format("frame_{:04d}.png", f + 1)).string();
     CHECK_MESSAGE(file_bytes(frame) == reference_png(azimuths[f], settings), frame);
-    CHECK(std::filesystem::file_size(out / fmt::format("ownership_{:04d}.png", f + 1)) > 0);
-    CHECK(std::filesystem::file_size(out / fmt::format("weights_{:04d}.png", f + 1)) > 0);
+    // Read back by OpenImageIO: each slave's colour covers as many pixels as it computed.
+    int w = 0, h = 0;
+    const auto owners = read_rgb8((out / fmt::format("ownership_{:04d}.png", f + 1)).string(), &w, &h);
+    REQUIRE((w == kWidth && h == kHeight));
+    std::map<std::array<std::uint8_t, 3>, long> per_colour;
+    for (std::size_t i = 0; i < owners.size(); i += 3) ++per_colour[{owners[i], owners[i + 1], owners[i + 2]}];
+    for (const auto& s : fr["slaves"])
+      CHECK(per_colour[cli::owner_color(s.at("position").get<std::uint8_t>())] == s.at("computed").get<long>());
+    read_rgb8((out / fmt::format("weights_{:04d}.png", f + 1)).string(), &w, &h);
+    CHECK((w == kWidth && h == kHeight));
   }
 }
 
