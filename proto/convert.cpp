@@ -1,7 +1,6 @@
 #include "convert.h"
 
 #include <cmath>
-#include <cstring>
 
 namespace vrc::proto {
 
@@ -156,8 +155,8 @@ VoxelData to_voxel_data(const Brick& b, std::uint64_t dataset) {
   d.brick = b.id;
   d.origin = {b.origin[0], b.origin[1], b.origin[2]};
   d.size = {b.size[0], b.size[1], b.size[2]};
-  d.data.resize(b.data.size());
-  std::memcpy(d.data.data(), b.data.data(), b.data.size());
+  const auto* bytes = reinterpret_cast<const char*>(b.data.data());
+  d.data.assign(bytes, bytes + b.data.size());  // no zero-filling resize first: a frame 1 deals megabytes
   return d;
 }
 
@@ -177,8 +176,8 @@ std::shared_ptr<const Brick> from_voxel_data(const VoxelData& d, const VolumeMet
   }
   require(d.data.size() == static_cast<std::size_t>(b->size[0] * b->size[1] * b->size[2]) * scalar_size(meta.type),
           "brick byte count does not match its size");
-  b->data.resize(d.data.size());
-  std::memcpy(b->data.data(), d.data.data(), d.data.size());
+  const auto* bytes = reinterpret_cast<const std::byte*>(d.data.data());
+  b->data.assign(bytes, bytes + d.data.size());
   return b;
 }
 

@@ -58,6 +58,7 @@ struct SlaveCore::Frame {
 namespace {
 int side_index(int side) { return side < 0 ? 0 : 1; }
 constexpr double kMaxHelloBackoff = 30.0;
+constexpr std::size_t kResultBatch = 16384;  // pixels: a 512x512 frame in 16 messages
 
 // What each link carries: neighbours send only these (and bricks), the master
 // anything but these. Bricks come from both: the master deals them and ends
@@ -90,7 +91,7 @@ void put_in_pixel_order(std::vector<Done>& results) {
   sorted.reserve(results.size());
   for (std::uint32_t i : at)
     if (i != kNone) sorted.push_back(results[i]);
-  results.swap(sorted);
+  std::copy(sorted.begin(), sorted.end(), results.begin());  // keeps the frame's reserved capacity
 }
 }  // namespace
 
@@ -454,6 +455,9 @@ std::uint64_t SlaveCore::run_round(double now) {
       }};
   procs_.fill(host);
   const std::uint64_t spent = procs_.resume_all(*f.setup, db_, job_->dataset->bricks, opts_.budget, host);
+  // Results go in batches while the frame runs: the master assembles them
+  // meanwhile, and the last batch, which ends the frame, is small.
+  if (f.results.size() >= kResultBatch) flush_results();
   idle_actions();
   return spent;
 }
