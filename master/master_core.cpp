@@ -68,13 +68,12 @@ struct MasterCore::Job {
   std::uint32_t frame = 0;      // 1-based; 0 before the first
   std::uint32_t delivered = 0;  // frames 1..delivered went to the client
   Camera camera;
-  std::unique_ptr<FrameSetup> setup;
   std::vector<PixelRange> ranges;
   std::unique_ptr<FrameAssembly> assembly;
-  std::shared_ptr<const CellMasks> cells;  // the last frame's, for the next to reuse
   double frame_started = 0;
   std::uint32_t bricks_dealt = 0;
   std::uint64_t bytes_dealt = 0;
+  std::uint32_t transparent_bricks = 0;  // under the job's transfer function, whatever the camera
   bool ending = false;  // the last frame's pixels are in: no frame runs
   std::unique_ptr<Finished> finished;
 };
@@ -265,9 +264,6 @@ void MasterCore::start_frame(double now) {
   orbit.fov_deg = s.fov_deg;
   orbit.projection = s.orthographic ? Projection::Orthographic : Projection::Perspective;
   j.camera = orbit_camera(j.volume->meta, orbit, static_cast<double>(s.width) / s.height);
-  j.setup = std::make_unique<FrameSetup>(j.volume->meta, j.tf, j.settings, j.camera, static_cast<int>(s.width),
-                                         static_cast<int>(s.height), j.cells);
-  j.cells = j.setup->cells;
   const std::uint32_t pixels = s.width * s.height;
   // View coherence: frame 1 splits evenly, later frames by the previous frame's cost.
   const std::vector<std::uint32_t>* prev = j.finished ? &j.finished->assembly->weights() : nullptr;
@@ -277,9 +273,13 @@ void MasterCore::start_frame(double now) {
   j.frame_started = now;
   if (j.frame == 1) {
     // Deal out the bricks no slave holds yet, as slabs matched to the bands.
+    // The master renders nothing: this frame's setup is the only one it needs.
+    const FrameSetup setup(j.volume->meta, j.tf, j.settings, j.camera, static_cast<int>(s.width),
+                           static_cast<int>(s.height));
+    j.transparent_bricks = setup.transparent_bricks();
     const std::uint64_t hash = j.volume->meta.content_hash;
     auto& held = holdings_[hash];
-    const std::vector<int> owner = deal_bricks(*j.setup, j.ranges);
+    const std::vector<int> owner = deal_bricks(setup, j.ranges);
     j.bricks_dealt = 0;
     j.bytes_dealt = 0;
     for (BrickId b = 0; b < owner.size(); ++b) {
@@ -455,7 +455,7 @@ void MasterCore::send_finished(Job& j) {
                        {"bytes_dealt", f.frame == 1 ? j.bytes_dealt : 0},
                        {"volume_bytes", j.volume->meta.voxel_bytes()},
                        {"bricks", j.volume->meta.grid.brick_count()},
-                       {"bricks_transparent", j.setup->transparent_bricks()},
+                       {"bricks_transparent", j.transparent_bricks},
                        {"bricks_on_no_slave", bricks_on_no_slave()},
                        {"pixels_reissued", f.reissued},
                        {"reissues", f.issue},
