@@ -109,6 +109,12 @@ FrameSetup::FrameSetup(const VolumeMeta& m, const TransferFunction& t, const Ren
   clear = clear_reach(m.grid, skippable);
 }
 
+FrameSetup::FrameSetup(const FrameSetup& j, const Camera& c) : FrameSetup(j) {
+  camera = c;
+  rays = CameraRays(c, width, height);
+  light_position = settings.shading.light_position.value_or(c.eye);
+}
+
 bool FrameSetup::brick_transparent(BrickId id) const {
   if (!settings.skip_empty || blend != Blend::Composite) return false;
   if (!preintegration) return table.transparent(meta.ranges[id].min, meta.ranges[id].max);

@@ -21,6 +21,10 @@ struct FrameSetup {
   // they still fit (they cost a pass over each brick the first time).
   FrameSetup(const VolumeMeta& meta, const TransferFunction& tf, const RenderSettings& settings,
              const Camera& camera, int width, int height, std::shared_ptr<const CellMasks> reuse = nullptr);
+  // The same job's setup for another camera: all but the camera, its rays
+  // and a light at the eye is kept (the tables, the skippable blocks and
+  // their clear distances cost a slave milliseconds at every frame's start).
+  FrameSetup(const FrameSetup& same_job, const Camera& camera);
 
   const VolumeMeta& meta;
   TransferFunction tf;

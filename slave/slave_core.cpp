@@ -21,13 +21,13 @@ struct SlaveCore::Job {
   TransferFunction tf;
   RenderSettings settings;
   std::uint32_t width = 0, height = 0, processes = 40, limit = 10;
-  std::shared_ptr<const CellMasks> cells;  // the last frame's, for the next to reuse
+  std::shared_ptr<const FrameSetup> setup;  // the last frame's, for the next to start from
 };
 
 struct SlaveCore::Frame {
   std::uint32_t number = 0;
   std::uint32_t issue = 0;  // NewComputation::issue: cooperation happens only within one
-  std::unique_ptr<FrameSetup> setup;
+  std::shared_ptr<const FrameSetup> setup;
   std::vector<Peer> order;
   std::size_t pos = 0;
   PixelRange assigned;
@@ -214,10 +214,12 @@ void SlaveCore::on(double now, const NewComputation& m) {
       if (p.id == kMaster || !ids.insert(p.id).second || !valid_endpoint(p.endpoint))
         throw ProtocolError("the frame's order names a slave twice, or a bad id or endpoint");
     f->pos = static_cast<std::size_t>(me - m.order.begin());
-    f->setup = std::make_unique<FrameSetup>(job_->dataset->meta, job_->tf, job_->settings, from_msg(m.camera),
-                                            static_cast<int>(job_->width), static_cast<int>(job_->height),
-                                            job_->cells);
-    job_->cells = f->setup->cells;
+    const Camera camera = from_msg(m.camera);
+    f->setup = job_->setup ? std::make_shared<const FrameSetup>(*job_->setup, camera)
+                           : std::make_shared<const FrameSetup>(job_->dataset->meta, job_->tf, job_->settings, camera,
+                                                                static_cast<int>(job_->width),
+                                                                static_cast<int>(job_->height));
+    job_->setup = f->setup;
   } catch (const std::exception& e) {
     reject(now, fmt::format("job {} frame {}: {}", m.job, m.frame, e.what()));
     send(kMaster, ErrorMsg{"job " + std::to_string(m.job) + " frame " + std::to_string(m.frame) + ": " + e.what()});
