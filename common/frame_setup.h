@@ -23,7 +23,7 @@ struct FrameSetup {
              const Camera& camera, int width, int height, std::shared_ptr<const CellMasks> reuse = nullptr);
   // The same job's setup for another camera: all but the camera, its rays
   // and a light at the eye is kept (the tables, the skippable blocks and
-  // their clear distances cost a slave milliseconds at every frame's start).
+  // their clear reach cost a slave milliseconds at every frame's start).
   FrameSetup(const FrameSetup& same_job, const Camera& camera);
 
   const VolumeMeta& meta;
