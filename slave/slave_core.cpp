@@ -21,13 +21,13 @@ struct SlaveCore::Job {
   TransferFunction tf;
   RenderSettings settings;
   std::uint32_t width = 0, height = 0, processes = 40, limit = 10;
-  std::shared_ptr<const CellMasks> cells;  // the last frame's, for the next to reuse
+  std::shared_ptr<const FrameSetup> setup;  // the last frame's, for the next to start from
 };
 
 struct SlaveCore::Frame {
   std::uint32_t number = 0;
   std::uint32_t issue = 0;  // NewComputation::issue: cooperation happens only within one
-  std::unique_ptr<FrameSetup> setup;
+  std::shared_ptr<const FrameSetup> setup;
   std::vector<Peer> order;
   std::size_t pos = 0;
   PixelRange assigned;
@@ -58,6 +58,7 @@ struct SlaveCore::Frame {
 namespace {
 int side_index(int side) { return side < 0 ? 0 : 1; }
 constexpr double kMaxHelloBackoff = 30.0;
+constexpr std::size_t kResultBatch = 16384;  // pixels: a 512x512 frame in 16 messages
 
 // What each link carries: neighbours send only these (and bricks), the master
 // anything but these. Bricks come from both: the master deals them and ends
@@ -68,6 +69,29 @@ bool between_slaves(const Message& m) {
 }
 bool expected_on(Link link, const Message& m) {
   return std::holds_alternative<VoxelData>(m) || between_slaves(m) == (link == Link::Neighbour);
+}
+
+// Rays finish nearly in the order their pixels were taken, which a sort
+// gains nothing from: where the pixels lie close together (a frame's own
+// range, the help taken) they are placed by pixel in one pass instead.
+template <class Done>
+void put_in_pixel_order(std::vector<Done>& results) {
+  const auto [lo, hi] = std::minmax_element(results.begin(), results.end(),
+                                            [](const auto& a, const auto& b) { return a.pixel < b.pixel; });
+  const std::size_t span = std::size_t{hi->pixel} - lo->pixel + 1;
+  if (span > 4 * results.size()) {
+    std::sort(results.begin(), results.end(), [](const auto& a, const auto& b) { return a.pixel < b.pixel; });
+    return;
+  }
+  constexpr std::uint32_t kNone = ~0u;
+  const std::uint32_t first = lo->pixel;
+  std::vector<std::uint32_t> at(span, kNone);
+  for (std::size_t i = 0; i < results.size(); ++i) at[results[i].pixel - first] = static_cast<std::uint32_t>(i);
+  std::vector<Done> sorted;
+  sorted.reserve(results.size());
+  for (std::uint32_t i : at)
+    if (i != kNone) sorted.push_back(results[i]);
+  std::copy(sorted.begin(), sorted.end(), results.begin());  // keeps the frame's reserved capacity
 }
 }  // namespace
 
@@ -190,10 +214,12 @@ void SlaveCore::on(double now, const NewComputation& m) {
       if (p.id == kMaster || !ids.insert(p.id).second || !valid_endpoint(p.endpoint))
         throw ProtocolError("the frame's order names a slave twice, or a bad id or endpoint");
     f->pos = static_cast<std::size_t>(me - m.order.begin());
-    f->setup = std::make_unique<FrameSetup>(job_->dataset->meta, job_->tf, job_->settings, from_msg(m.camera),
-                                            static_cast<int>(job_->width), static_cast<int>(job_->height),
-                                            job_->cells);
-    job_->cells = f->setup->cells;
+    const Camera camera = from_msg(m.camera);
+    f->setup = job_->setup ? std::make_shared<const FrameSetup>(*job_->setup, camera)
+                           : std::make_shared<const FrameSetup>(job_->dataset->meta, job_->tf, job_->settings, camera,
+                                                                static_cast<int>(job_->width),
+                                                                static_cast<int>(job_->height));
+    job_->setup = f->setup;
   } catch (const std::exception& e) {
     reject(now, fmt::format("job {} frame {}: {}", m.job, m.frame, e.what()));
     send(kMaster, ErrorMsg{"job " + std::to_string(m.job) + " frame " + std::to_string(m.frame) + ": " + e.what()});
@@ -431,6 +457,9 @@ std::uint64_t SlaveCore::run_round(double now) {
       }};
   procs_.fill(host);
   const std::uint64_t spent = procs_.resume_all(*f.setup, db_, job_->dataset->bricks, opts_.budget, host);
+  // Results go in batches while the frame runs: the master assembles them
+  // meanwhile, and the last batch, which ends the frame, is small.
+  if (f.results.size() >= kResultBatch) flush_results();
   idle_actions();
   return spent;
 }
@@ -446,7 +475,7 @@ bool SlaveCore::runnable() const {
 void SlaveCore::flush_results() {
   Frame& f = *frame_;
   if (f.results.empty()) return;
-  std::sort(f.results.begin(), f.results.end(), [](const auto& a, const auto& b) { return a.pixel < b.pixel; });
+  put_in_pixel_order(f.results);
   ComputationResult r{job_->id, f.number, id(), {}, {}, {}};
   r.colors.resize(f.results.size() * sizeof(PixelColor));
   r.weights.resize(f.results.size() * sizeof(std::uint32_t));
