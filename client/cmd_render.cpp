@@ -43,11 +43,13 @@ void RenderCommand::run() const {
   const int frames = orbit ? orbit_frames : 1;
   nlohmann::json all = nlohmann::json::array();
 
-  std::shared_ptr<const CellMasks> cells;  // shared by the frames
+  // The frames share all of the setup but the camera (tables, cell masks, clear reach).
+  std::unique_ptr<const FrameSetup> last;
   for (int f = 0; f < frames; ++f) {
     const Camera cam = opt.camera(vol.meta, opt.orbit.azimuth_deg + f * step_deg);
-    const FrameSetup setup(vol.meta, tf, opt.settings, cam, opt.width, opt.height, cells);
-    cells = setup.cells;
+    last = last ? std::make_unique<const FrameSetup>(*last, cam)
+                : std::make_unique<const FrameSetup>(vol.meta, tf, opt.settings, cam, opt.width, opt.height);
+    const FrameSetup& setup = *last;
     // With --repeat the first render warms caches and the median of the rest is reported.
     const int runs = repeat > 1 ? repeat + 1 : 1;
     std::vector<double> times;
