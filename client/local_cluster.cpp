@@ -333,13 +333,23 @@ std::string LocalCluster::check_alive() {
   return first;
 }
 
+// The slaves go first: each says goodbye to the master on the way out and
+// lingers up to a second for that message to leave, which it cannot if the
+// master is already gone. Then the master (children_[0]).
 void LocalCluster::stop() {
-  for (Child& c : children_)
-    if (!c.ended && c.pid > 0) ::kill(c.pid, SIGTERM);
+  if (children_.empty()) return;
+  stop_children(1, children_.size());
+  stop_children(0, 1);
+}
+
+void LocalCluster::stop_children(std::size_t from, std::size_t to) {
+  for (std::size_t i = from; i < to; ++i)
+    if (!children_[i].ended && children_[i].pid > 0) ::kill(children_[i].pid, SIGTERM);
   const auto deadline = Clock::now() + kStopGrace;
   for (;;) {
     bool all = true;
-    for (Child& c : children_) {
+    for (std::size_t i = from; i < to; ++i) {
+      Child& c = children_[i];
       if (c.ended || c.pid <= 0) continue;
       int st = 0;
       const pid_t r = ::waitpid(c.pid, &st, WNOHANG);
@@ -352,7 +362,8 @@ void LocalCluster::stop() {
     }
     if (all) break;
     if (Clock::now() > deadline) {
-      for (Child& c : children_) {
+      for (std::size_t i = from; i < to; ++i) {
+        Child& c = children_[i];
         if (c.ended || c.pid <= 0) continue;
         ::kill(c.pid, SIGKILL);
         int st = 0;

@@ -47,7 +47,7 @@ class LocalCluster {
   const std::filesystem::path& config_path() const { return config_path_; }
   // Empty while every daemon runs; else one line: which one ended, how, and its log.
   std::string check_alive();
-  // SIGTERM to all, wait, SIGKILL after 3 s. Idempotent.
+  // SIGTERM to the slaves, then the master; each waited for, SIGKILL after 3 s. Idempotent.
   void stop();
 
  private:
@@ -63,6 +63,8 @@ class LocalCluster {
   Start start_once(const std::function<bool()>& cancelled);
   void write_config(const std::vector<std::uint16_t>& ports);
   std::string describe_end(const Child& c) const;
+  // SIGTERM to children_[from, to), then waits for them (SIGKILL after a grace).
+  void stop_children(std::size_t from, std::size_t to);
 
   LocalClusterSpec spec_;
   std::filesystem::path temp_dir_, config_path_;
