@@ -36,6 +36,8 @@ void RenderCommand::run() const {
   const auto parent = std::filesystem::absolute(out).parent_path();
   if (orbit_frames == 0 && !std::filesystem::is_directory(parent))
     throw std::runtime_error(out + ": folder " + parent.string() + " does not exist");
+  if (orbit_frames == 0) check_color_image_path(out);
+  if (!weights_path.empty()) check_png_path(weights_path);
   const TransferFunction tf = opt.load_tf();
   const BrickedVolume vol = opt.load();
   const bool orbit = orbit_frames > 0;
@@ -101,7 +103,7 @@ void add_render_command(CLI::App& app) {
   sub->add_option("--step-deg", cmd->step_deg, "Orbit: azimuth step per frame in degrees")->capture_default_str();
   sub->add_option("--out", cmd->out, "Output image (.png or .exr); with --orbit-frames, a folder")->capture_default_str();
   sub->add_option("--stats", cmd->stats_path, "Write statistics as JSON to this file");
-  sub->add_option("--weights", cmd->weights_path, "Write per-pixel cost as a grey image (darker: costlier)");
+  sub->add_option("--weights", cmd->weights_path, "Write per-pixel cost as a grey PNG (.png; darker: costlier)");
   sub->callback([cmd] {
     cmd->opt.finish();
     cmd->run();

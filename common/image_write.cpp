@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <stdexcept>
 
 #include "exr_write.h"
 #include "png_write.h"
@@ -16,16 +17,29 @@ std::uint8_t to_8bit(float v) {
 
 namespace {
 
-bool is_exr(const std::string& path) {
+std::string extension(const std::string& path) {
   auto ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext == ".exr";
+  return ext;
 }
 
 }  // namespace
 
+// A name that says one format must not get another one's bytes.
+void check_png_path(const std::string& path) {
+  if (extension(path) != ".png") throw std::runtime_error(path + ": this image is written as PNG: name it .png");
+}
+
+void check_color_image_path(const std::string& path) {
+  const std::string ext = extension(path);
+  if (ext != ".png" && ext != ".exr")
+    throw std::runtime_error(path + ": vrc writes .png (8-bit RGB) or .exr (float RGBA) images, not " +
+                             (ext.empty() ? std::string("a name without an extension") : "'" + ext + "'"));
+}
+
 void write_color_image(const std::string& path, const Image& img) {
-  if (is_exr(path)) {
+  check_color_image_path(path);
+  if (extension(path) == ".exr") {
     write_exr(path, img);
     return;
   }
@@ -43,10 +57,12 @@ void write_weight_image(const std::string& path, int width, int height, const st
   std::vector<std::uint8_t> grey(cost.size());
   for (std::size_t i = 0; i < cost.size(); ++i)
     grey[i] = static_cast<std::uint8_t>(255 - (static_cast<std::uint64_t>(cost[i]) * 255 + hi / 2) / hi);
+  check_png_path(path);
   write_png(path, width, height, 1, grey.data());
 }
 
 void write_rgb8(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
+  check_png_path(path);
   write_png(path, width, height, 3, rgb.data());
 }
 

@@ -12,9 +12,14 @@ namespace vrc {
 // 8-bit value of a colour channel: clamp to [0, 1], scale, round to nearest.
 std::uint8_t to_8bit(float v);
 
+// Throw std::runtime_error unless the name ends in .png or .exr, or in .png
+// (any case).
+void check_color_image_path(const std::string& path);
+void check_png_path(const std::string& path);
 // PNG (8-bit RGB) or, by extension .exr, float RGBA. Throws std::runtime_error.
 void write_color_image(const std::string& path, const Image& img);
-// Pixel weights as grey levels, darker for costlier pixels (the paper's Figure 4).
+// Pixel weights as grey levels, darker for costlier pixels (the paper's
+// Figure 4). This and write_rgb8 write PNG and want a .png name.
 void write_weight_image(const std::string& path, int width, int height, const std::vector<std::uint32_t>& cost);
 // 8-bit RGB pixels as given.
 void write_rgb8(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb);
