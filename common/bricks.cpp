@@ -19,14 +19,6 @@ std::size_t BrickSet::held_bytes() const {
 
 namespace {
 
-float stored_as_float(ScalarType t, const std::byte* p) {
-  return with_scalar_type(t, [&](auto zero) {
-    decltype(zero) x;
-    std::memcpy(&x, p, sizeof x);
-    return static_cast<float>(x);
-  });
-}
-
 // FNV-1a, 64 bit: cheap, stable across machines and releases.
 struct Fnv1a {
   std::uint64_t h = 1469598103934665603ull;
@@ -54,14 +46,22 @@ Brick cut_brick(const Volume& v, const BrickGrid& g, BrickId id) {
   b.data.resize(static_cast<std::size_t>(b.size[0] * b.size[1] * b.size[2]) * es);
   std::byte* out = b.data.data();
   auto clamp = [&](std::int64_t i, int a) { return std::clamp<std::int64_t>(i, 0, v.dims[a] - 1); };
+  // Each row: the voxels inside the volume in one copy, the clamped ghosts
+  // at its ends one by one.
+  const std::int64_t x_in = std::max<std::int64_t>(0, -b.origin[0]);
+  const std::int64_t x_end = std::min<std::int64_t>(b.size[0], v.dims[0] - b.origin[0]);
   for (std::int64_t z = 0; z < b.size[2]; ++z)
     for (std::int64_t y = 0; y < b.size[1]; ++y) {
       const std::int64_t gz = clamp(b.origin[2] + z, 2), gy = clamp(b.origin[1] + y, 1);
-      for (std::int64_t x = 0; x < b.size[0]; ++x) {
-        const std::int64_t gx = clamp(b.origin[0] + x, 0);
-        std::memcpy(out, v.voxels.data() + static_cast<std::size_t>(gx + v.dims[0] * (gy + v.dims[1] * gz)) * es, es);
-        out += es;
+      const std::byte* row = v.voxels.data() + static_cast<std::size_t>(v.dims[0] * (gy + v.dims[1] * gz)) * es;
+      auto voxel = [&](std::int64_t x) { return row + static_cast<std::size_t>(clamp(b.origin[0] + x, 0)) * es; };
+      for (std::int64_t x = 0; x < x_in; ++x, out += es) std::memcpy(out, voxel(x), es);
+      if (x_end > x_in) {
+        const auto n = static_cast<std::size_t>(x_end - x_in) * es;
+        std::memcpy(out, voxel(x_in), n);
+        out += n;
       }
+      for (std::int64_t x = std::max(x_in, x_end); x < b.size[0]; ++x, out += es) std::memcpy(out, voxel(x), es);
     }
   return b;
 }
@@ -99,18 +99,25 @@ BrickedVolume make_bricks(Volume&& volume, int brick_size) {
   // over kBorderVoxels more on every side (clamped to the volume).
   const BrickGrid& g = m.grid;
   const int S = g.block_size();
-  const std::size_t es = scalar_size(volume.type);
+  // The stored extremes, then their physical values: stored -> float ->
+  // physical rounds monotonically (decreasing for a negative scale), so this
+  // is the range of the voxels' physical values (loaders refuse NaN).
   auto range = [&](const std::int64_t lo[3], const std::int64_t hi[3]) {
-    float vmin = std::numeric_limits<float>::infinity(), vmax = -vmin;
-    for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
-      for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
-        for (std::int64_t x = lo[0]; x <= hi[0]; ++x) {
-          const auto i = static_cast<std::size_t>(x + volume.dims[0] * (y + volume.dims[1] * z));
-          const float p = m.physical(stored_as_float(volume.type, volume.voxels.data() + i * es));
-          vmin = std::min(vmin, p);
-          vmax = std::max(vmax, p);
+    return with_scalar_type(volume.type, [&](auto zero) {
+      using T = decltype(zero);
+      const auto* v = reinterpret_cast<const T*>(volume.voxels.data());
+      T smin = std::numeric_limits<T>::max(), smax = std::numeric_limits<T>::lowest();
+      for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
+        for (std::int64_t y = lo[1]; y <= hi[1]; ++y) {
+          const T* row = v + static_cast<std::size_t>(volume.dims[0] * (y + volume.dims[1] * z));
+          for (std::int64_t x = lo[0]; x <= hi[0]; ++x) {
+            smin = std::min(smin, row[x]);
+            smax = std::max(smax, row[x]);
+          }
         }
-    return BrickRange{vmin, vmax};
+      const float a = m.physical(static_cast<float>(smin)), b = m.physical(static_cast<float>(smax));
+      return BrickRange{std::min(a, b), std::max(a, b)};
+    });
   };
   m.block_ranges.resize(g.block_count());
   m.block_border_ranges.resize(g.block_count());
