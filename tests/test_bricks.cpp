@@ -1,6 +1,8 @@
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <cstdlib>
+#include <tuple>
 #include <cstring>
 #include <filesystem>
 
@@ -57,6 +59,52 @@ TEST_CASE("bricks carry ghost voxels clamped at the volume's edge, and ranges co
   for (std::uint32_t i = 0; i < g.block_count(); ++i) {
     CHECK(b.meta.block_border_ranges[i].min <= b.meta.block_ranges[i].min);
     CHECK(b.meta.block_border_ranges[i].max >= b.meta.block_ranges[i].max);
+  }
+}
+
+// The ranges, by their definition: every voxel the block's cells interpolate
+// (and kBorderVoxels more on each side), read one at a time as the ray caster
+// converts it: stored -> float -> physical.
+TEST_CASE("block ranges are the physical extremes of their voxels, for every type and a negative scale") {
+  for (const auto& [type, scale, offset] : {std::tuple{ScalarType::Int16, 1.0, 0.0}, {ScalarType::UInt8, -2.5, 7.0},
+                                            {ScalarType::Float64, -1.0, -0.5}, {ScalarType::Int32, 3.0, 1.0}}) {
+    Volume v = function_volume({19, 11, 7}, {1.0, 1.0, 1.0}, type,
+                               [](auto i, auto j, auto k) { return static_cast<double>((i * 37 + j * 11 + k * 53) % 101); });
+    v.value_scale = scale;
+    v.value_offset = offset;
+    const Volume copy = v;
+    const BrickedVolume b = make_bricks(std::move(v), 4);
+    const BrickGrid& g = b.meta.grid;
+    const int S = g.block_size();
+    auto physical = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+      return with_scalar_type(type, [&](auto zero) {
+        decltype(zero) s;
+        std::memcpy(&s, copy.voxels.data() + (x + 19 * (y + 11 * z)) * sizeof s, sizeof s);
+        return b.meta.physical(static_cast<float>(s));
+      });
+    };
+    CAPTURE(scale);
+    for (std::uint32_t blk = 0; blk < g.block_count(); ++blk) {
+      const auto bc = g.block_coords(blk);
+      for (int border : {0, kBorderVoxels}) {
+        float lo = INFINITY, hi = -INFINITY;
+        std::int64_t from[3], to[3];
+        for (int a = 0; a < 3; ++a) {
+          from[a] = std::max<std::int64_t>(std::int64_t{bc[a]} * S - border, 0);
+          to[a] = std::min<std::int64_t>(std::min<std::int64_t>(std::int64_t{bc[a]} * S + S, g.cells(a)) + border,
+                                         copy.dims[a] - 1);
+        }
+        for (auto z = from[2]; z <= to[2]; ++z)
+          for (auto y = from[1]; y <= to[1]; ++y)
+            for (auto x = from[0]; x <= to[0]; ++x) {
+              lo = std::min(lo, physical(x, y, z));
+              hi = std::max(hi, physical(x, y, z));
+            }
+        const BrickRange& r = border ? b.meta.block_border_ranges[blk] : b.meta.block_ranges[blk];
+        CHECK(r.min == lo);
+        CHECK(r.max == hi);
+      }
+    }
   }
 }
 
