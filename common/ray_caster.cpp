@@ -217,14 +217,6 @@ struct SampleWalk {
     w.cz = static_cast<double>(w.c[2]);
     return w;
   }
-  // The cell of locate_inside(i) alone.
-  VRC_HOT void cell_inside(std::uint64_t i, std::int64_t c[3]) const {
-    const double s = distance(i);
-    const __m128i ci = _mm_cvttpd_epi32(_mm_add_pd(exy, _mm_mul_pd(_mm_set1_pd(s), dxy)));
-    c[0] = _mm_cvtsi128_si32(ci);
-    c[1] = _mm_cvtsi128_si32(_mm_shuffle_epi32(ci, 1));
-    c[2] = static_cast<std::int64_t>(e[2] + s * d[2]);
-  }
   // 0 <= p < cells on every axis: floor(p) needs no clamping.
   VRC_HOT bool unclamped(const Where& w) const {
     const __m128d in = _mm_and_pd(_mm_cmpge_pd(w.pxy, _mm_setzero_pd()), _mm_cmplt_pd(w.pxy, cellsxy));
@@ -233,11 +225,12 @@ struct SampleWalk {
 #endif
 };
 
-// A cell's voxel offset in the current brick.
+// A brick's voxel strides, and the offset of a cell's corner (0, 0, 0) in its voxels.
 struct BrickCells {
-  std::int64_t sx, sxy, base;
-  BrickCells(const std::int64_t org[3], std::int64_t sx_, std::int64_t sxy_)
-      : sx(sx_), sxy(sxy_), base(-(org[0] + sx_ * org[1] + sxy_ * org[2])) {}
+  std::int64_t sx = 0, sxy = 0, base = 0;
+  BrickCells() = default;
+  explicit BrickCells(const Brick& b)
+      : sx(b.size[0]), sxy(b.size[0] * b.size[1]), base(-(b.origin[0] + sx * b.origin[1] + sxy * b.origin[2])) {}
   VRC_HOT std::int64_t of(const std::int64_t c[3]) const { return c[0] + sx * c[1] + sxy * c[2] + base; }
 };
 
@@ -249,11 +242,8 @@ struct BrickCells {
 // inlined there, they were spilled and reloaded every sample.
 [[gnu::noinline]] std::uint64_t first_unclear(const SampleWalk& walk, const BrickCells& cells,
                                               const std::uint64_t* clear, std::uint64_t i, std::uint64_t end) {
-  for (; i < end; ++i) {
-    std::int64_t c[3];
-    walk.cell_inside(i, c);
-    if (!cell_transparent(clear, cells.of(c))) break;
-  }
+  // Only the cell of each position is used: inlined, the rest of locate_inside() drops out.
+  while (i < end && cell_transparent(clear, cells.of(walk.locate_inside(i).c))) ++i;
   return i;
 }
 #endif
@@ -660,9 +650,18 @@ struct ShadeQueue {
   static __m128 dot(__m128 ax, __m128 ay, __m128 az, __m128 bx, __m128 by, __m128 bz) {
     return _mm_add_ps(_mm_add_ps(_mm_mul_ps(ax, bx), _mm_mul_ps(ay, by)), _mm_mul_ps(az, bz));
   }
+  // The reference's `v = |v|^2 > 0 ? v / |v| : fallback`, lane by lane.
+  static void normalize_or(__m128& x, __m128& y, __m128& z, __m128 fx, __m128 fy, __m128 fz) {
+    const __m128 v2 = dot(x, y, z, x, y, z);
+    const __m128 ok = _mm_cmpgt_ps(v2, _mm_setzero_ps());
+    const __m128 length = _mm_sqrt_ps(v2);
+    x = select(ok, _mm_div_ps(x, length), fx);
+    y = select(ok, _mm_div_ps(y, length), fy);
+    z = select(ok, _mm_div_ps(z, length), fz);
+  }
   // Shader::operator() for samples i .. i + 3, one per lane.
   void shade4(const Shader& sh, int i, float* out_r, float* out_g, float* out_b) const {
-    const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+    const __m128 one = _mm_set1_ps(1.0f);
     const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
     const __m128 Gx = _mm_load_ps(gx + i), Gy = _mm_load_ps(gy + i), Gz = _mm_load_ps(gz + i);
     const __m128 g2 = dot(Gx, Gy, Gz, Gx, Gy, Gz);
@@ -674,19 +673,9 @@ struct ShadeQueue {
       lx = _mm_sub_ps(_mm_set1_ps(sh.light.x), _mm_load_ps(wx + i));
       ly = _mm_sub_ps(_mm_set1_ps(sh.light.y), _mm_load_ps(wy + i));
       lz = _mm_sub_ps(_mm_set1_ps(sh.light.z), _mm_load_ps(wz + i));
-      const __m128 l2 = dot(lx, ly, lz, lx, ly, lz);
-      const __m128 l_ok = _mm_cmpgt_ps(l2, zero);
-      const __m128 ll = _mm_sqrt_ps(l2);
-      lx = select(l_ok, _mm_div_ps(lx, ll), vx);
-      ly = select(l_ok, _mm_div_ps(ly, ll), vy);
-      lz = select(l_ok, _mm_div_ps(lz, ll), vz);
+      normalize_or(lx, ly, lz, vx, vy, vz);
       hx = _mm_add_ps(lx, vx), hy = _mm_add_ps(ly, vy), hz = _mm_add_ps(lz, vz);
-      const __m128 h2 = dot(hx, hy, hz, hx, hy, hz);
-      const __m128 h_ok = _mm_cmpgt_ps(h2, zero);
-      const __m128 hl = _mm_sqrt_ps(h2);
-      hx = select(h_ok, _mm_div_ps(hx, hl), lx);
-      hy = select(h_ok, _mm_div_ps(hy, hl), ly);
-      hz = select(h_ok, _mm_div_ps(hz, hl), lz);
+      normalize_or(hx, hy, hz, lx, ly, lz);
     }
     const __m128 diffuse = _mm_and_ps(lit, _mm_div_ps(_mm_and_ps(abs_mask, dot(Gx, Gy, Gz, lx, ly, lz)), length));
     // std::min(1.0f, x) is x < 1 ? x : 1, which is what minps(x, 1) returns (NaN included).
@@ -764,7 +753,7 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
   const T* vox = nullptr;
   const CellMasks* masks = mip ? nullptr : f.cells.get();
   const std::uint64_t* clear_cells = nullptr;  // the brick's transparent cells, if masks
-  std::int64_t sx = 0, sxy = 0, org[3] = {0, 0, 0};
+  BrickCells cells;  // the current brick's
   std::uint32_t spent = 0;  // cost units this call
   // The hot state lives in locals for the loop and goes back into `ray` on the way out.
   std::uint64_t next = ray.next;
@@ -778,10 +767,10 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
   // The gradient at sample j, from the current brick.
   auto gradient_at = [&](std::uint64_t j, float out[3]) {
     const Where wj = walk.locate(j);
-    const T* qj = vox + ((wj.c[0] - org[0]) + sx * (wj.c[1] - org[1]) + sxy * (wj.c[2] - org[2]));
+    const T* qj = vox + cells.of(wj.c);
     float fx, fy, fz;
     wj.fractions(fx, fy, fz);
-    Cell<T>(qj, sx, sxy).gradient(qj, sx, sxy, fx, fy, fz, out);
+    Cell<T>(qj, cells.sx, cells.sxy).gradient(qj, cells.sx, cells.sxy, fx, fy, fz, out);
   };
   // A step is shaded with its ends' gradients, and its front may lie in a
   // brick the ray is about to leave: its gradient is kept before that.
@@ -852,15 +841,14 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
     return t;
   };
 
-  // The first sample after `next` that is not in the current block, or an
-  // index before it; *last gets where the sample before it lies. The block's
-  // samples are consecutive, so if the one before the target is still inside,
-  // all those before it are. The exit distance is only an estimate: the target
-  // is checked with the loop's own arithmetic and moved back if rounding put
-  // it one too far; if it still fails, next + 1 is safe (sample `next` is in
-  // the block, and *last is left alone).
-  auto block_end = [&](Where* last) VRC_HOT_LAMBDA {
-    const double x = exit_estimate() * inv_step - walk.offset;  // first sample at or past the exit
+  // The first sample at or past distance t, checked with the loop's own
+  // arithmetic: the sample before it must lie in the box of cells that
+  // `inside` tests (the samples in a box being consecutive, all from `next`
+  // on then do). The distance is only an estimate, so a target one too far
+  // is moved back once; 0 if it still fails. *last, if given, gets where
+  // the sample before the target lies.
+  auto checked_end = [&](double t, auto inside, Where* last) VRC_HOT_LAMBDA -> std::uint64_t {
+    const double x = t * inv_step - walk.offset;  // first sample at or past t
     std::uint64_t to = next + 1;
     if (!(x < count_d))
       to = count;
@@ -868,20 +856,29 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
       to = std::min(count, static_cast<std::uint64_t>(x) + 1);  // x > 0: truncation is floor
     for (int tries = 0; tries < 2 && to > next + 1; ++tries) {
       const Where l = walk.locate(to - 1);
-      if (cur.contains(l.c)) {
+      if (inside(l.c)) {
         if (last) *last = l;
         return to;
       }
       --to;
     }
-    return next + 1;
+    return 0;
+  };
+
+  // The first sample after `next` that is not in the current block, or an
+  // index before it: next + 1 is safe when the check fails (sample `next` is
+  // in the block, and *last is left alone).
+  auto block_end = [&](Where* last) VRC_HOT_LAMBDA {
+    const std::uint64_t to =
+        checked_end(exit_estimate(), [&](const std::int64_t c[3]) { return cur.contains(c); }, last);
+    return to ? to : next + 1;
   };
 
   // The first sample past the cube of `reach` blocks from the current one
-  // forward on every axis (all skippable, see clear_reach.h), checked as
-  // block_end() checks its target; 0 if the cube is the block alone or the
-  // check fails. On an axis where the cube reaches the volume's face the ray
-  // cannot leave through it: its samples there are clamped into the cube.
+  // forward on every axis (all skippable, see clear_reach.h); 0 if the cube
+  // is the block alone or the check fails. On an axis where the cube reaches
+  // the volume's face the ray cannot leave through it: its samples there are
+  // clamped into the cube.
   const std::uint8_t* clear_reach = f.clear[octant_of(walk.d[0], walk.d[1], walk.d[2])].data();
   auto leap_end = [&](int reach) VRC_HOT_LAMBDA -> std::uint64_t {
     if (reach < 2) return 0;
@@ -898,24 +895,18 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
       const int face = back ? b_lo : b_hi;
       if (edge[a] >= 0 && face != edge[a]) t = std::min(t, static_cast<double>(face) * exit_a[a] + exit_b[a]);
     }
-    const double x = t * inv_step - walk.offset;  // first sample at or past the exit
-    std::uint64_t to = count;
-    if (x < count_d) to = x > static_cast<double>(static_cast<std::int64_t>(next)) ? static_cast<std::uint64_t>(x) + 1 : next + 1;
-    for (int tries = 0; tries < 2 && to > next + 1; ++tries) {
-      const Where l = walk.locate(to - 1);
-      if ((static_cast<std::uint64_t>(l.c[0] - lo[0]) < static_cast<std::uint64_t>(width[0])) &
-          (static_cast<std::uint64_t>(l.c[1] - lo[1]) < static_cast<std::uint64_t>(width[1])) &
-          (static_cast<std::uint64_t>(l.c[2] - lo[2]) < static_cast<std::uint64_t>(width[2])))
-        return to;
-      --to;
-    }
-    return 0;
+    auto in_cube = [&](const std::int64_t c[3]) {
+      return (static_cast<std::uint64_t>(c[0] - lo[0]) < static_cast<std::uint64_t>(width[0])) &
+             (static_cast<std::uint64_t>(c[1] - lo[1]) < static_cast<std::uint64_t>(width[1])) &
+             (static_cast<std::uint64_t>(c[2] - lo[2]) < static_cast<std::uint64_t>(width[2]));
+    };
+    return checked_end(t, in_cube, nullptr);
   };
 
   // One sample of a visible block: q points at its cell in the brick, fx, fy,
   // fz are its fractions and w its position, i its index. True if the ray terminates.
   auto take = [&](const T* q, float fx, float fy, float fz, bool last, std::uint64_t i, const Where& w) VRC_HOT_LAMBDA {
-    const Cell<T> cell(q, sx, sxy);
+    const Cell<T> cell(q, cells.sx, cells.sxy);
     const float value = cell.blend(fx, fy, fz) * vscale + voffset;
     if constexpr (mip) {
       mip_max = std::max(mip_max, value);
@@ -953,7 +944,7 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
           // from that point.
           if (!had_front_grad) gradient_at(i - 1, front_grad);
           float back[3];
-          cell.gradient(q, sx, sxy, fx, fy, fz, back);
+          cell.gradient(q, cells.sx, cells.sxy, fx, fy, fz, back);
           for (int a = 0; a < 3; ++a) {
             d[a] = lerp(front_grad[a], back[a], at);
             front_grad[a] = back[a];
@@ -962,7 +953,7 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
           const double sa = walk.distance(i - 1), sb = walk.distance(i);
           if (!shade.headlight) walk.locate_at(sa + static_cast<double>(at) * (sb - sa)).world(m.origin, m.spacing, wp);
         } else {
-          cell.gradient(q, sx, sxy, fx, fy, fz, d);
+          cell.gradient(q, cells.sx, cells.sxy, fx, fy, fz, d);
           if (!shade.headlight) w.world(m.origin, m.spacing, wp);
         }
         // -grad, as the reference shades it.
@@ -1022,9 +1013,7 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
           if (used) (*used)[bid] = 1;
           vox = reinterpret_cast<const T*>(brick->data.data());
           if (masks) clear_cells = masks->of(*brick);
-          sx = brick->size[0];
-          sxy = brick->size[0] * brick->size[1];
-          for (int a = 0; a < 3; ++a) org[a] = brick->origin[a];
+          cells = BrickCells(*brick);
         }
       }
     }
@@ -1055,7 +1044,6 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
       // range (and at least 0, so truncation is floor). The run needs neither
       // clamps nor a per-sample block test.
       const std::uint64_t end = std::min(run_end, stop);
-      const BrickCells cells(org, sx, sxy);
       for (; next < end; ++next) {
         if (clear_cells) {
           next = first_unclear(walk, cells, clear_cells, next, end);
@@ -1080,7 +1068,7 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
 #endif
       for (;;) {
         const bool last = next + 1 == count;
-        const std::int64_t cell = (w.c[0] - org[0]) + sx * (w.c[1] - org[1]) + sxy * (w.c[2] - org[2]);
+        const std::int64_t cell = cells.of(w.c);
         ++next;
         if (!(clear_cells && cell_transparent(clear_cells, cell))) {
           float fx, fy, fz;

@@ -55,9 +55,7 @@ TEST_CASE("pre-integrated jobs: the setting reaches every slave and frames equal
   o.processes = 4;
   o.jitter_s = 0.004;
   test::ClusterSim sim(3, o, loader_of(vol));
-  sim.submit(job);
-  REQUIRE(sim.run());
-  REQUIRE(sim.done_);
+  REQUIRE(sim.run_job(job));
   REQUIRE(sim.frames.size() == 2);
   for (std::size_t f = 0; f < 2; ++f) CHECK(test::same_colors(sim.frames[f].colors, refs[f]));
 }
@@ -74,9 +72,7 @@ TEST_CASE("the paper's second run: 3 slaves, 200x200, 40 processes, limit 10, vi
   o.minimum_cooperate_limit = 10;
   o.latency_s = 0.001;
   test::ClusterSim sim(3, o, loader_of(vol));
-  sim.submit(job);
-  REQUIRE(sim.run());
-  REQUIRE(sim.done_);
+  REQUIRE(sim.run_job(job));
   REQUIRE(sim.frames.size() == 3);
   std::vector<nlohmann::json> stats;
   for (const auto& f : sim.frames) stats.push_back(nlohmann::json::parse(f.stats_json));
