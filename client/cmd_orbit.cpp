@@ -13,6 +13,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "common/exr_write.h"
 #include "curve_flags.h"
 #include "frame_files.h"
 #include "interrupt.h"
@@ -44,12 +45,14 @@ struct OrbitCommand {
   std::uint32_t processes = 40, limit = 10;
   std::string daemon_log_level = "info";
   double timeout_s = 60.0;
+  bool exr = false;
   std::string out;
   CLI::Option *frames_opt = nullptr, *start_opt = nullptr, *azimuths_opt = nullptr;
   std::vector<std::pair<std::string, CLI::Option*>> unsupported;  // RenderOptions flags orbit cannot honour (hidden)
 
   void check() const;
   std::vector<double> frame_azimuths() const;
+  PixelFormat pixel_format() const { return exr ? PixelFormat::RgbaF32 : PixelFormat::Rgb8; }
   proto::SubmitJob job() const;
   void run() const;
 };
@@ -96,6 +99,8 @@ proto::SubmitJob OrbitCommand::job() const {
   j.fov_deg = opt.orbit.fov_deg;
   j.orthographic = opt.orbit.projection == Projection::Orthographic ? 1 : 0;
   j.azimuths_deg = frame_azimuths();
+  // PNGs alone need only the 8-bit colours: the slaves send those.
+  j.pixel_format = static_cast<std::uint8_t>(pixel_format());
   return j;
 }
 
@@ -119,6 +124,7 @@ struct JobProgress {
 void OrbitCommand::run() const {
   const proto::SubmitJob spec = job();  // loads the transfer function: a bad one fails before anything starts
   const std::optional<ClientCurve> keys = curve.load();
+  if (exr) require_exr_module();
   const fs::path dir = out;
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -242,11 +248,12 @@ void OrbitCommand::run() const {
         if (m->frame != next_frame || m->width != spec.width || m->height != spec.height)
           throw std::runtime_error(fmt::format("the master sent frame {} ({}x{}) where frame {} ({}x{}) was due",
                                                m->frame, m->width, m->height, next_frame, spec.width, spec.height));
-        const FrameFiles files = write_frame_files(dir, *m);
+        const FrameFiles files = write_frame_files(dir, *m, pixel_format());
         nlohmann::json stats = nlohmann::json::parse(m->stats_json, nullptr, false);
         if (stats.is_discarded() || !stats.is_object())
           stats = nlohmann::json{{"frame", m->frame}, {"stats_unreadable", m->stats_json}};
         stats["files"] = {{"frame", files.frame}, {"ownership", files.ownership}, {"weights", files.weights}};
+        if (!files.exr.empty()) stats["files"]["exr"] = files.exr;
         const double wall = stats.value("wall_s", 0.0);
         report.frames.push_back(std::move(stats));
         state.written.push_back(static_cast<int>(m->frame));
@@ -345,13 +352,17 @@ void add_orbit_command(CLI::App& app) {
                   "the slowest frame); a master that goes away is noticed sooner, by its heartbeats")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 1e7));
+  sub->add_flag("--exr", cmd->exr,
+                "Also write frame_NNNN.exr (float RGBA; the slaves then send float colours, 16 bytes a pixel "
+                "instead of 3)");
   sub->add_option("--out", cmd->out, "Output folder")->required();
   sub->footer(
       "Writes, in --out: frame_NNNN.png (the bytes `vrc render` writes for that frame's camera), ownership_NNNN.png\n"
       "(each pixel coloured by the position of the slave that computed it), weights_NNNN.png (pixel cost, darker\n"
-      "is costlier), stats.json (the master's statistics of every frame; also written, with \"error\", when a job\n"
-      "fails or is interrupted) and, with --local, logs/master.log and logs/slave-K.log. Prints Table 1 (pixels\n"
-      "assigned and computed per slave and frame, and the frame times) on stdout when the job is done.\n"
+      "is costlier), with --exr frame_NNNN.exr, stats.json (the master's statistics of every frame; also written,\n"
+      "with \"error\", when a job fails or is interrupted) and, with --local, logs/master.log and logs/slave-K.log.\n"
+      "Prints Table 1 (pixels assigned and computed per slave and frame, and the frame times) on stdout when the\n"
+      "job is done.\n"
       "vrc and the master heartbeat each other while the job runs: if the master goes quiet for its liveness\n"
       "(3 heartbeats of 1 s by default), vrc fails naming the frames written; if vrc goes quiet or leaves (an\n"
       "error, Ctrl-C, a kill), the master cancels the job and frees its slaves.\n"

@@ -10,10 +10,12 @@
 
 namespace vrc::cli {
 
-std::string check_delivery(const proto::FrameDelivery& d) {
+std::string check_delivery(const proto::FrameDelivery& d, PixelFormat format) {
   const std::uint64_t pixels = std::uint64_t{d.width} * d.height;
   if (d.width < 1 || d.height < 1 || pixels > (std::uint64_t{1} << 31)) return fmt::format("size {}x{}", d.width, d.height);
-  if (d.colors.size() != pixels * sizeof(PixelColor))
+  if (d.pixel_format != static_cast<std::uint8_t>(format))
+    return fmt::format("pixel format {} where {} was asked for", d.pixel_format, static_cast<int>(format));
+  if (d.colors.size() != pixels * bytes_per_pixel(format))
     return fmt::format("{} colour bytes for {} pixels", d.colors.size(), pixels);
   if (d.owners.size() != pixels) return fmt::format("{} owner bytes for {} pixels", d.owners.size(), pixels);
   if (d.weights.size() != pixels * sizeof(std::uint32_t))
@@ -21,26 +23,35 @@ std::string check_delivery(const proto::FrameDelivery& d) {
   return {};
 }
 
-FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::FrameDelivery& d) {
-  if (const std::string bad = check_delivery(d); !bad.empty())
+FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::FrameDelivery& d, PixelFormat format) {
+  if (const std::string bad = check_delivery(d, format); !bad.empty())
     throw std::runtime_error(fmt::format("frame {} from the master is malformed: {}", d.frame, bad));
   const auto w = static_cast<int>(d.width), h = static_cast<int>(d.height);
-  Image img;
-  img.width = w;
-  img.height = h;
-  img.pixels.resize(static_cast<std::size_t>(w) * h);
-  std::memcpy(img.pixels.data(), d.colors.data(), d.colors.size());
-  img.cost.resize(img.pixels.size());
-  std::memcpy(img.cost.data(), d.weights.data(), d.weights.size());
-  std::vector<std::uint8_t> owners(d.owners.begin(), d.owners.end());
-
+  const std::size_t pixels = std::size_t{d.width} * d.height;
   FrameFiles f;
-  f.frame = (dir / fmt::format("frame_{:04d}.png", d.frame)).string();
-  f.ownership = (dir / fmt::format("ownership_{:04d}.png", d.frame)).string();
-  f.weights = (dir / fmt::format("weights_{:04d}.png", d.frame)).string();
-  write_color_image(f.frame, img);
-  write_ownership_image(f.ownership, w, h, owners);
-  write_weight_image(f.weights, w, h, img.cost);
+  const auto name = [&](const char* what, const char* ext) {
+    return (dir / fmt::format("{}_{:04d}.{}", what, d.frame, ext)).string();
+  };
+  f.frame = name("frame", "png");
+  f.ownership = name("ownership", "png");
+  f.weights = name("weights", "png");
+  if (format == PixelFormat::Rgb8) {
+    // Already the PNG's bytes, quantised by the slaves.
+    write_rgb8(f.frame, w, h, std::vector<std::uint8_t>(d.colors.begin(), d.colors.end()));
+  } else {
+    Image img;
+    img.width = w;
+    img.height = h;
+    img.pixels.resize(pixels);
+    std::memcpy(img.pixels.data(), d.colors.data(), d.colors.size());
+    f.exr = name("frame", "exr");
+    write_color_image(f.frame, img);
+    write_color_image(f.exr, img);
+  }
+  std::vector<std::uint32_t> cost(pixels);
+  std::memcpy(cost.data(), d.weights.data(), d.weights.size());
+  write_ownership_image(f.ownership, w, h, std::vector<std::uint8_t>(d.owners.begin(), d.owners.end()));
+  write_weight_image(f.weights, w, h, cost);
   return f;
 }
 

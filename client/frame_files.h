@@ -1,23 +1,26 @@
-// The three pictures of one delivered frame: frame_NNNN.png (the same bytes
+// The pictures of one delivered frame: frame_NNNN.png (the same bytes
 // `vrc render` writes for that camera), ownership_NNNN.png (which slave
-// computed each pixel) and weights_NNNN.png (each pixel's cost).
+// computed each pixel), weights_NNNN.png (each pixel's cost) and, for a job
+// whose colours come as float RGBA, frame_NNNN.exr.
 #pragma once
 
 #include <filesystem>
 #include <string>
 
+#include "common/pixel_format.h"
 #include "proto/messages.h"
 
 namespace vrc::cli {
 
 struct FrameFiles {
-  std::string frame, ownership, weights;
+  std::string frame, ownership, weights, exr;  // exr: empty unless written
 };
 
-// Empty if the delivery's buffers fit its width x height, else what is wrong.
-std::string check_delivery(const proto::FrameDelivery& d);
+// Empty if the delivery is in `format` and its buffers fit its width x height,
+// else what is wrong.
+std::string check_delivery(const proto::FrameDelivery& d, PixelFormat format);
 
-// Writes the three files into `dir`; throws std::runtime_error.
-FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::FrameDelivery& d);
+// Writes the files into `dir`; throws std::runtime_error.
+FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::FrameDelivery& d, PixelFormat format);
 
 }  // namespace vrc::cli

@@ -39,6 +39,7 @@ add_library(vrc_common STATIC
   volume_file.cpp
   text_header.cpp
   path_confine.cpp
+  pixel_format.cpp
 )
 target_include_directories(vrc_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(vrc_common PUBLIC glm::glm nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads

@@ -42,9 +42,7 @@ WriteExr load_module() {
                            (tried.empty() ? "nothing" : tried) + "); set VRC_EXR_MODULE to its path");
 }
 
-}  // namespace
-
-void write_exr(const std::string& path, const Image& img) {
+WriteExr module_writer() {
   static std::once_flag once;
   static WriteExr write = nullptr;
   static std::string load_error;
@@ -55,7 +53,21 @@ void write_exr(const std::string& path, const Image& img) {
       load_error = e.what();
     }
   });
-  if (!write) throw std::runtime_error(path + ": " + load_error);
+  if (!write) throw std::runtime_error(load_error);
+  return write;
+}
+
+}  // namespace
+
+void require_exr_module() { module_writer(); }
+
+void write_exr(const std::string& path, const Image& img) {
+  WriteExr write = nullptr;
+  try {
+    write = module_writer();
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
   static_assert(sizeof(PixelColor) == 4 * sizeof(float));
   if (const char* err = write(path.c_str(), img.width, img.height, reinterpret_cast<const float*>(img.pixels.data())))
     throw std::runtime_error(path + ": " + err);

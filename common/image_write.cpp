@@ -9,12 +9,6 @@
 
 namespace vrc {
 
-std::uint8_t to_8bit(float v) {
-  if (!(v > 0.0f)) return 0;  // also NaN
-  if (v >= 1.0f) return 255;
-  return static_cast<std::uint8_t>(v * 255.0f + 0.5f);
-}
-
 namespace {
 
 std::string extension(const std::string& path) {
@@ -43,12 +37,10 @@ void write_color_image(const std::string& path, const Image& img) {
     write_exr(path, img);
     return;
   }
-  std::vector<std::uint8_t> rgb(img.pixels.size() * 3);
-  for (std::size_t i = 0; i < img.pixels.size(); ++i) {
-    rgb[3 * i] = to_8bit(img.pixels[i].r);
-    rgb[3 * i + 1] = to_8bit(img.pixels[i].g);
-    rgb[3 * i + 2] = to_8bit(img.pixels[i].b);
-  }
+  // The same bytes a cluster's slaves send for a PNG job.
+  std::vector<std::uint8_t> rgb(img.pixels.size() * bytes_per_pixel(PixelFormat::Rgb8));
+  for (std::size_t i = 0; i < img.pixels.size(); ++i)
+    encode_pixel(PixelFormat::Rgb8, img.pixels[i], reinterpret_cast<char*>(&rgb[3 * i]));
   write_rgb8(path, img.width, img.height, rgb);
 }
 

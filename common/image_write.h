@@ -5,12 +5,10 @@
 #include <string>
 #include <vector>
 
+#include "pixel_format.h"
 #include "render_image.h"
 
 namespace vrc {
-
-// 8-bit value of a colour channel: clamp to [0, 1], scale, round to nearest.
-std::uint8_t to_8bit(float v);
 
 // Throw std::runtime_error unless the name ends in .png or .exr, or in .png
 // (any case).

@@ -5,32 +5,38 @@
 #include <string>
 #include <vector>
 
-#include "common/ray_caster.h"
+#include "common/pixel_format.h"
 #include "proto/messages.h"
 
 namespace vrc::master {
 
 class FrameAssembly {
  public:
-  FrameAssembly(std::uint32_t width, std::uint32_t height);
+  FrameAssembly(std::uint32_t width, std::uint32_t height, PixelFormat format);
 
   // Takes a result from the slave at `position`. Pixels already held are
   // ignored (a re-issued range may come twice). Returns an error text for a
   // malformed result, which is then taken not at all.
   std::string add(const proto::ComputationResult& r, std::uint8_t position);
-  bool complete() const { return received_ == colors_.size(); }
+  bool complete() const { return received_ == owners_.size(); }
   std::uint32_t received() const { return received_; }
   std::uint32_t computed_by(std::uint8_t position) const;
   // The smallest range holding every pixel not yet received (count 0 when complete).
   proto::PixelRange missing_span() const;
 
-  const std::vector<PixelColor>& colors() const { return colors_; }
+  PixelFormat format() const { return format_; }
+  // Per pixel, bytes_per_pixel(format()) bytes.
+  const std::vector<char>& colors() const { return colors_; }
+  // The colours handed over (for the delivery, once nothing else reads them).
+  std::vector<char> take_colors() { return std::move(colors_); }
   const std::vector<std::uint32_t>& weights() const { return weights_; }
   // Per pixel: 1 + position of the slave that computed it (0: not yet).
   const std::vector<std::uint8_t>& owners() const { return owners_; }
 
  private:
-  std::vector<PixelColor> colors_;
+  PixelFormat format_;
+  std::size_t bpp_;
+  std::vector<char> colors_;
   std::vector<std::uint32_t> weights_;
   std::vector<std::uint8_t> owners_;
   std::uint32_t received_ = 0;

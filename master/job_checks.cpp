@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "common/pixel_format.h"
 #include "proto/codec.h"
 #include "proto/convert.h"
 
@@ -12,9 +13,9 @@ namespace vrc::master {
 using proto::ProtocolError;
 
 namespace {
-// A FrameDelivery carries per pixel a float RGBA colour, a uint32 weight and
-// an owner byte, and the frame's statistics (about 1 KB per slave, at most 255).
-constexpr std::uint64_t kDeliveryBytesPerPixel = 16 + 4 + 1;
+// A FrameDelivery carries per pixel a colour, a uint32 weight and an owner
+// byte, and the frame's statistics (about 1 KB per slave, at most 255).
+constexpr std::uint64_t kDeliveryBytesPerPixelBesidesColour = 4 + 1;
 constexpr std::uint64_t kDeliveryOverhead = 1 << 20;
 // Envelope and fields of a VoxelData around its voxels.
 constexpr std::uint64_t kBrickOverhead = 256;
@@ -29,7 +30,10 @@ void check_submission(const proto::SubmitJob& m, const Limits& limits) {
   if (m.width < 1 || m.height < 1 || pixels > limits.max_image_pixels)
     refuse(fmt::format("image size {}x{} is outside the master's limit of {} pixels", m.width, m.height,
                        limits.max_image_pixels));
-  if (pixels * kDeliveryBytesPerPixel + kDeliveryOverhead > limits.max_message_bytes)
+  if (!valid_pixel_format(m.pixel_format)) refuse("pixel format is 0 (8-bit RGB) or 1 (float RGBA)");
+  const std::uint64_t delivery_bytes_per_pixel =
+      bytes_per_pixel(static_cast<PixelFormat>(m.pixel_format)) + kDeliveryBytesPerPixelBesidesColour;
+  if (pixels * delivery_bytes_per_pixel + kDeliveryOverhead > limits.max_message_bytes)
     refuse(fmt::format("a frame of {}x{} would not fit in one message of at most {} bytes (limits.max_message_bytes)",
                        m.width, m.height, limits.max_message_bytes));
   if (m.azimuths_deg.empty() || m.azimuths_deg.size() > limits.max_frames)

@@ -269,7 +269,7 @@ void MasterCore::start_frame(double now) {
   const std::vector<std::uint32_t>* prev = j.finished ? &j.finished->assembly->weights() : nullptr;
   j.ranges = j.frame == 1 || !prev || prev->size() != pixels ? equal_ranges(pixels, j.slaves.size())
                                                              : weighted_ranges(*prev, j.slaves.size());
-  j.assembly = std::make_unique<FrameAssembly>(s.width, s.height);
+  j.assembly = std::make_unique<FrameAssembly>(s.width, s.height, static_cast<PixelFormat>(s.pixel_format));
   j.frame_started = now;
   if (j.frame == 1) {
     // Deal out the bricks no slave holds yet, as slabs matched to the bands.
@@ -308,7 +308,8 @@ void MasterCore::set_up_slaves() {
   for (const Peer& p : active_peers()) {
     if (!j.set_up.insert(p.id).second) continue;
     send(slave_by_id(p.id)->peer, JobSetup{j.id, to_msg(j.volume->meta), j.spec.tf_json, j.spec.settings, j.spec.width,
-                                           j.spec.height, opts_.processes, opts_.minimum_cooperate_limit});
+                                           j.spec.height, opts_.processes, opts_.minimum_cooperate_limit,
+                                           j.spec.pixel_format});
   }
 }
 
@@ -446,7 +447,7 @@ void MasterCore::deliver_frame(double now) {
 
 void MasterCore::send_finished(Job& j) {
   const Finished& f = *j.finished;
-  const FrameAssembly& a = *f.assembly;
+  FrameAssembly& a = *f.assembly;
   nlohmann::json stats{{"frame", f.frame},
                        {"azimuth_deg", j.spec.azimuths_deg[f.frame - 1]},
                        {"camera", vrc::to_json(f.camera)},
@@ -478,14 +479,11 @@ void MasterCore::send_finished(Job& j) {
     else js["stats_missing"] = true;
     stats["slaves"].push_back(std::move(js));
   }
-  FrameDelivery d{j.id, f.frame, j.spec.width, j.spec.height, {}, {}, {}, stats.dump()};
-  // Copied as they are (no zero-filling resize first).
-  const auto bytes = [](const auto& v) {
-    const auto* p = reinterpret_cast<const char*>(v.data());
-    return std::vector<char>(p, p + v.size() * sizeof(v[0]));
-  };
-  d.colors = bytes(a.colors());
-  d.weights = bytes(a.weights());
+  FrameDelivery d{j.id, f.frame, j.spec.width, j.spec.height, j.spec.pixel_format, {}, {}, {}, stats.dump()};
+  // The frame is over once delivered: its colours move into the message.
+  d.colors = a.take_colors();
+  const auto* w = reinterpret_cast<const char*>(a.weights().data());
+  d.weights.assign(w, w + a.weights().size() * sizeof(std::uint32_t));
   d.owners.reserve(a.owners().size());
   for (std::uint8_t o : a.owners()) d.owners.push_back(static_cast<char>(o - 1));
   spdlog::info("master: job {} frame {}/{} delivered ({:.3f} s)", j.id, f.frame, j.spec.azimuths_deg.size(),

@@ -19,7 +19,9 @@ namespace vrc::proto {
 // 3: re-issue numbers, heartbeats in JobAccepted, status.
 // 4: SettingsMsg carries preintegrate and VolumeMetaMsg block_border_ranges (a
 // peer without them would render other pixels).
-inline constexpr std::uint16_t kProtocolVersion = 4;
+// 5: a job's pixel_format (common/pixel_format.h): colours as 8-bit RGB unless
+// the client asks for float RGBA.
+inline constexpr std::uint16_t kProtocolVersion = 5;
 
 using JobId = std::uint64_t;
 using SlaveId = std::uint32_t;
@@ -103,8 +105,9 @@ struct SubmitJob {
   double elevation_deg = 0, distance = 0, fov_deg = 30;
   std::uint8_t orthographic = 0;
   std::vector<double> azimuths_deg;  // one per frame
+  std::uint8_t pixel_format = 0;     // PixelFormat of the frames' colours
   MSGPACK_DEFINE(volume, tf_json, settings, width, height, brick_size, up_axis, elevation_deg, distance, fov_deg,
-                 orthographic, azimuths_deg)
+                 orthographic, azimuths_deg, pixel_format)
 };
 struct JobAccepted {
   JobId job = 0;
@@ -122,11 +125,12 @@ struct JobRejected {
 struct FrameDelivery {  // master -> client
   JobId job = 0;
   std::uint32_t frame = 0, width = 0, height = 0;
-  std::vector<char> colors;   // float RGBA per pixel
+  std::uint8_t pixel_format = 0;  // the job's
+  std::vector<char> colors;   // per pixel in pixel_format
   std::vector<char> owners;   // uint8 slave position per pixel (who computed it)
   std::vector<char> weights;  // uint32 cost per pixel
   std::string stats_json;
-  MSGPACK_DEFINE(job, frame, width, height, colors, owners, weights, stats_json)
+  MSGPACK_DEFINE(job, frame, width, height, pixel_format, colors, owners, weights, stats_json)
 };
 struct JobDone {
   JobId job = 0;
@@ -148,7 +152,8 @@ struct JobSetup {
   SettingsMsg settings;
   std::uint32_t width = 0, height = 0;
   std::uint32_t processes = 40, minimum_cooperate_limit = 10;
-  MSGPACK_DEFINE(job, volume, tf_json, settings, width, height, processes, minimum_cooperate_limit)
+  std::uint8_t pixel_format = 0;  // SubmitJob::pixel_format
+  MSGPACK_DEFINE(job, volume, tf_json, settings, width, height, processes, minimum_cooperate_limit, pixel_format)
 };
 struct NewComputation {
   JobId job = 0;
@@ -221,7 +226,7 @@ struct ComputationResult {
   std::uint32_t frame = 0;
   SlaveId from = 0;
   std::vector<PixelRange> ranges;
-  std::vector<char> colors;   // float RGBA per pixel, ranges in order
+  std::vector<char> colors;   // per pixel in the job's pixel format, ranges in order
   std::vector<char> weights;  // uint32 per pixel
   MSGPACK_DEFINE(job, frame, from, ranges, colors, weights)
 };

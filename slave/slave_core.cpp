@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "common/pixel_format.h"
 #include "proto/convert.h"
 #include "proto/endpoint.h"
 
@@ -21,6 +22,7 @@ struct SlaveCore::Job {
   TransferFunction tf;
   RenderSettings settings;
   std::uint32_t width = 0, height = 0, processes = 40, limit = 10;
+  PixelFormat pixel_format = PixelFormat::Rgb8;  // of the colours sent to the master
   std::shared_ptr<const FrameSetup> setup;  // the last frame's, for the next to start from
 };
 
@@ -175,6 +177,7 @@ void SlaveCore::on(double now, const JobSetup& m) {
       throw ProtocolError(fmt::format("image size {}x{} is outside this slave's limit of {} pixels", m.width, m.height,
                                       opts_.max_image_pixels));
     if (m.processes < 1 || m.processes > 100000) throw ProtocolError("processes out of range");
+    if (!valid_pixel_format(m.pixel_format)) throw ProtocolError("unknown pixel format");
     job->dataset = &db_.open(from_msg(m.volume));
   } catch (const std::exception& e) {
     reject(now, fmt::format("the setup of job {}: {}", m.job, e.what()));
@@ -186,6 +189,7 @@ void SlaveCore::on(double now, const JobSetup& m) {
   job->height = m.height;
   job->processes = m.processes;
   job->limit = m.minimum_cooperate_limit;
+  job->pixel_format = static_cast<PixelFormat>(m.pixel_format);
   // Finished pixels are never thrown away unsent: the master tells whether
   // they are still of use (after a loss they are stale).
   if (frame_) flush_results();
@@ -477,13 +481,15 @@ void SlaveCore::flush_results() {
   if (f.results.empty()) return;
   put_in_pixel_order(f.results);
   ComputationResult r{job_->id, f.number, id(), {}, {}, {}};
-  r.colors.resize(f.results.size() * sizeof(PixelColor));
+  const PixelFormat format = job_->pixel_format;
+  const std::size_t bpp = bytes_per_pixel(format);
+  r.colors.resize(f.results.size() * bpp);
   r.weights.resize(f.results.size() * sizeof(std::uint32_t));
   for (std::size_t i = 0; i < f.results.size(); ++i) {
     const auto& d = f.results[i];
     if (!r.ranges.empty() && r.ranges.back().first + r.ranges.back().count == d.pixel) r.ranges.back().count++;
     else r.ranges.push_back({d.pixel, 1});
-    std::memcpy(r.colors.data() + i * sizeof(PixelColor), &d.color, sizeof(PixelColor));
+    encode_pixel(format, d.color, r.colors.data() + i * bpp);
     std::memcpy(r.weights.data() + i * sizeof(std::uint32_t), &d.cost, sizeof(std::uint32_t));
   }
   f.results.clear();

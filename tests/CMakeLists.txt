@@ -62,6 +62,10 @@ vrc_cli_test(cli_keygen_unwritable "vrc: error: cannot create /nonexistent/k.key
 vrc_cli_test(cli_exr_module_missing "EXR output needs vrc's OpenImageIO module libvrc_exr.so, not found \\(looked at /nonexistent/libvrc_exr.so\\)"
              render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --size 8x8 --out missing_module.exr)
 set_tests_properties(cli_exr_module_missing PROPERTIES ENVIRONMENT "VRC_EXR_MODULE=/nonexistent/libvrc_exr.so")
+# vrc orbit --exr fails before it starts a cluster, not at the first frame.
+vrc_cli_test(cli_orbit_exr_module_missing "vrc: error: EXR output needs vrc's OpenImageIO module libvrc_exr.so, not found"
+             orbit ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --size 8x8 --local 1 --frames 1 --exr --out orbit_missing_module)
+set_tests_properties(cli_orbit_exr_module_missing PROPERTIES ENVIRONMENT "VRC_EXR_MODULE=/nonexistent/libvrc_exr.so")
 vrc_cli_test(cli_orbit_key_needs_master_key "--key requires --master-key" orbit x.nrrd --frames 1 --out o --master tcp://127.0.0.1:1 --key k.key)
 # Real daemons on loopback ports, driven through the real `vrc` binary.
 function(vrc_integration_test name timeout_s)

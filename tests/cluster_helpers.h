@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/pixel_format.h"
 #include "common/render_image.h"
 #include "common/synthetic_volumes.h"
 #include "proto/convert.h"
@@ -22,6 +23,8 @@ inline proto::SubmitJob orbit_job(const std::string& volume, const std::string& 
   j.height = h;
   j.elevation_deg = elevation;
   j.azimuths_deg = std::move(azimuths);
+  // Float colours, so that the tests compare every bit of them; 8-bit RGB has its own.
+  j.pixel_format = static_cast<std::uint8_t>(PixelFormat::RgbaF32);
   return j;
 }
 
@@ -41,6 +44,17 @@ inline std::vector<PixelColor> reference_frame(const BrickedVolume& vol, const p
 
 inline bool same_colors(const std::vector<char>& wire, const std::vector<PixelColor>& ref) {
   return wire.size() == ref.size() * sizeof(PixelColor) && std::memcmp(wire.data(), ref.data(), wire.size()) == 0;
+}
+
+// The 8-bit RGB of a PNG job against the PNG bytes of the reference.
+inline bool same_rgb8(const std::vector<char>& wire, const std::vector<PixelColor>& ref) {
+  if (wire.size() != ref.size() * 3) return false;
+  for (std::size_t i = 0; i < ref.size(); ++i)
+    if (static_cast<std::uint8_t>(wire[3 * i]) != to_8bit(ref[i].r) ||
+        static_cast<std::uint8_t>(wire[3 * i + 1]) != to_8bit(ref[i].g) ||
+        static_cast<std::uint8_t>(wire[3 * i + 2]) != to_8bit(ref[i].b))
+      return false;
+  return true;
 }
 
 inline std::shared_ptr<const BrickedVolume> shared_phantom(std::int64_t n, int brick) {

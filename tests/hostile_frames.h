@@ -22,6 +22,7 @@ inline std::vector<std::string> message_seeds() {
   job.volume = "flood/no-such-volume.nrrd";
   job.tf_json = R"({"color": [[0, 1, 1, 1]], "opacity": [[0, 0], [100, 1]]})";
   job.azimuths_deg = {0, 5};
+  job.pixel_format = 1;  // float RGBA: 16 bytes a pixel below
   VoxelData brick = to_voxel_data(*vol.bricks.find(0), vol.meta.content_hash);
   brick.job = 1;
   brick.frame = 1;
@@ -32,10 +33,10 @@ inline std::vector<std::string> message_seeds() {
       job,
       JobAccepted{1, 2, 2},
       JobRejected{"no"},
-      FrameDelivery{1, 1, 2, 1, std::vector<char>(32), std::vector<char>(2), std::vector<char>(8), "{}"},
+      FrameDelivery{1, 1, 2, 1, 1, std::vector<char>(32), std::vector<char>(2), std::vector<char>(8), "{}"},
       JobDone{1, 2},
       JobFailed{1, "lost", 1},
-      JobSetup{1, to_msg(vol.meta), job.tf_json, SettingsMsg{}, 8, 8, 4, 10},
+      JobSetup{1, to_msg(vol.meta), job.tf_json, SettingsMsg{}, 8, 8, 4, 10, 1},
       NewComputation{1, 1, CameraMsg{{0, -50, 0}, {0, 0, 0}, {0, 0, 1}, 30, 0, 1}, {0, 32}, {{1, "tcp://h:1"}, {2, "tcp://h:2"}}},
       FrameEnd{1, 1},
       VoxelRequest{1, 1, vol.meta.content_hash, 0, 0, 1, 1},

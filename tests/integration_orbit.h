@@ -45,27 +45,46 @@ inline ProcessResult run_vrc(std::vector<std::string> args, double timeout_s = 6
   return run(std::move(args), timeout_s);
 }
 
-// `vrc render <volume> <flags>`: the bytes a cluster frame must equal. Rendered once per volume and flags.
-inline const std::vector<char>& reference_png(const std::string& volume, const std::vector<std::string>& flags) {
+// `vrc render <volume> <flags> --out <a .png or .exr>`, rendered once per
+// volume, flags and extension: the image a cluster frame must equal.
+inline std::string reference_image(const std::string& volume, const std::vector<std::string>& flags,
+                                   const std::string& ext) {
   static ScratchDir dir("integration-ref");
-  static std::map<std::vector<std::string>, std::vector<char>> cache;
+  static std::map<std::vector<std::string>, std::string> cache;
   std::vector<std::string> args{"render", volume};
   args.insert(args.end(), flags.begin(), flags.end());
+  args.push_back(ext);
   if (auto it = cache.find(args); it != cache.end()) return it->second;
-  const std::string out = dir.file(fmt::format("ref_{}.png", cache.size()));
-  std::vector<std::string> with_out = args;
+  const std::string out = dir.file(fmt::format("ref_{}.{}", cache.size(), ext));
+  std::vector<std::string> with_out(args.begin(), args.end() - 1);
   with_out.insert(with_out.end(), {"--out", out});
   const ProcessResult r = run_vrc(with_out);
   REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
-  return cache[args] = file_bytes(out);
+  return cache[args] = out;
+}
+
+// The bytes of its PNG, which a cluster frame_NNNN.png must equal.
+inline const std::vector<char>& reference_png(const std::string& volume, const std::vector<std::string>& flags) {
+  static std::map<std::string, std::vector<char>> bytes;
+  const std::string path = reference_image(volume, flags, "png");
+  if (auto it = bytes.find(path); it != bytes.end()) return it->second;
+  return bytes[path] = file_bytes(path);
 }
 
 // ... of one orbit frame of the phantom, as the tests here render it, with the orbit's extra settings.
-inline const std::vector<char>& reference_png(double azimuth, const std::vector<std::string>& settings = {}) {
+inline std::vector<std::string> frame_flags(double azimuth, const std::vector<std::string>& settings) {
   std::vector<std::string> flags{"--tf", kTf, "--size", kSize, "--azimuth", fmt::format("{}", azimuth),
                                  "--elevation", fmt::format("{}", kElevation)};
   flags.insert(flags.end(), settings.begin(), settings.end());
-  return reference_png(phantom_path(), flags);
+  return flags;
+}
+inline const std::vector<char>& reference_png(double azimuth, const std::vector<std::string>& settings = {}) {
+  return reference_png(phantom_path(), frame_flags(azimuth, settings));
+}
+// ... and the floats of its EXR.
+inline std::vector<float> reference_floats(double azimuth) {
+  int w = 0, h = 0;
+  return read_rgba_float(reference_image(phantom_path(), frame_flags(azimuth, {}), "exr"), &w, &h);
 }
 
 inline nlohmann::json read_json(const std::string& path) {

@@ -17,6 +17,20 @@ using namespace vrc;
 
 using test::loader_of;
 
+namespace {
+// 3 slaves of 4 processes, messages jittered: the job's frames, all delivered.
+std::vector<proto::FrameDelivery> frames_of(const std::shared_ptr<const BrickedVolume>& vol,
+                                            const proto::SubmitJob& job) {
+  test::SimOptions o;
+  o.processes = 4;
+  o.jitter_s = 0.004;
+  test::ClusterSim sim(3, o, loader_of(vol));
+  REQUIRE(sim.run_job(job));
+  REQUIRE(sim.frames.size() == job.azimuths_deg.size());
+  return sim.frames;
+}
+}  // namespace
+
 TEST_CASE("cluster frames equal single-process renders, for several slave and process counts, with reordering") {
   const auto vol = test::shared_phantom(40, 8);
   const auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0.0, 5.0, 10.0});
@@ -39,6 +53,18 @@ TEST_CASE("cluster frames equal single-process renders, for several slave and pr
   }
 }
 
+TEST_CASE("8-bit RGB jobs: the slaves send the PNG's bytes of the single-process render, 3 a pixel") {
+  const auto vol = test::shared_phantom(40, 8);
+  auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0.0, 5.0});
+  job.pixel_format = static_cast<std::uint8_t>(PixelFormat::Rgb8);
+  const auto frames = frames_of(vol, job);
+  for (std::size_t f = 0; f < 2; ++f) {
+    CHECK(frames[f].pixel_format == job.pixel_format);
+    CHECK(frames[f].colors.size() == 48u * 40u * 3u);
+    CHECK(test::same_rgb8(frames[f].colors, test::reference_frame(*vol, job, f)));
+  }
+}
+
 TEST_CASE("pre-integrated jobs: the setting reaches every slave and frames equal single-process renders") {
   const auto vol = test::shared_phantom(40, 8);
   auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0.0, 20.0});
@@ -51,13 +77,8 @@ TEST_CASE("pre-integrated jobs: the setting reaches every slave and frames equal
   auto point_sampled = job;
   point_sampled.settings.preintegrate = false;
   CHECK_FALSE(test::same_bytes(refs[0], test::reference_frame(*vol, point_sampled, 0)));
-  test::SimOptions o;
-  o.processes = 4;
-  o.jitter_s = 0.004;
-  test::ClusterSim sim(3, o, loader_of(vol));
-  REQUIRE(sim.run_job(job));
-  REQUIRE(sim.frames.size() == 2);
-  for (std::size_t f = 0; f < 2; ++f) CHECK(test::same_colors(sim.frames[f].colors, refs[f]));
+  const auto frames = frames_of(vol, job);
+  for (std::size_t f = 0; f < 2; ++f) CHECK(test::same_colors(frames[f].colors, refs[f]));
 }
 
 TEST_CASE("the paper's second run: 3 slaves, 200x200, 40 processes, limit 10, views 0, 5 and 5 degrees") {

@@ -89,6 +89,9 @@ TEST_CASE("jobs past the configured limits are refused with the reason") {
   bad.up_axis = {0, 0, 0};
   CHECK(rejection(m, bad).find("up axis") != std::string::npos);
   bad = job(10, 10, 1);
+  bad.pixel_format = 2;
+  CHECK(rejection(m, bad).find("pixel format is 0 (8-bit RGB) or 1 (float RGBA)") != std::string::npos);
+  bad = job(10, 10, 1);
   bad.tf_json = "{";
   CHECK(rejection(m, bad) != "accepted");
   bad = job(10, 10, 1);
@@ -110,6 +113,9 @@ TEST_CASE("the dataset must fit the volume limit, and its frames, bricks and set
   CHECK(rejection(b, test::orbit_job("phantom", "ct-bone", 64, 64, {0.0})) == "accepted");
   CHECK(rejection(b, test::orbit_job("phantom", "ct-bone", 64, 65, {0.0}))
             .find("a frame of 64x65 would not fit in one message") != std::string::npos);
+  auto rgb8 = test::orbit_job("phantom", "ct-bone", 64, 65, {0.0});
+  rgb8.pixel_format = static_cast<std::uint8_t>(PixelFormat::Rgb8);
+  CHECK(rejection(b, rgb8) == "accepted");  // 3 + 4 + 1 bytes a pixel, not 16 + 4 + 1
 
   // 40^3 int16: a brick of 40 cells (39 here) is 42^3 x 2 = 148176 bytes; bricks of 1
   // cell make 64000 blocks, whose value ranges make a setup of some 640 KB.

@@ -88,6 +88,20 @@ TEST_CASE("a Welcome with a heartbeat of 0 or an impossible id is refused") {
   CHECK(core.registered());
 }
 
+TEST_CASE("a job setup with an unknown pixel format is refused and reported to the master") {
+  Slave s;
+  JobSetup bad = s.setup;
+  bad.job = 8;
+  bad.pixel_format = 2;
+  s.core.handle(1, bad, Link::Master);
+  CHECK(s.core.rejected() == 1);
+  const auto errors = of_type<ErrorMsg>(s.core.take_outbox());
+  REQUIRE(errors.size() == 1);
+  CHECK(errors[0].text.find("job 8: unknown pixel format") != std::string::npos);
+  s.core.handle(1, s.frame({0, 10}), Link::Master);  // job 7 stands
+  CHECK(s.core.in_frame());
+}
+
 TEST_CASE("frames outside the image, of unknown jobs, older ones or with a bad order are refused") {
   Slave s;
   auto twice = s.frame({0, 10});

@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 
 #include <csignal>
+#include <cstring>
 #include <thread>
 
 #include "integration_orbit.h"
@@ -51,6 +52,33 @@ TEST_CASE("vrc orbit --preintegrate equals vrc render --preintegrate: the settin
   REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
   check_orbit_output(out.path(), {0.0, 20.0}, 2, pre);
   CHECK(reference_png(0.0, pre) != reference_png(0.0));
+}
+
+TEST_CASE("vrc orbit --exr: float frames equal vrc render's EXR, and the PNGs are still vrc render's bytes") {
+  test::ScratchDir out("integration-exr");
+  const ProcessResult r = run_vrc({"orbit", phantom_path(), "--tf", kTf, "--size", kSize, "--elevation",
+                                   fmt::format("{}", kElevation), "--local", "2", "--azimuths", "0,20", "--exr",
+                                   "--out", out.path().string()});
+  REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
+  check_orbit_output(out.path(), {0.0, 20.0}, 2);
+  const nlohmann::json stats = read_json((out.path() / "stats.json").string());
+  for (int f = 0; f < 2; ++f) {
+    const std::string exr = (out.path() / fmt::format("frame_{:04d}.exr", f + 1)).string();
+    CHECK(stats["frames"][f]["files"].at("exr").get<std::string>() == exr);
+    int w = 0, h = 0;
+    const std::vector<float> px = read_rgba_float(exr, &w, &h);
+    CHECK((w == kWidth && h == kHeight));
+    const std::vector<float> ref = reference_floats(f == 0 ? 0.0 : 20.0);
+    REQUIRE(px.size() == ref.size());
+    CHECK(std::memcmp(px.data(), ref.data(), px.size() * sizeof(float)) == 0);
+  }
+  // Without --exr there is no float file: the slaves sent 8-bit colours.
+  test::ScratchDir png_only("integration-png-only");
+  const ProcessResult p = run_vrc({"orbit", phantom_path(), "--tf", kTf, "--size", kSize, "--local", "1",
+                                   "--frames", "1", "--out", png_only.path().string()});
+  REQUIRE_MESSAGE(p.exit_code == 0, describe(p));
+  CHECK(std::filesystem::exists(png_only.path() / "frame_0001.png"));
+  CHECK_FALSE(std::filesystem::exists(png_only.path() / "frame_0001.exr"));
 }
 
 TEST_CASE("vrc orbit --master with nobody listening fails within a few seconds, naming the endpoint") {
