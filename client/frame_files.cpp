@@ -10,6 +10,13 @@
 
 namespace vrc::cli {
 
+namespace {
+// A message's byte buffer as the unsigned bytes an image writer takes (no copy).
+std::span<const std::uint8_t> bytes(const std::vector<char>& v) {
+  return {reinterpret_cast<const std::uint8_t*>(v.data()), v.size()};
+}
+}  // namespace
+
 std::string check_delivery(const proto::FrameDelivery& d, PixelFormat format) {
   const std::uint64_t pixels = std::uint64_t{d.width} * d.height;
   if (d.width < 1 || d.height < 1 || pixels > (std::uint64_t{1} << 31)) return fmt::format("size {}x{}", d.width, d.height);
@@ -37,7 +44,7 @@ FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::Fram
   f.weights = name("weights", "png");
   if (format == PixelFormat::Rgb8) {
     // Already the PNG's bytes, quantised by the slaves.
-    write_rgb8(f.frame, w, h, std::vector<std::uint8_t>(d.colors.begin(), d.colors.end()));
+    write_rgb8(f.frame, w, h, bytes(d.colors));
   } else {
     Image img;
     img.width = w;
@@ -50,7 +57,7 @@ FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::Fram
   }
   std::vector<std::uint32_t> cost(pixels);
   std::memcpy(cost.data(), d.weights.data(), d.weights.size());
-  write_ownership_image(f.ownership, w, h, std::vector<std::uint8_t>(d.owners.begin(), d.owners.end()));
+  write_ownership_image(f.ownership, w, h, bytes(d.owners));
   write_weight_image(f.weights, w, h, cost);
   return f;
 }

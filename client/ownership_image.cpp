@@ -20,7 +20,7 @@ std::array<std::uint8_t, 3> owner_color(std::uint8_t position) {
   return kPalette[position % kPalette.size()];
 }
 
-void write_ownership_image(const std::string& path, int width, int height, const std::vector<std::uint8_t>& owners) {
+void write_ownership_image(const std::string& path, int width, int height, std::span<const std::uint8_t> owners) {
   // A palette PNG indexed by the owner bytes themselves: no pass to expand
   // them, and a third of the bytes to compress.
   std::vector<std::array<std::uint8_t, 3>> palette(256);

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,6 @@ namespace vrc::cli {
 std::array<std::uint8_t, 3> owner_color(std::uint8_t position);
 
 // Writes a row-major owner map as a PNG of those colours. Throws std::runtime_error.
-void write_ownership_image(const std::string& path, int width, int height, const std::vector<std::uint8_t>& owners);
+void write_ownership_image(const std::string& path, int width, int height, std::span<const std::uint8_t> owners);
 
 }  // namespace vrc::cli

@@ -44,7 +44,7 @@ void write_color_image(const std::string& path, const Image& img) {
   write_rgb8(path, img.width, img.height, rgb);
 }
 
-void write_weight_image(const std::string& path, int width, int height, const std::vector<std::uint32_t>& cost) {
+void write_weight_image(const std::string& path, int width, int height, std::span<const std::uint32_t> cost) {
   const std::uint32_t hi = cost.empty() ? 1 : std::max<std::uint32_t>(1, *std::max_element(cost.begin(), cost.end()));
   std::vector<std::uint8_t> grey(cost.size());
   for (std::size_t i = 0; i < cost.size(); ++i)
@@ -53,7 +53,7 @@ void write_weight_image(const std::string& path, int width, int height, const st
   write_png(path, width, height, 1, grey.data());
 }
 
-void write_rgb8(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
+void write_rgb8(const std::string& path, int width, int height, std::span<const std::uint8_t> rgb) {
   check_png_path(path);
   write_png(path, width, height, 3, rgb.data());
 }

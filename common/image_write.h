@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -18,8 +19,8 @@ void check_png_path(const std::string& path);
 void write_color_image(const std::string& path, const Image& img);
 // Pixel weights as grey levels, darker for costlier pixels (the paper's
 // Figure 4). This and write_rgb8 write PNG and want a .png name.
-void write_weight_image(const std::string& path, int width, int height, const std::vector<std::uint32_t>& cost);
+void write_weight_image(const std::string& path, int width, int height, std::span<const std::uint32_t> cost);
 // 8-bit RGB pixels as given.
-void write_rgb8(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb);
+void write_rgb8(const std::string& path, int width, int height, std::span<const std::uint8_t> rgb);
 
 }  // namespace vrc

@@ -123,7 +123,7 @@ TEST_CASE("images: PNG rounds to 8 bits, EXR keeps floats, weights darken with c
   CHECK(rgb == std::vector<std::uint8_t>{0, 128, 255, 255, 0, 64});
   // Read back by OpenImageIO's own conversion to 8 bits: the module wrote the floats.
   CHECK(read_rgb8(exr, &w, &h) == rgb);
-  write_weight_image(png, 2, 1, {10, 40});
+  write_weight_image(png, 2, 1, std::vector<std::uint32_t>{10, 40});
   const auto grey = read_rgb8(png, &w, &h);
   CHECK(grey[0] > grey[3]);  // costlier is darker
   CHECK(grey[3] == 0);
