@@ -46,9 +46,17 @@ void write_color_image(const std::string& path, const Image& img) {
 
 void write_weight_image(const std::string& path, int width, int height, std::span<const std::uint32_t> cost) {
   const std::uint32_t hi = cost.empty() ? 1 : std::max<std::uint32_t>(1, *std::max_element(cost.begin(), cost.end()));
+  const auto level = [hi](std::uint64_t c) { return static_cast<std::uint8_t>(255 - (c * 255 + hi / 2) / hi); };
   std::vector<std::uint8_t> grey(cost.size());
-  for (std::size_t i = 0; i < cost.size(); ++i)
-    grey[i] = static_cast<std::uint8_t>(255 - (static_cast<std::uint64_t>(cost[i]) * 255 + hi / 2) / hi);
+  // Costs are small numbers (a few hundred units for the sample CT): one
+  // division per distinct cost instead of one per pixel.
+  if (hi < cost.size()) {
+    std::vector<std::uint8_t> of(std::size_t{hi} + 1);
+    for (std::uint32_t c = 0; c <= hi; ++c) of[c] = level(c);
+    for (std::size_t i = 0; i < cost.size(); ++i) grey[i] = of[cost[i]];
+  } else {
+    for (std::size_t i = 0; i < cost.size(); ++i) grey[i] = level(cost[i]);
+  }
   check_png_path(path);
   write_png(path, width, height, 1, grey.data());
 }

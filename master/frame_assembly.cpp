@@ -37,15 +37,12 @@ std::string FrameAssembly::add(const proto::ComputationResult& r, std::uint8_t p
       std::memcpy(&weights_[p], r.weights.data() + i * sizeof(std::uint32_t), n * sizeof(std::uint32_t));
       std::fill_n(&owners_[p], n, owner);
       received_ += static_cast<std::uint32_t>(n);
+      computed_[position] += static_cast<std::uint32_t>(n);
       i += n;
       p = q;
     }
   }
   return {};
-}
-
-std::uint32_t FrameAssembly::computed_by(std::uint8_t position) const {
-  return static_cast<std::uint32_t>(std::count(owners_.begin(), owners_.end(), static_cast<std::uint8_t>(position + 1)));
 }
 
 proto::PixelRange FrameAssembly::missing_span() const {

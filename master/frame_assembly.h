@@ -1,6 +1,7 @@
 // One frame being put together from the slaves' results.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -20,7 +21,7 @@ class FrameAssembly {
   std::string add(const proto::ComputationResult& r, std::uint8_t position);
   bool complete() const { return received_ == owners_.size(); }
   std::uint32_t received() const { return received_; }
-  std::uint32_t computed_by(std::uint8_t position) const;
+  std::uint32_t computed_by(std::uint8_t position) const { return computed_[position]; }
   // The smallest range holding every pixel not yet received (count 0 when complete).
   proto::PixelRange missing_span() const;
 
@@ -40,6 +41,7 @@ class FrameAssembly {
   std::vector<std::uint32_t> weights_;
   std::vector<std::uint8_t> owners_;
   std::uint32_t received_ = 0;
+  std::array<std::uint32_t, 256> computed_{};  // pixels taken, by position
 };
 
 }  // namespace vrc::master

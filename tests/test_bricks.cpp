@@ -11,6 +11,7 @@
 #include "common/image_write.h"
 #include "common/synthetic_volumes.h"
 #include "common/volume_io.h"
+#include "integration_files.h"
 
 using namespace vrc;
 
@@ -113,8 +114,8 @@ TEST_CASE("images: PNG rounds to 8 bits, EXR keeps floats, weights darken with c
   img.width = 2;
   img.height = 1;
   img.pixels = {{0.0f, 0.5f, 1.0f, 1.0f}, {2.0f, -1.0f, 0.25f, 0.5f}};
-  const auto dir = std::filesystem::temp_directory_path();
-  const std::string png = (dir / "vrc_test.png").string(), exr = (dir / "vrc_test.exr").string();
+  const test::ScratchDir dir("images");  // its own folder: test runs may overlap
+  const std::string png = dir.file("vrc_test.png"), exr = dir.file("vrc_test.exr");
   write_color_image(png, img);
   write_color_image(exr, img);
   int w, h;
@@ -127,4 +128,15 @@ TEST_CASE("images: PNG rounds to 8 bits, EXR keeps floats, weights darken with c
   const auto grey = read_rgb8(png, &w, &h);
   CHECK(grey[0] > grey[3]);  // costlier is darker
   CHECK(grey[3] == 0);
+  // Many pixels of few distinct costs (the table the writer builds then)
+  // give each the level of its own division.
+  std::vector<std::uint32_t> many(32 * 8);
+  for (std::size_t i = 0; i < many.size(); ++i) many[i] = static_cast<std::uint32_t>(i * 7 % 101);
+  write_weight_image(png, 32, 8, many);
+  const auto levels = read_rgb8(png, &w, &h);
+  INFO("read back ", levels.size(), " bytes");
+  for (std::size_t i = 0; i < many.size(); ++i) {
+    CAPTURE(i);
+    CHECK(levels[3 * i] == 255 - (std::uint64_t{many[i]} * 255 + 50) / 100);
+  }
 }
