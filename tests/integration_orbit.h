@@ -46,7 +46,8 @@ inline ProcessResult run_vrc(std::vector<std::string> args, double timeout_s = 6
 }
 
 // `vrc render <volume> <flags> --out <a .png or .exr>`, rendered once per
-// volume, flags and extension: the image a cluster frame must equal.
+// volume, flags and extension: the image a cluster frame must equal. A PNG
+// comes with its weight image, <path>.weights.png.
 inline std::string reference_image(const std::string& volume, const std::vector<std::string>& flags,
                                    const std::string& ext) {
   static ScratchDir dir("integration-ref");
@@ -58,6 +59,7 @@ inline std::string reference_image(const std::string& volume, const std::vector<
   const std::string out = dir.file(fmt::format("ref_{}.{}", cache.size(), ext));
   std::vector<std::string> with_out(args.begin(), args.end() - 1);
   with_out.insert(with_out.end(), {"--out", out});
+  if (ext == "png") with_out.insert(with_out.end(), {"--weights", out + ".weights.png"});
   const ProcessResult r = run_vrc(with_out);
   REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
   return cache[args] = out;
@@ -123,8 +125,12 @@ inline void check_orbit_output(const std::filesystem::path& out, const std::vect
     for (std::size_t i = 0; i < owners.size(); i += 3) ++per_colour[{owners[i], owners[i + 1], owners[i + 2]}];
     for (const auto& s : fr["slaves"])
       CHECK(per_colour[cli::owner_color(s.at("position").get<std::uint8_t>())] == s.at("computed").get<long>());
-    read_rgb8((out / fmt::format("weights_{:04d}.png", f + 1)).string(), &w, &h);
-    CHECK((w == kWidth && h == kHeight));
+    // Every pixel's cost is the single process's, whoever computed it.
+    const std::string weights = (out / fmt::format("weights_{:04d}.png", f + 1)).string();
+    CHECK_MESSAGE(file_bytes(weights) ==
+                      file_bytes(reference_image(phantom_path(), frame_flags(azimuths[f], settings), "png") +
+                                 ".weights.png"),
+                  weights);
   }
 }
 
