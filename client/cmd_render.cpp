@@ -8,6 +8,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/cpu_variant.h"
 #include "common/image_write.h"
 #include "common/render_stats.h"
 #include "render_options.h"
@@ -38,6 +39,8 @@ void RenderCommand::run() const {
     throw std::runtime_error(out + ": folder " + parent.string() + " does not exist");
   if (orbit_frames == 0) check_color_image_path(out);
   if (!weights_path.empty()) check_png_path(weights_path);
+  // A VRC_CPU that cannot be followed is refused here; elsewhere it is a warning.
+  if (const CpuChoice& cpu = startup_cpu_choice(); !cpu.problem.empty()) throw std::runtime_error(cpu.problem);
   const TransferFunction tf = opt.load_tf();
   const BrickedVolume vol = opt.load();
   const bool orbit = orbit_frames > 0;
@@ -76,6 +79,7 @@ void RenderCommand::run() const {
     nlohmann::json js = frame_stats(setup, counters, img.cost);
     js["frame"] = f + 1;
     js["threads"] = threads > 0 ? threads : default_threads();
+    js["cpu_variant"] = cpu_variant_name(ray_cpu_variant());
     js["time_s"] = t;
     js["times_s"] = times;
     js["samples_per_s"] = t > 0 ? static_cast<double>(counters.samples) / t : 0.0;

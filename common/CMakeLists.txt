@@ -21,7 +21,10 @@ add_library(vrc_common STATIC
   curve_config.cpp
   frame_setup.cpp
   preintegration.cpp
+  cpu_variant.cpp
   ray_caster.cpp
+  ray_caster_v3.cpp
+  ray_entry.cpp
   reference_render.cpp
   render_image.cpp
   render_settings.cpp

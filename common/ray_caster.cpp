@@ -1,3 +1,9 @@
+// The ray loop: advance_ray() of ray_caster.h without its dispatch, for one
+// CPU variant. This file is compiled as it stands for baseline x86-64 and
+// again by ray_caster_v3.cpp (VRC_RAY_V3) for x86-64-v3, in another namespace
+// (ray_loop.h). The v3 build may use wider registers, but every lane does
+// exactly the baseline's IEEE float operations in the same order, and FMA
+// stays off, so both give the same bytes (cpu_variant.h).
 #include "ray_caster.h"
 
 #include <algorithm>
@@ -7,63 +13,29 @@
 #include <type_traits>
 
 #if defined(__SSE2__)
-#include <emmintrin.h>
+#include <immintrin.h>
 #endif
 
 #include <glm/geometric.hpp>
 
-namespace vrc {
+#include "ray_loop.h"
 
-namespace {
-// std::ceil for x > 0 (a library call on baseline x86-64): the same double.
-inline double ceil_positive(double x) {
-  if (!(x < 4503599627370496.0)) return std::ceil(x);  // 2^52: from here on, x is an integer (or inf, NaN)
-  const auto i = static_cast<std::int64_t>(x);
-  return static_cast<double>(i) < x ? static_cast<double>(i + 1) : static_cast<double>(i);
-}
-}  // namespace
+// The v3 build: VRC_TARGET marks the functions compiled for x86-64-v3: the
+// loop's roots and whatever uses AVX intrinsics. Whatever they inline (the
+// VRC_HOT helpers, the headers' inline functions) is compiled into them for
+// x86-64-v3 too, while the headers' own out-of-line copies stay baseline
+// code: the linker merges those with the baseline build's, so they must run
+// on any CPU. (A `#pragma GCC target` region would not do: GCC compiles the
+// templates instantiated at the end of the file for the target in force there.)
+#if VRC_RAY_V3
+#define VRC_TARGET [[gnu::target("avx2,bmi,bmi2,f16c,lzcnt,movbe,popcnt")]]
+#define VRC_RAY_NAMESPACE cpu_x86_64_v3
+#else
+#define VRC_TARGET
+#define VRC_RAY_NAMESPACE cpu_baseline
+#endif
 
-void begin_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel) {
-  ray = RayState{};
-  ray.pixel = pixel;
-  ray.cost = kRayBoxCost;
-  const auto x = static_cast<int>(pixel % static_cast<std::uint32_t>(frame.width));
-  const auto y = static_cast<int>(pixel / static_cast<std::uint32_t>(frame.width));
-  const Ray world = frame.rays.ray(x, y);
-  const VolumeMeta& m = frame.meta;
-  const glm::dvec3 o = (world.origin - m.origin) / m.spacing;
-  const glm::dvec3 d = world.dir / m.spacing;
-
-  // Slab test against the box [-0.5, N - 0.5]^3 in index space: each voxel is
-  // a cell of its spacing, so even a one-voxel axis has thickness.
-  double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
-  for (int a = 0; a < 3; ++a) {
-    const double lo = -0.5, hi = static_cast<double>(m.dims()[a]) - 0.5;
-    if (d[a] == 0.0) {
-      if (o[a] < lo || o[a] > hi) return;
-      continue;
-    }
-    double ta = (lo - o[a]) / d[a], tb = (hi - o[a]) / d[a];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-    // t0 only grows and t1 only shrinks: a ray that misses stops paying here.
-    if (!(t1 - t0 > 0.0)) return;
-  }
-  const double length = t1 - t0;
-  if (!(length > 0.0)) return;
-  const double steps = ceil_positive(length / frame.step_mm);
-  ray.count = static_cast<std::uint64_t>(std::max(1.0, steps));
-  ray.last_ds = length - static_cast<double>(ray.count - 1) * frame.step_mm;
-  if (ray.last_ds <= 0.0) {  // rounding put the exit on a segment boundary
-    ray.count -= 1;
-    ray.last_ds = length - static_cast<double>(ray.count - 1) * frame.step_mm;
-  }
-  ray.entry = o + t0 * d;
-  ray.dir = d;
-  ray.world_dir = world.dir;
-  ray.done = false;
-}
+namespace vrc::VRC_RAY_NAMESPACE {
 
 namespace {
 
@@ -240,7 +212,7 @@ struct BrickCells {
 // SampleWalk::locate_inside()). Most samples of a visible block end here.
 // Kept out of march() so that this loop's few values stay in registers:
 // inlined there, they were spilled and reloaded every sample.
-[[gnu::noinline]] std::uint64_t first_unclear(const SampleWalk& walk, const BrickCells& cells,
+[[gnu::noinline]] VRC_TARGET std::uint64_t first_unclear(const SampleWalk& walk, const BrickCells& cells,
                                               const std::uint64_t* clear, std::uint64_t i, std::uint64_t end) {
   // Only the cell of each position is used: inlined, the rest of locate_inside() drops out.
   while (i < end && cell_transparent(clear, cells.of(walk.locate_inside(i).c))) ++i;
@@ -422,7 +394,7 @@ struct Cell {
   }
   float blend(float fx, float fy, float fz) const { return trilinear(v, fx, fy, fz); }
   void gradient(const T* q, std::int64_t sx, std::int64_t sxy, float fx, float fy, float fz, float out[3]) const {
-    vrc::gradient(q, sx, sxy, v, fx, fy, fz, out);
+    VRC_RAY_NAMESPACE::gradient(q, sx, sxy, v, fx, fy, fz, out);
   }
 };
 
@@ -619,7 +591,7 @@ struct ShadeQueue {
   }
 
   // Shades the queue and adds it to the accumulators, in order.
-  void flush(const Shader& sh, double& acc_r, double& acc_g, double& acc_b) {
+  VRC_TARGET void flush(const Shader& sh, double& acc_r, double& acc_g, double& acc_b) {
 #if VRC_SSE2
     alignas(16) float cr[kSize], cg[kSize], cb[kSize];
     for (int i = n; i < (n + 3) / 4 * 4; ++i) {  // pad the last group with harmless lanes
@@ -660,7 +632,7 @@ struct ShadeQueue {
     z = select(ok, _mm_div_ps(z, length), fz);
   }
   // Shader::operator() for samples i .. i + 3, one per lane.
-  void shade4(const Shader& sh, int i, float* out_r, float* out_g, float* out_b) const {
+  VRC_TARGET void shade4(const Shader& sh, int i, float* out_r, float* out_g, float* out_b) const {
     const __m128 one = _mm_set1_ps(1.0f);
     const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
     const __m128 Gx = _mm_load_ps(gx + i), Gy = _mm_load_ps(gy + i), Gz = _mm_load_ps(gz + i);
@@ -714,7 +686,7 @@ enum class Mode { Mip, Flat, Shaded };
 // (shaded with its own gradient). A sample after a skipped block has no
 // previous one; FrameSetup::skippable makes that step transparent.
 template <class T, Mode M, bool Pre>
-RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std::uint32_t budget, BrickId* needed,
+VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std::uint32_t budget, BrickId* needed,
                 std::vector<std::uint8_t>* used) {
   constexpr bool mip = M == Mode::Mip;
   static_assert(!(mip && Pre), "pre-integration is for composite blending");
@@ -1097,7 +1069,7 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
 }
 
 template <class T>
-RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std::uint32_t budget, BrickId* needed,
+VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std::uint32_t budget, BrickId* needed,
                 std::vector<std::uint8_t>* used) {
   if (f.blend == Blend::Mip) return march<T, Mode::Mip, false>(ray, f, bricks, budget, needed, used);
   const bool pre = f.preintegration != nullptr;
@@ -1112,7 +1084,6 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
 
 RayStatus advance_ray(RayState& ray, const FrameSetup& frame, const BrickSet& bricks, std::uint32_t budget,
                       BrickId* needed, std::vector<std::uint8_t>* used) {
-  if (ray.done) return RayStatus::Done;
   switch (frame.meta.type) {
     case ScalarType::Int8: return march<std::int8_t>(ray, frame, bricks, budget, needed, used);
     case ScalarType::UInt8: return march<std::uint8_t>(ray, frame, bricks, budget, needed, used);
@@ -1126,19 +1097,4 @@ RayStatus advance_ray(RayState& ray, const FrameSetup& frame, const BrickSet& br
   return RayStatus::Done;
 }
 
-PixelColor finish_ray(const RayState& ray, const FrameSetup& frame) {
-  const glm::dvec3 bg = frame.settings.background;
-  if (frame.blend == Blend::Mip) {
-    if (ray.mip_max == -std::numeric_limits<float>::infinity())
-      return {static_cast<float>(bg.r), static_cast<float>(bg.g), static_cast<float>(bg.b), 0.0f};
-    const glm::dvec3 c = frame.tf.color_at(ray.mip_max);
-    const double a = frame.tf.opacity_at(ray.mip_max);
-    const glm::dvec3 out = a * c + (1.0 - a) * bg;
-    return {static_cast<float>(out.r), static_cast<float>(out.g), static_cast<float>(out.b), static_cast<float>(a)};
-  }
-  const double t = ray.transmittance;
-  return {static_cast<float>(ray.r + t * bg.r), static_cast<float>(ray.g + t * bg.g),
-          static_cast<float>(ray.b + t * bg.b), static_cast<float>(1.0 - t)};
-}
-
-}  // namespace vrc
+}  // namespace vrc::VRC_RAY_NAMESPACE

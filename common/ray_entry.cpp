@@ -1,0 +1,91 @@
+// The ray caster's entry points (ray_caster.h): a ray's two ends, and
+// advance_ray(), which hands the ray to the build of the ray loop for this
+// CPU (cpu_variant.h).
+#include "ray_caster.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "cpu_variant.h"
+#include "ray_loop.h"
+
+namespace vrc {
+
+
+namespace {
+// std::ceil for x > 0 (a library call on baseline x86-64): the same double.
+inline double ceil_positive(double x) {
+  if (!(x < 4503599627370496.0)) return std::ceil(x);  // 2^52: from here on, x is an integer (or inf, NaN)
+  const auto i = static_cast<std::int64_t>(x);
+  return static_cast<double>(i) < x ? static_cast<double>(i + 1) : static_cast<double>(i);
+}
+}  // namespace
+
+void begin_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel) {
+  ray = RayState{};
+  ray.pixel = pixel;
+  ray.cost = kRayBoxCost;
+  const auto x = static_cast<int>(pixel % static_cast<std::uint32_t>(frame.width));
+  const auto y = static_cast<int>(pixel / static_cast<std::uint32_t>(frame.width));
+  const Ray world = frame.rays.ray(x, y);
+  const VolumeMeta& m = frame.meta;
+  const glm::dvec3 o = (world.origin - m.origin) / m.spacing;
+  const glm::dvec3 d = world.dir / m.spacing;
+
+  // Slab test against the box [-0.5, N - 0.5]^3 in index space: each voxel is
+  // a cell of its spacing, so even a one-voxel axis has thickness.
+  double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    const double lo = -0.5, hi = static_cast<double>(m.dims()[a]) - 0.5;
+    if (d[a] == 0.0) {
+      if (o[a] < lo || o[a] > hi) return;
+      continue;
+    }
+    double ta = (lo - o[a]) / d[a], tb = (hi - o[a]) / d[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    // t0 only grows and t1 only shrinks: a ray that misses stops paying here.
+    if (!(t1 - t0 > 0.0)) return;
+  }
+  const double length = t1 - t0;
+  if (!(length > 0.0)) return;
+  const double steps = ceil_positive(length / frame.step_mm);
+  ray.count = static_cast<std::uint64_t>(std::max(1.0, steps));
+  ray.last_ds = length - static_cast<double>(ray.count - 1) * frame.step_mm;
+  if (ray.last_ds <= 0.0) {  // rounding put the exit on a segment boundary
+    ray.count -= 1;
+    ray.last_ds = length - static_cast<double>(ray.count - 1) * frame.step_mm;
+  }
+  ray.entry = o + t0 * d;
+  ray.dir = d;
+  ray.world_dir = world.dir;
+  ray.done = false;
+}
+RayStatus advance_ray(RayState& ray, const FrameSetup& frame, const BrickSet& bricks, std::uint32_t budget,
+                      BrickId* needed, std::vector<std::uint8_t>* used) {
+  if (ray.done) return RayStatus::Done;
+#if defined(__x86_64__)
+  if (ray_cpu_variant() == CpuVariant::X86_64_V3)
+    return cpu_x86_64_v3::advance_ray(ray, frame, bricks, budget, needed, used);
+#endif
+  return cpu_baseline::advance_ray(ray, frame, bricks, budget, needed, used);
+}
+
+PixelColor finish_ray(const RayState& ray, const FrameSetup& frame) {
+  const glm::dvec3 bg = frame.settings.background;
+  if (frame.blend == Blend::Mip) {
+    if (ray.mip_max == -std::numeric_limits<float>::infinity())
+      return {static_cast<float>(bg.r), static_cast<float>(bg.g), static_cast<float>(bg.b), 0.0f};
+    const glm::dvec3 c = frame.tf.color_at(ray.mip_max);
+    const double a = frame.tf.opacity_at(ray.mip_max);
+    const glm::dvec3 out = a * c + (1.0 - a) * bg;
+    return {static_cast<float>(out.r), static_cast<float>(out.g), static_cast<float>(out.b), static_cast<float>(a)};
+  }
+  const double t = ray.transmittance;
+  return {static_cast<float>(ray.r + t * bg.r), static_cast<float>(ray.g + t * bg.g),
+          static_cast<float>(ray.b + t * bg.b), static_cast<float>(1.0 - t)};
+}
+
+
+}  // namespace vrc
