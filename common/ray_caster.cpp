@@ -200,13 +200,40 @@ struct SampleWalk {
 // A brick's voxel strides, and the offset of a cell's corner (0, 0, 0) in its voxels.
 struct BrickCells {
   std::int64_t sx = 0, sxy = 0, base = 0;
+  bool fits32 = false;  // every offset fits an int32 (so that 32-bit lanes, wrapping as they may, end on it)
   BrickCells() = default;
   explicit BrickCells(const Brick& b)
-      : sx(b.size[0]), sxy(b.size[0] * b.size[1]), base(-(b.origin[0] + sx * b.origin[1] + sxy * b.origin[2])) {}
+      : sx(b.size[0]),
+        sxy(b.size[0] * b.size[1]),
+        base(-(b.origin[0] + sx * b.origin[1] + sxy * b.origin[2])),
+        fits32(sxy * b.size[2] <= std::numeric_limits<std::int32_t>::max()) {}
   VRC_HOT std::int64_t of(const std::int64_t c[3]) const { return c[0] + sx * c[1] + sxy * c[2] + base; }
 };
 
 #if VRC_SSE2
+#if VRC_RAY_V3
+// first_unclear() for four samples, i to i + 3, none of them the last of the
+// ray (which sits at s_last): the mask of the transparent ones. Each lane
+// does locate_inside()'s double arithmetic and truncation; the offset, taken
+// modulo 2^32, is exact since it fits 32 bits.
+VRC_TARGET inline unsigned transparent4(const SampleWalk& walk, const BrickCells& cells, const std::uint64_t* clear,
+                                        __m256d i) {
+  const __m256d s = _mm256_mul_pd(_mm256_add_pd(i, _mm256_set1_pd(walk.offset)), _mm256_set1_pd(walk.step));
+  __m128i c[3];  // (a lambda would not be compiled for the v3 target)
+#pragma GCC unroll 3
+  for (int a = 0; a < 3; ++a)
+    c[a] = _mm256_cvttpd_epi32(_mm256_add_pd(_mm256_set1_pd(walk.e[a]), _mm256_mul_pd(s, _mm256_set1_pd(walk.d[a]))));
+  const __m128i offset = _mm_add_epi32(
+      _mm_add_epi32(c[0], _mm_mullo_epi32(_mm_set1_epi32(static_cast<std::int32_t>(cells.sx)), c[1])),
+      _mm_add_epi32(_mm_mullo_epi32(_mm_set1_epi32(static_cast<std::int32_t>(cells.sxy)), c[2]),
+                    _mm_set1_epi32(static_cast<std::int32_t>(cells.base))));
+  const __m256i words =
+      _mm256_i32gather_epi64(reinterpret_cast<const long long*>(clear), _mm_srli_epi32(offset, 6), 8);
+  const __m256i bits = _mm256_srlv_epi64(words, _mm256_cvtepu32_epi64(_mm_and_si128(offset, _mm_set1_epi32(63))));
+  return static_cast<unsigned>(_mm256_movemask_pd(_mm256_castsi256_pd(_mm256_slli_epi64(bits, 63))));
+}
+#endif
+
 // The first sample from i on, before end, whose cell the brick's mask does
 // not mark transparent; end if none. The samples must need no clamping (see
 // SampleWalk::locate_inside()). Most samples of a visible block end here.
@@ -215,7 +242,22 @@ struct BrickCells {
 [[gnu::noinline]] VRC_TARGET std::uint64_t first_unclear(const SampleWalk& walk, const BrickCells& cells,
                                               const std::uint64_t* clear, std::uint64_t i, std::uint64_t end) {
   // Only the cell of each position is used: inlined, the rest of locate_inside() drops out.
-  while (i < end && cell_transparent(clear, cells.of(walk.locate_inside(i).c))) ++i;
+  auto transparent = [&](std::uint64_t j) VRC_HOT_LAMBDA {
+    return cell_transparent(clear, cells.of(walk.locate_inside(j).c));
+  };
+#if VRC_RAY_V3
+  if (cells.fits32) {
+    const std::uint64_t end4 = std::min(end, walk.count - 1);  // the samples at (i + offset) step
+    // i < count < 2^63: converted through int64, as distance() does.
+    __m256d di = _mm256_add_pd(_mm256_set1_pd(static_cast<double>(static_cast<std::int64_t>(i))),
+                               _mm256_setr_pd(0.0, 1.0, 2.0, 3.0));
+    for (; i + 4 <= end4; i += 4, di = _mm256_add_pd(di, _mm256_set1_pd(4.0))) {
+      const unsigned clear4 = transparent4(walk, cells, clear, di);
+      if (clear4 != 15) return i + static_cast<unsigned>(std::countr_one(clear4));
+    }
+  }
+#endif
+  while (i < end && transparent(i)) ++i;
   return i;
 }
 #endif
@@ -1017,13 +1059,17 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
       // clamps nor a per-sample block test.
       const std::uint64_t end = std::min(run_end, stop);
       for (; next < end; ++next) {
-        if (clear_cells) {
-          next = first_unclear(walk, cells, clear_cells, next, end);
+        Where r = walk.locate_inside(next);
+        std::int64_t cell = cells.of(r.c);
+        // Most visible samples follow a visible one: the call is for runs of transparent ones.
+        if (clear_cells && cell_transparent(clear_cells, cell)) {
+          next = first_unclear(walk, cells, clear_cells, next + 1, end);
           if (next == end) break;
+          r = walk.locate_inside(next);
+          cell = cells.of(r.c);
         }
         const bool last = next + 1 == count;
-        const Where r = walk.locate_inside(next);
-        const T* q = vox + cells.of(r.c);
+        const T* q = vox + cell;
         float fx, fy, fz;
         r.fractions_inside(fx, fy, fz);
         if (take(q, fx, fy, fz, last, next, r)) {
