@@ -16,14 +16,18 @@ using namespace vrc;
 namespace {
 
 // A head in pseudo-HU: air -1000, a skull shell about 1000, soft tissue
-// around 40 with a ripple (so that gradients and transparent runs vary).
+// around 40 with a ripple (so that gradients vary), a dense core, and specks
+// of bone in one tissue voxel of 29: runs of transparent samples broken by
+// lone visible ones, which the wide transparent-cell scan must not jump.
 double head(std::int64_t i, std::int64_t j, std::int64_t k, std::int64_t n) {
   const double c = 0.5 * static_cast<double>(n - 1);
   const double x = (i - c) / c, y = (j - c) / c, z = (k - c) / (0.8 * c);
   const double r = std::sqrt(x * x + y * y + z * z);
   if (r > 0.92) return -1000.0;
   if (r > 0.8) return 900.0 + 150.0 * std::sin(7.0 * x + 3.0 * z);
-  return 40.0 + 30.0 * std::sin(11.0 * x) * std::cos(9.0 * y + 2.0 * z) + (r < 0.3 ? 400.0 : 0.0);
+  if (r < 0.3) return 440.0;
+  if ((i * 7919 + j * 104729 + k * 1299709) % 29 == 0) return 320.0;
+  return 40.0 + 30.0 * std::sin(11.0 * x) * std::cos(9.0 * y + 2.0 * z);
 }
 
 BrickedVolume ct_like(ScalarType type, int brick) {
