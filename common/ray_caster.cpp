@@ -1,3 +1,9 @@
+// The ray loop: advance_ray() of ray_caster.h without its dispatch, for one
+// CPU variant. This file is compiled as it stands for baseline x86-64 and
+// again by ray_caster_v3.cpp (VRC_RAY_V3) for x86-64-v3, in another namespace
+// (ray_loop.h). The v3 build may use wider registers, but every lane does
+// exactly the baseline's IEEE float operations in the same order, and FMA
+// stays off, so both give the same bytes (cpu_variant.h).
 #include "ray_caster.h"
 
 #include <algorithm>
@@ -7,63 +13,29 @@
 #include <type_traits>
 
 #if defined(__SSE2__)
-#include <emmintrin.h>
+#include <immintrin.h>
 #endif
 
 #include <glm/geometric.hpp>
 
-namespace vrc {
+#include "ray_loop.h"
 
-namespace {
-// std::ceil for x > 0 (a library call on baseline x86-64): the same double.
-inline double ceil_positive(double x) {
-  if (!(x < 4503599627370496.0)) return std::ceil(x);  // 2^52: from here on, x is an integer (or inf, NaN)
-  const auto i = static_cast<std::int64_t>(x);
-  return static_cast<double>(i) < x ? static_cast<double>(i + 1) : static_cast<double>(i);
-}
-}  // namespace
+// The v3 build: VRC_TARGET marks the functions compiled for x86-64-v3: the
+// loop's roots and whatever uses AVX intrinsics. Whatever they inline (the
+// VRC_HOT helpers, the headers' inline functions) is compiled into them for
+// x86-64-v3 too, while the headers' own out-of-line copies stay baseline
+// code: the linker merges those with the baseline build's, so they must run
+// on any CPU. (A `#pragma GCC target` region would not do: GCC compiles the
+// templates instantiated at the end of the file for the target in force there.)
+#if VRC_RAY_V3
+#define VRC_TARGET [[gnu::target("avx2,bmi,bmi2,f16c,lzcnt,movbe,popcnt")]]
+#define VRC_RAY_NAMESPACE cpu_x86_64_v3
+#else
+#define VRC_TARGET
+#define VRC_RAY_NAMESPACE cpu_baseline
+#endif
 
-void begin_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel) {
-  ray = RayState{};
-  ray.pixel = pixel;
-  ray.cost = kRayBoxCost;
-  const auto x = static_cast<int>(pixel % static_cast<std::uint32_t>(frame.width));
-  const auto y = static_cast<int>(pixel / static_cast<std::uint32_t>(frame.width));
-  const Ray world = frame.rays.ray(x, y);
-  const VolumeMeta& m = frame.meta;
-  const glm::dvec3 o = (world.origin - m.origin) / m.spacing;
-  const glm::dvec3 d = world.dir / m.spacing;
-
-  // Slab test against the box [-0.5, N - 0.5]^3 in index space: each voxel is
-  // a cell of its spacing, so even a one-voxel axis has thickness.
-  double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
-  for (int a = 0; a < 3; ++a) {
-    const double lo = -0.5, hi = static_cast<double>(m.dims()[a]) - 0.5;
-    if (d[a] == 0.0) {
-      if (o[a] < lo || o[a] > hi) return;
-      continue;
-    }
-    double ta = (lo - o[a]) / d[a], tb = (hi - o[a]) / d[a];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-    // t0 only grows and t1 only shrinks: a ray that misses stops paying here.
-    if (!(t1 - t0 > 0.0)) return;
-  }
-  const double length = t1 - t0;
-  if (!(length > 0.0)) return;
-  const double steps = ceil_positive(length / frame.step_mm);
-  ray.count = static_cast<std::uint64_t>(std::max(1.0, steps));
-  ray.last_ds = length - static_cast<double>(ray.count - 1) * frame.step_mm;
-  if (ray.last_ds <= 0.0) {  // rounding put the exit on a segment boundary
-    ray.count -= 1;
-    ray.last_ds = length - static_cast<double>(ray.count - 1) * frame.step_mm;
-  }
-  ray.entry = o + t0 * d;
-  ray.dir = d;
-  ray.world_dir = world.dir;
-  ray.done = false;
-}
+namespace vrc::VRC_RAY_NAMESPACE {
 
 namespace {
 
@@ -228,22 +200,64 @@ struct SampleWalk {
 // A brick's voxel strides, and the offset of a cell's corner (0, 0, 0) in its voxels.
 struct BrickCells {
   std::int64_t sx = 0, sxy = 0, base = 0;
+  bool fits32 = false;  // every offset fits an int32 (so that 32-bit lanes, wrapping as they may, end on it)
   BrickCells() = default;
   explicit BrickCells(const Brick& b)
-      : sx(b.size[0]), sxy(b.size[0] * b.size[1]), base(-(b.origin[0] + sx * b.origin[1] + sxy * b.origin[2])) {}
+      : sx(b.size[0]),
+        sxy(b.size[0] * b.size[1]),
+        base(-(b.origin[0] + sx * b.origin[1] + sxy * b.origin[2])),
+        fits32(sxy * b.size[2] <= std::numeric_limits<std::int32_t>::max()) {}
   VRC_HOT std::int64_t of(const std::int64_t c[3]) const { return c[0] + sx * c[1] + sxy * c[2] + base; }
 };
 
 #if VRC_SSE2
+#if VRC_RAY_V3
+// first_unclear() for four samples, i to i + 3, none of them the last of the
+// ray (which sits at s_last): the mask of the transparent ones. Each lane
+// does locate_inside()'s double arithmetic and truncation; the offset, taken
+// modulo 2^32, is exact since it fits 32 bits.
+VRC_TARGET inline unsigned transparent4(const SampleWalk& walk, const BrickCells& cells, const std::uint64_t* clear,
+                                        __m256d i) {
+  const __m256d s = _mm256_mul_pd(_mm256_add_pd(i, _mm256_set1_pd(walk.offset)), _mm256_set1_pd(walk.step));
+  __m128i c[3];  // (a lambda would not be compiled for the v3 target)
+#pragma GCC unroll 3
+  for (int a = 0; a < 3; ++a)
+    c[a] = _mm256_cvttpd_epi32(_mm256_add_pd(_mm256_set1_pd(walk.e[a]), _mm256_mul_pd(s, _mm256_set1_pd(walk.d[a]))));
+  const __m128i offset = _mm_add_epi32(
+      _mm_add_epi32(c[0], _mm_mullo_epi32(_mm_set1_epi32(static_cast<std::int32_t>(cells.sx)), c[1])),
+      _mm_add_epi32(_mm_mullo_epi32(_mm_set1_epi32(static_cast<std::int32_t>(cells.sxy)), c[2]),
+                    _mm_set1_epi32(static_cast<std::int32_t>(cells.base))));
+  const __m256i words =
+      _mm256_i32gather_epi64(reinterpret_cast<const long long*>(clear), _mm_srli_epi32(offset, 6), 8);
+  const __m256i bits = _mm256_srlv_epi64(words, _mm256_cvtepu32_epi64(_mm_and_si128(offset, _mm_set1_epi32(63))));
+  return static_cast<unsigned>(_mm256_movemask_pd(_mm256_castsi256_pd(_mm256_slli_epi64(bits, 63))));
+}
+#endif
+
 // The first sample from i on, before end, whose cell the brick's mask does
 // not mark transparent; end if none. The samples must need no clamping (see
 // SampleWalk::locate_inside()). Most samples of a visible block end here.
 // Kept out of march() so that this loop's few values stay in registers:
 // inlined there, they were spilled and reloaded every sample.
-[[gnu::noinline]] std::uint64_t first_unclear(const SampleWalk& walk, const BrickCells& cells,
+[[gnu::noinline]] VRC_TARGET std::uint64_t first_unclear(const SampleWalk& walk, const BrickCells& cells,
                                               const std::uint64_t* clear, std::uint64_t i, std::uint64_t end) {
   // Only the cell of each position is used: inlined, the rest of locate_inside() drops out.
-  while (i < end && cell_transparent(clear, cells.of(walk.locate_inside(i).c))) ++i;
+  auto transparent = [&](std::uint64_t j) VRC_HOT_LAMBDA {
+    return cell_transparent(clear, cells.of(walk.locate_inside(j).c));
+  };
+#if VRC_RAY_V3
+  if (cells.fits32) {
+    const std::uint64_t end4 = std::min(end, walk.count - 1);  // the samples at (i + offset) step
+    // i < count < 2^63: converted through int64, as distance() does.
+    __m256d di = _mm256_add_pd(_mm256_set1_pd(static_cast<double>(static_cast<std::int64_t>(i))),
+                               _mm256_setr_pd(0.0, 1.0, 2.0, 3.0));
+    for (; i + 4 <= end4; i += 4, di = _mm256_add_pd(di, _mm256_set1_pd(4.0))) {
+      const unsigned clear4 = transparent4(walk, cells, clear, di);
+      if (clear4 != 15) return i + static_cast<unsigned>(std::countr_one(clear4));
+    }
+  }
+#endif
+  while (i < end && transparent(i)) ++i;
   return i;
 }
 #endif
@@ -422,7 +436,7 @@ struct Cell {
   }
   float blend(float fx, float fy, float fz) const { return trilinear(v, fx, fy, fz); }
   void gradient(const T* q, std::int64_t sx, std::int64_t sxy, float fx, float fy, float fz, float out[3]) const {
-    vrc::gradient(q, sx, sxy, v, fx, fy, fz, out);
+    VRC_RAY_NAMESPACE::gradient(q, sx, sxy, v, fx, fy, fz, out);
   }
 };
 
@@ -619,7 +633,7 @@ struct ShadeQueue {
   }
 
   // Shades the queue and adds it to the accumulators, in order.
-  void flush(const Shader& sh, double& acc_r, double& acc_g, double& acc_b) {
+  VRC_TARGET void flush(const Shader& sh, double& acc_r, double& acc_g, double& acc_b) {
 #if VRC_SSE2
     alignas(16) float cr[kSize], cg[kSize], cb[kSize];
     for (int i = n; i < (n + 3) / 4 * 4; ++i) {  // pad the last group with harmless lanes
@@ -660,7 +674,7 @@ struct ShadeQueue {
     z = select(ok, _mm_div_ps(z, length), fz);
   }
   // Shader::operator() for samples i .. i + 3, one per lane.
-  void shade4(const Shader& sh, int i, float* out_r, float* out_g, float* out_b) const {
+  VRC_TARGET void shade4(const Shader& sh, int i, float* out_r, float* out_g, float* out_b) const {
     const __m128 one = _mm_set1_ps(1.0f);
     const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
     const __m128 Gx = _mm_load_ps(gx + i), Gy = _mm_load_ps(gy + i), Gz = _mm_load_ps(gz + i);
@@ -714,7 +728,7 @@ enum class Mode { Mip, Flat, Shaded };
 // (shaded with its own gradient). A sample after a skipped block has no
 // previous one; FrameSetup::skippable makes that step transparent.
 template <class T, Mode M, bool Pre>
-RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std::uint32_t budget, BrickId* needed,
+VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std::uint32_t budget, BrickId* needed,
                 std::vector<std::uint8_t>* used) {
   constexpr bool mip = M == Mode::Mip;
   static_assert(!(mip && Pre), "pre-integration is for composite blending");
@@ -1045,13 +1059,17 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
       // clamps nor a per-sample block test.
       const std::uint64_t end = std::min(run_end, stop);
       for (; next < end; ++next) {
-        if (clear_cells) {
-          next = first_unclear(walk, cells, clear_cells, next, end);
+        Where r = walk.locate_inside(next);
+        std::int64_t cell = cells.of(r.c);
+        // Most visible samples follow a visible one: the call is for runs of transparent ones.
+        if (clear_cells && cell_transparent(clear_cells, cell)) {
+          next = first_unclear(walk, cells, clear_cells, next + 1, end);
           if (next == end) break;
+          r = walk.locate_inside(next);
+          cell = cells.of(r.c);
         }
         const bool last = next + 1 == count;
-        const Where r = walk.locate_inside(next);
-        const T* q = vox + cells.of(r.c);
+        const T* q = vox + cell;
         float fx, fy, fz;
         r.fractions_inside(fx, fy, fz);
         if (take(q, fx, fy, fz, last, next, r)) {
@@ -1097,7 +1115,7 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
 }
 
 template <class T>
-RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std::uint32_t budget, BrickId* needed,
+VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std::uint32_t budget, BrickId* needed,
                 std::vector<std::uint8_t>* used) {
   if (f.blend == Blend::Mip) return march<T, Mode::Mip, false>(ray, f, bricks, budget, needed, used);
   const bool pre = f.preintegration != nullptr;
@@ -1112,7 +1130,6 @@ RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std:
 
 RayStatus advance_ray(RayState& ray, const FrameSetup& frame, const BrickSet& bricks, std::uint32_t budget,
                       BrickId* needed, std::vector<std::uint8_t>* used) {
-  if (ray.done) return RayStatus::Done;
   switch (frame.meta.type) {
     case ScalarType::Int8: return march<std::int8_t>(ray, frame, bricks, budget, needed, used);
     case ScalarType::UInt8: return march<std::uint8_t>(ray, frame, bricks, budget, needed, used);
@@ -1126,19 +1143,4 @@ RayStatus advance_ray(RayState& ray, const FrameSetup& frame, const BrickSet& br
   return RayStatus::Done;
 }
 
-PixelColor finish_ray(const RayState& ray, const FrameSetup& frame) {
-  const glm::dvec3 bg = frame.settings.background;
-  if (frame.blend == Blend::Mip) {
-    if (ray.mip_max == -std::numeric_limits<float>::infinity())
-      return {static_cast<float>(bg.r), static_cast<float>(bg.g), static_cast<float>(bg.b), 0.0f};
-    const glm::dvec3 c = frame.tf.color_at(ray.mip_max);
-    const double a = frame.tf.opacity_at(ray.mip_max);
-    const glm::dvec3 out = a * c + (1.0 - a) * bg;
-    return {static_cast<float>(out.r), static_cast<float>(out.g), static_cast<float>(out.b), static_cast<float>(a)};
-  }
-  const double t = ray.transmittance;
-  return {static_cast<float>(ray.r + t * bg.r), static_cast<float>(ray.g + t * bg.g),
-          static_cast<float>(ray.b + t * bg.b), static_cast<float>(1.0 - t)};
-}
-
-}  // namespace vrc
+}  // namespace vrc::VRC_RAY_NAMESPACE
