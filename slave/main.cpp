@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "common/cpu_variant.h"
 #include "proto/daemon.h"
 #include "proto/transport.h"
 #include "slave_core.h"
@@ -90,6 +91,8 @@ int main(int argc, char** argv) {
   std::map<vrc::proto::SlaveId, PeerSocket> peers;
   spdlog::info("slave {}: listening on {}, master {}", name, bind, cfg.master_endpoint);
   spdlog::info("slave {}: {}", name, security->describe());
+  // Both builds give the same bytes; the log says which one this machine runs.
+  spdlog::info("slave {}: ray loop built for {}", name, vrc::cpu_variant_name(vrc::ray_cpu_variant()));
 
   auto flush = [&] {
     for (auto& s : core.take_outbox()) {
