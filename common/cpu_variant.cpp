@@ -6,15 +6,43 @@
 
 #include <spdlog/spdlog.h>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <cpuid.h>
+#endif
+
 namespace vrc {
 
 const char* cpu_variant_name(CpuVariant v) { return v == CpuVariant::X86_64_V3 ? "x86-64-v3" : "baseline"; }
 
+namespace {
+#if defined(__x86_64__) && defined(__GNUC__)
+// What the x86-64-v3 build is compiled for (VRC_TARGET in ray_caster.cpp:
+// AVX2, BMI1/2, F16C, LZCNT, MOVBE, POPCNT), read from CPUID, and the OS
+// saving the AVX registers (XCR0). By bit, not __builtin_cpu_supports("x86-64-v3"),
+// which clang 14 does not know.
+bool cpu_runs_v3() {
+  unsigned a, b, c, d;
+  if (!__get_cpuid(1, &a, &b, &c, &d)) return false;
+  const bool osxsave = c & (1u << 27), avx = c & (1u << 28), f16c = c & (1u << 29), movbe = c & (1u << 22),
+             popcnt = c & (1u << 23);
+  if (!(osxsave && avx && f16c && movbe && popcnt)) return false;
+  unsigned xcr0_lo, xcr0_hi;
+  __asm__("xgetbv" : "=a"(xcr0_lo), "=d"(xcr0_hi) : "c"(0));
+  if ((xcr0_lo & 0x6u) != 0x6u) return false;  // XMM and YMM state
+  if (!__get_cpuid_count(7, 0, &a, &b, &c, &d)) return false;
+  const bool bmi1 = b & (1u << 3), avx2 = b & (1u << 5), bmi2 = b & (1u << 8);
+  if (!(bmi1 && avx2 && bmi2)) return false;
+  if (!__get_cpuid(0x80000001u, &a, &b, &c, &d)) return false;
+  return c & (1u << 5);  // LZCNT
+}
+#endif
+}  // namespace
+
 bool cpu_supports(CpuVariant v) {
   if (v == CpuVariant::Baseline) return true;
 #if defined(__x86_64__) && defined(__GNUC__)
-  // The level's features, and the OS saving the AVX registers (libgcc checks XCR0).
-  return __builtin_cpu_supports("x86-64-v3");
+  static const bool v3 = cpu_runs_v3();
+  return v3;
 #else
   return false;
 #endif
