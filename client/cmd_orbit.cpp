@@ -275,8 +275,8 @@ void OrbitCommand::run() const {
         progress.finish();
         if (cluster) cluster->stop();
         std::fputs(report.table().c_str(), stdout);
-        std::fprintf(stdout, "\nwrote %s, their ownership and weight images and stats.json to %s\n",
-                     plural(state.total, "frame").c_str(), dir.c_str());
+        std::fprintf(stdout, "\nwrote %s%s, their ownership and weight images and stats.json to %s\n",
+                     plural(state.total, "frame").c_str(), exr ? " (PNG and EXR)" : "", dir.c_str());
         std::fflush(stdout);
         return;
       }
