@@ -6,8 +6,7 @@
 namespace vrc::master {
 
 FrameAssembly::FrameAssembly(std::uint32_t width, std::uint32_t height, PixelFormat format)
-    : format_(format),
-      bpp_(bytes_per_pixel(format)),
+    : bpp_(bytes_per_pixel(format)),
       colors_(std::size_t{width} * height * bpp_),
       weights_(std::size_t{width} * height),
       owners_(weights_.size(), 0) {}

@@ -25,17 +25,14 @@ class FrameAssembly {
   // The smallest range holding every pixel not yet received (count 0 when complete).
   proto::PixelRange missing_span() const;
 
-  PixelFormat format() const { return format_; }
-  // Per pixel, bytes_per_pixel(format()) bytes.
-  const std::vector<char>& colors() const { return colors_; }
-  // The colours handed over (for the delivery, once nothing else reads them).
+  // The colours, bytes_per_pixel(format) a pixel, handed over for the
+  // delivery (nothing reads them after that).
   std::vector<char> take_colors() { return std::move(colors_); }
   const std::vector<std::uint32_t>& weights() const { return weights_; }
   // Per pixel: 1 + position of the slave that computed it (0: not yet).
   const std::vector<std::uint8_t>& owners() const { return owners_; }
 
  private:
-  PixelFormat format_;
   std::size_t bpp_;
   std::vector<char> colors_;
   std::vector<std::uint32_t> weights_;
