@@ -45,6 +45,12 @@ add_library(vrc_common STATIC
   pixel_format.cpp
 )
 target_include_directories(vrc_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+# The ray loop at -O3: 698 M -> 662 M instructions and 71-72 ms -> 65-68 ms a
+# frame of the sample CT (callgrind and pinned, same bytes). The rest of the
+# project stays at -O2; the fuzz build keeps its -O1.
+if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT VRC_FUZZ)
+  set_source_files_properties(ray_caster.cpp ray_caster_v3.cpp PROPERTIES COMPILE_OPTIONS -O3)
+endif()
 target_link_libraries(vrc_common PUBLIC glm::glm nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads
                       PRIVATE ZLIB::ZLIB tomlplusplus::tomlplusplus)
 
