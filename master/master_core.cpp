@@ -328,9 +328,13 @@ std::uint32_t MasterCore::bricks_on_no_slave() const {
   return job_->volume->meta.grid.brick_count() - static_cast<std::uint32_t>(held.size());
 }
 
-void MasterCore::lose_slave(double now, SlaveInfo& s, const std::string& why) {
+void MasterCore::lose_slave(double now, SlaveInfo& s, const std::string& why, bool orderly) {
   s.alive = false;
-  spdlog::warn("master: slave {} ({}) lost: {}", s.name, s.id, why);
+  // A slave that says goodbye while no frame of ours needs it (a cluster
+  // stopping, a workstation leaving between jobs) is no cause for alarm.
+  const bool needed = job_ && !job_->ending && position_in_job(s.id) >= 0;
+  spdlog::log(orderly && !needed ? spdlog::level::info : spdlog::level::warn, "master: slave {} ({}) lost: {}", s.name,
+              s.id, why);
   if (!job_) return;
   job_->set_up.erase(s.id);
   if (Finished* f = job_->finished.get(); f && f->takes_stats_of(s.id)) {
@@ -534,7 +538,7 @@ void MasterCore::fail_job(const std::string& reason) {
 }
 
 void MasterCore::on(double now, const std::string& peer, const Goodbye&) {
-  if (SlaveInfo* s = slave_by_peer(peer); s && s->alive) lose_slave(now, *s, "it said goodbye");
+  if (SlaveInfo* s = slave_by_peer(peer); s && s->alive) lose_slave(now, *s, "it said goodbye", true);
 }
 
 void MasterCore::on(double now, const std::string& peer, const CancelJob& m) {
@@ -624,7 +628,7 @@ void MasterCore::tick(double now) {
   }
   for (auto& [id, s] : slaves_)
     if (s.alive && now >= s.last_seen + hb * opts_.liveness)
-      lose_slave(now, s, fmt::format("nothing heard for {:.1f} s", now - s.last_seen));
+      lose_slave(now, s, fmt::format("nothing heard for {:.1f} s", now - s.last_seen), false);
   drop_silent_clients(now);
   if (job_ && job_->finished && now >= job_->finished->deadline) deliver_frame(now);  // stats are late: deliver without them
   if (!job_) start_next_job(now);

@@ -105,7 +105,7 @@ class MasterCore {
   void deliver_frame(double now);
   void send_finished(Job& j);
   void fail_job(const std::string& reason);
-  void lose_slave(double now, SlaveInfo& s, const std::string& why);
+  void lose_slave(double now, SlaveInfo& s, const std::string& why, bool orderly);
   void set_up_slaves();
   void reissue(double now);
   void drop_stale(const proto::ComputationResult& m, const SlaveInfo& s, const char* why);
