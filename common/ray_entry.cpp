@@ -11,7 +11,6 @@
 
 namespace vrc {
 
-
 namespace {
 // std::ceil for x > 0 (a library call on baseline x86-64): the same double.
 inline double ceil_positive(double x) {
@@ -62,6 +61,7 @@ void begin_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel) {
   ray.world_dir = world.dir;
   ray.done = false;
 }
+
 RayStatus advance_ray(RayState& ray, const FrameSetup& frame, const BrickSet& bricks, std::uint32_t budget,
                       BrickId* needed, std::vector<std::uint8_t>* used) {
   if (ray.done) return RayStatus::Done;
@@ -86,6 +86,5 @@ PixelColor finish_ray(const RayState& ray, const FrameSetup& frame) {
   return {static_cast<float>(ray.r + t * bg.r), static_cast<float>(ray.g + t * bg.g),
           static_cast<float>(ray.b + t * bg.b), static_cast<float>(1.0 - t)};
 }
-
 
 }  // namespace vrc

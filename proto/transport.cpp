@@ -30,9 +30,8 @@ auto retry_on_eintr(F&& f) {
     }
   }
 }
-}  // namespace
 
-namespace {
+// Packed once, straight into the message ZeroMQ sends.
 zmq::message_t encoded(const Message& m) {
   zmq::message_t msg(encoded_size(m));
   encode_into(m, static_cast<char*>(msg.data()));
