@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 #include "ray_caster.h"
 
@@ -18,9 +19,22 @@ inline bool valid_pixel_format(std::uint8_t v) { return v <= static_cast<std::ui
 inline std::size_t bytes_per_pixel(PixelFormat f) { return f == PixelFormat::Rgb8 ? 3 : sizeof(PixelColor); }
 
 // 8-bit value of a colour channel: clamp to [0, 1], scale, round to nearest.
-std::uint8_t to_8bit(float v);
+// Inline, as encode_pixel: both run once a pixel on the slaves' cores.
+inline std::uint8_t to_8bit(float v) {
+  if (!(v > 0.0f)) return 0;  // also NaN
+  if (v >= 1.0f) return 255;
+  return static_cast<std::uint8_t>(v * 255.0f + 0.5f);
+}
 
 // Writes bytes_per_pixel(f) bytes at `out`.
-void encode_pixel(PixelFormat f, const PixelColor& c, char* out);
+inline void encode_pixel(PixelFormat f, const PixelColor& c, char* out) {
+  if (f == PixelFormat::RgbaF32) {
+    std::memcpy(out, &c, sizeof c);
+    return;
+  }
+  out[0] = static_cast<char>(to_8bit(c.r));
+  out[1] = static_cast<char>(to_8bit(c.g));
+  out[2] = static_cast<char>(to_8bit(c.b));
+}
 
 }  // namespace vrc

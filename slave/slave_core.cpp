@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <numeric>
 #include <set>
 
 #include <fmt/format.h>
@@ -73,27 +74,32 @@ bool expected_on(Link link, const Message& m) {
   return std::holds_alternative<VoxelData>(m) || between_slaves(m) == (link == Link::Neighbour);
 }
 
-// Rays finish nearly in the order their pixels were taken, which a sort
-// gains nothing from: where the pixels lie close together (a frame's own
-// range, the help taken) they are placed by pixel in one pass instead.
+// The results' indices in pixel order. Rays finish nearly in the order their
+// pixels were taken, which a sort gains nothing from: where the pixels lie
+// close together (a frame's own range, the help taken) they are placed by
+// pixel in one pass instead. Indices, not the results, move: a result is six
+// times their size.
 template <class Done>
-void put_in_pixel_order(std::vector<Done>& results) {
+std::vector<std::uint32_t> pixel_order(const std::vector<Done>& results) {
   const auto [lo, hi] = std::minmax_element(results.begin(), results.end(),
                                             [](const auto& a, const auto& b) { return a.pixel < b.pixel; });
   const std::size_t span = std::size_t{hi->pixel} - lo->pixel + 1;
+  std::vector<std::uint32_t> order;
   if (span > 4 * results.size()) {
-    std::sort(results.begin(), results.end(), [](const auto& a, const auto& b) { return a.pixel < b.pixel; });
-    return;
+    order.resize(results.size());
+    std::iota(order.begin(), order.end(), 0u);
+    std::sort(order.begin(), order.end(),
+              [&](std::uint32_t a, std::uint32_t b) { return results[a].pixel < results[b].pixel; });
+    return order;
   }
   constexpr std::uint32_t kNone = ~0u;
   const std::uint32_t first = lo->pixel;
   std::vector<std::uint32_t> at(span, kNone);
   for (std::size_t i = 0; i < results.size(); ++i) at[results[i].pixel - first] = static_cast<std::uint32_t>(i);
-  std::vector<Done> sorted;
-  sorted.reserve(results.size());
+  order.reserve(results.size());
   for (std::uint32_t i : at)
-    if (i != kNone) sorted.push_back(results[i]);
-  std::copy(sorted.begin(), sorted.end(), results.begin());  // keeps the frame's reserved capacity
+    if (i != kNone) order.push_back(i);
+  return order;
 }
 }  // namespace
 
@@ -479,18 +485,20 @@ bool SlaveCore::runnable() const {
 void SlaveCore::flush_results() {
   Frame& f = *frame_;
   if (f.results.empty()) return;
-  put_in_pixel_order(f.results);
+  const std::vector<std::uint32_t> order = pixel_order(f.results);
   ComputationResult r{job_->id, f.number, id(), {}, {}, {}};
   const PixelFormat format = job_->pixel_format;
   const std::size_t bpp = bytes_per_pixel(format);
-  r.colors.resize(f.results.size() * bpp);
-  r.weights.resize(f.results.size() * sizeof(std::uint32_t));
-  for (std::size_t i = 0; i < f.results.size(); ++i) {
-    const auto& d = f.results[i];
+  r.colors.resize(order.size() * bpp);
+  r.weights.resize(order.size() * sizeof(std::uint32_t));
+  char* colors = r.colors.data();
+  char* weights = r.weights.data();
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const auto& d = f.results[order[k]];
     if (!r.ranges.empty() && r.ranges.back().first + r.ranges.back().count == d.pixel) r.ranges.back().count++;
     else r.ranges.push_back({d.pixel, 1});
-    encode_pixel(format, d.color, r.colors.data() + i * bpp);
-    std::memcpy(r.weights.data() + i * sizeof(std::uint32_t), &d.cost, sizeof(std::uint32_t));
+    encode_pixel(format, d.color, colors + k * bpp);
+    std::memcpy(weights + k * sizeof(std::uint32_t), &d.cost, sizeof(std::uint32_t));
   }
   f.results.clear();
   send(kMaster, std::move(r));
