@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstring>
 #include <limits>
+#include <utility>
+#include <vector>
 
 namespace vrc {
 
@@ -66,6 +68,62 @@ Brick cut_brick(const Volume& v, const BrickGrid& g, BrickId id) {
   return b;
 }
 
+// The stored extremes of each block's box of voxels, [b S - border, b S + S +
+// border] on every axis, clamped to the volume, by block id. One axis at a
+// time (min and max give the same result in any order): per row the x
+// spans, per slice the y spans of those, then the z spans. Each voxel is read
+// about (S + 1 + 2 border) / S times instead of once for every box that holds
+// it, each box from scratch: with the border boxes, that was six readings a
+// voxel and a sixth of loading the sample CT.
+template <class T>
+std::vector<std::pair<T, T>> block_extremes(const T* v, const std::int64_t dims[3], const BrickGrid& g, int border) {
+  const int S = g.block_size();
+  const int nb[3] = {g.blocks(0), g.blocks(1), g.blocks(2)};
+  std::vector<std::int64_t> from[3], to[3];
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < nb[a]; ++b) {
+      const std::int64_t lo = std::int64_t{b} * S;
+      from[a].push_back(std::max<std::int64_t>(lo - border, 0));
+      to[a].push_back(std::min<std::int64_t>(std::min<std::int64_t>(lo + S, g.cells(a)) + border, dims[a] - 1));
+    }
+  using Range = std::pair<T, T>;
+  const Range none{std::numeric_limits<T>::max(), std::numeric_limits<T>::lowest()};
+  auto widen = [](Range& r, const Range& by) {
+    r.first = std::min(r.first, by.first);
+    r.second = std::max(r.second, by.second);
+  };
+  // Per z: the extremes of each (block x, block y) column of the slice.
+  std::vector<Range> xy(static_cast<std::size_t>(nb[0]) * nb[1] * dims[2], none);
+  std::vector<Range> x_of_row(static_cast<std::size_t>(nb[0]) * dims[1]);
+  for (std::int64_t z = 0; z < dims[2]; ++z) {
+    for (std::int64_t y = 0; y < dims[1]; ++y) {
+      const T* row = v + static_cast<std::size_t>(dims[0] * (y + dims[1] * z));
+      for (int bx = 0; bx < nb[0]; ++bx) {
+        T mn = none.first, mx = none.second;
+        for (std::int64_t x = from[0][bx]; x <= to[0][bx]; ++x) {
+          mn = std::min(mn, row[x]);
+          mx = std::max(mx, row[x]);
+        }
+        x_of_row[static_cast<std::size_t>(bx + nb[0] * y)] = {mn, mx};
+      }
+    }
+    for (int by = 0; by < nb[1]; ++by)
+      for (int bx = 0; bx < nb[0]; ++bx) {
+        Range& r = xy[static_cast<std::size_t>(bx + nb[0] * (by + std::int64_t{nb[1]} * z))];
+        for (std::int64_t y = from[1][by]; y <= to[1][by]; ++y) widen(r, x_of_row[static_cast<std::size_t>(bx + nb[0] * y)]);
+      }
+  }
+  std::vector<Range> out(g.block_count(), none);
+  for (int bz = 0; bz < nb[2]; ++bz)
+    for (int by = 0; by < nb[1]; ++by)
+      for (int bx = 0; bx < nb[0]; ++bx) {
+        Range& r = out[g.block_id(bx, by, bz)];
+        for (std::int64_t z = from[2][bz]; z <= to[2][bz]; ++z)
+          widen(r, xy[static_cast<std::size_t>(bx + nb[0] * (by + std::int64_t{nb[1]} * z))]);
+      }
+  return out;
+}
+
 }  // namespace
 
 BrickedVolume make_bricks(Volume&& volume, int brick_size) {
@@ -105,44 +163,28 @@ BrickedVolume make_bricks(Volume&& volume, int brick_size) {
   for (BrickId id = 0; id < count; ++id) out.bricks.put(std::make_shared<Brick>(cut_brick(volume, m.grid, id)));
 
   // Block ranges over voxels [first cell, last cell + 1] of each block, and
-  // over kBorderVoxels more on every side (clamped to the volume).
-  const BrickGrid& g = m.grid;
-  const int S = g.block_size();
-  // The stored extremes, then their physical values: stored -> float ->
+  // over kBorderVoxels more on every side (clamped to the volume). The
+  // stored extremes, then their physical values: stored -> float ->
   // physical rounds monotonically (decreasing for a negative scale), so this
   // is the range of the voxels' physical values (loaders refuse NaN).
-  auto range = [&](const std::int64_t lo[3], const std::int64_t hi[3]) {
-    return with_scalar_type(volume.type, [&](auto zero) {
-      using T = decltype(zero);
-      const auto* v = reinterpret_cast<const T*>(volume.voxels.data());
-      T smin = std::numeric_limits<T>::max(), smax = std::numeric_limits<T>::lowest();
-      for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
-        for (std::int64_t y = lo[1]; y <= hi[1]; ++y) {
-          const T* row = v + static_cast<std::size_t>(volume.dims[0] * (y + volume.dims[1] * z));
-          for (std::int64_t x = lo[0]; x <= hi[0]; ++x) {
-            smin = std::min(smin, row[x]);
-            smax = std::max(smax, row[x]);
-          }
-        }
-      const float a = m.physical(static_cast<float>(smin)), b = m.physical(static_cast<float>(smax));
-      return BrickRange{std::min(a, b), std::max(a, b)};
-    });
-  };
-  m.block_ranges.resize(g.block_count());
-  m.block_border_ranges.resize(g.block_count());
+  const BrickGrid& g = m.grid;
+  with_scalar_type(volume.type, [&](auto zero) {
+    using T = decltype(zero);
+    const auto* v = reinterpret_cast<const T*>(volume.voxels.data());
+    auto physical = [&](const std::vector<std::pair<T, T>>& stored) {
+      std::vector<BrickRange> r(stored.size());
+      for (std::size_t i = 0; i < stored.size(); ++i) {
+        const float a = m.physical(static_cast<float>(stored[i].first)), b = m.physical(static_cast<float>(stored[i].second));
+        r[i] = {std::min(a, b), std::max(a, b)};
+      }
+      return r;
+    };
+    m.block_ranges = physical(block_extremes(v, volume.dims.data(), g, 0));
+    m.block_border_ranges = physical(block_extremes(v, volume.dims.data(), g, kBorderVoxels));
+  });
   m.ranges.assign(count, {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()});
   for (std::uint32_t blk = 0; blk < g.block_count(); ++blk) {
-    const auto bc = g.block_coords(blk);
-    std::int64_t lo[3], hi[3], wide_lo[3], wide_hi[3];
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::int64_t{bc[a]} * S;
-      hi[a] = std::min<std::int64_t>(std::min<std::int64_t>(lo[a] + S, g.cells(a)), volume.dims[a] - 1);
-      wide_lo[a] = std::max<std::int64_t>(lo[a] - kBorderVoxels, 0);
-      wide_hi[a] = std::min<std::int64_t>(hi[a] + kBorderVoxels, volume.dims[a] - 1);
-    }
-    const BrickRange r = range(lo, hi);
-    m.block_ranges[blk] = r;
-    m.block_border_ranges[blk] = range(wide_lo, wide_hi);
+    const BrickRange& r = m.block_ranges[blk];
     BrickRange& br = m.ranges[g.brick_of_block(blk)];
     br.min = std::min(br.min, r.min);
     br.max = std::max(br.max, r.max);
