@@ -45,10 +45,12 @@ add_library(vrc_common STATIC
 )
 target_include_directories(vrc_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 # The ray loop at -O3: 698 M -> 662 M instructions and 71-72 ms -> 65-68 ms a
-# frame of the sample CT (callgrind and pinned, same bytes). The rest of the
-# project stays at -O2; the fuzz build keeps its -O1.
+# frame of the sample CT (callgrind and pinned, same bytes). The cell masks
+# and the block ranges too, whose min/max passes -O3 vectorises: a first
+# frame of the CT (load, masks, render) 1.41 G -> 1.20 G instructions. The
+# rest of the project stays at -O2; the fuzz build keeps its -O1.
 if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT VRC_FUZZ)
-  set_source_files_properties(ray_caster.cpp ray_caster_v3.cpp PROPERTIES COMPILE_OPTIONS -O3)
+  set_source_files_properties(ray_caster.cpp ray_caster_v3.cpp cell_masks.cpp bricks.cpp PROPERTIES COMPILE_OPTIONS -O3)
 endif()
 target_link_libraries(vrc_common PUBLIC glm::glm nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads
                       PRIVATE ZLIB::ZLIB tomlplusplus::tomlplusplus)

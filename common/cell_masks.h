@@ -39,10 +39,18 @@ class CellMasks {
 
  private:
   std::vector<std::uint64_t> compute(const Brick& brick) const;
+  template <class T>
+  void mark_by_stored_values(const Brick& b, std::uint64_t* out) const;
+  template <class T>
+  void mark_by_physical_values(const Brick& b, std::uint64_t* out) const;
 
   std::uint64_t content_hash_;
   ClassificationTable table_;
   float scale_, offset_;  // stored -> physical, as the ray caster computes it
+  // 8- and 16-bit volumes: per stored value v (from value_base_), the table
+  // entries its physical value can read, first_[v] to last_[v].
+  std::int32_t value_base_ = 0;
+  std::vector<std::uint16_t> first_, last_;
   mutable std::mutex mu_;
   mutable std::vector<std::unique_ptr<const std::vector<std::uint64_t>>> bits_;  // owned, by BrickId
   mutable std::vector<std::atomic<const std::uint64_t*>> ready_;                // published, by BrickId

@@ -37,16 +37,4 @@ ClassificationTable::ClassificationTable(const TransferFunction& tf, double step
   for (int i = 0; i + 1 < kEntries; ++i) clear_[i] = alpha_[i] == 0.0f && alpha_[i + 1] == 0.0f;
 }
 
-bool ClassificationTable::transparent(float lo, float hi) const {
-  // lookup() blends entries i = floor(c) and i + 1 with weight c - i, so
-  // entry i + 1 matters only where that weight is not zero.
-  auto entry = [](float c, bool upper) {
-    c = std::clamp(c, 0.0f, static_cast<float>(kEntries - 1));
-    const int i = std::min(static_cast<int>(c), kEntries - 2);
-    return upper && c > static_cast<float>(i) ? i + 1 : i;
-  };
-  const int a = entry(coord(lo), false), b = entry(coord(hi), true);
-  return opaque_prefix_[b + 1] - opaque_prefix_[a] == 0;
-}
-
 }  // namespace vrc

@@ -3,6 +3,7 @@
 // with det_math so every node gets the same bits, then read in float per sample.
 #pragma once
 
+#include <algorithm>
 #include <vector>
 
 #include "transfer_function.h"
@@ -49,8 +50,14 @@ class ClassificationTable {
     return {a.r + f * (b.r - a.r), a.g + f * (b.g - a.g), a.b + f * (b.b - a.b), a.alpha + f * (b.alpha - a.alpha)};
   }
   Entry lookup(float c) const { return lookup(slot(c)); }
-  // True if every value in [lo, hi] classifies to opacity exactly 0, as lookup() computes it.
-  bool transparent(float lo, float hi) const;
+  // True if every value in [lo, hi] classifies to opacity exactly 0, as lookup() computes it:
+  // opaque_between(first_entry(lo), last_entry(hi)) is false.
+  bool transparent(float lo, float hi) const { return !opaque_between(first_entry(lo), last_entry(hi)); }
+  // The entries lookup() can read for a value: from first_entry(v) to last_entry(v).
+  int first_entry(float value) const { return entry(coord(value), false); }
+  int last_entry(float value) const { return entry(coord(value), true); }
+  // True if some entry in [a, b] has an opacity above 0.
+  bool opaque_between(int a, int b) const { return opaque_prefix_[b + 1] - opaque_prefix_[a] != 0; }
   // True if transparent() answers the same as o.transparent() for every range.
   bool same_transparency(const ClassificationTable& o) const {
     return scale_ == o.scale_ && bias_ == o.bias_ && opaque_prefix_ == o.opaque_prefix_;
@@ -60,6 +67,14 @@ class ClassificationTable {
   double step_mm() const { return step_mm_; }
 
  private:
+  // lookup() blends entries i = floor(c) and i + 1 with weight c - i, so
+  // entry i + 1 matters only where that weight is not zero.
+  static int entry(float c, bool upper) {
+    c = c < 0.0f ? 0.0f : (c > static_cast<float>(kEntries - 1) ? static_cast<float>(kEntries - 1) : c);
+    const int i = std::min(static_cast<int>(c), kEntries - 2);
+    return upper && c > static_cast<float>(i) ? i + 1 : i;
+  }
+
   std::vector<Entry> entries_;
   std::vector<float> alpha_;        // entries_[i].alpha
   std::vector<unsigned char> clear_;  // clear_[i]: alpha_[i] == alpha_[i + 1] == 0

@@ -1,5 +1,8 @@
 #include <doctest/doctest.h>
 
+#include <cmath>
+#include <cstring>
+
 #include "common/cell_masks.h"
 #include "common/classification.h"
 #include "render_helpers.h"
@@ -63,4 +66,72 @@ TEST_CASE("cell masks are kept across frames only while the transparency is the 
   RenderSettings off;
   off.skip_empty = false;
   CHECK_FALSE(FrameSetup(b.meta, wider, off, cam, 4, 4).cells);
+}
+
+TEST_CASE("cell masks from stored values equal the test on the corners' physical values, for every type and scale") {
+  // 8- and 16-bit volumes take their extremes in stored values; the rest, and
+  // this reference, in physical ones. Random voxels straddle the step of the
+  // transfer function at 100 (above: visible) under rising, falling and flat scales.
+  std::uint64_t seed = 12345;
+  auto next = [&] {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(seed >> 33) / static_cast<double>(1ull << 31);
+  };
+  const ClassificationTable table(step_tf({1, 1, 1}), 0.5);
+  struct Case {
+    ScalarType type;
+    double lo, hi, scale, offset;
+  };
+  const Case cases[] = {
+      {ScalarType::UInt8, 0, 255, 1.0, 0.0},       {ScalarType::UInt8, 0, 255, -1.0, 255.0},
+      {ScalarType::Int8, -128, 127, 2.0, 0.0},     {ScalarType::Int8, -128, 127, -0.75, 90.0},
+      {ScalarType::Int16, -300, 500, 0.5, 60.0},   {ScalarType::Int16, -32768, 32767, -0.004, 100.5},
+      {ScalarType::UInt16, 0, 65535, 0.003, 0.0},  {ScalarType::UInt16, 0, 400, 0.0, 100.25},
+      {ScalarType::Int32, -300, 500, 0.5, 60.0},   {ScalarType::Float32, -300, 500, -0.5, 160.0},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(static_cast<int>(c.type));
+    CAPTURE(c.scale);
+    // Runs of equal values make whole transparent and opaque regions, not only mixed cells.
+    double held = 0;
+    Volume v = function_volume({13, 9, 11}, {1, 1, 1}, c.type, [&](auto, auto, auto) {
+      if (next() < 0.7) held = std::floor(c.lo + next() * (c.hi - c.lo));
+      return held;
+    });
+    v.value_scale = c.scale;
+    v.value_offset = c.offset;
+    const BrickedVolume b = make_bricks(std::move(v), 8);
+    const CellMasks masks(b.meta, table);
+    int clear = 0, visible = 0;
+    for (BrickId id = 0; id < b.bricks.capacity(); ++id) {
+      const Brick& br = *b.bricks.find(id);
+      const std::uint64_t* bits = masks.of(br);
+      auto physical = [&](std::int64_t i) {
+        return with_scalar_type(br.type, [&](auto zero) {
+          decltype(zero) s;
+          std::memcpy(&s, br.data.data() + i * static_cast<std::int64_t>(sizeof s), sizeof s);
+          return static_cast<float>(s) * static_cast<float>(c.scale) + static_cast<float>(c.offset);
+        });
+      };
+      const std::int64_t sx = br.size[0], sxy = br.size[0] * br.size[1];
+      for (std::int64_t z = 0; z + 1 < br.size[2]; ++z)
+        for (std::int64_t y = 0; y + 1 < br.size[1]; ++y)
+          for (std::int64_t x = 0; x + 1 < br.size[0]; ++x) {
+            const std::int64_t i = x + sx * y + sxy * z;
+            float lo = INFINITY, hi = -INFINITY;
+            for (std::int64_t corner : {i, i + 1, i + sx, i + sx + 1, i + sxy, i + sxy + 1, i + sxy + sx, i + sxy + sx + 1}) {
+              lo = std::min(lo, physical(corner));
+              hi = std::max(hi, physical(corner));
+            }
+            const bool expected = table.transparent(lo, hi);
+            CHECK(cell_transparent(bits, i) == expected);
+            (expected ? clear : visible) += 1;
+          }
+    }
+    // Both kinds occur (a flat scale puts every voxel on one side of the step).
+    if (c.scale != 0.0) {
+      CHECK(clear > 0);
+      CHECK(visible > 0);
+    }
+  }
 }

@@ -30,7 +30,7 @@ proto::FrameDelivery delivery(PixelFormat format) {
   d.owners[5] = 1;
   const std::vector<std::uint32_t> cost{1, 2, 3, 4, 5, 6};
   d.weights.resize(cost.size() * 4);
-  std::memcpy(d.weights.data(), cost.data(), d.weights.size());
+  std::memcpy(d.weights.data(), cost.data(), cost.size() * sizeof(std::uint32_t));
   return d;
 }
 
