@@ -612,10 +612,12 @@ struct Shader {
 // chain for four.
 struct ShadeQueue {
   static constexpr int kSize = 8;
-  alignas(16) float r[kSize], g[kSize], b[kSize];     // classified colour
-  alignas(16) float gx[kSize], gy[kSize], gz[kSize];  // gradient (pointing into the surface: -grad)
-  alignas(16) float wx[kSize], wy[kSize], wz[kSize];  // world position
-  double wt[kSize];                                   // transmittance * alpha
+  // Zeroed once: a short last batch leaves lanes past n that are shaded and
+  // dropped, which then hold a zero or an earlier sample, never garbage.
+  alignas(16) float r[kSize]{}, g[kSize]{}, b[kSize]{};     // classified colour
+  alignas(16) float gx[kSize]{}, gy[kSize]{}, gz[kSize]{};  // gradient (pointing into the surface: -grad)
+  alignas(16) float wx[kSize]{}, wy[kSize]{}, wz[kSize]{};  // world position
+  double wt[kSize];                                         // transmittance * alpha
   int n = 0;
 
   void push(const ClassificationTable::Entry& e, const float grad[3], const float world[3], double weight) {
@@ -636,9 +638,6 @@ struct ShadeQueue {
   VRC_TARGET void flush(const Shader& sh, double& acc_r, double& acc_g, double& acc_b) {
 #if VRC_SSE2
     alignas(16) float cr[kSize], cg[kSize], cb[kSize];
-    for (int i = n; i < (n + 3) / 4 * 4; ++i) {  // pad the last group with harmless lanes
-      r[i] = g[i] = b[i] = gx[i] = gy[i] = gz[i] = wx[i] = wy[i] = wz[i] = 0.0f;
-    }
     for (int i = 0; i < n; i += 4) shade4(sh, i, cr + i, cg + i, cb + i);
     for (int i = 0; i < n; ++i) {
       acc_r += wt[i] * cr[i];
