@@ -1,5 +1,6 @@
 #include "camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -12,23 +13,22 @@
 
 namespace vrc {
 
-CameraRays::CameraRays(const Camera& cam, int width, int height) : cam_(cam), width_(width), height_(height) {
+CameraRays::CameraRays(const Camera& cam, int width, int height)
+    : orthographic_(cam.projection == Projection::Orthographic), eye_(cam.eye) {
   forward_ = glm::normalize(cam.center - cam.eye);
-  right_ = glm::cross(forward_, cam.up);
-  if (glm::length(right_) < 1e-12) throw std::invalid_argument("camera up vector is parallel to the view direction");
-  right_ = glm::normalize(right_);
-  up_ = glm::cross(right_, forward_);
+  glm::dvec3 right = glm::cross(forward_, cam.up);
+  if (glm::length(right) < 1e-12) throw std::invalid_argument("camera up vector is parallel to the view direction");
+  right = glm::normalize(right);
+  const glm::dvec3 up = glm::cross(right, forward_);
   const double aspect = static_cast<double>(width) / height;
-  half_h_ = cam.projection == Projection::Perspective ? det::tan(det::radians(cam.fov_deg) * 0.5)
-                                                      : cam.ortho_height * 0.5;
-  half_w_ = half_h_ * aspect;
-}
-
-Ray CameraRays::ray(int x, int y) const {
-  const double u = ((x + 0.5) / width_ * 2.0 - 1.0) * half_w_;
-  const double v = (1.0 - (y + 0.5) / height_ * 2.0) * half_h_;
-  if (cam_.projection == Projection::Orthographic) return {cam_.eye + u * right_ + v * up_, forward_};
-  return {cam_.eye, glm::normalize(forward_ + u * right_ + v * up_)};
+  // Image-plane half extents at distance 1 (or in world units, ortho).
+  const double half_h = orthographic_ ? cam.ortho_height * 0.5 : det::tan(det::radians(cam.fov_deg) * 0.5);
+  const double half_w = half_h * aspect;
+  const glm::dvec3 base = orthographic_ ? cam.eye : forward_;
+  across_.resize(static_cast<std::size_t>(std::max(width, 0)));
+  for (int x = 0; x < width; ++x) across_[x] = base + ((x + 0.5) / width * 2.0 - 1.0) * half_w * right;
+  down_.resize(static_cast<std::size_t>(std::max(height, 0)));
+  for (int y = 0; y < height; ++y) down_[y] = (1.0 - (y + 0.5) / height * 2.0) * half_h * up;
 }
 
 glm::dvec3 volume_center(const VolumeMeta& m) {

@@ -4,7 +4,9 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 #include <nlohmann/json_fwd.hpp>
 
@@ -28,17 +30,25 @@ struct Ray {
   glm::dvec3 dir;  // unit length
 };
 
-// Per-frame constants of a camera, so a pixel's ray costs a few multiplies.
+// Per-frame constants of a camera, so a pixel's ray costs a few adds (and,
+// in perspective, a normalisation). The point on the image plane is
+// (base + u right) + v up for the pixel centre's (u, v): the first sum
+// depends on the column only and v up on the row only, so each is kept per
+// column and per row.
 class CameraRays {
  public:
   CameraRays(const Camera& cam, int width, int height);
-  Ray ray(int x, int y) const;
+  Ray ray(int x, int y) const {
+    const glm::dvec3 p = across_[static_cast<std::size_t>(x)] + down_[static_cast<std::size_t>(y)];
+    if (orthographic_) return {p, forward_};
+    return {eye_, glm::normalize(p)};
+  }
 
  private:
-  Camera cam_;
-  int width_, height_;
-  glm::dvec3 forward_, right_, up_;
-  double half_w_, half_h_;  // image-plane half extents at distance 1 (or in world units, ortho)
+  bool orthographic_;
+  glm::dvec3 eye_, forward_;
+  std::vector<glm::dvec3> across_;  // per column: base + u right, base the eye (ortho) or the forward vector
+  std::vector<glm::dvec3> down_;    // per row: v up
 };
 
 struct OrbitSpec {
