@@ -385,48 +385,48 @@ inline float trilinear(const float v[8], float fx, float fy, float fz) {
   return lerp(lerp(x00, x10, fy), lerp(x01, x11, fy), fz);
 }
 
-// The interpolated central differences at a cell: for each axis, the
-// trilinear blend of v(corner + 1) - v(corner - 1) over the cell's 8 corners,
-// in stored units per voxel. The corner values v are those the sample read;
-// only the 24 voxels one beyond the cell on each side are added, each read
-// once (instead of reading 16 per axis).
+// The central differences at a cell's 8 corners: for each axis, v(corner +
+// 1) - v(corner - 1), in stored units per voxel, in the corners' order. The
+// corner values v are those the sample read; only the 24 voxels one beyond
+// the cell on each side are added, each read once (instead of reading 16 per
+// axis). Their trilinear blend is the sample's gradient.
 template <class T>
-VRC_HOT void gradient(const T* q, std::int64_t sx, std::int64_t sxy, const float v[8], float fx, float fy, float fz,
-                     float out[3]) {
+VRC_HOT void differences(const T* q, std::int64_t sx, std::int64_t sxy, const float v[8], float d[3][8]) {
   auto at = [q](std::int64_t i) { return static_cast<float>(q[i]); };
-  float d[8];
   // x: corner (0, j, k) takes v(1, j, k) - v(-1, j, k); corner (1, j, k) takes v(2, j, k) - v(0, j, k).
 #pragma GCC unroll 4
   for (int jk = 0; jk < 4; ++jk) {
     const std::int64_t o = (jk & 1) * sx + (jk >> 1) * sxy;
-    d[2 * jk] = v[2 * jk + 1] - at(o - 1);
-    d[2 * jk + 1] = at(o + 2) - v[2 * jk];
+    d[0][2 * jk] = v[2 * jk + 1] - at(o - 1);
+    d[0][2 * jk + 1] = at(o + 2) - v[2 * jk];
   }
-  out[0] = trilinear(d, fx, fy, fz);
   // y: corner (i, 0, k) takes v(i, 1, k) - v(i, -1, k); corner (i, 1, k) takes v(i, 2, k) - v(i, 0, k).
 #pragma GCC unroll 4
   for (int ik = 0; ik < 4; ++ik) {
     const int i = ik & 1, k = ik >> 1;
     const std::int64_t o = i + k * sxy;
-    d[4 * k + i] = v[4 * k + 2 + i] - at(o - sx);
-    d[4 * k + 2 + i] = at(o + 2 * sx) - v[4 * k + i];
+    d[1][4 * k + i] = v[4 * k + 2 + i] - at(o - sx);
+    d[1][4 * k + 2 + i] = at(o + 2 * sx) - v[4 * k + i];
   }
-  out[1] = trilinear(d, fx, fy, fz);
   // z: corner (i, j, 0) takes v(i, j, 1) - v(i, j, -1); corner (i, j, 1) takes v(i, j, 2) - v(i, j, 0).
 #pragma GCC unroll 4
   for (int ij = 0; ij < 4; ++ij) {
     const std::int64_t o = (ij & 1) + (ij >> 1) * sx;
-    d[ij] = v[4 + ij] - at(o - sxy);
-    d[4 + ij] = at(o + 2 * sxy) - v[ij];
+    d[2][ij] = v[4 + ij] - at(o - sxy);
+    d[2][4 + ij] = at(o + 2 * sxy) - v[ij];
   }
-  out[2] = trilinear(d, fx, fy, fz);
 }
 
 // The 8 voxels of a cell (q points at its corner (0, 0, 0)) as floats, in
-// the order corner i + 2 j + 4 k, and their trilinear blend.
+// the order corner i + 2 j + 4 k, and their trilinear blend; the gradient
+// from the cell's differences().
 template <class T>
 struct Cell {
   float v[8];
+  struct Differences {
+    float d[3][8];
+  };
+  Cell() = default;
   Cell(const T* q, std::int64_t sx, std::int64_t sxy) {
     const T* r[4] = {q, q + sx, q + sxy, q + sxy + sx};
     for (int jk = 0; jk < 4; ++jk) {
@@ -435,8 +435,11 @@ struct Cell {
     }
   }
   float blend(float fx, float fy, float fz) const { return trilinear(v, fx, fy, fz); }
-  void gradient(const T* q, std::int64_t sx, std::int64_t sxy, float fx, float fy, float fz, float out[3]) const {
-    VRC_RAY_NAMESPACE::gradient(q, sx, sxy, v, fx, fy, fz, out);
+  void differences(const T* q, std::int64_t sx, std::int64_t sxy, Differences& out) const {
+    VRC_RAY_NAMESPACE::differences(q, sx, sxy, v, out.d);
+  }
+  static void gradient(const Differences& g, float fx, float fy, float fz, float out[3]) {
+    for (int a = 0; a < 3; ++a) out[a] = trilinear(g.d[a], fx, fy, fz);
   }
 };
 
@@ -447,6 +450,8 @@ struct Cell {
 template <class T>
 struct Cell16 {
   __m128 a, b;  // corners (0, j, k) and (1, j, k) for jk = 00, 10, 01, 11
+
+  Cell16() = default;
 
   static __m128i pair(const T* p) {
     std::int32_t x;
@@ -490,18 +495,22 @@ struct Cell16 {
   }
   static __m128 lerp4(__m128 a, __m128 b, __m128 t) { return _mm_add_ps(a, _mm_mul_ps(t, _mm_sub_ps(b, a))); }
 
-  // The scalar gradient() with the lanes of four of its lerps in one register:
-  // every lane computes the same float from the same voxels as the scalar code.
-  // Lanes run over the corners' (j, k) = 00, 10, 01, 11 as in a and b, A holds
-  // the differences at the x = 0 corners and B at the x = 1 corners.
-  VRC_HOT void gradient(const T* q, std::int64_t sx, std::int64_t sxy, float fx, float fy, float fz,
-                        float out[3]) const {
+  // The scalar differences() and gradient() with the lanes of four of their
+  // lerps in one register: every lane computes the same float from the same
+  // voxels as the scalar code. Lanes run over the corners' (j, k) = 00, 10,
+  // 01, 11 as in a and b; the A members hold the differences at the x = 0
+  // corners and the B members at the x = 1 corners.
+  struct Differences {
+    __m128 ax, bx, ay, by, az, bz;
+  };
+  VRC_HOT void differences(const T* q, std::int64_t sx, std::int64_t sxy, Differences& g) const {
     __m128 lo, hi;
     // x: A = v(1, j, k) - v(-1, j, k), B = v(2, j, k) - v(0, j, k).
     __m128 m1, p2, unused;
     pairs(q, -1, sx - 1, sxy - 1, sxy + sx - 1, m1, unused);  // v(-1, j, k)
     pairs(q, 1, sx + 1, sxy + 1, sxy + sx + 1, unused, p2);   // v(2, j, k)
-    const __m128 ax = _mm_sub_ps(b, m1), bx = _mm_sub_ps(p2, a);
+    g.ax = _mm_sub_ps(b, m1);
+    g.bx = _mm_sub_ps(p2, a);
     // y: for j = 0, v(i, 1, k) - v(i, -1, k); for j = 1, v(i, 2, k) - v(i, 0, k). The pairs
     // give e(i) = v(i, -1, 0), v(i, 2, 0), v(i, -1, 1), v(i, 2, 1).
     pairs(q, -sx, 2 * sx, sxy - sx, sxy + 2 * sx, lo, hi);
@@ -510,7 +519,8 @@ struct Cell16 {
       return _mm_sub_ps(_mm_shuffle_ps(l, h, _MM_SHUFFLE(3, 2, 3, 2)),   // c1 e1 c3 e3
                         _mm_shuffle_ps(l, h, _MM_SHUFFLE(0, 1, 0, 1)));  // e0 c0 e2 c2
     };
-    const __m128 ay = ydiff(a, lo), by = ydiff(b, hi);
+    g.ay = ydiff(a, lo);
+    g.by = ydiff(b, hi);
     // z: for k = 0, v(i, j, 1) - v(i, j, -1); for k = 1, v(i, j, 2) - v(i, j, 0). The pairs
     // give f(i) = v(i, 0, -1), v(i, 1, -1), v(i, 0, 2), v(i, 1, 2).
     pairs(q, -sxy, sx - sxy, 2 * sxy, 2 * sxy + sx, lo, hi);
@@ -518,21 +528,24 @@ struct Cell16 {
       return _mm_sub_ps(_mm_shuffle_ps(c, f, _MM_SHUFFLE(3, 2, 3, 2)),  // c2 c3 f2 f3
                         _mm_movelh_ps(f, c));                           // f0 f1 c0 c1
     };
-    const __m128 az = zdiff(a, lo), bz = zdiff(b, hi);
+    g.az = zdiff(a, lo);
+    g.bz = zdiff(b, hi);
+  }
+  VRC_HOT static void gradient(const Differences& g, float fx, float fy, float fz, float out[3]) {
     // trilinear(): x, then y (pairs 00-10 and 01-11), then z.
     const __m128 tx = _mm_set1_ps(fx), ty = _mm_set1_ps(fy), tz = _mm_set1_ps(fz);
-    const __m128 xx = lerp4(ax, bx, tx), xy = lerp4(ay, by, tx), xz = lerp4(az, bz, tx);
+    const __m128 xx = lerp4(g.ax, g.bx, tx), xy = lerp4(g.ay, g.by, tx), xz = lerp4(g.az, g.bz, tx);
     const __m128 yxy = lerp4(_mm_shuffle_ps(xx, xy, _MM_SHUFFLE(2, 0, 2, 0)),  // x axis lo hi, y axis lo hi
                              _mm_shuffle_ps(xx, xy, _MM_SHUFFLE(3, 1, 3, 1)), ty);
     const __m128 yz = lerp4(_mm_shuffle_ps(xz, xz, _MM_SHUFFLE(2, 0, 2, 0)), _mm_shuffle_ps(xz, xz, _MM_SHUFFLE(3, 1, 3, 1)),
                             ty);
-    const __m128 g = lerp4(_mm_shuffle_ps(yxy, yz, _MM_SHUFFLE(0, 0, 2, 0)),  // lo of x, y, z
+    const __m128 r = lerp4(_mm_shuffle_ps(yxy, yz, _MM_SHUFFLE(0, 0, 2, 0)),  // lo of x, y, z
                            _mm_shuffle_ps(yxy, yz, _MM_SHUFFLE(1, 1, 3, 1)), tz);
-    alignas(16) float r[4];
-    _mm_store_ps(r, g);
-    out[0] = r[0];
-    out[1] = r[1];
-    out[2] = r[2];
+    alignas(16) float v[4];
+    _mm_store_ps(v, r);
+    out[0] = v[0];
+    out[1] = v[1];
+    out[2] = v[2];
   }
 };
 template <>
@@ -544,6 +557,35 @@ struct Cell<std::uint16_t> : Cell16<std::uint16_t> {
   using Cell16::Cell16;
 };
 #endif
+
+// The cell the last sample read, with what came from its voxels: a step is
+// about half a voxel, so consecutive samples often share a cell, and then
+// all that is read or derived from its voxels is the same. For one march()
+// call (the bricks it reads stay put, so a cell is known by its address).
+template <class T>
+struct CellCache {
+  const T* q = nullptr;  // the cell's corner (0, 0, 0); null: none yet
+  bool have_differences = false;
+  Cell<T> cell{};  // (zeroed only so that GCC sees them set before use)
+  typename Cell<T>::Differences g{};
+
+  VRC_HOT const Cell<T>& at(const T* p, std::int64_t sx, std::int64_t sxy) {
+    if (p != q) {
+      cell = Cell<T>(p, sx, sxy);
+      q = p;
+      have_differences = false;
+    }
+    return cell;
+  }
+  // The gradient in the cell at() last gave.
+  VRC_HOT void gradient(std::int64_t sx, std::int64_t sxy, float fx, float fy, float fz, float out[3]) {
+    if (!have_differences) {
+      cell.differences(q, sx, sxy, g);
+      have_differences = true;
+    }
+    Cell<T>::gradient(g, fx, fy, fz, out);
+  }
+};
 
 struct SampleColor {
   float r, g, b;
@@ -783,7 +825,9 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
     const T* qj = vox + cells.of(wj.c);
     float fx, fy, fz;
     wj.fractions(fx, fy, fz);
-    Cell<T>(qj, cells.sx, cells.sxy).gradient(qj, cells.sx, cells.sxy, fx, fy, fz, out);
+    typename Cell<T>::Differences g;
+    Cell<T>(qj, cells.sx, cells.sxy).differences(qj, cells.sx, cells.sxy, g);
+    Cell<T>::gradient(g, fx, fy, fz, out);
   };
   // A step is shaded with its ends' gradients, and its front may lie in a
   // brick the ray is about to leave: its gradient is kept before that.
@@ -916,10 +960,11 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
     return checked_end(t, in_cube, nullptr);
   };
 
+  CellCache<T> cache;
   // One sample of a visible block: q points at its cell in the brick, fx, fy,
   // fz are its fractions and w its position, i its index. True if the ray terminates.
   auto take = [&](const T* q, float fx, float fy, float fz, bool last, std::uint64_t i, const Where& w) VRC_HOT_LAMBDA {
-    const Cell<T> cell(q, cells.sx, cells.sxy);
+    const Cell<T>& cell = cache.at(q, cells.sx, cells.sxy);
     const float value = cell.blend(fx, fy, fz) * vscale + voffset;
     if constexpr (mip) {
       mip_max = std::max(mip_max, value);
@@ -957,7 +1002,7 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
           // from that point.
           if (!had_front_grad) gradient_at(i - 1, front_grad);
           float back[3];
-          cell.gradient(q, cells.sx, cells.sxy, fx, fy, fz, back);
+          cache.gradient(cells.sx, cells.sxy, fx, fy, fz, back);
           for (int a = 0; a < 3; ++a) {
             d[a] = lerp(front_grad[a], back[a], at);
             front_grad[a] = back[a];
@@ -966,7 +1011,7 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
           const double sa = walk.distance(i - 1), sb = walk.distance(i);
           if (!shade.headlight) walk.locate_at(sa + static_cast<double>(at) * (sb - sa)).world(m.origin, m.spacing, wp);
         } else {
-          cell.gradient(q, cells.sx, cells.sxy, fx, fy, fz, d);
+          cache.gradient(cells.sx, cells.sxy, fx, fy, fz, d);
           if (!shade.headlight) w.world(m.origin, m.spacing, wp);
         }
         // -grad, as the reference shades it.
