@@ -20,6 +20,7 @@ add_library(vrc_common STATIC
   cluster_config.cpp
   curve_config.cpp
   frame_setup.cpp
+  ray_frame_consts.cpp
   preintegration.cpp
   cpu_variant.cpp
   ray_caster.cpp

@@ -81,10 +81,13 @@ FrameSetup::FrameSetup(const VolumeMeta& m, const TransferFunction& t, const Ren
       table(t, step_mm),
       rays(c, w, h),
       light_position(s.shading.light_position.value_or(c.eye)),
-      gradient_scale(gradient_scale_of(m)) {
+      gradient_scale(gradient_scale_of(m)),
+      specular_table(kSpecularEntries + 1),
+      grid_consts(m.grid),
+      shade(s.shading, light_position, c, specular_table.size()),
+      box(m, c) {
   if (w < 1 || h < 1) throw std::invalid_argument("image size must be at least 1x1");
   check_step(s, m);
-  specular_table.resize(kSpecularEntries + 1);
   for (int i = 0; i <= kSpecularEntries; ++i)
     specular_table[i] = static_cast<float>(det::pow(static_cast<double>(i) / kSpecularEntries, s.shading.shininess));
   if (s.preintegrate && blend == Blend::Composite) preintegration = shared_preintegration_table(t, step_mm);
@@ -113,6 +116,8 @@ FrameSetup::FrameSetup(const FrameSetup& j, const Camera& c) : FrameSetup(j) {
   camera = c;
   rays = CameraRays(c, width, height);
   light_position = settings.shading.light_position.value_or(c.eye);
+  shade = ShadeConsts(settings.shading, light_position, c, specular_table.size());
+  box = RayBox(meta, c);
 }
 
 bool FrameSetup::brick_transparent(BrickId id) const {

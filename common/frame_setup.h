@@ -11,6 +11,7 @@
 #include "classification.h"
 #include "clear_reach.h"
 #include "preintegration.h"
+#include "ray_frame_consts.h"
 #include "render_settings.h"
 #include "transfer_function.h"
 
@@ -41,6 +42,10 @@ struct FrameSetup {
   // in value per mm, times a power of two (see frame_setup.cpp).
   glm::vec3 gradient_scale;
   std::vector<float> specular_table;   // (n.h)^shininess over [0, 1]
+  // The ray caster's per-frame constants (ray_frame_consts.h).
+  GridConsts grid_consts;
+  ShadeConsts shade;
+  RayBox box;
   // Per block: transparent under the table (composite, skipping on). When
   // pre-integrating, a segment can reach from a skipped block as far as a
   // step goes, so a block is skippable only if every segment among the

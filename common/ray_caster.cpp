@@ -117,17 +117,23 @@ struct SampleWalk {
   std::int64_t cmax[3];  // last cell per axis
 #if VRC_SSE2
   __m128d exy, dxy, cmaxxy, cellsxy;
+  double cellsz;
   bool narrow = true;  // every axis has fewer than 2^30 cells: the 32-bit conversions below are exact
 
-  void init() {
-    narrow = cmax[0] < (1 << 30) && cmax[1] < (1 << 30) && cmax[2] < (1 << 30);
+  // The grid's part from the frame's constants, the ray's lanes from e and d.
+  void init(const GridConsts& k) {
+    for (int a = 0; a < 3; ++a) cmax[a] = k.cmax[a];
+    narrow = k.narrow;
     exy = _mm_set_pd(e[1], e[0]);
     dxy = _mm_set_pd(d[1], d[0]);
-    cmaxxy = _mm_set_pd(static_cast<double>(cmax[1]), static_cast<double>(cmax[0]));
-    cellsxy = _mm_set_pd(static_cast<double>(cmax[1] + 1), static_cast<double>(cmax[0] + 1));
+    cmaxxy = _mm_loadu_pd(k.cmax_xy);
+    cellsxy = _mm_loadu_pd(k.cells_xy);
+    cellsz = k.cells_z;
   }
 #else
-  void init() {}
+  void init(const GridConsts& k) {
+    for (int a = 0; a < 3; ++a) cmax[a] = k.cmax[a];
+  }
 #endif
 
   VRC_HOT double distance(std::uint64_t i) const {
@@ -192,7 +198,7 @@ struct SampleWalk {
   // 0 <= p < cells on every axis: floor(p) needs no clamping.
   VRC_HOT bool unclamped(const Where& w) const {
     const __m128d in = _mm_and_pd(_mm_cmpge_pd(w.pxy, _mm_setzero_pd()), _mm_cmplt_pd(w.pxy, cellsxy));
-    return _mm_movemask_pd(in) == 3 && w.pz >= 0.0 && w.pz < static_cast<double>(cmax[2] + 1);
+    return _mm_movemask_pd(in) == 3 && w.pz >= 0.0 && w.pz < cellsz;
   }
 #endif
 };
@@ -261,37 +267,6 @@ VRC_TARGET inline unsigned transparent4(const SampleWalk& walk, const BrickCells
   return i;
 }
 #endif
-
-// The grid's block and brick counts. BrickGrid derives them with divisions
-// (and block_size() with a search); a ray pays for them once, so the usual
-// power-of-two brick sizes take shifts instead. Same numbers either way.
-struct GridConsts {
-  int block = 1, block_shift = -1;  // S, and log2(S) if S is a power of two
-  int brick = 1, brick_shift = -1;  // B, and log2(B) if B is a power of two
-  int blocks[3]{}, bricks[3]{};
-  std::int64_t cells[3]{};
-
-  static bool pow2(int x) { return x > 0 && (x & (x - 1)) == 0; }
-  explicit GridConsts(const BrickGrid& g) : brick(g.brick_size) {
-    for (int a = 0; a < 3; ++a) cells[a] = g.cells(a);
-    if (pow2(brick)) {
-      brick_shift = std::countr_zero(static_cast<unsigned>(brick));
-      block = std::min(brick, 8);  // the largest divisor of a power of two up to 8
-      block_shift = std::countr_zero(static_cast<unsigned>(block));
-      for (int a = 0; a < 3; ++a) {
-        blocks[a] = static_cast<int>((cells[a] + block - 1) >> block_shift);
-        bricks[a] = static_cast<int>((cells[a] + brick - 1) >> brick_shift);
-      }
-    } else {
-      block = g.block_size();
-      if (pow2(block)) block_shift = std::countr_zero(static_cast<unsigned>(block));
-      for (int a = 0; a < 3; ++a) {
-        blocks[a] = g.blocks(a);
-        bricks[a] = g.bricks(a);
-      }
-    }
-  }
-};
 
 // The block a ray is in. Samples are clamped into the volume, so the first
 // block on an axis covers everything below it and the last everything above
@@ -599,23 +574,11 @@ struct SampleColor {
 // vector itself, exactly, so they need no per-sample arithmetic (nor the
 // sample's position). The normal's dot products divide by its length once
 // instead of normalising it first.
-struct Shader {
-  float ka, kd, ks;
-  glm::vec3 lc, light, view;
-  bool headlight;
+struct Shader : ShadeConsts {  // the frame's constants, and the ray's view vector
+  glm::vec3 view;
   const float* spec;
-  std::int64_t spec_last;  // specular table size - 1
 
-  Shader(const FrameSetup& f, const glm::vec3& v)
-      : ka(static_cast<float>(f.settings.shading.ambient)),
-        kd(static_cast<float>(f.settings.shading.diffuse)),
-        ks(static_cast<float>(f.settings.shading.specular)),
-        lc(f.settings.shading.light_color),
-        light(f.light_position),
-        view(v),
-        headlight(f.camera.projection == Projection::Perspective && f.light_position == f.camera.eye),
-        spec(f.specular_table.data()),
-        spec_last(static_cast<std::int64_t>(f.specular_table.size()) - 1) {}
+  Shader(const FrameSetup& f, const glm::vec3& v) : ShadeConsts(f.shade), view(v), spec(f.specular_table.data()) {}
 
   SampleColor operator()(const glm::vec3& color, const glm::vec3& grad, const glm::vec3& world_pos) const {
     const float g2 = glm::dot(grad, grad);
@@ -774,7 +737,6 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
   constexpr bool mip = M == Mode::Mip;
   static_assert(!(mip && Pre), "pre-integration is for composite blending");
   const VolumeMeta& m = f.meta;
-  const BrickGrid& g = m.grid;
   const ClassificationTable& table = f.table;
   const PreintegrationTable* pre = f.preintegration.get();
   const double ert = f.settings.early_termination;
@@ -791,16 +753,15 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
   for (int a = 0; a < 3; ++a) {
     walk.e[a] = ray.entry[a];
     walk.d[a] = ray.dir[a];
-    walk.cmax[a] = g.cells(a) - 1;
     inv_d[a] = walk.d[a] != 0.0 ? 1.0 / walk.d[a] : 0.0;
   }
   walk.step = step;
   walk.offset = Pre ? 0.0 : 0.5;
   walk.s_last = static_cast<double>(ray.count - 1) * step + (1.0 - walk.offset) * last_ds;
   walk.count = count;
-  walk.init();
+  const GridConsts& grid = f.grid_consts;
+  walk.init(grid);
   const double inv_step = 1.0 / step;
-  const GridConsts grid(g);
   BlockCursor cur(grid);
   BrickLocator locate{grid};
   BrickId brick_id = kNoBrick;

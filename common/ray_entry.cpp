@@ -28,19 +28,35 @@ void begin_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel) {
   const auto y = static_cast<int>(pixel / static_cast<std::uint32_t>(frame.width));
   const Ray world = frame.rays.ray(x, y);
   const VolumeMeta& m = frame.meta;
-  const glm::dvec3 o = (world.origin - m.origin) / m.spacing;
+  const RayBox& box = frame.box;
   const glm::dvec3 d = world.dir / m.spacing;
+  // The ray's origin in index space, and the box sides measured from it.
+  glm::dvec3 o;
+  const double *to_lo, *to_hi;
+  double own_lo[3], own_hi[3];
+  if (box.from_eye) {
+    o = box.eye;
+    to_lo = box.eye_lo;
+    to_hi = box.eye_hi;
+  } else {
+    o = (world.origin - m.origin) / m.spacing;
+    for (int a = 0; a < 3; ++a) {
+      own_lo[a] = box.lo - o[a];
+      own_hi[a] = box.hi[a] - o[a];
+    }
+    to_lo = own_lo;
+    to_hi = own_hi;
+  }
 
-  // Slab test against the box [-0.5, N - 0.5]^3 in index space: each voxel is
-  // a cell of its spacing, so even a one-voxel axis has thickness.
+  // Slab test against the box (ray_frame_consts.h), unrolled (as a loop GCC shuffles registers on every axis).
   double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+#pragma GCC unroll 3
   for (int a = 0; a < 3; ++a) {
-    const double lo = -0.5, hi = static_cast<double>(m.dims()[a]) - 0.5;
     if (d[a] == 0.0) {
-      if (o[a] < lo || o[a] > hi) return;
+      if (o[a] < box.lo || o[a] > box.hi[a]) return;
       continue;
     }
-    double ta = (lo - o[a]) / d[a], tb = (hi - o[a]) / d[a];
+    double ta = to_lo[a] / d[a], tb = to_hi[a] / d[a];
     if (ta > tb) std::swap(ta, tb);
     t0 = std::max(t0, ta);
     t1 = std::min(t1, tb);
