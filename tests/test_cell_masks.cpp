@@ -77,7 +77,12 @@ TEST_CASE("cell masks from stored values equal the test on the corners' physical
     seed = seed * 6364136223846793005ull + 1442695040888963407ull;
     return static_cast<double>(seed >> 33) / static_cast<double>(1ull << 31);
   };
-  const ClassificationTable table(step_tf({1, 1, 1}), 0.5);
+  const ClassificationTable step(step_tf({1, 1, 1}), 0.5);
+  // Opaque only around 150: a cell is visible where one of its extremes
+  // lands on those entries, which only the right extreme of a falling scale finds.
+  TransferFunction spike_tf = step_tf({1, 1, 1});
+  spike_tf.opacity = {{0.0, 0.0}, {149.5, 0.0}, {150.0, 0.5}, {150.5, 0.0}, {255.0, 0.0}};
+  const ClassificationTable spike(spike_tf, 0.5);
   struct Case {
     ScalarType type;
     double lo, hi, scale, offset;
@@ -89,49 +94,52 @@ TEST_CASE("cell masks from stored values equal the test on the corners' physical
       {ScalarType::UInt16, 0, 65535, 0.003, 0.0},  {ScalarType::UInt16, 0, 400, 0.0, 100.25},
       {ScalarType::Int32, -300, 500, 0.5, 60.0},   {ScalarType::Float32, -300, 500, -0.5, 160.0},
   };
-  for (const Case& c : cases) {
-    CAPTURE(static_cast<int>(c.type));
-    CAPTURE(c.scale);
-    // Runs of equal values make whole transparent and opaque regions, not only mixed cells.
-    double held = 0;
-    Volume v = function_volume({13, 9, 11}, {1, 1, 1}, c.type, [&](auto, auto, auto) {
-      if (next() < 0.7) held = std::floor(c.lo + next() * (c.hi - c.lo));
-      return held;
-    });
-    v.value_scale = c.scale;
-    v.value_offset = c.offset;
-    const BrickedVolume b = make_bricks(std::move(v), 8);
-    const CellMasks masks(b.meta, table);
-    int clear = 0, visible = 0;
-    for (BrickId id = 0; id < b.bricks.capacity(); ++id) {
-      const Brick& br = *b.bricks.find(id);
-      const std::uint64_t* bits = masks.of(br);
-      auto physical = [&](std::int64_t i) {
-        return with_scalar_type(br.type, [&](auto zero) {
-          decltype(zero) s;
-          std::memcpy(&s, br.data.data() + i * static_cast<std::int64_t>(sizeof s), sizeof s);
-          return static_cast<float>(s) * static_cast<float>(c.scale) + static_cast<float>(c.offset);
-        });
-      };
-      const std::int64_t sx = br.size[0], sxy = br.size[0] * br.size[1];
-      for (std::int64_t z = 0; z + 1 < br.size[2]; ++z)
-        for (std::int64_t y = 0; y + 1 < br.size[1]; ++y)
-          for (std::int64_t x = 0; x + 1 < br.size[0]; ++x) {
-            const std::int64_t i = x + sx * y + sxy * z;
-            float lo = INFINITY, hi = -INFINITY;
-            for (std::int64_t corner : {i, i + 1, i + sx, i + sx + 1, i + sxy, i + sxy + 1, i + sxy + sx, i + sxy + sx + 1}) {
-              lo = std::min(lo, physical(corner));
-              hi = std::max(hi, physical(corner));
+  for (const Case& c : cases)
+    for (const ClassificationTable* tp : {&step, &spike}) {
+      const ClassificationTable& table = *tp;
+      CAPTURE(static_cast<int>(c.type));
+      CAPTURE(c.scale);
+      CAPTURE(tp == &spike);
+      // Runs of equal values make whole transparent and opaque regions, not only mixed cells.
+      double held = 0;
+      Volume v = function_volume({13, 9, 11}, {1, 1, 1}, c.type, [&](auto, auto, auto) {
+        if (next() < 0.7) held = std::floor(c.lo + next() * (c.hi - c.lo));
+        return held;
+      });
+      v.value_scale = c.scale;
+      v.value_offset = c.offset;
+      const BrickedVolume b = make_bricks(std::move(v), 8);
+      const CellMasks masks(b.meta, table);
+      int clear = 0, visible = 0;
+      for (BrickId id = 0; id < b.bricks.capacity(); ++id) {
+        const Brick& br = *b.bricks.find(id);
+        const std::uint64_t* bits = masks.of(br);
+        auto physical = [&](std::int64_t i) {
+          return with_scalar_type(br.type, [&](auto zero) {
+            decltype(zero) s;
+            std::memcpy(&s, br.data.data() + i * static_cast<std::int64_t>(sizeof s), sizeof s);
+            return static_cast<float>(s) * static_cast<float>(c.scale) + static_cast<float>(c.offset);
+          });
+        };
+        const std::int64_t sx = br.size[0], sxy = br.size[0] * br.size[1];
+        for (std::int64_t z = 0; z + 1 < br.size[2]; ++z)
+          for (std::int64_t y = 0; y + 1 < br.size[1]; ++y)
+            for (std::int64_t x = 0; x + 1 < br.size[0]; ++x) {
+              const std::int64_t i = x + sx * y + sxy * z;
+              float lo = INFINITY, hi = -INFINITY;
+              for (std::int64_t corner : {i, i + 1, i + sx, i + sx + 1, i + sxy, i + sxy + 1, i + sxy + sx, i + sxy + sx + 1}) {
+                lo = std::min(lo, physical(corner));
+                hi = std::max(hi, physical(corner));
+              }
+              const bool expected = table.transparent(lo, hi);
+              CHECK(cell_transparent(bits, i) == expected);
+              (expected ? clear : visible) += 1;
             }
-            const bool expected = table.transparent(lo, hi);
-            CHECK(cell_transparent(bits, i) == expected);
-            (expected ? clear : visible) += 1;
-          }
+      }
+      // Both kinds occur (a flat scale puts every voxel on one side).
+      if (c.scale != 0.0) {
+        CHECK(clear > 0);
+        CHECK(visible > 0);
+      }
     }
-    // Both kinds occur (a flat scale puts every voxel on one side of the step).
-    if (c.scale != 0.0) {
-      CHECK(clear > 0);
-      CHECK(visible > 0);
-    }
-  }
 }
