@@ -74,7 +74,7 @@ Brick cut_brick(const Volume& v, const BrickGrid& g, BrickId id) {
 // spans, per slice the y spans of those, then the z spans. Each voxel is read
 // about (S + 1 + 2 border) / S times instead of once for every box that holds
 // it, each box from scratch: with the border boxes, that was six readings a
-// voxel and a sixth of loading the sample CT.
+// voxel, 350 M of the 810 M instructions of loading the sample CT.
 template <class T>
 std::vector<std::pair<T, T>> block_extremes(const T* v, const std::int64_t dims[3], const BrickGrid& g, int border) {
   const int S = g.block_size();
@@ -110,7 +110,8 @@ std::vector<std::pair<T, T>> block_extremes(const T* v, const std::int64_t dims[
     for (int by = 0; by < nb[1]; ++by)
       for (int bx = 0; bx < nb[0]; ++bx) {
         Range& r = xy[static_cast<std::size_t>(bx + nb[0] * (by + std::int64_t{nb[1]} * z))];
-        for (std::int64_t y = from[1][by]; y <= to[1][by]; ++y) widen(r, x_of_row[static_cast<std::size_t>(bx + nb[0] * y)]);
+        for (std::int64_t y = from[1][by]; y <= to[1][by]; ++y)
+          widen(r, x_of_row[static_cast<std::size_t>(bx + nb[0] * y)]);
       }
   }
   std::vector<Range> out(g.block_count(), none);
@@ -174,7 +175,8 @@ BrickedVolume make_bricks(Volume&& volume, int brick_size) {
     auto physical = [&](const std::vector<std::pair<T, T>>& stored) {
       std::vector<BrickRange> r(stored.size());
       for (std::size_t i = 0; i < stored.size(); ++i) {
-        const float a = m.physical(static_cast<float>(stored[i].first)), b = m.physical(static_cast<float>(stored[i].second));
+        const float a = m.physical(static_cast<float>(stored[i].first));
+        const float b = m.physical(static_cast<float>(stored[i].second));
         r[i] = {std::min(a, b), std::max(a, b)};
       }
       return r;
