@@ -773,6 +773,10 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
   std::uint32_t spent = 0;  // cost units this call
   // The hot state lives in locals for the loop and goes back into `ray` on the way out.
   std::uint64_t next = ray.next;
+  std::uint32_t block = ray.block;
+  bool block_skipped = ray.block_skipped;
+  std::uint32_t blocks_skipped = 0;   // this call's
+  std::uint64_t samples_skipped = 0;  // this call's
   double acc_r = ray.r, acc_g = ray.g, acc_b = ray.b, trans = ray.transmittance;
   float mip_max = ray.mip_max;
   // Pre: the previous sample (the step's front) and, shading, its gradient.
@@ -814,7 +818,11 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
     for (int a = 0; a < 3; ++a) ray.front_grad[a] = front_grad[a];
     ray.front_grad_ok = front_grad_ok;
     ray.samples += samples;
-    ray.cost += samples;
+    ray.cost += spent;
+    ray.block = block;
+    ray.block_skipped = block_skipped;
+    ray.blocks_skipped += blocks_skipped;
+    ray.samples_skipped += samples_skipped;
     ray.done = st == RayStatus::Done;
     return st;
   };
@@ -832,10 +840,12 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
   double exit_a[3], exit_b[3];  // the distance is b exit_a + exit_b
   int edge[3];                  // the block coordinate with no exit on the axis (-1: none)
   int dir[3];                   // +1 or -1: where the block coordinate goes
+  std::int64_t lo_step[3];      // ... and the block's first cell
   for (int a = 0; a < 3; ++a) {
     const double d = walk.d[a];
     edge[a] = d > 0.0 ? grid.blocks[a] - 1 : (d < 0.0 ? 0 : -1);
     dir[a] = d > 0.0 ? 1 : -1;
+    lo_step[a] = std::int64_t{dir[a]} * grid.block;
     exit_a[a] = d != 0.0 ? grid.block * inv_d[a] : 0.0;
     exit_b[a] = d != 0.0 ? ((d > 0.0 ? grid.block : 0) - walk.e[a]) * inv_d[a] : std::numeric_limits<double>::infinity();
   }
@@ -852,9 +862,8 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
     }
 #pragma GCC unroll 3
     for (int a = 0; a < 3; ++a) {
-      const int s = axis == a ? dir[a] : 0;
-      cur.gbc[a] = cur.bc[a] + s;
-      cur.glo[a] = cur.lo[a] + s * cur.size;
+      cur.gbc[a] = cur.bc[a] + (axis == a ? dir[a] : 0);
+      cur.glo[a] = cur.lo[a] + (axis == a ? lo_step[a] : 0);
     }
     return t;
   };
@@ -1005,24 +1014,23 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
       // A ray resumed inside the block it was in must neither pay for entering
       // it again nor decide afresh whether to skip it: cost and image may not
       // depend on where the budget cut the ray.
-      const bool new_visit = blk != ray.block;
+      const bool new_visit = blk != block;
       in_skipped = new_visit ? f.skippable[blk] || (mip && f.settings.skip_empty && m.block_ranges[blk].max <= mip_max)
-                             : ray.block_skipped;
+                             : block_skipped;
       if (new_visit) {
-        ray.cost += 1;
         spent += 1;
-        ray.blocks_skipped += in_skipped;
+        blocks_skipped += in_skipped;
       }
-      ray.block = blk;
-      ray.block_skipped = in_skipped;
+      block = blk;
+      block_skipped = in_skipped;
       if (!in_skipped) {
         const BrickId bid = locate.find(w.c);
         if (bid != brick_id) {
           const Brick* brick = bricks.find(bid);
           if (!brick) {
             if (new_visit) {  // not entered after all: the visit is paid when the ray resumes
-              ray.block = kNoBrick;
-              ray.cost -= 1;
+              block = kNoBrick;
+              spent -= 1;
             }
             *needed = bid;
             return save(RayStatus::NeedBrick);
@@ -1039,9 +1047,9 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
     if (in_skipped) {
       // Leap out of the clear cube around the block, or jump past the block
       // (or, if the jump fell short, on through it).
-      std::uint64_t to = leap_end(clear_reach[ray.block]);
+      std::uint64_t to = leap_end(clear_reach[block]);
       if (to == 0) to = block_end(nullptr);
-      ray.samples_skipped += to - next;
+      samples_skipped += to - next;
       next = to;
       front_ok = false;
       continue;
