@@ -288,7 +288,7 @@ struct BlockCursor {
     return (static_cast<std::uint64_t>(c[0] - lo[0]) < width) & (static_cast<std::uint64_t>(c[1] - lo[1]) < width) &
            (static_cast<std::uint64_t>(c[2] - lo[2]) < width);
   }
-  std::uint32_t id() const { return static_cast<std::uint32_t>(bc[0] + count[0] * (bc[1] + count[1] * bc[2])); }
+  std::uint32_t id() const { return bid; }
   // No face of the block is a face of the volume, so its cells need no clamping.
   bool interior() const {
     return bc[0] > 0 && bc[0] < count[0] - 1 && bc[1] > 0 && bc[1] < count[1] - 1 && bc[2] > 0 &&
@@ -298,6 +298,7 @@ struct BlockCursor {
   // neighbour across one face, or this block itself if there is none.
   int gbc[3]{};
   std::int64_t glo[3]{};
+  std::uint32_t bid = 0, gbid = 0;  // id() of the block and of the guess
   VRC_HOT bool guess_contains(const std::int64_t c[3]) const {
     return (static_cast<std::uint64_t>(c[0] - glo[0]) < width) & (static_cast<std::uint64_t>(c[1] - glo[1]) < width) &
            (static_cast<std::uint64_t>(c[2] - glo[2]) < width);
@@ -308,6 +309,7 @@ struct BlockCursor {
       bc[a] = gbc[a];
       lo[a] = glo[a];
     }
+    bid = gbid;
   }
   // Moves to the block holding cell c (which lies inside the volume).
   VRC_HOT void move_to(const std::int64_t c[3]) {
@@ -325,6 +327,7 @@ struct BlockCursor {
       bc[a] = b;
       lo[a] = std::int64_t{b} * size;
     }
+    bid = static_cast<std::uint32_t>(bc[0] + count[0] * (bc[1] + count[1] * bc[2]));
     width = static_cast<std::uint64_t>(size);
   }
 };
@@ -841,11 +844,13 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
   int edge[3];                  // the block coordinate with no exit on the axis (-1: none)
   int dir[3];                   // +1 or -1: where the block coordinate goes
   std::int64_t lo_step[3];      // ... and the block's first cell
+  std::uint32_t id_step[3];     // ... and its id (modulo 2^32)
   for (int a = 0; a < 3; ++a) {
     const double d = walk.d[a];
     edge[a] = d > 0.0 ? grid.blocks[a] - 1 : (d < 0.0 ? 0 : -1);
     dir[a] = d > 0.0 ? 1 : -1;
     lo_step[a] = std::int64_t{dir[a]} * grid.block;
+    id_step[a] = static_cast<std::uint32_t>(dir[a] * (a == 0 ? 1 : a == 1 ? grid.blocks[0] : grid.blocks[0] * grid.blocks[1]));
     exit_a[a] = d != 0.0 ? grid.block * inv_d[a] : 0.0;
     exit_b[a] = d != 0.0 ? ((d > 0.0 ? grid.block : 0) - walk.e[a]) * inv_d[a] : std::numeric_limits<double>::infinity();
   }
@@ -853,13 +858,16 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
   auto exit_estimate = [&]() VRC_HOT_LAMBDA {
     double t = std::numeric_limits<double>::infinity();
     int axis = -1;
+    std::uint32_t id_move = 0;
 #pragma GCC unroll 3
     for (int a = 0; a < 3; ++a) {
       const double ta = cur.bc[a] == edge[a] ? std::numeric_limits<double>::infinity()
                                              : static_cast<double>(cur.bc[a]) * exit_a[a] + exit_b[a];
       axis = ta < t ? a : axis;
+      id_move = ta < t ? id_step[a] : id_move;
       t = ta < t ? ta : t;
     }
+    cur.gbid = cur.bid + id_move;
 #pragma GCC unroll 3
     for (int a = 0; a < 3; ++a) {
       cur.gbc[a] = cur.bc[a] + (axis == a ? dir[a] : 0);
