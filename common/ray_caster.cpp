@@ -870,8 +870,12 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
     cur.gbid = cur.bid + id_move;
 #pragma GCC unroll 3
     for (int a = 0; a < 3; ++a) {
-      cur.gbc[a] = cur.bc[a] + (axis == a ? dir[a] : 0);
-      cur.glo[a] = cur.lo[a] + (axis == a ? lo_step[a] : 0);
+      cur.gbc[a] = cur.bc[a];
+      cur.glo[a] = cur.lo[a];
+    }
+    if (axis >= 0) {
+      cur.gbc[axis] += dir[axis];
+      cur.glo[axis] += lo_step[axis];
     }
     return t;
   };
@@ -1008,6 +1012,7 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
 
   Where w{};
   bool located = false;  // w already holds sample `next`
+  int reach = 0;         // the block's clear reach (set on entering it: the cursor starts in none)
   while (next < count) {
     if (spent >= budget) return save(RayStatus::OutOfBudget);
     if (!located) w = walk.locate(next);
@@ -1023,7 +1028,8 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
       // it again nor decide afresh whether to skip it: cost and image may not
       // depend on where the budget cut the ray.
       const bool new_visit = blk != block;
-      in_skipped = new_visit ? f.skippable[blk] || (mip && f.settings.skip_empty && m.block_ranges[blk].max <= mip_max)
+      reach = clear_reach[blk];  // > 0 exactly where f.skippable is set
+      in_skipped = new_visit ? reach > 0 || (mip && f.settings.skip_empty && m.block_ranges[blk].max <= mip_max)
                              : block_skipped;
       if (new_visit) {
         spent += 1;
@@ -1055,7 +1061,7 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
     if (in_skipped) {
       // Leap out of the clear cube around the block, or jump past the block
       // (or, if the jump fell short, on through it).
-      std::uint64_t to = leap_end(clear_reach[block]);
+      std::uint64_t to = leap_end(reach);
       if (to == 0) to = block_end(nullptr);
       samples_skipped += to - next;
       next = to;
