@@ -91,8 +91,10 @@ std::vector<T> stored_values(const Brick& b) {
 // of their physical values. Stored -> physical (converted, then scaled, in
 // float) is monotonic, rising or, for a negative scale, falling, so the
 // least physical value of a cell's corners is that of its least stored one
-// (its greatest, falling), bit for bit: the same test as on physical values,
-// at a tenth of the cost, which a slave pays again for every brick it is handed.
+// (its greatest, falling), bit for bit: the same test as on physical values.
+// A first 512x512 frame of the sample CT: 358 M -> 256 M instructions for its
+// masks (callgrind), 137 M with -O3; a slave pays it again for every brick
+// it is handed.
 template <class T>
 void CellMasks::mark_by_stored_values(const Brick& b, std::uint64_t* out) const {
   std::vector<T> lo = stored_values<T>(b), hi = lo;
