@@ -21,6 +21,7 @@ add_library(vrc_common STATIC
   curve_config.cpp
   frame_setup.cpp
   ray_frame_consts.cpp
+  ray_footprint.cpp
   preintegration.cpp
   cpu_variant.cpp
   ray_caster.cpp

@@ -13,22 +13,27 @@
 
 namespace vrc {
 
-CameraRays::CameraRays(const Camera& cam, int width, int height)
-    : orthographic_(cam.projection == Projection::Orthographic), eye_(cam.eye) {
-  forward_ = glm::normalize(cam.center - cam.eye);
-  glm::dvec3 right = glm::cross(forward_, cam.up);
+ImagePlane::ImagePlane(const Camera& cam, int width, int height) {
+  forward = glm::normalize(cam.center - cam.eye);
+  right = glm::cross(forward, cam.up);
   if (glm::length(right) < 1e-12) throw std::invalid_argument("camera up vector is parallel to the view direction");
   right = glm::normalize(right);
-  const glm::dvec3 up = glm::cross(right, forward_);
+  up = glm::cross(right, forward);
   const double aspect = static_cast<double>(width) / height;
-  // Image-plane half extents at distance 1 (or in world units, ortho).
-  const double half_h = orthographic_ ? cam.ortho_height * 0.5 : det::tan(det::radians(cam.fov_deg) * 0.5);
-  const double half_w = half_h * aspect;
+  half_h = cam.projection == Projection::Orthographic ? cam.ortho_height * 0.5
+                                                      : det::tan(det::radians(cam.fov_deg) * 0.5);
+  half_w = half_h * aspect;
+}
+
+CameraRays::CameraRays(const Camera& cam, int width, int height)
+    : orthographic_(cam.projection == Projection::Orthographic), eye_(cam.eye) {
+  const ImagePlane p(cam, width, height);
+  forward_ = p.forward;
   const glm::dvec3 base = orthographic_ ? cam.eye : forward_;
   across_.resize(static_cast<std::size_t>(std::max(width, 0)));
-  for (int x = 0; x < width; ++x) across_[x] = base + ((x + 0.5) / width * 2.0 - 1.0) * half_w * right;
+  for (int x = 0; x < width; ++x) across_[x] = base + ((x + 0.5) / width * 2.0 - 1.0) * p.half_w * p.right;
   down_.resize(static_cast<std::size_t>(std::max(height, 0)));
-  for (int y = 0; y < height; ++y) down_[y] = (1.0 - (y + 0.5) / height * 2.0) * half_h * up;
+  for (int y = 0; y < height; ++y) down_[y] = (1.0 - (y + 0.5) / height * 2.0) * p.half_h * p.up;
 }
 
 glm::dvec3 volume_center(const VolumeMeta& m) {

@@ -30,6 +30,19 @@ struct Ray {
   glm::dvec3 dir;  // unit length
 };
 
+// A camera's image plane for a width x height image: the centre of pixel
+// (x, y) lies at u right + v up from the plane's centre, with
+// u = ((x + 0.5) / width * 2 - 1) half_w and v = (1 - (y + 0.5) / height * 2) half_h.
+// In perspective the plane is at distance 1 in front of the eye (a pixel's
+// ray runs along forward + u right + v up); orthographic rays start on the
+// plane through the eye and run along forward.
+struct ImagePlane {
+  glm::dvec3 forward, right, up;  // orthonormal
+  double half_w, half_h;          // tangents (perspective) or world units (orthographic)
+
+  ImagePlane(const Camera& cam, int width, int height);
+};
+
 // Per-frame constants of a camera, so a pixel's ray costs a few adds (and,
 // in perspective, a normalisation). The point on the image plane is
 // (base + u right) + v up for the pixel centre's (u, v): the first sum

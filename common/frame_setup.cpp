@@ -110,6 +110,8 @@ FrameSetup::FrameSetup(const VolumeMeta& m, const TransferFunction& t, const Ren
     }
   }
   clear = clear_reach(m.grid, skippable);
+  visible = visible_box(m, skippable);
+  footprint = ImageFootprint(m, skippable, visible, c, w, h);
 }
 
 FrameSetup::FrameSetup(const FrameSetup& j, const Camera& c) : FrameSetup(j) {
@@ -118,6 +120,7 @@ FrameSetup::FrameSetup(const FrameSetup& j, const Camera& c) : FrameSetup(j) {
   light_position = settings.shading.light_position.value_or(c.eye);
   shade = ShadeConsts(settings.shading, light_position, c, specular_table.size());
   box = RayBox(meta, c);
+  footprint = ImageFootprint(meta, skippable, visible, c, width, height);
 }
 
 bool FrameSetup::brick_transparent(BrickId id) const {

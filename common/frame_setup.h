@@ -11,6 +11,7 @@
 #include "classification.h"
 #include "clear_reach.h"
 #include "preintegration.h"
+#include "ray_footprint.h"
 #include "ray_frame_consts.h"
 #include "render_settings.h"
 #include "transfer_function.h"
@@ -57,6 +58,10 @@ struct FrameSetup {
   // every axis are all skippable (see clear_reach.h). A ray leaps out of
   // that cube in one visit.
   ClearReach clear;
+  // Where a ray can meet a block that is not skippable (the whole volume box
+  // when none is), and the pixels whose rays may (ray_footprint.h).
+  IndexBox visible;
+  ImageFootprint footprint;
   std::shared_ptr<const CellMasks> cells;  // transparent cells (composite, skipping on, not pre-integrating), else null
 
   // True if no ray needs the brick: composite, skipping on, and every block

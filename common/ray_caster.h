@@ -57,8 +57,12 @@ struct RayState {
 
 enum class RayStatus { Done, NeedBrick, OutOfBudget };
 
-// INITIALIZE: camera ray, ray-box test, sample count.
+// INITIALIZE: camera ray, ray-box test, sample count. A ray that cannot see
+// a block the transfer function leaves visible (frame.footprint) is done at
+// once, as a ray that misses the box: it would end as the background.
 void begin_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel);
+// The same against the volume box only, for every pixel (the reference render).
+void begin_ray_in_box(RayState& ray, const FrameSetup& frame, std::uint32_t pixel);
 
 // Advances by at most `budget` cost units. NeedBrick sets *needed to the
 // brick the next sample reads, which `bricks` does not hold. If `used` is

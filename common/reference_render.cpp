@@ -113,7 +113,7 @@ struct Integrator {
     const VolumeMeta& m = frame.meta;
     const TransferFunction& tf = frame.tf;
     RayState ray;
-    begin_ray(ray, frame, index);
+    begin_ray_in_box(ray, frame, index);
     const glm::dvec3 view = -ray.world_dir;
     double trans = 1.0;
     glm::dvec3 acc(0.0);

@@ -13,7 +13,7 @@ vrc_test(test_volume_io test_volume_io.cpp test_volume_files.cpp)
 # volume_files.h writes gzip and zlib test files.
 target_link_libraries(test_volume_io PRIVATE ZLIB::ZLIB)
 vrc_test(test_render test_render_analytic.cpp test_render_determinism.cpp test_cell_masks.cpp test_clear_reach.cpp
-         test_cpu_variant.cpp test_cell_reuse.cpp)
+         test_cpu_variant.cpp test_cell_reuse.cpp test_ray_footprint.cpp)
 vrc_test(test_camera test_camera.cpp)
 vrc_test(test_accuracy test_preintegration.cpp test_reference_render.cpp test_preintegrated_render.cpp
          test_accuracy_report.cpp)

@@ -202,7 +202,7 @@ TEST_CASE("transfer functions of one point are constant: a homogeneous medium of
   CHECK(test::same_bytes(img.pixels, test::render_checked(g, vol.bricks, 1).pixels));
 }
 
-TEST_CASE("an all-clear transfer function gives the background and takes no sample: only the ray-box test and block visits") {
+TEST_CASE("an all-clear transfer function gives the background and takes no sample: a ray costs its ray-box test") {
   const BrickedVolume vol = make_bricks(shepp_logan_volume(32), 8);
   RenderSettings s;
   s.background = {0.2, 0.4, 0.6};
@@ -215,11 +215,12 @@ TEST_CASE("an all-clear transfer function gives the background and takes no samp
     CHECK(p.a == 0.0f);
   }
   CHECK(c.samples == 0);
-  CHECK(c.samples_skipped > 0);
   CHECK(f.transparent_bricks() == vol.meta.grid.brick_count());
-  // Cost: 4 per ray plus 1 per block entered, which is far less than a sample per step.
-  CHECK(c.cost == kRayBoxCost * f.pixel_count() + c.blocks_skipped);
-  CHECK(c.blocks_skipped * 4 < c.samples_skipped);
+  // No block is visible, so the footprint keeps no pixel: no ray enters a block.
+  CHECK(f.visible.empty);
+  CHECK(c.samples_skipped == 0);
+  CHECK(c.blocks_skipped == 0);
+  CHECK(c.cost == kRayBoxCost * f.pixel_count());
 }
 
 TEST_CASE("an all-opaque transfer function: one sample per ray, the colour of the first sample") {

@@ -63,7 +63,7 @@ TEST_CASE("a transfer function that hides half the volume: half the bricks skipp
   CHECK(all.counters.bricks_read == bricks);  // the whole volume is in view
   CHECK(half.counters.bricks_read == bricks / 2);
   CHECK(half.counters.samples < 0.6 * all.counters.samples);
-  CHECK(half.counters.samples_skipped > 0.4 * all.counters.samples);
+  CHECK(half.counters.samples_skipped > 0);  // rays that cross both halves jump over the hidden one
   CHECK(all.counters.samples_skipped == 0);
   CHECK(half.counters.cost < 0.7 * all.counters.cost);
   // What is left out is not seen: along z, rays over the low half are background, over the high half Beer-Lambert.
@@ -83,7 +83,7 @@ TEST_CASE("a transfer function that hides half the volume: half the bricks skipp
     }
 }
 
-TEST_CASE("samples saved by early termination: taken + skipped + saved is every sample position of every ray") {
+TEST_CASE("samples saved by early termination: taken + skipped + saved is every sample position of every ray that enters a block") {
   const auto vol = halves();
   const TransferFunction dense = tf_of(0.6, 0.6);
   RenderSettings on, off;
@@ -184,7 +184,7 @@ TEST_CASE("the cluster with an all-clear transfer function: the background, no b
     CHECK(c.bytes == 0);
     CHECK(c.requests == 0);
     CHECK(c.samples == 0);
-    CHECK(c.skipped > 0);
+    CHECK(c.skipped == 0);  // no block is visible, so no ray enters one (ray_footprint.h)
     CHECK(c.stats["bricks_on_no_slave"] == vol->meta.grid.brick_count());
   }
 }

@@ -1,0 +1,70 @@
+// Which pixels of a frame can see anything: begin_ray() asks this first.
+//
+// Most rays of a frame see no part of the volume that the transfer function
+// leaves visible: for the sample CT at 512x512, 64% of them miss the volume
+// box, and more pass only through blocks the table makes transparent. Such a
+// ray takes no sample outside skipped blocks, so it ends as the background,
+// and it is told apart per image row before its camera ray and ray-box test
+// are computed.
+//
+// The rays of one row sweep a plane (through the eye in perspective); the
+// plane cuts a box in a convex polygon, and the rays that meet the polygon
+// are those between its extreme vertices as seen along the rays. So the
+// columns of a row that may see the box form an interval, found from the
+// polygon's vertices and widened by a column on each side, and the box by a
+// cell, so that rounding cannot move a ray outside the interval into the box.
+// Where the eye is inside the box, or part of the polygon lies behind it, the
+// whole row is kept. Where some blocks are skippable, each row is then
+// narrowed to the union of the outlines of the visible blocks (runs of them
+// along x, each outline the rectangle about its projected corners, widened
+// by a column or row), unless one lies partly behind the eye.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "bricks.h"
+#include "camera.h"
+
+namespace vrc {
+
+// A box in the index space of the ray caster (voxel centres at integers).
+struct IndexBox {
+  glm::dvec3 lo{0.0}, hi{0.0};
+  bool empty = true;
+};
+
+// The positions whose samples fall in a block that `skippable` does not mark,
+// widened by a cell and kept within the volume box [-0.5, dims - 0.5]; the
+// whole volume box if nothing is skippable. Samples are clamped into the
+// volume, so the first and last blocks on an axis cover everything beyond them.
+IndexBox visible_box(const VolumeMeta& meta, const std::vector<unsigned char>& skippable);
+
+class ImageFootprint {
+ public:
+  ImageFootprint() = default;
+  // `visible`: visible_box(meta, skippable).
+  ImageFootprint(const VolumeMeta& meta, const std::vector<unsigned char>& skippable, const IndexBox& visible,
+                 const Camera& camera, int width, int height);
+
+  // False only if the ray of pixel (x, y) misses the box.
+  bool may_see(int x, int y) const { return x >= first_[y] && x < end_[y]; }
+  // The columns [first, end) of row y that may see the box.
+  int first(int y) const { return first_[y]; }
+  int end(int y) const { return end_[y]; }
+
+ private:
+  // Narrows each row to the columns that may see `box` (its plane's polygon).
+  void keep_box(const VolumeMeta& meta, const IndexBox& box, const Camera& camera, int width, int height);
+  // Narrows each row further to the union of the outlines of the runs of
+  // visible blocks (each the rectangle about its projected corners), unless
+  // a run lies partly behind the eye.
+  void keep_blocks(const VolumeMeta& meta, const std::vector<unsigned char>& skippable, const Camera& camera,
+                   int width, int height);
+
+  std::vector<std::int32_t> first_, end_;
+};
+
+}  // namespace vrc
