@@ -1,5 +1,6 @@
 #include "frame_files.h"
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 
@@ -7,6 +8,7 @@
 
 #include "common/image_write.h"
 #include "ownership_image.h"
+#include "proto/pixel_weights.h"
 
 namespace vrc::cli {
 
@@ -24,8 +26,16 @@ std::string check_delivery(const proto::FrameDelivery& d, PixelFormat format) {
     return fmt::format("pixel format {} where {} was asked for", d.pixel_format, static_cast<int>(format));
   if (d.colors.size() != pixels * bytes_per_pixel(format))
     return fmt::format("{} colour bytes for {} pixels", d.colors.size(), pixels);
-  if (d.owners.size() != pixels) return fmt::format("{} owner bytes for {} pixels", d.owners.size(), pixels);
-  if (d.weights.size() != pixels * sizeof(std::uint32_t))
+  std::uint64_t covered = 0;  // the runs must tile the image in pixel order
+  for (const auto& run : d.owners) {
+    if (run.first != covered || run.count == 0 || run.count > pixels - covered)
+      return fmt::format("an owner run of pixels {}+{} where pixel {} of {} was due", run.first, run.count, covered,
+                         pixels);
+    covered += run.count;
+  }
+  if (covered != pixels) return fmt::format("owner runs cover {} of {} pixels", covered, pixels);
+  if (!proto::valid_weight_bytes(d.weight_bytes)) return fmt::format("weights of {} bytes", d.weight_bytes);
+  if (d.weights.size() != pixels * d.weight_bytes)
     return fmt::format("{} weight bytes for {} pixels", d.weights.size(), pixels);
   return {};
 }
@@ -56,8 +66,10 @@ FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::Fram
     write_color_image(f.exr, img);
   }
   std::vector<std::uint32_t> cost(pixels);
-  std::memcpy(cost.data(), d.weights.data(), d.weights.size());
-  write_ownership_image(f.ownership, w, h, bytes(d.owners));
+  proto::read_weights(d.weights.data(), d.weight_bytes, cost);
+  std::vector<std::uint8_t> owners(pixels);
+  for (const auto& run : d.owners) std::fill_n(owners.begin() + run.first, run.count, run.position);
+  write_ownership_image(f.ownership, w, h, owners);
   write_weight_image(f.weights, w, h, cost);
   return f;
 }

@@ -16,8 +16,8 @@ struct FrameFiles {
   std::string frame, ownership, weights, exr;  // exr: empty unless written
 };
 
-// Empty if the delivery is in `format` and its buffers fit its width x height,
-// else what is wrong.
+// Empty if the delivery is in `format`, its buffers fit its width x height
+// and its owner runs tile the image in pixel order, else what is wrong.
 std::string check_delivery(const proto::FrameDelivery& d, PixelFormat format);
 
 // Writes the files into `dir`; throws std::runtime_error.

@@ -19,7 +19,7 @@ class FrameAssembly {
   // ignored (a re-issued range may come twice). Returns an error text for a
   // malformed result, which is then taken not at all.
   std::string add(const proto::ComputationResult& r, std::uint8_t position);
-  bool complete() const { return received_ == owners_.size(); }
+  bool complete() const { return received_ == held_.size(); }
   std::uint32_t received() const { return received_; }
   std::uint32_t computed_by(std::uint8_t position) const { return computed_[position]; }
   // The smallest range holding every pixel not yet received (count 0 when complete).
@@ -29,14 +29,16 @@ class FrameAssembly {
   // delivery (nothing reads them after that).
   std::vector<char> take_colors() { return std::move(colors_); }
   const std::vector<std::uint32_t>& weights() const { return weights_; }
-  // Per pixel: 1 + position of the slave that computed it (0: not yet).
-  const std::vector<std::uint8_t>& owners() const { return owners_; }
+  // Who computed which pixels: in pixel order, neighbouring runs of one
+  // slave joined. Whole (covering the image) once complete.
+  std::vector<proto::OwnerRun> owner_runs() const;
 
  private:
   std::size_t bpp_;
   std::vector<char> colors_;
   std::vector<std::uint32_t> weights_;
-  std::vector<std::uint8_t> owners_;
+  std::vector<std::uint8_t> held_;        // per pixel: taken yet
+  std::vector<proto::OwnerRun> runs_;     // as taken: disjoint, in no order
   std::uint32_t received_ = 0;
   std::array<std::uint32_t, 256> computed_{};  // pixels taken, by position
 };

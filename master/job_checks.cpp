@@ -13,9 +13,11 @@ namespace vrc::master {
 using proto::ProtocolError;
 
 namespace {
-// A FrameDelivery carries per pixel a colour, a uint32 weight and an owner
-// byte, and the frame's statistics (about 1 KB per slave, at most 255).
-constexpr std::uint64_t kDeliveryBytesPerPixelBesidesColour = 4 + 1;
+// A FrameDelivery carries per pixel a colour and a weight (at most 4 bytes),
+// its owners as runs, and the frame's statistics (about 1 KB per slave, at
+// most 255). The slaves' results make the runs: a few hundred a frame, but at
+// worst one a pixel, of at most 13 bytes (msgpack's [uint32, uint32, uint8]).
+constexpr std::uint64_t kDeliveryBytesPerPixelBesidesColour = 4 + 13;
 constexpr std::uint64_t kDeliveryOverhead = 1 << 20;
 // Envelope and fields of a VoxelData around its voxels.
 constexpr std::uint64_t kBrickOverhead = 256;

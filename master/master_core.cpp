@@ -16,6 +16,7 @@
 #include "partition.h"
 #include "proto/convert.h"
 #include "proto/endpoint.h"
+#include "proto/pixel_weights.h"
 #include "proto/stats_json.h"
 
 namespace vrc::master {
@@ -247,7 +248,7 @@ void MasterCore::start_frame(double now) {
   j.reissued = 0;
   j.stale_pixels = 0;
   for (const SlaveInfo* s : order()) j.slaves.push_back(s->id);
-  if (j.slaves.size() > 255) j.slaves.resize(255);  // owners travel as one byte per pixel
+  if (j.slaves.size() > 255) j.slaves.resize(255);  // an owner's position travels as one byte
   if (j.slaves.empty()) {
     fail_job("no slave is alive");
     start_next_job(now);
@@ -483,13 +484,13 @@ void MasterCore::send_finished(Job& j) {
     else js["stats_missing"] = true;
     stats["slaves"].push_back(std::move(js));
   }
-  FrameDelivery d{j.id, f.frame, j.spec.width, j.spec.height, j.spec.pixel_format, {}, {}, {}, stats.dump()};
+  FrameDelivery d{j.id, f.frame, j.spec.width, j.spec.height, j.spec.pixel_format, {}, a.owner_runs(), 0, {},
+                  stats.dump()};
   // The frame is over once delivered: its colours move into the message.
   d.colors = a.take_colors();
-  const auto* w = reinterpret_cast<const char*>(a.weights().data());
-  d.weights.assign(w, w + a.weights().size() * sizeof(std::uint32_t));
-  d.owners.reserve(a.owners().size());
-  for (std::uint8_t o : a.owners()) d.owners.push_back(static_cast<char>(o - 1));
+  const std::vector<std::uint32_t>& w = a.weights();
+  d.weight_bytes = weight_bytes_for(*std::max_element(w.begin(), w.end()));
+  append_weights(d.weights, w, d.weight_bytes);
   spdlog::info("master: job {} frame {}/{} delivered ({:.3f} s)", j.id, f.frame, j.spec.azimuths_deg.size(),
                f.wall_s);
   send(j.client, std::move(d));

@@ -21,7 +21,9 @@ namespace vrc::proto {
 // peer without them would render other pixels).
 // 5: a job's pixel_format (common/pixel_format.h): colours as 8-bit RGB unless
 // the client asks for float RGBA.
-inline constexpr std::uint16_t kProtocolVersion = 5;
+// 6: weights in 16 bits when they fit (proto/pixel_weights.h), FrameDelivery's
+// owners as runs.
+inline constexpr std::uint16_t kProtocolVersion = 6;
 
 using JobId = std::uint64_t;
 using SlaveId = std::uint32_t;
@@ -122,15 +124,23 @@ struct JobRejected {
   std::string reason;
   MSGPACK_DEFINE(reason)
 };
+// Pixels [first, first + count) were computed by the slave at `position` in
+// the frame's order.
+struct OwnerRun {
+  std::uint32_t first = 0, count = 0;
+  std::uint8_t position = 0;
+  MSGPACK_DEFINE(first, count, position)
+};
 struct FrameDelivery {  // master -> client
   JobId job = 0;
   std::uint32_t frame = 0, width = 0, height = 0;
   std::uint8_t pixel_format = 0;  // the job's
-  std::vector<char> colors;   // per pixel in pixel_format
-  std::vector<char> owners;   // uint8 slave position per pixel (who computed it)
-  std::vector<char> weights;  // uint32 cost per pixel
+  std::vector<char> colors;       // per pixel in pixel_format
+  std::vector<OwnerRun> owners;   // in pixel order, each pixel in exactly one
+  std::uint8_t weight_bytes = 4;  // a weight's bytes in `weights`: 2 or 4
+  std::vector<char> weights;      // cost per pixel
   std::string stats_json;
-  MSGPACK_DEFINE(job, frame, width, height, pixel_format, colors, owners, weights, stats_json)
+  MSGPACK_DEFINE(job, frame, width, height, pixel_format, colors, owners, weight_bytes, weights, stats_json)
 };
 struct JobDone {
   JobId job = 0;
@@ -226,9 +236,10 @@ struct ComputationResult {
   std::uint32_t frame = 0;
   SlaveId from = 0;
   std::vector<PixelRange> ranges;
-  std::vector<char> colors;   // per pixel in the job's pixel format, ranges in order
-  std::vector<char> weights;  // uint32 per pixel
-  MSGPACK_DEFINE(job, frame, from, ranges, colors, weights)
+  std::vector<char> colors;       // per pixel in the job's pixel format, ranges in order
+  std::uint8_t weight_bytes = 4;  // a weight's bytes in `weights`: 2 or 4
+  std::vector<char> weights;      // cost per pixel, as the colours
+  MSGPACK_DEFINE(job, frame, from, ranges, colors, weight_bytes, weights)
 };
 struct SlaveFrameStats {
   std::uint32_t assigned = 0, computed = 0;

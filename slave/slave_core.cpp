@@ -1,8 +1,6 @@
 #include "slave_core.h"
 
 #include <algorithm>
-#include <cstring>
-#include <numeric>
 #include <set>
 
 #include <fmt/format.h>
@@ -12,6 +10,7 @@
 #include "common/pixel_format.h"
 #include "proto/convert.h"
 #include "proto/endpoint.h"
+#include "pixel_results.h"
 
 namespace vrc::slave {
 
@@ -28,6 +27,7 @@ struct SlaveCore::Job {
 };
 
 struct SlaveCore::Frame {
+  explicit Frame(PixelFormat format) : results(format) {}
   std::uint32_t number = 0;
   std::uint32_t issue = 0;  // NewComputation::issue: cooperation happens only within one
   std::shared_ptr<const FrameSetup> setup;
@@ -41,12 +41,7 @@ struct SlaveCore::Frame {
     SlaveId giver;
   };
   std::vector<HelpRange> help;  // pixels taken on as help, and whose they were
-  struct Done {
-    std::uint32_t pixel;
-    PixelColor color;
-    std::uint32_t cost;
-  };
-  std::vector<Done> results;  // finished, not yet sent
+  PixelResults results;  // finished, until sent
   double started = 0;
   // The neighbour our offer went to. An offer is never given up on: an
   // accepting reply carries pixels its sender no longer computes. If the
@@ -72,34 +67,6 @@ bool between_slaves(const Message& m) {
 }
 bool expected_on(Link link, const Message& m) {
   return std::holds_alternative<VoxelData>(m) || between_slaves(m) == (link == Link::Neighbour);
-}
-
-// The results' indices in pixel order. Rays finish nearly in the order their
-// pixels were taken, which a sort gains nothing from: where the pixels lie
-// close together (a frame's own range, the help taken) they are placed by
-// pixel in one pass instead. Indices, not the results, move: a result is six
-// times their size.
-template <class Done>
-std::vector<std::uint32_t> pixel_order(const std::vector<Done>& results) {
-  const auto [lo, hi] = std::minmax_element(results.begin(), results.end(),
-                                            [](const auto& a, const auto& b) { return a.pixel < b.pixel; });
-  const std::size_t span = std::size_t{hi->pixel} - lo->pixel + 1;
-  std::vector<std::uint32_t> order;
-  if (span > 4 * results.size()) {
-    order.resize(results.size());
-    std::iota(order.begin(), order.end(), 0u);
-    std::sort(order.begin(), order.end(),
-              [&](std::uint32_t a, std::uint32_t b) { return results[a].pixel < results[b].pixel; });
-    return order;
-  }
-  constexpr std::uint32_t kNone = ~0u;
-  const std::uint32_t first = lo->pixel;
-  std::vector<std::uint32_t> at(span, kNone);
-  for (std::size_t i = 0; i < results.size(); ++i) at[results[i].pixel - first] = static_cast<std::uint32_t>(i);
-  order.reserve(results.size());
-  for (std::uint32_t i : at)
-    if (i != kNone) order.push_back(i);
-  return order;
 }
 }  // namespace
 
@@ -213,7 +180,7 @@ void SlaveCore::on(double now, const NewComputation& m) {
     reject(now, fmt::format("job {} frame {}: older than frame {}", m.job, m.frame, frame_->number));
     return;
   }
-  auto f = std::make_unique<Frame>();
+  auto f = std::make_unique<Frame>(job_->pixel_format);
   try {
     const auto pixels = std::uint64_t{job_->width} * job_->height;
     if (std::uint64_t{m.assigned.first} + m.assigned.count > pixels) throw ProtocolError("assigned range outside the image");
@@ -252,7 +219,7 @@ void SlaveCore::on(double now, const NewComputation& m) {
   f->end = m.assigned.first + m.assigned.count;
   f->started = again ? frame_->started : now;
   frame_ = std::move(f);
-  frame_->results.reserve(m.assigned.count);  // no regrowth copies in the hot loop
+  frame_->results.open(m.assigned);
   if (!again) {
     db_.start_frame(*job_->dataset);
     stats_ = {};
@@ -372,6 +339,7 @@ void SlaveCore::on(double now, const HelpOffer& m) {
     given = {f.end - half, half};
     f.end -= half;
   }
+  f.results.give_away(given);
   stats_.pixels_given += half;
   send(m.from, HelpReply{m.job, m.frame, id(), true, given, m.issue});
 }
@@ -399,6 +367,7 @@ void SlaveCore::on(double now, const HelpReply& m) {
   f.next = m.pixels.first;
   f.end = m.pixels.first + m.pixels.count;
   f.help.push_back({m.pixels, m.from});
+  f.results.open(m.pixels);
   notify_if_worth_it();
 }
 
@@ -449,27 +418,32 @@ std::uint64_t SlaveCore::run_round(double now) {
   now_ = now;
   if (!frame_) return 0;
   Frame& f = *frame_;
-  ProcessHost host{
-      [&](std::uint32_t& pixel) {
-        if (f.next >= f.end) return false;
-        pixel = f.next++;
-        return true;
-      },
-      [&](BrickId brick, std::uint32_t pixel) { request_brick(now, brick, pixel); },
-      [&](const RayState& ray) {
-        f.results.push_back({ray.pixel, finish_ray(ray, *f.setup), ray.cost});
-        stats_.computed++;
-        stats_.cost += ray.cost;
-        stats_.samples += ray.samples;
-        stats_.samples_skipped += ray.samples_skipped;
-        stats_.samples_terminated += ray.samples_terminated;
-        stats_.blocks_skipped += ray.blocks_skipped;
-      }};
+  struct Host {
+    SlaveCore& core;
+    Frame& f;
+    double now;
+    bool next_pixel(std::uint32_t& pixel) {
+      if (f.next >= f.end) return false;
+      pixel = f.next++;
+      return true;
+    }
+    void need_brick(BrickId brick, std::uint32_t pixel) { core.request_brick(now, brick, pixel); }
+    void finished(const RayState& ray) {
+      f.results.put(ray.pixel, finish_ray(ray, *f.setup), ray.cost);
+      SlaveFrameStats& st = core.stats_;
+      st.computed++;
+      st.cost += ray.cost;
+      st.samples += ray.samples;
+      st.samples_skipped += ray.samples_skipped;
+      st.samples_terminated += ray.samples_terminated;
+      st.blocks_skipped += ray.blocks_skipped;
+    }
+  } host{*this, f, now};
   procs_.fill(host);
   const std::uint64_t spent = procs_.resume_all(*f.setup, db_, job_->dataset->bricks, opts_.budget, host);
   // Results go in batches while the frame runs: the master assembles them
   // meanwhile, and the last batch, which ends the frame, is small.
-  if (f.results.size() >= kResultBatch) flush_results();
+  if (f.results.unsent() >= kResultBatch) flush_results();
   idle_actions();
   return spent;
 }
@@ -484,23 +458,9 @@ bool SlaveCore::runnable() const {
 
 void SlaveCore::flush_results() {
   Frame& f = *frame_;
-  if (f.results.empty()) return;
-  const std::vector<std::uint32_t> order = pixel_order(f.results);
-  ComputationResult r{job_->id, f.number, id(), {}, {}, {}};
-  const PixelFormat format = job_->pixel_format;
-  const std::size_t bpp = bytes_per_pixel(format);
-  r.colors.resize(order.size() * bpp);
-  r.weights.resize(order.size() * sizeof(std::uint32_t));
-  char* colors = r.colors.data();
-  char* weights = r.weights.data();
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    const auto& d = f.results[order[k]];
-    if (!r.ranges.empty() && r.ranges.back().first + r.ranges.back().count == d.pixel) r.ranges.back().count++;
-    else r.ranges.push_back({d.pixel, 1});
-    encode_pixel(format, d.color, colors + k * bpp);
-    std::memcpy(weights + k * sizeof(std::uint32_t), &d.cost, sizeof(std::uint32_t));
-  }
-  f.results.clear();
+  if (f.results.unsent() == 0) return;
+  ComputationResult r{job_->id, f.number, id(), {}, {}, 0, {}};
+  f.results.take(r);
   send(kMaster, std::move(r));
 }
 
@@ -540,7 +500,7 @@ void SlaveCore::tick(double now) {
   // The heartbeat carries the pixels finished so far when there are any, so
   // a slave lost mid-frame takes at most a heartbeat's work with it.
   if (now >= last_to_master_ + opts_.heartbeat_s) {
-    if (frame_ && !frame_->results.empty()) flush_results();
+    if (frame_ && frame_->results.unsent() > 0) flush_results();
     else send(kMaster, Heartbeat{});
   }
   if (!frame_) return;

@@ -33,7 +33,7 @@ inline std::vector<std::string> message_seeds() {
       job,
       JobAccepted{1, 2, 2},
       JobRejected{"no"},
-      FrameDelivery{1, 1, 2, 1, 1, std::vector<char>(32), std::vector<char>(2), std::vector<char>(8), "{}"},
+      FrameDelivery{1, 1, 2, 1, 1, std::vector<char>(32), {{0, 1, 0}, {1, 1, 1}}, 2, std::vector<char>(4), "{}"},
       JobDone{1, 2},
       JobFailed{1, "lost", 1},
       JobSetup{1, to_msg(vol.meta), job.tf_json, SettingsMsg{}, 8, 8, 4, 10, 1},
@@ -44,7 +44,7 @@ inline std::vector<std::string> message_seeds() {
       HelpOffer{1, 1, 1},
       HelpReply{1, 1, 1, true, {0, 16}},
       NotifyWork{1, 1, 1},
-      ComputationResult{1, 1, 1, {{0, 2}}, std::vector<char>(32), std::vector<char>(8)},
+      ComputationResult{1, 1, 1, {{0, 2}}, std::vector<char>(32), 2, std::vector<char>(4)},
       FrameStats{1, 1, 1, SlaveFrameStats{}, {0, 1}},
       ErrorMsg{"job 1: no"}};
   std::vector<std::string> out;

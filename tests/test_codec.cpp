@@ -1,17 +1,19 @@
 // Every inbound message is checked before use (DESIGN.md, invariant 4).
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "common/synthetic_volumes.h"
 #include "proto/codec.h"
 #include "proto/convert.h"
+#include "proto/pixel_weights.h"
 #include "proto/transport.h"
 
 using namespace vrc::proto;
 
 TEST_CASE("every message type survives encoding") {
-  ComputationResult r{3, 2, 1, {{10, 2}, {20, 1}}, std::vector<char>(48, 'x'), std::vector<char>(12, 'y')};
+  ComputationResult r{3, 2, 1, {{10, 2}, {20, 1}}, std::vector<char>(48, 'x'), 4, std::vector<char>(12, 'y')};
   auto d = decode(encode(r));
   REQUIRE(d.message);
   const auto& back = std::get<ComputationResult>(*d.message);
@@ -99,7 +101,7 @@ TEST_CASE("malformed messages come back as errors, never as exceptions") {
 
 TEST_CASE("random and mutated bytes never crash the decoder") {
   std::mt19937 rng(3);
-  const std::string seeds[] = {encode(VoxelRequest{1, 2, 3, 4, 0, 5, 6}), encode(ComputationResult{1, 1, 1, {{0, 1}}, std::vector<char>(16), std::vector<char>(4)}),
+  const std::string seeds[] = {encode(VoxelRequest{1, 2, 3, 4, 0, 5, 6}), encode(ComputationResult{1, 1, 1, {{0, 1}}, std::vector<char>(16), 4, std::vector<char>(4)}),
                                encode(SubmitJob{})};
   int decoded = 0;
   for (int i = 0; i < 20000; ++i) {
@@ -139,4 +141,32 @@ TEST_CASE("bind addresses: IPs bind as given, host names bind everywhere") {
   CHECK(bind_address("tcp://127.0.0.1:5555") == "tcp://127.0.0.1:5555");
   CHECK(bind_address("tcp://master:5555") == "tcp://*:5555");
   CHECK(bind_address("ipc:///tmp/x") == "ipc:///tmp/x");
+}
+
+TEST_CASE("weights travel in 16 bits when all fit, else 32; both widths and the owner runs survive encoding") {
+  CHECK(weight_bytes_for(0) == 2);
+  CHECK(weight_bytes_for(65535) == 2);
+  CHECK(weight_bytes_for(65536) == 4);
+  CHECK_FALSE(valid_weight_bytes(0));
+  CHECK_FALSE(valid_weight_bytes(3));
+  const std::vector<std::uint32_t> narrow{0, 1, 655, 65535}, wide{7, 65536, 0xffffffffu, 3};
+  for (const auto& w : {narrow, wide}) {
+    const std::uint8_t bytes = weight_bytes_for(*std::max_element(w.begin(), w.end()));
+    ComputationResult r{3, 2, 1, {{10, 4}}, std::vector<char>(12, 'c'), bytes, {}};
+    append_weights(r.weights, w, bytes);
+    CHECK(r.weights.size() == w.size() * bytes);
+    const auto back = std::get<ComputationResult>(*decode(encode(r)).message);
+    CHECK(back.weight_bytes == bytes);
+    std::vector<std::uint32_t> read(w.size());
+    read_weights(back.weights.data(), back.weight_bytes, read);
+    CHECK(read == w);
+  }
+  FrameDelivery d{1, 2, 3, 1, 0, std::vector<char>(9), {{0, 2, 1}, {2, 1, 254}}, 2, std::vector<char>(6), "{}"};
+  const auto back = std::get<FrameDelivery>(*decode(encode(d)).message);
+  REQUIRE(back.owners.size() == 2);
+  CHECK(back.owners[1].first == 2);
+  CHECK(back.owners[1].count == 1);
+  CHECK(back.owners[1].position == 254);
+  CHECK(back.weight_bytes == 2);
+  CHECK(back.weights.size() == 6);
 }

@@ -6,8 +6,11 @@
 #include <cstring>
 
 #include "client/frame_files.h"
+#include "client/ownership_image.h"
+#include "common/image_read.h"
 #include "common/image_write.h"
 #include "integration_files.h"
+#include "proto/pixel_weights.h"
 
 using namespace vrc;
 
@@ -16,6 +19,8 @@ namespace {
 constexpr std::uint32_t kW = 3, kH = 2;
 const std::vector<PixelColor> kPixels{{0.0f, 0.5f, 1.0f, 1.0f},  {2.0f, -1.0f, 0.25f, 0.5f}, {0.1f, 0.2f, 0.3f, 0.4f},
                                       {0.9f, 0.8f, 0.7f, 0.6f}, {0.5f, 0.5f, 0.5f, 0.5f},  {0.004f, 0.996f, 0.0f, 1.0f}};
+
+const std::vector<std::uint32_t> kCost{1, 2, 3, 4, 5, 60000};
 
 proto::FrameDelivery delivery(PixelFormat format) {
   proto::FrameDelivery d;
@@ -26,12 +31,24 @@ proto::FrameDelivery delivery(PixelFormat format) {
   d.pixel_format = static_cast<std::uint8_t>(format);
   d.colors.resize(kPixels.size() * bytes_per_pixel(format));
   for (std::size_t i = 0; i < kPixels.size(); ++i) encode_pixel(format, kPixels[i], &d.colors[i * bytes_per_pixel(format)]);
-  d.owners.assign(kPixels.size(), 0);
-  d.owners[5] = 1;
-  const std::vector<std::uint32_t> cost{1, 2, 3, 4, 5, 6};
-  d.weights.resize(cost.size() * 4);
-  std::memcpy(d.weights.data(), cost.data(), cost.size() * sizeof(std::uint32_t));
+  d.owners = {{0, 5, 0}, {5, 1, 1}};
+  d.weight_bytes = 4;
+  proto::append_weights(d.weights, kCost, 4);
   return d;
+}
+
+// The owner positions of an ownership PNG, by the palette's colours.
+std::vector<int> owner_positions(const std::string& png) {
+  int w = 0, h = 0;
+  const auto rgb = read_rgb8(png, &w, &h);
+  std::vector<int> out;
+  for (std::size_t i = 0; i < rgb.size(); i += 3) {
+    int position = -1;
+    for (int p = 0; p < 256 && position < 0; ++p)
+      if (cli::owner_color(static_cast<std::uint8_t>(p)) == std::array{rgb[i], rgb[i + 1], rgb[i + 2]}) position = p;
+    out.push_back(position);
+  }
+  return out;
 }
 
 }  // namespace
@@ -73,4 +90,46 @@ TEST_CASE("frame_NNNN.png is the same file from 8-bit and from float colours, an
   CHECK(test::file_bytes(from_float.frame) == png);
   CHECK(test::file_bytes(from_rgb8.weights) == test::file_bytes(from_float.weights));
   CHECK(test::file_bytes(from_rgb8.ownership) == test::file_bytes(from_float.ownership));
+}
+
+TEST_CASE("owner runs must tile the image in pixel order; weights come in 2 or 4 bytes") {
+  const auto good = delivery(PixelFormat::Rgb8);
+  const auto refusal = [&](auto change) {
+    auto d = good;
+    change(d);
+    return cli::check_delivery(d, PixelFormat::Rgb8);
+  };
+  using D = proto::FrameDelivery;
+  CHECK(refusal([](D& d) { d.owners = {{0, 4, 0}, {3, 3, 1}}; }) == "an owner run of pixels 3+3 where pixel 4 of 6 was due");
+  CHECK(refusal([](D& d) { d.owners = {{0, 4, 0}, {5, 1, 1}}; }) == "an owner run of pixels 5+1 where pixel 4 of 6 was due");
+  CHECK(refusal([](D& d) { d.owners = {{0, 5, 0}, {5, 2, 1}}; }) == "an owner run of pixels 5+2 where pixel 5 of 6 was due");
+  CHECK(refusal([](D& d) { d.owners = {{0, 0, 0}, {0, 6, 1}}; }) == "an owner run of pixels 0+0 where pixel 0 of 6 was due");
+  CHECK(refusal([](D& d) { d.owners = {{5, 1, 1}, {0, 5, 0}}; }) == "an owner run of pixels 5+1 where pixel 0 of 6 was due");
+  CHECK(refusal([](D& d) { d.owners = {{0, 5, 0}}; }) == "owner runs cover 5 of 6 pixels");
+  CHECK(refusal([](D& d) { d.owners.clear(); }) == "owner runs cover 0 of 6 pixels");
+  // A count that would wrap a 32-bit sum past the image.
+  CHECK(refusal([](D& d) { d.owners = {{0, 5, 0}, {5, 0xffffffffu, 1}}; }) ==
+        "an owner run of pixels 5+4294967295 where pixel 5 of 6 was due");
+  CHECK(refusal([](D& d) { d.weight_bytes = 3; }) == "weights of 3 bytes");
+  CHECK(refusal([](D& d) { d.weight_bytes = 2; }) == "24 weight bytes for 6 pixels");
+  CHECK(refusal([](D& d) { d.weights.pop_back(); }) == "23 weight bytes for 6 pixels");
+
+  test::ScratchDir dir("frame-files");
+  const std::filesystem::path wide = dir.path() / "wide", narrow = dir.path() / "narrow";
+  std::filesystem::create_directories(wide);
+  std::filesystem::create_directories(narrow);
+  auto d16 = good;
+  d16.weight_bytes = 2;
+  d16.weights.clear();
+  proto::append_weights(d16.weights, kCost, 2);
+  REQUIRE(cli::check_delivery(d16, PixelFormat::Rgb8).empty());
+  const cli::FrameFiles from32 = cli::write_frame_files(wide, good, PixelFormat::Rgb8);
+  const cli::FrameFiles from16 = cli::write_frame_files(narrow, d16, PixelFormat::Rgb8);
+  CHECK(test::file_bytes(from16.weights) == test::file_bytes(from32.weights));
+  // The runs expand to one owner a pixel.
+  CHECK(owner_positions(from32.ownership) == std::vector<int>{0, 0, 0, 0, 0, 1});
+  auto three = good;
+  three.owners = {{0, 1, 2}, {1, 2, 0}, {3, 3, 1}};
+  CHECK(owner_positions(cli::write_frame_files(narrow, three, PixelFormat::Rgb8).ownership) ==
+        std::vector<int>{2, 0, 0, 1, 1, 1});
 }

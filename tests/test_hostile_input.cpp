@@ -57,7 +57,8 @@ TEST_CASE("msgpack that claims more elements than it holds is refused before any
   const std::string deep = envelope_around(std::string(40, '\x91') + "\x01");
   CHECK(decode(deep).error.find("nested deeper than 32") != std::string::npos);
   // Large messages whose bulk is bytes decode as before.
-  ComputationResult big{1, 1, 1, {{0, 1 << 20}}, std::vector<char>(16u << 20, 'c'), std::vector<char>(4u << 20, 'w')};
+  ComputationResult big{1, 1, 1, {{0, 1 << 20}}, std::vector<char>(16u << 20, 'c'), 4,
+                        std::vector<char>(4u << 20, 'w')};
   const Decoded ok = decode(encode(big));
   REQUIRE(ok.message);
   CHECK(std::get<ComputationResult>(*ok.message).colors.size() == 16u << 20);
