@@ -93,8 +93,25 @@ TEST_CASE("the paper's second run: 3 slaves, 200x200, 40 processes, limit 10, vi
   o.minimum_cooperate_limit = 10;
   o.latency_s = 0.001;
   test::ClusterSim sim(3, o, loader_of(vol));
+  std::vector<proto::ComputationResult> results;
+  sim.on_post = [&](int dest, const std::string&, const std::string& bytes) {
+    if (dest != -1) return;
+    auto d = proto::decode(bytes);
+    if (auto* r = std::get_if<proto::ComputationResult>(&*d.message)) results.push_back(std::move(*r));
+  };
   REQUIRE(sim.run_job(job));
   REQUIRE(sim.frames.size() == 3);
+  // On the wire the CT's weights (far below 65536 units) take 16 bits, from
+  // the slaves and to the client, and the owners a few runs, not a byte a pixel.
+  REQUIRE(results.size() >= 3);
+  for (const auto& r : results) CHECK(r.weight_bytes == 2);
+  for (const auto& f : sim.frames) {
+    CHECK(f.weight_bytes == 2);
+    CHECK(f.weights.size() == 200u * 200u * 2u);
+    CHECK(f.owners.size() >= 3);
+    CHECK(f.owners.size() < 100);
+    CHECK(proto::encoded_size(f) < f.colors.size() + f.weights.size() + f.stats_json.size() + 13 * f.owners.size() + 64);
+  }
   std::vector<nlohmann::json> stats;
   for (const auto& f : sim.frames) stats.push_back(nlohmann::json::parse(f.stats_json));
   // Frame 1: no weights yet, so equal ranges.
@@ -120,6 +137,15 @@ TEST_CASE("the paper's second run: 3 slaves, 200x200, 40 processes, limit 10, vi
           << stats[2]["slaves"][2]["assigned"] << "/" << stats[2]["slaves"][2]["computed"]);
   // Every frame is the single-process render, byte for byte.
   for (std::size_t f = 0; f < 3; ++f) CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
+  // The owner runs say who computed what, as the statistics count it.
+  for (std::size_t f = 0; f < 3; ++f) {
+    std::uint32_t per_slave[3] = {0, 0, 0};
+    for (const auto& run : sim.frames[f].owners) {
+      REQUIRE(run.position < 3);
+      per_slave[run.position] += run.count;
+    }
+    for (int s = 0; s < 3; ++s) CHECK(per_slave[s] == stats[f]["slaves"][s]["computed"].get<std::uint32_t>());
+  }
   // Frame 1 had cooperation: some slave gave pixels to a neighbour.
   int given = 0;
   for (int s = 0; s < 3; ++s) given += stats[0]["slaves"][s]["pixels_given"].get<int>();
