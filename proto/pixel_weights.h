@@ -1,8 +1,8 @@
 // Pixel weights (cost units, the paper's weights) as ComputationResult and
 // FrameDelivery carry them: 2 bytes a pixel when every weight of the message
 // fits in 16 bits, else 4, in the hosts' byte order as the colours. The
-// sample CT's pixels cost a few hundred to a few thousand units, so a uint32
-// is mostly zeros: 16 bits take 0.5 MB off each 512 x 512 frame each way.
+// sample CT's pixels cost at most a few hundred units, so a uint32 is mostly
+// zeros: 16 bits take 0.5 MB off each 512 x 512 frame each way.
 #pragma once
 
 #include <cstddef>
