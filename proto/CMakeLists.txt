@@ -7,3 +7,8 @@ target_link_libraries(vrc_proto PUBLIC vrc_common)
 add_library(vrc_transport STATIC transport.cpp daemon.cpp
   curve_keys.cpp curve_security.cpp handshake_monitor.cpp zap_handler.cpp zap_policy.cpp)
 target_link_libraries(vrc_transport PUBLIC vrc_proto cppzmq CLI11::CLI11 PRIVATE tomlplusplus::tomlplusplus)
+# The weights' 16 <-> 32-bit loops, a pass over every pixel of every result
+# and delivery, vectorised at -O3 (GCC 12 does not at -O2).
+if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT VRC_FUZZ)
+  set_source_files_properties(pixel_weights.cpp PROPERTIES COMPILE_OPTIONS -O3)
+endif()
