@@ -11,9 +11,12 @@
 
 namespace vrc::master {
 
-// For each brick, the position (in neighbour order) of the slave whose band
-// its centre projects into, or -1 for bricks the transfer function makes
-// transparent: those are never sent ("leave out what a scene does not need").
-std::vector<int> deal_bricks(const FrameSetup& frame, const std::vector<proto::PixelRange>& bands);
+// For each band (slave position in neighbour order), the bricks whose centre
+// projects into it, in the order its rays are likely to need them: by the
+// first image row of the band the brick's box covers, then front to back.
+// The slave starts computing before its bricks arrive, so the first it needs
+// should come first. Bricks the transfer function makes transparent are in
+// no list: they are never sent ("leave out what a scene does not need").
+std::vector<std::vector<BrickId>> deal_bricks(const FrameSetup& frame, const std::vector<proto::PixelRange>& bands);
 
 }  // namespace vrc::master

@@ -272,36 +272,54 @@ void MasterCore::start_frame(double now) {
                                                              : weighted_ranges(*prev, j.slaves.size());
   j.assembly = std::make_unique<FrameAssembly>(s.width, s.height, static_cast<PixelFormat>(s.pixel_format));
   j.frame_started = now;
+  // Before frame 1 the bricks no slave holds yet are dealt out as slabs
+  // matched to the bands. The master renders nothing: this frame's setup is
+  // the only one it needs.
+  std::vector<std::vector<BrickId>> dealt(j.slaves.size());
   if (j.frame == 1) {
-    // Deal out the bricks no slave holds yet, as slabs matched to the bands.
-    // The master renders nothing: this frame's setup is the only one it needs.
     const FrameSetup setup(j.volume->meta, j.tf, j.settings, j.camera, static_cast<int>(s.width),
                            static_cast<int>(s.height));
     j.transparent_bricks = setup.transparent_bricks();
-    const std::uint64_t hash = j.volume->meta.content_hash;
-    auto& held = holdings_[hash];
-    const std::vector<int> owner = deal_bricks(setup, j.ranges);
-    j.bricks_dealt = 0;
-    j.bytes_dealt = 0;
-    for (BrickId b = 0; b < owner.size(); ++b) {
-      if (owner[b] < 0) continue;
-      const bool somewhere = std::any_of(j.slaves.begin(), j.slaves.end(), [&](SlaveId id) { return held[id].count(b); });
-      if (somewhere) continue;
-      const SlaveId to = j.slaves[static_cast<std::size_t>(owner[b])];
+    auto& held = holdings_[j.volume->meta.content_hash];
+    dealt = deal_bricks(setup, j.ranges);
+    for (auto& bricks : dealt)
+      std::erase_if(bricks, [&](BrickId b) {
+        return std::any_of(j.slaves.begin(), j.slaves.end(), [&](SlaveId id) { return held[id].count(b); });
+      });
+  }
+  // The frame's work goes first, the bricks after it: a slave computes while
+  // its bricks are on their way, and waits only for those its rays reach
+  // before they arrive.
+  const std::vector<Peer> peers = active_peers();
+  for (std::size_t i = 0; i < j.slaves.size(); ++i)
+    send(slave_by_id(j.slaves[i])->peer,
+         NewComputation{j.id, j.frame, to_msg(j.camera), j.ranges[i], peers, 0, dealt[i]});
+  if (j.frame == 1) deal(dealt);
+}
+
+// Sends each slave its dealt bricks, in turns, so every slave's first ones leave first.
+void MasterCore::deal(const std::vector<std::vector<BrickId>>& dealt) {
+  Job& j = *job_;
+  const std::uint64_t hash = j.volume->meta.content_hash;
+  auto& held = holdings_[hash];
+  j.bricks_dealt = 0;
+  j.bytes_dealt = 0;
+  std::size_t longest = 0;
+  for (const auto& d : dealt) longest = std::max(longest, d.size());
+  for (std::size_t k = 0; k < longest; ++k)
+    for (std::size_t i = 0; i < dealt.size(); ++i) {
+      if (k >= dealt[i].size()) continue;
+      const BrickId b = dealt[i][k];
       VoxelData d = to_voxel_data(*j.volume->bricks.find(b), hash);
       d.job = j.id;
       d.sender = kMaster;
       j.bytes_dealt += d.data.size();
       j.bricks_dealt++;
-      held[to].insert(b);
-      send(slave_by_id(to)->peer, std::move(d));
+      held[j.slaves[i]].insert(b);
+      send(slave_by_id(j.slaves[i])->peer, std::move(d));
     }
-    spdlog::info("master: job {}: dealt {} bricks ({} bytes) to {} slaves", j.id, j.bricks_dealt, j.bytes_dealt,
-                 j.slaves.size());
-  }
-  const std::vector<Peer> peers = active_peers();
-  for (std::size_t i = 0; i < j.slaves.size(); ++i)
-    send(slave_by_id(j.slaves[i])->peer, NewComputation{j.id, j.frame, to_msg(j.camera), j.ranges[i], peers, 0});
+  spdlog::info("master: job {}: dealt {} bricks ({} bytes) to {} slaves", j.id, j.bricks_dealt, j.bytes_dealt,
+               j.slaves.size());
 }
 
 void MasterCore::set_up_slaves() {
@@ -368,9 +386,11 @@ void MasterCore::reissue(double now) {
   j.issue += 1;
   spdlog::warn("master: job {} frame {}: re-issuing pixels {}..{} to {} slaves (issue {})", j.id, j.frame, span.first,
                span.first + span.count, peers.size(), j.issue);
+  // No bricks are dealt with a re-issue: the deal went with frame 1's first issue.
   for (std::size_t i = 0; i < peers.size(); ++i)
-    send(slave_by_id(peers[i].id)->peer, NewComputation{j.id, j.frame, to_msg(j.camera),
-                                                        {span.first + parts[i].first, parts[i].count}, peers, j.issue});
+    send(slave_by_id(peers[i].id)->peer,
+         NewComputation{j.id, j.frame, to_msg(j.camera), {span.first + parts[i].first, parts[i].count}, peers, j.issue,
+                        {}});
 }
 
 void MasterCore::on(double now, const std::string& peer, const ComputationResult& m) {

@@ -106,6 +106,7 @@ class MasterCore {
   void send_finished(Job& j);
   void fail_job(const std::string& reason);
   void lose_slave(double now, SlaveInfo& s, const std::string& why, bool orderly);
+  void deal(const std::vector<std::vector<BrickId>>& dealt);
   void set_up_slaves();
   void reissue(double now);
   void drop_stale(const proto::ComputationResult& m, const SlaveInfo& s, const char* why);

@@ -23,7 +23,9 @@ namespace vrc::proto {
 // the client asks for float RGBA.
 // 6: weights in 16 bits when they fit (proto/pixel_weights.h), FrameDelivery's
 // owners as runs.
-inline constexpr std::uint16_t kProtocolVersion = 6;
+// 7: NewComputation lists the bricks dealt to its slave, which come after it;
+// SlaveFrameStats counts the rays' waits for them.
+inline constexpr std::uint16_t kProtocolVersion = 7;
 
 using JobId = std::uint64_t;
 using SlaveId = std::uint32_t;
@@ -175,7 +177,11 @@ struct NewComputation {
   // slave was lost): cooperation messages carry it, so one left over from an
   // earlier assignment of the same frame is recognised as stale.
   std::uint32_t issue = 0;
-  MSGPACK_DEFINE(job, frame, camera, assigned, order, issue)
+  // The bricks the master deals this slave (before a job's first frame),
+  // sent after this message in this order: the slave starts computing at
+  // once, and a ray that needs one of them waits for it instead of asking.
+  std::vector<std::uint32_t> dealt;
+  MSGPACK_DEFINE(job, frame, camera, assigned, order, issue, dealt)
 };
 struct FrameEnd {  // every pixel is in: report and forget the frame
   JobId job = 0;
@@ -255,11 +261,12 @@ struct SlaveFrameStats {
   std::uint64_t bytes_from_master = 0;  // of bytes_received
   std::uint64_t samples_terminated = 0, blocks_skipped = 0;  // as in RenderCounters
   std::uint32_t bricks_read = 0;  // bricks this slave's rays read (or waited for) in the frame
+  std::uint32_t dealt_bricks_awaited = 0;  // dealt bricks its rays reached before they came: waited for, not asked
   MSGPACK_DEFINE(assigned, computed, cost, busy_s, idle_s, help_offers_sent, help_offers_accepted,
                  help_offers_refused, pixels_given, pixels_received, notify_work_sent, voxel_requests_sent,
                  voxel_requests_forwarded, voxel_requests_served, bricks_moved_out, bricks_copied_out,
                  bricks_from_master, bytes_received, bricks_held, samples, samples_skipped, bytes_from_master,
-                 samples_terminated, blocks_skipped, bricks_read)
+                 samples_terminated, blocks_skipped, bricks_read, dealt_bricks_awaited)
 };
 struct FrameStats {
   JobId job = 0;

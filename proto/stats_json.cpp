@@ -24,6 +24,7 @@ nlohmann::json to_json(const SlaveFrameStats& s) {
           {"bytes_from_master", s.bytes_from_master},
           {"bricks_held", s.bricks_held},
           {"bricks_read", s.bricks_read},
+          {"dealt_bricks_awaited", s.dealt_bricks_awaited},
           {"samples", s.samples},
           {"samples_skipped", s.samples_skipped},
           {"samples_saved_by_termination", s.samples_terminated},

@@ -24,6 +24,14 @@ inline void no_drop(zmq::socket_t& s) {
   s.set(zmq::sockopt::linger, 0);
 }
 
+// A connection refused (the peer not bound yet: daemons start together)
+// is tried again after 10 ms rather than libzmq's 100, doubling up to a
+// second, so a peer that is long gone is not hammered.
+inline void reconnect_quickly(zmq::socket_t& s) {
+  s.set(zmq::sockopt::reconnect_ivl, 10);
+  s.set(zmq::sockopt::reconnect_ivl_max, 1000);
+}
+
 // ZMQ_MAXMSGSIZE: libzmq drops a connection that sends a longer message
 // before buffering it. receive() decodes with the same limit.
 inline void limit_message_size(zmq::socket_t& s, std::uint64_t max_bytes) {

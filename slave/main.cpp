@@ -67,6 +67,7 @@ int main(int argc, char** argv) {
   zmq::socket_t to_master(ctx, zmq::socket_type::dealer);
   to_master.set(zmq::sockopt::routing_id, name);
   vrc::proto::no_drop(to_master);
+  vrc::proto::reconnect_quickly(to_master);
   vrc::proto::limit_message_size(to_master, cfg.limits.max_message_bytes);
   security->connect_to_master(to_master);
 
@@ -109,6 +110,7 @@ int main(int argc, char** argv) {
         }
         zmq::socket_t sock(ctx, zmq::socket_type::dealer);
         vrc::proto::no_drop(sock);
+        vrc::proto::reconnect_quickly(sock);
         vrc::proto::limit_message_size(sock, cfg.limits.max_message_bytes);
         if (!security->connect_to_slave(sock, ep)) {
           spdlog::warn("slave {}: no CURVE key is listed for {} (slave {}); {} dropped", name, ep, s.to,

@@ -24,6 +24,9 @@ struct SlaveCore::Job {
   std::uint32_t width = 0, height = 0, processes = 40, limit = 10;
   PixelFormat pixel_format = PixelFormat::Rgb8;  // of the colours sent to the master
   std::shared_ptr<const FrameSetup> setup;  // the last frame's, for the next to start from
+  // Bricks the master dealt us that have not arrived, and since when they
+  // are on their way: a ray that needs one waits instead of asking for it.
+  std::map<BrickId, double> dealt;
 };
 
 struct SlaveCore::Frame {
@@ -186,6 +189,10 @@ void SlaveCore::on(double now, const NewComputation& m) {
     if (std::uint64_t{m.assigned.first} + m.assigned.count > pixels) throw ProtocolError("assigned range outside the image");
     const auto me = std::find_if(m.order.begin(), m.order.end(), [&](const Peer& p) { return p.id == id(); });
     if (me == m.order.end()) throw ProtocolError("this slave is not in the frame's order");
+    const std::uint32_t bricks = job_->dataset->meta.grid.brick_count();
+    if (m.dealt.size() > bricks ||
+        std::any_of(m.dealt.begin(), m.dealt.end(), [&](std::uint32_t b) { return b >= bricks; }))
+      throw ProtocolError("the bricks dealt are not bricks of the dataset");
     std::set<SlaveId> ids;
     for (const Peer& p : m.order)
       if (p.id == kMaster || !ids.insert(p.id).second || !valid_endpoint(p.endpoint))
@@ -226,8 +233,10 @@ void SlaveCore::on(double now, const NewComputation& m) {
   }
   stats_.assigned += m.assigned.count;
   procs_.resize(job_->processes);
-  spdlog::debug("slave {}: job {} frame {}: pixels {}..{}", opts_.name, m.job, m.frame, m.assigned.first,
-                m.assigned.first + m.assigned.count);
+  for (std::uint32_t b : m.dealt)
+    if (!job_->dataset->bricks.find(b)) job_->dealt.emplace(b, now);
+  spdlog::debug("slave {}: job {} frame {}: pixels {}..{}, {} dealt bricks on their way", opts_.name, m.job, m.frame,
+                m.assigned.first, m.assigned.first + m.assigned.count, job_->dealt.size());
 }
 
 void SlaveCore::on(double now, const FrameEnd& m) {
@@ -303,7 +312,9 @@ void SlaveCore::on_voxel_data(double now, const VoxelData& m, Link link) {
     stats_.bytes_from_master += m.data.size();
   }
   if (!ours) return;
-  // A brick we asked for is one our rays are waiting to read: not Movable.
+  if (job_->dealt.erase(m.brick) && job_->dealt.empty())
+    spdlog::debug("slave {}: job {}: the last dealt brick is in", opts_.name, job_->id);
+  // A brick we asked for (or wait for from the deal) is one our rays are waiting to read: not Movable.
   if (frame_ && db_.requested(m.brick)) db_.used()[m.brick] = 1;
   db_.clear_requested(m.brick);
 }
@@ -391,6 +402,14 @@ void SlaveCore::notify_if_worth_it() {
 }
 
 void SlaveCore::request_brick(double now, BrickId brick, std::uint32_t pixel) {
+  // Dealt to us and on its way: wait for it (REQUESTED since it was dealt),
+  // and if it does not come within the request time-out, tick() asks the
+  // master, as for any request.
+  if (const auto it = job_->dealt.find(brick); it != job_->dealt.end()) {
+    db_.mark_requested(brick, it->second);
+    stats_.dealt_bricks_awaited++;
+    return;
+  }
   Frame& f = *frame_;
   // Own pixels ask the most promising neighbour in MOVE mode: the up one for
   // the upper half of the range, else the down one. Pixels taken on as help

@@ -29,6 +29,9 @@ inline master::VolumeLoader loader_of(std::shared_ptr<const BrickedVolume> v) {
 struct SimOptions {
   double latency_s = 0.002;
   double jitter_s = 0.0;             // uniform extra delay: reorders messages
+  // Each link carries this many bytes a second: a message arrives after the
+  // ones ahead of it on its link have, plus its own size's worth.
+  double link_bytes_per_s = std::numeric_limits<double>::infinity();
   double rate = 2e6;                 // cost units per second per slave
   std::uint32_t processes = 40;
   std::uint32_t minimum_cooperate_limit = 10;
@@ -132,6 +135,10 @@ class ClusterSim {
   // Sees every message as it goes on the wire: its destination (-1 the
   // master, else a slave's index), its sender's name and its bytes.
   std::function<void(int dest, const std::string& from, const std::string& bytes)> on_post;
+  // Messages for which this holds are lost on the wire (after on_post saw them).
+  std::function<bool(int dest, const std::string& from, const proto::Message& m)> lose;
+  // Sees every message as it is handed to its destination, before it is handled.
+  std::function<void(int dest, const std::string& from, const proto::Message& m)> on_deliver;
   SimOptions& options() { return opt_; }
   // A new master process in the old one's place: it knows no slave and no job.
   void restart_master() { master_ = std::make_unique<master::MasterCore>(master_options_, loader_); }
@@ -174,10 +181,11 @@ class ClusterSim {
     if (opt_.jitter_s > 0) delay += std::uniform_real_distribution<double>(0.0, opt_.jitter_s)(rng_);
     // One link is one TCP connection, first in first out; only messages on
     // different links overtake each other.
-    double& last = link_last_[{from, dest}];
-    last = std::max(last, at + delay);
     std::string bytes = proto::encode(m);
     if (on_post) on_post(dest, from, bytes);
+    if (lose && lose(dest, from, m)) return;
+    double& last = link_last_[{from, dest}];
+    last = std::max(last, at + delay) + static_cast<double>(bytes.size()) / opt_.link_bytes_per_s;
     queue_.push({last, seq_++, dest, std::move(from), std::move(bytes)});
   }
 
@@ -233,6 +241,7 @@ class ClusterSim {
       auto decoded = proto::decode(p.bytes);
       if (!decoded.message) throw std::runtime_error("sim: undecodable message: " + decoded.error);
       if (p.dest == kMasterNode) {
+        if (on_deliver) on_deliver(p.dest, p.from, *decoded.message);
         master_->handle(now_, p.from, std::move(*decoded.message));
         route_master(now_);
       } else {
@@ -243,6 +252,7 @@ class ClusterSim {
           queue_.push(std::move(p));
           continue;
         }
+        if (on_deliver) on_deliver(p.dest, p.from, *decoded.message);
         n.core->handle(now_, std::move(*decoded.message), p.from == "master" ? slave::Link::Master : slave::Link::Neighbour);
         route_slave(p.dest, now_);
       }

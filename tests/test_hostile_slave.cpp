@@ -36,7 +36,7 @@ struct Slave {
   NewComputation frame(PixelRange range, std::uint32_t number = 1) const {
     OrbitSpec o;
     return {7, number, to_msg(orbit_camera(vol->meta, o, 1.0)), range,
-            {{1, "tcp://127.0.0.1:7001"}, {2, "tcp://127.0.0.1:7002"}, {3, "tcp://127.0.0.1:7003"}}};
+            {{1, "tcp://127.0.0.1:7001"}, {2, "tcp://127.0.0.1:7002"}, {3, "tcp://127.0.0.1:7003"}}, 0, {}};
   }
   VoxelData brick(BrickId b) const {
     VoxelData d = to_voxel_data(*vol->bricks.find(b), ds);
