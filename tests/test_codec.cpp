@@ -47,7 +47,10 @@ TEST_CASE("the messages for failures and status: fields survive, type numbers ar
   CHECK(accepted.liveness == 4);
   NewComputation nc;
   nc.issue = 3;
-  CHECK(std::get<NewComputation>(*decode(encode(nc)).message).issue == 3);
+  nc.dealt = {5, 1, 4};
+  const auto nc_back = std::get<NewComputation>(*decode(encode(nc)).message);
+  CHECK(nc_back.issue == 3);
+  CHECK(nc_back.dealt == nc.dealt);
   CHECK(std::get<HelpOffer>(*decode(encode(HelpOffer{1, 2, 3, 5})).message).issue == 5);
   CHECK(std::get<HelpReply>(*decode(encode(HelpReply{1, 2, 3, true, {4, 5}, 6})).message).issue == 6);
   CHECK(std::get<NotifyWork>(*decode(encode(NotifyWork{1, 2, 3, 7})).message).issue == 7);

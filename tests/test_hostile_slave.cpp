@@ -102,7 +102,7 @@ TEST_CASE("a job setup with an unknown pixel format is refused and reported to t
   CHECK(s.core.in_frame());
 }
 
-TEST_CASE("frames outside the image, of unknown jobs, older ones or with a bad order are refused") {
+TEST_CASE("frames outside the image, of unknown jobs, older ones, with a bad order or bad dealt bricks are refused") {
   Slave s;
   auto twice = s.frame({0, 10});
   twice.order.push_back({2, "tcp://127.0.0.1:7002"});
@@ -112,13 +112,17 @@ TEST_CASE("frames outside the image, of unknown jobs, older ones or with a bad o
   not_in_it.order.erase(not_in_it.order.begin() + 1);
   auto other_job = s.frame({0, 10});
   other_job.job = 8;
+  auto no_such_brick = s.frame({0, 10});
+  no_such_brick.dealt = {0, s.vol->meta.grid.brick_count()};
+  auto too_many_bricks = s.frame({0, 10});
+  too_many_bricks.dealt.assign(s.vol->meta.grid.brick_count() + 1, 0);
   const NewComputation refused[] = {s.frame({kW * kH - 5, 6}), s.frame({0xffffffffu, 2}), twice, bad_endpoint,
-                                    not_in_it, other_job};
+                                    not_in_it, other_job, no_such_brick, too_many_bricks};
   for (const auto& f : refused) s.core.handle(1, f, Link::Master);
   CHECK_FALSE(s.core.in_frame());
   CHECK(s.core.rejected() == std::size(refused));
   // The job's own refusals are reported to the master (so the job fails with the reason).
-  CHECK(of_type<ErrorMsg>(s.core.take_outbox()).size() == 5);
+  CHECK(of_type<ErrorMsg>(s.core.take_outbox()).size() == 7);
   s.core.handle(1, s.frame({0, 10}, 2), Link::Master);
   REQUIRE(s.core.in_frame());
   s.core.handle(1, s.frame({0, 10}, 1), Link::Master);  // older than the frame in hand
