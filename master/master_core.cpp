@@ -312,6 +312,7 @@ void MasterCore::deal(const std::vector<std::vector<BrickId>>& dealt) {
       const BrickId b = dealt[i][k];
       VoxelData d = to_voxel_data(*j.volume->bricks.find(b), hash);
       d.job = j.id;
+      d.frame = 0;  // the deal, before frame 1
       d.sender = kMaster;
       j.bytes_dealt += d.data.size();
       j.bricks_dealt++;

@@ -203,7 +203,7 @@ struct VoxelRequest {
 };
 struct VoxelData {
   JobId job = 0;
-  std::uint32_t frame = 0;
+  std::uint32_t frame = 0;  // 0: dealt by the master before the job's first frame
   std::uint64_t dataset = 0;
   std::uint32_t brick = 0;
   bool moved = false;      // the sender dropped its copy

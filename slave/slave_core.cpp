@@ -306,14 +306,17 @@ void SlaveCore::on_voxel_data(double now, const VoxelData& m, Link link) {
     reject(now, fmt::format("brick {} from {}: {}", m.brick, m.sender, e.what()));
     return;
   }
-  stats_.bytes_received += m.data.size();
-  if (m.sender == kMaster) {
-    stats_.bricks_from_master++;
-    stats_.bytes_from_master += m.data.size();
+  if (ours && job_->dealt.erase(m.brick) && job_->dealt.empty())
+    spdlog::debug("slave {}: job {}: the last dealt brick is in", opts_.name, job_->id);
+  // The deal is in the master's figures (bricks_dealt, bytes_dealt), not in the frame's.
+  if (!(m.sender == kMaster && m.frame == 0)) {
+    stats_.bytes_received += m.data.size();
+    if (m.sender == kMaster) {
+      stats_.bricks_from_master++;
+      stats_.bytes_from_master += m.data.size();
+    }
   }
   if (!ours) return;
-  if (job_->dealt.erase(m.brick) && job_->dealt.empty())
-    spdlog::debug("slave {}: job {}: the last dealt brick is in", opts_.name, job_->id);
   // A brick we asked for (or wait for from the deal) is one our rays are waiting to read: not Movable.
   if (frame_ && db_.requested(m.brick)) db_.used()[m.brick] = 1;
   db_.clear_requested(m.brick);

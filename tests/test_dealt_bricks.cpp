@@ -108,7 +108,11 @@ TEST_CASE("frame 1 starts before its dealt bricks are in; rays wait for dealt br
 
 TEST_CASE("one slave dealt every brick asks for none of them, though its first rays run before they come") {
   DealRun run(1);
-  run.finish();
+  const auto stats = run.finish();
+  // The deal is the master's figure; the slave fetched nothing besides.
+  CHECK(stats["bricks_dealt"].get<std::size_t>() == run.log.dealt[0].size());
+  CHECK(stats["slaves"][0]["bricks_from_master"] == 0);
+  CHECK(stats["slaves"][0]["bytes_received"] == 0);
   CHECK(run.log.computed_before_last[0] > 0);
   CHECK(run.log.asked[0].empty());
   CHECK(run.sim->sent_by_type["VoxelRequest"] == 0);
