@@ -29,8 +29,20 @@ RenderCounters render_pixels(const FrameSetup& frame, const BrickSet& bricks, st
                              PixelColor* out, std::uint32_t* cost, std::vector<std::uint8_t>* used) {
   RenderCounters counters;
   RayState ray;
+  // A pixel the footprint leaves out is a ray that is done at once: its
+  // colour and cost are those of any such ray, so they are worked out once.
+  // Most are such for the sample CT, whose volume box 64 % of the rays miss.
+  const PixelColor left_out = finish_ray(ray, frame);
+  const auto w = static_cast<std::uint32_t>(frame.width);
   for (std::uint32_t i = 0; i < count; ++i) {
-    begin_ray(ray, frame, first + i);
+    const std::uint32_t pixel = first + i;
+    if (!frame.footprint.may_see(static_cast<int>(pixel % w), static_cast<int>(pixel / w))) {
+      out[i] = left_out;
+      if (cost) cost[i] = kRayBoxCost;
+      counters.cost += kRayBoxCost;
+      continue;
+    }
+    begin_ray(ray, frame, pixel);
     BrickId missing = kNoBrick;
     if (advance_ray(ray, frame, bricks, UINT32_MAX, &missing, used) == RayStatus::NeedBrick)
       throw std::logic_error("render_pixels: brick " + std::to_string(missing) + " is not held");
