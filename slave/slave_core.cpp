@@ -444,10 +444,24 @@ std::uint64_t SlaveCore::run_round(double now) {
     SlaveCore& core;
     Frame& f;
     double now;
+    PixelColor left_out;  // the colour of a pixel the footprint leaves out
+    std::uint64_t left_out_cost = 0;  // their cost units this round
+    // A pixel the footprint leaves out is a ray done at INITIALIZE (begin_ray):
+    // it is finished here, without taking a process.
     bool next_pixel(std::uint32_t& pixel) {
-      if (f.next >= f.end) return false;
-      pixel = f.next++;
-      return true;
+      const FrameSetup& setup = *f.setup;
+      const auto w = static_cast<std::uint32_t>(setup.width);
+      for (; f.next < f.end; ++f.next) {
+        if (setup.footprint.may_see(static_cast<int>(f.next % w), static_cast<int>(f.next / w))) {
+          pixel = f.next++;
+          return true;
+        }
+        f.results.put(f.next, left_out, kRayBoxCost);
+        core.stats_.computed++;
+        core.stats_.cost += kRayBoxCost;
+        left_out_cost += kRayBoxCost;
+      }
+      return false;
     }
     void need_brick(BrickId brick, std::uint32_t pixel) { core.request_brick(now, brick, pixel); }
     void finished(const RayState& ray) {
@@ -460,9 +474,10 @@ std::uint64_t SlaveCore::run_round(double now) {
       st.samples_terminated += ray.samples_terminated;
       st.blocks_skipped += ray.blocks_skipped;
     }
-  } host{*this, f, now};
+  } host{*this, f, now, finish_ray(RayState{}, *f.setup)};
   procs_.fill(host);
-  const std::uint64_t spent = procs_.resume_all(*f.setup, db_, job_->dataset->bricks, opts_.budget, host);
+  const std::uint64_t spent =
+      procs_.resume_all(*f.setup, db_, job_->dataset->bricks, opts_.budget, host) + host.left_out_cost;
   // Results go in batches while the frame runs: the master assembles them
   // meanwhile, and the last batch, which ends the frame, is small.
   if (f.results.unsent() >= kResultBatch) flush_results();
