@@ -70,6 +70,11 @@ struct FrameSetup {
   std::uint32_t transparent_bricks() const;
 
   std::uint32_t pixel_count() const { return static_cast<std::uint32_t>(width) * static_cast<std::uint32_t>(height); }
+  // False if the footprint leaves the pixel (index y * width + x) out.
+  bool may_see(std::uint32_t pixel) const {
+    const auto w = static_cast<std::uint32_t>(width);
+    return footprint.may_see(static_cast<int>(pixel % w), static_cast<int>(pixel / w));
+  }
 };
 
 }  // namespace vrc

@@ -21,9 +21,7 @@ inline double ceil_positive(double x) {
 }  // namespace
 
 void begin_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel) {
-  const auto x = static_cast<int>(pixel % static_cast<std::uint32_t>(frame.width));
-  const auto y = static_cast<int>(pixel / static_cast<std::uint32_t>(frame.width));
-  if (frame.footprint.may_see(x, y)) return begin_ray_in_box(ray, frame, pixel);
+  if (frame.may_see(pixel)) return begin_ray_in_box(ray, frame, pixel);
   ray = RayState{};
   ray.pixel = pixel;
   ray.cost = kRayBoxCost;

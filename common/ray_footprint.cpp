@@ -61,10 +61,9 @@ IndexBox visible_box(const VolumeMeta& meta, const std::vector<unsigned char>& s
   return hi[0] < 0 ? IndexBox{} : blocks_box(meta, lo, hi);
 }
 
-void ImageFootprint::keep_box(const VolumeMeta& meta, const IndexBox& box, const Camera& camera, int width,
-                              int height) {
+void ImageFootprint::keep_box(const VolumeMeta& meta, const IndexBox& box, const Camera& camera,
+                              const ImagePlane& plane, int width, int height) {
   const bool ortho = camera.projection == Projection::Orthographic;
-  const ImagePlane plane(camera, width, height);
   // The box in world space, widened by a cell, as seen from the eye.
   glm::dvec3 lo, hi;
   for (int a = 0; a < 3; ++a) {
@@ -131,9 +130,8 @@ void ImageFootprint::keep_box(const VolumeMeta& meta, const IndexBox& box, const
 
 
 void ImageFootprint::keep_blocks(const VolumeMeta& meta, const std::vector<unsigned char>& skippable,
-                                 const Camera& camera, int width, int height) {
+                                 const Camera& camera, const ImagePlane& plane, int width, int height) {
   const bool ortho = camera.projection == Projection::Orthographic;
-  const ImagePlane plane(camera, width, height);
   std::vector<std::int32_t> first(first_.size(), width), end(end_.size(), 0);
   bool ok = true;
   for_visible_runs(meta.grid, skippable, [&](const int* lo, const int* hi) {
@@ -181,9 +179,10 @@ ImageFootprint::ImageFootprint(const VolumeMeta& meta, const std::vector<unsigne
     std::fill(end_.begin(), end_.end(), 0);
     return;
   }
-  keep_box(meta, visible, camera, width, height);
+  const ImagePlane plane(camera, width, height);
+  keep_box(meta, visible, camera, plane, width, height);
   if (std::find(skippable.begin(), skippable.end(), 1) != skippable.end())
-    keep_blocks(meta, skippable, camera, width, height);
+    keep_blocks(meta, skippable, camera, plane, width, height);
 }
 
 }  // namespace vrc

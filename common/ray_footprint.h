@@ -57,12 +57,13 @@ class ImageFootprint {
 
  private:
   // Narrows each row to the columns that may see `box` (its plane's polygon).
-  void keep_box(const VolumeMeta& meta, const IndexBox& box, const Camera& camera, int width, int height);
+  void keep_box(const VolumeMeta& meta, const IndexBox& box, const Camera& camera, const ImagePlane& plane,
+                int width, int height);
   // Narrows each row further to the union of the outlines of the runs of
   // visible blocks (each the rectangle about its projected corners), unless
   // a run lies partly behind the eye.
   void keep_blocks(const VolumeMeta& meta, const std::vector<unsigned char>& skippable, const Camera& camera,
-                   int width, int height);
+                   const ImagePlane& plane, int width, int height);
 
   std::vector<std::int32_t> first_, end_;
 };

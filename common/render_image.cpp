@@ -33,10 +33,9 @@ RenderCounters render_pixels(const FrameSetup& frame, const BrickSet& bricks, st
   // colour and cost are those of any such ray, so they are worked out once.
   // Most are such for the sample CT, whose volume box 64 % of the rays miss.
   const PixelColor left_out = finish_ray(ray, frame);
-  const auto w = static_cast<std::uint32_t>(frame.width);
   for (std::uint32_t i = 0; i < count; ++i) {
     const std::uint32_t pixel = first + i;
-    if (!frame.footprint.may_see(static_cast<int>(pixel % w), static_cast<int>(pixel / w))) {
+    if (!frame.may_see(pixel)) {
       out[i] = left_out;
       if (cost) cost[i] = kRayBoxCost;
       counters.cost += kRayBoxCost;

@@ -449,10 +449,8 @@ std::uint64_t SlaveCore::run_round(double now) {
     // A pixel the footprint leaves out is a ray done at INITIALIZE (begin_ray):
     // it is finished here, without taking a process.
     bool next_pixel(std::uint32_t& pixel) {
-      const FrameSetup& setup = *f.setup;
-      const auto w = static_cast<std::uint32_t>(setup.width);
       for (; f.next < f.end; ++f.next) {
-        if (setup.footprint.may_see(static_cast<int>(f.next % w), static_cast<int>(f.next / w))) {
+        if (f.setup->may_see(f.next)) {
           pixel = f.next++;
           return true;
         }

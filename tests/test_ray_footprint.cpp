@@ -115,7 +115,7 @@ TEST_CASE("a pixel the footprint leaves out reaches no visible block: skipping d
       CAPTURE(pre); CAPTURE(k);
       CHECK(test::same_bytes(a.pixels, b.pixels));
       for (std::uint32_t p = 0; p < f_on.pixel_count(); ++p) {
-        if (f_on.footprint.may_see(static_cast<int>(p % kW), static_cast<int>(p / kW))) continue;
+        if (f_on.may_see(p)) continue;
         // The whole ray, with skipping on, as it would run without the footprint.
         RayState ray;
         begin_ray_in_box(ray, f_on, p);
