@@ -255,7 +255,11 @@ TEST_CASE("a slave stopped with SIGSTOP for seconds: its work is taken over; res
   // stale. What must hold here is that it comes back and no frame is hurt.
   REQUIRE_MESSAGE(c.wait_master({"slave slave-2 (", "is back"}, 1, 30), c.master_log());
   // The frame after the one under way has it again; once the client has that, it stops the job.
-  REQUIRE(orbit->wait_for_output(fmt::format("frame {}/1000", c.frames_delivered() + 2), 30));
+  // Delivered frames may trail the one under way by two: the one before it
+  // can still wait for its statistics (frames go out in order), so counting
+  // delivered frames, that frame is the third from now. (Counting two failed
+  // now and then under load: the job stopped before slave-2 was back in a frame.)
+  REQUIRE(orbit->wait_for_output(fmt::format("frame {}/1000", c.frames_delivered() + 3), 30));
   const ProcessResult r = orbit->signal_and_wait(SIGINT, 10);
   REQUIRE_MESSAGE(r.exit_code == 130, describe(r));
 
