@@ -449,9 +449,10 @@ void MasterCore::on(double now, const std::string& peer, const FrameStats& m) {
   Finished* f = job_ ? job_->finished.get() : nullptr;
   if (!f || !s || m.job != job_->id || m.frame != f->frame || !f->takes_stats_of(s->id)) return;
   // They go into the statistics' JSON, where only finite numbers can go.
-  if (!std::isfinite(m.stats.busy_s) || !std::isfinite(m.stats.idle_s) || m.stats.busy_s < 0 || m.stats.idle_s < 0) {
-    rejects_.reject(now, fmt::format("job {} frame {}: statistics from slave {} with busy {} s, idle {} s", m.job,
-                                     m.frame, s->name, m.stats.busy_s, m.stats.idle_s));
+  const auto bad = [](double seconds) { return !std::isfinite(seconds) || seconds < 0; };
+  if (bad(m.stats.busy_s) || bad(m.stats.idle_s) || bad(m.stats.busy_cpu_s)) {
+    rejects_.reject(now, fmt::format("job {} frame {}: statistics from slave {} with busy {} s, idle {} s, busy CPU {} s",
+                                     m.job, m.frame, s->name, m.stats.busy_s, m.stats.idle_s, m.stats.busy_cpu_s));
     return;
   }
   f->stats[s->id] = m.stats;

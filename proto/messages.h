@@ -25,7 +25,8 @@ namespace vrc::proto {
 // owners as runs.
 // 7: NewComputation lists the bricks dealt to its slave, which come after it;
 // SlaveFrameStats counts the rays' waits for them.
-inline constexpr std::uint16_t kProtocolVersion = 7;
+// 8: SlaveFrameStats carries busy_cpu_s.
+inline constexpr std::uint16_t kProtocolVersion = 8;
 
 using JobId = std::uint64_t;
 using SlaveId = std::uint32_t;
@@ -262,11 +263,14 @@ struct SlaveFrameStats {
   std::uint64_t samples_terminated = 0, blocks_skipped = 0;  // as in RenderCounters
   std::uint32_t bricks_read = 0;  // bricks this slave's rays read (or waited for) in the frame
   std::uint32_t dealt_bricks_awaited = 0;  // dealt bricks its rays reached before they came: waited for, not asked
+  // The CPU time of the slave's thread in busy_s: less than busy_s by the
+  // time the slave was ready to run but had no core (a shared machine).
+  double busy_cpu_s = 0;
   MSGPACK_DEFINE(assigned, computed, cost, busy_s, idle_s, help_offers_sent, help_offers_accepted,
                  help_offers_refused, pixels_given, pixels_received, notify_work_sent, voxel_requests_sent,
                  voxel_requests_forwarded, voxel_requests_served, bricks_moved_out, bricks_copied_out,
                  bricks_from_master, bytes_received, bricks_held, samples, samples_skipped, bytes_from_master,
-                 samples_terminated, blocks_skipped, bricks_read, dealt_bricks_awaited)
+                 samples_terminated, blocks_skipped, bricks_read, dealt_bricks_awaited, busy_cpu_s)
 };
 struct FrameStats {
   JobId job = 0;

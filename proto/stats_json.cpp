@@ -8,6 +8,7 @@ nlohmann::json to_json(const SlaveFrameStats& s) {
           {"cost", s.cost},
           {"busy_s", s.busy_s},
           {"idle_s", s.idle_s},
+          {"busy_cpu_s", s.busy_cpu_s},
           {"help_offers_sent", s.help_offers_sent},
           {"help_offers_accepted", s.help_offers_accepted},
           {"help_offers_refused", s.help_offers_refused},

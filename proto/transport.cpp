@@ -1,5 +1,6 @@
 #include "transport.h"
 
+#include <ctime>
 #include <regex>
 
 #include "reject_log.h"
@@ -85,6 +86,12 @@ std::optional<Received> receive(zmq::socket_t& s, bool routed) {
     g_rejects.reject(monotonic_now(), std::string("a message") + (r.peer.empty() ? "" : " from a peer") + ": " + d.error);
   }
   return std::nullopt;
+}
+
+double thread_cpu_now() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 }  // namespace vrc::proto

@@ -56,5 +56,7 @@ std::uint64_t undecodable_messages();
 inline double monotonic_now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
+// Seconds of CPU time the calling thread has used.
+double thread_cpu_now();
 
 }  // namespace vrc::proto

@@ -150,14 +150,14 @@ int main(int argc, char** argv) {
     // costs system calls, a round of few processes only microseconds. What
     // the rounds send (brick requests above all) leaves at once.
     if (core.runnable()) {
-      const double t0 = vrc::proto::monotonic_now();
+      const double t0 = vrc::proto::monotonic_now(), cpu0 = vrc::proto::thread_cpu_now();
       double t = t0;
       do {
         core.run_round(t);
         flush();
         t = vrc::proto::monotonic_now();
       } while (core.runnable() && t - t0 < kRoundSliceSeconds);
-      core.add_busy_time(t - t0);
+      core.add_busy_time(t - t0, vrc::proto::thread_cpu_now() - cpu0);
     }
     core.tick(vrc::proto::monotonic_now());
   }

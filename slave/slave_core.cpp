@@ -566,8 +566,10 @@ void SlaveCore::leave(double now) {
   send(kMaster, Goodbye{});
 }
 
-void SlaveCore::add_busy_time(double seconds) {
-  if (frame_) stats_.busy_s += seconds;
+void SlaveCore::add_busy_time(double seconds, double cpu_seconds) {
+  if (!frame_) return;
+  stats_.busy_s += seconds;
+  stats_.busy_cpu_s += cpu_seconds;
 }
 
 }  // namespace vrc::slave

@@ -63,7 +63,8 @@ class SlaveCore {
   // wakes exactly then always finds the timer due.
   void tick(double now);
   double next_wakeup() const;
-  void add_busy_time(double seconds);
+  // Time spent in run_round(), on the wall clock and on the thread's CPU clock.
+  void add_busy_time(double seconds, double cpu_seconds);
   std::vector<Send> take_outbox();
 
   // For the driver, tests and logs.

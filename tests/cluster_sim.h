@@ -265,7 +265,7 @@ class ClusterSim {
         const double slow = i < opt_.slowdown.size() ? opt_.slowdown[i] : 1.0;
         const std::uint64_t spent = n.core->run_round(now_);
         const double took = (static_cast<double>(spent) + 1.0) * slow / opt_.rate;
-        n.core->add_busy_time(took);
+        n.core->add_busy_time(took, took);  // a simulated slave has its core to itself
         n.free_at = now_ + took;
         route_slave(static_cast<int>(i), n.free_at);
       } else {

@@ -112,6 +112,11 @@ inline void check_orbit_output(const std::filesystem::path& out, const std::vect
     for (const auto& s : fr["slaves"]) {
       computed += s.at("computed").get<long>();
       assigned += s.at("assigned").get<long>();
+      // The thread's CPU clock within its wall clock (a millisecond for the
+      // clocks' rounding), and running whenever the slave rendered.
+      const double busy = s.at("busy_s").get<double>(), cpu = s.at("busy_cpu_s").get<double>();
+      CHECK(cpu <= busy + 1e-3);
+      if (s.at("computed_reported").get<long>() > 0) CHECK(cpu > 0);
     }
     CHECK(computed == kWidth * kHeight);
     CHECK(assigned == kWidth * kHeight);

@@ -205,6 +205,13 @@ TEST_CASE("results out of the image, of the wrong size or from strangers are ref
   m.core.handle(1, "s1", stats);
   CHECK(sent<FrameDelivery>(m.out(), "client").empty());
   stats.stats.busy_s = 0.5;
+  stats.stats.busy_cpu_s = -0.1;
+  m.core.handle(1, "s1", stats);
+  CHECK(sent<FrameDelivery>(m.out(), "client").empty());
+  stats.stats.busy_cpu_s = INFINITY;
+  m.core.handle(1, "s1", stats);
+  CHECK(sent<FrameDelivery>(m.out(), "client").empty());
+  stats.stats.busy_cpu_s = 0.4;
   m.core.handle(1, "s1", stats);
   const auto out = m.out();
   CHECK(sent<FrameDelivery>(out, "client").size() == 1);
