@@ -18,7 +18,7 @@ double ClassificationTable::correct(double alpha_step, double step_mm, double ds
 }
 
 ClassificationTable::ClassificationTable(const TransferFunction& tf, double step_mm)
-    : entries_(kEntries), alpha_(kEntries), clear_(kEntries, 0), opaque_prefix_(kEntries + 1, 0), step_mm_(step_mm) {
+    : entries_(kEntries), alpha_(kEntries), opaque_prefix_(kEntries + 1, 0), step_mm_(step_mm) {
   double lo = tf.domain_lo(), hi = tf.domain_hi();
   if (!(hi > lo)) hi = lo + 1.0;  // one-point functions are constant; any span will do
   const double step = (hi - lo) / (kEntries - 1);
@@ -32,9 +32,6 @@ ClassificationTable::ClassificationTable(const TransferFunction& tf, double step
     alpha_[i] = entries_[i].alpha;
     opaque_prefix_[i + 1] = opaque_prefix_[i] + (entries_[i].alpha > 0.0f ? 1 : 0);
   }
-  // a + f (b - a) with a and b zero (of either sign) and f >= 0 is a zero, which
-  // the ray loop's alpha <= 0 test drops like any other.
-  for (int i = 0; i + 1 < kEntries; ++i) clear_[i] = alpha_[i] == 0.0f && alpha_[i + 1] == 0.0f;
 }
 
 }  // namespace vrc

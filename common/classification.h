@@ -38,10 +38,6 @@ class ClassificationTable {
   // opacities also live in their own array, a quarter of the entries' bytes,
   // so the test that most samples end at stays in the L1 cache.
   float alpha(Slot s) const { return alpha_[s.i] + s.f * (alpha_[s.i + 1] - alpha_[s.i]); }
-  // True if entries i and i + 1 both have opacity 0, so that alpha() is 0 in
-  // the slot whatever its weight: the ray loop can drop most transparent
-  // samples without waiting for the weight.
-  bool clear(int i) const { return clear_[i] != 0; }
   float alpha(float c) const { return alpha(slot(c)); }
   Entry lookup(Slot s) const {
     const Entry& a = entries_[s.i];
@@ -77,7 +73,6 @@ class ClassificationTable {
 
   std::vector<Entry> entries_;
   std::vector<float> alpha_;        // entries_[i].alpha
-  std::vector<unsigned char> clear_;  // clear_[i]: alpha_[i] == alpha_[i + 1] == 0
   std::vector<int> opaque_prefix_;  // opaque_prefix_[i]: entries before i with alpha > 0
   float scale_ = 1.0f, bias_ = 0.0f;
   double step_mm_;

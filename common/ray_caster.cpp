@@ -968,7 +968,9 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
         at = sg.at;
       } else {
         const ClassificationTable::Slot slot = table.slot(table.coord(value));
-        const float alpha_f = table.clear(slot.i) ? 0.0f : table.alpha(slot);
+        // Between two entries of opacity 0 (of either sign) the lerp is a zero
+        // (its weight is in [0, 1)), which this test drops like any other.
+        const float alpha_f = table.alpha(slot);
         if (alpha_f <= 0.0f) return false;
         e = table.lookup(slot);
         e.alpha = alpha_f;
