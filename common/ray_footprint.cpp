@@ -128,7 +128,6 @@ void ImageFootprint::keep_box(const VolumeMeta& meta, const IndexBox& box, const
   }
 }
 
-
 void ImageFootprint::keep_blocks(const VolumeMeta& meta, const std::vector<unsigned char>& skippable,
                                  const Camera& camera, const ImagePlane& plane, int width, int height) {
   const bool ortho = camera.projection == Projection::Orthographic;

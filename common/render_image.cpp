@@ -41,7 +41,7 @@ RenderCounters render_pixels(const FrameSetup& frame, const BrickSet& bricks, st
       counters.cost += kRayBoxCost;
       continue;
     }
-    begin_ray(ray, frame, pixel);
+    begin_ray_in_box(ray, frame, pixel);  // may_see(): begin_ray() would ask again
     BrickId missing = kNoBrick;
     if (advance_ray(ray, frame, bricks, UINT32_MAX, &missing, used) == RayStatus::NeedBrick)
       throw std::logic_error("render_pixels: brick " + std::to_string(missing) + " is not held");

@@ -6,32 +6,16 @@
 
 #include <glm/geometric.hpp>
 
+#include "common/camera.h"
+
 namespace vrc::master {
 
 namespace {
-struct View {
-  glm::dvec3 eye, fwd, right, up;
-  double half_w, half_h;  // of the image plane, at depth 1 (perspective) or in mm (orthographic)
-  bool ortho;
-};
-
-View view_of(const FrameSetup& f) {
-  const Camera& c = f.camera;
-  View v;
-  v.eye = c.eye;
-  v.fwd = glm::normalize(c.center - c.eye);
-  v.right = glm::normalize(glm::cross(v.fwd, c.up));
-  v.up = glm::cross(v.right, v.fwd);
-  v.ortho = c.projection == Projection::Orthographic;
-  v.half_h = v.ortho ? 0.5 * c.ortho_height : std::tan(c.fov_deg * 3.14159265358979323846 / 360.0);
-  v.half_w = v.half_h * f.width / f.height;
-  return v;
-}
-
 // The pixel (x, y) a world point projects to, clamped into the image.
-std::pair<std::int64_t, std::int64_t> project(const FrameSetup& f, const View& v, const glm::dvec3& p) {
-  const glm::dvec3 d = p - v.eye;
-  const double depth = v.ortho ? 1.0 : std::max(1e-9, glm::dot(d, v.fwd));
+std::pair<std::int64_t, std::int64_t> project(const FrameSetup& f, const ImagePlane& v, const glm::dvec3& p) {
+  const glm::dvec3 d = p - f.camera.eye;
+  const double depth =
+      f.camera.projection == Projection::Orthographic ? 1.0 : std::max(1e-9, glm::dot(d, v.forward));
   const double u = glm::dot(d, v.right) / depth / v.half_w, w = glm::dot(d, v.up) / depth / v.half_h;
   const auto x = static_cast<std::int64_t>(std::floor((u + 1.0) * 0.5 * f.width));
   const auto y = static_cast<std::int64_t>(std::floor((1.0 - w) * 0.5 * f.height));
@@ -44,7 +28,7 @@ glm::dvec3 world(const VolumeMeta& m, const glm::dvec3& voxel) { return m.origin
 std::vector<std::vector<BrickId>> deal_bricks(const FrameSetup& frame, const std::vector<proto::PixelRange>& bands) {
   const VolumeMeta& m = frame.meta;
   const BrickGrid& g = m.grid;
-  const View v = view_of(frame);
+  const ImagePlane v(frame.camera, frame.width, frame.height);
   std::vector<std::vector<BrickId>> dealt(bands.size());
   if (bands.empty()) return dealt;
   // Per band: (row first needed, depth of the centre, brick).
@@ -73,7 +57,7 @@ std::vector<std::vector<BrickId>> deal_bricks(const FrameSetup& frame, const std
       top = std::min(top, project(frame, v, world(m, p)).second);
     }
     const std::int64_t first_row = bands[pos].first / frame.width;
-    keyed[pos].emplace_back(std::max(top, first_row), glm::dot(centre - v.eye, v.fwd), id);
+    keyed[pos].emplace_back(std::max(top, first_row), glm::dot(centre - frame.camera.eye, v.forward), id);
   }
   for (std::size_t i = 0; i < bands.size(); ++i) {
     std::sort(keyed[i].begin(), keyed[i].end());
