@@ -1079,7 +1079,8 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
 #if VRC_SSE2
     Where last_in = w;
     const std::uint64_t run_end = block_end(&last_in);
-    if (walk.narrow && (cur.interior() || (walk.unclamped(w) && walk.unclamped(last_in)))) {
+    const bool tail_unclamped = walk.narrow && walk.unclamped(last_in);
+    if (cur.interior() ? walk.narrow : tail_unclamped && walk.unclamped(w)) {
       // The samples block_end() vouches for lie in this block, and none of
       // them is clamped into the volume: inside the volume a block's cells
       // lie within it, and at its faces the positions of the run's ends (and
@@ -1131,6 +1132,14 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
           located = true;
           break;
         }
+#if VRC_SSE2
+        // Past the clamped samples where the ray entered the volume through
+        // this block's face, the rest of the run takes the path above.
+        if (tail_unclamped && walk.unclamped(w)) {
+          located = true;
+          break;
+        }
+#endif
       }
     samples += static_cast<std::uint32_t>(next - first);
     spent += static_cast<std::uint32_t>(next - first);
