@@ -1,6 +1,7 @@
 #include "classification.h"
 
 #include <algorithm>
+#include <limits>
 
 #include "det_math.h"
 
@@ -32,6 +33,11 @@ ClassificationTable::ClassificationTable(const TransferFunction& tf, double step
     alpha_[i] = entries_[i].alpha;
     opaque_prefix_[i + 1] = opaque_prefix_[i] + (entries_[i].alpha > 0.0f ? 1 : 0);
   }
+  // With z the first entry of opacity above 0, a coordinate c < z - 1 has
+  // floor(c) + 1 < z (c < 0 clamps to entry 0, weight 0). For z = 0 none does.
+  const int z = static_cast<int>(std::find_if(alpha_.begin(), alpha_.end(), [](float a) { return a > 0.0f; }) -
+                                 alpha_.begin());
+  clear_below_ = z == 0 ? -std::numeric_limits<float>::infinity() : static_cast<float>(z - 1);
 }
 
 }  // namespace vrc

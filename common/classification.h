@@ -38,6 +38,11 @@ class ClassificationTable {
   // opacities also live in their own array, a quarter of the entries' bytes,
   // so the test that most samples end at stays in the L1 cache.
   float alpha(Slot s) const { return alpha_[s.i] + s.f * (alpha_[s.i + 1] - alpha_[s.i]); }
+  // Every coordinate below this one has alpha() 0: slot() gives it two
+  // entries of opacity 0 (or entry 0 alone, at weight 0). The ray loop tests
+  // this before it computes the slot and reads the table: most samples it
+  // classifies lie below the transfer function's first opaque value.
+  float clear_below() const { return clear_below_; }
   float alpha(float c) const { return alpha(slot(c)); }
   Entry lookup(Slot s) const {
     const Entry& a = entries_[s.i];
@@ -75,6 +80,7 @@ class ClassificationTable {
   std::vector<float> alpha_;        // entries_[i].alpha
   std::vector<int> opaque_prefix_;  // opaque_prefix_[i]: entries before i with alpha > 0
   float scale_ = 1.0f, bias_ = 0.0f;
+  float clear_below_ = 0.0f;
   double step_mm_;
 };
 

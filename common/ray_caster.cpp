@@ -967,7 +967,9 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
         e = sg.entry;
         at = sg.at;
       } else {
-        const ClassificationTable::Slot slot = table.slot(table.coord(value));
+        const float coord = table.coord(value);
+        if (coord < table.clear_below()) return false;
+        const ClassificationTable::Slot slot = table.slot(coord);
         // Between two entries of opacity 0 (of either sign) the lerp is a zero
         // (its weight is in [0, 1)), which this test drops like any other.
         const float alpha_f = table.alpha(slot);

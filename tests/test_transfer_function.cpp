@@ -1,10 +1,14 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "common/classification.h"
+#include "common/tf_presets.h"
 #include "common/transfer_function.h"
 
 using namespace vrc;
@@ -76,4 +80,29 @@ TEST_CASE("the classification table knows which value ranges are transparent") {
   CHECK_FALSE(t.transparent(500, 500));
   CHECK(t.lookup(t.coord(-500)).alpha == 0.0f);
   CHECK(t.lookup(t.coord(1500)).alpha == doctest::Approx(corrected_opacity(0.9, 0.5, 1.0)).epsilon(1e-3));
+}
+
+TEST_CASE("below clear_below() every coordinate classifies to opacity 0, and just above it one does not") {
+  std::vector<TransferFunction> tfs;
+  for (const std::string& name : preset_names()) tfs.push_back(load_transfer_function(name));
+  // The first opaque entry inside the table, and at its entry 0.
+  tfs.push_back(parse_transfer_function(
+      nlohmann::json::parse(R"({"color": [[0, 1, 1, 1]], "opacity": [[0, 0], [100, 0], [100.5, 0.5], [200, 1]]})"),
+      "mid-table"));
+  tfs.push_back(parse_transfer_function(
+      nlohmann::json::parse(R"({"color": [[0, 1, 1, 1]], "opacity": [[0, 0.2], [200, 1]]})"), "opaque from the start"));
+  for (const TransferFunction& tf : tfs) {
+    const ClassificationTable t(tf, 0.5);
+    const float below = t.clear_below();
+    CAPTURE(below);
+    if (below == -std::numeric_limits<float>::infinity()) {
+      CHECK(t.alpha(-1.0f) > 0.0f);  // entry 0 is opaque: nothing may be dropped
+      continue;
+    }
+    REQUIRE(below >= 0.0f);
+    for (float c = -8.0f; c < below; c += 1.0f / 64)
+      if (c < below) CHECK(t.alpha(c) == 0.0f);
+    CHECK(t.alpha(std::nextafter(below, -1.0f)) == 0.0f);
+    if (below < ClassificationTable::kEntries - 1) CHECK(t.alpha(below + 1.5f) > 0.0f);  // the next entry is opaque
+  }
 }
