@@ -38,12 +38,12 @@ class ClassificationTable {
   // opacities also live in their own array, a quarter of the entries' bytes,
   // so the test that most samples end at stays in the L1 cache.
   float alpha(Slot s) const { return alpha_[s.i] + s.f * (alpha_[s.i + 1] - alpha_[s.i]); }
+  float alpha(float c) const { return alpha(slot(c)); }
   // Every coordinate below this one has alpha() 0: slot() gives it two
   // entries of opacity 0 (or entry 0 alone, at weight 0). The ray loop tests
   // this before it computes the slot and reads the table: most samples it
   // classifies lie below the transfer function's first opaque value.
   float clear_below() const { return clear_below_; }
-  float alpha(float c) const { return alpha(slot(c)); }
   Entry lookup(Slot s) const {
     const Entry& a = entries_[s.i];
     const Entry& b = entries_[s.i + 1];

@@ -100,8 +100,7 @@ TEST_CASE("below clear_below() every coordinate classifies to opacity 0, and jus
       continue;
     }
     REQUIRE(below >= 0.0f);
-    for (float c = -8.0f; c < below; c += 1.0f / 64)
-      if (c < below) CHECK(t.alpha(c) == 0.0f);
+    for (float c = -8.0f; c < below; c += 1.0f / 64) CHECK(t.alpha(c) == 0.0f);
     CHECK(t.alpha(std::nextafter(below, -1.0f)) == 0.0f);
     if (below < ClassificationTable::kEntries - 1) CHECK(t.alpha(below + 1.5f) > 0.0f);  // the next entry is opaque
   }
