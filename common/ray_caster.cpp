@@ -885,8 +885,12 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
   // `inside` tests (the samples in a box being consecutive, all from `next`
   // on then do). The distance is only an estimate, so a target one too far
   // is moved back once; 0 if it still fails. *last, if given, gets where
-  // the sample before the target lies.
-  auto checked_end = [&](double t, auto inside, Where* last) VRC_HOT_LAMBDA -> std::uint64_t {
+  // the sample before the target lies. With `truncated`, no face of the box
+  // lies on a face of the volume: a sample outside the volume is outside the
+  // box whether its cell is clamped or not, so the cells need no clamps
+  // (SampleWalk::locate_inside(); the Where it leaves in *last holds the
+  // truncated cell, which is the sample's only if the sample needs no clamps).
+  auto checked_end = [&](double t, auto inside, Where* last, [[maybe_unused]] bool truncated) VRC_HOT_LAMBDA -> std::uint64_t {
     const double x = t * inv_step - walk.offset;  // first sample at or past t
     std::uint64_t to = next + 1;
     if (!(x < count_d))
@@ -894,7 +898,11 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
     else if (x > static_cast<double>(static_cast<std::int64_t>(to)))
       to = std::min(count, static_cast<std::uint64_t>(x) + 1);  // x > 0: truncation is floor
     for (int tries = 0; tries < 2 && to > next + 1; ++tries) {
+#if VRC_SSE2
+      const Where l = truncated ? walk.locate_inside(to - 1) : walk.locate(to - 1);
+#else
       const Where l = walk.locate(to - 1);
+#endif
       if (inside(l.c)) {
         if (last) *last = l;
         return to;
@@ -906,10 +914,11 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
 
   // The first sample after `next` that is not in the current block, or an
   // index before it: next + 1 is safe when the check fails (sample `next` is
-  // in the block, and *last is left alone).
-  auto block_end = [&](Where* last) VRC_HOT_LAMBDA {
+  // in the block, and *last is left alone). `interior`: the block is, and the
+  // walk narrow (see checked_end()).
+  auto block_end = [&](Where* last, bool interior) VRC_HOT_LAMBDA {
     const std::uint64_t to =
-        checked_end(exit_estimate(), [&](const std::int64_t c[3]) { return cur.contains(c); }, last);
+        checked_end(exit_estimate(), [&](const std::int64_t c[3]) { return cur.contains(c); }, last, interior);
     return to ? to : next + 1;
   };
 
@@ -939,7 +948,7 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
              (static_cast<std::uint64_t>(c[1] - lo[1]) < static_cast<std::uint64_t>(width[1])) &
              (static_cast<std::uint64_t>(c[2] - lo[2]) < static_cast<std::uint64_t>(width[2]));
     };
-    return checked_end(t, in_cube, nullptr);
+    return checked_end(t, in_cube, nullptr, false);
   };
 
   CellCache<T> cache;
@@ -1066,7 +1075,7 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
       // Leap out of the clear cube around the block, or jump past the block
       // (or, if the jump fell short, on through it).
       std::uint64_t to = leap_end(reach);
-      if (to == 0) to = block_end(nullptr);
+      if (to == 0) to = block_end(nullptr, walk.narrow && cur.interior());
       samples_skipped += to - next;
       next = to;
       front_ok = false;
@@ -1080,9 +1089,10 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
     bool terminated = false;
 #if VRC_SSE2
     Where last_in = w;
-    const std::uint64_t run_end = block_end(&last_in);
-    const bool tail_unclamped = walk.narrow && walk.unclamped(last_in);
-    if (cur.interior() ? walk.narrow : tail_unclamped && walk.unclamped(w)) {
+    const bool interior = walk.narrow && cur.interior();
+    const std::uint64_t run_end = block_end(&last_in, interior);
+    const bool tail_unclamped = !interior && walk.narrow && walk.unclamped(last_in);
+    if (interior || (tail_unclamped && walk.unclamped(w))) {
       // The samples block_end() vouches for lie in this block, and none of
       // them is clamped into the volume: inside the volume a block's cells
       // lie within it, and at its faces the positions of the run's ends (and
