@@ -63,6 +63,8 @@ enum class RayStatus { Done, NeedBrick, OutOfBudget };
 void begin_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel);
 // The same against the volume box only, for every pixel (the reference render).
 void begin_ray_in_box(RayState& ray, const FrameSetup& frame, std::uint32_t pixel);
+// The same for the pixel's column x and row y, known to the caller.
+void begin_ray_in_box(RayState& ray, const FrameSetup& frame, std::uint32_t pixel, int x, int y);
 
 // Advances by at most `budget` cost units. NeedBrick sets *needed to the
 // brick the next sample reads, which `bricks` does not hold. If `used` is

@@ -28,11 +28,14 @@ void begin_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel) {
 }
 
 void begin_ray_in_box(RayState& ray, const FrameSetup& frame, std::uint32_t pixel) {
+  const auto w = static_cast<std::uint32_t>(frame.width);
+  begin_ray_in_box(ray, frame, pixel, static_cast<int>(pixel % w), static_cast<int>(pixel / w));
+}
+
+void begin_ray_in_box(RayState& ray, const FrameSetup& frame, std::uint32_t pixel, int x, int y) {
   ray = RayState{};
   ray.pixel = pixel;
   ray.cost = kRayBoxCost;
-  const auto x = static_cast<int>(pixel % static_cast<std::uint32_t>(frame.width));
-  const auto y = static_cast<int>(pixel / static_cast<std::uint32_t>(frame.width));
   const Ray world = frame.rays.ray(x, y);
   const VolumeMeta& m = frame.meta;
   const RayBox& box = frame.box;

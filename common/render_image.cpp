@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstring>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -33,21 +34,33 @@ RenderCounters render_pixels(const FrameSetup& frame, const BrickSet& bricks, st
   // colour and cost are those of any such ray, so they are worked out once.
   // Most are such for the sample CT, whose volume box 64 % of the rays miss.
   const PixelColor left_out = finish_ray(ray, frame);
-  for (std::uint32_t i = 0; i < count; ++i) {
+  const auto width = static_cast<std::uint32_t>(frame.width);
+  auto leave_out = [&](std::uint32_t from, std::uint32_t to) {
+    std::fill(out + from, out + to, left_out);
+    if (cost) std::fill(cost + from, cost + to, kRayBoxCost);
+    counters.cost += std::uint64_t{to - from} * kRayBoxCost;
+  };
+  // A row at a time: the footprint is a span of columns per row.
+  for (std::uint32_t i = 0; i < count;) {
     const std::uint32_t pixel = first + i;
-    if (!frame.may_see(pixel)) {
-      out[i] = left_out;
-      if (cost) cost[i] = kRayBoxCost;
-      counters.cost += kRayBoxCost;
-      continue;
+    const auto y = static_cast<int>(pixel / width);
+    const auto x0 = static_cast<int>(pixel % width);
+    const std::uint32_t n = std::min(count - i, width - static_cast<std::uint32_t>(x0));  // this row's pixels
+    // The row's pixels [i, i + n) and, among them, those the footprint keeps: [in, in_end).
+    const auto clip = [&](int x) { return i + static_cast<std::uint32_t>(std::clamp(x - x0, 0, static_cast<int>(n))); };
+    const std::uint32_t in = clip(frame.footprint.first(y)), in_end = std::max(in, clip(frame.footprint.end(y)));
+    leave_out(i, in);
+    for (std::uint32_t k = in; k < in_end; ++k) {
+      begin_ray_in_box(ray, frame, first + k, x0 + static_cast<int>(k - i), y);  // may_see(): begin_ray() would ask again
+      BrickId missing = kNoBrick;
+      if (advance_ray(ray, frame, bricks, UINT32_MAX, &missing, used) == RayStatus::NeedBrick)
+        throw std::logic_error("render_pixels: brick " + std::to_string(missing) + " is not held");
+      out[k] = finish_ray(ray, frame);
+      if (cost) cost[k] = ray.cost;
+      counters.add(ray);
     }
-    begin_ray_in_box(ray, frame, pixel);  // may_see(): begin_ray() would ask again
-    BrickId missing = kNoBrick;
-    if (advance_ray(ray, frame, bricks, UINT32_MAX, &missing, used) == RayStatus::NeedBrick)
-      throw std::logic_error("render_pixels: brick " + std::to_string(missing) + " is not held");
-    out[i] = finish_ray(ray, frame);
-    if (cost) cost[i] = ray.cost;
-    counters.add(ray);
+    leave_out(in_end, i + n);
+    i += n;
   }
   return counters;
 }
@@ -101,7 +114,16 @@ Image render_image(const FrameSetup& frame, const BrickSet& bricks, int threads,
         render_pixels(frame, bricks, start, len, img.pixels.data() + start, img.cost.data() + start, &used);
     std::lock_guard lock(mu);
     total += c;
-    for (std::size_t b = 0; b < used.size(); ++b) read[b] |= used[b];
+    // Eight flags to a word (a byte loop costs 1 % of a frame at -O2).
+    std::size_t b = 0;
+    for (; b + 8 <= used.size(); b += 8) {
+      std::uint64_t r, u;
+      std::memcpy(&r, read.data() + b, 8);
+      std::memcpy(&u, used.data() + b, 8);
+      r |= u;
+      std::memcpy(read.data() + b, &r, 8);
+    }
+    for (; b < used.size(); ++b) read[b] |= used[b];
   });
   total.bricks_read = static_cast<std::uint32_t>(std::count(read.begin(), read.end(), 1));
   if (counters) *counters = total;
