@@ -114,7 +114,7 @@ Image render_image(const FrameSetup& frame, const BrickSet& bricks, int threads,
         render_pixels(frame, bricks, start, len, img.pixels.data() + start, img.cost.data() + start, &used);
     std::lock_guard lock(mu);
     total += c;
-    // Eight flags to a word (a byte loop costs 1 % of a frame at -O2).
+    // Eight flags to a word: at -O2 a byte loop here was half a per cent of a frame's instructions.
     std::size_t b = 0;
     for (; b + 8 <= used.size(); b += 8) {
       std::uint64_t r, u;
