@@ -100,7 +100,7 @@ void add_render_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("render", "Render in this process (one frame, or an orbit with --orbit-frames)");
   cmd->opt.add_to(*sub);
   sub->add_option("--threads", cmd->threads, "Threads (0: all cores)")->capture_default_str()->check(CLI::Range(0, 4096));
-  sub->add_option("--repeat", cmd->repeat, "Render each frame this many times after a warm-up; report the median")
+  sub->add_option("--repeat", cmd->repeat, "Render each frame this many times and report the median time; above 1, after one more, untimed, warm-up render")
       ->capture_default_str()->check(CLI::Range(1, 1000));
   sub->add_option("--orbit-frames", cmd->orbit_frames, "Render an orbit of N frames into the folder --out")
       ->check(CLI::Range(1, 100000));
