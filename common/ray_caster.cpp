@@ -332,28 +332,6 @@ struct BlockCursor {
   }
 };
 
-// The brick that holds a cell (BrickGrid::id of its brick coordinates),
-// remembered with the brick's cell range so that it is recomputed only when
-// the ray crosses into another brick.
-struct BrickLocator {
-  const GridConsts& k;
-  std::int64_t lo[3]{1, 1, 1}, hi[3]{0, 0, 0};  // empty until the first find
-  BrickId id = kNoBrick;
-
-  BrickId find(const std::int64_t c[3]) {
-    if (!(c[0] >= lo[0] && c[0] < hi[0] && c[1] >= lo[1] && c[1] < hi[1] && c[2] >= lo[2] && c[2] < hi[2])) {
-      int b[3];
-      for (int a = 0; a < 3; ++a) {
-        b[a] = static_cast<int>(k.brick_shift >= 0 ? c[a] >> k.brick_shift : c[a] / k.brick);
-        lo[a] = std::int64_t{b[a]} * k.brick;
-        hi[a] = std::min<std::int64_t>(lo[a] + k.brick, k.cells[a]);
-      }
-      id = static_cast<BrickId>(b[0] + k.bricks[0] * (b[1] + k.bricks[1] * b[2]));
-    }
-    return id;
-  }
-};
-
 inline float lerp(float a, float b, float t) { return a + t * (b - a); }
 
 // Trilinear blend of the 8 values around a cell, x first, then y, then z.
@@ -766,7 +744,6 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
   walk.init(grid);
   const double inv_step = 1.0 / step;
   BlockCursor cur(grid);
-  BrickLocator locate{grid};
   BrickId brick_id = kNoBrick;
   bool in_skipped = false;
   const T* vox = nullptr;
@@ -1051,7 +1028,7 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
       block = blk;
       block_skipped = in_skipped;
       if (!in_skipped) {
-        const BrickId bid = locate.find(w.c);
+        const BrickId bid = grid.block_brick[blk];
         if (bid != brick_id) {
           const Brick* brick = bricks.find(bid);
           if (!brick) {

@@ -36,6 +36,13 @@ GridConsts::GridConsts(const BrickGrid& g) : brick(g.brick_size) {
   }
   cells_z = static_cast<double>(cmax[2] + 1);
   narrow = cmax[0] < (1 << 30) && cmax[1] < (1 << 30) && cmax[2] < (1 << 30);
+  // Blocks in id order (x fastest); a brick is r blocks on a side.
+  const int r = brick / block;
+  block_brick.reserve(g.block_count());
+  for (int z = 0; z < blocks[2]; ++z)
+    for (int y = 0; y < blocks[1]; ++y)
+      for (int x = 0; x < blocks[0]; ++x)
+        block_brick.push_back(static_cast<std::uint32_t>(x / r + bricks[0] * (y / r + bricks[1] * (z / r))));
 }
 
 ShadeConsts::ShadeConsts(const Shading& s, const glm::dvec3& light_position, const Camera& camera,

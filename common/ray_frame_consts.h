@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include <glm/vec3.hpp>
 
@@ -26,6 +27,9 @@ struct GridConsts {
   double cells_xy[2]{};        // cmax[0] + 1, cmax[1] + 1 as doubles
   double cells_z = 0.0;        // cmax[2] + 1 as a double
   bool narrow = true;          // every axis has fewer than 2^30 cells (32-bit conversions are exact)
+  // Per block id, the id of the brick holding it (BrickGrid::brick_of_block):
+  // a ray entering a visible block looks its brick up here.
+  std::vector<std::uint32_t> block_brick;
 
   explicit GridConsts(const BrickGrid& g);
 };
