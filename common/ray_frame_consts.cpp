@@ -9,26 +9,19 @@ namespace {
 bool pow2(int x) { return x > 0 && (x & (x - 1)) == 0; }
 }  // namespace
 
-GridConsts::GridConsts(const BrickGrid& g) : brick(g.brick_size) {
+GridConsts::GridConsts(const BrickGrid& g) {
   for (int a = 0; a < 3; ++a) {
     cells[a] = g.cells(a);
     cmax[a] = cells[a] - 1;
   }
-  if (pow2(brick)) {
-    brick_shift = std::countr_zero(static_cast<unsigned>(brick));
-    block = std::min(brick, 8);  // the largest divisor of a power of two up to 8
+  if (pow2(g.brick_size)) {
+    block = std::min(g.brick_size, 8);  // the largest divisor of a power of two up to 8
     block_shift = std::countr_zero(static_cast<unsigned>(block));
-    for (int a = 0; a < 3; ++a) {
-      blocks[a] = static_cast<int>((cells[a] + block - 1) >> block_shift);
-      bricks[a] = static_cast<int>((cells[a] + brick - 1) >> brick_shift);
-    }
+    for (int a = 0; a < 3; ++a) blocks[a] = static_cast<int>((cells[a] + block - 1) >> block_shift);
   } else {
     block = g.block_size();
     if (pow2(block)) block_shift = std::countr_zero(static_cast<unsigned>(block));
-    for (int a = 0; a < 3; ++a) {
-      blocks[a] = g.blocks(a);
-      bricks[a] = g.bricks(a);
-    }
+    for (int a = 0; a < 3; ++a) blocks[a] = g.blocks(a);
   }
   for (int a = 0; a < 2; ++a) {
     cmax_xy[a] = static_cast<double>(cmax[a]);
@@ -37,12 +30,13 @@ GridConsts::GridConsts(const BrickGrid& g) : brick(g.brick_size) {
   cells_z = static_cast<double>(cmax[2] + 1);
   narrow = cmax[0] < (1 << 30) && cmax[1] < (1 << 30) && cmax[2] < (1 << 30);
   // Blocks in id order (x fastest); a brick is r blocks on a side.
-  const int r = brick / block;
+  const int r = g.brick_size / block;
+  const int bricks_x = g.bricks(0), bricks_y = g.bricks(1);
   block_brick.reserve(g.block_count());
   for (int z = 0; z < blocks[2]; ++z)
     for (int y = 0; y < blocks[1]; ++y)
       for (int x = 0; x < blocks[0]; ++x)
-        block_brick.push_back(static_cast<std::uint32_t>(x / r + bricks[0] * (y / r + bricks[1] * (z / r))));
+        block_brick.push_back(static_cast<std::uint32_t>(x / r + bricks_x * (y / r + bricks_y * (z / r))));
 }
 
 ShadeConsts::ShadeConsts(const Shading& s, const glm::dvec3& light_position, const Camera& camera,

@@ -14,13 +14,14 @@
 
 namespace vrc {
 
-// The grid's block and brick counts. BrickGrid derives them with divisions
-// (and block_size() with a search); the usual power-of-two brick sizes take
-// shifts instead in the ray loop. Same numbers either way.
+// The grid as the ray loop walks it: cells, block counts and each block's
+// brick. BrickGrid derives the block counts with divisions (and
+// block_size() with a search); for the usual power-of-two brick sizes they
+// come from shifts here, and the ray loop's block cursor shifts too. Same
+// numbers either way.
 struct GridConsts {
   int block = 1, block_shift = -1;  // S, and log2(S) if S is a power of two
-  int brick = 1, brick_shift = -1;  // B, and log2(B) if B is a power of two
-  int blocks[3]{}, bricks[3]{};
+  int blocks[3]{};
   std::int64_t cells[3]{};
   std::int64_t cmax[3]{};      // the last cell per axis
   double cmax_xy[2]{};         // cmax[0], cmax[1] as doubles (the ray loop's SIMD lanes)
