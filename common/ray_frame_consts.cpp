@@ -29,14 +29,8 @@ GridConsts::GridConsts(const BrickGrid& g) {
   }
   cells_z = static_cast<double>(cmax[2] + 1);
   narrow = cmax[0] < (1 << 30) && cmax[1] < (1 << 30) && cmax[2] < (1 << 30);
-  // Blocks in id order (x fastest); a brick is r blocks on a side.
-  const int r = g.brick_size / block;
-  const int bricks_x = g.bricks(0), bricks_y = g.bricks(1);
-  block_brick.reserve(g.block_count());
-  for (int z = 0; z < blocks[2]; ++z)
-    for (int y = 0; y < blocks[1]; ++y)
-      for (int x = 0; x < blocks[0]; ++x)
-        block_brick.push_back(static_cast<std::uint32_t>(x / r + bricks_x * (y / r + bricks_y * (z / r))));
+  block_brick.resize(g.block_count());
+  for (std::uint32_t b = 0; b < block_brick.size(); ++b) block_brick[b] = g.brick_of_block(b);
 }
 
 ShadeConsts::ShadeConsts(const Shading& s, const glm::dvec3& light_position, const Camera& camera,
