@@ -729,6 +729,7 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
   const Shader shade(f, -glm::vec3(ray.world_dir));
   ShadeQueue queue;
   const std::uint64_t count = ray.count + (Pre ? 1 : 0);  // samples
+  const std::uint64_t seen_end = std::min(count, ray.end);  // from here on all lie in skipped blocks (begin_kept_ray())
   SampleWalk walk;
   double inv_d[3];
   for (int a = 0; a < 3; ++a) {
@@ -1003,7 +1004,7 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
   Where w{};
   bool located = false;  // w already holds sample `next`
   int reach = 0;         // the block's clear reach (set on entering it: the cursor starts in none)
-  while (next < count) {
+  while (next < seen_end) {
     if (spent >= budget) return save(RayStatus::OutOfBudget);
     if (!located) w = walk.locate(next);
     located = false;
@@ -1138,6 +1139,8 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
       break;
     }
   }
+  samples_skipped += count - std::min(next, count);
+  next = count;
   return save(RayStatus::Done);
 }
 

@@ -40,6 +40,7 @@ struct RayState {
   double last_ds = 0.0;        // length of the final segment, (0, step]
   std::uint64_t next = 0;      // next sample
   std::uint64_t count = 0;     // steps on the ray (its samples; one more with pre-integration)
+  std::uint64_t end = UINT64_MAX;  // the samples from here on (and those before the first `next`) lie in skipped blocks
   double r = 0.0, g = 0.0, b = 0.0, transmittance = 1.0;  // front-to-back accumulators
   float mip_max = -std::numeric_limits<float>::infinity();
   float front = 0.0f;     // pre-integration: the previous sample's value,
@@ -65,6 +66,9 @@ void begin_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel);
 void begin_ray_in_box(RayState& ray, const FrameSetup& frame, std::uint32_t pixel);
 // The same for the pixel's column x and row y, known to the caller.
 void begin_ray_in_box(RayState& ray, const FrameSetup& frame, std::uint32_t pixel, int x, int y);
+// begin_ray() for a pixel the footprint keeps, at column x and row y: the
+// ray in the box, its samples cut to those that may meet a visible block.
+void begin_kept_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel, int x, int y);
 
 // Advances by at most `budget` cost units. NeedBrick sets *needed to the
 // brick the next sample reads, which `bricks` does not hold. If `used` is

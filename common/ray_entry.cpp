@@ -21,7 +21,9 @@ inline double ceil_positive(double x) {
 }  // namespace
 
 void begin_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel) {
-  if (frame.may_see(pixel)) return begin_ray_in_box(ray, frame, pixel);
+  const auto w = static_cast<std::uint32_t>(frame.width);
+  if (frame.may_see(pixel))
+    return begin_kept_ray(ray, frame, pixel, static_cast<int>(pixel % w), static_cast<int>(pixel / w));
   ray = RayState{};
   ray.pixel = pixel;
   ray.cost = kRayBoxCost;
@@ -32,7 +34,10 @@ void begin_ray_in_box(RayState& ray, const FrameSetup& frame, std::uint32_t pixe
   begin_ray_in_box(ray, frame, pixel, static_cast<int>(pixel % w), static_cast<int>(pixel / w));
 }
 
-void begin_ray_in_box(RayState& ray, const FrameSetup& frame, std::uint32_t pixel, int x, int y) {
+namespace {
+// begin_ray_in_box(); the distance along the camera ray at which it enters
+// the box, if it does.
+double enter_box(RayState& ray, const FrameSetup& frame, std::uint32_t pixel, int x, int y) {
   ray = RayState{};
   ray.pixel = pixel;
   ray.cost = kRayBoxCost;
@@ -63,7 +68,7 @@ void begin_ray_in_box(RayState& ray, const FrameSetup& frame, std::uint32_t pixe
 #pragma GCC unroll 3
   for (int a = 0; a < 3; ++a) {
     if (d[a] == 0.0) {
-      if (o[a] < box.lo || o[a] > box.hi[a]) return;
+      if (o[a] < box.lo || o[a] > box.hi[a]) return 0.0;
       continue;
     }
     double ta = to_lo[a] / d[a], tb = to_hi[a] / d[a];
@@ -71,10 +76,10 @@ void begin_ray_in_box(RayState& ray, const FrameSetup& frame, std::uint32_t pixe
     t0 = std::max(t0, ta);
     t1 = std::min(t1, tb);
     // t0 only grows and t1 only shrinks: a ray that misses stops paying here.
-    if (!(t1 - t0 > 0.0)) return;
+    if (!(t1 - t0 > 0.0)) return 0.0;
   }
   const double length = t1 - t0;
-  if (!(length > 0.0)) return;
+  if (!(length > 0.0)) return 0.0;
   const double steps = ceil_positive(length / frame.step_mm);
   ray.count = static_cast<std::uint64_t>(std::max(1.0, steps));
   ray.last_ds = length - static_cast<double>(ray.count - 1) * frame.step_mm;
@@ -86,6 +91,36 @@ void begin_ray_in_box(RayState& ray, const FrameSetup& frame, std::uint32_t pixe
   ray.dir = d;
   ray.world_dir = world.dir;
   ray.done = false;
+  return t0;
+}
+}  // namespace
+
+void begin_ray_in_box(RayState& ray, const FrameSetup& frame, std::uint32_t pixel, int x, int y) {
+  enter_box(ray, frame, pixel, x, y);
+}
+
+void begin_kept_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel, int x, int y) {
+  const double t0 = enter_box(ray, frame, pixel, x, y);
+  if (ray.done) return;
+  const double near = frame.footprint.near(x, y), far = frame.footprint.far(x, y);
+  if (near <= t0 && far == INFINITY) return;  // nothing to cut
+  // The ray loop's samples lie at t0 + (i + offset) step along the camera
+  // ray, i < count. Those before `first` and from `end` on lie at least a
+  // step outside the bounds, which are themselves a cell wider than the
+  // visible blocks: no rounding can cut a sample that reads one. They are
+  // counted as skipped, as the blocks they lie in would have been.
+  const bool pre = frame.preintegration != nullptr;
+  const double offset = pre ? 0.0 : 0.5;
+  const std::uint64_t count = ray.count + (pre ? 1 : 0);
+  const double step = frame.step_mm;
+  const double from = (near - t0) / step - offset - 1.0, to = (far - t0) / step - offset + 2.0;
+  std::uint64_t first = 0, end = count;
+  if (from > 0.0) first = from < static_cast<double>(count) ? static_cast<std::uint64_t>(from) : count;
+  if (to < static_cast<double>(count)) end = to > 0.0 ? static_cast<std::uint64_t>(to) : 0;
+  if (end < first) end = first;
+  ray.next = first;
+  ray.end = end;
+  ray.samples_skipped = first;
 }
 
 RayStatus advance_ray(RayState& ray, const FrameSetup& frame, const BrickSet& bricks, std::uint32_t budget,

@@ -42,7 +42,17 @@ void for_visible_runs(const BrickGrid& g, const std::vector<unsigned char>& skip
       }
 }
 
-// The box's 8 corners, in world space relative to `eye`.
+// A float at most (rounded_down) or at least (rounded_up) x.
+float rounded_down(double x) {
+  const auto f = static_cast<float>(x);
+  return static_cast<double>(f) > x ? std::nextafter(f, -INFINITY) : f;
+}
+float rounded_up(double x) {
+  const auto f = static_cast<float>(x);
+  return static_cast<double>(f) < x ? std::nextafter(f, INFINITY) : f;
+}
+
+// The box's 8 corners, in world space relative to `eye`, corner k taking hi on axis a where bit a of k is set.
 void world_corners(const VolumeMeta& meta, const IndexBox& box, const glm::dvec3& eye, glm::dvec3 corner[8]) {
   for (int k = 0; k < 8; ++k)
     for (int a = 0; a < 3; ++a)
@@ -131,25 +141,45 @@ void ImageFootprint::keep_box(const VolumeMeta& meta, const IndexBox& box, const
 void ImageFootprint::keep_blocks(const VolumeMeta& meta, const std::vector<unsigned char>& skippable,
                                  const Camera& camera, const ImagePlane& plane, int width, int height) {
   const bool ortho = camera.projection == Projection::Orthographic;
-  std::vector<std::int32_t> first(first_.size(), width), end(end_.size(), 0);
+  struct Outline {
+    int r0, r1, c0, c1;  // rows [r0, r1), columns [c0, c1)
+    float near, far;     // distances along the rays, rounded outwards
+  };
+  std::vector<Outline> outlines;
   bool ok = true;
   for_visible_runs(meta.grid, skippable, [&](const int* lo, const int* hi) {
     if (!ok) return;
     glm::dvec3 corner[8];
     world_corners(meta, blocks_box(meta, lo, hi), camera.eye, corner);
     double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+    // How far along a ray a point of the run can lie. Perspective: a ray
+    // from the eye meets a point at its distance from the eye, which is at
+    // least the box's and at most its farthest corner's. Orthographic: a ray
+    // starts on the plane through the eye and runs along forward, so the
+    // distance is the point's depth.
+    double near = INFINITY, far = 0.0;
+    if (!ortho) {
+      glm::dvec3 gap(0.0);
+      for (int a = 0; a < 3; ++a)
+        gap[a] = std::max({0.0, std::min(corner[0][a], corner[7][a]), -std::max(corner[0][a], corner[7][a])});
+      near = glm::length(gap);
+    }
     for (const glm::dvec3& q : corner) {
       double u = glm::dot(q, plane.right), v = glm::dot(q, plane.up);
-      if (!ortho) {
-        const double depth = glm::dot(q, plane.forward);
+      const double depth = glm::dot(q, plane.forward);
+      if (ortho) {
+        near = std::min(near, depth);
+        far = std::max(far, depth);
+      } else {
         if (!(depth > 0.0)) ok = false;  // partly behind the eye: its outline is not that of its corners
         u /= depth;
         v /= depth;
+        far = std::max(far, glm::length(q));
       }
       // Column x's and row y's rays are at u = ((x + 0.5) / width * 2 - 1) half_w, v = (1 - (y + 0.5) / height * 2) half_h.
       const double x = (u / plane.half_w + 1.0) * 0.5 * width - 0.5;
       const double y = (1.0 - v / plane.half_h) * 0.5 * height - 0.5;
-      if (!std::isfinite(x) || !std::isfinite(y)) ok = false;
+      if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(near) || !std::isfinite(far)) ok = false;
       x0 = std::min(x0, x);
       x1 = std::max(x1, x);
       y0 = std::min(y0, y);
@@ -157,14 +187,26 @@ void ImageFootprint::keep_blocks(const VolumeMeta& meta, const std::vector<unsig
     }
     if (!ok) return;
     const auto clamp_to = [](double v, int n) { return static_cast<int>(std::clamp(v, 0.0, static_cast<double>(n))); };
-    const int r0 = clamp_to(std::floor(y0) - 1.0, height), r1 = clamp_to(std::ceil(y1) + 2.0, height);
-    const int c0 = clamp_to(std::floor(x0) - 1.0, width), c1 = clamp_to(std::ceil(x1) + 2.0, width);
-    for (int r = r0; r < r1; ++r) {
-      first[r] = std::min(first[r], c0);
-      end[r] = std::max(end[r], c1);
-    }
+    outlines.push_back({clamp_to(std::floor(y0) - 1.0, height), clamp_to(std::ceil(y1) + 2.0, height),
+                        clamp_to(std::floor(x0) - 1.0, width), clamp_to(std::ceil(x1) + 2.0, width),
+                        rounded_down(near), rounded_up(far)});
   });
   if (!ok) return;
+  std::vector<std::int32_t> first(first_.size(), width), end(end_.size(), 0);
+  near_.assign(static_cast<std::size_t>(width) * static_cast<std::size_t>(height), INFINITY);
+  far_.assign(near_.size(), -INFINITY);
+  for (const Outline& o : outlines)
+    for (int r = o.r0; r < o.r1; ++r) {
+      first[r] = std::min(first[r], o.c0);
+      end[r] = std::max(end[r], o.c1);
+      float* n = near_.data() + static_cast<std::size_t>(r) * width;
+      float* f = far_.data() + static_cast<std::size_t>(r) * width;
+      for (int c = o.c0; c < o.c1; ++c) {
+        n[c] = std::min(n[c], o.near);
+        f[c] = std::max(f[c], o.far);
+      }
+    }
+  width_ = width;
   for (std::size_t y = 0; y < first_.size(); ++y) {
     first_[y] = std::max(first_[y], first[y]);
     end_[y] = std::max(first_[y], std::min(end_[y], end[y]));

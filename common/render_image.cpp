@@ -51,7 +51,7 @@ RenderCounters render_pixels(const FrameSetup& frame, const BrickSet& bricks, st
     const std::uint32_t in = clip(frame.footprint.first(y)), in_end = std::max(in, clip(frame.footprint.end(y)));
     leave_out(i, in);
     for (std::uint32_t k = in; k < in_end; ++k) {
-      begin_ray_in_box(ray, frame, first + k, x0 + static_cast<int>(k - i), y);  // may_see(): begin_ray() would ask again
+      begin_kept_ray(ray, frame, first + k, x0 + static_cast<int>(k - i), y);  // may_see(): begin_ray() would ask again
       BrickId missing = kNoBrick;
       if (advance_ray(ray, frame, bricks, UINT32_MAX, &missing, used) == RayStatus::NeedBrick)
         throw std::logic_error("render_pixels: brick " + std::to_string(missing) + " is not held");

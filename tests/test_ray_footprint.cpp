@@ -3,6 +3,7 @@
 // visible; and it leaves out most of the pixels that do miss.
 #include <doctest/doctest.h>
 
+#include <cstring>
 #include <random>
 
 #include "common/ray_caster.h"
@@ -130,5 +131,64 @@ TEST_CASE("a pixel the footprint leaves out reaches no visible block: skipping d
     }
     // The footprint is the visible blocks', not the volume box's.
     CHECK(into_box > 1000);
+  }
+}
+
+TEST_CASE("a kept pixel's ray skips the samples before and after where it may meet a visible block") {
+  // Two boxes of bone in air, int16 with unequal spacings, laid on the
+  // blocks (8 cells) so that their cells fill their blocks to the faces:
+  // the blocks' outlines then leave a cut no slack beyond its margins (a
+  // cell and a step), and a cut a few steps too deep changes colours.
+  auto in = [](std::int64_t c, std::int64_t lo, std::int64_t hi) { return c > lo && c < hi; };
+  Volume v = function_volume({96, 64, 56}, {0.8, 1.0, 1.5}, ScalarType::Int16, [&](auto x, auto y, auto z) {
+    const bool a = in(x, 16, 40) && in(y, 8, 32) && in(z, 16, 40), b = in(x, 56, 88) && in(y, 32, 56) && in(z, 8, 32);
+    return a || b ? 1000.0 : -1000.0;
+  });
+  const BrickedVolume vol = make_bricks(std::move(v), 32);
+  const TransferFunction tf = load_transfer_function("ct-bone");
+  std::mt19937 rng(23);
+  for (bool pre : {false, true}) {
+    RenderSettings s;
+    s.early_termination = 1.0;  // every ray runs its whole length: the cut is all that differs
+    s.preintegrate = pre;
+    std::uint64_t cut = 0, outside = 0, bounded = 0, cost_whole = 0, cost_part = 0;
+    for (int k = 0; k < 16; ++k) {
+      constexpr int kW = 40, kH = 36;
+      const Camera cam = random_camera(rng, vol.meta, static_cast<double>(kW) / kH);
+      const FrameSetup f(vol.meta, tf, s, cam, kW, kH);
+      for (std::uint32_t p = 0; p < f.pixel_count(); ++p) {
+        if (!f.may_see(p)) continue;
+        RayState whole, part;
+        begin_ray_in_box(whole, f, p);
+        begin_ray(part, f, p);
+        REQUIRE(same_entry(whole, part));
+        if (part.done) continue;
+        const std::uint64_t samples = whole.count + (pre ? 1 : 0);
+        const std::uint64_t first = part.next, end = std::min(part.end, samples);
+        CHECK(first <= end);
+        cut += first + (samples - end);
+        bounded += part.end != RayState{}.end;
+        BrickId need = kNoBrick;
+        REQUIRE(advance_ray(whole, f, vol.bricks, UINT32_MAX, &need) == RayStatus::Done);
+        REQUIRE(advance_ray(part, f, vol.bricks, UINT32_MAX, &need) == RayStatus::Done);
+        outside += whole.samples_skipped;
+        CAPTURE(pre); CAPTURE(k); CAPTURE(p);
+        const PixelColor a = finish_ray(whole, f), b = finish_ray(part, f);
+        CHECK(std::memcmp(&a, &b, sizeof a) == 0);
+        // The cut samples are counted as skipped, and none of the others changes.
+        CHECK(part.samples == whole.samples);
+        CHECK(part.samples_skipped == whole.samples_skipped);
+        cost_whole += whole.cost;
+        cost_part += part.cost;
+      }
+    }
+    // The cut is a good part of what the skipped blocks hold. A ray cut
+    // short may pay a visit more than the whole ray (its first block's clear
+    // cube may be smaller than the one the whole ray leapt from), but fewer
+    // in all.
+    CAPTURE(pre); CAPTURE(cut); CAPTURE(outside); CAPTURE(bounded); CAPTURE(cost_whole); CAPTURE(cost_part);
+    CHECK(bounded > 1000);
+    CHECK(cut > outside / 6);
+    CHECK(cost_part < cost_whole);
   }
 }
