@@ -712,7 +712,14 @@ enum class Mode { Mip, Flat, Shaded };
 // sample but the first classifies the step from the previous sample to it
 // (shaded with its own gradient). A sample after a skipped block has no
 // previous one; FrameSetup::skippable makes that step transparent.
-template <class T, Mode M, bool Pre>
+//
+// Stored: integer voxels whose stored values are their physical values
+// (scale 1, offset 0, as for most CTs), for the composite paths without
+// pre-integration. A sample's value is then its blend, which saves two
+// float operations on the chain from the voxels to the table's opacity and
+// gives the same bits: x * 1 + 0 is x for every x but -0, and a blend of
+// integers is never -0 (a + t (b - a) is -0 only for a = -0).
+template <class T, Mode M, bool Pre, bool Stored = false>
 VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std::uint32_t budget, BrickId* needed,
                 std::vector<std::uint8_t>* used) {
   constexpr bool mip = M == Mode::Mip;
@@ -934,7 +941,8 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
   // fz are its fractions and w its position, i its index. True if the ray terminates.
   auto take = [&](const T* q, float fx, float fy, float fz, bool last, std::uint64_t i, const Where& w) VRC_HOT_LAMBDA {
     const Cell<T>& cell = cache.at(q, cells.sx, cells.sxy);
-    const float value = cell.blend(fx, fy, fz) * vscale + voffset;
+    float value = cell.blend(fx, fy, fz);
+    if constexpr (!Stored) value = value * vscale + voffset;
     if constexpr (mip) {
       mip_max = std::max(mip_max, value);
       return false;
@@ -1148,12 +1156,16 @@ template <class T>
 VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std::uint32_t budget, BrickId* needed,
                 std::vector<std::uint8_t>* used) {
   if (f.blend == Blend::Mip) return march<T, Mode::Mip, false>(ray, f, bricks, budget, needed, used);
-  const bool pre = f.preintegration != nullptr;
-  if (f.settings.shading.enabled)
-    return pre ? march<T, Mode::Shaded, true>(ray, f, bricks, budget, needed, used)
-               : march<T, Mode::Shaded, false>(ray, f, bricks, budget, needed, used);
-  return pre ? march<T, Mode::Flat, true>(ray, f, bricks, budget, needed, used)
-             : march<T, Mode::Flat, false>(ray, f, bricks, budget, needed, used);
+  const bool shaded = f.settings.shading.enabled;
+  if (f.preintegration)
+    return shaded ? march<T, Mode::Shaded, true>(ray, f, bricks, budget, needed, used)
+                  : march<T, Mode::Flat, true>(ray, f, bricks, budget, needed, used);
+  if constexpr (std::is_integral_v<T>)
+    if (static_cast<float>(f.meta.value_scale) == 1.0f && static_cast<float>(f.meta.value_offset) == 0.0f)
+      return shaded ? march<T, Mode::Shaded, false, true>(ray, f, bricks, budget, needed, used)
+                    : march<T, Mode::Flat, false, true>(ray, f, bricks, budget, needed, used);
+  return shaded ? march<T, Mode::Shaded, false>(ray, f, bricks, budget, needed, used)
+                : march<T, Mode::Flat, false>(ray, f, bricks, budget, needed, used);
 }
 
 }  // namespace

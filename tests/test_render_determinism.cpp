@@ -141,3 +141,24 @@ TEST_CASE("a ray stops at a brick it lacks and resumes to the same result once i
     CHECK(ref.cost == ray.cost);
   }
 }
+
+TEST_CASE("integer voxels that hold their physical values give the bytes of the same values in float") {
+  // The ray loop reads such voxels' blends as the values (march's Stored);
+  // float voxels take value * scale + offset. Both must land on the same bits.
+  const Volume ints = shepp_logan_volume(40);
+  REQUIRE(ints.type == ScalarType::Int16);
+  REQUIRE(ints.value_scale == 1.0);
+  REQUIRE(ints.value_offset == 0.0);
+  const Volume floats = function_volume(ints.dims, ints.spacing, ScalarType::Float32,
+                                        [&](auto i, auto j, auto k) { return ints.value_at(i, j, k); });
+  const BrickedVolume a = make_bricks(Volume(ints), 16), b = make_bricks(Volume(floats), 16);
+  for (bool shading : {true, false}) {
+    RenderSettings s;
+    s.shading.enabled = shading;
+    const FrameSetup fa(a.meta, tissue(), s, view(a.meta), kW, kH), fb(b.meta, tissue(), s, view(b.meta), kW, kH);
+    const Image ia = render_image(fa, a.bricks, 1), ib = render_image(fb, b.bricks, 1);
+    CAPTURE(shading);
+    CHECK(test::same_bytes(ia.pixels, ib.pixels));
+    CHECK(ia.cost == ib.cost);
+  }
+}
