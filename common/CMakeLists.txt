@@ -50,10 +50,13 @@ target_include_directories(vrc_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 # The ray loop at -O3: 698 M -> 662 M instructions and 71-72 ms -> 65-68 ms a
 # frame of the sample CT (callgrind and pinned, same bytes). The cell masks
 # and the block ranges too, whose min/max passes -O3 vectorises: a first
-# frame of the CT (load, masks, render) 1.41 G -> 1.20 G instructions. The
-# rest of the project stays at -O2; the fuzz build keeps its -O1.
+# frame of the CT (load, masks, render) 1.41 G -> 1.20 G instructions. And
+# the footprint, whose per-pixel depth bounds -O3 vectorises: for the CT at
+# 512x512 a frame's footprint 14.4 M -> 7.4 M instructions (2.0 M without the
+# bounds). The rest of the project stays at -O2; the fuzz build keeps its -O1.
 if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT VRC_FUZZ)
-  set_source_files_properties(ray_caster.cpp ray_caster_v3.cpp cell_masks.cpp bricks.cpp PROPERTIES COMPILE_OPTIONS -O3)
+  set_source_files_properties(ray_caster.cpp ray_caster_v3.cpp cell_masks.cpp bricks.cpp ray_footprint.cpp
+                              PROPERTIES COMPILE_OPTIONS -O3)
 endif()
 target_link_libraries(vrc_common PUBLIC glm::glm nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads
                       PRIVATE ZLIB::ZLIB tomlplusplus::tomlplusplus)
