@@ -137,8 +137,9 @@ TEST_CASE("a pixel the footprint leaves out reaches no visible block: skipping d
 TEST_CASE("a kept pixel's ray skips the samples before and after where it may meet a visible block") {
   // Two boxes of bone in air, int16 with unequal spacings, laid on the
   // blocks (8 cells) so that their cells fill their blocks to the faces:
-  // the blocks' outlines then leave a cut no slack beyond its margins (a
-  // cell and a step), and a cut a few steps too deep changes colours.
+  // the near bound then leaves the cut little slack beyond its margins (a
+  // cell and a step), and a cut 3 steps too deep there changes colours. The
+  // far bound, a box's farthest corner, leaves more: it takes 11 steps.
   auto in = [](std::int64_t c, std::int64_t lo, std::int64_t hi) { return c > lo && c < hi; };
   Volume v = function_volume({96, 64, 56}, {0.8, 1.0, 1.5}, ScalarType::Int16, [&](auto x, auto y, auto z) {
     const bool a = in(x, 16, 40) && in(y, 8, 32) && in(z, 16, 40), b = in(x, 56, 88) && in(y, 32, 56) && in(z, 8, 32);
