@@ -85,7 +85,7 @@ FrameSetup::FrameSetup(const VolumeMeta& m, const TransferFunction& t, const Ren
       specular_table(kSpecularEntries + 1),
       grid_consts(m.grid),
       shade(s.shading, light_position, c, specular_table.size()),
-      box(m, c) {
+      box(m, c, step_mm) {
   if (w < 1 || h < 1) throw std::invalid_argument("image size must be at least 1x1");
   check_step(s, m);
   for (int i = 0; i <= kSpecularEntries; ++i)
@@ -119,7 +119,7 @@ FrameSetup::FrameSetup(const FrameSetup& j, const Camera& c) : FrameSetup(j) {
   rays = CameraRays(c, width, height);
   light_position = settings.shading.light_position.value_or(c.eye);
   shade = ShadeConsts(settings.shading, light_position, c, specular_table.size());
-  box = RayBox(meta, c);
+  box = RayBox(meta, c, step_mm);
   footprint = ImageFootprint(meta, skippable, visible, c, width, height);
 }
 

@@ -676,10 +676,12 @@ struct ShadeQueue {
       hx = _mm_add_ps(lx, vx), hy = _mm_add_ps(ly, vy), hz = _mm_add_ps(lz, vz);
       normalize_or(hx, hy, hz, lx, ly, lz);
     }
-    const __m128 diffuse = _mm_and_ps(lit, _mm_div_ps(_mm_and_ps(abs_mask, dot(Gx, Gy, Gz, lx, ly, lz)), length));
+    const __m128 nl = _mm_div_ps(_mm_and_ps(abs_mask, dot(Gx, Gy, Gz, lx, ly, lz)), length);
+    // A light at the eye makes h = l, so |n.h| is |n.l|, to the bit.
+    const __m128 nh_raw = sh.headlight ? nl : _mm_div_ps(_mm_and_ps(abs_mask, dot(Gx, Gy, Gz, hx, hy, hz)), length);
+    const __m128 diffuse = _mm_and_ps(lit, nl);
     // std::min(1.0f, x) is x < 1 ? x : 1, which is what minps(x, 1) returns (NaN included).
-    __m128 nh = _mm_mul_ps(_mm_min_ps(_mm_div_ps(_mm_and_ps(abs_mask, dot(Gx, Gy, Gz, hx, hy, hz)), length), one),
-                           _mm_set1_ps(static_cast<float>(sh.spec_last)));
+    __m128 nh = _mm_mul_ps(_mm_min_ps(nh_raw, one), _mm_set1_ps(static_cast<float>(sh.spec_last)));
     nh = _mm_and_ps(lit, nh);  // unlit lanes (possibly NaN) index entry 0; their result is dropped
     alignas(16) std::int32_t idx[4];
     _mm_store_si128(reinterpret_cast<__m128i*>(idx), _mm_cvttps_epi32(nh));
@@ -742,7 +744,7 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
   for (int a = 0; a < 3; ++a) {
     walk.e[a] = ray.entry[a];
     walk.d[a] = ray.dir[a];
-    inv_d[a] = walk.d[a] != 0.0 ? 1.0 / walk.d[a] : 0.0;
+    inv_d[a] = ray.inv_dir[a];
   }
   walk.step = step;
   walk.offset = Pre ? 0.0 : 0.5;
@@ -750,7 +752,7 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
   walk.count = count;
   const GridConsts& grid = f.grid_consts;
   walk.init(grid);
-  const double inv_step = 1.0 / step;
+  const double inv_step = f.box.inv_step;
   BlockCursor cur(grid);
   BrickId brick_id = kNoBrick;
   bool in_skipped = false;

@@ -36,6 +36,7 @@ struct RayState {
   bool done = true;
   glm::dvec3 entry{0.0};       // index space, where the ray enters the box
   glm::dvec3 dir{0.0};         // index space per world mm
+  glm::dvec3 inv_dir{0.0};     // 1 / dir per axis, 0 where dir is 0
   glm::dvec3 world_dir{0.0};   // unit, world space
   double last_ds = 0.0;        // length of the final segment, (0, step]
   std::uint64_t next = 0;      // next sample

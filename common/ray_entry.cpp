@@ -44,7 +44,7 @@ double enter_box(RayState& ray, const FrameSetup& frame, std::uint32_t pixel, in
   const Ray world = frame.rays.ray(x, y);
   const VolumeMeta& m = frame.meta;
   const RayBox& box = frame.box;
-  const glm::dvec3 d = world.dir / m.spacing;
+  const glm::dvec3 d = world.dir * box.inv_spacing;
   // The ray's origin in index space, and the box sides measured from it.
   glm::dvec3 o;
   const double *to_lo, *to_hi;
@@ -54,7 +54,7 @@ double enter_box(RayState& ray, const FrameSetup& frame, std::uint32_t pixel, in
     to_lo = box.eye_lo;
     to_hi = box.eye_hi;
   } else {
-    o = (world.origin - m.origin) / m.spacing;
+    o = (world.origin - m.origin) * box.inv_spacing;
     for (int a = 0; a < 3; ++a) {
       own_lo[a] = box.lo - o[a];
       own_hi[a] = box.hi[a] - o[a];
@@ -65,13 +65,15 @@ double enter_box(RayState& ray, const FrameSetup& frame, std::uint32_t pixel, in
 
   // Slab test against the box (ray_frame_consts.h), unrolled (as a loop GCC shuffles registers on every axis).
   double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+  glm::dvec3 inv_d{0.0};
 #pragma GCC unroll 3
   for (int a = 0; a < 3; ++a) {
     if (d[a] == 0.0) {
       if (o[a] < box.lo || o[a] > box.hi[a]) return 0.0;
       continue;
     }
-    double ta = to_lo[a] / d[a], tb = to_hi[a] / d[a];
+    inv_d[a] = 1.0 / d[a];
+    double ta = to_lo[a] * inv_d[a], tb = to_hi[a] * inv_d[a];
     if (ta > tb) std::swap(ta, tb);
     t0 = std::max(t0, ta);
     t1 = std::min(t1, tb);
@@ -80,7 +82,7 @@ double enter_box(RayState& ray, const FrameSetup& frame, std::uint32_t pixel, in
   }
   const double length = t1 - t0;
   if (!(length > 0.0)) return 0.0;
-  const double steps = ceil_positive(length / frame.step_mm);
+  const double steps = ceil_positive(length * box.inv_step);
   ray.count = static_cast<std::uint64_t>(std::max(1.0, steps));
   ray.last_ds = length - static_cast<double>(ray.count - 1) * frame.step_mm;
   if (ray.last_ds <= 0.0) {  // rounding put the exit on a segment boundary
@@ -89,6 +91,7 @@ double enter_box(RayState& ray, const FrameSetup& frame, std::uint32_t pixel, in
   }
   ray.entry = o + t0 * d;
   ray.dir = d;
+  ray.inv_dir = inv_d;
   ray.world_dir = world.dir;
   ray.done = false;
   return t0;
@@ -112,8 +115,8 @@ void begin_kept_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel,
   const bool pre = frame.preintegration != nullptr;
   const double offset = pre ? 0.0 : 0.5;
   const std::uint64_t count = ray.count + (pre ? 1 : 0);
-  const double step = frame.step_mm;
-  const double from = (near - t0) / step - offset - 1.0, to = (far - t0) / step - offset + 2.0;
+  const double inv_step = frame.box.inv_step;
+  const double from = (near - t0) * inv_step - offset - 1.0, to = (far - t0) * inv_step - offset + 2.0;
   std::uint64_t first = 0, end = count;
   if (from > 0.0) first = from < static_cast<double>(count) ? static_cast<std::uint64_t>(from) : count;
   if (to < static_cast<double>(count)) end = to > 0.0 ? static_cast<std::uint64_t>(to) : 0;

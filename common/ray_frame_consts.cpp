@@ -43,7 +43,8 @@ ShadeConsts::ShadeConsts(const Shading& s, const glm::dvec3& light_position, con
       headlight(camera.projection == Projection::Perspective && light_position == camera.eye),
       spec_last(static_cast<std::int64_t>(specular_entries) - 1) {}
 
-RayBox::RayBox(const VolumeMeta& m, const Camera& camera) {
+RayBox::RayBox(const VolumeMeta& m, const Camera& camera, double step_mm)
+    : inv_spacing(1.0 / m.spacing), inv_step(1.0 / step_mm) {
   for (int a = 0; a < 3; ++a) hi[a] = static_cast<double>(m.dims()[a]) - 0.5;
   if (camera.projection != Projection::Perspective) return;
   from_eye = true;

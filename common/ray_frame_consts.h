@@ -51,14 +51,19 @@ struct ShadeConsts {
 // The volume box [-0.5, N - 0.5]^3 in index space (each voxel a cell of its
 // spacing, so even a one-voxel axis has thickness) for the rays' slab tests;
 // for a perspective camera, whose rays all start at the eye, also the eye in
-// index space and the box sides measured from it.
+// index space and the box sides measured from it. A ray's set-up multiplies
+// by the reciprocals of the spacing and the step instead of dividing by them:
+// a division's latency is several multiplications', and a ray's first sample
+// waits on a chain of them (see begin_ray()).
 struct RayBox {
   double lo = -0.5, hi[3]{};
   bool from_eye = false;       // perspective: the members below are set
   glm::dvec3 eye{0.0};         // (eye - origin) / spacing
   double eye_lo[3]{}, eye_hi[3]{};  // lo - eye, hi - eye per axis
+  glm::dvec3 inv_spacing;      // 1 / spacing
+  double inv_step;             // 1 / step_mm
 
-  RayBox(const VolumeMeta& m, const Camera& camera);
+  RayBox(const VolumeMeta& m, const Camera& camera, double step_mm);
 };
 
 }  // namespace vrc
