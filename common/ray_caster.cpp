@@ -601,7 +601,7 @@ struct ShadeQueue {
   // Zeroed once: a short last batch leaves lanes past n that are shaded and
   // dropped, which then hold a zero or an earlier sample, never garbage.
   alignas(16) float r[kSize]{}, g[kSize]{}, b[kSize]{};     // classified colour
-  alignas(16) float gx[kSize]{}, gy[kSize]{}, gz[kSize]{};  // gradient (pointing into the surface: -grad)
+  alignas(16) float gx[kSize]{}, gy[kSize]{}, gz[kSize]{};  // gradient (of either sign: see march())
   alignas(16) float wx[kSize]{}, wy[kSize]{}, wz[kSize]{};  // world position
   double wt[kSize];                                         // transmittance * alpha
   int n = 0;
@@ -997,8 +997,10 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
           cache.gradient(cells.sx, cells.sxy, fx, fy, fz, d);
           if (!shade.headlight) w.world(m.origin, m.spacing, wp);
         }
-        // -grad, as the reference shades it.
-        const float grad[3] = {-(d[0] * grad_scale.x), -(d[1] * grad_scale.y), -(d[2] * grad_scale.z)};
+        // The reference shades -grad, but the shading is two-sided: it reads
+        // the gradient only through |grad.l|, |grad.h| and |grad|^2, on which
+        // a sign flip is exact, so the negation is left out.
+        const float grad[3] = {d[0] * grad_scale.x, d[1] * grad_scale.y, d[2] * grad_scale.z};
         queue.push(e, grad, wp, wt);
         if (queue.n == ShadeQueue::kSize) queue.flush(shade, acc_r, acc_g, acc_b);
       } else {
