@@ -606,16 +606,19 @@ struct ShadeQueue {
   double wt[kSize];                                         // transmittance * alpha
   int n = 0;
 
-  void push(const ClassificationTable::Entry& e, const float grad[3], const float world[3], double weight) {
+  // world: the sample's position, or null for a light at the eye, which never reads it.
+  void push(const ClassificationTable::Entry& e, const float grad[3], const float* world, double weight) {
     r[n] = e.r;
     g[n] = e.g;
     b[n] = e.b;
     gx[n] = grad[0];
     gy[n] = grad[1];
     gz[n] = grad[2];
-    wx[n] = world[0];
-    wy[n] = world[1];
-    wz[n] = world[2];
+    if (world) {
+      wx[n] = world[0];
+      wy[n] = world[1];
+      wz[n] = world[2];
+    }
     wt[n] = weight;
     ++n;
   }
@@ -1001,7 +1004,7 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
         // the gradient only through |grad.l|, |grad.h| and |grad|^2, on which
         // a sign flip is exact, so the negation is left out.
         const float grad[3] = {d[0] * grad_scale.x, d[1] * grad_scale.y, d[2] * grad_scale.z};
-        queue.push(e, grad, wp, wt);
+        queue.push(e, grad, shade.headlight ? nullptr : wp, wt);
         if (queue.n == ShadeQueue::kSize) queue.flush(shade, acc_r, acc_g, acc_b);
       } else {
         acc_r += wt * e.r;
