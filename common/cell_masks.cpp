@@ -37,9 +37,8 @@ bool CellMasks::fits(const VolumeMeta& meta, const ClassificationTable& table) c
          table_.same_transparency(table);
 }
 
-const std::uint64_t* CellMasks::of(const Brick& brick) const {
+const std::uint64_t* CellMasks::first_of(const Brick& brick) const {
   std::atomic<const std::uint64_t*>& slot = ready_.at(brick.id);
-  if (const std::uint64_t* p = slot.load(std::memory_order_acquire)) return p;
   auto bits = std::make_unique<const std::vector<std::uint64_t>>(compute(brick));
   std::lock_guard lock(mu_);
   if (const std::uint64_t* p = slot.load(std::memory_order_relaxed)) return p;  // another thread was first

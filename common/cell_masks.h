@@ -34,10 +34,15 @@ class CellMasks {
 
   // The brick's bits, indexed by the offset of a cell's corner (0, 0, 0) in
   // the brick's voxels (x fastest); set means transparent. Safe to call from
-  // several threads.
-  const std::uint64_t* of(const Brick& brick) const;
+  // several threads. Inline for the ray loop, which asks at every change of
+  // brick: only the first ask computes.
+  const std::uint64_t* of(const Brick& brick) const {
+    if (const std::uint64_t* p = ready_[brick.id].load(std::memory_order_acquire)) return p;
+    return first_of(brick);
+  }
 
  private:
+  const std::uint64_t* first_of(const Brick& brick) const;
   std::vector<std::uint64_t> compute(const Brick& brick) const;
   template <class T>
   void mark_by_stored_values(const Brick& b, std::uint64_t* out) const;
