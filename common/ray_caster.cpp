@@ -1,5 +1,5 @@
 // The ray loop: advance_ray() of ray_caster.h without its dispatch, for one
-// CPU variant. This file is compiled as it stands for baseline x86-64 and
+// CPU variant (ray_march_for()). This file is compiled as it stands for baseline x86-64 and
 // again by ray_caster_v3.cpp (VRC_RAY_V3) for x86-64-v3, in another namespace
 // (ray_loop.h). The v3 build may use wider registers, but every lane does
 // exactly the baseline's IEEE float operations in the same order, and FMA
@@ -1159,37 +1159,35 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
   return save(RayStatus::Done);
 }
 
+// The march() for frames like f.
 template <class T>
-VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std::uint32_t budget, BrickId* needed,
-                std::vector<std::uint8_t>* used) {
-  if (f.blend == Blend::Mip) return march<T, Mode::Mip, false>(ray, f, bricks, budget, needed, used);
+RayMarch march_for(const FrameSetup& f) {
+  if (f.blend == Blend::Mip) return &march<T, Mode::Mip, false>;
   const bool shaded = f.settings.shading.enabled;
-  if (f.preintegration)
-    return shaded ? march<T, Mode::Shaded, true>(ray, f, bricks, budget, needed, used)
-                  : march<T, Mode::Flat, true>(ray, f, bricks, budget, needed, used);
+  if (f.preintegration) return shaded ? &march<T, Mode::Shaded, true> : &march<T, Mode::Flat, true>;
   if constexpr (std::is_integral_v<T>)
     if (static_cast<float>(f.meta.value_scale) == 1.0f && static_cast<float>(f.meta.value_offset) == 0.0f)
-      return shaded ? march<T, Mode::Shaded, false, true>(ray, f, bricks, budget, needed, used)
-                    : march<T, Mode::Flat, false, true>(ray, f, bricks, budget, needed, used);
-  return shaded ? march<T, Mode::Shaded, false>(ray, f, bricks, budget, needed, used)
-                : march<T, Mode::Flat, false>(ray, f, bricks, budget, needed, used);
+      return shaded ? &march<T, Mode::Shaded, false, true> : &march<T, Mode::Flat, false, true>;
+  return shaded ? &march<T, Mode::Shaded, false> : &march<T, Mode::Flat, false>;
 }
 
 }  // namespace
 
-RayStatus advance_ray(RayState& ray, const FrameSetup& frame, const BrickSet& bricks, std::uint32_t budget,
-                      BrickId* needed, std::vector<std::uint8_t>* used) {
+RayMarch ray_march_for(const FrameSetup& frame) {
   switch (frame.meta.type) {
-    case ScalarType::Int8: return march<std::int8_t>(ray, frame, bricks, budget, needed, used);
-    case ScalarType::UInt8: return march<std::uint8_t>(ray, frame, bricks, budget, needed, used);
-    case ScalarType::Int16: return march<std::int16_t>(ray, frame, bricks, budget, needed, used);
-    case ScalarType::UInt16: return march<std::uint16_t>(ray, frame, bricks, budget, needed, used);
-    case ScalarType::Int32: return march<std::int32_t>(ray, frame, bricks, budget, needed, used);
-    case ScalarType::UInt32: return march<std::uint32_t>(ray, frame, bricks, budget, needed, used);
-    case ScalarType::Float32: return march<float>(ray, frame, bricks, budget, needed, used);
-    case ScalarType::Float64: return march<double>(ray, frame, bricks, budget, needed, used);
+    case ScalarType::Int8: return march_for<std::int8_t>(frame);
+    case ScalarType::UInt8: return march_for<std::uint8_t>(frame);
+    case ScalarType::Int16: return march_for<std::int16_t>(frame);
+    case ScalarType::UInt16: return march_for<std::uint16_t>(frame);
+    case ScalarType::Int32: return march_for<std::int32_t>(frame);
+    case ScalarType::UInt32: return march_for<std::uint32_t>(frame);
+    case ScalarType::Float32: return march_for<float>(frame);
+    case ScalarType::Float64: return march_for<double>(frame);
   }
-  return RayStatus::Done;
+  // Not a ScalarType: nothing to march.
+  return [](RayState&, const FrameSetup&, const BrickSet&, std::uint32_t, BrickId*, std::vector<std::uint8_t>*) {
+    return RayStatus::Done;
+  };
 }
 
 }  // namespace vrc::VRC_RAY_NAMESPACE

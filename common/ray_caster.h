@@ -76,6 +76,13 @@ void begin_kept_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel,
 // given, used[id] is set for every brick the ray reads (a slave's Movable flag).
 RayStatus advance_ray(RayState& ray, const FrameSetup& frame, const BrickSet& bricks, std::uint32_t budget,
                       BrickId* needed, std::vector<std::uint8_t>* used = nullptr);
+// advance_ray() for the rays of one frame with its dispatch done once: the
+// ray loop built for this CPU, the frame's voxel type, blend, shading and
+// pre-integration. For loops over many rays (render_pixels()); a ray handed
+// to it must not be done.
+using RayMarch = RayStatus (*)(RayState& ray, const FrameSetup& frame, const BrickSet& bricks, std::uint32_t budget,
+                               BrickId* needed, std::vector<std::uint8_t>* used);
+RayMarch ray_march_for(const FrameSetup& frame);
 
 struct PixelColor {
   float r, g, b, a;

@@ -126,14 +126,17 @@ void begin_kept_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel,
   ray.samples_skipped = first;
 }
 
+RayMarch ray_march_for(const FrameSetup& frame) {
+#if defined(__x86_64__)
+  if (ray_cpu_variant() == CpuVariant::X86_64_V3) return cpu_x86_64_v3::ray_march_for(frame);
+#endif
+  return cpu_baseline::ray_march_for(frame);
+}
+
 RayStatus advance_ray(RayState& ray, const FrameSetup& frame, const BrickSet& bricks, std::uint32_t budget,
                       BrickId* needed, std::vector<std::uint8_t>* used) {
   if (ray.done) return RayStatus::Done;
-#if defined(__x86_64__)
-  if (ray_cpu_variant() == CpuVariant::X86_64_V3)
-    return cpu_x86_64_v3::advance_ray(ray, frame, bricks, budget, needed, used);
-#endif
-  return cpu_baseline::advance_ray(ray, frame, bricks, budget, needed, used);
+  return ray_march_for(frame)(ray, frame, bricks, budget, needed, used);
 }
 
 PixelColor finish_ray(const RayState& ray, const FrameSetup& frame) {

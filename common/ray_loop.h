@@ -1,16 +1,14 @@
 // The ray loop's builds: ray_caster.cpp compiled for each CPU variant
-// (cpu_variant.h), each in its own namespace. advance_ray() picks one.
+// (cpu_variant.h), each in its own namespace. ray_march_for() picks one.
 #pragma once
 
 #include "ray_caster.h"
 
 namespace vrc {
 namespace cpu_baseline {
-RayStatus advance_ray(RayState& ray, const FrameSetup& frame, const BrickSet& bricks, std::uint32_t budget,
-                      BrickId* needed, std::vector<std::uint8_t>* used);
+RayMarch ray_march_for(const FrameSetup& frame);
 }
 namespace cpu_x86_64_v3 {
-RayStatus advance_ray(RayState& ray, const FrameSetup& frame, const BrickSet& bricks, std::uint32_t budget,
-                      BrickId* needed, std::vector<std::uint8_t>* used);
+RayMarch ray_march_for(const FrameSetup& frame);
 }
 }  // namespace vrc

@@ -30,6 +30,7 @@ RenderCounters render_pixels(const FrameSetup& frame, const BrickSet& bricks, st
                              PixelColor* out, std::uint32_t* cost, std::vector<std::uint8_t>* used) {
   RenderCounters counters;
   RayState ray;
+  const RayMarch march = ray_march_for(frame);
   // A pixel the footprint leaves out is a ray that is done at once: its
   // colour and cost are those of any such ray, so they are worked out once.
   // Most are such for the sample CT, whose volume box 64 % of the rays miss.
@@ -53,7 +54,7 @@ RenderCounters render_pixels(const FrameSetup& frame, const BrickSet& bricks, st
     for (std::uint32_t k = in; k < in_end; ++k) {
       begin_kept_ray(ray, frame, first + k, x0 + static_cast<int>(k - i), y);  // may_see(): begin_ray() would ask again
       BrickId missing = kNoBrick;
-      if (advance_ray(ray, frame, bricks, UINT32_MAX, &missing, used) == RayStatus::NeedBrick)
+      if (!ray.done && march(ray, frame, bricks, UINT32_MAX, &missing, used) == RayStatus::NeedBrick)
         throw std::logic_error("render_pixels: brick " + std::to_string(missing) + " is not held");
       out[k] = finish_ray(ray, frame);
       if (cost) cost[k] = ray.cost;
