@@ -1,9 +1,9 @@
 // The ray loop: the marches that ray_march_for() picks from for advance_ray()
 // of ray_caster.h, for one CPU variant. This file is compiled as it stands for
 // baseline x86-64 and again by ray_caster_v3.cpp (VRC_RAY_V3) for x86-64-v3,
-// in another namespace (ray_loop.h). The v3 build may use wider registers, but every lane does
-// exactly the baseline's IEEE float operations in the same order, and FMA
-// stays off, so both give the same bytes (cpu_variant.h).
+// in another namespace (ray_loop.h). The v3 build may use wider registers,
+// but every lane does exactly the baseline's IEEE float operations in the
+// same order, and FMA stays off, so both give the same bytes (cpu_variant.h).
 #include "ray_caster.h"
 
 #include <algorithm>
