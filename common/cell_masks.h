@@ -35,9 +35,11 @@ class CellMasks {
   // The brick's bits, indexed by the offset of a cell's corner (0, 0, 0) in
   // the brick's voxels (x fastest); set means transparent. Safe to call from
   // several threads. Inline for the ray loop, which asks at every change of
-  // brick: only the first ask computes.
+  // brick: only the first ask computes (and throws std::out_of_range for a
+  // brick that is not the volume's).
   const std::uint64_t* of(const Brick& brick) const {
-    if (const std::uint64_t* p = ready_[brick.id].load(std::memory_order_acquire)) return p;
+    if (brick.id < ready_.size())
+      if (const std::uint64_t* p = ready_[brick.id].load(std::memory_order_acquire)) return p;
     return first_of(brick);
   }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 #include "common/cell_masks.h"
 #include "common/classification.h"
@@ -43,6 +44,11 @@ TEST_CASE("a cell is marked transparent exactly when its 8 corners classify to o
         visible += !clear;
       }
   CHECK(visible == 8);
+
+  // A brick that is not the volume's is refused, not read past the table's end.
+  Brick stranger = br;
+  stranger.id = b.meta.grid.brick_count();
+  CHECK_THROWS_AS(masks.of(stranger), std::out_of_range);
 }
 
 TEST_CASE("cell masks are kept across frames only while the transparency is the same") {
