@@ -740,7 +740,7 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
   const glm::vec3 grad_scale = f.gradient_scale;
   const Shader shade(f, -glm::vec3(ray.world_dir));
   ShadeQueue queue;
-  const std::uint64_t count = ray.count + (Pre ? 1 : 0);  // samples
+  const std::uint64_t count = sample_count(ray, Pre);
   const std::uint64_t seen_end = std::min(count, ray.end);  // from here on all lie in skipped blocks (begin_kept_ray())
   SampleWalk walk;
   double inv_d[3];
@@ -750,7 +750,7 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
     inv_d[a] = ray.inv_dir[a];
   }
   walk.step = step;
-  walk.offset = Pre ? 0.0 : 0.5;
+  walk.offset = sample_offset(Pre);
   walk.s_last = static_cast<double>(ray.count - 1) * step + (1.0 - walk.offset) * last_ds;
   walk.count = count;
   const GridConsts& grid = f.grid_consts;

@@ -57,6 +57,14 @@ struct RayState {
   std::uint64_t samples_terminated = 0;  // sample positions past where early termination stopped the ray
 };
 
+// Where a ray's samples lie (see the top of this file): sample i at
+// (i + sample_offset) steps from the entry (the last one cut at the exit),
+// sample_count of them. The ray loop and the cut of begin_kept_ray() must agree.
+constexpr double sample_offset(bool preintegrated) { return preintegrated ? 0.0 : 0.5; }
+constexpr std::uint64_t sample_count(const RayState& ray, bool preintegrated) {
+  return ray.count + (preintegrated ? 1 : 0);
+}
+
 enum class RayStatus { Done, NeedBrick, OutOfBudget };
 
 // INITIALIZE: camera ray, ray-box test, sample count. A ray that cannot see

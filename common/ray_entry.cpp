@@ -113,8 +113,8 @@ void begin_kept_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel,
   // visible blocks: no rounding can cut a sample that reads one. They are
   // counted as skipped, as the blocks they lie in would have been.
   const bool pre = frame.preintegration != nullptr;
-  const double offset = pre ? 0.0 : 0.5;
-  const std::uint64_t count = ray.count + (pre ? 1 : 0);
+  const double offset = sample_offset(pre);
+  const std::uint64_t count = sample_count(ray, pre);
   const double inv_step = frame.box.inv_step;
   const double from = (near - t0) * inv_step - offset - 1.0, to = (far - t0) * inv_step - offset + 2.0;
   std::uint64_t first = 0, end = count;

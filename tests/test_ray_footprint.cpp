@@ -164,7 +164,7 @@ TEST_CASE("a kept pixel's ray skips the samples before and after where it may me
         begin_ray(part, f, p);
         REQUIRE(same_entry(whole, part));
         if (part.done) continue;
-        const std::uint64_t samples = whole.count + (pre ? 1 : 0);
+        const std::uint64_t samples = sample_count(whole, pre);
         const std::uint64_t first = part.next, end = std::min(part.end, samples);
         CHECK(first <= end);
         cut += first + (samples - end);
