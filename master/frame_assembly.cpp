@@ -12,40 +12,92 @@ FrameAssembly::FrameAssembly(std::uint32_t width, std::uint32_t height, PixelFor
     : bpp_(bytes_per_pixel(format)),
       colors_(std::size_t{width} * height * bpp_),
       weights_(std::size_t{width} * height),
-      held_(weights_.size(), 0) {}
+      held_(weights_.size(), 0),
+      owner_(weights_.size(), kNobody),
+      backup_(weights_.size(), kNobody) {}
 
-std::string FrameAssembly::add(const proto::ComputationResult& r, std::uint8_t position) {
+std::uint32_t& FrameAssembly::count_of(std::vector<std::uint32_t>& v, std::uint32_t i) {
+  if (i >= v.size()) v.resize(i + 1, 0);
+  return v[i];
+}
+
+void FrameAssembly::assign(proto::PixelRange range, std::uint32_t position) {
+  const std::uint32_t end = std::min<std::uint64_t>(std::uint64_t{range.first} + range.count, held_.size());
+  std::uint32_t& mine = count_of(outstanding_, position);
+  for (std::uint32_t p = range.first; p < end; ++p) {
+    if (held_[p] || owner_[p] == position) continue;
+    if (owner_[p] != kNobody) {
+      outstanding_[owner_[p]]--;
+      backup_[p] = owner_[p];
+    }
+    owner_[p] = static_cast<std::uint16_t>(position);
+    ++mine;
+  }
+}
+
+bool FrameAssembly::hand_over(proto::PixelRange range, std::uint32_t from, std::uint32_t to) {
+  if (std::uint64_t{range.first} + range.count > held_.size() || from == to) return false;
+  const std::uint32_t end = range.first + range.count;
+  for (std::uint32_t p = range.first; p < end; ++p)
+    if (!held_[p] && owner_[p] != from) return false;
+  std::uint32_t moved = 0;
+  for (std::uint32_t p = range.first; p < end; ++p)
+    if (!held_[p]) {
+      owner_[p] = static_cast<std::uint16_t>(to);
+      ++moved;
+    }
+  count_of(outstanding_, from) -= moved;
+  count_of(outstanding_, to) += moved;
+  return true;
+}
+
+void FrameAssembly::distrust(std::uint32_t position) {
+  for (std::size_t p = 0; p < held_.size(); ++p) {
+    if (backup_[p] == position) backup_[p] = kNobody;
+    if (owner_[p] != position || held_[p]) continue;
+    outstanding_[position]--;
+    owner_[p] = std::exchange(backup_[p], kNobody);
+    if (owner_[p] != kNobody) outstanding_[owner_[p]]++;
+  }
+}
+
+FrameAssembly::Taken FrameAssembly::add(const proto::ComputationResult& r, std::uint32_t position) {
+  Taken t;
   std::uint64_t total = 0;
   for (const auto& range : r.ranges) {
-    if (std::uint64_t{range.first} + range.count > held_.size()) return "pixel range outside the image";
+    if (std::uint64_t{range.first} + range.count > held_.size()) return {"pixel range outside the image"};
     total += range.count;
   }
-  if (!proto::valid_weight_bytes(r.weight_bytes)) return "weights are 2 or 4 bytes a pixel";
+  if (!proto::valid_weight_bytes(r.weight_bytes)) return {"weights are 2 or 4 bytes a pixel"};
   if (r.colors.size() != total * bpp_ || r.weights.size() != total * r.weight_bytes)
-    return "colour or weight bytes do not match the pixel ranges";
+    return {"colour or weight bytes do not match the pixel ranges"};
   std::size_t i = 0;  // the result's pixel at range pixel p
   for (const auto& range : r.ranges) {
     const std::uint32_t end = range.first + range.count;
-    // Copied in runs of pixels not yet held: nearly always the whole range.
+    // Copied in runs of pixels the sender may give and that are not yet
+    // held: nearly always the whole range.
     for (std::uint32_t p = range.first; p < end;) {
-      if (held_[p]) {
+      if (held_[p] || !may_send(p, position)) {
+        ++(held_[p] ? t.held_already : t.not_responsible);
         ++p, ++i;
         continue;
       }
       std::uint32_t q = p;
-      while (q < end && !held_[q]) ++q;
+      for (; q < end && !held_[q] && may_send(q, position); ++q)
+        if (owner_[q] != kNobody) outstanding_[owner_[q]]--;
       const std::size_t n = q - p;
       std::memcpy(&colors_[p * bpp_], r.colors.data() + i * bpp_, n * bpp_);
       proto::read_weights(r.weights.data() + i * r.weight_bytes, r.weight_bytes, std::span(&weights_[p], n));
       std::fill_n(&held_[p], n, std::uint8_t{1});
-      runs_.push_back({p, static_cast<std::uint32_t>(n), position});
+      runs_.push_back({p, static_cast<std::uint32_t>(n), static_cast<std::uint8_t>(position)});
       received_ += static_cast<std::uint32_t>(n);
-      computed_[position] += static_cast<std::uint32_t>(n);
+      count_of(computed_, position) += static_cast<std::uint32_t>(n);
+      t.taken += static_cast<std::uint32_t>(n);
       i += n;
       p = q;
     }
   }
-  return {};
+  return t;
 }
 
 proto::PixelRange FrameAssembly::missing_span() const {

@@ -1,7 +1,9 @@
-// One frame being put together from the slaves' results.
+// One frame being put together from the slaves' results, and the ledger of
+// who is responsible for each of its pixels (DESIGN.md, invariant 5): a pixel
+// is taken only from the slave responsible for it (or the one that was before
+// a re-issue, as a backup: the first valid result wins), and only once.
 #pragma once
 
-#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -13,15 +15,34 @@ namespace vrc::master {
 
 class FrameAssembly {
  public:
+  // Positions in the frame's order; a frame holds fewer slaves than this.
+  static constexpr std::uint16_t kNobody = 0xffff;
+
   FrameAssembly(std::uint32_t width, std::uint32_t height, PixelFormat format);
 
-  // Takes a result from the slave at `position`. Pixels already held are
-  // ignored (a re-issued range may come twice). Returns an error text for a
-  // malformed result, which is then taken not at all.
-  std::string add(const proto::ComputationResult& r, std::uint8_t position);
+  // The slave at `position` becomes responsible for the pixels of `range` not
+  // yet held; the one responsible before stays its backup.
+  void assign(proto::PixelRange range, std::uint32_t position);
+  // The slave at `from` hands `range` to its helper at `to`. Every pixel of it
+  // not yet held must be `from`'s; otherwise nothing changes and it is false.
+  bool hand_over(proto::PixelRange range, std::uint32_t from, std::uint32_t to);
+  // The slave at `position` is trusted with no pixel any more (lost, dropped):
+  // its pixels fall to their backups, or to nobody until they are re-issued.
+  void distrust(std::uint32_t position);
+
+  struct Taken {
+    std::string error;  // a malformed result, taken not at all
+    std::uint32_t taken = 0;
+    std::uint32_t held_already = 0;     // a backup's or a re-issue's second copy
+    std::uint32_t not_responsible = 0;  // pixels that were not the sender's
+  };
+  Taken add(const proto::ComputationResult& r, std::uint32_t position);
+
   bool complete() const { return received_ == held_.size(); }
   std::uint32_t received() const { return received_; }
-  std::uint32_t computed_by(std::uint8_t position) const { return computed_[position]; }
+  std::uint32_t computed_by(std::uint32_t position) const { return at(computed_, position); }
+  // Pixels not yet held that the slave at `position` is responsible for.
+  std::uint32_t outstanding(std::uint32_t position) const { return at(outstanding_, position); }
   // The smallest range holding every pixel not yet received (count 0 when complete).
   proto::PixelRange missing_span() const;
 
@@ -34,13 +55,22 @@ class FrameAssembly {
   std::vector<proto::OwnerRun> owner_runs() const;
 
  private:
+  static std::uint32_t at(const std::vector<std::uint32_t>& v, std::uint32_t i) { return i < v.size() ? v[i] : 0; }
+  std::uint32_t& count_of(std::vector<std::uint32_t>& v, std::uint32_t i);
+  bool may_send(std::uint32_t pixel, std::uint32_t position) const {
+    return owner_[pixel] == position || backup_[pixel] == position;
+  }
+
   std::size_t bpp_;
   std::vector<char> colors_;
   std::vector<std::uint32_t> weights_;
   std::vector<std::uint8_t> held_;        // per pixel: taken yet
+  std::vector<std::uint16_t> owner_;      // per pixel: the position responsible, or kNobody
+  std::vector<std::uint16_t> backup_;     // per pixel: the position responsible before a re-issue
   std::vector<proto::OwnerRun> runs_;     // as taken: disjoint, in no order
   std::uint32_t received_ = 0;
-  std::array<std::uint32_t, 256> computed_{};  // pixels taken, by position
+  std::vector<std::uint32_t> computed_;     // pixels taken, by position
+  std::vector<std::uint32_t> outstanding_;  // pixels owned and not held, by position
 };
 
 }  // namespace vrc::master

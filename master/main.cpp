@@ -39,14 +39,15 @@ int main(int argc, char** argv) {
   opts.wait_for_slaves_s = cfg.wait_for_slaves_s;
   opts.limits = cfg.limits;
   for (const auto& s : cfg.slaves) opts.slave_order.push_back(s.name);
-  vrc::master::VolumeStore store(cfg.data_root, cfg.limits.max_volume_bytes);
-  vrc::master::MasterCore core(opts, [&](const std::string& path, int brick) { return store.load(path, brick); });
 
   zmq::context_t ctx;
   auto security = vrc::proto::start_security(ctx, cfg, flags, "");
   if (!security) return 2;
+  opts.authenticated = security->on();
+  vrc::master::VolumeStore store(cfg.data_root, cfg.limits.max_volume_bytes);
+  vrc::master::MasterCore core(opts, [&](const std::string& path, int brick) { return store.load(path, brick); });
   zmq::socket_t router(ctx, zmq::socket_type::router);
-  vrc::proto::no_drop(router);
+  vrc::proto::bounded_queues(router, vrc::proto::kMasterQueueLimit);
   vrc::proto::limit_message_size(router, cfg.limits.max_message_bytes);
   // A slave whose host died leaves a half-open connection holding its name
   // (routing id), and no one may take a live connection's name: ZMTP
@@ -79,7 +80,7 @@ int main(int argc, char** argv) {
     for (int i = 0; i < 1024; ++i) {
       auto r = vrc::proto::receive(router, true);
       if (!r) break;
-      core.handle(vrc::proto::monotonic_now(), r->peer, std::move(r->message));
+      core.handle(vrc::proto::monotonic_now(), r->peer, std::move(r->message), r->key);
       for (auto& o : core.take_outbox()) vrc::proto::send_routed(router, o.peer, o.msg);
     }
     core.tick(vrc::proto::monotonic_now());

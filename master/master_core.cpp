@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -36,11 +37,12 @@ struct MasterCore::Finished {
   double wall_s = 0;
   double deadline = 0;  // then it goes without the statistics still missing
   std::vector<SlaveId> slaves;
-  std::set<SlaveId> lost;
+  std::set<SlaveId> lost, stalled;
   std::vector<PixelRange> ranges;
   std::unique_ptr<FrameAssembly> assembly;
   std::uint32_t issue = 0, reissued = 0;
   std::uint64_t stale_pixels = 0;
+  std::map<SlaveId, std::uint64_t> refused_pixels;
   std::map<SlaveId, SlaveFrameStats> stats;
 
   bool takes_stats_of(SlaveId id) const {
@@ -62,7 +64,18 @@ struct MasterCore::Job {
   RenderSettings settings;
   std::set<SlaveId> set_up;     // slaves that have this job's JobSetup
   std::vector<SlaveId> slaves;  // this frame's slaves in neighbour order (owners and stats use these positions)
-  std::set<SlaveId> lost;       // ... of which lost during the frame
+  std::set<SlaveId> lost;       // ... of which lost during the frame (or dropped from the job)
+  std::set<SlaveId> stalled;    // ... whose pixels went to the others as a backup
+  std::set<SlaveId> dropped;    // out of this job: refused data, repeated stalls, an error
+  // A slave's record in this job, for the progress deadline.
+  struct Standing {
+    double last_progress = 0;  // its last pixel taken, or its last assignment
+    double pixels_per_s = 0;   // its pace in the last frame it had pixels
+    std::uint32_t stalls = 0, refusals = 0;
+  };
+  std::map<SlaveId, Standing> standing;
+  std::map<SlaveId, std::uint64_t> refused_pixels;  // this frame: pixels sent that were not its
+  std::string last_loss;  // why the last slave lost or dropped in this job went, for the client
   std::uint32_t issue = 0;      // NewComputation::issue: the frame's re-issues so far
   std::uint32_t reissued = 0;   // pixels handed out again this frame
   std::uint64_t stale_pixels = 0;  // late pixels dropped while this frame ran
@@ -114,16 +127,60 @@ int MasterCore::position_in_job(SlaveId id) const {
   return it == job_->slaves.end() ? -1 : static_cast<int>(it - job_->slaves.begin());
 }
 
-void MasterCore::handle(double now, const std::string& peer, Message msg) {
+void MasterCore::handle(double now, const std::string& peer, Message msg, const std::string& key) {
+  if (!admit(now, peer, msg, key)) return;
   note_client(now, peer);
   if (SlaveInfo* s = slave_by_peer(peer)) {
     s->last_seen = now;  // any message counts as a heartbeat
     if (!s->alive) {
       s->alive = true;  // back (say, after SIGSTOP): it rejoins the order from the next frame
-      spdlog::info("master: slave {} ({}) is back", s->name, s->id);
+      if (std::uint64_t held = 0; back_log_.allow(now, held))
+        spdlog::info("master: slave {} ({}) is back ({} such lines held back)", s->name, s->id, held);
     }
   }
   std::visit([&](const auto& m) { on(now, peer, m); }, msg);
+}
+
+namespace {
+// The sender a slave's message names in its body, if it names one.
+std::optional<SlaveId> claimed_sender(const Message& msg) {
+  if (const auto* m = std::get_if<ComputationResult>(&msg)) return m->from;
+  if (const auto* m = std::get_if<FrameStats>(&msg)) return m->from;
+  if (const auto* m = std::get_if<VoxelRequest>(&msg)) return m->from;
+  if (const auto* m = std::get_if<HelpReply>(&msg)) return m->from;
+  return std::nullopt;
+}
+bool from_slaves(const Message& m) {
+  return claimed_sender(m) || std::holds_alternative<ErrorMsg>(m) || std::holds_alternative<Goodbye>(m);
+}
+bool from_clients(const Message& m) {
+  return std::holds_alternative<SubmitJob>(m) || std::holds_alternative<CancelJob>(m);
+}
+}  // namespace
+
+bool MasterCore::admit(double now, const std::string& peer, const Message& msg, const std::string& key) {
+  const SlaveInfo* s = slave_by_peer(peer);
+  const char* what = message_name(msg);
+  const auto refuse = [&](Refusal why, const std::string& text) {
+    rejects_.reject(now, fmt::format("{} {}", what, text), why);
+    return false;
+  };
+  if (opts_.authenticated) {
+    // The config's key lists give the roles: a key listed as a client's is
+    // never a slave, and a slave's key speaks only for its own name.
+    if (const auto* h = std::get_if<Hello>(&msg); h && key != "slave " + h->name)
+      return refuse(Refusal::WrongRole, fmt::format("as slave '{}' from the key of '{}'", h->name, key));
+    if (s && key != "slave " + s->name)
+      return refuse(Refusal::WrongRole, fmt::format("on slave {}'s connection from the key of '{}'", s->name, key));
+    if (from_clients(msg) && !key.starts_with("client "))
+      return refuse(Refusal::WrongRole, fmt::format("from the key of '{}', which is not a client's", key));
+  }
+  if (from_clients(msg) && s) return refuse(Refusal::WrongRole, "from the connection of slave " + s->name);
+  if (from_slaves(msg) && !s) return refuse(Refusal::UnknownSender, "from a connection that said no Hello");
+  if (const auto claimed = claimed_sender(msg); claimed && *claimed != s->id)
+    return refuse(Refusal::ForgedSender,
+                  fmt::format("claiming to be from slave {}, on the connection of slave {} ({})", *claimed, s->name, s->id));
+  return true;
 }
 
 void MasterCore::on(double now, const std::string& peer, const Hello& m) {
@@ -244,10 +301,13 @@ void MasterCore::start_frame(double now) {
   // The order is taken afresh each frame: slaves that joined come in, lost ones drop out.
   j.slaves.clear();
   j.lost.clear();
+  j.stalled.clear();
+  j.refused_pixels.clear();
   j.issue = 0;
   j.reissued = 0;
   j.stale_pixels = 0;
-  for (const SlaveInfo* s : order()) j.slaves.push_back(s->id);
+  for (const SlaveInfo* s : order())
+    if (!j.dropped.count(s->id)) j.slaves.push_back(s->id);
   if (j.slaves.size() > 255) j.slaves.resize(255);  // an owner's position travels as one byte
   if (j.slaves.empty()) {
     fail_job("no slave is alive");
@@ -271,6 +331,10 @@ void MasterCore::start_frame(double now) {
   j.ranges = j.frame == 1 || !prev || prev->size() != pixels ? equal_ranges(pixels, j.slaves.size())
                                                              : weighted_ranges(*prev, j.slaves.size());
   j.assembly = std::make_unique<FrameAssembly>(s.width, s.height, static_cast<PixelFormat>(s.pixel_format));
+  for (std::size_t i = 0; i < j.slaves.size(); ++i) {
+    j.assembly->assign(j.ranges[i], static_cast<std::uint32_t>(i));
+    j.standing[j.slaves[i]].last_progress = now;
+  }
   j.frame_started = now;
   // Before frame 1 the bricks no slave holds yet are dealt out as slabs
   // matched to the bands. The master renders nothing: this frame's setup is
@@ -336,7 +400,10 @@ void MasterCore::set_up_slaves() {
 std::vector<Peer> MasterCore::active_peers() const {
   std::vector<Peer> peers;
   for (SlaveId id : job_->slaves)
-    if (!job_->lost.count(id)) peers.push_back({id, slaves_.at(id).endpoint});
+    if (!job_->lost.count(id) && !job_->stalled.count(id)) {
+      const SlaveInfo& s = slaves_.at(id);
+      peers.push_back({id, s.endpoint, s.name});
+    }
   return peers;
 }
 
@@ -353,10 +420,13 @@ void MasterCore::lose_slave(double now, SlaveInfo& s, const std::string& why, bo
   // A slave that says goodbye while no frame of ours needs it (a cluster
   // stopping, a workstation leaving between jobs) is no cause for alarm.
   const bool needed = job_ && !job_->ending && position_in_job(s.id) >= 0;
-  spdlog::log(orderly && !needed ? spdlog::level::info : spdlog::level::warn, "master: slave {} ({}) lost: {}", s.name,
-              s.id, why);
+  // A peer that says Hello and goodbye in a loop would write a line a message.
+  if (std::uint64_t held = 0; !(orderly && !needed) || goodbye_log_.allow(now, held))
+    spdlog::log(orderly && !needed ? spdlog::level::info : spdlog::level::warn, "master: slave {} ({}) lost: {}{}",
+                s.name, s.id, why, held ? fmt::format(" ({} such lines held back)", held) : "");
   if (!job_) return;
   job_->set_up.erase(s.id);
+  job_->last_loss = fmt::format("slave {} was lost: {}", s.name, why);
   if (Finished* f = job_->finished.get(); f && f->takes_stats_of(s.id)) {
     f->lost.insert(s.id);
     if (f->reported_all()) deliver_frame(now);
@@ -371,15 +441,18 @@ void MasterCore::reissue(double now) {
   Job& j = *job_;
   const std::vector<Peer> peers = active_peers();
   if (peers.empty()) {
-    fail_job("every slave of the job was lost");
+    fail_job("every slave of the job was lost; the last: " + j.last_loss);
     start_next_job(now);
     return;
   }
   // Whatever is still missing is handed out again, split among the slaves
   // left, under a new issue number: what the slaves agreed among themselves
   // under the old one no longer counts. Pixels that the others still send
-  // from before are taken (a pixel is the same wherever it was computed);
-  // those of a lost slave are not (see drop_stale).
+  // from before are taken from whoever was responsible for them, as a backup
+  // (a pixel is the same wherever it was computed; a stalled slave may yet
+  // deliver); a lost or dropped slave's are not (see drop_stale).
+  for (std::size_t i = 0; i < j.slaves.size(); ++i)
+    if (j.lost.count(j.slaves[i])) j.assembly->distrust(static_cast<std::uint32_t>(i));
   set_up_slaves();
   const PixelRange span = j.assembly->missing_span();
   const auto parts = equal_ranges(span.count, peers.size());
@@ -388,45 +461,170 @@ void MasterCore::reissue(double now) {
   spdlog::warn("master: job {} frame {}: re-issuing pixels {}..{} to {} slaves (issue {})", j.id, j.frame, span.first,
                span.first + span.count, peers.size(), j.issue);
   // No bricks are dealt with a re-issue: the deal went with frame 1's first issue.
-  for (std::size_t i = 0; i < peers.size(); ++i)
-    send(slave_by_id(peers[i].id)->peer,
-         NewComputation{j.id, j.frame, to_msg(j.camera), {span.first + parts[i].first, parts[i].count}, peers, j.issue,
-                        {}});
+  for (std::size_t i = 0; i < peers.size(); ++i) {
+    const PixelRange part{span.first + parts[i].first, parts[i].count};
+    j.assembly->assign(part, static_cast<std::uint32_t>(position_in_job(peers[i].id)));
+    j.standing[peers[i].id].last_progress = now;
+    send(slave_by_id(peers[i].id)->peer, NewComputation{j.id, j.frame, to_msg(j.camera), part, peers, j.issue, {}});
+  }
+}
+
+void MasterCore::drop_from_job(double now, SlaveInfo& s, const std::string& why, bool then_reissue) {
+  Job& j = *job_;
+  if (!j.dropped.insert(s.id).second) return;
+  j.last_loss = fmt::format("slave {} was dropped from the job: {}", s.name, why);
+  spdlog::warn("master: job {} frame {}: slave {} ({}) dropped from the job: {}", j.id, j.frame, s.name, s.id, why);
+  j.set_up.erase(s.id);
+  if (j.ending || position_in_job(s.id) < 0 || j.lost.count(s.id)) return;
+  j.lost.insert(s.id);
+  send(s.peer, FrameEnd{j.id, j.frame});  // it stops computing what nobody will take from it
+  if (then_reissue) reissue(now);
+}
+
+double MasterCore::stall_deadline(SlaveId id) const {
+  const Job::Standing& st = job_->standing.at(id);
+  const std::uint32_t left = job_->assembly->outstanding(static_cast<std::uint32_t>(position_in_job(id)));
+  const double expected = st.pixels_per_s > 0 ? left / st.pixels_per_s : 0;
+  return st.last_progress + std::max(opts_.stall_floor_s, 4 * expected);
+}
+
+std::vector<SlaveId> MasterCore::holding_pixels() const {
+  std::vector<SlaveId> out;
+  const Job& j = *job_;
+  for (std::size_t i = 0; i < j.slaves.size(); ++i)
+    if (!j.lost.count(j.slaves[i]) && j.assembly->outstanding(static_cast<std::uint32_t>(i)) > 0)
+      out.push_back(j.slaves[i]);
+  return out;
+}
+
+double MasterCore::progress_due() const {
+  constexpr double kNever = std::numeric_limits<double>::infinity();
+  if (!job_ || job_->ending || !job_->assembly) return kNever;
+  const std::vector<SlaveId> holding = holding_pixels();
+  if (holding.empty()) return kNever;
+  double due = -kNever;
+  for (SlaveId id : holding) {
+    if (job_->stalled.count(id)) return kNever;  // its backup is under way
+    due = std::max(due, stall_deadline(id));
+  }
+  return due;
+}
+
+// Progress, not just liveness: a slave that heartbeats but computes nothing
+// (or was handed pixels it never heard of) would hold its frame forever.
+// Once every pixel still missing is a stalled slave's, they go to the others;
+// with no other slave left, to the same ones again under a new issue (which
+// makes them ask afresh for the bricks they wait for).
+void MasterCore::check_progress(double now) {
+  if (now < progress_due()) return;
+  Job& j = *job_;
+  const std::vector<SlaveId> holding = holding_pixels();
+  const bool others = active_peers().size() > holding.size();
+  for (SlaveId id : holding) {
+    SlaveInfo& s = slaves_.at(id);
+    auto& st = j.standing[id];
+    const double silent = now - st.last_progress;
+    if (++st.stalls >= opts_.max_stalls) {
+      drop_from_job(now, s, fmt::format("no progress for {:.1f} s, {} times in this job", silent, st.stalls), false);
+      continue;
+    }
+    spdlog::warn("master: job {} frame {}: slave {} ({}) made no progress for {:.1f} s; its {} pixels go to {}", j.id,
+                 j.frame, s.name, s.id, silent, j.assembly->outstanding(position_in_job(id)),
+                 others ? "the others" : "it again");
+    if (others) j.stalled.insert(id);
+  }
+  reissue(now);
 }
 
 void MasterCore::on(double now, const std::string& peer, const ComputationResult& m) {
-  SlaveInfo* s = slave_by_peer(peer);
-  if (!s) {
-    rejects_.reject(now, fmt::format("a result for job {} frame {} from a stranger", m.job, m.frame));
+  SlaveInfo* s = slave_by_peer(peer);  // admit() made sure of it
+  const int pos = position_in_job(s->id);
+  if (!job_ || m.job != job_->id || m.frame != job_->frame || job_->ending)
+    return drop_stale(now, m, *s, "that frame is over");
+  Job& j = *job_;
+  if (pos < 0 || j.lost.count(s->id))
+    return drop_stale(now, m, *s, "the slave was lost in that frame and its pixels were handed out again");
+  if (m.issue > j.issue) {
+    rejects_.reject(now, fmt::format("job {} frame {}: a result from slave {} of issue {}, which is not out yet", m.job,
+                                     m.frame, s->name, m.issue));
     return;
   }
-  const int pos = position_in_job(s->id);
-  if (!job_ || m.job != job_->id || m.frame != job_->frame || job_->ending) return drop_stale(m, *s, "that frame is over");
-  if (pos < 0 || job_->lost.count(s->id))
-    return drop_stale(m, *s, "the slave was lost in that frame and its pixels were handed out again");
-  const std::string err = job_->assembly->add(m, static_cast<std::uint8_t>(pos));
-  if (!err.empty()) {
-    rejects_.reject(now, fmt::format("job {} frame {}: a result from slave {}: {}", m.job, m.frame, s->name, err));
+  const FrameAssembly::Taken t = j.assembly->add(m, static_cast<std::uint32_t>(pos));
+  if (!t.error.empty()) {
+    rejects_.reject(now, fmt::format("job {} frame {}: a result from slave {}: {}", m.job, m.frame, s->name, t.error));
     return;
+  }
+  if (t.taken > 0) j.standing[s->id].last_progress = now;
+  // Pixels of the current issue that were not its own: a slave that works
+  // as told never sends one (a hand-over reaches the master before the
+  // helper hears of it). Under an earlier issue they are late, not lies.
+  if (t.not_responsible > 0 && m.issue == j.issue) {
+    j.refused_pixels[s->id] += t.not_responsible;
+    rejects_.reject(now, fmt::format("job {} frame {}: {} pixels from slave {} that are not its to compute", m.job,
+                                     m.frame, t.not_responsible, s->name),
+                    Refusal::NotResponsible);
+    if (++j.standing[s->id].refusals >= opts_.max_refusals) {
+      drop_from_job(now, *s, fmt::format("{} results with pixels not its own", j.standing[s->id].refusals));
+      if (!job_) return;
+    }
+  } else if (t.not_responsible > 0) {
+    j.stale_pixels += t.not_responsible;
   }
   if (job_->assembly->complete()) end_frame(now);
 }
 
-void MasterCore::drop_stale(const ComputationResult& m, const SlaveInfo& s, const char* why) {
+void MasterCore::drop_stale(double now, const ComputationResult& m, const SlaveInfo& s, const char* why) {
   std::uint64_t pixels = 0;
   for (const auto& r : m.ranges) pixels += r.count;
   if (job_) {
     Finished* f = job_->finished.get();
     (f && m.job == job_->id && m.frame == f->frame ? f->stale_pixels : job_->stale_pixels) += pixels;
   }
-  spdlog::info("master: {} late pixels of job {} frame {} from slave {} dropped as stale: {}", pixels, m.job, m.frame,
-               s.name, why);
+  if (std::uint64_t held = 0; stale_log_.allow(now, held))
+    spdlog::info("master: {} late pixels of job {} frame {} from slave {} dropped as stale: {} ({} such lines held back)",
+                 pixels, m.job, m.frame, s.name, why, held);
+}
+
+void MasterCore::on(double now, const std::string& peer, const HelpReply& m) {
+  // An acceptance: the giver hands pixels to its helper through us, so that
+  // we take them from the helper (and from the helper only) from now on.
+  SlaveInfo* giver = slave_by_peer(peer);
+  if (!job_ || m.job != job_->id || m.frame != job_->frame || job_->ending || m.issue != job_->issue) return;
+  Job& j = *job_;
+  const int from = position_in_job(giver->id), to = position_in_job(m.to);
+  const auto refuse = [&](Refusal why, const char* what) {
+    rejects_.reject(now, fmt::format("job {} frame {}: slave {} hands pixels {}+{} to slave {}: {}", m.job, m.frame,
+                                     giver->name, m.pixels.first, m.pixels.count, m.to, what),
+                    why);
+  };
+  if (!m.accept || m.pixels.count == 0) return refuse(Refusal::Invalid, "a refusal or no pixels");
+  if (from < 0 || j.lost.count(giver->id) || j.stalled.count(giver->id))
+    return refuse(Refusal::NotResponsible, "the giver has no pixels of this issue");
+  const std::vector<Peer> order = active_peers();  // this issue's, as the slaves have it
+  const auto index = [&](SlaveId id) {
+    return std::find_if(order.begin(), order.end(), [&](const Peer& p) { return p.id == id; }) - order.begin();
+  };
+  const auto gi = index(giver->id), hi = index(m.to);
+  if (to < 0 || hi == static_cast<std::ptrdiff_t>(order.size()) || std::abs(gi - hi) != 1)
+    return refuse(Refusal::UnknownPeer, "the helper is not the giver's neighbour in this issue");
+  if (!j.assembly->hand_over(m.pixels, static_cast<std::uint32_t>(from), static_cast<std::uint32_t>(to)))
+    return refuse(Refusal::NotResponsible, "not all of them are the giver's");
+  j.standing[m.to].last_progress = now;
+  send(slave_by_id(m.to)->peer, m);
 }
 
 void MasterCore::end_frame(double now) {
   Job& j = *job_;
   if (j.finished) send_finished(j);  // its statistics are late; frames go out in order
-  for (const Peer& p : active_peers()) send(slave_by_id(p.id)->peer, FrameEnd{j.id, j.frame});
+  for (std::size_t i = 0; i < j.slaves.size(); ++i) {
+    const SlaveId id = j.slaves[i];
+    if (j.lost.count(id)) continue;
+    send(slave_by_id(id)->peer, FrameEnd{j.id, j.frame});  // the stalled too: they report
+    // Its pace, for the next frame's progress deadline.
+    Job::Standing& st = j.standing[id];
+    const std::uint32_t taken = j.assembly->computed_by(static_cast<std::uint32_t>(i));
+    if (taken > 0) st.pixels_per_s = taken / std::max(1e-3, st.last_progress - j.frame_started);
+  }
   auto f = std::make_unique<Finished>();
   f->frame = j.frame;
   f->camera = j.camera;
@@ -434,6 +632,8 @@ void MasterCore::end_frame(double now) {
   f->deadline = now + opts_.frame_stats_timeout_s;
   f->slaves = j.slaves;
   f->lost = j.lost;
+  f->stalled = j.stalled;
+  f->refused_pixels = j.refused_pixels;
   f->ranges = j.ranges;
   f->assembly = std::move(j.assembly);
   f->issue = j.issue;
@@ -501,7 +701,10 @@ void MasterCore::send_finished(Job& j) {
                       {"assigned", s->last_frame.assigned},
                       {"assigned_first", f.ranges[i].first},
                       {"computed", s->last_frame.computed},
-                      {"lost", s->last_frame.lost}};
+                      {"lost", s->last_frame.lost},
+                      {"stalled", f.stalled.count(s->id) > 0},
+                      {"dropped", j.dropped.count(s->id) > 0},
+                      {"pixels_refused", f.refused_pixels.count(s->id) ? f.refused_pixels.at(s->id) : 0}};
     if (reported != f.stats.end()) js.update(to_json(reported->second));
     else js["stats_missing"] = true;
     stats["slaves"].push_back(std::move(js));
@@ -538,13 +741,15 @@ void MasterCore::on(double now, const std::string& peer, const VoxelRequest& m) 
 }
 
 void MasterCore::on(double now, const std::string& peer, const ErrorMsg& m) {
-  const SlaveInfo* s = slave_by_peer(peer);
-  if (!job_ || !s || position_in_job(s->id) < 0) {
-    rejects_.reject(now, fmt::format("an error report from {} outside a job of theirs", s ? s->name : "a stranger"));
+  SlaveInfo* s = slave_by_peer(peer);
+  if (!job_ || position_in_job(s->id) < 0 || job_->dropped.count(s->id)) {
+    rejects_.reject(now, fmt::format("an error report from slave {} outside a job of its", s->name));
     return;
   }
-  spdlog::warn("master: slave {} reports: {}", s->name, m.text);
-  fail_job("slave " + s->name + " refused the work: " + m.text);
+  // One slave's trouble (a setup it cannot hold, a bug, a lie) is no reason
+  // to fail everyone's job: the others take its pixels.
+  drop_from_job(now, *s, "it reports: " + printable(m.text));
+  if (!job_) start_next_job(now);
 }
 
 void MasterCore::fail_job(const std::string& reason) {
@@ -556,7 +761,8 @@ void MasterCore::fail_job(const std::string& reason) {
   send(j.client, JobFailed{j.id, reason, j.delivered});
   // Free the slaves still at work on the frame: FrameEnd makes them forget it.
   if (j.frame > 0 && !j.ending)
-    for (const Peer& p : active_peers()) send(slave_by_id(p.id)->peer, FrameEnd{j.id, j.frame});
+    for (SlaveId id : j.slaves)
+      if (!j.lost.count(id)) send(slave_by_id(id)->peer, FrameEnd{j.id, j.frame});
   job_.reset();
 }
 
@@ -654,6 +860,7 @@ void MasterCore::tick(double now) {
       lose_slave(now, s, fmt::format("nothing heard for {:.1f} s", now - s.last_seen), false);
   drop_silent_clients(now);
   if (job_ && job_->finished && now >= job_->finished->deadline) deliver_frame(now);  // stats are late: deliver without them
+  check_progress(now);
   if (!job_) start_next_job(now);
 }
 
@@ -662,6 +869,7 @@ double MasterCore::next_wakeup() const {
   for (const auto& [id, s] : slaves_)
     if (s.alive) t = std::min(t, s.last_seen + opts_.heartbeat_ms / 1000.0 * opts_.liveness);
   if (job_ && job_->finished) t = std::min(t, job_->finished->deadline);
+  t = std::min(t, progress_due());
   if (!job_ && !queue_.empty()) t = std::min(t, queue_.front()->submitted_at + opts_.wait_for_slaves_s);
   if (job_) t = std::min(t, job_->client_seen + client_timeout());
   for (const auto& j : queue_) t = std::min(t, j->client_seen + client_timeout());

@@ -1,8 +1,10 @@
 // The master as a state machine without I/O (DESIGN.md, invariant 3):
 // registration and liveness of slaves and clients, the job queue, the
 // weighted partition of each frame, the initial brick distribution, assembly,
-// delivery, re-issue after a loss, and status reports. Peers are named by
-// their ZeroMQ routing ids; the driver moves the bytes.
+// delivery, re-issue after a loss or a stall, and status reports. Peers are
+// named by their ZeroMQ routing ids and, with CURVE, by the name their key is
+// listed under (the ZAP user id); the driver moves the bytes. What a message
+// says of its own sender is checked against those, never believed.
 #pragma once
 
 #include <cstdint>
@@ -35,6 +37,15 @@ struct MasterOptions {
   double frame_stats_timeout_s = 2.0;
   double wait_for_slaves_s = 5.0;  // a job waits this long for every configured slave
   Limits limits;
+  // CURVE on: every message comes with its key's listed name, which decides
+  // the sender's role ("slave NAME" may say Hello as NAME, "client ..." may submit).
+  bool authenticated = false;
+  // A frame whose missing pixels all belong to slaves that have made no
+  // progress for this long (or for four times what their own pace says the
+  // pixels should take, if longer) gives those pixels to the others as a backup.
+  double stall_floor_s = 6.0;
+  std::uint32_t max_stalls = 2;     // in one job: then the slave is dropped from it
+  std::uint32_t max_refusals = 3;   // results with pixels not its own, in one job: dropped
 };
 
 // Loads (and bricks) a dataset by the path a client gave; throws with a message for the client.
@@ -50,7 +61,8 @@ class MasterCore {
   MasterCore(MasterOptions opts, VolumeLoader loader);
   ~MasterCore();
 
-  void handle(double now, const std::string& peer, proto::Message msg);
+  // `key`: the ZAP user id of the connection ("slave s1", "client alice"), empty without CURVE.
+  void handle(double now, const std::string& peer, proto::Message msg, const std::string& key = {});
   void tick(double now);
   double next_wakeup() const;
   std::vector<Out> take_outbox();
@@ -75,6 +87,7 @@ class MasterCore {
   std::vector<const SlaveInfo*> order() const;
   bool busy() const { return job_ != nullptr; }
   std::uint64_t rejected() const { return rejects_.total(); }
+  std::uint64_t rejected(proto::Refusal why) const { return rejects_.count(why); }
 
  private:
   struct Job;
@@ -85,6 +98,7 @@ class MasterCore {
   void on(double now, const std::string& peer, const proto::FrameStats& m);
   void on(double now, const std::string& peer, const proto::VoxelRequest& m);
   void on(double now, const std::string& peer, const proto::ErrorMsg& m);
+  void on(double now, const std::string& peer, const proto::HelpReply& m);
   void on(double, const std::string&, const proto::Heartbeat&) {}  // any message is one: handle() took it
   void on(double now, const std::string& peer, const proto::Goodbye& m);
   void on(double now, const std::string& peer, const proto::CancelJob& m);
@@ -94,6 +108,8 @@ class MasterCore {
     rejects_.reject(now, std::string(proto::message_name<M>()) + ": not a message the master takes");
   }
 
+  // Who may send what, and whether the body's own sender is its connection's.
+  bool admit(double now, const std::string& peer, const proto::Message& msg, const std::string& key);
   SlaveInfo* slave_by_peer(const std::string& peer);
   SlaveInfo* slave_by_id(proto::SlaveId id);
   int position_in_job(proto::SlaveId id) const;
@@ -106,10 +122,17 @@ class MasterCore {
   void send_finished(Job& j);
   void fail_job(const std::string& reason);
   void lose_slave(double now, SlaveInfo& s, const std::string& why, bool orderly);
+  // Out of the running job (it stays registered for the next): its pixels go to the others.
+  void drop_from_job(double now, SlaveInfo& s, const std::string& why, bool then_reissue = true);
+  void check_progress(double now);
+  // When check_progress() acts if no pixel comes meanwhile (infinity: not while things stand).
+  double progress_due() const;
+  double stall_deadline(proto::SlaveId id) const;
+  std::vector<proto::SlaveId> holding_pixels() const;  // slaves of the frame with pixels outstanding
   void deal(const std::vector<std::vector<BrickId>>& dealt);
   void set_up_slaves();
   void reissue(double now);
-  void drop_stale(const proto::ComputationResult& m, const SlaveInfo& s, const char* why);
+  void drop_stale(double now, const proto::ComputationResult& m, const SlaveInfo& s, const char* why);
   void note_client(double now, const std::string& peer);
   void drop_silent_clients(double now);
   double client_timeout() const;
@@ -127,6 +150,8 @@ class MasterCore {
   std::map<std::uint64_t, std::map<proto::SlaveId, std::set<BrickId>>> holdings_;
   std::vector<Out> outbox_;
   proto::RejectLog rejects_{"master"};
+  // Lines a peer can cause at will, one a second each.
+  proto::RateLimit back_log_, goodbye_log_, stale_log_;
   double last_heartbeat_ = -1e300;
 };
 

@@ -26,7 +26,11 @@ namespace vrc::proto {
 // 7: NewComputation lists the bricks dealt to its slave, which come after it;
 // SlaveFrameStats counts the rays' waits for them.
 // 8: SlaveFrameStats carries busy_cpu_s.
-inline constexpr std::uint16_t kProtocolVersion = 8;
+// 9: Peer carries the slave's name, which its connections to neighbours give
+// as their routing id; an accepting HelpReply names its helper and goes
+// through the master, which hands the pixels over; ComputationResult carries
+// its issue.
+inline constexpr std::uint16_t kProtocolVersion = 9;
 
 using JobId = std::uint64_t;
 using SlaveId = std::uint32_t;
@@ -76,7 +80,8 @@ struct VolumeMetaMsg {
 struct Peer {
   SlaveId id = 0;
   std::string endpoint;
-  MSGPACK_DEFINE(id, endpoint)
+  std::string name;  // the routing id of its connections to its neighbours' inboxes
+  MSGPACK_DEFINE(id, endpoint, name)
 };
 
 struct PixelRange {
@@ -220,6 +225,10 @@ struct HelpOffer {
   std::uint32_t issue = 0;  // NewComputation::issue
   MSGPACK_DEFINE(job, frame, from, issue)
 };
+// A refusal goes straight back to the helper. An acceptance goes to the
+// master, which makes the helper responsible for the pixels and passes it on
+// to the helper: the master then takes those pixels from the helper alone,
+// and no result can reach it before the hand-over it depends on.
 struct HelpReply {
   JobId job = 0;
   std::uint32_t frame = 0;
@@ -227,7 +236,8 @@ struct HelpReply {
   bool accept = false;
   PixelRange pixels;  // handed over when accepted
   std::uint32_t issue = 0;  // the offer's
-  MSGPACK_DEFINE(job, frame, from, accept, pixels, issue)
+  SlaveId to = 0;           // the helper whose offer this answers
+  MSGPACK_DEFINE(job, frame, from, accept, pixels, issue, to)
 };
 struct NotifyWork {
   JobId job = 0;
@@ -246,7 +256,8 @@ struct ComputationResult {
   std::vector<char> colors;       // per pixel in the job's pixel format, ranges in order
   std::uint8_t weight_bytes = 4;  // a weight's bytes in `weights`: 2 or 4
   std::vector<char> weights;      // cost per pixel, as the colours
-  MSGPACK_DEFINE(job, frame, from, ranges, colors, weight_bytes, weights)
+  std::uint32_t issue = 0;        // NewComputation::issue of the assignment they were computed under
+  MSGPACK_DEFINE(job, frame, from, ranges, colors, weight_bytes, weights, issue)
 };
 struct SlaveFrameStats {
   std::uint32_t assigned = 0, computed = 0;

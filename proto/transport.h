@@ -16,11 +16,21 @@ namespace vrc::proto {
 // containers) binds on every interface: "tcp://*:5555".
 std::string bind_address(const std::string& endpoint);
 
-// Our sockets queue without limit rather than drop: a frame's bricks and
-// results must all arrive, and their number is bounded by the job.
-inline void no_drop(zmq::socket_t& s) {
-  s.set(zmq::sockopt::sndhwm, 0);
-  s.set(zmq::sockopt::rcvhwm, 0);
+// Messages a socket queues to one peer, either way, before it drops (a
+// ROUTER) or refuses (a DEALER, whose send then fails) the next: a peer that
+// stops reading cannot make us buffer without end. A message the cluster
+// needs that is dropped is asked for again (a brick request times out to the
+// master, missing pixels are re-issued), so a bound costs time, never a frame.
+// The master's deal sends every brick before frame 1: its socket holds a
+// deal of the most bricks a job may have (Limits::max_bricks); a slave's
+// sockets carry a frame's results (16 messages at 512x512) and bricks asked
+// for one at a time.
+inline constexpr int kMasterQueueLimit = 1 << 16;
+inline constexpr int kSlaveQueueLimit = 4096;
+
+inline void bounded_queues(zmq::socket_t& s, int messages) {
+  s.set(zmq::sockopt::sndhwm, messages);
+  s.set(zmq::sockopt::rcvhwm, messages);
   s.set(zmq::sockopt::linger, 0);
 }
 
@@ -43,6 +53,7 @@ void send_routed(zmq::socket_t& router, const std::string& peer, const Message& 
 
 struct Received {
   std::string peer;  // routing id, for ROUTER sockets
+  std::string key;   // with CURVE: the name the peer's key is listed under (ZAP user id)
   Message message;
 };
 // Non-blocking. Undecodable messages are logged (at most once a second) and

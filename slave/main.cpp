@@ -59,20 +59,26 @@ int main(int argc, char** argv) {
   opts.processes = cfg.processes;
   opts.heartbeat_s = cfg.heartbeat_ms / 1000.0;
   opts.max_image_pixels = cfg.limits.max_image_pixels;
-  vrc::slave::SlaveCore core(opts);
 
   zmq::context_t ctx;
   auto security = vrc::proto::start_security(ctx, cfg, flags, name);
   if (!security) return 2;
+  opts.authenticated = security->on();
+  vrc::slave::SlaveCore core(opts);
   zmq::socket_t to_master(ctx, zmq::socket_type::dealer);
   to_master.set(zmq::sockopt::routing_id, name);
-  vrc::proto::no_drop(to_master);
+  vrc::proto::bounded_queues(to_master, vrc::proto::kSlaveQueueLimit);
   vrc::proto::reconnect_quickly(to_master);
   vrc::proto::limit_message_size(to_master, cfg.limits.max_message_bytes);
   security->connect_to_master(to_master);
 
   zmq::socket_t inbox(ctx, zmq::socket_type::router);
-  vrc::proto::no_drop(inbox);
+  vrc::proto::bounded_queues(inbox, vrc::proto::kSlaveQueueLimit);
+  // A neighbour's connection is named by the neighbour (its name as the
+  // routing id); a restarted one, or one whose address moved, takes its name
+  // over from the half-open connection it left. With CURVE every message's
+  // key is checked against the name, so no one else can.
+  inbox.set(zmq::sockopt::router_handover, true);
   vrc::proto::limit_message_size(inbox, cfg.limits.max_message_bytes);
   security->serve(inbox);
 
@@ -109,7 +115,8 @@ int main(int argc, char** argv) {
           continue;
         }
         zmq::socket_t sock(ctx, zmq::socket_type::dealer);
-        vrc::proto::no_drop(sock);
+        vrc::proto::bounded_queues(sock, vrc::proto::kSlaveQueueLimit);
+        sock.set(zmq::sockopt::routing_id, name);  // who we are to the neighbour's inbox
         vrc::proto::reconnect_quickly(sock);
         vrc::proto::limit_message_size(sock, cfg.limits.max_message_bytes);
         if (!security->connect_to_slave(sock, ep)) {
@@ -144,8 +151,12 @@ int main(int argc, char** argv) {
       auto b = vrc::proto::receive(inbox, true);
       if (!a && !b) break;
       if (a) core.handle(vrc::proto::monotonic_now(), std::move(a->message), vrc::slave::Link::Master);
-      if (b) core.handle(vrc::proto::monotonic_now(), std::move(b->message), vrc::slave::Link::Neighbour);
+      if (b)
+        core.handle(vrc::proto::monotonic_now(), std::move(b->message), vrc::slave::Link::Neighbour, {b->peer, b->key});
     }
+    // A slave that left the frame's order (lost, or gone between jobs) gets
+    // nothing more: closing its socket drops what was queued for it.
+    std::erase_if(peers, [&](const auto& p) { return !core.knows_peer(p.first); });
     // Rounds for a slice of a couple of milliseconds between polls: a poll
     // costs system calls, a round of few processes only microseconds. What
     // the rounds send (brick requests above all) leaves at once.
@@ -161,7 +172,7 @@ int main(int argc, char** argv) {
     }
     core.tick(vrc::proto::monotonic_now());
   }
-  // Tell the master, and give the message a moment to leave (no_drop set linger 0).
+  // Tell the master, and give the message a moment to leave (bounded_queues set linger 0).
   core.leave(vrc::proto::monotonic_now());
   to_master.set(zmq::sockopt::linger, 1000);
   flush();

@@ -63,13 +63,25 @@ constexpr std::size_t kResultBatch = 16384;  // pixels: a 512x512 frame in 16 me
 
 // What each link carries: neighbours send only these (and bricks), the master
 // anything but these. Bricks come from both: the master deals them and ends
-// request chains; neighbours answer requests.
+// request chains; neighbours answer requests. A help reply that accepts
+// comes through the master, which hands the pixels over; a refusal straight
+// from the neighbour.
 bool between_slaves(const Message& m) {
+  if (const auto* r = std::get_if<HelpReply>(&m)) return !r->accept;
   return std::holds_alternative<VoxelRequest>(m) || std::holds_alternative<HelpOffer>(m) ||
-         std::holds_alternative<HelpReply>(m) || std::holds_alternative<NotifyWork>(m);
+         std::holds_alternative<NotifyWork>(m);
 }
 bool expected_on(Link link, const Message& m) {
   return std::holds_alternative<VoxelData>(m) || between_slaves(m) == (link == Link::Neighbour);
+}
+// The sender a neighbour's message names in its body.
+std::optional<SlaveId> claimed_sender(const Message& msg) {
+  if (const auto* m = std::get_if<VoxelRequest>(&msg)) return m->from;
+  if (const auto* m = std::get_if<VoxelData>(&msg)) return m->sender;
+  if (const auto* m = std::get_if<HelpOffer>(&msg)) return m->from;
+  if (const auto* m = std::get_if<HelpReply>(&msg)) return m->from;
+  if (const auto* m = std::get_if<NotifyWork>(&msg)) return m->from;
+  return std::nullopt;
 }
 }  // namespace
 
@@ -91,12 +103,49 @@ void SlaveCore::send(SlaveId to, Message m) {
 
 std::string SlaveCore::peer_endpoint(SlaveId id) const {
   const auto it = peers_.find(id);
-  return it == peers_.end() ? std::string() : it->second;
+  return it == peers_.end() ? std::string() : it->second.endpoint;
 }
 
 bool SlaveCore::known_peer(SlaveId id) const { return peers_.count(id) != 0; }
 
-void SlaveCore::reject(double now, const std::string& what) { rejects_.reject(now, what); }
+void SlaveCore::reject(double now, const std::string& what, Refusal why) { rejects_.reject(now, what, why); }
+
+bool SlaveCore::admit(double now, const Message& msg, Link link, const Connection& from) {
+  if (!expected_on(link, msg)) {
+    reject(now, fmt::format("{} on the {} link", message_name(msg), link == Link::Master ? "master" : "neighbour"),
+           Refusal::WrongLink);
+    return false;
+  }
+  const std::optional<SlaveId> claimed = claimed_sender(msg);
+  if (link == Link::Master) {
+    // The master relays acceptances; bricks from it are its own.
+    if (claimed && std::holds_alternative<VoxelData>(msg) && *claimed != kMaster) {
+      reject(now, fmt::format("a brick from the master claiming to be from slave {}", *claimed), Refusal::ForgedSender);
+      return false;
+    }
+    return true;
+  }
+  const auto it = std::find_if(peers_.begin(), peers_.end(),
+                               [&](const auto& p) { return !from.routing_id.empty() && p.second.name == from.routing_id; });
+  if (it == peers_.end()) {
+    reject(now, fmt::format("{} from a connection ('{}') that is no slave of this frame", message_name(msg), from.routing_id),
+           Refusal::UnknownSender);
+    return false;
+  }
+  if (opts_.authenticated && from.key != "slave " + it->second.name) {
+    reject(now, fmt::format("{} on slave {}'s connection from the key of '{}'", message_name(msg), it->second.name,
+                            from.key),
+           Refusal::WrongRole);
+    return false;
+  }
+  if (claimed && *claimed != it->first) {
+    reject(now, fmt::format("{} claiming to be from slave {}, on the connection of slave {} ({})", message_name(msg),
+                            *claimed, it->second.name, it->first),
+           Refusal::ForgedSender);
+    return false;
+  }
+  return true;
+}
 
 const Dataset* SlaveCore::dataset(std::uint64_t hash) { return db_.find(hash); }
 
@@ -117,12 +166,9 @@ std::optional<SlaveId> SlaveCore::neighbour(int side) const {
   return frame_->order[static_cast<std::size_t>(p)].id;
 }
 
-void SlaveCore::handle(double now, Message msg, Link link) {
+void SlaveCore::handle(double now, Message msg, Link link, const Connection& from) {
   now_ = now;
-  if (!expected_on(link, msg)) {
-    reject(now, fmt::format("{} on the {} link", message_name(msg), link == Link::Master ? "master" : "neighbour"));
-    return;
-  }
+  if (!admit(now, msg, link, from)) return;
   if (link == Link::Master) {
     last_from_master_ = now;
     hello_backoff_ = 0;
@@ -194,9 +240,11 @@ void SlaveCore::on(double now, const NewComputation& m) {
         std::any_of(m.dealt.begin(), m.dealt.end(), [&](std::uint32_t b) { return b >= bricks; }))
       throw ProtocolError("the bricks dealt are not bricks of the dataset");
     std::set<SlaveId> ids;
+    std::set<std::string> names;
     for (const Peer& p : m.order)
-      if (p.id == kMaster || !ids.insert(p.id).second || !valid_endpoint(p.endpoint))
-        throw ProtocolError("the frame's order names a slave twice, or a bad id or endpoint");
+      if (p.id == kMaster || !ids.insert(p.id).second || !names.insert(p.name).second || p.name.empty() ||
+          !valid_endpoint(p.endpoint))
+        throw ProtocolError("the frame's order names a slave twice, or a bad id, name or endpoint");
     f->pos = static_cast<std::size_t>(me - m.order.begin());
     const Camera camera = from_msg(m.camera);
     f->setup = job_->setup ? std::make_shared<const FrameSetup>(*job_->setup, camera)
@@ -220,7 +268,8 @@ void SlaveCore::on(double now, const NewComputation& m) {
   f->number = m.frame;
   f->issue = m.issue;
   f->order = m.order;
-  for (const Peer& p : m.order) peers_[p.id] = p.endpoint;
+  peers_.clear();
+  for (const Peer& p : m.order) peers_[p.id] = p;
   f->assigned = m.assigned;
   f->next = m.assigned.first;
   f->end = m.assigned.first + m.assigned.count;
@@ -260,9 +309,15 @@ void SlaveCore::on(double now, const VoxelRequest& m) {
     reject(now, fmt::format("VoxelRequest for job {} frame {} brick {} in mode {}", m.job, m.frame, m.brick, m.mode));
     return;
   }
-  // Bricks go only to slaves the master has named to us; for any other the
-  // request goes on, in the end to the master, which knows every slave.
-  std::shared_ptr<const Brick> b = ds && known_peer(m.origin) ? ds->bricks.get(m.brick) : nullptr;
+  // Bricks go only to the slaves of the frame: a request for any other (one
+  // lost, or none at all) would queue bricks to nobody.
+  if (!known_peer(m.origin)) {
+    reject(now, fmt::format("VoxelRequest for job {} frame {} brick {} for slave {}, which is not in the frame", m.job,
+                            m.frame, m.brick, m.origin),
+           Refusal::UnknownPeer);
+    return;
+  }
+  std::shared_ptr<const Brick> b = ds ? ds->bricks.get(m.brick) : nullptr;
   if (b) {
     // MOVE hands the brick over only if no ray of ours read it this frame.
     const bool move = m.mode == static_cast<std::uint8_t>(RequestMode::Move) && current(m.job, m.frame) &&
@@ -322,25 +377,21 @@ void SlaveCore::on_voxel_data(double now, const VoxelData& m, Link link) {
   db_.clear_requested(m.brick);
 }
 
-void SlaveCore::on(double now, const HelpOffer& m) {
-  if (!known_peer(m.from)) {
-    reject(now, fmt::format("HelpOffer for job {} frame {} from unknown slave {}", m.job, m.frame, m.from));
-    return;
-  }
+void SlaveCore::on(double, const HelpOffer& m) {
   int side = 0;
   if (m.from == neighbour(-1)) side = -1;
   else if (m.from == neighbour(+1)) side = +1;
   // An offer made under another assignment of the frame is refused: pixels
   // may change hands only between slaves that agree on who holds what.
   if (!current(m.job, m.frame, m.issue) || side == 0) {
-    send(m.from, HelpReply{m.job, m.frame, id(), false, {}, m.issue});
+    send(m.from, HelpReply{m.job, m.frame, id(), false, {}, m.issue, m.from});
     return;
   }
   Frame& f = *frame_;
   const std::uint32_t remaining = f.remaining();
   if (remaining < std::max<std::uint32_t>(job_->limit, 2)) {
     f.refused_to[side_index(side)] = true;
-    send(m.from, HelpReply{m.job, m.frame, id(), false, {}, m.issue});
+    send(m.from, HelpReply{m.job, m.frame, id(), false, {}, m.issue, m.from});
     return;
   }
   // Half of Pixels_Remaining, the half nearest the helper.
@@ -355,13 +406,13 @@ void SlaveCore::on(double now, const HelpOffer& m) {
   }
   f.results.give_away(given);
   stats_.pixels_given += half;
-  send(m.from, HelpReply{m.job, m.frame, id(), true, given, m.issue});
+  send(kMaster, HelpReply{m.job, m.frame, id(), true, given, m.issue, m.from});
 }
 
 void SlaveCore::on(double now, const HelpReply& m) {
   // Only the answer to the offer we are waiting for counts: one to an offer
   // of an earlier assignment (from before a re-issue) is stale.
-  if (!current(m.job, m.frame, m.issue) || frame_->offered_to != m.from) return;
+  if (!current(m.job, m.frame, m.issue) || frame_->offered_to != m.from || (m.accept && m.to != id())) return;
   Frame& f = *frame_;
   f.offered_to.reset();
   const int side = m.from == neighbour(-1) ? -1 : +1;
@@ -494,7 +545,7 @@ bool SlaveCore::runnable() const {
 void SlaveCore::flush_results() {
   Frame& f = *frame_;
   if (f.results.unsent() == 0) return;
-  ComputationResult r{job_->id, f.number, id(), {}, {}, 0, {}};
+  ComputationResult r{job_->id, f.number, id(), {}, {}, 0, {}, f.issue};
   f.results.take(r);
   send(kMaster, std::move(r));
 }

@@ -33,11 +33,23 @@ struct SlaveOptions {
   double heartbeat_s = 1.0;
   double request_timeout_s = 3.0;    // then ask the master, which always has the data
   std::uint64_t max_image_pixels = Limits{}.max_image_pixels;  // a job's frames hold a result per pixel
+  // CURVE on: a neighbour's message must come with the key listed for the
+  // slave its connection names ("slave NAME", the ZAP user id).
+  bool authenticated = false;
 };
 
 // Which socket a message came in on: the connection to the master, or the
 // inbox neighbours send to. Each carries its own kinds of message only.
 enum class Link : std::uint8_t { Master, Neighbour };
+
+// Who sent a message, as its connection says: on the inbox, the routing id
+// its neighbour's socket gave (the neighbour's name) and, with CURVE, the
+// name its key is listed under. A message's own sender field is checked
+// against these, never believed.
+struct Connection {
+  std::string routing_id;
+  std::string key;
+};
 
 struct Send {
   proto::SlaveId to;  // a slave id, or proto::kMaster
@@ -54,7 +66,7 @@ class SlaveCore {
   // Stopping: sends the pixels finished so far and Goodbye, so the master
   // drops this slave at once instead of after `liveness` heartbeats.
   void leave(double now);
-  void handle(double now, proto::Message msg, Link link);
+  void handle(double now, proto::Message msg, Link link, const Connection& from = {});
   // Resumes every running process once; returns the cost units spent.
   std::uint64_t run_round(double now);
   bool runnable() const;
@@ -74,6 +86,9 @@ class SlaveCore {
   std::string peer_endpoint(proto::SlaveId id) const;
   const proto::SlaveFrameStats& stats() const { return stats_; }
   std::uint64_t rejected() const { return rejects_.total(); }
+  std::uint64_t rejected(proto::Refusal why) const { return rejects_.count(why); }
+  // The slaves of the current (or last) frame, whom messages may go to.
+  bool knows_peer(proto::SlaveId id) const { return known_peer(id); }
   const Dataset* dataset(std::uint64_t hash);
   std::uint32_t pixels_remaining() const;
   bool in_frame() const { return frame_ != nullptr; }
@@ -96,8 +111,10 @@ class SlaveCore {
     reject(now, std::string(proto::message_name<M>()) + ": not a message slaves take");
   }
   void on_voxel_data(double now, const proto::VoxelData& m, Link link);
-  void reject(double now, const std::string& what);
+  void reject(double now, const std::string& what, proto::Refusal why = proto::Refusal::Invalid);
   bool known_peer(proto::SlaveId id) const;
+  // False (and refused) if the message did not come from where it says.
+  bool admit(double now, const proto::Message& msg, Link link, const Connection& from);
 
   bool current(proto::JobId job, std::uint32_t frame) const;
   bool current(proto::JobId job, std::uint32_t frame, std::uint32_t issue) const;
@@ -116,7 +133,7 @@ class SlaveCore {
   std::unique_ptr<Frame> frame_;
   RayProcesses procs_;
   proto::SlaveFrameStats stats_;
-  std::map<proto::SlaveId, std::string> peers_;  // every slave the master has named, and its endpoint
+  std::map<proto::SlaveId, proto::Peer> peers_;  // the slaves of the latest frame's order
   proto::RejectLog rejects_;
   std::vector<Send> outbox_;
   double last_to_master_ = -1e300;

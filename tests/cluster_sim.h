@@ -44,6 +44,11 @@ struct SimOptions {
   int stop_slave = -1;
   double stop_at_s = 0.0;
   double resume_at_s = std::numeric_limits<double>::infinity();
+  // A slave that heartbeats and answers but never runs a ray (a wedged or lying one).
+  int idle_slave = -1;
+  // Each message between nodes is lost, or delivered twice, with these
+  // chances (drawn from the seed); the client's link to the master is spared.
+  double loss = 0.0, duplicate = 0.0;
 };
 
 class ClusterSim {
@@ -120,7 +125,7 @@ class ClusterSim {
         auto& n = nodes_[i];
         if (stopped(i)) continue;
         t = std::min(t, std::max(n.core->next_wakeup(), n.free_at));  // a busy slave ticks when its round ends
-        if (n.core->runnable()) t = std::min(t, std::max(n.free_at, now_));
+        if (n.core->runnable() && static_cast<int>(i) != opt_.idle_slave) t = std::min(t, std::max(n.free_at, now_));
       }
       if (!client_silent) t = std::min(t, client_next_heartbeat_);
       if (job_finished()) return true;
@@ -140,6 +145,10 @@ class ClusterSim {
   // Sees every message as it is handed to its destination, before it is handled.
   std::function<void(int dest, const std::string& from, const proto::Message& m)> on_deliver;
   SimOptions& options() { return opt_; }
+  // A message from `from` (a slave's name, "client", or any connection) to
+  // `dest` (-1 the master, else a slave's index) sent now, as a peer that
+  // lies would send it.
+  void inject(int dest, const std::string& from, const proto::Message& m) { post(now_, dest, from, m); }
   // A new master process in the old one's place: it knows no slave and no job.
   void restart_master() { master_ = std::make_unique<master::MasterCore>(master_options_, loader_); }
   double now() const { return now_; }
@@ -184,9 +193,15 @@ class ClusterSim {
     std::string bytes = proto::encode(m);
     if (on_post) on_post(dest, from, bytes);
     if (lose && lose(dest, from, m)) return;
+    const bool spared = from == "client";
+    std::uniform_real_distribution<double> chance(0.0, 1.0);
+    if (!spared && opt_.loss > 0 && chance(rng_) < opt_.loss) return;
+    const int copies = !spared && opt_.duplicate > 0 && chance(rng_) < opt_.duplicate ? 2 : 1;
     double& last = link_last_[{from, dest}];
-    last = std::max(last, at + delay) + static_cast<double>(bytes.size()) / opt_.link_bytes_per_s;
-    queue_.push({last, seq_++, dest, std::move(from), std::move(bytes)});
+    for (int c = 0; c < copies; ++c) {
+      last = std::max(last, at + delay) + static_cast<double>(bytes.size()) / opt_.link_bytes_per_s;
+      queue_.push({last, seq_++, dest, from, bytes});
+    }
   }
 
   int node_of_slave_id(proto::SlaveId id) const {
@@ -253,7 +268,9 @@ class ClusterSim {
           continue;
         }
         if (on_deliver) on_deliver(p.dest, p.from, *decoded.message);
-        n.core->handle(now_, std::move(*decoded.message), p.from == "master" ? slave::Link::Master : slave::Link::Neighbour);
+        // A neighbour's connection carries its name as the routing id, as the daemons' do.
+        if (p.from == "master") n.core->handle(now_, std::move(*decoded.message), slave::Link::Master);
+        else n.core->handle(now_, std::move(*decoded.message), slave::Link::Neighbour, {p.from, ""});
         route_slave(p.dest, now_);
       }
     }
@@ -261,7 +278,7 @@ class ClusterSim {
       auto& n = nodes_[i];
       if (n.free_at > now_ || stopped(i)) continue;
       n.core->tick(now_);
-      if (n.core->runnable()) {
+      if (n.core->runnable() && static_cast<int>(i) != opt_.idle_slave) {
         const double slow = i < opt_.slowdown.size() ? opt_.slowdown[i] : 1.0;
         const std::uint64_t spent = n.core->run_round(now_);
         const double took = (static_cast<double>(spent) + 1.0) * slow / opt_.rate;

@@ -109,9 +109,10 @@ TEST_CASE("rejections are logged at most once a second, each line with the count
   const std::string text = out.str();
   CHECK(log.total() == 1001);
   CHECK(std::count(text.begin(), text.end(), '\n') == 2);
-  CHECK(text.find("slave s1: rejected a bad thing 0 (1 rejected in all, 0 not logged since the last line)") !=
+  CHECK(text.find("slave s1: rejected a bad thing 0 (invalid; 1 rejected in all, 0 not logged since the last line)") !=
         std::string::npos);
-  CHECK(text.find("slave s1: rejected the last thing (1001 rejected in all, 999 not logged since the last line)") !=
+  CHECK(text.find(
+            "slave s1: rejected the last thing (invalid; 1001 rejected in all, 999 not logged since the last line)") !=
         std::string::npos);
 }
 

@@ -56,7 +56,7 @@ std::string rejection(Master& m, const SubmitJob& job) {
 }
 
 ComputationResult result(std::uint32_t first, std::uint32_t count) {
-  return {1, 1, 0, {{first, count}}, std::vector<char>(count * sizeof(PixelColor)), 4,
+  return {1, 1, 1, {{first, count}}, std::vector<char>(count * sizeof(PixelColor)), 4,
           std::vector<char>(count * 4)};
 }
 
@@ -200,7 +200,7 @@ TEST_CASE("results out of the image, of the wrong size or from strangers are ref
   m.core.handle(1, "s1", result(0, kPixels));
   CHECK(sent<FrameEnd>(m.out(), "s1").size() == 1);
   // Statistics must be finite numbers: they go into JSON.
-  FrameStats stats{1, 1, 0, {}, {}};
+  FrameStats stats{1, 1, 1, {}, {}};
   stats.stats.busy_s = NAN;
   m.core.handle(1, "s1", stats);
   CHECK(sent<FrameDelivery>(m.out(), "client").empty());
@@ -245,8 +245,8 @@ TEST_CASE("error reports from strangers fail no job; messages the master does no
   CHECK(m.core.rejected() == 4);
   CHECK(m.core.busy());
   CHECK(sent<JobFailed>(m.out(), "client").empty());
-  m.core.handle(1, "s1", ErrorMsg{"job 1: cannot"});  // from the job's slave: the job fails, with the reason
+  m.core.handle(1, "s1", ErrorMsg{"job 1: cannot\x1b[2J"});  // from the job's only slave: the job fails, with the reason
   const auto failed = sent<JobFailed>(m.out(), "client");
   REQUIRE(failed.size() == 1);
-  CHECK(failed[0].reason.find("cannot") != std::string::npos);
+  CHECK(failed[0].reason.find("cannot\\x1b[2J") != std::string::npos);  // the escape sequence escaped
 }

@@ -2,7 +2,9 @@
 // the wrong link (a neighbour cannot set up jobs, the master does not offer
 // help), frames outside the image or with a bad order, bricks nobody asked
 // for or of the wrong shape, requests for bricks that do not exist, help
-// from strangers. Each refusal changes nothing, and good input still works.
+// from strangers, messages whose claimed sender is not their connection, and
+// hand-overs that do not come through the master. Each refusal changes
+// nothing, is counted by its reason, and good input still works.
 #include <doctest/doctest.h>
 
 #include "cluster_helpers.h"
@@ -11,23 +13,28 @@
 using namespace vrc;
 using namespace vrc::proto;
 using slave::Link;
+using slave::Connection;
 
 namespace {
 
 constexpr std::uint32_t kW = 16, kH = 16;
+// The connections of the frame's other slaves, 1 (up) and 3 (down).
+const Connection kFrom1{"s1", ""}, kFrom3{"s3", ""};
 
 struct Slave {
   std::shared_ptr<const BrickedVolume> vol = test::shared_phantom(24, 8);
-  slave::SlaveCore core{[] {
-    slave::SlaveOptions o;
-    o.name = "s2";
-    return o;
-  }()};
+  slave::SlaveCore core;
   JobSetup setup{7, to_msg(vol->meta), to_json(load_transfer_function("ct-bone")).dump(), to_msg(RenderSettings{}),
                  kW, kH, 4, 10};
   std::uint64_t ds = vol->meta.content_hash;
 
-  Slave() {
+  // `authenticated`: as with CURVE on.
+  explicit Slave(bool authenticated = false) : core([&] {
+    slave::SlaveOptions o;
+    o.name = "s2";
+    o.authenticated = authenticated;
+    return o;
+  }()) {
     core.handle(0, Welcome{2, 1000, 3}, Link::Master);
     core.handle(0, setup, Link::Master);
     core.take_outbox();
@@ -36,7 +43,9 @@ struct Slave {
   NewComputation frame(PixelRange range, std::uint32_t number = 1) const {
     OrbitSpec o;
     return {7, number, to_msg(orbit_camera(vol->meta, o, 1.0)), range,
-            {{1, "tcp://127.0.0.1:7001"}, {2, "tcp://127.0.0.1:7002"}, {3, "tcp://127.0.0.1:7003"}}, 0, {}};
+            {{1, "tcp://127.0.0.1:7001", "s1"}, {2, "tcp://127.0.0.1:7002", "s2"}, {3, "tcp://127.0.0.1:7003", "s3"}},
+            0,
+            {}};
   }
   VoxelData brick(BrickId b) const {
     VoxelData d = to_voxel_data(*vol->bricks.find(b), ds);
@@ -105,7 +114,9 @@ TEST_CASE("a job setup with an unknown pixel format is refused and reported to t
 TEST_CASE("frames outside the image, of unknown jobs, older ones, with a bad order or bad dealt bricks are refused") {
   Slave s;
   auto twice = s.frame({0, 10});
-  twice.order.push_back({2, "tcp://127.0.0.1:7002"});
+  twice.order.push_back({2, "tcp://127.0.0.1:7002", "s4"});
+  auto same_name = s.frame({0, 10});
+  same_name.order[0].name = "s3";
   auto bad_endpoint = s.frame({0, 10});
   bad_endpoint.order[0].endpoint = "not an endpoint";
   auto not_in_it = s.frame({0, 10});
@@ -116,13 +127,13 @@ TEST_CASE("frames outside the image, of unknown jobs, older ones, with a bad ord
   no_such_brick.dealt = {0, s.vol->meta.grid.brick_count()};
   auto too_many_bricks = s.frame({0, 10});
   too_many_bricks.dealt.assign(s.vol->meta.grid.brick_count() + 1, 0);
-  const NewComputation refused[] = {s.frame({kW * kH - 5, 6}), s.frame({0xffffffffu, 2}), twice, bad_endpoint,
-                                    not_in_it, other_job, no_such_brick, too_many_bricks};
+  const NewComputation refused[] = {s.frame({kW * kH - 5, 6}), s.frame({0xffffffffu, 2}), twice, same_name,
+                                    bad_endpoint, not_in_it, other_job, no_such_brick, too_many_bricks};
   for (const auto& f : refused) s.core.handle(1, f, Link::Master);
   CHECK_FALSE(s.core.in_frame());
   CHECK(s.core.rejected() == std::size(refused));
   // The job's own refusals are reported to the master (so the job fails with the reason).
-  CHECK(of_type<ErrorMsg>(s.core.take_outbox()).size() == 7);
+  CHECK(of_type<ErrorMsg>(s.core.take_outbox()).size() == 8);
   s.core.handle(1, s.frame({0, 10}, 2), Link::Master);
   REQUIRE(s.core.in_frame());
   s.core.handle(1, s.frame({0, 10}, 1), Link::Master);  // older than the frame in hand
@@ -142,7 +153,7 @@ TEST_CASE("bricks from neighbours are taken only when asked for; bricks of the w
     ++unwanted;
   REQUIRE(unwanted < s.vol->meta.grid.brick_count());
 
-  s.core.handle(2, s.brick(unwanted), Link::Neighbour);
+  s.core.handle(2, s.brick(unwanted), Link::Neighbour, kFrom1);
   CHECK_FALSE(s.holds(unwanted));
   auto wrong_size = s.brick(wanted);
   wrong_size.data.pop_back();
@@ -152,60 +163,99 @@ TEST_CASE("bricks from neighbours are taken only when asked for; bricks of the w
   wrong_origin.origin[0] += 1;
   auto other_dataset = s.brick(wanted);
   other_dataset.dataset += 1;
-  for (const auto& d : {wrong_size, wrong_id, wrong_origin, other_dataset}) s.core.handle(2, d, Link::Neighbour);
+  for (const auto& d : {wrong_size, wrong_id, wrong_origin, other_dataset}) s.core.handle(2, d, Link::Neighbour, kFrom1);
   CHECK_FALSE(s.holds(wanted));
   CHECK(s.core.rejected() == 5);
-  s.core.handle(2, s.brick(wanted), Link::Neighbour);
+  s.core.handle(2, s.brick(wanted), Link::Neighbour, kFrom3);  // slave 1's brick from slave 3's connection
+  CHECK(s.core.rejected(Refusal::ForgedSender) == 1);
+  CHECK_FALSE(s.holds(wanted));
+  s.core.handle(2, s.brick(wanted), Link::Neighbour, kFrom1);
   CHECK(s.holds(wanted));
-  // The master may deal any brick of the job's dataset.
+  // The master may deal any brick of the job's dataset, as itself.
   s.core.handle(2, s.brick(unwanted), Link::Master);
+  CHECK(s.core.rejected(Refusal::ForgedSender) == 2);
+  auto dealt = s.brick(unwanted);
+  dealt.sender = kMaster;
+  s.core.handle(2, dealt, Link::Master);
   CHECK(s.holds(unwanted));
-  CHECK(s.core.rejected() == 5);
+  CHECK(s.core.rejected() == 7);
 }
 
-TEST_CASE("requests for bricks that do not exist, in no mode, or for strangers get no brick") {
+TEST_CASE("requests for bricks that do not exist, in no mode, or for slaves not in the frame get no brick") {
   Slave s;
-  s.core.handle(1, s.brick(0), Link::Master);
+  auto dealt = s.brick(0);
+  dealt.sender = kMaster;
+  s.core.handle(1, dealt, Link::Master);
   s.core.handle(1, s.frame({0, 10}), Link::Master);
   s.core.take_outbox();
   const BrickId count = s.vol->meta.grid.brick_count();
-  s.core.handle(1, VoxelRequest{7, 1, s.ds, count, 0, 1, 1}, Link::Neighbour);
-  s.core.handle(1, VoxelRequest{7, 1, s.ds, 0, 2, 1, 1}, Link::Neighbour);
+  s.core.handle(1, VoxelRequest{7, 1, s.ds, count, 0, 1, 1}, Link::Neighbour, kFrom1);
+  s.core.handle(1, VoxelRequest{7, 1, s.ds, 0, 2, 1, 1}, Link::Neighbour, kFrom1);
   CHECK(s.core.take_outbox().empty());
   CHECK(s.core.rejected() == 2);
-  // For a slave the master never named, the request goes on (to the master,
-  // which knows every slave) rather than sending bricks to where it says.
-  s.core.handle(1, VoxelRequest{7, 1, s.ds, 0, 1, 99, 1}, Link::Neighbour);
-  auto out = s.core.take_outbox();
-  REQUIRE(out.size() == 1);
-  CHECK(std::holds_alternative<VoxelRequest>(out[0].msg));
+  // For a slave that is not in the frame (never named, or lost), nothing is
+  // sent or passed on: bricks would queue to nobody.
+  s.core.handle(1, VoxelRequest{7, 1, s.ds, 0, 0, 99, 1}, Link::Neighbour, kFrom1);
+  CHECK(s.core.take_outbox().empty());
+  CHECK(s.core.rejected(Refusal::UnknownPeer) == 1);
   CHECK(s.holds(0));
-  s.core.handle(1, VoxelRequest{7, 1, s.ds, 0, 1, 1, 1}, Link::Neighbour);
-  out = s.core.take_outbox();
+  s.core.handle(1, VoxelRequest{7, 1, s.ds, 0, 1, 1, 1}, Link::Neighbour, kFrom1);
+  auto out = s.core.take_outbox();
   REQUIRE(out.size() == 1);
   CHECK(out[0].to == 1);
   CHECK(std::get<VoxelData>(out[0].msg).brick == 0);
 }
 
-TEST_CASE("help from strangers gets no answer; a reply handing over pixels outside the image is refused") {
+TEST_CASE("help from strangers or forged senders gets no answer; an acceptance goes to the master; a reply handing over pixels outside the image is refused") {
   Slave s;
   s.core.handle(1, s.frame({0, 100}), Link::Master);
   s.core.take_outbox();
-  s.core.handle(1, HelpOffer{7, 1, 99}, Link::Neighbour);
+  s.core.handle(1, HelpOffer{7, 1, 99}, Link::Neighbour, {"s99", ""});  // no slave of the frame
+  s.core.handle(1, HelpOffer{7, 1, 3}, Link::Neighbour, {"intruder", ""});
+  s.core.handle(1, HelpOffer{7, 1, 3}, Link::Neighbour, kFrom1);  // slave 1 speaking for slave 3
+  s.core.handle(1, HelpOffer{7, 1, 3}, Link::Neighbour);          // no routing id at all
   CHECK(s.core.take_outbox().empty());
-  CHECK(s.core.rejected() == 1);
-  s.core.handle(1, HelpOffer{7, 1, 3}, Link::Neighbour);  // the down neighbour: half of the 100 pixels
-  const auto replies = of_type<HelpReply>(s.core.take_outbox());
-  REQUIRE(replies.size() == 1);
-  CHECK(replies[0].accept);
-  CHECK(replies[0].pixels.count == 50);
+  CHECK(s.core.rejected(Refusal::UnknownSender) == 3);
+  CHECK(s.core.rejected(Refusal::ForgedSender) == 1);
+  CHECK(s.core.pixels_remaining() == 100);
+  s.core.handle(1, HelpOffer{7, 1, 3}, Link::Neighbour, kFrom3);  // the down neighbour: half of the 100 pixels
+  const auto out = s.core.take_outbox();
+  REQUIRE(out.size() == 1);
+  CHECK(out[0].to == kMaster);  // which hands them over and passes the reply on
+  const auto& reply = std::get<HelpReply>(out[0].msg);
+  CHECK(reply.accept);
+  CHECK(reply.pixels.count == 50);
+  CHECK(reply.to == 3);
 
   // A slave done with its pixels offers help and takes only a range inside the image.
   Slave idle;
   idle.core.handle(1, idle.frame({0, 0}), Link::Master);
   const auto offers = of_type<HelpOffer>(idle.core.take_outbox());
   REQUIRE(offers.size() == 1);
-  idle.core.handle(1, HelpReply{7, 1, 1, true, {kW * kH - 1, 2}}, Link::Neighbour);
+  REQUIRE(offers[0].from == 2);
+  const HelpReply outside{7, 1, 1, true, {kW * kH - 1, 2}, 0, 2};
+  idle.core.handle(1, outside, Link::Master);
   CHECK(idle.core.pixels_remaining() == 0);
   CHECK(idle.core.rejected() == 1);
+  // Pixels are handed over only through the master: the neighbour's own acceptance is refused.
+  HelpReply direct = outside;
+  direct.pixels = {0, 10};
+  idle.core.handle(1, direct, Link::Neighbour, kFrom1);
+  CHECK(idle.core.rejected(Refusal::WrongLink) == 1);
+  CHECK(idle.core.pixels_remaining() == 0);
+  idle.core.handle(1, direct, Link::Master);
+  CHECK(idle.core.pixels_remaining() == 10);
+}
+
+TEST_CASE("with CURVE, a neighbour's message must come with the key listed for the slave its connection names") {
+  Slave s(true);
+  s.core.handle(1, s.frame({0, 100}), Link::Master);
+  s.core.take_outbox();
+  s.core.handle(1, HelpOffer{7, 1, 3}, Link::Neighbour, {"s3", "slave s1"});  // s1's key, taking s3's name
+  s.core.handle(1, HelpOffer{7, 1, 3}, Link::Neighbour, {"s3", "client alice"});
+  s.core.handle(1, HelpOffer{7, 1, 3}, Link::Neighbour, {"s3", ""});
+  CHECK(s.core.rejected(Refusal::WrongRole) == 3);
+  CHECK(s.core.take_outbox().empty());
+  s.core.handle(1, HelpOffer{7, 1, 3}, Link::Neighbour, {"s3", "slave s3"});
+  CHECK(of_type<HelpReply>(s.core.take_outbox()).size() == 1);
 }

@@ -1,5 +1,7 @@
 // The paper's slave mechanisms, one at a time: slave state machines wired
-// together by hand, with the test choosing who runs and when.
+// together by hand, with the test choosing who runs and when. The wiring
+// plays the master's one part in cooperation: it passes an accepting help
+// reply on to the helper, as the master does once it has moved the pixels.
 #include <doctest/doctest.h>
 
 #include <map>
@@ -35,10 +37,12 @@ struct MiniNet {
     drain();
   }
   slave::SlaveCore& at(SlaveId id) { return *cores[id - 1]; }
+  // The connection a message from slave `id` arrives on.
+  static slave::Connection from(SlaveId id) { return {"s" + std::to_string(id), ""}; }
   std::vector<Peer> order() const {
     std::vector<Peer> p;
     for (std::size_t i = 0; i < cores.size(); ++i)
-      p.push_back({static_cast<SlaveId>(i + 1), "tcp://s" + std::to_string(i + 1) + ":1"});
+      p.push_back({static_cast<SlaveId>(i + 1), "tcp://s" + std::to_string(i + 1) + ":1", "s" + std::to_string(i + 1)});
     return p;
   }
   void give(SlaveId id, BrickId b) {
@@ -67,8 +71,9 @@ struct MiniNet {
           count[message_name(s.msg)]++;
           auto d = decode(encode(s.msg));
           REQUIRE(d.message);
-          if (s.to == kMaster) to_master.push_back(std::move(*d.message));
-          else at(s.to).handle(0, std::move(*d.message), slave::Link::Neighbour);
+          if (const auto* r = std::get_if<HelpReply>(&*d.message); r && s.to == kMaster) at(r->to).handle(0, *r, slave::Link::Master);
+          else if (s.to == kMaster) to_master.push_back(std::move(*d.message));
+          else at(s.to).handle(0, std::move(*d.message), slave::Link::Neighbour, {c->name(), ""});
         }
     }
   }
@@ -109,8 +114,8 @@ TEST_CASE("MOVE hands a brick over and leaves the holder without it; a brick rea
   REQUIRE(read != kNoBrick);
   REQUIRE(unread != kNoBrick);
   const std::uint64_t ds = net.vol->meta.content_hash;
-  net.at(2).handle(0, VoxelRequest{7, 1, ds, unread, 0, 1, 1}, slave::Link::Neighbour);
-  net.at(2).handle(0, VoxelRequest{7, 1, ds, read, 0, 1, 1}, slave::Link::Neighbour);
+  net.at(2).handle(0, VoxelRequest{7, 1, ds, unread, 0, 1, 1}, slave::Link::Neighbour, MiniNet::from(1));
+  net.at(2).handle(0, VoxelRequest{7, 1, ds, read, 0, 1, 1}, slave::Link::Neighbour, MiniNet::from(1));
   auto out = net.at(2).take_outbox();
   REQUIRE(out.size() == 2);
   const auto& moved = std::get<VoxelData>(out[0].msg);
@@ -124,7 +129,7 @@ TEST_CASE("MOVE hands a brick over and leaves the holder without it; a brick rea
   CHECK(net.at(2).stats().bricks_copied_out == 1);
   // COPY mode keeps the brick even when it is Movable.
   const BrickId other = unread + 1 < net.vol->meta.grid.brick_count() && net.at(2).brick_movable(unread + 1) ? unread + 1 : read;
-  net.at(2).handle(0, VoxelRequest{7, 1, ds, other, 1, 1, 1}, slave::Link::Neighbour);
+  net.at(2).handle(0, VoxelRequest{7, 1, ds, other, 1, 1, 1}, slave::Link::Neighbour, MiniNet::from(1));
   CHECK_FALSE(std::get<VoxelData>(net.at(2).take_outbox().at(0).msg).moved);
   CHECK(net.holds(2, other));
 }
@@ -138,7 +143,7 @@ TEST_CASE("a slave that lacks a brick forwards the request; the far slave serves
   net.to_master.clear();
   const std::uint64_t ds = net.vol->meta.content_hash;
   // Slave 1 asks its down neighbour; 2 does not have it and passes it on to 3.
-  net.at(2).handle(0, VoxelRequest{7, 1, ds, b, 1, 1, 1}, slave::Link::Neighbour);
+  net.at(2).handle(0, VoxelRequest{7, 1, ds, b, 1, 1, 1}, slave::Link::Neighbour, MiniNet::from(1));
   net.drain();
   CHECK(net.at(2).stats().voxel_requests_forwarded == 1);
   CHECK(net.at(3).stats().voxel_requests_served == 1);
@@ -147,7 +152,7 @@ TEST_CASE("a slave that lacks a brick forwards the request; the far slave serves
   CHECK(net.at(1).rejected() == 1);
   CHECK(net.holds(3, b));  // COPY
   // Nobody has c: 3 is the end of the chain, so the master gets the request.
-  net.at(2).handle(0, VoxelRequest{7, 1, ds, c, 1, 1, 1}, slave::Link::Neighbour);
+  net.at(2).handle(0, VoxelRequest{7, 1, ds, c, 1, 1, 1}, slave::Link::Neighbour, MiniNet::from(1));
   net.drain();
   const auto to_master = of_type<VoxelRequest>(net.to_master);
   REQUIRE(to_master.size() == 1);
@@ -213,7 +218,7 @@ TEST_CASE("after a re-issue, a help reply to an offer of the old assignment is s
   const auto offer0 = net.sent_by(1);
   REQUIRE(offer0.size() == 1);
   REQUIRE(std::holds_alternative<HelpOffer>(offer0[0].msg));
-  net.at(2).handle(0, offer0[0].msg, slave::Link::Neighbour);
+  net.at(2).handle(0, offer0[0].msg, slave::Link::Neighbour, MiniNet::from(1));
   const auto reply0 = net.sent_by(2);
   REQUIRE(reply0.size() == 1);
   REQUIRE(std::get<HelpReply>(reply0[0].msg).accept);
@@ -222,20 +227,20 @@ TEST_CASE("after a re-issue, a help reply to an offer of the old assignment is s
   net.start(2, {0, kW * kH}, 1);
   const auto offer1 = net.sent_by(1);
   REQUIRE(offer1.size() == 1);
-  net.at(2).handle(0, offer1[0].msg, slave::Link::Neighbour);
+  net.at(2).handle(0, offer1[0].msg, slave::Link::Neighbour, MiniNet::from(1));
   const auto reply1 = net.sent_by(2);
   REQUIRE(reply1.size() == 1);
   const HelpReply fresh = std::get<HelpReply>(reply1[0].msg);
   REQUIRE(fresh.accept);
   // The old reply arrives first: it must not be taken for the answer to the new offer.
-  net.at(1).handle(0, reply0[0].msg, slave::Link::Neighbour);
+  net.at(1).handle(0, reply0[0].msg, slave::Link::Master);  // as the master passes it on
   CHECK(net.at(1).pixels_remaining() == 0);
   CHECK(net.at(1).stats().help_offers_accepted == 0);
-  net.at(1).handle(0, fresh, slave::Link::Neighbour);
+  net.at(1).handle(0, fresh, slave::Link::Master);
   CHECK(net.at(1).pixels_remaining() == fresh.pixels.count);
   // An offer of the old assignment is refused, and takes nothing from the slave's pixels.
   const std::uint32_t left = net.at(2).pixels_remaining();
-  net.at(2).handle(0, offer0[0].msg, slave::Link::Neighbour);
+  net.at(2).handle(0, offer0[0].msg, slave::Link::Neighbour, MiniNet::from(1));
   const auto refusal = net.sent_by(2);
   REQUIRE(refusal.size() == 1);
   CHECK_FALSE(std::get<HelpReply>(refusal[0].msg).accept);
