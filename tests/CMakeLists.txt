@@ -22,6 +22,9 @@ vrc_test(test_transfer_function test_transfer_function.cpp test_det_math.cpp)
 vrc_test(test_cluster_sim test_cluster_sim.cpp test_cluster_failures.cpp test_slave_mechanisms.cpp
          test_pixel_results.cpp test_dealt_bricks.cpp)
 target_link_libraries(test_cluster_sim PRIVATE vrc_master_core vrc_slave_core)
+# Peers that lie, and the chaos soak, in the simulated cluster.
+vrc_test(test_trust test_lying_peers.cpp)
+target_link_libraries(test_trust PRIVATE vrc_master_core vrc_slave_core)
 vrc_test(test_units test_partition.cpp test_codec.cpp test_frame_assembly.cpp test_config.cpp test_bricks.cpp test_frame_files.cpp
          ${PROJECT_SOURCE_DIR}/client/frame_files.cpp ${PROJECT_SOURCE_DIR}/client/ownership_image.cpp)
 target_link_libraries(test_units PRIVATE vrc_master_core vrc_transport)

@@ -92,7 +92,8 @@ const NewComputation* new_computation(int dest, int to, const std::string& from,
 }
 
 nlohmann::json slave_stats(const FrameDelivery& f, const std::string& name) {
-  for (const auto& s : nlohmann::json::parse(f.stats_json)["slaves"])
+  const auto stats = nlohmann::json::parse(f.stats_json);
+  for (const auto& s : stats["slaves"])
     if (s["name"] == name) return s;
   return nullptr;
 }
