@@ -18,7 +18,9 @@ add_library(vrc_common STATIC
   clear_reach.cpp
   classification.cpp
   cluster_config.cpp
+  config_keys.cpp
   curve_config.cpp
+  endpoint.cpp
   frame_setup.cpp
   ray_frame_consts.cpp
   ray_footprint.cpp

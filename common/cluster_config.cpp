@@ -4,7 +4,9 @@
 
 #include <toml++/toml.h>
 
+#include "config_keys.h"
 #include "curve_config.h"
+#include "endpoint.h"
 
 namespace vrc {
 
@@ -19,6 +21,7 @@ namespace {
 // The ranges of the limits: past them a value is a typo, not a choice.
 constexpr std::int64_t kMaxPixels = std::int64_t{1} << 31, kMaxFrames = 10'000'000;
 constexpr std::int64_t kMaxVolume = std::int64_t{16} << 30, kMaxMessage = (std::int64_t{4} << 30) - 1;
+constexpr std::int64_t kMaxBricks = std::int64_t{1} << 24;
 
 template <class T>
 void positive(std::int64_t v, const std::string& where, const char* key, std::int64_t max, T& out) {
@@ -35,6 +38,7 @@ void read_file(ClusterConfig& c, const std::string& path) {
     throw ConfigError(path + ": " + std::string(e.description()) + " (line " +
                       std::to_string(e.source().begin.line) + ")");
   }
+  check_known_keys(t, path);
   auto str = [&](const toml::node_view<toml::node>& n, const char* key, std::string& out) {
     if (!n) return;
     if (!n.is_string()) throw ConfigError(path + ": " + key + " must be a string");
@@ -62,6 +66,7 @@ void read_file(ClusterConfig& c, const std::string& path) {
   num(t["limits"]["max_volume_bytes"], "limits.max_volume_bytes", l.max_volume_bytes, kMaxVolume);
   num(t["limits"]["max_message_bytes"], "limits.max_message_bytes", l.max_message_bytes, kMaxMessage);
   num(t["limits"]["max_jobs_per_client"], "limits.max_jobs_per_client", l.max_jobs_per_client, 10000);
+  num(t["limits"]["max_bricks"], "limits.max_bricks", l.max_bricks, kMaxBricks);
   if (auto arr = t["slaves"]) {
     if (!arr.is_array_of_tables()) throw ConfigError(path + ": [[slaves]] must be an array of tables");
     for (const auto& node : *arr.as_array()) {
@@ -71,11 +76,20 @@ void read_file(ClusterConfig& c, const std::string& path) {
         throw ConfigError(path + ": every [[slaves]] entry needs name and endpoint strings");
       e.name = *s["name"].value<std::string>();
       e.endpoint = *s["endpoint"].value<std::string>();
+      if (!valid_slave_name(e.name))
+        throw ConfigError(path + ": slave name '" + e.name +
+                          "' must be 1..64 letters, digits, '-', '_' or '.' (it is the slave's routing id)");
+      if (!valid_endpoint(e.endpoint))
+        throw ConfigError(path + ": slave " + e.name + "'s endpoint '" + e.endpoint +
+                          "' is not tcp://HOST:PORT (PORT 1..65535) or ipc://PATH");
       if (c.slave(e.name)) throw ConfigError(path + ": slave name '" + e.name + "' appears twice");
       c.slaves.push_back(std::move(e));
     }
   }
   read_curve_config(t, path, c);
+  if (!valid_endpoint(c.master_endpoint))
+    throw ConfigError(path + ": master.endpoint '" + c.master_endpoint +
+                      "' is not tcp://HOST:PORT (PORT 1..65535) or ipc://PATH");
 }
 
 void from_env(ClusterConfig& c) {
@@ -100,6 +114,10 @@ void from_env(ClusterConfig& c) {
   num("VRC_MAX_VOLUME_BYTES", c.limits.max_volume_bytes, kMaxVolume);
   num("VRC_MAX_MESSAGE_BYTES", c.limits.max_message_bytes, kMaxMessage);
   num("VRC_MAX_JOBS_PER_CLIENT", c.limits.max_jobs_per_client, 10000);
+  num("VRC_MAX_BRICKS", c.limits.max_bricks, kMaxBricks);
+  if (env("VRC_MASTER_ENDPOINT") && !valid_endpoint(c.master_endpoint))
+    throw ConfigError("VRC_MASTER_ENDPOINT: '" + c.master_endpoint +
+                      "' is not tcp://HOST:PORT (PORT 1..65535) or ipc://PATH");
 }
 
 }  // namespace

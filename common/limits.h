@@ -14,6 +14,10 @@ struct Limits {
   std::uint64_t max_volume_bytes = std::uint64_t{4} << 30;    // voxel bytes of a dataset the master loads
   std::uint64_t max_message_bytes = std::uint64_t{256} << 20;  // ZMQ_MAXMSGSIZE of every socket
   std::uint32_t max_jobs_per_client = 4;                       // queued or running, per client connection
+  // Bricks of a job's dataset at its brick size, checked before any is built:
+  // a brick carries 3 voxels of ghosts a side, so tiny bricks multiply the
+  // volume (at --brick-size 1, 64 times) and every brick costs bookkeeping.
+  std::uint32_t max_bricks = 1 << 18;
 };
 
 }  // namespace vrc

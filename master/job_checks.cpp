@@ -55,6 +55,28 @@ void check_submission(const proto::SubmitJob& m, const Limits& limits) {
     refuse(fmt::format("the transfer function is over {} bytes", kMaxTransferFunctionBytes));
 }
 
+void check_bricking(const std::string& path, const Volume& volume, int brick_size, const Limits& limits) {
+  BrickGrid grid;
+  grid.dims = volume.dims;
+  grid.brick_size = brick_size;
+  // In 64 bits: at brick size 1 the grid's own 32-bit count can overflow.
+  // A brick holds at most brick_size cells a side and 3 voxels of ghosts.
+  std::uint64_t bricks = 1, voxels_a_brick = 1;
+  for (int a = 0; a < 3; ++a) {
+    bricks *= static_cast<std::uint64_t>(grid.bricks(a));
+    voxels_a_brick *= static_cast<std::uint64_t>(std::min<std::int64_t>(brick_size, grid.cells(a))) + 3;
+  }
+  if (bricks > limits.max_bricks)
+    refuse(fmt::format("'{}' in bricks of {} cells makes more than {} bricks (limits.max_bricks): choose a larger "
+                       "brick size",
+                       path, brick_size, limits.max_bricks));
+  const std::uint64_t bytes = bricks * voxels_a_brick * scalar_size(volume.type);
+  if (bytes > limits.max_volume_bytes)
+    refuse(fmt::format("'{}' in bricks of {} cells takes {} bytes with their ghost voxels, over the master's limit of "
+                       "{} (limits.max_volume_bytes): choose a larger brick size",
+                       path, brick_size, bytes, limits.max_volume_bytes));
+}
+
 void check_dataset(const proto::SubmitJob& m, const BrickedVolume& volume, const Limits& limits) {
   const VolumeMeta& meta = volume.meta;
   if (meta.voxel_bytes() > limits.max_volume_bytes)

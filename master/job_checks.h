@@ -13,6 +13,10 @@ namespace vrc::master {
 
 // Before loading anything: image size, frames, camera numbers, brick size.
 void check_submission(const proto::SubmitJob& m, const Limits& limits);
+// After loading, before bricking: the bricks' count and their bytes with
+// ghosts (Limits::max_bricks, max_volume_bytes), so that a tiny brick size
+// is refused before it builds gigabytes of bricks.
+void check_bricking(const std::string& path, const Volume& volume, int brick_size, const Limits& limits);
 // After loading: the dataset's size, its bricks and its JobSetup as messages.
 void check_dataset(const proto::SubmitJob& m, const BrickedVolume& volume, const Limits& limits);
 

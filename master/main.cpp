@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   auto security = vrc::proto::start_security(ctx, cfg, flags, "");
   if (!security) return 2;
   opts.authenticated = security->on();
-  vrc::master::VolumeStore store(cfg.data_root, cfg.limits.max_volume_bytes);
+  vrc::master::VolumeStore store(cfg.data_root, cfg.limits);
   vrc::master::MasterCore core(opts, [&](const std::string& path, int brick) { return store.load(path, brick); });
   zmq::socket_t router(ctx, zmq::socket_type::router);
   vrc::proto::bounded_queues(router, vrc::proto::kMasterQueueLimit);

@@ -16,7 +16,7 @@
 #include "job_checks.h"
 #include "partition.h"
 #include "proto/convert.h"
-#include "proto/endpoint.h"
+#include "common/endpoint.h"
 #include "proto/pixel_weights.h"
 #include "proto/stats_json.h"
 
@@ -185,11 +185,7 @@ bool MasterCore::admit(double now, const std::string& peer, const Message& msg, 
 
 void MasterCore::on(double now, const std::string& peer, const Hello& m) {
   // Names go into logs and the statistics' JSON; every slave connects to the endpoint.
-  const bool plain_name = !m.name.empty() && m.name.size() <= 64 &&
-                          std::all_of(m.name.begin(), m.name.end(), [](char c) {
-                            return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
-                          });
-  if (!plain_name || !valid_endpoint(m.endpoint) || m.processes < 1 || m.processes > 100000) {
+  if (!valid_slave_name(m.name) || !valid_endpoint(m.endpoint) || m.processes < 1 || m.processes > 100000) {
     rejects_.reject(now, fmt::format("Hello from a peer: a name of letters, digits, '-', '_' and '.' (up to 64), a "
                                      "tcp:// or ipc:// endpoint and 1..100000 processes are needed"));
     return;

@@ -6,6 +6,7 @@
 
 #include "common/path_confine.h"
 #include "common/volume_io.h"
+#include "job_checks.h"
 
 namespace vrc::master {
 
@@ -17,9 +18,11 @@ std::shared_ptr<const BrickedVolume> VolumeStore::load(const std::string& path, 
     if (auto vol = it->second.lock()) return vol;
   spdlog::info("master: loading {}", real->string());
   LoadLimits limits;
-  limits.max_voxel_bytes = max_voxel_bytes_;
+  limits.max_voxel_bytes = limits_.max_volume_bytes;
   limits.confine_to = root_;
-  auto vol = std::make_shared<const BrickedVolume>(make_bricks(load_volume(real->string(), limits), brick_size));
+  Volume raw = load_volume(real->string(), limits);
+  check_bricking(path, raw, brick_size, limits_);
+  auto vol = std::make_shared<const BrickedVolume>(make_bricks(std::move(raw), brick_size));
   cache_[key] = vol;
   latest_ = vol;
   return vol;

@@ -11,20 +11,21 @@
 #include <utility>
 
 #include "common/bricks.h"
+#include "common/limits.h"
 
 namespace vrc::master {
 
 class VolumeStore {
  public:
-  VolumeStore(std::string data_root, std::uint64_t max_voxel_bytes)
-      : root_(std::move(data_root)), max_voxel_bytes_(max_voxel_bytes) {}
+  VolumeStore(std::string data_root, const Limits& limits) : root_(std::move(data_root)), limits_(limits) {}
   // A path relative to the data root (or absolute, inside it). Throws with a
-  // message for the client if it leaves the root or does not load.
+  // message for the client if it leaves the root, does not load, or would
+  // make more bricks than the limits allow (checked before any is built).
   std::shared_ptr<const BrickedVolume> load(const std::string& path, int brick_size);
 
  private:
   std::string root_;
-  std::uint64_t max_voxel_bytes_;
+  Limits limits_;
   // Every brick size a client asks for is another copy of the volume: keep
   // only those jobs still hold.
   std::map<std::pair<std::string, int>, std::weak_ptr<const BrickedVolume>> cache_;

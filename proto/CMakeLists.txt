@@ -1,4 +1,4 @@
-add_library(vrc_proto STATIC codec.cpp convert.cpp endpoint.cpp pixel_weights.cpp reject_log.cpp stats_json.cpp)
+add_library(vrc_proto STATIC codec.cpp convert.cpp pixel_weights.cpp reject_log.cpp stats_json.cpp)
 target_include_directories(vrc_proto PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(vrc_proto PUBLIC MSGPACK_NO_BOOST)
 target_link_libraries(vrc_proto PUBLIC vrc_common)

@@ -25,7 +25,7 @@ std::string bind_address(const std::string& endpoint);
 // deal of the most bricks a job may have (Limits::max_bricks); a slave's
 // sockets carry a frame's results (16 messages at 512x512) and bricks asked
 // for one at a time.
-inline constexpr int kMasterQueueLimit = 1 << 16;
+inline constexpr int kMasterQueueLimit = 1 << 18;
 inline constexpr int kSlaveQueueLimit = 4096;
 
 inline void bounded_queues(zmq::socket_t& s, int messages) {

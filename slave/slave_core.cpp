@@ -9,7 +9,7 @@
 
 #include "common/pixel_format.h"
 #include "proto/convert.h"
-#include "proto/endpoint.h"
+#include "common/endpoint.h"
 #include "pixel_results.h"
 
 namespace vrc::slave {

@@ -51,8 +51,22 @@ TEST_CASE("bad configs name the file and the key") {
   CHECK(err("[cluster]\nprocesses = 0\n").find("cluster.processes") != std::string::npos);
   CHECK(err("[cluster]\nprocesses = \"many\"\n").find("must be an integer") != std::string::npos);
   CHECK(err("[[slaves]]\nname = \"a\"\n").find("name and endpoint") != std::string::npos);
-  CHECK(err("[[slaves]]\nname=\"a\"\nendpoint=\"x\"\n[[slaves]]\nname=\"a\"\nendpoint=\"y\"\n").find("twice") != std::string::npos);
+  CHECK(err("[[slaves]]\nname=\"a\"\nendpoint=\"tcp://h:1\"\n[[slaves]]\nname=\"a\"\nendpoint=\"tcp://h:2\"\n")
+            .find("twice") != std::string::npos);
   CHECK(err("this is not toml").find("line") != std::string::npos);
+  // Misspelt keys and tables are errors that name the nearest known one.
+  CHECK(err("[master]\nhearbeat_ms = 500\n").find("unknown key 'master.hearbeat_ms' (did you mean 'heartbeat_ms'?)") !=
+        std::string::npos);
+  CHECK(err("[limit]\nmax_frames = 5\n").find("unknown table 'limit' (did you mean 'limits'?)") != std::string::npos);
+  CHECK(err("[[slaves]]\nname=\"a\"\nendpoint=\"tcp://h:1\"\nport=5\n").find("unknown key 'slaves.port'") !=
+        std::string::npos);
+  CHECK(err("[cluster]\nzzzzzzzz = 1\n").find("did you mean") == std::string::npos);
+  // Endpoints and names are checked as the config is read, not when a connect fails.
+  CHECK(err("[[slaves]]\nname=\"a\"\nendpoint=\"tcp://h:70000\"\n").find("slave a's endpoint 'tcp://h:70000'") !=
+        std::string::npos);
+  CHECK(err("[[slaves]]\nname=\"a b\"\nendpoint=\"tcp://h:1\"\n").find("slave name 'a b' must be") != std::string::npos);
+  CHECK(err("[master]\nendpoint=\"127.0.0.1:5555\"\n").find("master.endpoint '127.0.0.1:5555' is not tcp://") !=
+        std::string::npos);
   setenv("VRC_BRICK_SIZE", "abc", 1);
   CHECK(err("").find("VRC_BRICK_SIZE") != std::string::npos);
   unsetenv("VRC_BRICK_SIZE");

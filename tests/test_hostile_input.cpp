@@ -12,7 +12,7 @@
 #include "common/path_confine.h"
 #include "common/volume_io.h"
 #include "proto/codec.h"
-#include "proto/endpoint.h"
+#include "common/endpoint.h"
 #include "proto/reject_log.h"
 #include "proto/transport.h"
 #include "volume_files.h"

@@ -143,6 +143,41 @@ TEST_CASE("the dataset must fit the volume limit, and its frames, bricks and set
         }()).find("the transfer function is over 1048576 bytes") != std::string::npos);
 }
 
+TEST_CASE("a brick size that would make too many bricks, or too many bytes of them, is refused before any is built") {
+  const Volume v = shepp_logan_volume(40);  // 39^3 cells of int16
+  auto refusal = [&](int brick, Limits l) {
+    try {
+      master::check_bricking("phantom", v, brick, l);
+    } catch (const ProtocolError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  Limits l;
+  l.max_bricks = 59319;  // 39^3: bricks of 1 cell make 59319
+  CHECK(refusal(1, l) == "accepted");
+  l.max_bricks = 59318;
+  CHECK(refusal(1, l).find("'phantom' in bricks of 1 cells makes more than 59318 bricks (limits.max_bricks)") !=
+        std::string::npos);
+  // At brick size 1, each brick is 4^3 voxels: 59319 x 64 x 2 bytes, 59 times the volume's 128000.
+  l.max_bricks = Limits{}.max_bricks;
+  l.max_volume_bytes = 7592831;
+  CHECK(refusal(1, l).find("takes 7592832 bytes with their ghost voxels") != std::string::npos);
+  CHECK(refusal(8, l) == "accepted");
+  // The default limits refuse a brick size of 1 for the real CT's 256 x 256 x 108 voxels (7 M bricks).
+  Volume ct;
+  ct.dims = {256, 256, 108};
+  ct.type = ScalarType::Int16;
+  CHECK(refusal(1, Limits{}) == "accepted");  // the phantom
+  try {
+    master::check_bricking("ct", ct, 1, Limits{});
+    FAIL("accepted");
+  } catch (const ProtocolError& e) {
+    CHECK(std::string(e.what()).find("more than 262144 bricks") != std::string::npos);
+  }
+  CHECK_NOTHROW(master::check_bricking("ct", ct, 8, Limits{}));
+}
+
 TEST_CASE("a client may have only so many jobs queued or running") {
   Limits l;
   l.max_jobs_per_client = 2;
