@@ -15,6 +15,7 @@
 
 #include "common/exr_write.h"
 #include "curve_flags.h"
+#include "endpoint_flag.h"
 #include "frame_files.h"
 #include "interrupt.h"
 #include "local_cluster.h"
@@ -32,6 +33,8 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 constexpr auto kPollSlice = std::chrono::milliseconds(200);  // how often signals and children are looked at
+// A master not reached by then is reported: the connection is refused, or leads nowhere.
+constexpr double kReachWithin_s = 5.0;
 
 struct OrbitCommand {
   RenderOptions opt;
@@ -182,6 +185,7 @@ void OrbitCommand::run() const {
     auto last_progress = Clock::now();  // the job's acceptance, then each frame
     std::uint32_t next_frame = 1;
     std::uint32_t heartbeat_ms = 0;
+    bool queued = false;  // accepted, behind other jobs or waiting for slaves: the master's heartbeats guard it
 
     for (;;) {
       throw_if_interrupted();
@@ -200,7 +204,16 @@ void OrbitCommand::run() const {
         finish_report(why);
         throw std::runtime_error(why);
       }
-      if (seconds_since(last_progress) >= timeout_s) {
+      // A master that is not there (nothing listens, no route, a wrong
+      // port) is told in seconds: a refused connection is retried silently.
+      if (!session->reached() && !state.job && seconds_since(*submitted) >= kReachWithin_s) {
+        const std::string why = fmt::format(
+            "cannot reach the master at {}: no connection within {:g} s ({} attempts refused or failed): is it "
+            "running, and is the endpoint right (tcp://HOST:PORT)?",
+            endpoint, kReachWithin_s, session->connect_retries());
+        throw std::runtime_error(why);
+      }
+      if (!queued && seconds_since(last_progress) >= timeout_s) {
         const std::string why =
             !state.job ? fmt::format("no answer from the master at {} within {:g} s: is it running and reachable{}?",
                                      endpoint, timeout_s,
@@ -217,6 +230,19 @@ void OrbitCommand::run() const {
       if (!msg) continue;
 
       if (const auto* m = std::get_if<proto::JobRejected>(&*msg)) throw std::runtime_error(m->reason);
+      if (const auto* m = std::get_if<proto::JobQueued>(&*msg)) {
+        if (!state.job || m->job != *state.job) continue;
+        // Time in the queue is not the frames' time: --timeout counts from the start.
+        last_progress = Clock::now();
+        queued = !m->started;
+        if (m->started) progress.status(fmt::format("job {} started", m->job));
+        else if (m->ahead > 0)
+          progress.status(fmt::format("job {} queued: {} ahead of it", m->job, plural(m->ahead, "job")));
+        else if (m->missing_slaves > 0)
+          progress.status(fmt::format("job {} waits up to {:.0f} s for {} of the master's config to register",
+                                      m->job, m->wait_s, plural(m->missing_slaves, "slave")));
+        continue;
+      }
       if (const auto* m = std::get_if<proto::JobAccepted>(&*msg)) {
         if (state.job) continue;
         state.job = m->job;
@@ -328,7 +354,8 @@ void add_orbit_command(CLI::App& app) {
                           ->excludes(cmd->start_opt);
   sub->get_option("--step-deg")->excludes(cmd->azimuths_opt);
 
-  auto* master = sub->add_option("--master", cmd->master, "Submit to this master, e.g. tcp://HOST:5555");
+  auto* master = sub->add_option("--master", cmd->master, "Submit to this master, e.g. tcp://HOST:5555")
+                     ->check(check_endpoint);
   auto* local = sub->add_option("--local", cmd->local,
                                 "Start a master and N slaves on free loopback ports for this job, and stop them after")
                     ->check(CLI::Range(1, 255))
@@ -349,7 +376,8 @@ void add_orbit_command(CLI::App& app) {
       ->needs(local);
   sub->add_option("--timeout", cmd->timeout_s,
                   "Fail if the master accepts no job, or then delivers no frame, for this many seconds (longer than "
-                  "the slowest frame); a master that goes away is noticed sooner, by its heartbeats")
+                  "the slowest frame); time queued behind other jobs does not count. A master that goes away is "
+                  "noticed sooner, by its heartbeats, and one that cannot be reached at all after 5 s")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 1e7));
   sub->add_flag("--exr", cmd->exr,

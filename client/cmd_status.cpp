@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "curve_flags.h"
+#include "endpoint_flag.h"
 #include "master_session.h"
 #include "proto/stats_json.h"
 
@@ -78,7 +79,7 @@ void add_status_command(CLI::App& app) {
   auto cmd = std::make_shared<StatusCommand>();
   CLI::App* sub = app.add_subcommand(
       "status", "Show a running master's slaves: neighbour order, liveness, bricks held, and their last frame");
-  sub->add_option("--master", cmd->master, "The master, e.g. tcp://HOST:5555")->required();
+  sub->add_option("--master", cmd->master, "The master, e.g. tcp://HOST:5555")->required()->check(check_endpoint);
   sub->add_option("--timeout", cmd->timeout_s, "Fail if the master does not answer within this many seconds")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 1e6));

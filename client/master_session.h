@@ -43,6 +43,10 @@ class MasterSession {
   void expect_heartbeats(std::uint32_t heartbeat_ms, std::uint32_t liveness);
   bool master_gone() const;
   double silent_s() const;
+  // Whether a connection to the master has been made (its handshake done),
+  // and how many attempts were refused or failed before or since.
+  bool reached() const { return monitor_.reached(); }
+  std::uint32_t connect_retries() const { return monitor_.retries(); }
 
   // Leaving mid-job: asks the master to cancel it, and lets the message out
   // before the socket closes.

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
@@ -89,6 +90,8 @@ struct MasterCore::Job {
   std::uint64_t bytes_dealt = 0;
   std::uint32_t transparent_bricks = 0;  // under the job's transfer function, whatever the camera
   bool ending = false;  // the last frame's pixels are in: no frame runs
+  // The JobQueued its client last had, so that it hears only of changes.
+  std::uint32_t told_ahead = ~0u, told_missing = ~0u;
   std::unique_ptr<Finished> finished;
 };
 
@@ -267,6 +270,7 @@ void MasterCore::on(double now, const std::string& peer, const SubmitJob& m) {
                          opts_.heartbeat_ms, opts_.liveness});
   queue_.push_back(std::move(job));
   if (!job_) start_next_job(now);
+  announce_queue(now);
 }
 
 void MasterCore::start_next_job(double now) {
@@ -285,11 +289,39 @@ void MasterCore::start_next_job(double now) {
                                          std::to_string(static_cast<int>(opts_.wait_for_slaves_s)) + " s", 0});
       queue_.pop_front();
     }
+    announce_queue(now);
     return;
   }
   job_ = std::move(queue_.front());
   queue_.pop_front();
+  send(job_->client, JobQueued{job_->id, 0, 0, 0, true});
+  announce_queue(now);
   start_frame(now);
+}
+
+// Each queued client hears where its job stands whenever that changes: how
+// many jobs are ahead, or, first in line, which configured slaves it waits for.
+void MasterCore::announce_queue(double now) {
+  std::uint32_t ahead = job_ ? 1 : 0;
+  for (auto& j : queue_) {
+    JobQueued q{j->id, ahead++, 0, 0, false};
+    std::vector<std::string> missing;
+    if (q.ahead == 0) {
+      const auto present = order();
+      for (const std::string& n : opts_.slave_order)
+        if (std::none_of(present.begin(), present.end(), [&](const SlaveInfo* s) { return s->name == n; }))
+          missing.push_back(n);
+      q.missing_slaves = static_cast<std::uint32_t>(missing.size());
+      q.wait_s = std::max(0.0, j->submitted_at + opts_.wait_for_slaves_s - now);
+    }
+    if (q.ahead == j->told_ahead && q.missing_slaves == j->told_missing) continue;
+    if (q.missing_slaves > 0 && j->told_missing == ~0u)
+      spdlog::info("master: job {} waits up to {:.1f} s for configured slaves not registered: {}", j->id, q.wait_s,
+                   fmt::join(missing, ", "));
+    j->told_ahead = q.ahead;
+    j->told_missing = q.missing_slaves;
+    send(j->client, q);
+  }
 }
 
 void MasterCore::start_frame(double now) {
@@ -858,6 +890,7 @@ void MasterCore::tick(double now) {
   if (job_ && job_->finished && now >= job_->finished->deadline) deliver_frame(now);  // stats are late: deliver without them
   check_progress(now);
   if (!job_) start_next_job(now);
+  announce_queue(now);  // cancelled or silent clients' jobs left the queue
 }
 
 double MasterCore::next_wakeup() const {

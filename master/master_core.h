@@ -115,6 +115,7 @@ class MasterCore {
   int position_in_job(proto::SlaveId id) const;
   void send(const std::string& peer, proto::Message m);
   void start_next_job(double now);
+  void announce_queue(double now);
   void start_frame(double now);
   void end_frame(double now);
   // Sends the finished frame; ends the job if it was the last.

@@ -20,7 +20,8 @@ const char* name_of(std::size_t index) {
                                        "JobRejected", "FrameDelivery", "JobDone",   "JobFailed",   "JobSetup",
                                        "NewComputation", "FrameEnd",   "VoxelRequest", "VoxelData", "HelpOffer",
                                        "HelpReply",  "NotifyWork",     "ComputationResult", "FrameStats", "Error",
-                                       "Goodbye",    "CancelJob",      "StatusRequest", "StatusReport"};
+                                       "Goodbye",    "CancelJob",      "StatusRequest", "StatusReport",
+                                       "JobQueued"};
     static_assert(kNames.size() == std::variant_size_v<Message>);
     return kNames[index];
   }

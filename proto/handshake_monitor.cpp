@@ -27,7 +27,8 @@ HandshakeMonitor::HandshakeMonitor(zmq::context_t& ctx, zmq::socket_t& watched)
   // One monitor per context here, but the address must still be unique in it.
   const std::string address = fmt::format("inproc://vrc-handshake-monitor-{}", static_cast<const void*>(this));
   if (zmq_socket_monitor(watched.handle(), address.c_str(),
-                         ZMQ_EVENT_HANDSHAKE_FAILED_AUTH | ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL) != 0)
+                         ZMQ_EVENT_HANDSHAKE_FAILED_AUTH | ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL |
+                             ZMQ_EVENT_HANDSHAKE_SUCCEEDED | ZMQ_EVENT_CONNECT_RETRIED) != 0)
     throw zmq::error_t();
   events_.set(zmq::sockopt::linger, 0);
   events_.connect(address);
@@ -46,6 +47,8 @@ std::optional<std::string> HandshakeMonitor::take_failure() {
     std::uint32_t value;
     std::memcpy(&event, head.data(), sizeof event);
     std::memcpy(&value, static_cast<const char*>(head.data()) + sizeof event, sizeof value);
+    reached_ = reached_ || event == ZMQ_EVENT_HANDSHAKE_SUCCEEDED;
+    retries_ += event == ZMQ_EVENT_CONNECT_RETRIED;
     if (auto why = describe_handshake_failure(event, value)) return why;
   }
 }

@@ -29,7 +29,7 @@ namespace vrc::proto {
 // 9: Peer carries the slave's name, which its connections to neighbours give
 // as their routing id; an accepting HelpReply names its helper and goes
 // through the master, which hands the pixels over; ComputationResult carries
-// its issue.
+// its issue. JobQueued tells a client where its job stands in the queue.
 inline constexpr std::uint16_t kProtocolVersion = 9;
 
 using JobId = std::uint64_t;
@@ -332,11 +332,22 @@ struct StatusReport {  // master -> `vrc status`
   MSGPACK_DEFINE(heartbeat_ms, liveness, job, frame, frames, jobs_queued, slaves)
 };
 
+// master -> client, before its job's first frame: where the job stands. Time
+// queued does not count against the client's time-out.
+struct JobQueued {
+  JobId job = 0;
+  std::uint32_t ahead = 0;           // jobs before it, the running one included
+  std::uint32_t missing_slaves = 0;  // configured slaves it waits for (ahead 0), wait_s at most
+  double wait_s = 0;
+  bool started = false;              // its first frame is out: no more of these
+  MSGPACK_DEFINE(job, ahead, missing_slaves, wait_s, started)
+};
+
 // The order of the alternatives is the wire's type number: append only.
 using Message = std::variant<Hello, Welcome, Heartbeat, SubmitJob, JobAccepted, JobRejected, FrameDelivery, JobDone,
                              JobFailed, JobSetup, NewComputation, FrameEnd, VoxelRequest, VoxelData, HelpOffer,
                              HelpReply, NotifyWork, ComputationResult, FrameStats, ErrorMsg, Goodbye, CancelJob,
-                             StatusRequest, StatusReport>;
+                             StatusRequest, StatusReport, JobQueued>;
 
 // For logs: "VoxelRequest", ...
 const char* message_name(const Message& m);

@@ -23,7 +23,7 @@ TEST_CASE("every message type survives encoding") {
   Message all[] = {Hello{"a", "tcp://x:1", 40}, Welcome{}, Heartbeat{}, SubmitJob{}, JobAccepted{}, JobRejected{"no"},
                    FrameDelivery{}, JobDone{}, JobFailed{}, JobSetup{}, NewComputation{}, FrameEnd{}, VoxelRequest{},
                    VoxelData{}, HelpOffer{}, HelpReply{}, NotifyWork{}, ComputationResult{}, FrameStats{}, ErrorMsg{},
-                   Goodbye{}, CancelJob{}, StatusRequest{}, StatusReport{}};
+                   Goodbye{}, CancelJob{}, StatusRequest{}, StatusReport{}, JobQueued{}};
   for (const auto& m : all) {
     auto x = decode(encode(m));
     CAPTURE(message_name(m));
@@ -40,6 +40,7 @@ TEST_CASE("the messages for failures and status: fields survive, type numbers ar
   CHECK(Message(StatusRequest{}).index() == 22);
   CHECK(Message(StatusReport{}).index() == 23);
   CHECK(std::string(message_name(StatusReport{})) == "StatusReport");
+  CHECK(Message(JobQueued{}).index() == 24);
 
   CHECK(std::get<CancelJob>(*decode(encode(CancelJob{42})).message).job == 42);
   const auto accepted = std::get<JobAccepted>(*decode(encode(JobAccepted{1, 2, 3, 250, 4})).message);

@@ -399,3 +399,35 @@ TEST_CASE("vrc status names a master that does not answer") {
   CHECK_MESSAGE(r.err.find("vrc: error: no answer from the master at " + endpoint + " within 1 s") != std::string::npos,
                 r.err);
 }
+
+TEST_CASE("a master nobody listens for is reported within seconds, not after the job's time-out") {
+  const std::string endpoint = fmt::format("tcp://127.0.0.1:{}", test::unused_port());
+  const auto t0 = Clock::now();
+  const ProcessResult r = test::run_vrc({"orbit", test::phantom_path(), "--master", endpoint, "--frames", "2",
+                                         "--timeout", "60", "--out", test::ScratchDir("unreachable").file("out")},
+                                        30);
+  CHECK_MESSAGE(r.exit_code == 1, describe(r));
+  CHECK_MESSAGE(r.err.find("cannot reach the master at " + endpoint + ": no connection within 5 s") != std::string::npos,
+                r.err);
+  CHECK(seconds_since(t0) < 15);
+  const ProcessResult bad = test::run_vrc({"orbit", test::phantom_path(), "--master", "127.0.0.1:5555", "--out", "x"});
+  CHECK(bad.err.find("'127.0.0.1:5555' is not an endpoint: give tcp://HOST:PORT") != std::string::npos);
+}
+
+TEST_CASE("time queued behind another job does not count against --timeout, and the client says where it stands") {
+  TestCluster c("queued", {"slave-1"});
+  auto first = c.orbit_under_way(1000, "first");
+  std::vector<std::string> args{VRC_BIN, "orbit", "phantom.nrrd"};
+  args.insert(args.end(), kFrameFlags.begin(), kFrameFlags.end());
+  args.insert(args.end(), {"--azimuths", azimuth_list(2), "--master", c.master_endpoint(), "--timeout", "2", "--out",
+                           c.file("second")});
+  test::Background second(args, c.file("second.log"));
+  REQUIRE_MESSAGE(second.wait_for_output("queued: 1 job ahead of it", 20), second.output());
+  // Queued for longer than its --timeout: it must not give up.
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  first->signal_and_wait(SIGINT, 20);  // the first job is cancelled; the second starts
+  const ProcessResult r = wait_end(second, 60);
+  CHECK_MESSAGE(r.exit_code == 0, describe(r));
+  CHECK_MESSAGE(r.err.find("job 2 started") != std::string::npos, r.err);
+  CHECK(c.master_lines({"master: job 2 done"}) == 1);
+}
