@@ -10,7 +10,7 @@ namespace vrc::cli {
 
 MasterSession::MasterSession(const std::string& endpoint, const std::optional<ClientCurve>& curve)
     : endpoint_(endpoint), ctx_(1), sock_(ctx_, zmq::socket_type::dealer), monitor_(ctx_, sock_) {
-  proto::bounded_queues(sock_, proto::kSlaveQueueLimit);
+  proto::bounded_queues(sock_, proto::kSlaveQueueLimit, proto::kSlaveQueueLimit);
   proto::reconnect_quickly(sock_);
   // The client has no config file; VRC_MAX_MESSAGE_BYTES raises its limit with the master's.
   proto::limit_message_size(sock_, load_cluster_config("").limits.max_message_bytes);

@@ -1,5 +1,6 @@
 #include "job_checks.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -26,6 +27,16 @@ constexpr double kMaxDegrees = 1e6, kMaxDistanceMm = 1e12;
 
 void refuse(const std::string& why) { throw ProtocolError(why); }
 }  // namespace
+
+std::uint64_t master_inbound_bytes(const Limits& limits) {
+  // msgpack: a double takes 9 bytes, a uint32 at most 5; a result's pixel
+  // 16 bytes of colour, 4 of weight and, at worst, a range of its own (11).
+  constexpr std::uint64_t kEnvelope = 64 << 10;
+  const std::uint64_t submission = 9 * std::uint64_t{limits.max_frames} + kMaxTransferFunctionBytes + kEnvelope;
+  const std::uint64_t stats = 5 * std::uint64_t{limits.max_bricks} + kEnvelope;
+  const std::uint64_t result = std::uint64_t{proto::kMaxResultPixels} * (16 + 4 + 11) + kEnvelope;
+  return std::min<std::uint64_t>(limits.max_message_bytes, std::max({submission, stats, result}));
+}
 
 void check_submission(const proto::SubmitJob& m, const Limits& limits) {
   const std::uint64_t pixels = std::uint64_t{m.width} * m.height;

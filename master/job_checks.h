@@ -17,6 +17,12 @@ void check_submission(const proto::SubmitJob& m, const Limits& limits);
 // ghosts (Limits::max_bricks, max_volume_bytes), so that a tiny brick size
 // is refused before it builds gigabytes of bricks.
 void check_bricking(const std::string& path, const Volume& volume, int brick_size, const Limits& limits);
+// The longest message the master must take: a job's submission (its
+// azimuths, up to max_frames, and transfer function), a slave's statistics
+// (its bricks, up to max_bricks) or a result (kMaxResultPixels). Its socket
+// refuses anything longer, so a peer that has not even said Hello cannot make
+// it buffer max_message_bytes a connection.
+std::uint64_t master_inbound_bytes(const Limits& limits);
 // After loading: the dataset's size, its bricks and its JobSetup as messages.
 void check_dataset(const proto::SubmitJob& m, const BrickedVolume& volume, const Limits& limits);
 

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "job_checks.h"
 #include "master_core.h"
 #include "proto/daemon.h"
 #include "proto/transport.h"
@@ -47,8 +48,8 @@ int main(int argc, char** argv) {
   vrc::master::VolumeStore store(cfg.data_root, cfg.limits);
   vrc::master::MasterCore core(opts, [&](const std::string& path, int brick) { return store.load(path, brick); });
   zmq::socket_t router(ctx, zmq::socket_type::router);
-  vrc::proto::bounded_queues(router, vrc::proto::kMasterQueueLimit);
-  vrc::proto::limit_message_size(router, cfg.limits.max_message_bytes);
+  vrc::proto::bounded_queues(router, vrc::proto::kMasterQueueLimit, vrc::proto::kMasterInboundQueue);
+  vrc::proto::limit_message_size(router, vrc::master::master_inbound_bytes(cfg.limits));
   // A slave whose host died leaves a half-open connection holding its name
   // (routing id), and no one may take a live connection's name: ZMTP
   // heartbeats close such a connection, so the restarted slave gets in.

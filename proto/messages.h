@@ -248,6 +248,10 @@ struct NotifyWork {
 };
 
 // --- slaves -> master: the results ---
+// Pixels one result holds at most: a 512x512 frame goes in 16 results of at
+// most some 500 KiB (float RGBA, 4-byte weights, a range a pixel at worst),
+// which bounds what the master must take in one message.
+inline constexpr std::uint32_t kMaxResultPixels = 16384;
 struct ComputationResult {
   JobId job = 0;
   std::uint32_t frame = 0;

@@ -25,12 +25,17 @@ std::string bind_address(const std::string& endpoint);
 // deal of the most bricks a job may have (Limits::max_bricks); a slave's
 // sockets carry a frame's results (16 messages at 512x512) and bricks asked
 // for one at a time.
+// What waits to be read from one connection is a bounded number of messages
+// too; past it libzmq stops reading that connection, and its sender's own
+// queue holds the rest. At the master, whose messages are small (see
+// master_inbound_bytes), 64 of them from a peer are at most a few tens of MiB.
 inline constexpr int kMasterQueueLimit = 1 << 18;
+inline constexpr int kMasterInboundQueue = 64;
 inline constexpr int kSlaveQueueLimit = 4096;
 
-inline void bounded_queues(zmq::socket_t& s, int messages) {
-  s.set(zmq::sockopt::sndhwm, messages);
-  s.set(zmq::sockopt::rcvhwm, messages);
+inline void bounded_queues(zmq::socket_t& s, int send_messages, int receive_messages) {
+  s.set(zmq::sockopt::sndhwm, send_messages);
+  s.set(zmq::sockopt::rcvhwm, receive_messages);
   s.set(zmq::sockopt::linger, 0);
 }
 

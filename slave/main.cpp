@@ -67,13 +67,13 @@ int main(int argc, char** argv) {
   vrc::slave::SlaveCore core(opts);
   zmq::socket_t to_master(ctx, zmq::socket_type::dealer);
   to_master.set(zmq::sockopt::routing_id, name);
-  vrc::proto::bounded_queues(to_master, vrc::proto::kSlaveQueueLimit);
+  vrc::proto::bounded_queues(to_master, vrc::proto::kSlaveQueueLimit, vrc::proto::kSlaveQueueLimit);
   vrc::proto::reconnect_quickly(to_master);
   vrc::proto::limit_message_size(to_master, cfg.limits.max_message_bytes);
   security->connect_to_master(to_master);
 
   zmq::socket_t inbox(ctx, zmq::socket_type::router);
-  vrc::proto::bounded_queues(inbox, vrc::proto::kSlaveQueueLimit);
+  vrc::proto::bounded_queues(inbox, vrc::proto::kSlaveQueueLimit, vrc::proto::kSlaveQueueLimit);
   // A neighbour's connection is named by the neighbour (its name as the
   // routing id); a restarted one, or one whose address moved, takes its name
   // over from the half-open connection it left. With CURVE every message's
@@ -115,7 +115,7 @@ int main(int argc, char** argv) {
           continue;
         }
         zmq::socket_t sock(ctx, zmq::socket_type::dealer);
-        vrc::proto::bounded_queues(sock, vrc::proto::kSlaveQueueLimit);
+        vrc::proto::bounded_queues(sock, vrc::proto::kSlaveQueueLimit, vrc::proto::kSlaveQueueLimit);
         sock.set(zmq::sockopt::routing_id, name);  // who we are to the neighbour's inbox
         vrc::proto::reconnect_quickly(sock);
         vrc::proto::limit_message_size(sock, cfg.limits.max_message_bytes);

@@ -32,22 +32,24 @@ PixelResults::Span& PixelResults::find_span(std::uint32_t pixel) {
   throw std::logic_error("a pixel outside the ranges this slave took finished");
 }
 
-void PixelResults::take(proto::ComputationResult& r) {
+void PixelResults::take(proto::ComputationResult& r, std::size_t max_pixels) {
   struct Run {
     Span* span;
     std::uint32_t at, count;
   };
   std::vector<Run> runs;
   std::uint32_t max_cost = 0;
+  std::size_t taken = 0;
   for (Span& s : spans_) {
     std::uint8_t* state = s.state.data();
     while (s.settled < s.reach && state[s.settled] == kSettled) ++s.settled;
-    for (std::uint32_t p = s.settled; p < s.reach;) {
+    for (std::uint32_t p = s.settled; p < s.reach && taken < max_pixels;) {
       const void* hit = std::memchr(state + p, kFinished, s.reach - p);
       if (!hit) break;
       p = static_cast<std::uint32_t>(static_cast<const std::uint8_t*>(hit) - state);
       std::uint32_t q = p;
-      while (q < s.reach && state[q] == kFinished) ++q;
+      while (q < s.reach && state[q] == kFinished && taken + (q - p) < max_pixels) ++q;
+      taken += q - p;
       runs.push_back({&s, p, q - p});
       max_cost = std::max(max_cost, *std::max_element(&s.costs[p], &s.costs[p] + (q - p)));
       std::memset(state + p, kSettled, q - p);
@@ -56,8 +58,8 @@ void PixelResults::take(proto::ComputationResult& r) {
     while (s.settled < s.reach && state[s.settled] == kSettled) ++s.settled;
   }
   r.weight_bytes = proto::weight_bytes_for(max_cost);
-  r.colors.reserve(unsent_ * bpp_);
-  r.weights.reserve(unsent_ * r.weight_bytes);
+  r.colors.reserve(taken * bpp_);
+  r.weights.reserve(taken * r.weight_bytes);
   for (const Run& run : runs) {
     const std::uint32_t pixel = run.span->first + run.at;
     auto& ranges = r.ranges;
@@ -67,7 +69,7 @@ void PixelResults::take(proto::ComputationResult& r) {
     r.colors.insert(r.colors.end(), colors, colors + std::size_t{run.count} * bpp_);
     proto::append_weights(r.weights, std::span(&run.span->costs[run.at], run.count), r.weight_bytes);
   }
-  unsent_ = 0;
+  unsent_ -= taken;
 }
 
 }  // namespace vrc::slave

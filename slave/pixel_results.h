@@ -34,9 +34,10 @@ class PixelResults {
     ++unsent_;
   }
   std::size_t unsent() const { return unsent_; }
-  // Moves every finished pixel not yet sent into r's (empty) ranges, colours
-  // and weights (16 bits when they fit): the runs of each range in pixel order.
-  void take(proto::ComputationResult& r);
+  // Moves finished pixels not yet sent, at most `max_pixels` of them, into
+  // r's (empty) ranges, colours and weights (16 bits when they fit): the runs
+  // of each range in pixel order.
+  void take(proto::ComputationResult& r, std::size_t max_pixels);
 
  private:
   enum : std::uint8_t { kPending = 0, kFinished = 1, kSettled = 2 };  // settled: sent or given away

@@ -59,7 +59,8 @@ struct SlaveCore::Frame {
 namespace {
 int side_index(int side) { return side < 0 ? 0 : 1; }
 constexpr double kMaxHelloBackoff = 30.0;
-constexpr std::size_t kResultBatch = 16384;  // pixels: a 512x512 frame in 16 messages
+// A batch of results: as many as one message may hold.
+constexpr std::size_t kResultBatch = kMaxResultPixels;
 
 // What each link carries: neighbours send only these (and bricks), the master
 // anything but these. Bricks come from both: the master deals them and ends
@@ -544,10 +545,11 @@ bool SlaveCore::runnable() const {
 
 void SlaveCore::flush_results() {
   Frame& f = *frame_;
-  if (f.results.unsent() == 0) return;
-  ComputationResult r{job_->id, f.number, id(), {}, {}, 0, {}, f.issue};
-  f.results.take(r);
-  send(kMaster, std::move(r));
+  while (f.results.unsent() > 0) {
+    ComputationResult r{job_->id, f.number, id(), {}, {}, 0, {}, f.issue};
+    f.results.take(r, kResultBatch);
+    send(kMaster, std::move(r));
+  }
 }
 
 void SlaveCore::idle_actions() {

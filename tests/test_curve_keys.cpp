@@ -139,7 +139,7 @@ TEST_CASE("the config's security keys: curve on needs every key, key files sit b
 
   CHECK(err("[security]\ncurve = 1\n").find("security.curve must be true or false") != std::string::npos);
   CHECK(err("[security]\ncurve = true\n").find("so master.public_key is needed") != std::string::npos);
-  CHECK(err("[security]\ncurve = true\n[master]\npublic_key = \"M\"\n[[slaves]]\nname = \"s1\"\nendpoint = \"e\"\n")
+  CHECK(err("[security]\ncurve = true\n[master]\npublic_key = \"M\"\n[[slaves]]\nname = \"s1\"\nendpoint = \"tcp://h:1\"\n")
             .find("slave 's1': public_key is needed") != std::string::npos);
   CHECK(err("[[clients]]\nname = \"a\"\n").find("every [[clients]] entry needs name and public_key") !=
         std::string::npos);

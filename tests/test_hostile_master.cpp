@@ -9,6 +9,7 @@
 
 #include "cluster_helpers.h"
 #include "master/job_checks.h"
+#include "proto/codec.h"
 #include "master/master_core.h"
 
 using namespace vrc;
@@ -178,6 +179,23 @@ TEST_CASE("a brick size that would make too many bricks, or too many bytes of th
   CHECK_NOTHROW(master::check_bricking("ct", ct, 8, Limits{}));
 }
 
+TEST_CASE("the master's inbound limit holds its largest messages, and is far below the general message limit") {
+  const Limits l;
+  const std::uint64_t limit = master::master_inbound_bytes(l);
+  CHECK(limit < l.max_message_bytes / 64);
+  auto submission = test::orbit_job("phantom", "ct-bone", 16, 16, std::vector<double>(l.max_frames, -123456.789));
+  submission.tf_json.resize((1 << 20) - 1, ' ');
+  submission.volume = std::string(4096, 'v');
+  CHECK(encode(submission).size() <= limit);
+  FrameStats stats{1, 1, 1, {}, std::vector<std::uint32_t>(l.max_bricks, 0xfffffff0u)};
+  CHECK(encode(stats).size() <= limit);
+  // A result of single pixels at every other position: a range a pixel.
+  ComputationResult r{1, 1, 1, {}, std::vector<char>(std::size_t{kMaxResultPixels} * 16), 4,
+                      std::vector<char>(std::size_t{kMaxResultPixels} * 4), 0xffffffffu};
+  for (std::uint32_t i = 0; i < kMaxResultPixels; ++i) r.ranges.push_back({0xf0000000u + 2 * i, 1});
+  CHECK(encode(r).size() <= limit);
+}
+
 TEST_CASE("a client may have only so many jobs queued or running") {
   Limits l;
   l.max_jobs_per_client = 2;
@@ -284,4 +302,30 @@ TEST_CASE("error reports from strangers fail no job; messages the master does no
   const auto failed = sent<JobFailed>(m.out(), "client");
   REQUIRE(failed.size() == 1);
   CHECK(failed[0].reason.find("cannot\\x1b[2J") != std::string::npos);  // the escape sequence escaped
+}
+
+TEST_CASE("with CURVE, keys decide roles: a client's key cannot say Hello, a slave's cannot submit, nor speak for another") {
+  master::MasterOptions o;
+  o.authenticated = true;
+  const auto vol = test::shared_phantom(24, 8);
+  master::MasterCore core(o, [vol](const std::string&, int) { return vol; });
+  core.handle(0, "s1", Hello{"s1", "tcp://127.0.0.1:7001", 4}, "client alice");  // a client key as a slave
+  core.handle(0, "s1", Hello{"s1", "tcp://127.0.0.1:7001", 4}, "slave s2");      // another slave's key
+  core.handle(0, "s1", Hello{"s1", "tcp://127.0.0.1:7001", 4}, "");
+  CHECK(core.rejected(Refusal::WrongRole) == 3);
+  CHECK(core.order().empty());
+  core.handle(0, "s1", Hello{"s1", "tcp://127.0.0.1:7001", 4}, "slave s1");
+  REQUIRE(core.order().size() == 1);
+  core.take_outbox();
+  // A slave's key submitting a job, from its own connection or another.
+  const auto job = test::orbit_job("phantom", "ct-bone", 8, 8, {0.0});
+  core.handle(0, "s1", job, "slave s1");
+  core.handle(0, "c9", job, "slave s1");
+  CHECK(core.rejected(Refusal::WrongRole) == 5);
+  CHECK_FALSE(core.busy());
+  // Slave s1's connection used with another key (its routing id taken over).
+  core.handle(0, "s1", Heartbeat{}, "slave s2");
+  CHECK(core.rejected(Refusal::WrongRole) == 6);
+  core.handle(0, "alice", job, "client alice");
+  CHECK(core.busy());
 }

@@ -17,9 +17,9 @@ struct Batch {
   std::uint8_t weight_bytes;
 };
 
-Batch take(PixelResults& results) {
+Batch take(PixelResults& results, std::size_t max_pixels = 1 << 20) {
   proto::ComputationResult r;
-  results.take(r);
+  results.take(r, max_pixels);
   Batch b;
   for (const auto& x : r.ranges) b.ranges.push_back({x.first, x.count});
   b.colors.assign(r.colors.begin(), r.colors.end());
@@ -74,4 +74,18 @@ TEST_CASE("pixels given away as help are never sent; handed back, they are sent 
   CHECK(back.ranges == Ranges{{3, 2}});
   CHECK(back.weights == std::vector<std::uint32_t>{30, 40});
   CHECK(back.colors.size() == 2 * sizeof(PixelColor));
+}
+
+TEST_CASE("a batch holds at most the pixels asked for; the rest go in the next, none twice") {
+  PixelResults results(PixelFormat::Rgb8);
+  results.open({0, 20});
+  for (std::uint32_t p : {0u, 1u, 2u, 5u, 6u, 7u, 8u}) put(results, p);
+  const Batch a = take(results, 4);
+  CHECK(a.ranges == Ranges{{0, 3}, {5, 1}});
+  CHECK(a.weights == std::vector<std::uint32_t>{0, 10, 20, 50});
+  CHECK(results.unsent() == 3);
+  const Batch b = take(results, 4);
+  CHECK(b.ranges == Ranges{{6, 3}});
+  CHECK(results.unsent() == 0);
+  CHECK(take(results, 4).ranges.empty());
 }

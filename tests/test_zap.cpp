@@ -143,8 +143,9 @@ TEST_CASE("a CURVE master admits a listed client and refuses an unlisted one, wh
     proto::HandshakeMonitor monitor(client_ctx, d);
     d.connect(endpoint);
     d.send(zmq::str_buffer("let me in"), zmq::send_flags::none);
-    REQUIRE(readable(monitor.socket(), std::chrono::seconds(20)));
-    const std::optional<std::string> why = monitor.take_failure();
+    // The monitor also tells of connection attempts: read until the failure comes.
+    std::optional<std::string> why;
+    for (int i = 0; i < 20 && !why && readable(monitor.socket(), std::chrono::seconds(1)); ++i) why = monitor.take_failure();
     REQUIRE(why);
     CHECK_FALSE(readable(router, std::chrono::milliseconds(300)));
     return *why;
