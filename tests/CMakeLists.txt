@@ -91,6 +91,9 @@ vrc_integration_test(test_extreme_cli 120 test_extreme_cli.cpp)
 # Thousands of hostile frames to live daemons, then an orbit.
 vrc_integration_test(test_flood 180 test_flood.cpp)
 target_link_libraries(test_flood PRIVATE vrc_transport)
+# Lying peers and memory floods against live daemons.
+vrc_integration_test(test_live_attacks 240 test_live_attacks.cpp)
+target_link_libraries(test_live_attacks PRIVATE vrc_transport vrc_master_core)
 # Failures with real daemons on loopback: kills, pauses, restarts, joins, cancels.
 vrc_integration_test(test_failures 300 test_failures.cpp)
 # docker-compose.yml, the Dockerfile, configs/compose.toml and configs/vrc-slave.service agree (no Docker engine here).

@@ -1,0 +1,228 @@
+// The trust issue's attacks against real daemons on loopback: peers that
+// speak the protocol and lie, and floods meant to take memory. Each attack
+// must fail: the orbit that runs meanwhile completes with every frame
+// byte-identical to `vrc render`, the daemons count and log what they
+// refused, and their peak memory (VmHWM) grows by less than a stated bound.
+// The simulated cluster (test_lying_peers.cpp) runs the same attacks over
+// many seeds; this proves the daemons' wiring: routing ids, sockets, limits.
+#include <doctest/doctest.h>
+
+#include <atomic>
+#include <functional>
+#include <csignal>
+#include <fstream>
+#include <thread>
+
+#include <zmq.hpp>
+
+#include "integration_orbit.h"
+#include "master/job_checks.h"
+#include "proto/codec.h"
+
+using namespace vrc;
+using namespace vrc::test;
+
+namespace {
+
+// Peak resident memory of a process, from /proc: VmHWM, in MiB.
+double peak_mib(int pid) {
+  std::ifstream in(fmt::format("/proc/{}/status", pid));
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return -1;
+}
+
+int count(const std::string& text, const std::string& part) {
+  int n = 0;
+  for (auto at = text.find(part); at != std::string::npos; at = text.find(part, at + 1)) ++n;
+  return n;
+}
+
+struct LiveCluster {
+  ScratchDir run{"integration-attacks"};
+  std::string master_ep = fmt::format("tcp://127.0.0.1:{}", unused_port());
+  std::vector<std::string> slave_eps{fmt::format("tcp://127.0.0.1:{}", unused_port()),
+                                     fmt::format("tcp://127.0.0.1:{}", unused_port())};
+  std::unique_ptr<Background> master, slave1, slave2;
+
+  explicit LiveCluster(const std::string& limits = "") {
+    std::ofstream cfg(run.file("cluster.toml"));
+    cfg << fmt::format("[master]\nendpoint = \"{}\"\ndata_root = \"{}\"\nheartbeat_ms = 300\nliveness = 3\n", master_ep,
+                       std::filesystem::path(phantom_path()).parent_path().string());
+    if (!limits.empty()) cfg << "[limits]\n" << limits << "\n";
+    for (int k = 0; k < 2; ++k) cfg << fmt::format("[[slaves]]\nname = \"atk-{}\"\nendpoint = \"{}\"\n", k + 1, slave_eps[k]);
+    cfg.close();
+    master = std::make_unique<Background>(std::vector<std::string>{VRC_MASTER_BIN, "--config", run.file("cluster.toml")},
+                                          run.file("master.log"));
+    REQUIRE_MESSAGE(master->wait_for_output("listening", 10), master->output());
+    slave1 = start_slave("atk-1");
+    slave2 = start_slave("atk-2");
+    REQUIRE_MESSAGE(slave1->wait_for_output("registered", 10), slave1->output());
+    REQUIRE_MESSAGE(slave2->wait_for_output("registered", 10), slave2->output());
+  }
+  std::unique_ptr<Background> start_slave(const std::string& name) {
+    return std::make_unique<Background>(
+        std::vector<std::string>{VRC_SLAVE_BIN, "--config", run.file("cluster.toml"), "--name", name},
+        run.file(name + ".log"));
+  }
+  // A 4-frame orbit, checked frame by frame against vrc render.
+  void orbit_is_identical(const std::string& out, std::vector<std::string> extra = {}) {
+    std::vector<std::string> args{"orbit", "phantom.nrrd", "--tf", kTf, "--size", kSize, "--elevation",
+                                  fmt::format("{}", kElevation), "--frames", "4", "--step-deg", "5", "--master",
+                                  master_ep, "--timeout", "40", "--out", run.file(out)};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const ProcessResult r = run_vrc(args, 120);
+    REQUIRE_MESSAGE(r.exit_code == 0, (describe(r) + "\n--- master\n" + master->output()));
+    for (int f = 0; f < 4; ++f) {
+      const std::string frame = run.file(fmt::format("{}/frame_{:04d}.png", out, f + 1));
+      CHECK_MESSAGE(file_bytes(frame) == reference_png(5.0 * f), frame);
+    }
+  }
+  ~LiveCluster() {
+    for (auto* d : {&master, &slave1, &slave2})
+      if (*d && !(*d)->poll_ended()) (*d)->signal_and_wait(SIGTERM, 10);
+  }
+};
+
+// A peer in a thread of its own: connects a DEALER and runs `body` until told to stop.
+class Peer {
+ public:
+  // `linger_ms`: how long what it sent may still take to leave when it stops.
+  Peer(const std::string& endpoint, const std::string& routing_id,
+       std::function<void(zmq::socket_t&, const std::atomic<bool>&)> body, int linger_ms = 0)
+      : sock_(ctx_, zmq::socket_type::dealer) {
+    sock_.set(zmq::sockopt::linger, linger_ms);
+    if (!routing_id.empty()) sock_.set(zmq::sockopt::routing_id, routing_id);
+    sock_.connect(endpoint);
+    thread_ = std::thread([this, body = std::move(body)] { body(sock_, stop_); });
+  }
+  ~Peer() {
+    stop_ = true;
+    thread_.join();
+  }
+
+ private:
+  zmq::context_t ctx_;
+  zmq::socket_t sock_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+std::optional<proto::Message> receive(zmq::socket_t& s, int timeout_ms) {
+  zmq::pollitem_t item{s.handle(), 0, ZMQ_POLLIN, 0};
+  if (zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms)) <= 0) return std::nullopt;
+  zmq::message_t m;
+  if (!s.recv(m, zmq::recv_flags::dontwait)) return std::nullopt;
+  auto d = proto::decode(std::string_view(static_cast<const char*>(m.data()), m.size()));
+  return d.message;
+}
+
+void send(zmq::socket_t& s, const proto::Message& m) {
+  const std::string bytes = proto::encode(m);
+  s.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
+}
+
+}  // namespace
+
+TEST_CASE("a peer that says Hello and sends red for every pixel but its own is refused, dropped, and changes no pixel") {
+  LiveCluster c;
+  std::atomic<int> lies{0};
+  Peer liar(c.master_ep, "liar", [&](zmq::socket_t& s, const std::atomic<bool>& stop) {
+    send(s, proto::Hello{"liar", fmt::format("tcp://127.0.0.1:{}", unused_port()), 4});
+    proto::SlaveId me = 0;
+    std::uint32_t pixels = 0;
+    while (!stop) {
+      auto m = receive(s, 100);
+      send(s, proto::Heartbeat{});
+      if (!m) continue;
+      if (const auto* w = std::get_if<proto::Welcome>(&*m)) me = w->id;
+      if (const auto* j = std::get_if<proto::JobSetup>(&*m)) pixels = j->width * j->height;
+      const auto* nc = std::get_if<proto::NewComputation>(&*m);
+      if (!nc || pixels == 0) continue;
+      // Every pixel but its own, red (8-bit RGB), three times: the master's limit of lies.
+      std::vector<proto::PixelRange> others;
+      if (nc->assigned.first > 0) others.push_back({0, nc->assigned.first});
+      const std::uint32_t end = nc->assigned.first + nc->assigned.count;
+      if (end < pixels) others.push_back({end, pixels - end});
+      std::uint32_t n = 0;
+      for (const auto& r : others) n += r.count;
+      std::vector<char> red;
+      for (std::uint32_t i = 0; i < n; ++i) red.insert(red.end(), {'\xff', 0, 0});
+      for (int k = 0; k < 3; ++k) {
+        send(s, proto::ComputationResult{nc->job, nc->frame, me, others, red, 4, std::vector<char>(n * 4, 1), nc->issue});
+        ++lies;
+      }
+    }
+  });
+  REQUIRE_MESSAGE(c.master->wait_for_output("slave liar", 10), c.master->output());
+  c.orbit_is_identical("out");
+  CHECK(lies >= 3);
+  const std::string log = c.master->output();
+  CHECK_MESSAGE(log.find("slave liar (3) dropped from the job: 3 results with pixels not its own") != std::string::npos,
+                log);
+  CHECK(log.find("not_responsible") != std::string::npos);
+}
+
+TEST_CASE("help offers from a stranger, or naming another slave, are refused by the slave; the orbit is untouched") {
+  LiveCluster c;
+  std::atomic<int> sent{0};
+  // At slave atk-1's inbox, as a stranger and as if from atk-2 (id 2): the
+  // spoofed offer that used to take half a slave's pixels into nowhere.
+  Peer spoofer(c.slave_eps[0], "", [&](zmq::socket_t& s, const std::atomic<bool>& stop) {
+    while (!stop) {
+      for (std::uint32_t frame = 1; frame <= 4; ++frame) send(s, proto::HelpOffer{1, frame, 2, 0});
+      sent += 4;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  });
+  c.orbit_is_identical("out");
+  CHECK(sent > 0);
+  const std::string log = c.slave1->output();
+  CHECK_MESSAGE(log.find("HelpOffer from a connection") != std::string::npos, log);
+  CHECK(log.find("unknown_sender") != std::string::npos);
+}
+
+TEST_CASE("floods meant to take memory: oversized and near-limit messages to the master, requests for lost slaves") {
+  LiveCluster c;
+  const double master_before = peak_mib(c.master->pid()), slave_before = peak_mib(c.slave1->pid());
+  const std::uint64_t inbound = master::master_inbound_bytes(Limits{});
+  {
+    // Eight connections that never said Hello: each sends messages of 200
+    // MiB (refused by libzmq at their header) and of just under the
+    // master's inbound limit (read, and refused as undecodable).
+    std::vector<std::unique_ptr<Peer>> flood;
+    for (int i = 0; i < 8; ++i)
+      flood.push_back(std::make_unique<Peer>(c.master_ep, "", [&](zmq::socket_t& s, const std::atomic<bool>&) {
+        const std::string near(inbound - 1024, '\x93');
+        for (int k = 0; k < 16; ++k) s.send(zmq::buffer(near), zmq::send_flags::none);
+        s.send(zmq::buffer(std::string(std::size_t{200} << 20, '\x93')), zmq::send_flags::none);
+      }, 10000));
+    // 20000 brick requests, for a slave that does not exist, at a slave's inbox.
+    flood.push_back(std::make_unique<Peer>(c.slave_eps[0], "atk-2", [&](zmq::socket_t& s, const std::atomic<bool>&) {
+      for (int k = 0; k < 20000; ++k) send(s, proto::VoxelRequest{1, 1, 0, 0, 0, 99, 2});
+    }, 10000));
+  }  // the peers' threads have sent everything
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  c.orbit_is_identical("out");
+  const double master_growth = peak_mib(c.master->pid()) - master_before;
+  const double slave_growth = peak_mib(c.slave1->pid()) - slave_before;
+  MESSAGE(fmt::format("peak memory grew by {:.1f} MiB at the master and {:.1f} MiB at the slave (inbound limit {:.1f} MiB)",
+                      master_growth, slave_growth, inbound / 1048576.0));
+  // The bound: eight connections' near-limit messages in the master's queues
+  // at once, 64 a connection, is far more than it can hold at once as it reads them.
+  CHECK(master_growth < 128);
+  CHECK(slave_growth < 64);
+}
+
+TEST_CASE("a job whose brick size would make too many bricks is refused before any is built") {
+  LiveCluster c("max_bricks = 20000");
+  const double before = peak_mib(c.master->pid());
+  const ProcessResult r = run_vrc({"orbit", "phantom.nrrd", "--tf", kTf, "--size", kSize, "--frames", "2",
+                                   "--brick-size", "1", "--master", c.master_ep, "--out", c.run.file("tiny")},
+                                  60);
+  CHECK_MESSAGE(r.exit_code == 1, describe(r));
+  CHECK_MESSAGE(r.err.find("in bricks of 1 cells makes more than 20000 bricks (limits.max_bricks)") != std::string::npos,
+                r.err);
+  CHECK(peak_mib(c.master->pid()) - before < 16);
+  c.orbit_is_identical("out");
+}
