@@ -1,5 +1,6 @@
 // libFuzzer target: a slave's state machine fed a sequence of messages on
-// its two links (frames.h: the low bit of `who` picks the neighbour link),
+// its two links (frames.h: the low bit of `who` picks the neighbour link, the
+// bits above name the neighbour's connection, s1, s2, ...),
 // running its ray processes between them. Seeds are what slave s0 received
 // in real runs (make_seeds). Whatever arrives, nothing may crash.
 #include "frames.h"
@@ -21,7 +22,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (const fuzz::Frame& f : fuzz::split_frames(data, size)) {
     now += f.dt_s;
     proto::Decoded d = proto::decode(f.bytes);
-    if (d.message) core.handle(now, std::move(*d.message), f.who & 1 ? slave::Link::Neighbour : slave::Link::Master);
+    if (!d.message) continue;
+    if (f.who & 1) core.handle(now, std::move(*d.message), slave::Link::Neighbour, {"s" + std::to_string(f.who >> 1), ""});
+    else core.handle(now, std::move(*d.message), slave::Link::Master);
     for (int round = 0; round < 16 && core.runnable(); ++round) core.run_round(now);
     core.tick(now);
     core.take_outbox();

@@ -47,7 +47,9 @@ void record_run(const fs::path& out, int run, std::vector<double> azimuths, std:
       fuzz::append_frame(r.to_master, who, ticks(sim.now() - r.master_last), bytes);
       r.master_last = sim.now();
     } else if (dest == 0) {
-      fuzz::append_frame(r.to_slave, from == "master" ? 0 : 1, ticks(sim.now() - r.slave_last), bytes);
+      // A neighbour's frames carry its index above the link bit: its connection's name.
+      const auto who = static_cast<std::uint8_t>(from == "master" ? 0 : 1 | (std::stoi(from.substr(1)) << 1));
+      fuzz::append_frame(r.to_slave, who, ticks(sim.now() - r.slave_last), bytes);
       r.slave_last = sim.now();
     }
   };
