@@ -604,9 +604,12 @@ void MasterCore::on(double now, const std::string& peer, const ComputationResult
 void MasterCore::drop_stale(double now, const ComputationResult& m, const SlaveInfo& s, const char* why) {
   std::uint64_t pixels = 0;
   for (const auto& r : m.ranges) pixels += r.count;
-  if (job_) {
+  // Counted in the statistics of the frame they belong to, while it is the
+  // running or the finished one; older ones' go in no frame's figures.
+  if (job_ && m.job == job_->id) {
     Finished* f = job_->finished.get();
-    (f && m.job == job_->id && m.frame == f->frame ? f->stale_pixels : job_->stale_pixels) += pixels;
+    if (f && m.frame == f->frame) f->stale_pixels += pixels;
+    else if (m.frame == job_->frame) job_->stale_pixels += pixels;
   }
   if (std::uint64_t held = 0; stale_log_.allow(now, held))
     spdlog::info("master: {} late pixels of job {} frame {} from slave {} dropped as stale: {} ({} such lines held back)",

@@ -329,3 +329,23 @@ TEST_CASE("with CURVE, keys decide roles: a client's key cannot say Hello, a sla
   core.handle(0, "alice", job, "client alice");
   CHECK(core.busy());
 }
+
+TEST_CASE("late pixels of a frame long over are counted in no later frame's statistics") {
+  Master m;
+  m.core.handle(0, "s1", Hello{"s1", "tcp://127.0.0.1:7001", 4});
+  m.core.handle(0, "client", test::orbit_job("phantom", "ct-bone", kW, kH, {0.0, 5.0, 10.0}));
+  auto frame = [&](std::uint32_t n) {
+    auto r = result(0, kPixels);
+    r.frame = n;
+    return r;
+  };
+  std::vector<FrameDelivery> delivered;
+  for (std::uint32_t n = 1; n <= 3; ++n) {
+    if (n == 3) m.core.handle(1, "s1", frame(1));  // frame 1's pixels again, two frames late
+    m.core.handle(1, "s1", frame(n));
+    m.core.handle(1, "s1", FrameStats{1, n, 1, {}, {}});
+    for (const auto& d : sent<FrameDelivery>(m.out(), "client")) delivered.push_back(d);
+  }
+  REQUIRE(delivered.size() == 3);
+  for (const auto& d : delivered) CHECK(nlohmann::json::parse(d.stats_json)["stale_pixels_dropped"] == 0);
+}

@@ -44,21 +44,35 @@ struct LiveCluster {
   std::vector<std::string> slave_eps{fmt::format("tcp://127.0.0.1:{}", unused_port()),
                                      fmt::format("tcp://127.0.0.1:{}", unused_port())};
   std::unique_ptr<Background> master, slave1, slave2;
+  std::vector<std::unique_ptr<Background>> more;  // atk-3, ...
 
-  explicit LiveCluster(const std::string& limits = "") {
+  explicit LiveCluster(const std::string& limits = "", int slaves = 2) {
+    for (int k = 2; k < slaves; ++k) slave_eps.push_back(fmt::format("tcp://127.0.0.1:{}", unused_port()));
     std::ofstream cfg(run.file("cluster.toml"));
     cfg << fmt::format("[master]\nendpoint = \"{}\"\ndata_root = \"{}\"\nheartbeat_ms = 300\nliveness = 3\n", master_ep,
                        std::filesystem::path(phantom_path()).parent_path().string());
     if (!limits.empty()) cfg << "[limits]\n" << limits << "\n";
-    for (int k = 0; k < 2; ++k) cfg << fmt::format("[[slaves]]\nname = \"atk-{}\"\nendpoint = \"{}\"\n", k + 1, slave_eps[k]);
+    for (std::size_t k = 0; k < slave_eps.size(); ++k)
+      cfg << fmt::format("[[slaves]]\nname = \"atk-{}\"\nendpoint = \"{}\"\n", k + 1, slave_eps[k]);
     cfg.close();
     master = std::make_unique<Background>(std::vector<std::string>{VRC_MASTER_BIN, "--config", run.file("cluster.toml")},
                                           run.file("master.log"));
     REQUIRE_MESSAGE(master->wait_for_output("listening", 10), master->output());
     slave1 = start_slave("atk-1");
     slave2 = start_slave("atk-2");
+    for (std::size_t k = 2; k < slave_eps.size(); ++k) more.push_back(start_slave(fmt::format("atk-{}", k + 1)));
     REQUIRE_MESSAGE(slave1->wait_for_output("registered", 10), slave1->output());
     REQUIRE_MESSAGE(slave2->wait_for_output("registered", 10), slave2->output());
+    for (auto& s : more) REQUIRE_MESSAGE(s->wait_for_output("registered", 10), s->output());
+  }
+  // Waits until the master's log has `n` lines with `text`.
+  bool wait_master(const std::string& text, int n, double timeout_s) const {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < end) {
+      if (count(master->output(), text) >= n) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return false;
   }
   std::unique_ptr<Background> start_slave(const std::string& name) {
     return std::make_unique<Background>(
@@ -81,6 +95,8 @@ struct LiveCluster {
   ~LiveCluster() {
     for (auto* d : {&master, &slave1, &slave2})
       if (*d && !(*d)->poll_ended()) (*d)->signal_and_wait(SIGTERM, 10);
+    for (auto& d : more)
+      if (d && !d->poll_ended()) d->signal_and_wait(SIGTERM, 10);
   }
 };
 
@@ -122,12 +138,10 @@ void send(zmq::socket_t& s, const proto::Message& m) {
   s.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
 }
 
-}  // namespace
-
-TEST_CASE("a peer that says Hello and sends red for every pixel but its own is refused, dropped, and changes no pixel") {
-  LiveCluster c;
-  std::atomic<int> lies{0};
-  Peer liar(c.master_ep, "liar", [&](zmq::socket_t& s, const std::atomic<bool>& stop) {
+// A peer that says Hello as slave "liar" and answers each frame it is given
+// with red for every pixel but its own, three times: the master's limit of lies.
+std::function<void(zmq::socket_t&, const std::atomic<bool>&)> lying_slave(std::atomic<int>& lies) {
+  return [&lies](zmq::socket_t& s, const std::atomic<bool>& stop) {
     send(s, proto::Hello{"liar", fmt::format("tcp://127.0.0.1:{}", unused_port()), 4});
     proto::SlaveId me = 0;
     std::uint32_t pixels = 0;
@@ -153,7 +167,15 @@ TEST_CASE("a peer that says Hello and sends red for every pixel but its own is r
         ++lies;
       }
     }
-  });
+  };
+}
+
+}  // namespace
+
+TEST_CASE("a peer that says Hello and sends red for every pixel but its own is refused, dropped, and changes no pixel") {
+  LiveCluster c;
+  std::atomic<int> lies{0};
+  Peer liar(c.master_ep, "liar", lying_slave(lies));
   REQUIRE_MESSAGE(c.master->wait_for_output("slave liar", 10), c.master->output());
   c.orbit_is_identical("out");
   CHECK(lies >= 3);
@@ -225,4 +247,57 @@ TEST_CASE("a job whose brick size would make too many bricks is refused before a
                 r.err);
   CHECK(peak_mib(c.master->pid()) - before < 16);
   c.orbit_is_identical("out");
+}
+
+TEST_CASE("live chaos: a slave paused, one killed and restarted, a liar and spoofed offers, during one orbit") {
+  LiveCluster c("", 3);
+  // Frames slow enough (a fine step, no early termination) that each event lands mid-orbit.
+  const std::vector<std::string> flags{"--tf", kTf, "--size", kSize, "--elevation", fmt::format("{}", kElevation),
+                                       "--step", "0.01", "--ert", "1"};
+  constexpr int kFrames = 24;
+  std::vector<std::string> args{VRC_BIN, "orbit", "phantom.nrrd", "--frames", std::to_string(kFrames), "--step-deg",
+                                "5", "--master", c.master_ep, "--timeout", "60", "--out", c.run.file("chaos")};
+  args.insert(args.end(), flags.begin(), flags.end());
+  Peer spoofer(c.slave_eps[1], "", [&](zmq::socket_t& s, const std::atomic<bool>& stop) {
+    for (std::uint32_t frame = 1; !stop; frame = frame % kFrames + 1) {
+      send(s, proto::HelpOffer{1, frame, 1, 0});
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  });
+  std::atomic<int> lies{0};
+  Peer liar(c.master_ep, "liar", lying_slave(lies));
+  REQUIRE_MESSAGE(c.wait_master("slave liar", 1, 10), c.master->output());
+  Background orbit(args, c.run.file("chaos.log"));
+  REQUIRE_MESSAGE(c.wait_master("delivered", 3, 60), c.master->output());
+  ::kill(c.slave2->pid(), SIGSTOP);
+  REQUIRE_MESSAGE(c.wait_master("delivered", 6, 60), c.master->output());
+  ::kill(c.slave2->pid(), SIGCONT);
+  REQUIRE_MESSAGE(c.wait_master("delivered", 9, 60), c.master->output());
+  c.more[0]->signal_and_wait(SIGKILL, 10);
+  c.more[0] = c.start_slave("atk-3");
+  REQUIRE_MESSAGE(c.wait_master("delivered", 12, 60), c.master->output());
+  ::kill(c.slave1->pid(), SIGSTOP);  // a short pause: back before it is lost
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  ::kill(c.slave1->pid(), SIGCONT);
+  const ProcessResult r = orbit.signal_and_wait(0, 120);
+  REQUIRE_MESSAGE(r.exit_code == 0, (describe(r) + "\n--- master\n" + c.master->output()));
+  int identical = 0;
+  double worst = 0;
+  const auto stats = [&] {
+    const std::vector<char> bytes = file_bytes(c.run.file("chaos/stats.json"));
+    return nlohmann::json::parse(bytes.begin(), bytes.end());
+  }();
+  for (const auto& f : stats["frames"]) worst = std::max(worst, f["wall_s"].get<double>());
+  for (int f = 0; f < kFrames; ++f) {
+    std::vector<std::string> ref = flags;
+    ref.insert(ref.end(), {"--azimuth", fmt::format("{}", 5.0 * f)});
+    identical += file_bytes(c.run.file(fmt::format("chaos/frame_{:04d}.png", f + 1))) == reference_png(phantom_path(), ref);
+  }
+  MESSAGE(fmt::format("live chaos: {} of {} frames delivered, {} byte-identical, worst frame {:.2f} s; peak memory "
+                      "master {:.0f} MiB, slaves {:.0f}, {:.0f}, {:.0f} MiB",
+                      stats["frames"].size(), kFrames, identical, worst, peak_mib(c.master->pid()),
+                      peak_mib(c.slave1->pid()), peak_mib(c.slave2->pid()), peak_mib(c.more[0]->pid())));
+  CHECK(identical == kFrames);
+  CHECK(lies >= 3);
+  CHECK(count(c.master->output(), "lost") >= 1);
 }
