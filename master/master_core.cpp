@@ -42,7 +42,7 @@ struct MasterCore::Finished {
   std::vector<PixelRange> ranges;
   std::unique_ptr<FrameAssembly> assembly;
   std::uint32_t issue = 0, reissued = 0;
-  std::uint64_t stale_pixels = 0;
+  std::uint64_t stale_pixels = 0, earlier_frames_pixels = 0;
   std::map<SlaveId, std::uint64_t> refused_pixels;
   std::map<SlaveId, SlaveFrameStats> stats;
 
@@ -72,14 +72,15 @@ struct MasterCore::Job {
   struct Standing {
     double last_progress = 0;  // its last pixel taken, or its last assignment
     double pixels_per_s = 0;   // its pace in the last frame it had pixels
-    std::uint32_t stalls = 0, refusals = 0;
+    std::uint32_t stalls = 0, refusals = 0, restarts = 0;
   };
   std::map<SlaveId, Standing> standing;
   std::map<SlaveId, std::uint64_t> refused_pixels;  // this frame: pixels sent that were not its
   std::string last_loss;  // why the last slave lost or dropped in this job went, for the client
   std::uint32_t issue = 0;      // NewComputation::issue: the frame's re-issues so far
   std::uint32_t reissued = 0;   // pixels handed out again this frame
-  std::uint64_t stale_pixels = 0;  // late pixels dropped while this frame ran
+  std::uint64_t stale_pixels = 0;  // late pixels of this frame, dropped
+  std::uint64_t earlier_frames_pixels = 0;  // late pixels of frames long over, dropped while this one ran
   std::uint32_t frame = 0;      // 1-based; 0 before the first
   std::uint32_t delivered = 0;  // frames 1..delivered went to the client
   Camera camera;
@@ -227,13 +228,21 @@ void MasterCore::on(double now, const std::string& peer, const Hello& m) {
   s->processes = m.processes;
   s->last_seen = now;
   s->alive = true;
-  spdlog::info("master: slave {} ({}) joined, endpoint {}", s->name, s->id, m.endpoint);
+  if (std::uint64_t held = 0; joined_log_.allow(now, held))
+    spdlog::info("master: slave {} ({}) joined, endpoint {}{}", s->name, s->id, m.endpoint,
+                 held ? fmt::format(" ({} such lines held back)", held) : "");
   send(peer, Welcome{s->id, opts_.heartbeat_ms, opts_.liveness});
   if (had_work && !job_->ending) {
-    // Its pixels of this frame are gone: hand the missing ones out again, to it as well.
-    spdlog::warn("master: job {} frame {}: slave {} ({}) started afresh; its work in this frame is gone", job_->id,
-                 job_->frame, s->name, s->id);
-    reissue(now);
+    // Its pixels of this frame are gone: hand the missing ones out again, to
+    // it as well. A slave that keeps starting afresh would have the frame
+    // re-issued at every Hello: past a few, it is out of the job.
+    if (++job_->standing[s->id].restarts > opts_.max_restarts) {
+      drop_from_job(now, *s, fmt::format("it started afresh {} times in this job", job_->standing[s->id].restarts));
+    } else {
+      spdlog::warn("master: job {} frame {}: slave {} ({}) started afresh; its work in this frame is gone", job_->id,
+                   job_->frame, s->name, s->id);
+      reissue(now);
+    }
   }
   if (!job_) start_next_job(now);
 }
@@ -263,8 +272,9 @@ void MasterCore::on(double now, const std::string& peer, const SubmitJob& m) {
   job->client_seen = now;
   job->client = peer;
   job->spec = m;
-  spdlog::info("master: job {} accepted: {} frames of {}x{} of {}", job->id, m.azimuths_deg.size(), m.width, m.height,
-               m.volume);
+  if (std::uint64_t held = 0; accepted_log_.allow(now, held))
+    spdlog::info("master: job {} accepted: {} frames of {}x{} of {}{}", job->id, m.azimuths_deg.size(), m.width,
+                 m.height, printable(m.volume), held ? fmt::format(" ({} such lines held back)", held) : "");
   send(peer, JobAccepted{job->id, static_cast<std::uint32_t>(m.azimuths_deg.size()),
                          static_cast<std::uint32_t>(std::max(order().size(), opts_.slave_order.size())),
                          opts_.heartbeat_ms, opts_.liveness});
@@ -334,6 +344,7 @@ void MasterCore::start_frame(double now) {
   j.issue = 0;
   j.reissued = 0;
   j.stale_pixels = 0;
+  j.earlier_frames_pixels = 0;
   for (const SlaveInfo* s : order())
     if (!j.dropped.count(s->id)) j.slaves.push_back(s->id);
   if (j.slaves.size() > 255) j.slaves.resize(255);  // an owner's position travels as one byte
@@ -605,11 +616,12 @@ void MasterCore::drop_stale(double now, const ComputationResult& m, const SlaveI
   std::uint64_t pixels = 0;
   for (const auto& r : m.ranges) pixels += r.count;
   // Counted in the statistics of the frame they belong to, while it is the
-  // running or the finished one; older ones' go in no frame's figures.
+  // running or the finished one; older frames' apart, where they arrive.
   if (job_ && m.job == job_->id) {
     Finished* f = job_->finished.get();
     if (f && m.frame == f->frame) f->stale_pixels += pixels;
     else if (m.frame == job_->frame) job_->stale_pixels += pixels;
+    else job_->earlier_frames_pixels += pixels;
   }
   if (std::uint64_t held = 0; stale_log_.allow(now, held))
     spdlog::info("master: {} late pixels of job {} frame {} from slave {} dropped as stale: {} ({} such lines held back)",
@@ -670,6 +682,7 @@ void MasterCore::end_frame(double now) {
   f->issue = j.issue;
   f->reissued = j.reissued;
   f->stale_pixels = j.stale_pixels;
+  f->earlier_frames_pixels = j.earlier_frames_pixels;
   j.finished = std::move(f);
   if (j.frame < j.spec.azimuths_deg.size()) start_frame(now);
   else j.ending = true;
@@ -719,6 +732,7 @@ void MasterCore::send_finished(Job& j) {
                        {"pixels_reissued", f.reissued},
                        {"reissues", f.issue},
                        {"stale_pixels_dropped", f.stale_pixels},
+                       {"earlier_frames_pixels_dropped", f.earlier_frames_pixels},
                        {"slaves", nlohmann::json::array()}};
   for (std::size_t i = 0; i < f.slaves.size(); ++i) {
     SlaveInfo* s = slave_by_id(f.slaves[i]);
@@ -757,10 +771,15 @@ void MasterCore::send_finished(Job& j) {
 void MasterCore::on(double now, const std::string& peer, const VoxelRequest& m) {
   // The end of the chain: the master always has the data.
   SlaveInfo* origin = slave_by_id(m.origin);
-  if (!job_ || m.dataset != job_->volume->meta.content_hash || m.brick >= job_->volume->meta.grid.brick_count() ||
-      !origin || !slave_by_peer(peer)) {
+  if (!job_ || m.dataset != job_->volume->meta.content_hash || m.brick >= job_->volume->meta.grid.brick_count()) {
     rejects_.reject(now, fmt::format("VoxelRequest for job {} frame {} brick {} of dataset {:016x} for slave {}", m.job,
                                      m.frame, m.brick, m.dataset, m.origin));
+    return;
+  }
+  // Bricks go only to a slave of the job that is still in it: not to one lost, or never there.
+  if (!origin || !origin->alive || position_in_job(origin->id) < 0 || job_->dropped.count(origin->id)) {
+    rejects_.reject(now, fmt::format("VoxelRequest for brick {} for slave {}, which is not in the job", m.brick, m.origin),
+                    Refusal::UnknownPeer);
     return;
   }
   VoxelData d = to_voxel_data(*job_->volume->bricks.find(m.brick), m.dataset);
@@ -810,7 +829,9 @@ void MasterCore::on(double now, const std::string& peer, const CancelJob& m) {
   const auto it = std::find_if(queue_.begin(), queue_.end(),
                                [&](const auto& j) { return j->id == m.job && j->client == peer; });
   if (it == queue_.end()) return;
-  spdlog::warn("master: queued job {} cancelled by its client", m.job);
+  if (std::uint64_t held = 0; accepted_log_.allow(now, held))
+    spdlog::warn("master: queued job {} cancelled by its client{}", m.job,
+                 held ? fmt::format(" ({} such lines held back)", held) : "");
   send(peer, JobFailed{m.job, "its client cancelled it", 0});
   queue_.erase(it);
 }

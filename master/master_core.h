@@ -46,6 +46,7 @@ struct MasterOptions {
   double stall_floor_s = 6.0;
   std::uint32_t max_stalls = 2;     // in one job: then the slave is dropped from it
   std::uint32_t max_refusals = 3;   // results with pixels not its own, in one job: dropped
+  std::uint32_t max_restarts = 3;   // Hellos mid-frame (each re-issues the frame), in one job: dropped
 };
 
 // Loads (and bricks) a dataset by the path a client gave; throws with a message for the client.
@@ -152,7 +153,7 @@ class MasterCore {
   std::vector<Out> outbox_;
   proto::RejectLog rejects_{"master"};
   // Lines a peer can cause at will, one a second each.
-  proto::RateLimit back_log_, goodbye_log_, stale_log_;
+  proto::RateLimit back_log_, goodbye_log_, stale_log_, joined_log_, accepted_log_;
   double last_heartbeat_ = -1e300;
 };
 

@@ -99,7 +99,9 @@ TEST_CASE("a slave paused for seconds: its work is taken over; its late pixels a
   run.stop_slave(1, 4.0);
   const auto stats = run.finish();
   CHECK(stats[1]["pixels_reissued"].get<int>() > 0);
-  CHECK(total(stats, "stale_pixels_dropped") > 0);
+  // They come long after their frame: counted apart, in the frame they arrive in, not as that frame's stale pixels.
+  CHECK(total(stats, "earlier_frames_pixels_dropped") > 0);
+  CHECK(total(stats, "stale_pixels_dropped") == 0);
   CHECK(stats.back()["slaves"].size() == 3);  // back in the order
   CHECK(run.sim->master().order().size() == 3);
 }

@@ -257,3 +257,22 @@ TEST_CASE("chaos soak: lost and doubled messages, jitter, restarts, a stopped sl
     CHECK(scene.identical(sim) == 24);
   }
 }
+
+TEST_CASE("a slave that keeps saying Hello mid-frame (each one re-issues the frame) is dropped from the job") {
+  const Scene scene(4);
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    CAPTURE(seed);
+    ClusterSim sim(3, options(seed), test::loader_of(scene.vol));
+    int hellos = 0;
+    sim.on_deliver = [&](int dest, const std::string& from, const Message& m) {
+      const auto* nc = new_computation(dest, 1, from, m);
+      if (!nc || nc->frame != 2 || hellos >= 10) return;
+      for (int k = 0; k < 5; ++k, ++hellos) sim.inject(-1, "s1", Hello{"s1", "tcp://s1:1", 4});
+    };
+    const Timed t = run_timed(sim, scene.job);
+    REQUIRE(t.done);
+    CHECK(scene.identical(sim) == 4);
+    CHECK(slave_stats(sim.frames[1], "s1")["dropped"] == true);
+    CHECK(slave_stats(sim.frames[3], "s1").is_null());
+  }
+}
