@@ -3,5 +3,5 @@
 add_library(vrc_master_core STATIC brick_dealer.cpp frame_assembly.cpp job_checks.cpp master_core.cpp partition.cpp)
 target_link_libraries(vrc_master_core PUBLIC vrc_proto)
 
-add_executable(vrc-master main.cpp volume_store.cpp)
+add_executable(vrc-master main.cpp load_worker.cpp volume_store.cpp)
 target_link_libraries(vrc-master PRIVATE vrc_master_core vrc_transport CLI11::CLI11)

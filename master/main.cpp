@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "job_checks.h"
+#include "load_worker.h"
 #include "master_core.h"
 #include "proto/daemon.h"
 #include "proto/transport.h"
@@ -46,7 +47,7 @@ int main(int argc, char** argv) {
   if (!security) return 2;
   opts.authenticated = security->on();
   vrc::master::VolumeStore store(cfg.data_root, cfg.limits);
-  vrc::master::MasterCore core(opts, [&](const std::string& path, int brick) { return store.load(path, brick); });
+  vrc::master::MasterCore core(opts, nullptr);  // it asks for its loads: the worker runs them
   zmq::socket_t router(ctx, zmq::socket_type::router);
   vrc::proto::bounded_queues(router, vrc::proto::kMasterQueueLimit, vrc::proto::kMasterInboundQueue);
   vrc::proto::limit_message_size(router, vrc::master::master_inbound_bytes(cfg.limits));
@@ -72,12 +73,16 @@ int main(int argc, char** argv) {
       spdlog::warn("master: --preload {}: {} (a job for it will be rejected with this)", preload, e.what());
     }
 
+  // The store is the worker's alone from here on (--preload used it before).
+  vrc::master::LoadWorker loads(ctx, [&](const std::string& path, int brick) { return store.load(path, brick); });
   while (!vrc::proto::stop_requested()) {
     for (auto& o : core.take_outbox()) vrc::proto::send_routed(router, o.peer, o.msg);
+    for (auto& l : core.take_loads()) loads.start(std::move(l));
     const double now = vrc::proto::monotonic_now();
     const long timeout_ms = static_cast<long>(std::clamp((core.next_wakeup() - now) * 1000.0, 0.0, 1000.0));
-    zmq::pollitem_t items[] = {{router.handle(), 0, ZMQ_POLLIN, 0}};
-    if (!vrc::proto::poll_input(items, 1, timeout_ms)) continue;
+    zmq::pollitem_t items[] = {{router.handle(), 0, ZMQ_POLLIN, 0}, {loads.done_signal().handle(), 0, ZMQ_POLLIN, 0}};
+    if (!vrc::proto::poll_input(items, 2, timeout_ms)) continue;
+    for (auto& d : loads.take_done()) core.loaded(vrc::proto::monotonic_now(), d.token, std::move(d.volume), d.error);
     for (int i = 0; i < 1024; ++i) {
       auto r = vrc::proto::receive(router, true);
       if (!r) break;

@@ -138,7 +138,7 @@ void MasterCore::handle(double now, const std::string& peer, Message msg, const 
     s->last_seen = now;  // any message counts as a heartbeat
     if (!s->alive) {
       s->alive = true;  // back (say, after SIGSTOP): it rejoins the order from the next frame
-      if (std::uint64_t held = 0; back_log_.allow(now, held))
+      if (std::uint64_t held = 0; s->lines.allow(now, held))
         spdlog::info("master: slave {} ({}) is back ({} such lines held back)", s->name, s->id, held);
     }
   }
@@ -228,7 +228,7 @@ void MasterCore::on(double now, const std::string& peer, const Hello& m) {
   s->processes = m.processes;
   s->last_seen = now;
   s->alive = true;
-  if (std::uint64_t held = 0; joined_log_.allow(now, held))
+  if (std::uint64_t held = 0; s->lines.allow(now, held))
     spdlog::info("master: slave {} ({}) joined, endpoint {}{}", s->name, s->id, m.endpoint,
                  held ? fmt::format(" ({} such lines held back)", held) : "");
   send(peer, Welcome{s->id, opts_.heartbeat_ms, opts_.liveness});
@@ -253,15 +253,53 @@ void MasterCore::on(double now, const std::string& peer, const SubmitJob& m) {
     const auto& lim = opts_.limits;
     const auto theirs = static_cast<std::size_t>(
         std::count_if(queue_.begin(), queue_.end(), [&](const auto& j) { return j->client == peer; }) +
+        std::count_if(loading_.begin(), loading_.end(), [&](const auto& l) { return l.second->client == peer; }) +
         (job_ && job_->client == peer));
     if (theirs >= lim.max_jobs_per_client)
       throw ProtocolError(fmt::format("this client has {} jobs queued or running, the master's limit", theirs));
     check_submission(m, lim);
     job->tf = parse_transfer_function(nlohmann::json::parse(m.tf_json), "transfer function");
     job->settings = from_msg(m.settings);
-    job->volume = loader_(m.volume, m.brick_size);
-    check_step(job->settings, job->volume->meta);  // before any frame: FrameSetup would throw in start_frame
-    check_dataset(m, *job->volume, lim);
+  } catch (const std::exception& e) {
+    rejects_.reject(now, std::string("a job from a client: ") + e.what());
+    send(peer, JobRejected{e.what()});
+    return;
+  }
+  job->client = peer;
+  job->client_seen = now;
+  job->spec = m;
+  // The load may take seconds: the driver runs it off the loop, which goes
+  // on heartbeating (a load longer than heartbeat x liveness would otherwise
+  // make every slave drop its job), and hands the volume back.
+  const std::uint64_t token = next_load_++;
+  loading_.emplace(token, std::move(job));
+  if (loader_) {
+    std::shared_ptr<const BrickedVolume> volume;
+    std::string error;
+    try {
+      volume = loader_(m.volume, m.brick_size);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    loaded(now, token, std::move(volume), error);
+  } else {
+    loads_.push_back({token, m.volume, m.brick_size});
+  }
+}
+
+void MasterCore::loaded(double now, std::uint64_t token, std::shared_ptr<const BrickedVolume> volume,
+                        const std::string& error) {
+  const auto it = loading_.find(token);
+  if (it == loading_.end()) return;
+  std::unique_ptr<Job> job = std::move(it->second);
+  loading_.erase(it);
+  const SubmitJob& m = job->spec;
+  const std::string& peer = job->client;
+  try {
+    if (!volume) throw ProtocolError(error);
+    check_step(job->settings, volume->meta);  // before any frame: FrameSetup would throw in start_frame
+    check_dataset(m, *volume, opts_.limits);
+    job->volume = std::move(volume);
   } catch (const std::exception& e) {
     rejects_.reject(now, std::string("a job from a client: ") + e.what());
     send(peer, JobRejected{e.what()});
@@ -269,9 +307,7 @@ void MasterCore::on(double now, const std::string& peer, const SubmitJob& m) {
   }
   job->id = next_job_++;
   job->submitted_at = now;
-  job->client_seen = now;
-  job->client = peer;
-  job->spec = m;
+  job->client_seen = now;  // a client heartbeats from JobAccepted on: the load's time is not its silence
   if (std::uint64_t held = 0; accepted_log_.allow(now, held))
     spdlog::info("master: job {} accepted: {} frames of {}x{} of {}{}", job->id, m.azimuths_deg.size(), m.width,
                  m.height, printable(m.volume), held ? fmt::format(" ({} such lines held back)", held) : "");
@@ -460,7 +496,7 @@ void MasterCore::lose_slave(double now, SlaveInfo& s, const std::string& why, bo
   // stopping, a workstation leaving between jobs) is no cause for alarm.
   const bool needed = job_ && !job_->ending && position_in_job(s.id) >= 0;
   // A peer that says Hello and goodbye in a loop would write a line a message.
-  if (std::uint64_t held = 0; !(orderly && !needed) || goodbye_log_.allow(now, held))
+  if (std::uint64_t held = 0; !(orderly && !needed) || s.lines.allow(now, held))
     spdlog::log(orderly && !needed ? spdlog::level::info : spdlog::level::warn, "master: slave {} ({}) lost: {}{}",
                 s.name, s.id, why, held ? fmt::format(" ({} such lines held back)", held) : "");
   if (!job_) return;

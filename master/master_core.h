@@ -52,6 +52,14 @@ struct MasterOptions {
 // Loads (and bricks) a dataset by the path a client gave; throws with a message for the client.
 using VolumeLoader = std::function<std::shared_ptr<const BrickedVolume>(const std::string& path, int brick_size)>;
 
+// A dataset the core needs loaded: the driver loads it off its loop and
+// hands it back with MasterCore::loaded().
+struct LoadRequest {
+  std::uint64_t token = 0;
+  std::string path;
+  int brick_size = 0;
+};
+
 struct Out {
   std::string peer;
   proto::Message msg;
@@ -59,6 +67,8 @@ struct Out {
 
 class MasterCore {
  public:
+  // With a loader, datasets load within handle() (the tests' way); without
+  // one (nullptr), handle() asks for them through take_loads().
   MasterCore(MasterOptions opts, VolumeLoader loader);
   ~MasterCore();
 
@@ -67,6 +77,9 @@ class MasterCore {
   void tick(double now);
   double next_wakeup() const;
   std::vector<Out> take_outbox();
+  std::vector<LoadRequest> take_loads() { return std::exchange(loads_, {}); }
+  // The load of take_loads()'s `token` is done: the volume, or nullptr and why not.
+  void loaded(double now, std::uint64_t token, std::shared_ptr<const BrickedVolume> volume, const std::string& error);
 
   // What a slave did in the last frame it was part of, for `vrc status`.
   struct LastFrame {
@@ -83,6 +96,8 @@ class MasterCore {
     double last_seen = 0;
     bool alive = false;
     LastFrame last_frame;
+    // Its own lines a peer can repeat at will (a Hello or goodbye loop): a few a second.
+    proto::RateLimit lines{1.0, 3};
   };
   // Alive slaves in neighbour order.
   std::vector<const SlaveInfo*> order() const;
@@ -146,6 +161,9 @@ class MasterCore {
   std::map<proto::SlaveId, SlaveInfo> slaves_;
   proto::SlaveId next_id_ = 1;
   std::deque<std::unique_ptr<Job>> queue_;
+  std::map<std::uint64_t, std::unique_ptr<Job>> loading_;  // submitted, their dataset being loaded
+  std::vector<LoadRequest> loads_;
+  std::uint64_t next_load_ = 1;
   std::unique_ptr<Job> job_;
   proto::JobId next_job_ = 1;
   // Where bricks live, per dataset: what the slaves reported at frame ends.
@@ -153,7 +171,7 @@ class MasterCore {
   std::vector<Out> outbox_;
   proto::RejectLog rejects_{"master"};
   // Lines a peer can cause at will, one a second each.
-  proto::RateLimit back_log_, goodbye_log_, stale_log_, joined_log_, accepted_log_;
+  proto::RateLimit stale_log_, accepted_log_{1.0, 5};
   double last_heartbeat_ = -1e300;
 };
 

@@ -33,11 +33,15 @@ std::string printable(std::string_view peer_text, std::size_t max_chars) {
 }
 
 bool RateLimit::allow(double now, std::uint64_t& held_back) {
-  if (now < last_ + interval_s_) {
+  if (now >= window_ + interval_s_) {
+    window_ = now;
+    in_window_ = 0;
+  }
+  if (in_window_ >= burst_) {
     ++held_back_;
     return false;
   }
-  last_ = now;
+  ++in_window_;
   held_back = std::exchange(held_back_, 0);
   return true;
 }

@@ -38,18 +38,21 @@ class RejectLog {
 // encodings) as \xNN, and at most `max_chars` of it.
 std::string printable(std::string_view peer_text, std::size_t max_chars = 200);
 
-// One line per `interval_s` for an event that a peer can repeat at will
-// ("late pixels dropped", "is back"): the line says how many were held back.
+// At most `burst` lines per `interval_s` for an event that a peer can repeat
+// at will ("late pixels dropped", "joined"): a line says how many were held
+// back before it.
 class RateLimit {
  public:
-  explicit RateLimit(double interval_s = 1.0) : interval_s_(interval_s) {}
+  explicit RateLimit(double interval_s = 1.0, std::uint32_t burst = 1) : interval_s_(interval_s), burst_(burst) {}
   // True if this event may be logged now; `held_back` is then the number of
   // events suppressed since the last logged one.
   bool allow(double now, std::uint64_t& held_back);
 
  private:
   double interval_s_;
-  double last_ = -1e300;
+  std::uint32_t burst_;
+  double window_ = -1e300;
+  std::uint32_t in_window_ = 0;
   std::uint64_t held_back_ = 0;
 };
 

@@ -207,3 +207,15 @@ TEST_CASE("a header below the root may not name a data file outside it; a volume
   CHECK_THROWS_WITH_AS(load_volume((root / "a.nhdr").string(), small),
                        doctest::Contains("120 bytes of voxels exceeds the limit of 100 bytes"), VolumeError);
 }
+
+TEST_CASE("a rate limit lets a burst of lines through a second, holds back the rest, and says how many") {
+  RateLimit limit(1.0, 3);
+  std::uint64_t held = 99;
+  int allowed = 0;
+  for (int i = 0; i < 1000; ++i) allowed += limit.allow(5.0 + i * 0.0005, held);  // half a second
+  CHECK(allowed == 3);
+  CHECK(limit.allow(6.1, held));
+  CHECK(held == 997);
+  CHECK(printable("a\x1b[2Jb\nc\\") == "a\\x1b[2Jb\\x0ac\\x5c");
+  CHECK(printable(std::string(300, 'x'), 10) == "xxxxxxxxxx...");
+}

@@ -349,3 +349,39 @@ TEST_CASE("late pixels of a frame long over are counted in no later frame's stat
   REQUIRE(delivered.size() == 3);
   for (const auto& d : delivered) CHECK(nlohmann::json::parse(d.stats_json)["stale_pixels_dropped"] == 0);
 }
+
+TEST_CASE("a slow load is off the loop: the master heartbeats and keeps its slaves meanwhile, then starts the job") {
+  master::MasterOptions o;
+  o.heartbeat_ms = 500;
+  const auto vol = test::shared_phantom(24, 8);
+  master::MasterCore core(o, nullptr);  // as the daemon: it asks for its loads
+  core.handle(0, "s1", Hello{"s1", "tcp://127.0.0.1:7001", 4});
+  core.handle(0, "client", test::orbit_job("phantom", "ct-bone", 8, 8, {0.0}));
+  const auto loads = core.take_loads();
+  REQUIRE(loads.size() == 1);
+  CHECK(loads[0].path == "phantom");
+  core.take_outbox();
+  // Ten seconds of loading, twenty heartbeat intervals: the slave heartbeats and is kept; so is the client.
+  int heartbeats = 0;
+  for (double t = 0.25; t <= 10.0; t += 0.25) {
+    core.handle(t, "s1", Heartbeat{});
+    core.tick(t);
+    for (const auto& out : core.take_outbox()) heartbeats += out.peer == "s1" && std::holds_alternative<Heartbeat>(out.msg);
+  }
+  CHECK(heartbeats >= 19);
+  REQUIRE(core.order().size() == 1);
+  CHECK_FALSE(core.busy());
+  core.loaded(10.0, loads[0].token, vol, "");
+  const auto out = core.take_outbox();
+  CHECK(sent<JobAccepted>(out, "client").size() == 1);
+  CHECK(sent<NewComputation>(out, "s1").size() == 1);
+  CHECK(core.busy());
+  // A load that fails rejects the job with the loader's reason.
+  core.handle(11, "client2", test::orbit_job("missing", "ct-bone", 8, 8, {0.0}));
+  const auto failed = core.take_loads();
+  REQUIRE(failed.size() == 1);
+  core.loaded(11, failed[0].token, nullptr, "'missing' is not in the data root");
+  const auto rejected = sent<JobRejected>(core.take_outbox(), "client2");
+  REQUIRE(rejected.size() == 1);
+  CHECK(rejected[0].reason == "'missing' is not in the data root");
+}
