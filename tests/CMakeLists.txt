@@ -97,6 +97,11 @@ vrc_integration_test(test_live_attacks 240 test_live_attacks.cpp)
 target_link_libraries(test_live_attacks PRIVATE vrc_transport vrc_master_core)
 # Failures with real daemons on loopback: kills, pauses, restarts, joins, cancels.
 vrc_integration_test(test_failures 300 test_failures.cpp)
+# Hosts with their own addresses in network namespaces, links shaped with tc:
+# root only; exits 77 (skipped, with the reason printed) where namespaces cannot be made.
+add_test(NAME netns_cluster COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/netns_cluster.py ${PROJECT_SOURCE_DIR}
+         ${PROJECT_BINARY_DIR})
+set_tests_properties(netns_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 # docker-compose.yml, the Dockerfile, configs/compose.toml and configs/vrc-slave.service agree (no Docker engine here).
 # Debian's interpreter, which python3-yaml installs for: another python3 (pyenv, venv) may come first on PATH.
 add_test(NAME deployment_files COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_deployment.py ${PROJECT_SOURCE_DIR}
