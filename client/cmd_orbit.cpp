@@ -23,6 +23,8 @@
 #include "orbit_report.h"
 #include "progress_line.h"
 #include "proto/convert.h"
+#include "proto/pixel_packing.h"
+#include "proto/pixel_weights.h"
 #include "render_options.h"
 
 namespace vrc::cli {
@@ -271,6 +273,15 @@ void OrbitCommand::run() const {
           continue;
         }
         if (m->frame < next_frame) continue;  // a repeat
+        if (m->packing != proto::kPlain) {
+          const std::uint64_t pixels = std::uint64_t{spec.width} * spec.height;
+          const std::string bad =
+              m->width != spec.width || m->height != spec.height || !proto::valid_weight_bytes(m->weight_bytes)
+                  ? std::string("its size or weights are not the job's")
+                  : proto::inflate_pixels(*m, pixels * bytes_per_pixel(pixel_format()), pixels * m->weight_bytes);
+          if (!bad.empty())
+            throw std::runtime_error(fmt::format("frame {} from the master is malformed: {}", m->frame, bad));
+        }
         if (m->frame != next_frame || m->width != spec.width || m->height != spec.height)
           throw std::runtime_error(fmt::format("the master sent frame {} ({}x{}) where frame {} ({}x{}) was due",
                                                m->frame, m->width, m->height, next_frame, spec.width, spec.height));

@@ -60,6 +60,10 @@ void read_file(ClusterConfig& c, const std::string& path) {
   num(t["cluster"]["processes"], "cluster.processes", c.processes, 100000);
   num(t["cluster"]["minimum_cooperate_limit"], "cluster.minimum_cooperate_limit", c.minimum_cooperate_limit, 1 << 30);
   num(t["cluster"]["brick_size"], "cluster.brick_size", c.brick_size, 1024);
+  if (auto d = t["cluster"]["deflate_pixels"]) {
+    if (!d.is_boolean()) throw ConfigError(path + ": cluster.deflate_pixels must be true or false");
+    c.deflate_pixels = *d.value<bool>();
+  }
   Limits& l = c.limits;
   num(t["limits"]["max_image_pixels"], "limits.max_image_pixels", l.max_image_pixels, kMaxPixels);
   num(t["limits"]["max_frames"], "limits.max_frames", l.max_frames, kMaxFrames);

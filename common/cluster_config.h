@@ -46,6 +46,10 @@ struct ClusterConfig {
   std::uint32_t processes = 40;               // Number_Of_Processes per slave
   std::uint32_t minimum_cooperate_limit = 10; // Minimum_Cooperate_Limit
   std::uint32_t brick_size = 32;
+  // Slaves deflate the colours and weights they send the master: on links of
+  // 100 Mbit/s or less the results set the frame time; on loopback and fast
+  // LANs it costs CPU for nothing.
+  bool deflate_pixels = false;
   double wait_for_slaves_s = 5.0;  // a job waits this long for the configured slaves
   Limits limits;
   std::vector<SlaveEntry> slaves;

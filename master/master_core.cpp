@@ -19,6 +19,7 @@
 #include "proto/convert.h"
 #include "common/endpoint.h"
 #include "proto/pixel_weights.h"
+#include "proto/pixel_packing.h"
 #include "proto/stats_json.h"
 
 namespace vrc::master {
@@ -43,6 +44,7 @@ struct MasterCore::Finished {
   std::unique_ptr<FrameAssembly> assembly;
   std::uint32_t issue = 0, reissued = 0;
   std::uint64_t stale_pixels = 0, earlier_frames_pixels = 0;
+  std::uint64_t result_bytes = 0;
   std::map<SlaveId, std::uint64_t> refused_pixels;
   std::map<SlaveId, SlaveFrameStats> stats;
 
@@ -81,6 +83,7 @@ struct MasterCore::Job {
   std::uint32_t reissued = 0;   // pixels handed out again this frame
   std::uint64_t stale_pixels = 0;  // late pixels of this frame, dropped
   std::uint64_t earlier_frames_pixels = 0;  // late pixels of frames long over, dropped while this one ran
+  std::uint64_t result_bytes = 0;  // colours and weights of this frame's results, as they came (deflated or not)
   std::uint32_t frame = 0;      // 1-based; 0 before the first
   std::uint32_t delivered = 0;  // frames 1..delivered went to the client
   Camera camera;
@@ -381,6 +384,7 @@ void MasterCore::start_frame(double now) {
   j.reissued = 0;
   j.stale_pixels = 0;
   j.earlier_frames_pixels = 0;
+  j.result_bytes = 0;
   for (const SlaveInfo* s : order())
     if (!j.dropped.count(s->id)) j.slaves.push_back(s->id);
   if (j.slaves.size() > 255) j.slaves.resize(255);  // an owner's position travels as one byte
@@ -468,7 +472,7 @@ void MasterCore::set_up_slaves() {
     if (!j.set_up.insert(p.id).second) continue;
     send(slave_by_id(p.id)->peer, JobSetup{j.id, to_msg(j.volume->meta), j.spec.tf_json, j.spec.settings, j.spec.width,
                                            j.spec.height, opts_.processes, opts_.minimum_cooperate_limit,
-                                           j.spec.pixel_format});
+                                           j.spec.pixel_format, opts_.deflate_pixels});
   }
 }
 
@@ -624,7 +628,24 @@ void MasterCore::on(double now, const std::string& peer, const ComputationResult
                                      m.frame, s->name, m.issue));
     return;
   }
-  const FrameAssembly::Taken t = j.assembly->add(m, static_cast<std::uint32_t>(pos));
+  j.result_bytes += m.colors.size() + m.weights.size();
+  // Deflated colours and weights inflate to exactly what the ranges hold, or the result is refused.
+  ComputationResult plain;
+  if (m.packing != kPlain) {
+    plain = m;
+    std::uint64_t pixels = 0;
+    for (const auto& r : m.ranges) pixels += r.count;
+    const std::string err =
+        pixels > std::uint64_t{j.spec.width} * j.spec.height || !valid_weight_bytes(m.weight_bytes)
+            ? "more pixels than the image, or weights that are not 2 or 4 bytes"
+            : inflate_pixels(plain, pixels * bytes_per_pixel(static_cast<PixelFormat>(j.spec.pixel_format)),
+                             pixels * m.weight_bytes);
+    if (!err.empty()) {
+      rejects_.reject(now, fmt::format("job {} frame {}: a result from slave {}: {}", m.job, m.frame, s->name, err));
+      return;
+    }
+  }
+  const FrameAssembly::Taken t = j.assembly->add(m.packing != kPlain ? plain : m, static_cast<std::uint32_t>(pos));
   if (!t.error.empty()) {
     rejects_.reject(now, fmt::format("job {} frame {}: a result from slave {}: {}", m.job, m.frame, s->name, t.error));
     return;
@@ -719,6 +740,7 @@ void MasterCore::end_frame(double now) {
   f->reissued = j.reissued;
   f->stale_pixels = j.stale_pixels;
   f->earlier_frames_pixels = j.earlier_frames_pixels;
+  f->result_bytes = j.result_bytes;
   j.finished = std::move(f);
   if (j.frame < j.spec.azimuths_deg.size()) start_frame(now);
   else j.ending = true;
@@ -769,6 +791,7 @@ void MasterCore::send_finished(Job& j) {
                        {"reissues", f.issue},
                        {"stale_pixels_dropped", f.stale_pixels},
                        {"earlier_frames_pixels_dropped", f.earlier_frames_pixels},
+                       {"result_bytes", f.result_bytes},
                        {"slaves", nlohmann::json::array()}};
   for (std::size_t i = 0; i < f.slaves.size(); ++i) {
     SlaveInfo* s = slave_by_id(f.slaves[i]);
@@ -797,6 +820,8 @@ void MasterCore::send_finished(Job& j) {
   const std::vector<std::uint32_t>& w = a.weights();
   d.weight_bytes = weight_bytes_for(*std::max_element(w.begin(), w.end()));
   append_weights(d.weights, w, d.weight_bytes);
+  // On a slow link the delivery's bytes would hold up the next frame's work behind them.
+  if (opts_.deflate_pixels) deflate_pixels(d);
   spdlog::info("master: job {} frame {}/{} delivered ({:.3f} s)", j.id, f.frame, j.spec.azimuths_deg.size(),
                f.wall_s);
   send(j.client, std::move(d));

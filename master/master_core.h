@@ -47,6 +47,7 @@ struct MasterOptions {
   std::uint32_t max_stalls = 2;     // in one job: then the slave is dropped from it
   std::uint32_t max_refusals = 3;   // results with pixels not its own, in one job: dropped
   std::uint32_t max_restarts = 3;   // Hellos mid-frame (each re-issues the frame), in one job: dropped
+  bool deflate_pixels = false;      // slaves deflate their results, the master its frames (cluster.deflate_pixels)
 };
 
 // Loads (and bricks) a dataset by the path a client gave; throws with a message for the client.

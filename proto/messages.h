@@ -30,6 +30,7 @@ namespace vrc::proto {
 // as their routing id; an accepting HelpReply names its helper and goes
 // through the master, which hands the pixels over; ComputationResult carries
 // its issue. JobQueued tells a client where its job stands in the queue.
+// Results and frames may come deflated (JobSetup::deflate_results, FrameDelivery::packing).
 inline constexpr std::uint16_t kProtocolVersion = 9;
 
 using JobId = std::uint64_t;
@@ -148,7 +149,8 @@ struct FrameDelivery {  // master -> client
   std::uint8_t weight_bytes = 4;  // a weight's bytes in `weights`: 2 or 4
   std::vector<char> weights;      // cost per pixel
   std::string stats_json;
-  MSGPACK_DEFINE(job, frame, width, height, pixel_format, colors, owners, weight_bytes, weights, stats_json)
+  std::uint8_t packing = 0;       // as ComputationResult::packing
+  MSGPACK_DEFINE(job, frame, width, height, pixel_format, colors, owners, weight_bytes, weights, stats_json, packing)
 };
 struct JobDone {
   JobId job = 0;
@@ -171,7 +173,9 @@ struct JobSetup {
   std::uint32_t width = 0, height = 0;
   std::uint32_t processes = 40, minimum_cooperate_limit = 10;
   std::uint8_t pixel_format = 0;  // SubmitJob::pixel_format
-  MSGPACK_DEFINE(job, volume, tf_json, settings, width, height, processes, minimum_cooperate_limit, pixel_format)
+  bool deflate_results = false;   // the cluster's cluster.deflate_pixels
+  MSGPACK_DEFINE(job, volume, tf_json, settings, width, height, processes, minimum_cooperate_limit, pixel_format,
+                 deflate_results)
 };
 struct NewComputation {
   JobId job = 0;
@@ -261,7 +265,8 @@ struct ComputationResult {
   std::uint8_t weight_bytes = 4;  // a weight's bytes in `weights`: 2 or 4
   std::vector<char> weights;      // cost per pixel, as the colours
   std::uint32_t issue = 0;        // NewComputation::issue of the assignment they were computed under
-  MSGPACK_DEFINE(job, frame, from, ranges, colors, weight_bytes, weights, issue)
+  std::uint8_t packing = 0;       // 0: as they are; 1: colours and weights each deflated (pixel_packing.h)
+  MSGPACK_DEFINE(job, frame, from, ranges, colors, weight_bytes, weights, issue, packing)
 };
 struct SlaveFrameStats {
   std::uint32_t assigned = 0, computed = 0;

@@ -9,6 +9,7 @@
 
 #include "common/pixel_format.h"
 #include "proto/convert.h"
+#include "proto/pixel_packing.h"
 #include "common/endpoint.h"
 #include "pixel_results.h"
 
@@ -23,6 +24,7 @@ struct SlaveCore::Job {
   RenderSettings settings;
   std::uint32_t width = 0, height = 0, processes = 40, limit = 10;
   PixelFormat pixel_format = PixelFormat::Rgb8;  // of the colours sent to the master
+  bool deflate = false;                          // JobSetup::deflate_results
   std::shared_ptr<const FrameSetup> setup;  // the last frame's, for the next to start from
   // Bricks the master dealt us that have not arrived, and since when they
   // are on their way: a ray that needs one waits instead of asking for it.
@@ -213,6 +215,7 @@ void SlaveCore::on(double now, const JobSetup& m) {
   job->processes = m.processes;
   job->limit = m.minimum_cooperate_limit;
   job->pixel_format = static_cast<PixelFormat>(m.pixel_format);
+  job->deflate = m.deflate_results;
   // Finished pixels are never thrown away unsent: the master tells whether
   // they are still of use (after a loss they are stale).
   if (frame_) flush_results();
@@ -548,6 +551,7 @@ void SlaveCore::flush_results() {
   while (f.results.unsent() > 0) {
     ComputationResult r{job_->id, f.number, id(), {}, {}, 0, {}, f.issue};
     f.results.take(r, kResultBatch);
+    if (job_->deflate) deflate_pixels(r);
     send(kMaster, std::move(r));
   }
 }

@@ -17,6 +17,7 @@
 
 #include "master/master_core.h"
 #include "proto/codec.h"
+#include "proto/pixel_packing.h"
 #include "slave/slave_core.h"
 
 namespace vrc::test {
@@ -49,6 +50,7 @@ struct SimOptions {
   // Each message between nodes is lost, or delivered twice, with these
   // chances (drawn from the seed); the client's link to the master is spared.
   double loss = 0.0, duplicate = 0.0;
+  bool deflate_pixels = false;  // MasterOptions::deflate_pixels
 };
 
 class ClusterSim {
@@ -57,6 +59,7 @@ class ClusterSim {
     master::MasterOptions mo;
     mo.processes = opt_.processes;
     mo.minimum_cooperate_limit = opt_.minimum_cooperate_limit;
+    mo.deflate_pixels = opt_.deflate_pixels;
     for (int i = 0; i < slaves; ++i) mo.slave_order.push_back("s" + std::to_string(i));
     master_options_ = mo;
     loader_ = loader;
@@ -226,7 +229,14 @@ class ClusterSim {
       }
       if (o.peer == "client") {
         sent_by_type[proto::message_name(o.msg)]++;
-        if (auto* f = std::get_if<proto::FrameDelivery>(&o.msg)) frames.push_back(*f);
+        if (auto* f = std::get_if<proto::FrameDelivery>(&o.msg)) {
+          // Inflated as the client does: the tests compare the frame's own bytes.
+          const std::size_t pixels = std::size_t{f->width} * f->height;
+          const std::string bad = proto::inflate_pixels(
+              *f, pixels * bytes_per_pixel(static_cast<PixelFormat>(f->pixel_format)), pixels * f->weight_bytes);
+          if (!bad.empty()) throw std::runtime_error("sim: a malformed delivery: " + bad);
+          frames.push_back(*f);
+        }
         if (std::holds_alternative<proto::JobDone>(o.msg)) done_ = true;
         if (std::holds_alternative<proto::JobFailed>(o.msg) || std::holds_alternative<proto::JobRejected>(o.msg)) failed_ = true;
         to_client.push_back(std::move(o.msg));

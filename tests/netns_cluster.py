@@ -116,7 +116,7 @@ def can_make_namespaces():
 class Cluster:
     """The daemons, in their namespaces (or on loopback), and the client."""
 
-    def __init__(self, src, build, work, net=None):
+    def __init__(self, src, build, work, net=None, deflate=True):
         self.src, self.build, self.work, self.net = Path(src), Path(build), Path(work), net
         self.procs = {}
         # Each host has its own ports in its namespace; on loopback, free ones.
@@ -124,7 +124,7 @@ class Cluster:
         ports = [5555, 5561, 5562, 5563] if net else [free_port() for _ in range(4)]
         self.master_ep = f"tcp://{addr('m')}:{ports[0]}"
         cfg = [f'[master]\nendpoint = "{self.master_ep}"\ndata_root = "{self.src / "data"}"\n',
-               "[cluster]\nbrick_size = 32\n"]
+               f"[cluster]\nbrick_size = 32\ndeflate_pixels = {'true' if deflate else 'false'}\n"]
         for k, s in enumerate(SLAVES):
             cfg.append(f'[[slaves]]\nname = "slave-{k + 1}"\nendpoint = "tcp://{addr(s)}:{ports[k + 1]}"\n')
         (self.work / "cluster.toml").write_text("\n".join(cfg))
@@ -195,10 +195,12 @@ def same_frames(out, ref, frames):
 
 
 def frame_figures(out):
+    """Median frame time over frames 2.. (frame 1 carries the deal), and bytes of bricks a frame, mean."""
     stats = json.loads((out / "stats.json").read_text())
-    frames = stats["frames"][1:]  # frame 1 carries the deal
+    frames = stats["frames"][1:]
     wall = statistics.median(f["wall_s"] for f in frames)
-    bricks = statistics.median(sum(s.get("bytes_received", 0) for s in f["slaves"]) for f in frames)
+    # Bricks move in bursts, on the frames whose views need them: a mean, not a median.
+    bricks = statistics.mean(sum(s.get("bytes_received", 0) for s in f["slaves"]) for f in frames)
     return wall, bricks, stats
 
 
@@ -252,27 +254,32 @@ def test(args, net, src, build, work):
 
 def bench(args, net, src, build, work):
     rows = []
-    for name in ["loopback"] + list(LINKS):
-        c = Cluster(src, build, work, None if name == "loopback" else net)
-        if name != "loopback":
-            net.shape(LINKS[name])
-        try:
-            c.start()
-            out = work / f"bench-{name}"
-            c.orbit(out, frame_flags(args.size, args.frames))
-            wall, bricks, stats = frame_figures(out)
-            pixels = int(args.size.split("x")[0]) * int(args.size.split("x")[1])
-            frames = stats["frames"][1:]
-            busy = sum(s.get("busy_s", 0) for f in frames for s in f["slaves"])
-            idle = sum(s.get("idle_s", 0) for f in frames for s in f["slaves"])
-            rows.append((name, wall, pixels * (3 + 2), bricks, idle / max(busy + idle, 1e-9)))
-        finally:
-            c.stop()
-    base = rows[0][1]
-    print(f"bench/network: the {args.frames}-frame CT orbit at {args.size}, 3 slaves; frames 2..{args.frames}")
-    print(f"{'link':10} {'median frame':>13} {'x loopback':>10} {'result bytes':>13} {'brick bytes':>12} {'idle share':>10}")
-    for name, wall, results, bricks, idle in rows:
-        print(f"{name:10} {wall * 1000:10.1f} ms {wall / base:10.2f} {results:13d} {bricks:12.0f} {idle:10.2f}")
+    for deflate in (False, True):
+        for name in ["loopback"] + list(LINKS):
+            c = Cluster(src, build, work, None if name == "loopback" else net, deflate)
+            if name != "loopback":
+                net.shape(LINKS[name])
+            try:
+                c.start()
+                out = work / f"bench-{name}-{deflate}"
+                c.orbit(out, frame_flags(args.size, args.frames))
+                wall, bricks, stats = frame_figures(out)
+                frames = stats["frames"][1:]
+                busy = sum(s.get("busy_s", 0) for f in frames for s in f["slaves"])
+                idle = sum(s.get("idle_s", 0) for f in frames for s in f["slaves"])
+                results = statistics.median(f["result_bytes"] for f in frames)
+                mean = statistics.mean(f["wall_s"] for f in frames)
+                rows.append((name, deflate, wall, mean, results, bricks, idle / max(busy + idle, 1e-9)))
+            finally:
+                c.stop()
+    base = rows[0][2]
+    print(f"bench/network: the {args.frames}-frame CT orbit at {args.size}, 3 slaves, frames 2..{args.frames}: median "
+          f"and mean frame time, result bytes a frame (median), brick bytes a frame (mean), the slaves' idle share")
+    print(f"{'link':9} {'pixels':9} {'median':>9} {'x loopback':>10} {'mean':>9} {'results B':>10} {'bricks B':>9} "
+          f"{'idle':>5}")
+    for name, deflate, wall, mean, results, bricks, idle in rows:
+        print(f"{name:9} {'deflated' if deflate else 'plain':9} {wall * 1000:6.1f} ms {wall / base:10.2f} "
+              f"{mean * 1000:6.1f} ms {results:10.0f} {bricks:9.0f} {idle:5.2f}")
 
 
 def main():

@@ -53,6 +53,34 @@ TEST_CASE("cluster frames equal single-process renders, for several slave and pr
   }
 }
 
+TEST_CASE("deflated results: the same frames, in fewer bytes through the master's link") {
+  const auto vol = test::shared_phantom(40, 8);
+  auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0.0, 5.0});
+  job.pixel_format = static_cast<std::uint8_t>(PixelFormat::Rgb8);
+  std::uint64_t bytes[2] = {0, 0};
+  std::vector<proto::FrameDelivery> frames[2];
+  for (int deflate : {0, 1}) {
+    test::SimOptions o;
+    o.processes = 4;
+    o.jitter_s = 0.004;
+    o.deflate_pixels = deflate == 1;
+    test::ClusterSim sim(3, o, loader_of(vol));
+    sim.on_post = [&](int dest, const std::string&, const std::string& b) {
+      if (dest == -1) bytes[deflate] += b.size();
+    };
+    REQUIRE(sim.run_job(job));
+    frames[deflate] = sim.frames;
+  }
+  REQUIRE(frames[0].size() == 2);
+  REQUIRE(frames[1].size() == 2);
+  for (int f = 0; f < 2; ++f) {
+    CHECK(frames[0][f].colors == frames[1][f].colors);
+    CHECK(frames[0][f].weights == frames[1][f].weights);
+  }
+  MESSAGE("bytes to the master: " << bytes[0] << " plain, " << bytes[1] << " deflated");
+  CHECK(bytes[1] * 2 < bytes[0]);
+}
+
 TEST_CASE("8-bit RGB jobs: the slaves send the PNG's bytes of the single-process render, 3 a pixel") {
   const auto vol = test::shared_phantom(40, 8);
   auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0.0, 5.0});

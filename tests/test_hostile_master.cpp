@@ -10,6 +10,7 @@
 #include "cluster_helpers.h"
 #include "master/job_checks.h"
 #include "proto/codec.h"
+#include "proto/pixel_packing.h"
 #include "master/master_core.h"
 
 using namespace vrc;
@@ -269,6 +270,28 @@ TEST_CASE("results out of the image, of the wrong size or from strangers are ref
   const auto out = m.out();
   CHECK(sent<FrameDelivery>(out, "client").size() == 1);
   CHECK(sent<JobDone>(out, "client").size() == 1);
+}
+
+TEST_CASE("deflated results that do not inflate to their ranges' bytes are refused; a good one is taken") {
+  Master m;
+  m.start_job();
+  auto bomb = result(0, kPixels);
+  bomb.colors.assign(bomb.colors.size() * 4, 0);  // inflates to four times what the ranges hold
+  deflate_pixels(bomb);
+  auto garbage = result(0, kPixels);
+  garbage.packing = kDeflated;  // not zlib at all
+  auto unknown = result(0, kPixels);
+  unknown.packing = 7;
+  auto too_many = result(0, kPixels);
+  too_many.ranges = {{0, 0xffffffffu}};
+  deflate_pixels(too_many);
+  for (const auto& r : {bomb, garbage, unknown, too_many}) m.core.handle(1, "s1", r);
+  CHECK(m.core.rejected() == 4);
+  CHECK(sent<FrameEnd>(m.out(), "s1").empty());
+  auto good = result(0, kPixels);
+  deflate_pixels(good);
+  m.core.handle(1, "s1", good);
+  CHECK(sent<FrameEnd>(m.out(), "s1").size() == 1);
 }
 
 TEST_CASE("the master serves brick requests only for its job's dataset, known bricks and known slaves") {
