@@ -200,14 +200,21 @@ void MasterCore::on(double now, const std::string& peer, const Hello& m) {
   SlaveInfo* s = nullptr;
   for (auto& [id, info] : slaves_)
     if (info.name == m.name) s = &info;
-  // A slave's connection is named by the slave (its routing id), so a
-  // restarted one comes back on the same; no one takes over another's name.
+  // A connection is one slave: a slave's Hello binds its name to the
+  // connection's routing id, and no one takes over another's name while it
+  // lives (a restarted slave, on a connection of its own, gets in once its
+  // predecessor is lost).
   if (const SlaveInfo* other = slave_by_peer(peer); other && other != s) {
     rejects_.reject(now, fmt::format("Hello as '{}' from the connection of slave {}", m.name, other->name));
     return;
   }
   if (s && s->alive && s->peer != peer) {
     rejects_.reject(now, fmt::format("Hello as live slave '{}' from another connection", m.name));
+    // Told, so that a second slave started under a taken name (compose
+    // --scale with one --name) stops instead of retrying for ever.
+    send(peer, ErrorMsg{fmt::format("the name '{}' is taken by a live slave reached at {}: give this one another "
+                                    "--name",
+                                    m.name, s->endpoint)});
     return;
   }
   if (!s && slaves_.size() >= kMaxSlaves) {

@@ -1,18 +1,28 @@
 // vrc-slave: a thin zmq_poll driver around SlaveCore (DESIGN.md, invariant 2:
 // it polls with timeout 0 while a ray process can run, else until the core's
 // next timer, and never sleeps or blocks on a receive).
-#include <map>
+#include <memory>
+
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
 #include "common/cpu_variant.h"
+#include "common/endpoint.h"
+#include "proto/reject_log.h"
 #include "proto/daemon.h"
 #include "proto/transport.h"
 #include "slave_core.h"
+#include "slave_sockets.h"
 
 namespace {
 constexpr double kRoundSliceSeconds = 0.002;
+
+std::string host_name() {
+  char buf[256] = {};
+  return ::gethostname(buf, sizeof buf - 1) == 0 ? std::string(buf) : std::string();
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -27,6 +37,11 @@ int main(int argc, char** argv) {
                  "Where neighbours reach this slave (default $VRC_SLAVE_ENDPOINT, else the config's entry for --name)");
   app.add_option("--bind", bind, "Address to bind (default: derived from --endpoint)");
   app.add_option("--master", master, "The master's endpoint (overrides the config; without one, tcp://127.0.0.1:5555)");
+  bool from_host = std::getenv("VRC_SLAVE_NAME_FROM_HOST") != nullptr;
+  app.add_flag("--name-from-host", from_host,
+               "Without --name: take this machine's host name as the name and, without --endpoint or a config entry, "
+               "tcp://HOSTNAME:5561 as the endpoint (default $VRC_SLAVE_NAME_FROM_HOST): for `docker compose up "
+               "--scale slave=N`, whose containers differ only in their host names");
   app.footer(
       "It needs no config: --name, --endpoint and --master suffice to join a running master, from the next frame on.\n"
       "The master sets the heartbeat; if the master is silent for `liveness` heartbeats (it died or restarted), the\n"
@@ -38,17 +53,28 @@ int main(int argc, char** argv) {
   vrc::ClusterConfig& cfg = *loaded;
   if (name.empty() && std::getenv("VRC_SLAVE_NAME")) name = std::getenv("VRC_SLAVE_NAME");
   if (endpoint.empty() && std::getenv("VRC_SLAVE_ENDPOINT")) endpoint = std::getenv("VRC_SLAVE_ENDPOINT");
+  if (name.empty() && from_host) name = host_name();
   if (name.empty()) {
-    spdlog::error("vrc-slave needs --name (or VRC_SLAVE_NAME)");
+    spdlog::error("vrc-slave needs --name (or VRC_SLAVE_NAME, or --name-from-host)");
+    return 2;
+  }
+  if (!vrc::valid_slave_name(name)) {
+    spdlog::error("slave name '{}' must be 1..64 letters, digits, '-', '_' or '.'", vrc::proto::printable(name));
     return 2;
   }
   if (endpoint.empty()) {
-    const vrc::SlaveEntry* e = cfg.slave(name);
-    if (!e) {
+    if (const vrc::SlaveEntry* e = cfg.slave(name)) {
+      endpoint = e->endpoint;
+    } else if (from_host) {
+      endpoint = "tcp://" + name + ":5561";
+    } else {
       spdlog::error("slave '{}' is not in the config: give --endpoint", name);
       return 2;
     }
-    endpoint = e->endpoint;
+  }
+  if (!vrc::valid_endpoint(endpoint)) {
+    spdlog::error("slave {}: endpoint '{}' is not tcp://HOST:PORT or ipc://PATH", name, vrc::proto::printable(endpoint));
+    return 2;
   }
   if (!master.empty()) cfg.master_endpoint = master;
   if (bind.empty()) bind = vrc::proto::bind_address(endpoint);
@@ -65,12 +91,6 @@ int main(int argc, char** argv) {
   if (!security) return 2;
   opts.authenticated = security->on();
   vrc::slave::SlaveCore core(opts);
-  zmq::socket_t to_master(ctx, zmq::socket_type::dealer);
-  to_master.set(zmq::sockopt::routing_id, name);
-  vrc::proto::bounded_queues(to_master, vrc::proto::kSlaveQueueLimit, vrc::proto::kSlaveQueueLimit);
-  vrc::proto::reconnect_quickly(to_master);
-  vrc::proto::limit_message_size(to_master, cfg.limits.max_message_bytes);
-  security->connect_to_master(to_master);
 
   zmq::socket_t inbox(ctx, zmq::socket_type::router);
   vrc::proto::bounded_queues(inbox, vrc::proto::kSlaveQueueLimit, vrc::proto::kSlaveQueueLimit);
@@ -81,82 +101,42 @@ int main(int argc, char** argv) {
   inbox.set(zmq::sockopt::router_handover, true);
   vrc::proto::limit_message_size(inbox, cfg.limits.max_message_bytes);
   security->serve(inbox);
-
+  std::unique_ptr<vrc::slave::SlaveSockets> sockets;
   try {
     inbox.bind(bind);
-    to_master.connect(cfg.master_endpoint);
+    sockets = std::make_unique<vrc::slave::SlaveSockets>(ctx, cfg, *security, name);
   } catch (const zmq::error_t& e) {
     spdlog::error("slave {}: cannot bind {} or reach {}: {}", name, bind, cfg.master_endpoint, e.what());
     return 1;
   }
-  // DEALERs to other slaves' inboxes, opened on first use, and opened again
-  // when a slave turns up at a new endpoint (restarted elsewhere, same name, same id).
-  struct PeerSocket {
-    std::string endpoint;
-    zmq::socket_t socket;
-  };
-  std::map<vrc::proto::SlaveId, PeerSocket> peers;
   spdlog::info("slave {}: listening on {}, master {}", name, bind, cfg.master_endpoint);
   spdlog::info("slave {}: {}", name, security->describe());
   // Both builds give the same bytes; the log says which one this machine runs.
   spdlog::info("slave {}: ray loop built for {}", name, vrc::cpu_variant_name(vrc::ray_cpu_variant()));
 
-  auto flush = [&] {
-    for (auto& s : core.take_outbox()) {
-      if (s.to == vrc::proto::kMaster) {
-        vrc::proto::send_message(to_master, s.msg);
-        continue;
-      }
-      const std::string ep = core.peer_endpoint(s.to);
-      auto it = peers.find(s.to);
-      if (it == peers.end() || (!ep.empty() && ep != it->second.endpoint)) {
-        if (ep.empty()) {
-          spdlog::warn("slave {}: no endpoint for slave {}; {} dropped", name, s.to, vrc::proto::message_name(s.msg));
-          continue;
-        }
-        zmq::socket_t sock(ctx, zmq::socket_type::dealer);
-        vrc::proto::bounded_queues(sock, vrc::proto::kSlaveQueueLimit, vrc::proto::kSlaveQueueLimit);
-        sock.set(zmq::sockopt::routing_id, name);  // who we are to the neighbour's inbox
-        vrc::proto::reconnect_quickly(sock);
-        vrc::proto::limit_message_size(sock, cfg.limits.max_message_bytes);
-        if (!security->connect_to_slave(sock, ep)) {
-          spdlog::warn("slave {}: no CURVE key is listed for {} (slave {}); {} dropped", name, ep, s.to,
-                       vrc::proto::message_name(s.msg));
-          continue;
-        }
-        try {
-          sock.connect(ep);
-        } catch (const zmq::error_t& e) {
-          spdlog::warn("slave {}: cannot connect to slave {} at {}: {}; {} dropped", name, s.to, ep, e.what(),
-                       vrc::proto::message_name(s.msg));
-          continue;
-        }
-        it = peers.insert_or_assign(s.to, PeerSocket{ep, std::move(sock)}).first;
-      }
-      vrc::proto::send_message(it->second.socket, s.msg);
-    }
-  };
-
   core.start(vrc::proto::monotonic_now());
+  std::uint64_t hellos = core.hellos();
   while (!vrc::proto::stop_requested()) {
-    flush();
+    sockets->send(core);
     const double now = vrc::proto::monotonic_now();
     const long timeout_ms =
         core.runnable() ? 0 : static_cast<long>(std::clamp((core.next_wakeup() - now) * 1000.0, 0.0, 1000.0));
-    zmq::pollitem_t items[] = {{to_master.handle(), 0, ZMQ_POLLIN, 0}, {inbox.handle(), 0, ZMQ_POLLIN, 0}};
+    zmq::pollitem_t items[] = {{sockets->master().handle(), 0, ZMQ_POLLIN, 0}, {inbox.handle(), 0, ZMQ_POLLIN, 0}};
     if (!vrc::proto::poll_input(items, 2, timeout_ms)) continue;
     // Take what has arrived (a bounded batch, so the ray processes keep running).
     for (int i = 0; i < 256; ++i) {
-      auto a = vrc::proto::receive(to_master, false);
+      auto a = vrc::proto::receive(sockets->master(), false);
       auto b = vrc::proto::receive(inbox, true);
       if (!a && !b) break;
       if (a) core.handle(vrc::proto::monotonic_now(), std::move(a->message), vrc::slave::Link::Master);
       if (b)
         core.handle(vrc::proto::monotonic_now(), std::move(b->message), vrc::slave::Link::Neighbour, {b->peer, b->key});
     }
-    // A slave that left the frame's order (lost, or gone between jobs) gets
-    // nothing more: closing its socket drops what was queued for it.
-    std::erase_if(peers, [&](const auto& p) { return !core.knows_peer(p.first); });
+    if (!core.refused().empty()) {
+      spdlog::error("slave {}: stopping: the master keeps refusing it: {}", name, core.refused());
+      return 3;
+    }
+    sockets->prune(core);
     // Rounds for a slice of a couple of milliseconds between polls: a poll
     // costs system calls, a round of few processes only microseconds. What
     // the rounds send (brick requests above all) leaves at once.
@@ -165,17 +145,23 @@ int main(int argc, char** argv) {
       double t = t0;
       do {
         core.run_round(t);
-        flush();
+        sockets->send(core);
         t = vrc::proto::monotonic_now();
       } while (core.runnable() && t - t0 < kRoundSliceSeconds);
       core.add_busy_time(t - t0, vrc::proto::thread_cpu_now() - cpu0);
     }
     core.tick(vrc::proto::monotonic_now());
+    // The master fell silent and the core says Hello again; if it did not
+    // answer the last Hello either, this one goes on a new connection.
+    if (core.hellos() != hellos) {
+      hellos = core.hellos();
+      if (core.unanswered_hellos() >= 2) sockets->reopen_master();
+    }
   }
   // Tell the master, and give the message a moment to leave (bounded_queues set linger 0).
   core.leave(vrc::proto::monotonic_now());
-  to_master.set(zmq::sockopt::linger, 1000);
-  flush();
+  sockets->master().set(zmq::sockopt::linger, 1000);
+  sockets->send(core);
   spdlog::info("slave {}: stopping; refused {} undecodable messages and {} that failed its checks", name,
                vrc::proto::undecodable_messages(), core.rejected());
   return 0;

@@ -61,6 +61,8 @@ struct SlaveCore::Frame {
 namespace {
 int side_index(int side) { return side < 0 ? 0 : 1; }
 constexpr double kMaxHelloBackoff = 30.0;
+// Refused Hellos in a row before the slave gives up (at the back-off, some 7 s and more).
+constexpr std::uint32_t kMaxRefusedHellos = 4;
 // A batch of results: as many as one message may hold.
 constexpr std::size_t kResultBatch = kMaxResultPixels;
 
@@ -94,7 +96,23 @@ SlaveCore::~SlaveCore() = default;
 void SlaveCore::start(double now) {
   now_ = now;
   last_from_master_ = now;
+  awaiting_welcome_ = true;
+  ++hellos_;
+  ++unanswered_hellos_;
   send(kMaster, Hello{opts_.name, opts_.endpoint, opts_.processes});
+}
+
+void SlaveCore::on(double now, const ErrorMsg& m) {
+  // Only a Hello is refused: the master's answer to it. A restarted slave
+  // may be refused while the master still counts its predecessor alive,
+  // until liveness runs out; a name that another live slave holds is
+  // refused for good.
+  if (!awaiting_welcome_) {
+    reject(now, "an error report from the master that answers no Hello");
+    return;
+  }
+  spdlog::error("slave {}: the master refused it: {}", opts_.name, printable(m.text));
+  if (++hellos_refused_ >= kMaxRefusedHellos) refused_ = printable(m.text);
 }
 
 std::vector<Send> SlaveCore::take_outbox() { return std::exchange(outbox_, {}); }
@@ -175,6 +193,7 @@ void SlaveCore::handle(double now, Message msg, Link link, const Connection& fro
   if (link == Link::Master) {
     last_from_master_ = now;
     hello_backoff_ = 0;
+    unanswered_hellos_ = 0;
   }
   if (const auto* d = std::get_if<VoxelData>(&msg)) on_voxel_data(now, *d, link);
   else std::visit([&](const auto& m) { on(now, m); }, msg);
@@ -188,6 +207,8 @@ void SlaveCore::on(double now, const Welcome& m) {
     return;
   }
   id_ = m.id;
+  hellos_refused_ = 0;
+  awaiting_welcome_ = false;
   opts_.heartbeat_s = m.heartbeat_ms / 1000.0;
   liveness_ = m.liveness;
   spdlog::info("slave {}: registered with the master as slave {}", opts_.name, m.id);

@@ -81,6 +81,15 @@ class SlaveCore {
 
   // For the driver, tests and logs.
   bool registered() const { return id_.has_value(); }
+  double now() const { return now_; }
+  // Hellos said so far: one more each time the master fell silent.
+  std::uint64_t hellos() const { return hellos_; }
+  // Hellos in a row the master has not answered: from the second on, the
+  // daemon says it on a new connection (the old one may lead nowhere).
+  std::uint32_t unanswered_hellos() const { return unanswered_hellos_; }
+  // Why the master keeps refusing this slave (its name is a live slave's):
+  // set once it refused kMaxRefusedHellos Hellos in a row; the daemon exits.
+  const std::string& refused() const { return refused_; }
   proto::SlaveId id() const { return id_.value_or(0); }
   const std::string& name() const { return opts_.name; }
   std::string peer_endpoint(proto::SlaveId id) const;
@@ -106,6 +115,7 @@ class SlaveCore {
   void on(double now, const proto::HelpReply& m);
   void on(double now, const proto::NotifyWork& m);
   void on(double, const proto::Heartbeat&) {}  // any message from the master is one: handle() took it
+  void on(double now, const proto::ErrorMsg& m);
   template <class M>
   void on(double now, const M&) {
     reject(now, std::string(proto::message_name<M>()) + ": not a message slaves take");
@@ -141,6 +151,11 @@ class SlaveCore {
   // have restarted), backing off up to kMaxHelloBackoff between tries.
   double last_from_master_ = 0;
   double hello_backoff_ = 0;
+  std::uint64_t hellos_ = 0;
+  std::uint32_t unanswered_hellos_ = 0;
+  std::uint32_t hellos_refused_ = 0;
+  bool awaiting_welcome_ = false;
+  std::string refused_;
   std::uint32_t liveness_ = 3;
   double now_ = 0;
 };

@@ -431,3 +431,17 @@ TEST_CASE("time queued behind another job does not count against --timeout, and 
   CHECK_MESSAGE(r.err.find("job 2 started") != std::string::npos, r.err);
   CHECK(c.master_lines({"master: job 2 done"}) == 1);
 }
+
+TEST_CASE("a second slave under a live slave's name is refused, says so in both logs, and exits non-zero") {
+  TestCluster c("duplicate", {"slave-1"});
+  test::Background dup({VRC_SLAVE_BIN, "--master", c.master_endpoint(), "--name", "slave-1", "--endpoint",
+                        fmt::format("tcp://127.0.0.1:{}", test::unused_port())},
+                       c.file("duplicate.log"));
+  const ProcessResult r = dup.signal_and_wait(0, 60);
+  CHECK_MESSAGE(r.exit_code == 3, describe(r));
+  CHECK_MESSAGE(dup.output().find("stopping: the master keeps refusing it: the name 'slave-1' is taken by a live "
+                                  "slave") != std::string::npos,
+                dup.output());
+  CHECK(c.master_lines({"Hello as live slave 'slave-1' from another connection"}) >= 1);
+  CHECK(c.master_lines({"slave slave-1 (", "joined"}) == 1);  // the first one kept its place
+}

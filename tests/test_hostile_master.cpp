@@ -226,7 +226,10 @@ TEST_CASE("malformed Hellos register nobody; one connection is one slave") {
   CHECK(sent<Welcome>(m.out(), "s1").size() == 1);
   m.core.handle(0, "s1", Hello{"s2", "tcp://127.0.0.1:7002", 4});  // the same connection, another name
   m.core.handle(0, "s9", Hello{"s1", "tcp://127.0.0.1:7009", 4});  // a live slave's name, another connection
-  CHECK(m.out().empty());
+  const auto out = m.out();
+  REQUIRE(out.size() == 1);  // told why, so that it can stop
+  CHECK(out[0].peer == "s9");
+  CHECK(std::get<ErrorMsg>(out[0].msg).text.find("the name 's1' is taken by a live slave") != std::string::npos);
   REQUIRE(m.core.order().size() == 1);
   CHECK(m.core.order()[0]->name == "s1");
 }

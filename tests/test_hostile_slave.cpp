@@ -259,3 +259,23 @@ TEST_CASE("with CURVE, a neighbour's message must come with the key listed for t
   s.core.handle(1, HelpOffer{7, 1, 3}, Link::Neighbour, {"s3", "slave s3"});
   CHECK(of_type<HelpReply>(s.core.take_outbox()).size() == 1);
 }
+
+TEST_CASE("a slave the master keeps refusing (its name is taken) gives up; one refused once and then welcomed does not") {
+  slave::SlaveOptions o;
+  o.name = "s2";
+  slave::SlaveCore core(o);
+  core.start(0);
+  core.handle(0.1, ErrorMsg{"the name 's2' is taken by a live slave reached at tcp://h:1"}, Link::Master);
+  core.handle(3.5, Welcome{2, 1000, 3}, Link::Master);  // its predecessor's liveness ran out: in
+  CHECK(core.refused().empty());
+  CHECK(core.registered());
+  // Welcomed, it takes no such report; after a re-Hello, four refusals in a row end it.
+  core.handle(4, ErrorMsg{"no"}, Link::Master);
+  CHECK(core.rejected() == 1);
+  core.tick(10);  // the master silent: Hello again
+  CHECK(core.hellos() == 2);
+  for (int i = 0; i < 3; ++i) core.handle(11 + i, ErrorMsg{"the name 's2' is taken \x1b[2J"}, Link::Master);
+  CHECK(core.refused().empty());
+  core.handle(15, ErrorMsg{"the name 's2' is taken \x1b[2J"}, Link::Master);
+  CHECK(core.refused() == "the name 's2' is taken \\x1b[2J");
+}
