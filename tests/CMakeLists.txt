@@ -88,6 +88,7 @@ endfunction()
 vrc_integration_test(test_integration 300 test_integration.cpp)
 # The same with CURVE on: listed keys render, unknown ones get nothing.
 vrc_integration_test(test_integration_curve 120 test_integration_curve.cpp)
+target_link_libraries(test_integration_curve PRIVATE vrc_transport)
 vrc_integration_test(test_extreme_cli 120 test_extreme_cli.cpp)
 # Thousands of hostile frames to live daemons, then an orbit.
 vrc_integration_test(test_flood 180 test_flood.cpp)

@@ -5,7 +5,11 @@
 
 #include <fstream>
 
+#include <zmq.hpp>
+
 #include "integration_orbit.h"
+#include "proto/codec.h"
+#include "proto/curve_security.h"
 
 using namespace vrc;
 using namespace vrc::test;
@@ -171,4 +175,29 @@ TEST_CASE("vrc keygen never overwrites a key pair") {
                 again.err);
   const std::vector<char> pub = file_bytes(keys().file("client.pub"));
   CHECK(std::string(pub.begin(), pub.end()).find(keys().client) != std::string::npos);
+}
+
+TEST_CASE("CURVE on: keys are roles: a listed client's key saying Hello as a slave is refused, and the orbit is untouched") {
+  CurveCluster c;
+  Background& master = c.start_master();
+  REQUIRE_MESSAGE(master.wait_for_output("CURVE is on", 10), master.output());
+  Background& s1 = c.start_slave("slave-1");
+  REQUIRE_MESSAGE(master.wait_for_output("slave slave-1 (1) joined", 10), (master.output() + s1.output()));
+  // The client's own key pair, on a DEALER that claims to be slave-2 (listed, not running).
+  zmq::context_t ctx;
+  zmq::socket_t impostor(ctx, zmq::socket_type::dealer);
+  impostor.set(zmq::sockopt::linger, 2000);
+  proto::make_curve_client(impostor, proto::read_key_pair_file(keys().file("client.key")),
+                           proto::read_public_key_file(keys().file("master.pub")));
+  impostor.connect(c.master_ep);
+  const std::string hello = proto::encode(proto::Hello{"slave-2", fmt::format("tcp://127.0.0.1:{}", unused_port()), 4});
+  impostor.send(zmq::buffer(hello), zmq::send_flags::none);
+  REQUIRE_MESSAGE(master.wait_for_output("wrong_role", 10), master.output());
+  CHECK(master.output().find("Hello as slave 'slave-2' from the key of 'client tester'") != std::string::npos);
+  CHECK(master.output().find("slave slave-2 (") == std::string::npos);
+  const std::string out = c.dir.file("roles");
+  const ProcessResult r = c.orbit(keys().file("client.key"), out, 2);
+  REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
+  for (int f = 0; f < 2; ++f)
+    CHECK(file_bytes(fmt::format("{}/frame_{:04d}.png", out, f + 1)) == reference_png(5.0 + 5.0 * f));
 }

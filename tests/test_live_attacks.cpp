@@ -138,11 +138,13 @@ void send(zmq::socket_t& s, const proto::Message& m) {
   s.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
 }
 
-// A peer that says Hello as slave "liar" and answers each frame it is given
-// with red for every pixel but its own, three times: the master's limit of lies.
-std::function<void(zmq::socket_t&, const std::atomic<bool>&)> lying_slave(std::atomic<int>& lies) {
-  return [&lies](zmq::socket_t& s, const std::atomic<bool>& stop) {
-    send(s, proto::Hello{"liar", fmt::format("tcp://127.0.0.1:{}", unused_port()), 4});
+// A peer that says Hello as slave `name` and answers each frame it is given
+// with red for every pixel but its own, three times (the master's limit of
+// lies), or, with `lie` false, heartbeats and never computes a pixel.
+std::function<void(zmq::socket_t&, const std::atomic<bool>&)> lying_slave(std::atomic<int>& lies, bool lie = true,
+                                                                           std::string name = "liar") {
+  return [&lies, lie, name](zmq::socket_t& s, const std::atomic<bool>& stop) {
+    send(s, proto::Hello{name, fmt::format("tcp://127.0.0.1:{}", unused_port()), 4});
     proto::SlaveId me = 0;
     std::uint32_t pixels = 0;
     while (!stop) {
@@ -152,7 +154,7 @@ std::function<void(zmq::socket_t&, const std::atomic<bool>&)> lying_slave(std::a
       if (const auto* w = std::get_if<proto::Welcome>(&*m)) me = w->id;
       if (const auto* j = std::get_if<proto::JobSetup>(&*m)) pixels = j->width * j->height;
       const auto* nc = std::get_if<proto::NewComputation>(&*m);
-      if (!nc || pixels == 0) continue;
+      if (!nc || pixels == 0 || !lie) continue;
       // Every pixel but its own, red (8-bit RGB), three times: the master's limit of lies.
       std::vector<proto::PixelRange> others;
       if (nc->assigned.first > 0) others.push_back({0, nc->assigned.first});
@@ -183,6 +185,21 @@ TEST_CASE("a peer that says Hello and sends red for every pixel but its own is r
   CHECK_MESSAGE(log.find("slave liar (3) dropped from the job: 3 results with pixels not its own") != std::string::npos,
                 log);
   CHECK(log.find("not_responsible") != std::string::npos);
+}
+
+TEST_CASE("a peer that heartbeats but never computes holds a frame up by the progress deadline, twice, then is dropped") {
+  LiveCluster c;
+  std::atomic<int> unused{0};
+  Peer idler(c.master_ep, "idler", lying_slave(unused, false, "idler"));
+  REQUIRE_MESSAGE(c.master->wait_for_output("slave idler", 10), c.master->output());
+  const auto t0 = std::chrono::steady_clock::now();
+  c.orbit_is_identical("out");
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string log = c.master->output();
+  CHECK_MESSAGE(log.find("slave idler (3) made no progress for") != std::string::npos, log);
+  CHECK_MESSAGE(log.find("slave idler (3) dropped from the job: no progress for") != std::string::npos, log);
+  MESSAGE(fmt::format("an idle slave: the 4-frame orbit took {:.1f} s (two progress deadlines of 6 s)", took));
+  CHECK(took < 2 * 6.0 + 10);
 }
 
 TEST_CASE("help offers from a stranger, or naming another slave, are refused by the slave; the orbit is untouched") {
