@@ -1,9 +1,12 @@
-# vrc in containers: a build stage with the -dev packages, and a slim runtime
-# stage with only the shared libraries the daemons and the client need.
+# vrc in containers: a build stage with the -dev packages building needs
+# (not the tests', the fuzzers' or the sample data's), and a slim runtime
+# stage with only the shared libraries the daemons and the client need,
+# running as a user of its own. Without a registry, scripts/docker-base-image
+# makes the debian:12 images these FROM lines name.
 FROM debian:12 AS build
 COPY . /src
 WORKDIR /src
-RUN scripts/install-deps && rm -rf build && scripts/build
+RUN scripts/install-deps --build-only && rm -rf build && scripts/build --target vrc vrc-master vrc-slave vrc_exr
 
 FROM debian:12-slim
 RUN apt-get update -qq \
@@ -14,7 +17,12 @@ COPY --from=build /src/build/master/vrc-master /src/build/slave/vrc-slave /src/b
 # vrc opens it (and so OpenImageIO) only to write an EXR: lib/vrc beside bin.
 COPY --from=build /src/build/common/libvrc_exr.so /usr/local/lib/vrc/
 COPY configs/ /etc/vrc/
+RUN useradd --system --uid 10001 --home-dir /nonexistent --shell /usr/sbin/nologin vrc
+USER vrc
 # Datasets are mounted read-only here; the master loads only from below it.
 VOLUME /data
 ENV VRC_DATA_ROOT=/data
+# Healthy: the cluster's master answers `vrc status` from this container.
+HEALTHCHECK --interval=30s --timeout=10s --start-period=20s \
+  CMD ["sh", "-c", "vrc status --master \"${VRC_MASTER_ENDPOINT:-tcp://master:5555}\" --timeout 5 >/dev/null"]
 CMD ["vrc-master", "--config", "/etc/vrc/compose.toml"]
