@@ -1,5 +1,6 @@
 #include "volume_store.h"
 
+#include <filesystem>
 #include <stdexcept>
 
 #include <spdlog/spdlog.h>
@@ -13,6 +14,15 @@ namespace vrc::master {
 std::shared_ptr<const BrickedVolume> VolumeStore::load(const std::string& path, int brick_size) {
   const auto real = confined_path(root_, path);
   if (!real) throw std::runtime_error("'" + path + "' is outside the master's data root " + root_);
+  if (std::error_code ec; !std::filesystem::exists(*real, ec)) {
+    // In a container an unprepared ./data mounts as an empty folder: say so.
+    const bool empty = std::filesystem::is_empty(root_, ec) || ec;
+    throw std::runtime_error("'" + path + "' is not in the master's data root " + root_ + " (looked for " +
+                             real->string() + ")" +
+                             (empty ? "; the data root is empty: on the master's host, run scripts/prepare-data, or "
+                                      "mount the folder that holds the volume"
+                                    : ""));
+  }
   const auto key = std::pair{real->string(), brick_size};
   if (auto it = cache_.find(key); it != cache_.end())
     if (auto vol = it->second.lock()) return vol;

@@ -131,6 +131,13 @@ TEST_CASE("vrc orbit --master: paths are relative to the master's data root, and
     CHECK_MESSAGE(r.err.find("vrc: error: '../outside.nrrd' is outside the master's data root") != std::string::npos,
                   r.err);
   }
+  SUBCASE("a file missing from the root is named with where the master looked") {
+    const ProcessResult r = run_vrc({"orbit", "missing.nrrd", "--size", kSize, "--frames", "1", "--master", master_ep,
+                                     "--timeout", "20", "--out", run.file("out")});
+    CHECK_MESSAGE(r.exit_code == 1, describe(r));
+    CHECK_MESSAGE(r.err.find("vrc: error: 'missing.nrrd' is not in the master's data root") != std::string::npos, r.err);
+    CHECK_MESSAGE(r.err.find("(looked for ") != std::string::npos, r.err);
+  }
 }
 
 TEST_CASE("Ctrl-C stops the local cluster and exits 130; a slave that dies is reported with its log") {
