@@ -1,7 +1,11 @@
-# A master and three slaves as containers. The sample data (scripts/prepare-data
-# puts it in ./data) is mounted read-only; submit from the host with
-#   build/client/vrc orbit cranium/cranium.nhdr --master tcp://127.0.0.1:5555 --frames 35 --step-deg 5 --out out/compose
-# (the volume path is relative to the master's data root, /data).
+# A master and any number of slaves as containers, built once from the
+# Dockerfile (without a registry, scripts/docker-base-image first), and a
+# client to submit from. Prepare the sample data into ./data first
+# (scripts/prepare-data); it is mounted read-only as the master's data root.
+#   docker-compose up -d --scale slave=3
+#   VRC_UID=$(id -u) docker-compose run --rm client vrc orbit cranium/cranium.nhdr \
+#       --master tcp://master:5555 --frames 35 --step-deg 5 --out /out/orbit
+# or submit from the host: the master is published on 127.0.0.1:5555.
 x-vrc: &vrc
   build: .
   image: vrc:latest
@@ -16,15 +20,23 @@ services:
     command: ["vrc-master", "--config", "/etc/vrc/compose.toml"]
     ports:
       - "127.0.0.1:5555:5555"
-  slave-1:
+  # Scaled copies differ only in their host names (the container ids): each
+  # takes its name from its host name and is reached at tcp://HOSTNAME:5561.
+  slave:
     <<: *vrc
-    command: ["vrc-slave", "--config", "/etc/vrc/compose.toml", "--name", "slave-1"]
+    command: ["vrc-slave", "--config", "/etc/vrc/compose.toml", "--name-from-host"]
     depends_on: [master]
-  slave-2:
+  # Not started by `up`: `docker-compose run --rm client vrc ...` writes into ./out.
+  client:
     <<: *vrc
-    command: ["vrc-slave", "--config", "/etc/vrc/compose.toml", "--name", "slave-2"]
-    depends_on: [master]
-  slave-3:
-    <<: *vrc
-    command: ["vrc-slave", "--config", "/etc/vrc/compose.toml", "--name", "slave-3"]
+    profiles: ["client"]
+    user: "${VRC_UID:-10001}"
+    volumes:
+      - ./configs:/etc/vrc:ro
+      - ./out:/out
+    working_dir: /out
+    environment:
+      VRC_MASTER_ENDPOINT: tcp://master:5555
+    command: ["vrc", "--help"]
+    restart: "no"
     depends_on: [master]

@@ -162,16 +162,23 @@ def main():
     if not master_cmd or master_cmd[0] != "vrc-master":
         problem(f"the master service runs {master_cmd[:1]}, not vrc-master")
 
-    # The slaves: one service per [[slaves]] entry, named alike, reachable by that name.
+    # The slaves: a scalable service whose copies take their names from their
+    # host names, or one service per [[slaves]] entry, named alike, reachable by that name.
     listed = {s["name"]: s["endpoint"] for s in config.get("slaves", [])}
     slave_services = {n: s for n, s in services.items() if s.get("command", [""])[0] == "vrc-slave"}
+    if not slave_services:
+        problem("docker-compose.yml runs no vrc-slave service")
     for name, svc in slave_services.items():
         cmd = svc["command"]
+        if option(cmd, "--config") != config_path:
+            problem(f"service {name!r} reads {option(cmd, '--config')!r}, the master {config_path!r}")
+        if "--name-from-host" in cmd:
+            if option(cmd, "--name") or option(cmd, "--endpoint"):
+                problem(f"service {name!r} takes its name from its host name but also gives --name or --endpoint")
+            continue
         given = option(cmd, "--name")
         if given != name:
             problem(f"service {name!r} runs vrc-slave --name {given!r}: the config lists slaves by service name")
-        if option(cmd, "--config") != config_path:
-            problem(f"service {name!r} reads {option(cmd, '--config')!r}, the master {config_path!r}")
         if name not in listed:
             problem(f"service {name!r} is not a [[slaves]] entry of compose.toml, so it has no endpoint")
     for name, endpoint in listed.items():
