@@ -103,6 +103,10 @@ vrc_integration_test(test_failures 300 test_failures.cpp)
 add_test(NAME netns_cluster COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/netns_cluster.py ${PROJECT_SOURCE_DIR}
          ${PROJECT_BINARY_DIR})
 set_tests_properties(netns_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+# The compose cluster started for real: with VRC_DOCKER_TEST=1 only (the image build takes minutes).
+add_test(NAME docker_cluster COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docker_cluster.py ${PROJECT_SOURCE_DIR}
+         ${PROJECT_BINARY_DIR})
+set_tests_properties(docker_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 3600)
 # docker-compose.yml, the Dockerfile, configs/compose.toml and configs/vrc-slave.service agree (no Docker engine here).
 # Debian's interpreter, which python3-yaml installs for: another python3 (pyenv, venv) may come first on PATH.
 add_test(NAME deployment_files COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_deployment.py ${PROJECT_SOURCE_DIR}

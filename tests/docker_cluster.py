@@ -1,0 +1,209 @@
+#!/usr/bin/python3
+"""The compose cluster, started for real.
+
+Uses the Docker engine that answers (DOCKER_HOST, or the default socket); if
+none does and `dockerd` is installed, starts a private one (its own data
+root and socket under /tmp, stopped at the end). Without a registry it makes
+the base image with scripts/docker-base-image. Then, with ./data prepared:
+
+1. builds the image, `docker-compose up --scale slave=4`, submits a 12-frame
+   orbit of the real CT from the host: every frame byte-identical to
+   `vrc render` of its camera;
+2. during a second orbit, `docker kill`s one slave and disconnects another
+   from the compose network for 5 s: every frame arrives, byte-identical;
+3. `docker restart`s the master between jobs: the slaves come back by
+   themselves and the next job completes;
+4. `up --scale slave=6` while idle: the next job has 6 slaves.
+
+Everything is torn down at the end, whatever happened. Exits 77 (skipped,
+with the reason) where no engine can run, and unless VRC_DOCKER_TEST=1: a
+clean image build takes some 8 minutes on 2 cores, which the CI cannot
+spare yet (`VRC_DOCKER_TEST=1 ctest -R docker_cluster` runs it).
+
+Usage: docker_cluster.py SOURCE_DIR BUILD_DIR
+"""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+SKIP = 77
+PROJECT = "vrctest"
+
+
+def sh(*args, check=True, timeout=1800, **kw):
+    r = subprocess.run(list(args), capture_output=True, text=True, timeout=timeout, **kw)
+    if check and r.returncode != 0:
+        raise AssertionError(f"{' '.join(args)} failed ({r.returncode}):\n{r.stdout[-3000:]}\n{r.stderr[-3000:]}")
+    return r
+
+
+def engine_answers(env):
+    return subprocess.run(["docker", "info"], capture_output=True, env=env).returncode == 0
+
+
+def start_private_engine(work):
+    if not shutil.which("dockerd"):
+        return None, "no Docker engine answers and dockerd is not installed (apt-get install docker.io)"
+    sock = work / "docker.sock"
+    log = open(work / "dockerd.log", "w")
+    p = subprocess.Popen(["dockerd", "--data-root", str(work / "docker-root"), "--host", f"unix://{sock}",
+                          "--pidfile", str(work / "docker.pid"), "--exec-root", str(work / "docker-exec")],
+                         stdout=log, stderr=subprocess.STDOUT)
+    env = dict(os.environ, DOCKER_HOST=f"unix://{sock}")
+    for _ in range(60):
+        if engine_answers(env):
+            return (p, env), None
+        if p.poll() is not None:
+            break
+        time.sleep(0.5)
+    p.kill()
+    return None, f"dockerd did not start: {(work / 'dockerd.log').read_text()[-500:]}"
+
+
+class Compose:
+    def __init__(self, src, env):
+        self.src, self.env = src, env
+
+    def __call__(self, *args, **kw):
+        return sh("docker-compose", "-p", PROJECT, "-f", str(self.src / "docker-compose.yml"), *args, cwd=self.src,
+                  env=self.env, **kw)
+
+    def logs(self, service):
+        return self("logs", "--no-color", service, check=False).stdout
+
+    def containers(self, service):
+        return self("ps", "-q", service).stdout.split()
+
+
+def wait(what, predicate, timeout):
+    end = time.time() + timeout
+    while time.time() < end:
+        if predicate():
+            return
+        time.sleep(0.5)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+def orbit(build, out, frames, background=False):
+    args = [str(build / "client/vrc"), "orbit", "cranium/cranium.nhdr", "--master", "tcp://127.0.0.1:5555", "--tf",
+            "ct-bone", "--size", "256x256", "--azimuth", "180", "--frames", str(frames), "--step-deg", "5",
+            "--timeout", "120", "--out", str(out)]
+    if background:
+        return subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    r = subprocess.run(args, capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, f"vrc orbit failed ({r.returncode}):\n{r.stderr}"
+    return r
+
+
+def same_frames(out, ref, frames):
+    wrong = [f for f in range(1, frames + 1)
+             if (out / f"frame_{f:04d}.png").read_bytes() != (ref / f"frame_{f:04d}.png").read_bytes()]
+    assert not wrong, f"{out}: frames {wrong} differ from vrc render"
+
+
+def slaves_in(out):
+    return [len(f["slaves"]) for f in json.loads((out / "stats.json").read_text())["frames"]]
+
+
+def scenario(src, build, env, work):
+    t0 = time.time()
+    sh(str(src / "scripts/docker-base-image"), env=env)
+    t_base = time.time()
+    # VRC_DOCKER_IMAGE_READY=1: vrc:latest is built already (a second run by hand).
+    if os.environ.get("VRC_DOCKER_IMAGE_READY") != "1":
+        sh("docker", "build", "-t", "vrc:latest", str(src), env=dict(env, DOCKER_BUILDKIT="0"), timeout=3600)
+    t_build = time.time()
+    size = sh("docker", "image", "inspect", "vrc:latest", "--format", "{{.Size}}", env=env).stdout.strip()
+    print(f"docker: base image {t_base - t0:.0f} s, image build {t_build - t_base:.0f} s, runtime image "
+          f"{int(size) / 1e6:.0f} MB")
+    ref = work / "reference"
+    sh(str(build / "client/vrc"), "render", str(src / "data/cranium/cranium.nhdr"), "--tf", "ct-bone", "--size",
+       "256x256", "--azimuth", "180", "--orbit-frames", "35", "--step-deg", "5", "--out", str(ref))
+    compose = Compose(src, env)
+    try:
+        compose("up", "-d", "--no-build", "--scale", "slave=4")
+        wait("4 slaves joined", lambda: compose.logs("master").count("joined") >= 4, 60)
+        out = work / "orbit-1"
+        orbit(build, out, 12)
+        same_frames(out, ref, 12)
+        print(f"docker: 1. 12 frames on {max(slaves_in(out))} slaves, byte-identical")
+
+        # 2. A slave killed and another cut off for 5 s during an orbit.
+        slaves = compose.containers("slave")
+        network = f"{PROJECT}_default"
+        p = orbit(build, work / "orbit-2", 35, background=True)
+        lines = 0
+        while lines < 5:
+            line = p.stderr.readline()
+            if not line:
+                break
+            lines += line.startswith("frame ")
+        sh("docker", "kill", slaves[0], env=env)
+        sh("docker", "network", "disconnect", network, slaves[1], env=env)
+        time.sleep(5)
+        sh("docker", "network", "connect", network, slaves[1], env=env)
+        err = p.communicate(timeout=600)[1]
+        assert p.returncode == 0, f"the orbit with a killed and a cut slave failed:\n{err}\n{compose.logs('master')}"
+        same_frames(work / "orbit-2", ref, 35)
+        print("docker: 2. a slave killed and another cut off for 5 s mid-orbit: 35 frames byte-identical")
+        sh("docker", "start", slaves[0], env=env)
+
+        # 3. The master restarted between jobs: the slaves come back by themselves.
+        sh("docker", "restart", compose.containers("master")[0], env=env)
+        wait("the slaves back with the restarted master",
+             lambda: compose.logs("master").split("listening on")[-1].count("joined") >= 4, 90)
+        out = work / "orbit-3"
+        orbit(build, out, 6)
+        same_frames(out, ref, 6)
+        print(f"docker: 3. master restarted: the next job ran on {max(slaves_in(out))} slaves, byte-identical")
+
+        # 4. Scaled up while idle: the new slaves take part in the next job.
+        compose("up", "-d", "--no-build", "--no-recreate", "--scale", "slave=6")
+        wait("6 slaves", lambda: compose.logs("master").split("listening on")[-1].count("joined") >= 6, 60)
+        time.sleep(2)
+        out = work / "orbit-4"
+        orbit(build, out, 6)
+        same_frames(out, ref, 6)
+        assert max(slaves_in(out)) == 6, f"the job after scaling had {slaves_in(out)} slaves"
+        print("docker: 4. scaled to 6 slaves: the next job ran on 6, byte-identical")
+    finally:
+        compose("down", "--remove-orphans", "--timeout", "5", check=False)
+
+
+def main():
+    src, build = Path(sys.argv[1]).resolve(), Path(sys.argv[2]).resolve()
+    if os.environ.get("VRC_DOCKER_TEST") != "1":
+        print("docker: skipped: set VRC_DOCKER_TEST=1 to build the image and run the compose cluster (some 10 minutes)")
+        return SKIP
+    if not (src / "data/cranium/cranium.nhdr").exists():
+        print("docker: skipped: the sample CT is missing (run scripts/prepare-data)")
+        return SKIP
+    if not shutil.which("docker") or not shutil.which("docker-compose"):
+        print("docker: skipped: no docker client or docker-compose (apt-get install docker.io docker-compose)")
+        return SKIP
+    with tempfile.TemporaryDirectory(prefix="vrc-docker-") as w:
+        work = Path(w)
+        env = dict(os.environ)
+        private = None
+        if not engine_answers(env):
+            private, why = start_private_engine(work)
+            if not private:
+                print(f"docker: skipped: {why}")
+                return SKIP
+            env = private[1]
+        try:
+            scenario(src, build, env, work)
+        finally:
+            if private:
+                private[0].terminate()
+                private[0].wait(timeout=30)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
