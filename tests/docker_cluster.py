@@ -24,6 +24,7 @@ Usage: docker_cluster.py SOURCE_DIR BUILD_DIR
 """
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -152,6 +153,17 @@ def scenario(src, build, env, work):
         same_frames(work / "orbit-2", ref, 35)
         print("docker: 2. a slave killed and another cut off for 5 s mid-orbit: 35 frames byte-identical")
         sh("docker", "start", slaves[0], env=env)
+        # Both take part in the next job: the killed one restarted, the cut one perhaps at a new address.
+        # A slave's name is its host name, the container's short id; each has joined twice by then.
+        rejoined = lambda c: len(re.findall(rf"slave {c[:12]} \(\d+\) joined", compose.logs("master"))) >= 2
+        wait("the killed and the cut slave back", lambda: rejoined(slaves[0]) and rejoined(slaves[1]), 90)
+        time.sleep(2)
+        out = work / "orbit-2b"
+        orbit(build, out, 6)
+        same_frames(out, ref, 6)
+        assert max(slaves_in(out)) == 4, (f"the job after the kill and the cut had {slaves_in(out)} slaves:\n"
+                                          f"{compose.logs('master')[-6000:]}\n{compose.logs('slave')[-6000:]}")
+        print("docker: 2. then the next job ran on all 4 slaves, byte-identical")
 
         # 3. The master restarted between jobs: the slaves come back by themselves.
         sh("docker", "restart", compose.containers("master")[0], env=env)
