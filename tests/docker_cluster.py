@@ -196,7 +196,7 @@ def main():
         print("docker: skipped: the sample CT is missing (run scripts/prepare-data)")
         return SKIP
     if not shutil.which("docker") or not shutil.which("docker-compose"):
-        print("docker: skipped: no docker client or docker-compose (apt-get install docker.io docker-compose)")
+        print("docker: skipped: no docker client or docker-compose (apt-get install docker.io docker-compose debootstrap)")
         return SKIP
     with tempfile.TemporaryDirectory(prefix="vrc-docker-") as w:
         work = Path(w)
