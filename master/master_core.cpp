@@ -14,6 +14,7 @@
 #include "common/camera.h"
 #include "common/frame_setup.h"
 #include "frame_assembly.h"
+#include "master_job.h"
 #include "job_checks.h"
 #include "partition.h"
 #include "proto/convert.h"
@@ -29,75 +30,6 @@ using namespace vrc::proto;
 namespace {
 constexpr std::size_t kMaxSlaves = 1024;  // names the master keeps (a frame uses at most 255)
 }  // namespace
-
-// A frame whose pixels are all in, waiting for its slaves' FrameStats before
-// it goes to the client. The next frame needs only its weights, so it runs
-// meanwhile: the slaves do not idle for a round trip at every frame's end.
-struct MasterCore::Finished {
-  std::uint32_t frame = 0;
-  Camera camera;
-  double wall_s = 0;
-  double deadline = 0;  // then it goes without the statistics still missing
-  std::vector<SlaveId> slaves;
-  std::set<SlaveId> lost, stalled;
-  std::vector<PixelRange> ranges;
-  std::unique_ptr<FrameAssembly> assembly;
-  std::uint32_t issue = 0, reissued = 0;
-  std::uint64_t stale_pixels = 0, earlier_frames_pixels = 0;
-  std::uint64_t result_bytes = 0;
-  std::map<SlaveId, std::uint64_t> refused_pixels;
-  std::map<SlaveId, SlaveFrameStats> stats;
-
-  bool takes_stats_of(SlaveId id) const {
-    return std::find(slaves.begin(), slaves.end(), id) != slaves.end() && !lost.count(id);
-  }
-  bool reported_all() const {
-    return std::all_of(slaves.begin(), slaves.end(), [&](SlaveId id) { return lost.count(id) || stats.count(id); });
-  }
-};
-
-struct MasterCore::Job {
-  JobId id = 0;
-  std::string client;
-  double submitted_at = 0;
-  double client_seen = 0;  // any message from the client counts as its heartbeat
-  SubmitJob spec;
-  std::shared_ptr<const BrickedVolume> volume;
-  TransferFunction tf;
-  RenderSettings settings;
-  std::set<SlaveId> set_up;     // slaves that have this job's JobSetup
-  std::vector<SlaveId> slaves;  // this frame's slaves in neighbour order (owners and stats use these positions)
-  std::set<SlaveId> lost;       // ... of which lost during the frame (or dropped from the job)
-  std::set<SlaveId> stalled;    // ... whose pixels went to the others as a backup
-  std::set<SlaveId> dropped;    // out of this job: refused data, repeated stalls, an error
-  // A slave's record in this job, for the progress deadline.
-  struct Standing {
-    double last_progress = 0;  // its last pixel taken, or its last assignment
-    double pixels_per_s = 0;   // its pace in the last frame it had pixels
-    std::uint32_t stalls = 0, refusals = 0, restarts = 0;
-  };
-  std::map<SlaveId, Standing> standing;
-  std::map<SlaveId, std::uint64_t> refused_pixels;  // this frame: pixels sent that were not its
-  std::string last_loss;  // why the last slave lost or dropped in this job went, for the client
-  std::uint32_t issue = 0;      // NewComputation::issue: the frame's re-issues so far
-  std::uint32_t reissued = 0;   // pixels handed out again this frame
-  std::uint64_t stale_pixels = 0;  // late pixels of this frame, dropped
-  std::uint64_t earlier_frames_pixels = 0;  // late pixels of frames long over, dropped while this one ran
-  std::uint64_t result_bytes = 0;  // colours and weights of this frame's results, as they came (deflated or not)
-  std::uint32_t frame = 0;      // 1-based; 0 before the first
-  std::uint32_t delivered = 0;  // frames 1..delivered went to the client
-  Camera camera;
-  std::vector<PixelRange> ranges;
-  std::unique_ptr<FrameAssembly> assembly;
-  double frame_started = 0;
-  std::uint32_t bricks_dealt = 0;
-  std::uint64_t bytes_dealt = 0;
-  std::uint32_t transparent_bricks = 0;  // under the job's transfer function, whatever the camera
-  bool ending = false;  // the last frame's pixels are in: no frame runs
-  // The JobQueued its client last had, so that it hears only of changes.
-  std::uint32_t told_ahead = ~0u, told_missing = ~0u;
-  std::unique_ptr<Finished> finished;
-};
 
 MasterCore::MasterCore(MasterOptions opts, VolumeLoader loader) : opts_(std::move(opts)), loader_(std::move(loader)) {}
 MasterCore::~MasterCore() = default;
@@ -146,48 +78,6 @@ void MasterCore::handle(double now, const std::string& peer, Message msg, const 
     }
   }
   std::visit([&](const auto& m) { on(now, peer, m); }, msg);
-}
-
-namespace {
-// The sender a slave's message names in its body, if it names one.
-std::optional<SlaveId> claimed_sender(const Message& msg) {
-  if (const auto* m = std::get_if<ComputationResult>(&msg)) return m->from;
-  if (const auto* m = std::get_if<FrameStats>(&msg)) return m->from;
-  if (const auto* m = std::get_if<VoxelRequest>(&msg)) return m->from;
-  if (const auto* m = std::get_if<HelpReply>(&msg)) return m->from;
-  return std::nullopt;
-}
-bool from_slaves(const Message& m) {
-  return claimed_sender(m) || std::holds_alternative<ErrorMsg>(m) || std::holds_alternative<Goodbye>(m);
-}
-bool from_clients(const Message& m) {
-  return std::holds_alternative<SubmitJob>(m) || std::holds_alternative<CancelJob>(m);
-}
-}  // namespace
-
-bool MasterCore::admit(double now, const std::string& peer, const Message& msg, const std::string& key) {
-  const SlaveInfo* s = slave_by_peer(peer);
-  const char* what = message_name(msg);
-  const auto refuse = [&](Refusal why, const std::string& text) {
-    rejects_.reject(now, fmt::format("{} {}", what, text), why);
-    return false;
-  };
-  if (opts_.authenticated) {
-    // The config's key lists give the roles: a key listed as a client's is
-    // never a slave, and a slave's key speaks only for its own name.
-    if (const auto* h = std::get_if<Hello>(&msg); h && key != "slave " + h->name)
-      return refuse(Refusal::WrongRole, fmt::format("as slave '{}' from the key of '{}'", h->name, key));
-    if (s && key != "slave " + s->name)
-      return refuse(Refusal::WrongRole, fmt::format("on slave {}'s connection from the key of '{}'", s->name, key));
-    if (from_clients(msg) && !key.starts_with("client "))
-      return refuse(Refusal::WrongRole, fmt::format("from the key of '{}', which is not a client's", key));
-  }
-  if (from_clients(msg) && s) return refuse(Refusal::WrongRole, "from the connection of slave " + s->name);
-  if (from_slaves(msg) && !s) return refuse(Refusal::UnknownSender, "from a connection that said no Hello");
-  if (const auto claimed = claimed_sender(msg); claimed && *claimed != s->id)
-    return refuse(Refusal::ForgedSender,
-                  fmt::format("claiming to be from slave {}, on the connection of slave {} ({})", *claimed, s->name, s->id));
-  return true;
 }
 
 void MasterCore::on(double now, const std::string& peer, const Hello& m) {
@@ -520,105 +410,6 @@ void MasterCore::lose_slave(double now, SlaveInfo& s, const std::string& why, bo
   }
   if (job_->ending || position_in_job(s.id) < 0 || job_->lost.count(s.id)) return;
   job_->lost.insert(s.id);
-  reissue(now);
-}
-
-void MasterCore::reissue(double now) {
-  Job& j = *job_;
-  const std::vector<Peer> peers = active_peers();
-  if (peers.empty()) {
-    fail_job("every slave of the job was lost; the last: " + j.last_loss);
-    start_next_job(now);
-    return;
-  }
-  // Whatever is still missing is handed out again, split among the slaves
-  // left, under a new issue number: what the slaves agreed among themselves
-  // under the old one no longer counts. Pixels that the others still send
-  // from before are taken from whoever was responsible for them, as a backup
-  // (a pixel is the same wherever it was computed; a stalled slave may yet
-  // deliver); a lost or dropped slave's are not (see drop_stale).
-  for (std::size_t i = 0; i < j.slaves.size(); ++i)
-    if (j.lost.count(j.slaves[i])) j.assembly->distrust(static_cast<std::uint32_t>(i));
-  set_up_slaves();
-  const PixelRange span = j.assembly->missing_span();
-  const auto parts = equal_ranges(span.count, peers.size());
-  j.reissued += span.count;
-  j.issue += 1;
-  spdlog::warn("master: job {} frame {}: re-issuing pixels {}..{} to {} slaves (issue {})", j.id, j.frame, span.first,
-               span.first + span.count, peers.size(), j.issue);
-  // No bricks are dealt with a re-issue: the deal went with frame 1's first issue.
-  for (std::size_t i = 0; i < peers.size(); ++i) {
-    const PixelRange part{span.first + parts[i].first, parts[i].count};
-    j.assembly->assign(part, static_cast<std::uint32_t>(position_in_job(peers[i].id)));
-    j.standing[peers[i].id].last_progress = now;
-    send(slave_by_id(peers[i].id)->peer, NewComputation{j.id, j.frame, to_msg(j.camera), part, peers, j.issue, {}});
-  }
-}
-
-void MasterCore::drop_from_job(double now, SlaveInfo& s, const std::string& why, bool then_reissue) {
-  Job& j = *job_;
-  if (!j.dropped.insert(s.id).second) return;
-  j.last_loss = fmt::format("slave {} was dropped from the job: {}", s.name, why);
-  spdlog::warn("master: job {} frame {}: slave {} ({}) dropped from the job: {}", j.id, j.frame, s.name, s.id, why);
-  j.set_up.erase(s.id);
-  if (j.ending || position_in_job(s.id) < 0 || j.lost.count(s.id)) return;
-  j.lost.insert(s.id);
-  send(s.peer, FrameEnd{j.id, j.frame});  // it stops computing what nobody will take from it
-  if (then_reissue) reissue(now);
-}
-
-double MasterCore::stall_deadline(SlaveId id) const {
-  const Job::Standing& st = job_->standing.at(id);
-  const std::uint32_t left = job_->assembly->outstanding(static_cast<std::uint32_t>(position_in_job(id)));
-  const double expected = st.pixels_per_s > 0 ? left / st.pixels_per_s : 0;
-  return st.last_progress + std::max(opts_.stall_floor_s, 4 * expected);
-}
-
-std::vector<SlaveId> MasterCore::holding_pixels() const {
-  std::vector<SlaveId> out;
-  const Job& j = *job_;
-  for (std::size_t i = 0; i < j.slaves.size(); ++i)
-    if (!j.lost.count(j.slaves[i]) && j.assembly->outstanding(static_cast<std::uint32_t>(i)) > 0)
-      out.push_back(j.slaves[i]);
-  return out;
-}
-
-double MasterCore::progress_due() const {
-  constexpr double kNever = std::numeric_limits<double>::infinity();
-  if (!job_ || job_->ending || !job_->assembly) return kNever;
-  const std::vector<SlaveId> holding = holding_pixels();
-  if (holding.empty()) return kNever;
-  double due = -kNever;
-  for (SlaveId id : holding) {
-    if (job_->stalled.count(id)) return kNever;  // its backup is under way
-    due = std::max(due, stall_deadline(id));
-  }
-  return due;
-}
-
-// Progress, not just liveness: a slave that heartbeats but computes nothing
-// (or was handed pixels it never heard of) would hold its frame forever.
-// Once every pixel still missing is a stalled slave's, they go to the others;
-// with no other slave left, to the same ones again under a new issue (which
-// makes them ask afresh for the bricks they wait for).
-void MasterCore::check_progress(double now) {
-  if (now < progress_due()) return;
-  Job& j = *job_;
-  const std::vector<SlaveId> holding = holding_pixels();
-  const bool others = active_peers().size() > holding.size();
-  for (SlaveId id : holding) {
-    SlaveInfo& s = slaves_.at(id);
-    auto& st = j.standing[id];
-    const double silent = now - st.last_progress;
-    if (++st.stalls >= opts_.max_stalls) {
-      drop_from_job(now, s, fmt::format("no progress for {:.1f} s, {} times in this job", silent, st.stalls), false);
-      continue;
-    }
-    spdlog::warn("master: job {} frame {}: slave {} ({}) made no progress for {:.1f} s; its {} pixels go to {}", j.id,
-                 j.frame, s.name, s.id, silent, j.assembly->outstanding(position_in_job(id)),
-                 others ? "the others" : "it again");
-    if (others) j.stalled.insert(id);
-  }
   reissue(now);
 }
 
