@@ -32,6 +32,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from orbit_checks import references, same_frames
+
 SKIP = 77
 PROJECT = "vrctest"
 
@@ -101,12 +103,6 @@ def orbit(build, out, frames, background=False):
     return r
 
 
-def same_frames(out, ref, frames):
-    wrong = [f for f in range(1, frames + 1)
-             if (out / f"frame_{f:04d}.png").read_bytes() != (ref / f"frame_{f:04d}.png").read_bytes()]
-    assert not wrong, f"{out}: frames {wrong} differ from vrc render"
-
-
 def slaves_in(out):
     return [len(f["slaves"]) for f in json.loads((out / "stats.json").read_text())["frames"]]
 
@@ -122,9 +118,7 @@ def scenario(src, build, env, work):
     size = sh("docker", "image", "inspect", "vrc:latest", "--format", "{{.Size}}", env=env).stdout.strip()
     print(f"docker: base image {t_base - t0:.0f} s, image build {t_build - t_base:.0f} s, runtime image "
           f"{int(size) / 1e6:.0f} MB")
-    ref = work / "reference"
-    sh(str(build / "client/vrc"), "render", str(src / "data/cranium/cranium.nhdr"), "--tf", "ct-bone", "--size",
-       "256x256", "--azimuth", "180", "--orbit-frames", "35", "--step-deg", "5", "--out", str(ref))
+    ref = references(build, src, work, "256x256", 35)
     compose = Compose(src, env)
     try:
         compose("up", "-d", "--no-build", "--scale", "slave=4")

@@ -34,6 +34,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from orbit_checks import references, same_frames
+
 SKIP = 77
 HOSTS = {"m": 1, "s1": 11, "s2": 12, "s3": 13, "c": 100}
 SLAVES = ["s1", "s2", "s3"]
@@ -178,20 +180,6 @@ class Cluster:
 
 def frame_flags(size, frames):
     return ["--tf", "ct-bone", "--size", size, "--azimuth", "180", "--frames", str(frames), "--step-deg", "5"]
-
-
-def references(build, src, work, size, frames):
-    out = work / "reference"
-    subprocess.run([str(build / "client/vrc"), "render", str(src / "data/cranium/cranium.nhdr"), "--tf", "ct-bone",
-                    "--size", size, "--azimuth", "180", "--orbit-frames", str(frames), "--step-deg", "5", "--out",
-                    str(out)], check=True, capture_output=True)
-    return out
-
-
-def same_frames(out, ref, frames):
-    wrong = [f for f in range(1, frames + 1)
-             if (out / f"frame_{f:04d}.png").read_bytes() != (ref / f"frame_{f:04d}.png").read_bytes()]
-    assert not wrong, f"{out}: frames {wrong} differ from vrc render"
 
 
 def frame_figures(out):
