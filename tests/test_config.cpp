@@ -54,6 +54,7 @@ TEST_CASE("bad configs name the file and the key") {
   CHECK(err("[[slaves]]\nname=\"a\"\nendpoint=\"tcp://h:1\"\n[[slaves]]\nname=\"a\"\nendpoint=\"tcp://h:2\"\n")
             .find("twice") != std::string::npos);
   CHECK(err("this is not toml").find("line") != std::string::npos);
+  CHECK(err("[cluster]\ndeflate_pixels = 1\n").find("cluster.deflate_pixels must be true or false") != std::string::npos);
   // Misspelt keys and tables are errors that name the nearest known one.
   CHECK(err("[master]\nhearbeat_ms = 500\n").find("unknown key 'master.hearbeat_ms' (did you mean 'heartbeat_ms'?)") !=
         std::string::npos);
@@ -70,4 +71,9 @@ TEST_CASE("bad configs name the file and the key") {
   setenv("VRC_BRICK_SIZE", "abc", 1);
   CHECK(err("").find("VRC_BRICK_SIZE") != std::string::npos);
   unsetenv("VRC_BRICK_SIZE");
+}
+
+TEST_CASE("cluster.deflate_pixels is off unless the config turns it on") {
+  CHECK_FALSE(load_cluster_config("").deflate_pixels);
+  CHECK(load_cluster_config(write_temp("[cluster]\ndeflate_pixels = true\n")).deflate_pixels);
 }

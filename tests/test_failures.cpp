@@ -445,3 +445,14 @@ TEST_CASE("a second slave under a live slave's name is refused, says so in both 
   CHECK(c.master_lines({"Hello as live slave 'slave-1' from another connection"}) >= 1);
   CHECK(c.master_lines({"slave slave-1 (", "joined"}) == 1);  // the first one kept its place
 }
+
+TEST_CASE("a slave started with --name-from-host joins under this machine's host name") {
+  TestCluster c("from-host", {"slave-1"});
+  char host[256] = {};
+  REQUIRE(::gethostname(host, sizeof host - 1) == 0);
+  test::Background s({VRC_SLAVE_BIN, "--master", c.master_endpoint(), "--name-from-host", "--endpoint",
+                      fmt::format("tcp://127.0.0.1:{}", test::unused_port())},
+                     c.file("from-host.log"));
+  CHECK_MESSAGE(c.wait_master({fmt::format("slave {} (", host), "joined"}, 1, 10), c.master_log());
+  s.signal_and_wait(SIGTERM, 10);
+}
