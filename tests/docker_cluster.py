@@ -32,7 +32,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from orbit_checks import references, same_frames
+from orbit_checks import references, same_frames, wait_for_frames
 
 SKIP = 77
 PROJECT = "vrctest"
@@ -132,12 +132,7 @@ def scenario(src, build, env, work):
         slaves = compose.containers("slave")
         network = f"{PROJECT}_default"
         p = orbit(build, work / "orbit-2", 35, background=True)
-        lines = 0
-        while lines < 5:
-            line = p.stderr.readline()
-            if not line:
-                break
-            lines += line.startswith("frame ")
+        wait_for_frames(p, 5)
         sh("docker", "kill", slaves[0], env=env)
         sh("docker", "network", "disconnect", network, slaves[1], env=env)
         time.sleep(5)

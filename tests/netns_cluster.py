@@ -34,7 +34,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from orbit_checks import references, same_frames
+from orbit_checks import references, same_frames, wait_for_frames
 
 SKIP = 77
 HOSTS = {"m": 1, "s1": 11, "s2": 12, "s3": 13, "c": 100}
@@ -208,12 +208,7 @@ def test(args, net, src, build, work):
         net.shape(LINKS["lan"])
         out = work / "orbit-cut"
         p = c.orbit(out, frame_flags(args.size, args.frames), background=True)
-        lines = 0
-        while lines < 5:
-            line = p.stderr.readline()
-            if not line:
-                break
-            lines += line.startswith("frame ")
+        lines = wait_for_frames(p, 5)
         net.link("s2", "down")
         time.sleep(5)
         net.link("s2", "up")

@@ -16,3 +16,14 @@ def same_frames(out, ref, frames):
     wrong = [f for f in range(1, frames + 1)
              if (out / f"frame_{f:04d}.png").read_bytes() != (ref / f"frame_{f:04d}.png").read_bytes()]
     assert not wrong, f"{out}: frames {wrong} differ from vrc render"
+
+
+def wait_for_frames(orbit, n):
+    """Reads a background `vrc orbit`'s progress lines until frame n is written; returns the frames seen."""
+    seen = 0
+    while seen < n:
+        line = orbit.stderr.readline()
+        if not line:
+            break
+        seen += line.startswith("frame ")
+    return seen
