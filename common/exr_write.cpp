@@ -34,7 +34,11 @@ WriteExr load_module() {
     std::error_code ec;
     if (!fs::exists(p, ec)) continue;
     void* h = ::dlopen(p.c_str(), RTLD_NOW | RTLD_LOCAL);
-    if (!h) throw std::runtime_error(std::string("cannot open the EXR module: ") + ::dlerror());
+    // The module is there but its libraries may not be (the container image
+    // leaves OpenImageIO out unless built with VRC_EXR=1).
+    if (!h)
+      throw std::runtime_error("cannot open the EXR module " + p.string() + ": " + ::dlerror() +
+                               " (EXR output needs OpenImageIO's library; on Debian: apt-get install libopenimageio2.4)");
     if (auto f = reinterpret_cast<WriteExr>(::dlsym(h, "vrc_write_exr"))) return f;
     throw std::runtime_error(p.string() + " is not vrc's EXR module (no vrc_write_exr)");
   }

@@ -103,10 +103,11 @@ vrc_integration_test(test_failures 300 test_failures.cpp)
 add_test(NAME netns_cluster COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/netns_cluster.py ${PROJECT_SOURCE_DIR}
          ${PROJECT_BINARY_DIR})
 set_tests_properties(netns_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
-# The compose cluster started for real: with VRC_DOCKER_TEST=1 only (the image build takes minutes).
+# The compose cluster started for real, on a private engine where none answers; skipped (77) where none can run.
+# Its image build takes both cores for minutes: PROCESSORS 2 keeps the timing-sensitive tests from running beside it.
 add_test(NAME docker_cluster COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docker_cluster.py ${PROJECT_SOURCE_DIR}
          ${PROJECT_BINARY_DIR})
-set_tests_properties(docker_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 3600)
+set_tests_properties(docker_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1800 PROCESSORS 2)
 # docker-compose.yml, the Dockerfile, configs/compose.toml and configs/vrc-slave.service agree (no Docker engine here).
 # Debian's interpreter, which python3-yaml installs for: another python3 (pyenv, venv) may come first on PATH.
 add_test(NAME deployment_files COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_deployment.py ${PROJECT_SOURCE_DIR}

@@ -13,12 +13,13 @@ the base image with scripts/docker-base-image. Then, with ./data prepared:
    from the compose network for 5 s: every frame arrives, byte-identical;
 3. `docker restart`s the master between jobs: the slaves come back by
    themselves and the next job completes;
-4. `up --scale slave=6` while idle: the next job has 6 slaves.
+4. `up --scale slave=6` while idle: the next job, submitted as the README
+   does (`docker-compose run --rm client vrc orbit ... --out /out/...`),
+   has 6 slaves and writes its frames into ./out, byte-identical.
 
 Everything is torn down at the end, whatever happened. Exits 77 (skipped,
-with the reason) where no engine can run, and unless VRC_DOCKER_TEST=1: a
-clean image build takes some 8 minutes on 2 cores, which the CI cannot
-spare yet (`VRC_DOCKER_TEST=1 ctest -R docker_cluster` runs it).
+with the reason) where no engine can run, or with VRC_DOCKER_TEST=0 (a clean
+image build takes some 6 minutes on 2 cores).
 
 Usage: docker_cluster.py SOURCE_DIR BUILD_DIR
 """
@@ -36,6 +37,8 @@ from orbit_checks import references, same_frames, wait_for_frames
 
 SKIP = 77
 PROJECT = "vrctest"
+# The client service writes below ./out of the checkout: a folder of the test's own, removed at the end.
+OUT_NAME = f"docker-test-{os.getpid()}"
 
 
 def sh(*args, check=True, timeout=1800, **kw):
@@ -72,9 +75,9 @@ class Compose:
     def __init__(self, src, env):
         self.src, self.env = src, env
 
-    def __call__(self, *args, **kw):
+    def __call__(self, *args, env=None, **kw):
         return sh("docker-compose", "-p", PROJECT, "-f", str(self.src / "docker-compose.yml"), *args, cwd=self.src,
-                  env=self.env, **kw)
+                  env=dict(self.env, **(env or {})), **kw)
 
     def logs(self, service):
         return self("logs", "--no-color", service, check=False).stdout
@@ -163,23 +166,34 @@ def scenario(src, build, env, work):
         same_frames(out, ref, 6)
         print(f"docker: 3. master restarted: the next job ran on {max(slaves_in(out))} slaves, byte-identical")
 
-        # 4. Scaled up while idle: the new slaves take part in the next job.
+        # 4. Scaled up while idle: the new slaves take part in the next job, submitted by the client service.
         compose("up", "-d", "--no-build", "--no-recreate", "--scale", "slave=6")
         wait("6 slaves", lambda: compose.logs("master").split("listening on")[-1].count("joined") >= 6, 60)
         time.sleep(2)
-        out = work / "orbit-4"
-        orbit(build, out, 6)
+        out = src / "out" / OUT_NAME
+        compose("run", "--rm", "client", "vrc", "orbit", "cranium/cranium.nhdr",
+                "--master", "tcp://master:5555", "--tf", "ct-bone", "--size", "256x256", "--azimuth", "180",
+                "--frames", "6", "--step-deg", "5", "--timeout", "120", "--out", f"/out/{OUT_NAME}", timeout=900,
+                env={"VRC_UID": str(os.getuid())})
         same_frames(out, ref, 6)
         assert max(slaves_in(out)) == 6, f"the job after scaling had {slaves_in(out)} slaves"
-        print("docker: 4. scaled to 6 slaves: the next job ran on 6, byte-identical")
+        print("docker: 4. scaled to 6 slaves: the client service's job ran on 6, byte-identical, into ./out")
+
+        # The image leaves OpenImageIO out: EXR output says what it needs, and writes nothing.
+        r = compose("run", "--rm", "client", "vrc", "orbit", "cranium/cranium.nhdr", "--master", "tcp://master:5555",
+                    "--frames", "1", "--exr", "--out", f"/out/{OUT_NAME}-exr", check=False)
+        assert r.returncode != 0 and "libopenimageio" in r.stderr and not (src / "out" / f"{OUT_NAME}-exr").exists(), \
+            f"--exr without OpenImageIO ({r.returncode}):\n{r.stderr}"
+        print("docker: without OpenImageIO in the image, --exr says what it needs")
     finally:
         compose("down", "--remove-orphans", "--timeout", "5", check=False)
+        shutil.rmtree(src / "out" / OUT_NAME, ignore_errors=True)
 
 
 def main():
     src, build = Path(sys.argv[1]).resolve(), Path(sys.argv[2]).resolve()
-    if os.environ.get("VRC_DOCKER_TEST") != "1":
-        print("docker: skipped: set VRC_DOCKER_TEST=1 to build the image and run the compose cluster (some 10 minutes)")
+    if os.environ.get("VRC_DOCKER_TEST") == "0":
+        print("docker: skipped: VRC_DOCKER_TEST=0")
         return SKIP
     if not (src / "data/cranium/cranium.nhdr").exists():
         print("docker: skipped: the sample CT is missing (run scripts/prepare-data)")
