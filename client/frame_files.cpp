@@ -68,7 +68,7 @@ FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::Fram
   std::vector<std::uint32_t> cost(pixels);
   proto::read_weights(d.weights.data(), d.weight_bytes, cost);
   std::vector<std::uint8_t> owners(pixels);
-  for (const auto& run : d.owners) std::fill_n(owners.begin() + run.first, run.count, run.position);
+  for (const auto& run : d.owners) std::fill_n(owners.begin() + run.first, run.count, cli::owner_index(run.position));
   write_ownership_image(f.ownership, w, h, owners);
   write_weight_image(f.weights, w, h, cost);
   return f;

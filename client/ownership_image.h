@@ -10,11 +10,16 @@
 
 namespace vrc::cli {
 
-// The colour of the slave at `position` (0: the top of the image). Twenty
-// distinct colours, then they repeat; 255 (no owner) is black.
-std::array<std::uint8_t, 3> owner_color(std::uint8_t position);
+// Twenty distinct colours, then they repeat: a frame may have thousands of
+// slaves, and only neighbours' pixels meet.
+inline constexpr std::uint8_t kOwnerColors = 20;
 
-// Writes a row-major owner map as a PNG of those colours. Throws std::runtime_error.
-void write_ownership_image(const std::string& path, int width, int height, std::span<const std::uint8_t> owners);
+// The palette index of the slave at `position` (0: the top of the image).
+inline std::uint8_t owner_index(std::uint32_t position) { return static_cast<std::uint8_t>(position % kOwnerColors); }
+// The colour of the slave at `position`.
+std::array<std::uint8_t, 3> owner_color(std::uint32_t position);
+
+// Writes a row-major map of owner_index()es as a PNG of their colours. Throws std::runtime_error.
+void write_ownership_image(const std::string& path, int width, int height, std::span<const std::uint8_t> indices);
 
 }  // namespace vrc::cli

@@ -89,7 +89,7 @@ FrameAssembly::Taken FrameAssembly::add(const proto::ComputationResult& r, std::
       std::memcpy(&colors_[p * bpp_], r.colors.data() + i * bpp_, n * bpp_);
       proto::read_weights(r.weights.data() + i * r.weight_bytes, r.weight_bytes, std::span(&weights_[p], n));
       std::fill_n(&held_[p], n, std::uint8_t{1});
-      runs_.push_back({p, static_cast<std::uint32_t>(n), static_cast<std::uint8_t>(position)});
+      runs_.push_back({p, static_cast<std::uint32_t>(n), position});
       received_ += static_cast<std::uint32_t>(n);
       count_of(computed_, position) += static_cast<std::uint32_t>(n);
       t.taken += static_cast<std::uint32_t>(n);

@@ -17,6 +17,7 @@ class FrameAssembly {
  public:
   // Positions in the frame's order; a frame holds fewer slaves than this.
   static constexpr std::uint16_t kNobody = 0xffff;
+  static_assert(proto::kMaxFrameSlaves < kNobody, "a position must fit the per-pixel owner");
 
   FrameAssembly(std::uint32_t width, std::uint32_t height, PixelFormat format);
 

@@ -15,10 +15,12 @@ using proto::ProtocolError;
 
 namespace {
 // A FrameDelivery carries per pixel a colour and a weight (at most 4 bytes),
-// its owners as runs, and the frame's statistics (about 1 KB per slave, at
-// most 255). The slaves' results make the runs: a few hundred a frame, but at
-// worst one a pixel, of at most 13 bytes (msgpack's [uint32, uint32, uint8]).
-constexpr std::uint64_t kDeliveryBytesPerPixelBesidesColour = 4 + 13;
+// its owners as runs, and the frame's statistics: some 750 bytes a slave (seen
+// with 300), at most twice that with long names and numbers. The slaves'
+// results make the runs: a few hundred a frame, but at worst one a pixel, of
+// at most 16 bytes (msgpack's [uint32, uint32, uint32]).
+constexpr std::uint64_t kDeliveryBytesPerPixelBesidesColour = 4 + 16;
+constexpr std::uint64_t kDeliveryBytesPerSlave = 1536;
 constexpr std::uint64_t kDeliveryOverhead = 1 << 20;
 // Envelope and fields of a VoxelData around its voxels.
 constexpr std::uint64_t kBrickOverhead = 256;
@@ -38,15 +40,20 @@ std::uint64_t master_inbound_bytes(const Limits& limits) {
   return std::min<std::uint64_t>(limits.max_message_bytes, std::max({submission, stats, result}));
 }
 
-void check_submission(const proto::SubmitJob& m, const Limits& limits) {
+std::uint64_t delivery_bytes(const proto::SubmitJob& m, std::size_t slaves) {
+  const std::uint64_t pixels = std::uint64_t{m.width} * m.height;
+  const std::uint64_t per_pixel =
+      bytes_per_pixel(static_cast<PixelFormat>(m.pixel_format)) + kDeliveryBytesPerPixelBesidesColour;
+  return pixels * per_pixel + kDeliveryBytesPerSlave * slaves + kDeliveryOverhead;
+}
+
+void check_submission(const proto::SubmitJob& m, const Limits& limits, std::size_t slaves) {
   const std::uint64_t pixels = std::uint64_t{m.width} * m.height;
   if (m.width < 1 || m.height < 1 || pixels > limits.max_image_pixels)
     refuse(fmt::format("image size {}x{} is outside the master's limit of {} pixels", m.width, m.height,
                        limits.max_image_pixels));
   if (!valid_pixel_format(m.pixel_format)) refuse("pixel format is 0 (8-bit RGB) or 1 (float RGBA)");
-  const std::uint64_t delivery_bytes_per_pixel =
-      bytes_per_pixel(static_cast<PixelFormat>(m.pixel_format)) + kDeliveryBytesPerPixelBesidesColour;
-  if (pixels * delivery_bytes_per_pixel + kDeliveryOverhead > limits.max_message_bytes)
+  if (delivery_bytes(m, slaves) > limits.max_message_bytes)
     refuse(fmt::format("a frame of {}x{} would not fit in one message of at most {} bytes (limits.max_message_bytes)",
                        m.width, m.height, limits.max_message_bytes));
   if (m.azimuths_deg.empty() || m.azimuths_deg.size() > limits.max_frames)

@@ -11,8 +11,12 @@
 
 namespace vrc::master {
 
-// Before loading anything: image size, frames, camera numbers, brick size.
-void check_submission(const proto::SubmitJob& m, const Limits& limits);
+// Before loading anything: image size, frames, camera numbers, brick size,
+// and that a frame's delivery fits one message with `slaves` slaves (those
+// known at submission; start_frame caps later frames' by the same measure).
+void check_submission(const proto::SubmitJob& m, const Limits& limits, std::size_t slaves);
+// The largest FrameDelivery of the job with `slaves` slaves in a frame.
+std::uint64_t delivery_bytes(const proto::SubmitJob& m, std::size_t slaves);
 // After loading, before bricking: the bricks' count and their bytes with
 // ghosts (Limits::max_bricks, max_volume_bytes), so that a tiny brick size
 // is refused before it builds gigabytes of bricks.

@@ -27,10 +27,6 @@ namespace vrc::master {
 
 using namespace vrc::proto;
 
-namespace {
-constexpr std::size_t kMaxSlaves = 1024;  // names the master keeps (a frame uses at most 255)
-}  // namespace
-
 MasterCore::MasterCore(MasterOptions opts, VolumeLoader loader) : opts_(std::move(opts)), loader_(std::move(loader)) {}
 MasterCore::~MasterCore() = default;
 
@@ -107,8 +103,8 @@ void MasterCore::on(double now, const std::string& peer, const Hello& m) {
                                     m.name, s->endpoint)});
     return;
   }
-  if (!s && slaves_.size() >= kMaxSlaves) {
-    rejects_.reject(now, fmt::format("Hello from new slave '{}': {} slaves are known already", m.name, kMaxSlaves));
+  if (!s && slaves_.size() >= kMaxFrameSlaves) {
+    rejects_.reject(now, fmt::format("Hello from new slave '{}': {} slaves are known already", m.name, kMaxFrameSlaves));
     return;
   }
   if (!s) {
@@ -157,7 +153,7 @@ void MasterCore::on(double now, const std::string& peer, const SubmitJob& m) {
         (job_ && job_->client == peer));
     if (theirs >= lim.max_jobs_per_client)
       throw ProtocolError(fmt::format("this client has {} jobs queued or running, the master's limit", theirs));
-    check_submission(m, lim);
+    check_submission(m, lim, std::max(order().size(), opts_.slave_order.size()));
     job->tf = parse_transfer_function(nlohmann::json::parse(m.tf_json), "transfer function");
     job->settings = from_msg(m.settings);
   } catch (const std::exception& e) {
@@ -284,7 +280,16 @@ void MasterCore::start_frame(double now) {
   j.result_bytes = 0;
   for (const SlaveInfo* s : order())
     if (!j.dropped.count(s->id)) j.slaves.push_back(s->id);
-  if (j.slaves.size() > 255) j.slaves.resize(255);  // an owner's position travels as one byte
+  // Each slave adds its statistics to the frame's delivery, which must fit one message.
+  std::size_t fit = j.slaves.size();
+  while (fit > 1 && delivery_bytes(j.spec, fit) > opts_.limits.max_message_bytes) --fit;
+  if (fit < j.slaves.size()) {
+    if (std::exchange(j.slaves_capped_at, fit) != fit)
+      spdlog::warn("master: job {}: {} of {} slaves take part: a frame's delivery with more would pass "
+                   "limits.max_message_bytes ({})",
+                   j.id, fit, j.slaves.size(), opts_.limits.max_message_bytes);
+    j.slaves.resize(fit);
+  }
   if (j.slaves.empty()) {
     fail_job("no slave is alive");
     start_next_job(now);
@@ -331,10 +336,28 @@ void MasterCore::start_frame(double now) {
   // its bricks are on their way, and waits only for those its rays reach
   // before they arrive.
   const std::vector<Peer> peers = active_peers();
+  number_order(peers);
   for (std::size_t i = 0; i < j.slaves.size(); ++i)
-    send(slave_by_id(j.slaves[i])->peer,
-         NewComputation{j.id, j.frame, to_msg(j.camera), j.ranges[i], peers, 0, dealt[i]});
+    send_work(j.slaves[i], NewComputation{j.id, j.frame, to_msg(j.camera), j.ranges[i], {}, 0, 0, dealt[i]});
   if (j.frame == 1) deal(dealt);
+}
+
+void MasterCore::number_order(const std::vector<Peer>& peers) {
+  Job& j = *job_;
+  if (j.order_epoch != 0 && peers == j.order) return;
+  j.order = peers;
+  j.order_epoch += 1;
+}
+
+void MasterCore::send_work(SlaveId to, NewComputation m) {
+  Job& j = *job_;
+  m.order_epoch = j.order_epoch;
+  std::uint32_t& had = j.set_up.at(to);
+  if (had != j.order_epoch) {
+    m.order = j.order;
+    had = j.order_epoch;
+  }
+  send(slave_by_id(to)->peer, std::move(m));
 }
 
 // Sends each slave its dealt bricks, in turns, so every slave's first ones leave first.
@@ -366,7 +389,7 @@ void MasterCore::deal(const std::vector<std::vector<BrickId>>& dealt) {
 void MasterCore::set_up_slaves() {
   Job& j = *job_;
   for (const Peer& p : active_peers()) {
-    if (!j.set_up.insert(p.id).second) continue;
+    if (!j.set_up.emplace(p.id, 0).second) continue;
     send(slave_by_id(p.id)->peer, JobSetup{j.id, to_msg(j.volume->meta), j.spec.tf_json, j.spec.settings, j.spec.width,
                                            j.spec.height, opts_.processes, opts_.minimum_cooperate_limit,
                                            j.spec.pixel_format, opts_.deflate_pixels});
@@ -595,7 +618,7 @@ void MasterCore::send_finished(Job& j) {
     SlaveInfo* s = slave_by_id(f.slaves[i]);
     const auto reported = f.stats.find(s->id);
     s->last_frame = {j.id, f.frame, f.lost.count(s->id) > 0, f.ranges[i].count,
-                     a.computed_by(static_cast<std::uint8_t>(i)), std::nullopt};
+                     a.computed_by(static_cast<std::uint32_t>(i)), std::nullopt};
     if (reported != f.stats.end()) s->last_frame.stats = reported->second;
     nlohmann::json js{{"id", s->id},
                       {"name", s->name},

@@ -149,6 +149,12 @@ class MasterCore {
   std::vector<proto::SlaveId> holding_pixels() const;  // slaves of the frame with pixels outstanding
   void deal(const std::vector<std::vector<BrickId>>& dealt);
   void set_up_slaves();
+  // Gives `peers`, the order the next NewComputations carry, its epoch: a new
+  // one when it differs from the last.
+  void number_order(const std::vector<proto::Peer>& peers);
+  // Sends `m` under the current order's epoch, with the order itself only
+  // to a slave that has not had it since its JobSetup.
+  void send_work(proto::SlaveId to, proto::NewComputation m);
   void reissue(double now);
   void drop_stale(double now, const proto::ComputationResult& m, const SlaveInfo& s, const char* why);
   void note_client(double now, const std::string& peer);

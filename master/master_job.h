@@ -56,7 +56,12 @@ struct MasterCore::Job {
   std::shared_ptr<const BrickedVolume> volume;
   TransferFunction tf;
   RenderSettings settings;
-  std::set<SlaveId> set_up;     // slaves that have this job's JobSetup
+  // Slaves that have this job's JobSetup, each with the epoch of the last
+  // order it was sent in full (0: none yet).
+  std::map<SlaveId, std::uint32_t> set_up;
+  std::vector<proto::Peer> order;  // the last order sent, of epoch order_epoch
+  std::uint32_t order_epoch = 0;
+  std::size_t slaves_capped_at = 0;  // the frame's slaves last capped to this many (logged when it changes)
   std::vector<SlaveId> slaves;  // this frame's slaves in neighbour order (owners and stats use these positions)
   std::set<SlaveId> lost;       // ... of which lost during the frame (or dropped from the job)
   std::set<SlaveId> stalled;    // ... whose pixels went to the others as a backup

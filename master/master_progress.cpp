@@ -18,6 +18,7 @@ using namespace vrc::proto;
 void MasterCore::reissue(double now) {
   Job& j = *job_;
   const std::vector<Peer> peers = active_peers();
+  number_order(peers);
   if (peers.empty()) {
     fail_job("every slave of the job was lost; the last: " + j.last_loss);
     start_next_job(now);
@@ -43,7 +44,7 @@ void MasterCore::reissue(double now) {
     const PixelRange part{span.first + parts[i].first, parts[i].count};
     j.assembly->assign(part, static_cast<std::uint32_t>(position_in_job(peers[i].id)));
     j.standing[peers[i].id].last_progress = now;
-    send(slave_by_id(peers[i].id)->peer, NewComputation{j.id, j.frame, to_msg(j.camera), part, peers, j.issue, {}});
+    send_work(peers[i].id, NewComputation{j.id, j.frame, to_msg(j.camera), part, {}, 0, j.issue, {}});
   }
 }
 

@@ -31,11 +31,17 @@ namespace vrc::proto {
 // through the master, which hands the pixels over; ComputationResult carries
 // its issue. JobQueued tells a client where its job stands in the queue.
 // Results and frames may come deflated (JobSetup::deflate_results, FrameDelivery::packing).
-inline constexpr std::uint16_t kProtocolVersion = 9;
+// 10: a frame may have any number of slaves up to kMaxFrameSlaves (an owner's
+// position is no longer one byte); NewComputation sends the frame's order
+// only when the slave does not have it (NewComputation::order_epoch).
+inline constexpr std::uint16_t kProtocolVersion = 10;
 
 using JobId = std::uint64_t;
 using SlaveId = std::uint32_t;
 inline constexpr SlaveId kMaster = 0xffffffffu;  // a request's holder when no slave has the brick
+// The slaves a master knows, and so at most a frame's: a frame's statistics
+// and the orders it sends grow with them.
+inline constexpr std::uint32_t kMaxFrameSlaves = 8192;
 
 struct Vec3 {
   double x = 0, y = 0, z = 0;
@@ -82,6 +88,7 @@ struct Peer {
   SlaveId id = 0;
   std::string endpoint;
   std::string name;  // the routing id of its connections to its neighbours' inboxes
+  bool operator==(const Peer&) const = default;
   MSGPACK_DEFINE(id, endpoint, name)
 };
 
@@ -137,7 +144,7 @@ struct JobRejected {
 // the frame's order.
 struct OwnerRun {
   std::uint32_t first = 0, count = 0;
-  std::uint8_t position = 0;
+  std::uint32_t position = 0;
   MSGPACK_DEFINE(first, count, position)
 };
 struct FrameDelivery {  // master -> client
@@ -182,7 +189,13 @@ struct NewComputation {
   std::uint32_t frame = 0;
   CameraMsg camera;
   PixelRange assigned;
-  std::vector<Peer> order;  // the slaves of this frame, up to down
+  // The slaves of this frame, up to down. The master numbers each order it
+  // makes, and leaves `order` empty when it has sent this slave that epoch's
+  // order since the slave's JobSetup: with thousands of slaves, sending every
+  // slave the whole order every frame would cost the master's link and CPU
+  // the square of the slave count.
+  std::vector<Peer> order;
+  std::uint32_t order_epoch = 0;
   // 0 for the frame's first assignment, one more for each re-issue (after a
   // slave was lost): cooperation messages carry it, so one left over from an
   // earlier assignment of the same frame is recognised as stale.
@@ -191,7 +204,7 @@ struct NewComputation {
   // sent after this message in this order: the slave starts computing at
   // once, and a ray that needs one of them waits for it instead of asking.
   std::vector<std::uint32_t> dealt;
-  MSGPACK_DEFINE(job, frame, camera, assigned, order, issue, dealt)
+  MSGPACK_DEFINE(job, frame, camera, assigned, order, order_epoch, issue, dealt)
 };
 struct FrameEnd {  // every pixel is in: report and forget the frame
   JobId job = 0;

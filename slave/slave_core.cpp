@@ -26,6 +26,10 @@ struct SlaveCore::Job {
   PixelFormat pixel_format = PixelFormat::Rgb8;  // of the colours sent to the master
   bool deflate = false;                          // JobSetup::deflate_results
   std::shared_ptr<const FrameSetup> setup;  // the last frame's, for the next to start from
+  // The last order the master sent in full, and its epoch: a NewComputation
+  // of the same epoch comes without it (NewComputation::order_epoch).
+  std::shared_ptr<const std::vector<Peer>> order;
+  std::uint32_t order_epoch = 0;
   // Bricks the master dealt us that have not arrived, and since when they
   // are on their way: a ray that needs one waits instead of asking for it.
   std::map<BrickId, double> dealt;
@@ -36,7 +40,7 @@ struct SlaveCore::Frame {
   std::uint32_t number = 0;
   std::uint32_t issue = 0;  // NewComputation::issue: cooperation happens only within one
   std::shared_ptr<const FrameSetup> setup;
-  std::vector<Peer> order;
+  std::shared_ptr<const std::vector<Peer>> order;  // the job's, as of this frame
   std::size_t pos = 0;
   PixelRange assigned;
   // Pixels_Remaining: [next, end), either our own or handed over by `giver`.
@@ -146,8 +150,8 @@ bool SlaveCore::admit(double now, const Message& msg, Link link, const Connectio
     }
     return true;
   }
-  const auto it = std::find_if(peers_.begin(), peers_.end(),
-                               [&](const auto& p) { return !from.routing_id.empty() && p.second.name == from.routing_id; });
+  const auto named = peer_named_.find(from.routing_id);
+  const auto it = named == peer_named_.end() ? peers_.end() : peers_.find(named->second);
   if (it == peers_.end()) {
     reject(now, fmt::format("{} from a connection ('{}') that is no slave of this frame", message_name(msg), from.routing_id),
            Refusal::UnknownSender);
@@ -183,8 +187,8 @@ bool SlaveCore::current(JobId job, std::uint32_t frame, std::uint32_t issue) con
 std::optional<SlaveId> SlaveCore::neighbour(int side) const {
   if (!frame_) return std::nullopt;
   const auto p = static_cast<std::ptrdiff_t>(frame_->pos) + side;
-  if (p < 0 || p >= static_cast<std::ptrdiff_t>(frame_->order.size())) return std::nullopt;
-  return frame_->order[static_cast<std::size_t>(p)].id;
+  if (p < 0 || p >= static_cast<std::ptrdiff_t>(frame_->order->size())) return std::nullopt;
+  return (*frame_->order)[static_cast<std::size_t>(p)].id;
 }
 
 void SlaveCore::handle(double now, Message msg, Link link, const Connection& from) {
@@ -255,22 +259,31 @@ void SlaveCore::on(double now, const NewComputation& m) {
     return;
   }
   auto f = std::make_unique<Frame>(job_->pixel_format);
+  const bool new_order = !m.order.empty();
   try {
     const auto pixels = std::uint64_t{job_->width} * job_->height;
     if (std::uint64_t{m.assigned.first} + m.assigned.count > pixels) throw ProtocolError("assigned range outside the image");
-    const auto me = std::find_if(m.order.begin(), m.order.end(), [&](const Peer& p) { return p.id == id(); });
-    if (me == m.order.end()) throw ProtocolError("this slave is not in the frame's order");
     const std::uint32_t bricks = job_->dataset->meta.grid.brick_count();
     if (m.dealt.size() > bricks ||
         std::any_of(m.dealt.begin(), m.dealt.end(), [&](std::uint32_t b) { return b >= bricks; }))
       throw ProtocolError("the bricks dealt are not bricks of the dataset");
-    std::set<SlaveId> ids;
-    std::set<std::string> names;
-    for (const Peer& p : m.order)
-      if (p.id == kMaster || !ids.insert(p.id).second || !names.insert(p.name).second || p.name.empty() ||
-          !valid_endpoint(p.endpoint))
-        throw ProtocolError("the frame's order names a slave twice, or a bad id, name or endpoint");
-    f->pos = static_cast<std::size_t>(me - m.order.begin());
+    if (new_order) {
+      if (m.order.size() > kMaxFrameSlaves) throw ProtocolError("the frame's order has more slaves than a frame may");
+      std::set<SlaveId> ids;
+      std::set<std::string> names;
+      for (const Peer& p : m.order)
+        if (p.id == kMaster || !ids.insert(p.id).second || !names.insert(p.name).second || p.name.empty() ||
+            !valid_endpoint(p.endpoint))
+          throw ProtocolError("the frame's order names a slave twice, or a bad id, name or endpoint");
+      f->order = std::make_shared<const std::vector<Peer>>(m.order);
+    } else if (job_->order && job_->order_epoch == m.order_epoch) {
+      f->order = job_->order;
+    } else {
+      throw ProtocolError(fmt::format("the frame's order (epoch {}) was never sent", m.order_epoch));
+    }
+    const auto me = std::find_if(f->order->begin(), f->order->end(), [&](const Peer& p) { return p.id == id(); });
+    if (me == f->order->end()) throw ProtocolError("this slave is not in the frame's order");
+    f->pos = static_cast<std::size_t>(me - f->order->begin());
     const Camera camera = from_msg(m.camera);
     f->setup = job_->setup ? std::make_shared<const FrameSetup>(*job_->setup, camera)
                            : std::make_shared<const FrameSetup>(job_->dataset->meta, job_->tf, job_->settings, camera,
@@ -292,9 +305,16 @@ void SlaveCore::on(double now, const NewComputation& m) {
   if (again) db_.forget_requests();
   f->number = m.frame;
   f->issue = m.issue;
-  f->order = m.order;
-  peers_.clear();
-  for (const Peer& p : m.order) peers_[p.id] = p;
+  if (new_order) {
+    job_->order = f->order;
+    job_->order_epoch = m.order_epoch;
+    peers_.clear();
+    peer_named_.clear();
+    for (const Peer& p : *f->order) {
+      peers_[p.id] = p;
+      peer_named_[p.name] = p.id;
+    }
+  }
   f->assigned = m.assigned;
   f->next = m.assigned.first;
   f->end = m.assigned.first + m.assigned.count;

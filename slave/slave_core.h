@@ -144,6 +144,7 @@ class SlaveCore {
   RayProcesses procs_;
   proto::SlaveFrameStats stats_;
   std::map<proto::SlaveId, proto::Peer> peers_;  // the slaves of the latest frame's order
+  std::map<std::string, proto::SlaveId> peer_named_;  // the same by name: their connections' routing ids
   proto::RejectLog rejects_;
   std::vector<Send> outbox_;
   double last_to_master_ = -1e300;

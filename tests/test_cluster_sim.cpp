@@ -206,3 +206,36 @@ TEST_CASE("more slaves and processes than pixels") {
   REQUIRE(sim.frames.size() == 2);
   for (std::size_t f = 0; f < 2; ++f) CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
 }
+
+TEST_CASE("a frame of 300 slaves, past a byte's positions: every slave computes, and the order is sent once") {
+  const auto vol = test::shared_phantom(24, 8);
+  const auto job = test::orbit_job("phantom", "ct-skin-bone", 64, 48, {0.0, 10.0, 20.0});
+  test::ClusterSim sim(300, test::SimOptions{}, loader_of(vol));
+  // Frame by frame, how many NewComputations came with the order in full.
+  std::map<std::uint32_t, int> with_order, without_order;
+  sim.on_deliver = [&](int dest, const std::string&, const proto::Message& m) {
+    if (const auto* c = std::get_if<proto::NewComputation>(&m); c && dest >= 0)
+      ++(c->order.empty() ? without_order : with_order)[c->frame];
+  };
+  REQUIRE(sim.run_job(job));
+  REQUIRE(sim.frames.size() == 3);
+  for (std::size_t f = 0; f < 3; ++f) {
+    CAPTURE(f);
+    CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
+    std::vector<std::uint32_t> owned(300);
+    for (const auto& run : sim.frames[f].owners) {
+      REQUIRE(run.position < 300);
+      owned[run.position] += run.count;
+    }
+    CHECK(std::count(owned.begin(), owned.end(), 0u) == 0);
+    // The statistics count for every position what its runs say.
+    const auto stats = nlohmann::json::parse(sim.frames[f].stats_json)["slaves"];
+    REQUIRE(stats.size() == 300);
+    for (std::size_t s = 0; s < 300; ++s) CHECK(stats[s]["computed"].get<std::uint32_t>() == owned[s]);
+  }
+  // The membership never changed: the order went to each slave with its first frame only.
+  CHECK(with_order[1] == 300);
+  CHECK(with_order[2] == 0);
+  CHECK(with_order[3] == 0);
+  CHECK(without_order[2] == 300);
+}

@@ -44,8 +44,8 @@ std::vector<int> owner_positions(const std::string& png) {
   std::vector<int> out;
   for (std::size_t i = 0; i < rgb.size(); i += 3) {
     int position = -1;
-    for (int p = 0; p < 256 && position < 0; ++p)
-      if (cli::owner_color(static_cast<std::uint8_t>(p)) == std::array{rgb[i], rgb[i + 1], rgb[i + 2]}) position = p;
+    for (std::uint32_t p = 0; p < cli::kOwnerColors && position < 0; ++p)
+      if (cli::owner_color(p) == std::array{rgb[i], rgb[i + 1], rgb[i + 2]}) position = static_cast<int>(p);
     out.push_back(position);
   }
   return out;
@@ -132,4 +132,9 @@ TEST_CASE("owner runs must tile the image in pixel order; weights come in 2 or 4
   three.owners = {{0, 1, 2}, {1, 2, 0}, {3, 3, 1}};
   CHECK(owner_positions(cli::write_frame_files(narrow, three, PixelFormat::Rgb8).ownership) ==
         std::vector<int>{2, 0, 0, 1, 1, 1});
+  // Positions past a byte (a frame of thousands of slaves) take the palette's colours in turn.
+  auto many = good;
+  many.owners = {{0, 2, 300}, {2, 2, 4095}, {4, 2, 4096}};
+  CHECK(owner_positions(cli::write_frame_files(narrow, many, PixelFormat::Rgb8).ownership) ==
+        std::vector<int>{0, 0, 15, 15, 16, 16});
 }

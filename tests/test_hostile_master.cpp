@@ -111,14 +111,18 @@ TEST_CASE("the dataset must fit the volume limit, and its frames, bricks and set
             .find("holds 27648 bytes of voxels, over the master's limit of 1000") != std::string::npos);
 
   Limits small_messages;
-  small_messages.max_message_bytes = (1 << 20) + 64 * 64 * 33;  // a 64x64 frame fits, with its statistics
+  small_messages.max_message_bytes = (1 << 20) + 64 * 64 * 36;  // a 64x64 frame fits, with no slave's statistics
   Master b(small_messages);
   CHECK(rejection(b, test::orbit_job("phantom", "ct-bone", 64, 64, {0.0})) == "accepted");
   CHECK(rejection(b, test::orbit_job("phantom", "ct-bone", 64, 65, {0.0}))
             .find("a frame of 64x65 would not fit in one message") != std::string::npos);
   auto rgb8 = test::orbit_job("phantom", "ct-bone", 64, 65, {0.0});
   rgb8.pixel_format = static_cast<std::uint8_t>(PixelFormat::Rgb8);
-  CHECK(rejection(b, rgb8) == "accepted");  // 3 + 4 + 13 bytes a pixel at most, not 16 + 4 + 13
+  CHECK(rejection(b, rgb8) == "accepted");  // 3 + 4 + 16 bytes a pixel at most, not 16 + 4 + 16
+  // Each slave known adds its statistics (1536 bytes at most) to every frame.
+  b.core.handle(0, "s1", Hello{"s1", "tcp://127.0.0.1:7001", 4});
+  CHECK(rejection(b, test::orbit_job("phantom", "ct-bone", 64, 64, {0.0}))
+            .find("a frame of 64x64 would not fit in one message") != std::string::npos);
 
   // 40^3 int16: a brick of 40 cells (39 here) is 42^3 x 2 = 148176 bytes; bricks of 1
   // cell make 64000 blocks, whose value ranges make a setup of some 640 KB.

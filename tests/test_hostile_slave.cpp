@@ -44,6 +44,7 @@ struct Slave {
     OrbitSpec o;
     return {7, number, to_msg(orbit_camera(vol->meta, o, 1.0)), range,
             {{1, "tcp://127.0.0.1:7001", "s1"}, {2, "tcp://127.0.0.1:7002", "s2"}, {3, "tcp://127.0.0.1:7003", "s3"}},
+            1,
             0,
             {}};
   }
@@ -127,17 +128,32 @@ TEST_CASE("frames outside the image, of unknown jobs, older ones, with a bad ord
   no_such_brick.dealt = {0, s.vol->meta.grid.brick_count()};
   auto too_many_bricks = s.frame({0, 10});
   too_many_bricks.dealt.assign(s.vol->meta.grid.brick_count() + 1, 0);
+  auto no_order = s.frame({0, 10});  // an order "sent before" that never was
+  no_order.order.clear();
   const NewComputation refused[] = {s.frame({kW * kH - 5, 6}), s.frame({0xffffffffu, 2}), twice, same_name,
-                                    bad_endpoint, not_in_it, other_job, no_such_brick, too_many_bricks};
+                                    bad_endpoint, not_in_it, other_job, no_such_brick, too_many_bricks, no_order};
   for (const auto& f : refused) s.core.handle(1, f, Link::Master);
   CHECK_FALSE(s.core.in_frame());
   CHECK(s.core.rejected() == std::size(refused));
   // The job's own refusals are reported to the master (so the job fails with the reason).
-  CHECK(of_type<ErrorMsg>(s.core.take_outbox()).size() == 8);
+  CHECK(of_type<ErrorMsg>(s.core.take_outbox()).size() == 9);
   s.core.handle(1, s.frame({0, 10}, 2), Link::Master);
   REQUIRE(s.core.in_frame());
   s.core.handle(1, s.frame({0, 10}, 1), Link::Master);  // older than the frame in hand
   CHECK(s.core.rejected() == std::size(refused) + 1);
+  // Once the order of epoch 1 is in, frames of that epoch may come without it; of another, not.
+  auto same_epoch = s.frame({0, 10}, 3);
+  same_epoch.order.clear();
+  s.core.handle(1, same_epoch, Link::Master);
+  CHECK(s.core.rejected() == std::size(refused) + 1);
+  auto other_epoch = s.frame({0, 10}, 4);
+  other_epoch.order.clear();
+  other_epoch.order_epoch = 2;
+  s.core.handle(1, other_epoch, Link::Master);
+  CHECK(s.core.rejected() == std::size(refused) + 2);
+  const auto errors = of_type<ErrorMsg>(s.core.take_outbox());
+  REQUIRE_FALSE(errors.empty());
+  CHECK(errors.back().text.find("order (epoch 2) was never sent") != std::string::npos);
 }
 
 TEST_CASE("bricks from neighbours are taken only when asked for; bricks of the wrong shape never") {

@@ -112,7 +112,7 @@ TEST_CASE("a spoofed help offer hangs no frame: a stranger's or a forged one is 
       const auto* nc = new_computation(dest, 1, from, m);
       if (!nc || nc->frame != 2 || sent) return;
       sent = true;
-      const SlaveId up = nc->order[0].id;
+      const SlaveId up = sim.slave(0).id();
       // The same 30-odd bytes three ways: from a connection that is no
       // slave, from slave 2's connection naming slave 0, and on slave 0's
       // own routing id (which only CURVE can tell from the real one).

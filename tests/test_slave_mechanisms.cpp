@@ -56,7 +56,7 @@ struct MiniNet {
   void start(SlaveId id, PixelRange r, std::uint32_t issue = 0) {
     OrbitSpec o;
     o.azimuth_deg = 20;
-    at(id).handle(0, NewComputation{7, 1, to_msg(orbit_camera(vol->meta, o, 1.0)), r, order(), issue, {}},
+    at(id).handle(0, NewComputation{7, 1, to_msg(orbit_camera(vol->meta, o, 1.0)), r, order(), 1, issue, {}},
                   slave::Link::Master);
   }
   // What the slave has sent since last asked, without delivering it.
