@@ -69,7 +69,7 @@ double step_reach_in_cells(const VolumeMeta& m, double step_mm) {
 }  // namespace
 
 FrameSetup::FrameSetup(const VolumeMeta& m, const TransferFunction& t, const RenderSettings& s, const Camera& c,
-                       int w, int h, std::shared_ptr<const CellMasks> reuse)
+                       int w, int h, std::shared_ptr<const CellMasks> reuse, RowSpan rows)
     : meta(m),
       tf(t),
       settings(s),
@@ -111,16 +111,16 @@ FrameSetup::FrameSetup(const VolumeMeta& m, const TransferFunction& t, const Ren
   }
   clear = clear_reach(m.grid, skippable);
   visible = visible_box(m, skippable);
-  footprint = ImageFootprint(m, skippable, visible, c, w, h);
+  footprint = ImageFootprint(m, skippable, visible, c, w, h, rows);
 }
 
-FrameSetup::FrameSetup(const FrameSetup& j, const Camera& c) : FrameSetup(j) {
+FrameSetup::FrameSetup(const FrameSetup& j, const Camera& c, RowSpan rows) : FrameSetup(j) {
   camera = c;
   rays = CameraRays(c, width, height);
   light_position = settings.shading.light_position.value_or(c.eye);
   shade = ShadeConsts(settings.shading, light_position, c, specular_table.size());
   box = RayBox(meta, c, step_mm);
-  footprint = ImageFootprint(meta, skippable, visible, c, width, height);
+  footprint = ImageFootprint(meta, skippable, visible, c, width, height, rows);
 }
 
 bool FrameSetup::brick_transparent(BrickId id) const {

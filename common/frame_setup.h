@@ -21,12 +21,15 @@ namespace vrc {
 struct FrameSetup {
   // `reuse`: the cell masks of an earlier frame of the same job, kept if
   // they still fit (they cost a pass over each brick the first time).
+  // `rows`: those whose pixels' footprint depths are tabled (ray_footprint.h):
+  // a slave's own; the others' cost a little more a ray.
   FrameSetup(const VolumeMeta& meta, const TransferFunction& tf, const RenderSettings& settings,
-             const Camera& camera, int width, int height, std::shared_ptr<const CellMasks> reuse = nullptr);
+             const Camera& camera, int width, int height, std::shared_ptr<const CellMasks> reuse = nullptr,
+             RowSpan rows = {});
   // The same job's setup for another camera: all but the camera, its rays
   // and a light at the eye is kept (the tables, the skippable blocks and
   // their clear reach cost a slave milliseconds at every frame's start).
-  FrameSetup(const FrameSetup& same_job, const Camera& camera);
+  FrameSetup(const FrameSetup& same_job, const Camera& camera, RowSpan rows = {});
 
   const VolumeMeta& meta;
   TransferFunction tf;

@@ -105,7 +105,8 @@ void begin_ray_in_box(RayState& ray, const FrameSetup& frame, std::uint32_t pixe
 void begin_kept_ray(RayState& ray, const FrameSetup& frame, std::uint32_t pixel, int x, int y) {
   const double t0 = enter_box(ray, frame, pixel, x, y);
   if (ray.done) return;
-  const double near = frame.footprint.near(x, y), far = frame.footprint.far(x, y);
+  const ImageFootprint::Depths depths = frame.footprint.depths(x, y);
+  const double near = depths.near, far = depths.far;
   if (near <= t0 && far == INFINITY) return;  // nothing to cut
   // The ray loop's samples lie at t0 + (i + offset) step along the camera
   // ray, i < count. Those before `first` and from `end` on lie at least a

@@ -139,13 +139,11 @@ void ImageFootprint::keep_box(const VolumeMeta& meta, const IndexBox& box, const
 }
 
 void ImageFootprint::keep_blocks(const VolumeMeta& meta, const std::vector<unsigned char>& skippable,
-                                 const Camera& camera, const ImagePlane& plane, int width, int height) {
+                                 const Camera& camera, const ImagePlane& plane, int width, int height,
+                                 RowSpan painted) {
   const bool ortho = camera.projection == Projection::Orthographic;
-  struct Outline {
-    int r0, r1, c0, c1;  // rows [r0, r1), columns [c0, c1)
-    float near, far;     // distances along the rays, rounded outwards
-  };
   std::vector<Outline> outlines;
+  std::vector<std::pair<int, int>> rows;  // each outline's rows [r0, r1)
   bool ok = true;
   for_visible_runs(meta.grid, skippable, [&](const int* lo, const int* hi) {
     if (!ok) return;
@@ -187,26 +185,41 @@ void ImageFootprint::keep_blocks(const VolumeMeta& meta, const std::vector<unsig
     }
     if (!ok) return;
     const auto clamp_to = [](double v, int n) { return static_cast<int>(std::clamp(v, 0.0, static_cast<double>(n))); };
-    outlines.push_back({clamp_to(std::floor(y0) - 1.0, height), clamp_to(std::ceil(y1) + 2.0, height),
-                        clamp_to(std::floor(x0) - 1.0, width), clamp_to(std::ceil(x1) + 2.0, width),
+    rows.emplace_back(clamp_to(std::floor(y0) - 1.0, height), clamp_to(std::ceil(y1) + 2.0, height));
+    outlines.push_back({clamp_to(std::floor(x0) - 1.0, width), clamp_to(std::ceil(x1) + 2.0, width),
                         rounded_down(near), rounded_up(far)});
   });
   if (!ok) return;
   std::vector<std::int32_t> first(first_.size(), width), end(end_.size(), 0);
-  near_.assign(static_cast<std::size_t>(width) * static_cast<std::size_t>(height), INFINITY);
+  std::vector<std::uint32_t> start(static_cast<std::size_t>(height) + 1, 0);
+  for (std::size_t i = 0; i < outlines.size(); ++i)
+    for (int r = rows[i].first; r < rows[i].second; ++r) {
+      first[r] = std::min(first[r], outlines[i].c0);
+      end[r] = std::max(end[r], outlines[i].c1);
+      start[static_cast<std::size_t>(r) + 1]++;
+    }
+  for (std::size_t r = 0; r < static_cast<std::size_t>(height); ++r) start[r + 1] += start[r];
+  row_outlines_.resize(start.back());
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  for (std::size_t i = 0; i < outlines.size(); ++i)
+    for (int r = rows[i].first; r < rows[i].second; ++r) row_outlines_[fill[static_cast<std::size_t>(r)]++] = static_cast<std::uint32_t>(i);
+  painted_ = {std::clamp(painted.lo, 0, height), std::clamp(painted.hi, 0, height)};
+  painted_.hi = std::max(painted_.lo, painted_.hi);
+  width_ = width;
+  near_.assign(static_cast<std::size_t>(painted_.hi - painted_.lo) * static_cast<std::size_t>(width), INFINITY);
   far_.assign(near_.size(), -INFINITY);
-  for (const Outline& o : outlines)
-    for (int r = o.r0; r < o.r1; ++r) {
-      first[r] = std::min(first[r], o.c0);
-      end[r] = std::max(end[r], o.c1);
-      float* n = near_.data() + static_cast<std::size_t>(r) * width;
-      float* f = far_.data() + static_cast<std::size_t>(r) * width;
+  for (std::size_t i = 0; i < outlines.size(); ++i) {
+    const Outline& o = outlines[i];
+    for (int r = std::max(rows[i].first, painted_.lo); r < std::min(rows[i].second, painted_.hi); ++r) {
+      const std::size_t row = static_cast<std::size_t>(r - painted_.lo) * static_cast<std::size_t>(width);
       for (int c = o.c0; c < o.c1; ++c) {
-        n[c] = std::min(n[c], o.near);
-        f[c] = std::max(f[c], o.far);
+        near_[row + static_cast<std::size_t>(c)] = std::min(near_[row + static_cast<std::size_t>(c)], o.near);
+        far_[row + static_cast<std::size_t>(c)] = std::max(far_[row + static_cast<std::size_t>(c)], o.far);
       }
     }
-  width_ = width;
+  }
+  outlines_ = std::move(outlines);
+  row_start_ = std::move(start);
   for (std::size_t y = 0; y < first_.size(); ++y) {
     first_[y] = std::max(first_[y], first[y]);
     end_[y] = std::max(first_[y], std::min(end_[y], end[y]));
@@ -214,7 +227,8 @@ void ImageFootprint::keep_blocks(const VolumeMeta& meta, const std::vector<unsig
 }
 
 ImageFootprint::ImageFootprint(const VolumeMeta& meta, const std::vector<unsigned char>& skippable,
-                               const IndexBox& visible, const Camera& camera, int width, int height)
+                               const IndexBox& visible, const Camera& camera, int width, int height,
+                               RowSpan painted)
     : first_(static_cast<std::size_t>(height), 0), end_(static_cast<std::size_t>(height), width) {
   if (visible.empty) {
     std::fill(end_.begin(), end_.end(), 0);
@@ -223,7 +237,7 @@ ImageFootprint::ImageFootprint(const VolumeMeta& meta, const std::vector<unsigne
   const ImagePlane plane(camera, width, height);
   keep_box(meta, visible, camera, plane, width, height);
   if (std::find(skippable.begin(), skippable.end(), 1) != skippable.end())
-    keep_blocks(meta, skippable, camera, plane, width, height);
+    keep_blocks(meta, skippable, camera, plane, width, height, painted);
 }
 
 }  // namespace vrc

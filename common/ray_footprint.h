@@ -26,10 +26,19 @@
 // there and ends them there: the samples outside lie in skipped blocks,
 // which the ray then never visits. For the sample CT this drops a quarter of
 // the skipped blocks' visits (282 K -> 211 K a frame at 512x512).
+//
+// The outlines are kept, listed by the rows they cover, and painted into
+// per-pixel tables only for the rows asked for: a slave's own (painted for
+// the whole image they cost every slave 123 ms of every frame at 2048x2048,
+// whatever its share). A pixel of another row (help from a neighbour) takes
+// its bounds from its row's list: the same numbers, some 20 ns a ray dearer
+// (the sample CT at 512x512 rendered 11% slower with no tables at all).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -45,6 +54,11 @@ struct IndexBox {
   bool empty = true;
 };
 
+// Rows [lo, hi) of an image; by default all.
+struct RowSpan {
+  int lo = 0, hi = std::numeric_limits<int>::max();
+};
+
 // The positions whose samples fall in a block that `skippable` does not mark,
 // widened by a cell and kept within the volume box [-0.5, dims - 0.5]; the
 // whole volume box if nothing is skippable. Samples are clamped into the
@@ -54,9 +68,10 @@ IndexBox visible_box(const VolumeMeta& meta, const std::vector<unsigned char>& s
 class ImageFootprint {
  public:
   ImageFootprint() = default;
-  // `visible`: visible_box(meta, skippable).
+  // `visible`: visible_box(meta, skippable); `painted`: the rows whose
+  // pixels' depths are tabled (the others' are looked up).
   ImageFootprint(const VolumeMeta& meta, const std::vector<unsigned char>& skippable, const IndexBox& visible,
-                 const Camera& camera, int width, int height);
+                 const Camera& camera, int width, int height, RowSpan painted = {});
 
   // False only if the ray of pixel (x, y) misses the box.
   bool may_see(int x, int y) const { return x >= first_[y] && x < end_[y]; }
@@ -66,8 +81,25 @@ class ImageFootprint {
   // The distances along the ray of pixel (x, y), from its origin (the eye,
   // or its point on the orthographic image plane), between which it may
   // meet a visible block; near > far if it meets none.
-  float near(int x, int y) const { return near_.empty() ? 0.0f : near_[index(x, y)]; }
-  float far(int x, int y) const { return far_.empty() ? INFINITY : far_[index(x, y)]; }
+  struct Depths {
+    float near, far;
+  };
+  Depths depths(int x, int y) const {
+    if (row_start_.empty()) return {0.0f, INFINITY};
+    if (y >= painted_.lo && y < painted_.hi) {
+      const std::size_t i = static_cast<std::size_t>(y - painted_.lo) * static_cast<std::size_t>(width_) +
+                            static_cast<std::size_t>(x);
+      return {near_[i], far_[i]};
+    }
+    Depths d{INFINITY, -INFINITY};
+    for (std::uint32_t i = row_start_[static_cast<std::size_t>(y)]; i < row_start_[static_cast<std::size_t>(y) + 1]; ++i) {
+      const Outline& o = outlines_[row_outlines_[i]];
+      if (x < o.c0 || x >= o.c1) continue;
+      d.near = std::min(d.near, o.near);
+      d.far = std::max(d.far, o.far);
+    }
+    return d;
+  }
 
  private:
   // Narrows each row to the columns that may see `box` (its plane's polygon).
@@ -77,15 +109,21 @@ class ImageFootprint {
   // visible blocks (each the rectangle about its projected corners), unless
   // a run lies partly behind the eye.
   void keep_blocks(const VolumeMeta& meta, const std::vector<unsigned char>& skippable, const Camera& camera,
-                   const ImagePlane& plane, int width, int height);
+                   const ImagePlane& plane, int width, int height, RowSpan painted);
 
-  std::size_t index(int x, int y) const {
-    return static_cast<std::size_t>(y) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(x);
-  }
+  struct Outline {
+    int c0, c1;       // columns [c0, c1)
+    float near, far;  // distances along the rays, rounded outwards
+  };
 
   std::vector<std::int32_t> first_, end_;
-  // Per pixel, row by row, from the outlines of the runs of visible blocks;
-  // empty (no bound) unless keep_blocks() narrowed the rows.
+  // The outlines of the runs of visible blocks, and per row (CSR: row y's
+  // are row_outlines_[row_start_[y] .. row_start_[y + 1])) those covering
+  // it; empty (no bound) unless keep_blocks() narrowed the rows.
+  std::vector<Outline> outlines_;
+  std::vector<std::uint32_t> row_start_, row_outlines_;
+  // The painted rows (within the image), and their pixels' depths, row by row.
+  RowSpan painted_{0, 0};
   int width_ = 0;
   std::vector<float> near_, far_;
 };

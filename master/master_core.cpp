@@ -309,8 +309,9 @@ void MasterCore::start_frame(double now) {
   const std::uint32_t pixels = s.width * s.height;
   // View coherence: frame 1 splits evenly, later frames by the previous frame's cost.
   const std::vector<std::uint32_t>* prev = j.finished ? &j.finished->assembly->weights() : nullptr;
-  j.ranges = j.frame == 1 || !prev || prev->size() != pixels ? equal_ranges(pixels, j.slaves.size())
-                                                             : weighted_ranges(*prev, j.slaves.size());
+  j.ranges = j.frame == 1 || !prev || prev->size() != pixels || !opts_.weighted_split
+                 ? equal_ranges(pixels, j.slaves.size())
+                 : weighted_ranges(*prev, j.slaves.size());
   j.assembly = std::make_unique<FrameAssembly>(s.width, s.height, static_cast<PixelFormat>(s.pixel_format));
   for (std::size_t i = 0; i < j.slaves.size(); ++i) {
     j.assembly->assign(j.ranges[i], static_cast<std::uint32_t>(i));
@@ -352,11 +353,7 @@ void MasterCore::number_order(const std::vector<Peer>& peers) {
 void MasterCore::send_work(SlaveId to, NewComputation m) {
   Job& j = *job_;
   m.order_epoch = j.order_epoch;
-  std::uint32_t& had = j.set_up.at(to);
-  if (had != j.order_epoch) {
-    m.order = j.order;
-    had = j.order_epoch;
-  }
+  if (j.set_up.at(to) != j.order_epoch) m.order = j.order;
   send(slave_by_id(to)->peer, std::move(m));
 }
 
@@ -579,6 +576,7 @@ void MasterCore::on(double now, const std::string& peer, const FrameStats& m) {
     return;
   }
   f->stats[s->id] = m.stats;
+  if (const auto it = job_->set_up.find(s->id); it != job_->set_up.end()) it->second = m.order_epoch;
   auto& held = holdings_[job_->volume->meta.content_hash][s->id];
   held.clear();
   for (auto b : m.bricks_held)

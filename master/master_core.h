@@ -48,6 +48,10 @@ struct MasterOptions {
   std::uint32_t max_refusals = 3;   // results with pixels not its own, in one job: dropped
   std::uint32_t max_restarts = 3;   // Hellos mid-frame (each re-issues the frame), in one job: dropped
   bool deflate_pixels = false;      // slaves deflate their results, the master its frames (cluster.deflate_pixels)
+  // Frames after the first split by the previous frame's per-pixel cost (the
+  // paper's view coherence); off, every frame splits evenly. Off only in
+  // bench/scale, which compares the two.
+  bool weighted_split = true;
 };
 
 // Loads (and bricks) a dataset by the path a client gave; throws with a message for the client.
@@ -152,8 +156,8 @@ class MasterCore {
   // Gives `peers`, the order the next NewComputations carry, its epoch: a new
   // one when it differs from the last.
   void number_order(const std::vector<proto::Peer>& peers);
-  // Sends `m` under the current order's epoch, with the order itself only
-  // to a slave that has not had it since its JobSetup.
+  // Sends `m` under the current order's epoch, with the order itself unless
+  // the slave said it holds it.
   void send_work(proto::SlaveId to, proto::NewComputation m);
   void reissue(double now);
   void drop_stale(double now, const proto::ComputationResult& m, const SlaveInfo& s, const char* why);

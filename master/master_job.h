@@ -56,8 +56,8 @@ struct MasterCore::Job {
   std::shared_ptr<const BrickedVolume> volume;
   TransferFunction tf;
   RenderSettings settings;
-  // Slaves that have this job's JobSetup, each with the epoch of the last
-  // order it was sent in full (0: none yet).
+  // Slaves that have this job's JobSetup, each with the epoch of the order
+  // its last FrameStats said it holds (0: none yet).
   std::map<SlaveId, std::uint32_t> set_up;
   std::vector<proto::Peer> order;  // the last order sent, of epoch order_epoch
   std::uint32_t order_epoch = 0;

@@ -33,7 +33,7 @@ namespace vrc::proto {
 // Results and frames may come deflated (JobSetup::deflate_results, FrameDelivery::packing).
 // 10: a frame may have any number of slaves up to kMaxFrameSlaves (an owner's
 // position is no longer one byte); NewComputation sends the frame's order
-// only when the slave does not have it (NewComputation::order_epoch).
+// only to a slave whose FrameStats did not say it has it (order_epoch).
 inline constexpr std::uint16_t kProtocolVersion = 10;
 
 using JobId = std::uint64_t;
@@ -190,10 +190,10 @@ struct NewComputation {
   CameraMsg camera;
   PixelRange assigned;
   // The slaves of this frame, up to down. The master numbers each order it
-  // makes, and leaves `order` empty when it has sent this slave that epoch's
-  // order since the slave's JobSetup: with thousands of slaves, sending every
-  // slave the whole order every frame would cost the master's link and CPU
-  // the square of the slave count.
+  // makes, and leaves `order` empty once the slave's FrameStats said it holds
+  // that epoch's (a NewComputation may be lost with a connection): with
+  // thousands of slaves, sending every slave the whole order every frame
+  // would cost the master's link and CPU the square of the slave count.
   std::vector<Peer> order;
   std::uint32_t order_epoch = 0;
   // 0 for the frame's first assignment, one more for each re-issue (after a
@@ -311,7 +311,8 @@ struct FrameStats {
   SlaveId from = 0;
   SlaveFrameStats stats;
   std::vector<std::uint32_t> bricks_held;  // ids, so the master knows where data lives
-  MSGPACK_DEFINE(job, frame, from, stats, bricks_held)
+  std::uint32_t order_epoch = 0;           // of the order the slave holds (NewComputation::order_epoch)
+  MSGPACK_DEFINE(job, frame, from, stats, bricks_held, order_epoch)
 };
 
 struct ErrorMsg {

@@ -285,10 +285,15 @@ void SlaveCore::on(double now, const NewComputation& m) {
     if (me == f->order->end()) throw ProtocolError("this slave is not in the frame's order");
     f->pos = static_cast<std::size_t>(me - f->order->begin());
     const Camera camera = from_msg(m.camera);
-    f->setup = job_->setup ? std::make_shared<const FrameSetup>(*job_->setup, camera)
+    // Only the rows of our own pixels get the footprint's tables: a slave's set-up is its share's.
+    const RowSpan rows = m.assigned.count == 0
+                             ? RowSpan{0, 0}
+                             : RowSpan{static_cast<int>(m.assigned.first / job_->width),
+                                       static_cast<int>((m.assigned.first + m.assigned.count - 1) / job_->width) + 1};
+    f->setup = job_->setup ? std::make_shared<const FrameSetup>(*job_->setup, camera, rows)
                            : std::make_shared<const FrameSetup>(job_->dataset->meta, job_->tf, job_->settings, camera,
                                                                 static_cast<int>(job_->width),
-                                                                static_cast<int>(job_->height));
+                                                                static_cast<int>(job_->height), nullptr, rows);
     job_->setup = f->setup;
   } catch (const std::exception& e) {
     reject(now, fmt::format("job {} frame {}: {}", m.job, m.frame, e.what()));
@@ -340,7 +345,7 @@ void SlaveCore::on(double now, const FrameEnd& m) {
   const BrickSet& bricks = job_->dataset->bricks;
   stats_.bricks_held = bricks.held();
   stats_.bricks_read = static_cast<std::uint32_t>(std::count(db_.used().begin(), db_.used().end(), 1));
-  FrameStats out{m.job, m.frame, id(), stats_, {}};
+  FrameStats out{m.job, m.frame, id(), stats_, {}, job_->order_epoch};
   for (BrickId b = 0; b < bricks.capacity(); ++b)
     if (bricks.find(b)) out.bricks_held.push_back(b);
   send(kMaster, std::move(out));
@@ -602,7 +607,9 @@ void SlaveCore::idle_actions() {
   if (f.remaining() > 0 || procs_.running() > 0) return;
   // Appendix A: all our pixels are done: send them, then offer help, up first.
   flush_results();
-  if (f.offered_to) return;
+  // A limit of the image's pixels or more turns cooperation off: no neighbour
+  // could ever accept, so no offer is made.
+  if (f.offered_to || job_->limit >= std::uint64_t{job_->width} * job_->height) return;
   for (int side : {-1, +1}) {
     const auto n = neighbour(side);
     if (!n || f.refused_by[side_index(side)]) continue;

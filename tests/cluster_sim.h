@@ -4,12 +4,19 @@
 // jitter, which reorders them) and travels encoded and decoded through the
 // real codec. The client heartbeats as `vrc orbit` does, until told to fall
 // silent. A step cap guarantees the run ends.
+// For bench/scale it can also model what the daemons spend besides rays:
+// with a CPU clock, each node is busy for the CPU time its handling of a
+// message or a timer really took (the master too, which then serialises what
+// reaches it), a slave runs rounds for a slice before it takes its mail, and
+// all of the master's traffic may share one link.
 #pragma once
 
+#include <cmath>
 #include <functional>
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <queue>
 #include <random>
 #include <string>
@@ -51,6 +58,16 @@ struct SimOptions {
   // chances (drawn from the seed); the client's link to the master is spared.
   double loss = 0.0, duplicate = 0.0;
   bool deflate_pixels = false;  // MasterOptions::deflate_pixels
+  bool weighted_split = true;   // MasterOptions::weighted_split
+  // A slave runs rounds until this much of its time has passed (the daemon's
+  // poll slice) before it takes its mail; 0: one round.
+  double slice_s = 0.0;
+  // Everything into the master shares one link of this many bytes a second,
+  // and everything out of it another (its network card), besides each pair's.
+  double master_link_bytes_per_s = std::numeric_limits<double>::infinity();
+  // If set, a thread's CPU clock: the nodes are charged what their message
+  // handling and timers take (set-up, assembly, encoding), measured.
+  std::function<double()> cpu_clock;
 };
 
 class ClusterSim {
@@ -60,6 +77,7 @@ class ClusterSim {
     mo.processes = opt_.processes;
     mo.minimum_cooperate_limit = opt_.minimum_cooperate_limit;
     mo.deflate_pixels = opt_.deflate_pixels;
+    mo.weighted_split = opt_.weighted_split;
     for (int i = 0; i < slaves; ++i) mo.slave_order.push_back("s" + std::to_string(i));
     master_options_ = mo;
     loader_ = loader;
@@ -122,7 +140,7 @@ class ClusterSim {
     for (std::uint64_t steps = 0; steps < opt_.step_cap; ++steps) {
       if (until && until(*this)) return true;
       // The next event: a delivery, a slave free to run a round, or a timer.
-      double t = master_->next_wakeup();
+      double t = std::max(master_->next_wakeup(), master_free_at_);
       if (!queue_.empty()) t = std::min(t, queue_.top().at);
       for (std::size_t i = 0; i < nodes_.size(); ++i) {
         auto& n = nodes_[i];
@@ -155,6 +173,8 @@ class ClusterSim {
   // A new master process in the old one's place: it knows no slave and no job.
   void restart_master() { master_ = std::make_unique<master::MasterCore>(master_options_, loader_); }
   double now() const { return now_; }
+  // The master's time busy handling messages and timers (with a CPU clock).
+  double master_busy_s() const { return master_busy_s_; }
   master::MasterCore& master() { return *master_; }
   slave::SlaveCore& slave(int i) { return *nodes_[static_cast<std::size_t>(i)].core; }
   int slaves() const { return static_cast<int>(nodes_.size()); }
@@ -201,16 +221,48 @@ class ClusterSim {
     if (!spared && opt_.loss > 0 && chance(rng_) < opt_.loss) return;
     const int copies = !spared && opt_.duplicate > 0 && chance(rng_) < opt_.duplicate ? 2 : 1;
     double& last = link_last_[{from, dest}];
+    // The master's own link, in or out, carries all of its traffic, one message after another.
+    double* shared = std::isinf(opt_.master_link_bytes_per_s) ? nullptr
+                     : dest == kMasterNode                     ? &master_in_last_
+                     : from == "master"                        ? &master_out_last_
+                                                               : nullptr;
     for (int c = 0; c < copies; ++c) {
-      last = std::max(last, at + delay) + static_cast<double>(bytes.size()) / opt_.link_bytes_per_s;
+      const double size = static_cast<double>(bytes.size());
+      last = std::max(last, at + delay) + size / opt_.link_bytes_per_s;
+      if (shared) last = std::max(last, *shared = std::max(*shared, at + delay) + size / opt_.master_link_bytes_per_s);
       queue_.push({last, seq_++, dest, from, bytes});
     }
   }
 
-  int node_of_slave_id(proto::SlaveId id) const {
+  int node_of_slave_id(proto::SlaveId id) {
+    // Ids change only when a slave registers again: the cache is checked, and rebuilt on a miss.
+    const auto is = [&](int i) {
+      const auto& c = *nodes_[static_cast<std::size_t>(i)].core;
+      return c.registered() && c.id() == id;
+    };
+    if (const auto it = node_of_id_.find(id); it != node_of_id_.end() && is(it->second)) return it->second;
     for (std::size_t i = 0; i < nodes_.size(); ++i)
-      if (nodes_[i].core->registered() && nodes_[i].core->id() == id) return static_cast<int>(i);
+      if (is(static_cast<int>(i))) return node_of_id_[id] = static_cast<int>(i);
     return kClientNode - 1;  // nowhere: the message is lost
+  }
+  int node_named(const std::string& name) {
+    if (const auto it = node_of_name_.find(name);
+        it != node_of_name_.end() && nodes_[static_cast<std::size_t>(it->second)].core->name() == name)
+      return it->second;
+    for (std::size_t i = 0; i < nodes_.size(); ++i)
+      if (nodes_[i].core->name() == name) return node_of_name_[name] = static_cast<int>(i);
+    return -1;
+  }
+  // Runs f, and returns the CPU time it took if a clock is set (else 0).
+  template <class F>
+  double charged(F&& f) {
+    if (!opt_.cpu_clock) {
+      f();
+      return 0.0;
+    }
+    const double t0 = opt_.cpu_clock();
+    f();
+    return opt_.cpu_clock() - t0;
   }
 
   void route_slave(int i, double at) {
@@ -242,8 +294,7 @@ class ClusterSim {
         to_client.push_back(std::move(o.msg));
         continue;
       }
-      for (std::size_t i = 0; i < nodes_.size(); ++i)
-        if (nodes_[i].core->name() == o.peer) post(at, static_cast<int>(i), "master", o.msg);
+      if (const int i = node_named(o.peer); i >= 0) post(at, i, "master", o.msg);
     }
   }
 
@@ -263,44 +314,61 @@ class ClusterSim {
     while (!queue_.empty() && queue_.top().at <= now_) {
       Pending p = queue_.top();
       queue_.pop();
-      auto decoded = proto::decode(p.bytes);
-      if (!decoded.message) throw std::runtime_error("sim: undecodable message: " + decoded.error);
+      double& free_at = p.dest == kMasterNode ? master_free_at_ : nodes_[static_cast<std::size_t>(p.dest)].free_at;
+      if (free_at > now_) {  // busy: it takes its mail when done
+        p.at = free_at;
+        p.seq = seq_++;
+        queue_.push(std::move(p));
+        continue;
+      }
+      std::optional<proto::Message> m;
+      double took = charged([&] {
+        auto decoded = proto::decode(p.bytes);
+        if (!decoded.message) throw std::runtime_error("sim: undecodable message: " + decoded.error);
+        m = std::move(decoded.message);
+      });
+      if (on_deliver) on_deliver(p.dest, p.from, *m);
       if (p.dest == kMasterNode) {
-        if (on_deliver) on_deliver(p.dest, p.from, *decoded.message);
-        master_->handle(now_, p.from, std::move(*decoded.message));
-        route_master(now_);
+        took += charged([&] { master_->handle(now_, p.from, std::move(*m)); });
+        master_free_at_ = now_ + took;
+        master_busy_s_ += took;
+        route_master(master_free_at_);
       } else {
         auto& n = nodes_[static_cast<std::size_t>(p.dest)];
-        if (n.free_at > now_) {
-          p.at = n.free_at;
-          p.seq = seq_++;
-          queue_.push(std::move(p));
-          continue;
-        }
-        if (on_deliver) on_deliver(p.dest, p.from, *decoded.message);
         // A neighbour's connection carries its name as the routing id, as the daemons' do.
-        if (p.from == "master") n.core->handle(now_, std::move(*decoded.message), slave::Link::Master);
-        else n.core->handle(now_, std::move(*decoded.message), slave::Link::Neighbour, {p.from, ""});
-        route_slave(p.dest, now_);
+        took += charged([&] {
+          if (p.from == "master") n.core->handle(now_, std::move(*m), slave::Link::Master);
+          else n.core->handle(now_, std::move(*m), slave::Link::Neighbour, {p.from, ""});
+        });
+        n.free_at = now_ + took;
+        route_slave(p.dest, n.free_at);
       }
     }
     for (std::size_t i = 0; i < nodes_.size(); ++i) {
       auto& n = nodes_[i];
       if (n.free_at > now_ || stopped(i)) continue;
-      n.core->tick(now_);
+      n.free_at = now_ + charged([&] { n.core->tick(now_); });
       if (n.core->runnable() && static_cast<int>(i) != opt_.idle_slave) {
+        // Rounds for a slice, as the daemon runs them between polls; what they send leaves as it is made.
         const double slow = i < opt_.slowdown.size() ? opt_.slowdown[i] : 1.0;
-        const std::uint64_t spent = n.core->run_round(now_);
-        const double took = (static_cast<double>(spent) + 1.0) * slow / opt_.rate;
-        n.core->add_busy_time(took, took);  // a simulated slave has its core to itself
-        n.free_at = now_ + took;
-        route_slave(static_cast<int>(i), n.free_at);
+        const double start = n.free_at;
+        do {
+          const std::uint64_t spent = n.core->run_round(n.free_at);
+          const double took = (static_cast<double>(spent) + 1.0) * slow / opt_.rate;
+          n.core->add_busy_time(took, took);  // a simulated slave has its core to itself
+          n.free_at += took;
+          route_slave(static_cast<int>(i), n.free_at);
+        } while (n.core->runnable() && n.free_at - start < opt_.slice_s);
       } else {
-        route_slave(static_cast<int>(i), now_);
+        route_slave(static_cast<int>(i), n.free_at);
       }
     }
-    master_->tick(now_);
-    route_master(now_);
+    if (master_free_at_ <= now_) {
+      const double took = charged([&] { master_->tick(now_); });
+      master_free_at_ = now_ + took;
+      master_busy_s_ += took;
+      route_master(master_free_at_);
+    }
   }
 
   SimOptions opt_;
@@ -310,6 +378,10 @@ class ClusterSim {
   std::vector<Node> nodes_;
   std::priority_queue<Pending, std::vector<Pending>, std::greater<>> queue_;
   std::map<std::pair<std::string, int>, double> link_last_;
+  double master_in_last_ = 0, master_out_last_ = 0;
+  double master_free_at_ = 0, master_busy_s_ = 0;
+  std::map<proto::SlaveId, int> node_of_id_;
+  std::map<std::string, int> node_of_name_;
   std::uint64_t seq_ = 0;
   double now_ = 0;
   double client_next_heartbeat_ = std::numeric_limits<double>::infinity();  // from the first submit

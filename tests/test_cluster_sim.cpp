@@ -209,7 +209,7 @@ TEST_CASE("more slaves and processes than pixels") {
 
 TEST_CASE("a frame of 300 slaves, past a byte's positions: every slave computes, and the order is sent once") {
   const auto vol = test::shared_phantom(24, 8);
-  const auto job = test::orbit_job("phantom", "ct-skin-bone", 64, 48, {0.0, 10.0, 20.0});
+  const auto job = test::orbit_job("phantom", "ct-skin-bone", 64, 48, {0.0, 10.0, 20.0, 30.0});
   test::ClusterSim sim(300, test::SimOptions{}, loader_of(vol));
   // Frame by frame, how many NewComputations came with the order in full.
   std::map<std::uint32_t, int> with_order, without_order;
@@ -218,8 +218,8 @@ TEST_CASE("a frame of 300 slaves, past a byte's positions: every slave computes,
       ++(c->order.empty() ? without_order : with_order)[c->frame];
   };
   REQUIRE(sim.run_job(job));
-  REQUIRE(sim.frames.size() == 3);
-  for (std::size_t f = 0; f < 3; ++f) {
+  REQUIRE(sim.frames.size() == 4);
+  for (std::size_t f = 0; f < 4; ++f) {
     CAPTURE(f);
     CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
     std::vector<std::uint32_t> owned(300);
@@ -233,9 +233,33 @@ TEST_CASE("a frame of 300 slaves, past a byte's positions: every slave computes,
     REQUIRE(stats.size() == 300);
     for (std::size_t s = 0; s < 300; ++s) CHECK(stats[s]["computed"].get<std::uint32_t>() == owned[s]);
   }
-  // The membership never changed: the order went to each slave with its first frame only.
+  // The membership never changed: the order went to each slave until its
+  // statistics said it had it (frame 2 starts before frame 1's are in).
   CHECK(with_order[1] == 300);
-  CHECK(with_order[2] == 0);
   CHECK(with_order[3] == 0);
-  CHECK(without_order[2] == 300);
+  CHECK(with_order[4] == 0);
+  CHECK(without_order[4] == 300);
+  MESSAGE("NewComputations with the order: " << with_order[1] << ", " << with_order[2] << ", " << with_order[3]
+                                               << ", " << with_order[4]);
+}
+
+TEST_CASE("the bench's ablations: a cooperation limit of the image's pixels makes no offer; an unweighted split stays even") {
+  const auto vol = test::shared_phantom(24, 8);
+  const auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0.0, 10.0, 20.0});
+  test::SimOptions o;
+  o.minimum_cooperate_limit = 48 * 40;
+  o.weighted_split = false;
+  test::ClusterSim sim(3, o, loader_of(vol));
+  REQUIRE(sim.run_job(job));
+  REQUIRE(sim.frames.size() == 3);
+  CHECK(sim.sent_by_type["HelpOffer"] == 0);
+  for (std::size_t f = 0; f < 3; ++f) {
+    CAPTURE(f);
+    CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
+    const auto stats = nlohmann::json::parse(sim.frames[f].stats_json)["slaves"];
+    for (const auto& s : stats) {
+      CHECK(s["assigned"] == 640);  // 1920 pixels in three even parts, every frame
+      CHECK(s["computed"] == 640);  // and nobody helps
+    }
+  }
 }

@@ -193,3 +193,30 @@ TEST_CASE("a kept pixel's ray skips the samples before and after where it may me
     CHECK(cost_part < cost_whole);
   }
 }
+
+TEST_CASE("a row outside the tabled ones gets the same depths from its outlines, and renders the same bytes") {
+  // A slave tables only its own rows (ray_footprint.h); help pixels of other rows look their depths up.
+  const BrickedVolume vol = make_bricks(sphere_volume(96, 1000.0f, -1000.0f, 0.25), 16);
+  const TransferFunction tf = load_transfer_function("ct-bone");
+  std::mt19937 rng(11);
+  RenderSettings s;
+  s.early_termination = 1.0;
+  int narrowed = 0;
+  for (int k = 0; k < 12; ++k) {
+    constexpr int kW = 48, kH = 40;
+    const Camera cam = random_camera(rng, vol.meta, static_cast<double>(kW) / kH);
+    const FrameSetup all(vol.meta, tf, s, cam, kW, kH);
+    for (const RowSpan rows : {RowSpan{0, 0}, RowSpan{7, 19}, RowSpan{30, 1000}}) {
+      const FrameSetup some(all, cam, rows);
+      CAPTURE(k); CAPTURE(rows.lo); CAPTURE(rows.hi);
+      for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) {
+          const auto a = all.footprint.depths(x, y), b = some.footprint.depths(x, y);
+          CHECK(std::memcmp(&a, &b, sizeof a) == 0);
+          narrowed += a.near != 0.0f || a.far != INFINITY;
+        }
+      CHECK(test::same_bytes(render_image(all, vol.bricks, 1).pixels, render_image(some, vol.bricks, 1).pixels));
+    }
+  }
+  CHECK(narrowed > 1000);  // the outlines bound most kept pixels' depths
+}
