@@ -279,7 +279,10 @@ int main(int argc, char** argv) {
                "mv/cp/master/fwd", "real s", "same");
     std::vector<Row> rows;
     // The one-slave run of the paper's scheduler: T(1), and the frames every other run must equal.
+    // It runs twice, the first for the frames and to warm the caches (the first run's handling
+    // costs more: page faults, cold caches), the second for T(1).
     std::vector<std::vector<char>> reference;
+    run(kSchedulers[2], 1, o, vol, job, reference);
     const double t1 = run(kSchedulers[2], 1, o, vol, job, reference).frames_s;
     for (const Scheduler& s : chosen)
       for (int n : counts) {

@@ -253,6 +253,17 @@ class ClusterSim {
       if (nodes_[i].core->name() == name) return node_of_name_[name] = static_cast<int>(i);
     return -1;
   }
+  // Ticks a node, charged only if one of its timers is due: an idle tick
+  // does nothing, and reading a thread's CPU clock is a system call, which
+  // at every step for every node would cost the bench more than the rays.
+  template <class Core>
+  double tick_charged(Core& core) {
+    if (core.next_wakeup() > now_) {
+      core.tick(now_);
+      return 0.0;
+    }
+    return charged([&] { core.tick(now_); });
+  }
   // Runs f, and returns the CPU time it took if a clock is set (else 0).
   template <class F>
   double charged(F&& f) {
@@ -347,7 +358,7 @@ class ClusterSim {
     for (std::size_t i = 0; i < nodes_.size(); ++i) {
       auto& n = nodes_[i];
       if (n.free_at > now_ || stopped(i)) continue;
-      n.free_at = now_ + charged([&] { n.core->tick(now_); });
+      n.free_at = now_ + tick_charged(*n.core);
       if (n.core->runnable() && static_cast<int>(i) != opt_.idle_slave) {
         // Rounds for a slice, as the daemon runs them between polls; what they send leaves as it is made.
         const double slow = i < opt_.slowdown.size() ? opt_.slowdown[i] : 1.0;
@@ -364,7 +375,7 @@ class ClusterSim {
       }
     }
     if (master_free_at_ <= now_) {
-      const double took = charged([&] { master_->tick(now_); });
+      const double took = tick_charged(*master_);
       master_free_at_ = now_ + took;
       master_busy_s_ += took;
       route_master(master_free_at_);
