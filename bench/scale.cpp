@@ -37,6 +37,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/heap_tuning.h"
 #include "common/render_image.h"
 #include "common/volume_io.h"
 #include "proto/transport.h"
@@ -64,6 +65,7 @@ struct Row {
   // Bricks a frame, frames 2..: moved and copied between slaves, sent by the master; requests forwarded.
   double moved = 0, copied = 0, from_master = 0, forwarded = 0;
   double master_busy = 0;  // share of the job's time
+  std::string master_costs;  // its three costliest kinds of handling, ms a frame
   double real_s = 0;       // what the run took here
   bool identical = true;
 };
@@ -123,6 +125,12 @@ Row run(const Scheduler& s, int n, const test::SimOptions& base, std::shared_ptr
   r.messages = messages / later;
   for (double* v : {&r.moved, &r.copied, &r.from_master, &r.forwarded}) *v /= later;
   r.master_busy = sim.master_busy_s() / (sim.now() - v0);
+  std::vector<std::pair<double, std::string>> costs;
+  for (const auto& [what, s] : sim.master_busy_by()) costs.emplace_back(s, what);
+  std::sort(costs.rbegin(), costs.rend());
+  for (std::size_t i = 0; i < std::min<std::size_t>(3, costs.size()); ++i)
+    r.master_costs += fmt::format("{}{} {:.2f}", i ? ", " : "", costs[i].second,
+                                  1e3 * costs[i].first / static_cast<double>(frames));
   if (reference.empty())
     for (const auto& f : sim.frames) reference.push_back(f.colors);
   for (std::size_t f = 0; f < frames; ++f) r.identical = r.identical && sim.frames[f].colors == reference[f];
@@ -181,6 +189,7 @@ void write_svg(const std::string& path, const std::vector<Row>& rows, const std:
 }  // namespace
 
 int main(int argc, char** argv) {
+  keep_freed_memory_in_heap();  // as the daemons do: their frames' buffers are reused, not faulted in again
   CLI::App app{"bench/scale: the real master and slave state machines on a virtual clock, 1 to 1024 slaves"};
   std::string volume = "data/cranium/cranium.nhdr", tf = "ct-bone", size = "512x512", slaves = "1,2,4,8,16,32,64";
   std::string schedulers = "equal,weighted,paper", csv, svg;
@@ -297,6 +306,7 @@ int main(int argc, char** argv) {
                    r.control_bytes, r.messages, 100 * r.master_busy,
                    fmt::format("{:.0f}/{:.0f}/{:.0f}/{:.0f}", r.moved, r.copied, r.from_master, r.forwarded),
                    r.real_s, r.identical ? "yes" : "NO");
+        fmt::print("{:>17} the master's busiest, ms a frame: {}\n", "", r.master_costs);
         std::fflush(stdout);
         rows.push_back(r);
       }

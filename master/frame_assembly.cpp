@@ -16,6 +16,19 @@ FrameAssembly::FrameAssembly(std::uint32_t width, std::uint32_t height, PixelFor
       owner_(weights_.size(), kNobody),
       backup_(weights_.size(), kNobody) {}
 
+void FrameAssembly::restart() {
+  // Colours and weights are written for every pixel before the frame is
+  // complete; only the colours, taken for the delivery, need their room back.
+  colors_.resize(weights_.size() * bpp_);
+  std::fill(held_.begin(), held_.end(), std::uint8_t{0});
+  std::fill(owner_.begin(), owner_.end(), kNobody);
+  std::fill(backup_.begin(), backup_.end(), kNobody);
+  runs_.clear();
+  received_ = 0;
+  computed_.clear();
+  outstanding_.clear();
+}
+
 std::uint32_t& FrameAssembly::count_of(std::vector<std::uint32_t>& v, std::uint32_t i) {
   if (i >= v.size()) v.resize(i + 1, 0);
   return v[i];

@@ -20,6 +20,10 @@ class FrameAssembly {
   static_assert(proto::kMaxFrameSlaves < kNobody, "a position must fit the per-pixel owner");
 
   FrameAssembly(std::uint32_t width, std::uint32_t height, PixelFormat format);
+  // The same frame size and format again, nothing held, no one responsible:
+  // an assembly whose frame has gone out serves the next but one, without
+  // allocating (at 2048x2048 a new one cost the master some 40 ms a frame).
+  void restart();
 
   // The slave at `position` becomes responsible for the pixels of `range` not
   // yet held; the one responsible before stays its backup.

@@ -312,7 +312,12 @@ void MasterCore::start_frame(double now) {
   j.ranges = j.frame == 1 || !prev || prev->size() != pixels || !opts_.weighted_split
                  ? equal_ranges(pixels, j.slaves.size())
                  : weighted_ranges(*prev, j.slaves.size());
-  j.assembly = std::make_unique<FrameAssembly>(s.width, s.height, static_cast<PixelFormat>(s.pixel_format));
+  if (j.spare) {
+    j.assembly = std::move(j.spare);
+    j.assembly->restart();
+  } else {
+    j.assembly = std::make_unique<FrameAssembly>(s.width, s.height, static_cast<PixelFormat>(s.pixel_format));
+  }
   for (std::size_t i = 0; i < j.slaves.size(); ++i) {
     j.assembly->assign(j.ranges[i], static_cast<std::uint32_t>(i));
     j.standing[j.slaves[i]].last_progress = now;
@@ -645,6 +650,7 @@ void MasterCore::send_finished(Job& j) {
                f.wall_s);
   send(j.client, std::move(d));
   j.delivered = f.frame;
+  j.spare = std::move(j.finished->assembly);
   j.finished.reset();
 }
 

@@ -85,6 +85,7 @@ struct MasterCore::Job {
   Camera camera;
   std::vector<proto::PixelRange> ranges;
   std::unique_ptr<FrameAssembly> assembly;
+  std::unique_ptr<FrameAssembly> spare;  // a delivered frame's (same size), for the next to restart()
   double frame_started = 0;
   std::uint32_t bricks_dealt = 0;
   std::uint64_t bytes_dealt = 0;

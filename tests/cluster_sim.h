@@ -173,8 +173,10 @@ class ClusterSim {
   // A new master process in the old one's place: it knows no slave and no job.
   void restart_master() { master_ = std::make_unique<master::MasterCore>(master_options_, loader_); }
   double now() const { return now_; }
-  // The master's time busy handling messages and timers (with a CPU clock).
+  // The master's time busy handling messages and timers (with a CPU clock),
+  // in all and by what it handled (a message's name, or "timers").
   double master_busy_s() const { return master_busy_s_; }
+  const std::map<std::string, double>& master_busy_by() const { return master_busy_by_; }
   master::MasterCore& master() { return *master_; }
   slave::SlaveCore& slave(int i) { return *nodes_[static_cast<std::size_t>(i)].core; }
   int slaves() const { return static_cast<int>(nodes_.size()); }
@@ -340,9 +342,13 @@ class ClusterSim {
       });
       if (on_deliver) on_deliver(p.dest, p.from, *m);
       if (p.dest == kMasterNode) {
-        took += charged([&] { master_->handle(now_, p.from, std::move(*m)); });
+        master_busy_by_["decoding"] += took;
+        const char* name = proto::message_name(*m);
+        const double handled = charged([&] { master_->handle(now_, p.from, std::move(*m)); });
+        took += handled;
         master_free_at_ = now_ + took;
         master_busy_s_ += took;
+        master_busy_by_[name] += handled;
         route_master(master_free_at_);
       } else {
         auto& n = nodes_[static_cast<std::size_t>(p.dest)];
@@ -378,6 +384,7 @@ class ClusterSim {
       const double took = tick_charged(*master_);
       master_free_at_ = now_ + took;
       master_busy_s_ += took;
+      master_busy_by_["timers"] += took;
       route_master(master_free_at_);
     }
   }
@@ -391,6 +398,7 @@ class ClusterSim {
   std::map<std::pair<std::string, int>, double> link_last_;
   double master_in_last_ = 0, master_out_last_ = 0;
   double master_free_at_ = 0, master_busy_s_ = 0;
+  std::map<std::string, double> master_busy_by_;
   std::map<proto::SlaveId, int> node_of_id_;
   std::map<std::string, int> node_of_name_;
   std::uint64_t seq_ = 0;

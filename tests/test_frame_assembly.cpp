@@ -121,3 +121,28 @@ TEST_CASE("a distrusted slave's pixels fall to their backups, and it may send no
   CHECK(a.add(result(0, 6, 2), 2).taken == 6);
   CHECK(a.complete());
 }
+
+TEST_CASE("a restarted assembly holds nothing and trusts no one, and assembles the next frame as a new one would") {
+  FrameAssembly a(5, 2, PixelFormat::Rgb8);
+  a.assign({0, 10}, 0);
+  REQUIRE(a.add(result(0, 10, 4), 0).taken == 10);
+  REQUIRE(a.complete());
+  CHECK(a.take_colors().size() == 30);  // gone with the delivery
+  a.restart();
+  CHECK(a.received() == 0);
+  CHECK(a.computed_by(0) == 0);
+  CHECK(a.owner_runs().empty());
+  // Nobody is responsible until assigned: the last frame's owner is refused.
+  CHECK(a.add(result(0, 2, 2), 0).not_responsible == 2);
+  a.assign({0, 4}, 1);
+  a.assign({4, 6}, 2);
+  CHECK(a.outstanding(0) == 0);
+  CHECK(a.outstanding(1) == 4);
+  CHECK(a.add(result(4, 6, 2, 100), 2).taken == 6);
+  CHECK(a.add(result(0, 4, 4, 100), 1).taken == 4);
+  REQUIRE(a.complete());
+  CHECK(a.take_colors() == std::vector<char>(30, 'c'));
+  CHECK(a.weights() == std::vector<std::uint32_t>{100, 101, 102, 103, 104, 105, 106, 107, 108, 109});
+  using Run = std::array<std::uint32_t, 3>;
+  CHECK(runs(a) == std::vector<Run>{{0, 4, 1}, {4, 6, 2}});
+}
