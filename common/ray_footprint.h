@@ -29,8 +29,9 @@
 //
 // The outlines are kept, listed by the rows they cover, and painted into
 // per-pixel tables only for the rows asked for: a slave's own (painted for
-// the whole image they cost every slave 123 ms of every frame at 2048x2048,
-// whatever its share). A pixel of another row (help from a neighbour) takes
+// the whole image they cost every slave 6.4 ms of every frame at 2048x2048,
+// whatever its share, with the daemons' heap, and 117 ms with glibc's
+// default one, which hands the tables back to the kernel every frame). A pixel of another row (help from a neighbour) takes
 // its bounds from its row's list: the same numbers, some 20 ns a ray dearer
 // (the sample CT at 512x512 rendered 11% slower with no tables at all).
 #pragma once
