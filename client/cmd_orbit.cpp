@@ -369,7 +369,7 @@ void add_orbit_command(CLI::App& app) {
                      ->check(check_endpoint);
   auto* local = sub->add_option("--local", cmd->local,
                                 "Start a master and N slaves on free loopback ports for this job, and stop them after")
-                    ->check(CLI::Range(1, 255))
+                    ->check(CLI::Range(1u, proto::kMaxFrameSlaves))
                     ->excludes(master);
   cmd->curve.add_to(*sub, master);
   sub->add_option("--processes", cmd->processes, "With --local: Number_Of_Processes (ray processes per slave)")

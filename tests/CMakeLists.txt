@@ -55,6 +55,8 @@ vrc_cli_test(cli_unknown_tf "no such transfer-function file or preset" render ${
 vrc_cli_test(cli_partial_camera "needs all of --eye, --center and --up" render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --eye 1,2,3)
 vrc_cli_test(cli_unwritable_output "does not exist" render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --out /nonexistent/x.png)
 vrc_cli_test(cli_help "Sample step in mm" render --help)
+# A local cluster may have as many slaves as a frame (no longer 255), and no more.
+vrc_cli_test(cli_local_slaves "--local: Value 9000 not in range 1 to 8192" orbit x.nrrd --local 9000)
 vrc_cli_test(cli_output_format "x.tif: vrc writes .png \\(8-bit RGB\\) or .exr \\(float RGBA\\) images, not '.tif'"
              render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --size 8x8 --out x.tif)
 vrc_cli_test(cli_weights_format "w.jpg: this image is written as PNG: name it .png"
