@@ -19,7 +19,14 @@
 // against the one-slave run's):
 //   equal     every frame split evenly, no cooperation;
 //   weighted  split by the previous frame's per-pixel cost, no cooperation;
-//   paper     weighted split and neighbour cooperation (vrc's default).
+//   paper     weighted split and neighbour cooperation (vrc's default);
+//   equalizer Equalizer's load balancer: each slave's share of the pixels
+//             moves half-way towards its share of the speeds (pixels a
+//             second) it showed in the last frame, over contiguous ranges
+//             (our tiles), no cooperation;
+//   steal     even split, and a slave that runs dry takes half of the
+//             remaining pixels of any slave, in an order of its own (OSPRay's
+//             MPI work stealing), not only of its neighbours.
 // Per N: E(N) = T(1) / (N T(N)) over frames 2.., T being the summed frame
 // times and T(1) the paper's one-slave run; the load imbalance (the busiest
 // slave's busy time over the mean, per frame, averaged); bytes and messages
@@ -50,9 +57,15 @@ namespace {
 
 struct Scheduler {
   std::string name;
-  bool weighted, cooperate;
+  master::Split split;
+  bool cooperate, any_slave;
 };
-const std::vector<Scheduler> kSchedulers{{"equal", false, false}, {"weighted", true, false}, {"paper", true, true}};
+const std::vector<Scheduler> kSchedulers{{"equal", master::Split::Equal, false, false},
+                                         {"weighted", master::Split::Cost, false, false},
+                                         {"paper", master::Split::Cost, true, false},
+                                         {"equalizer", master::Split::SlaveTime, false, false},
+                                         {"steal", master::Split::Equal, true, true}};
+const Scheduler& paper_scheduler() { return kSchedulers[2]; }
 
 struct Row {
   std::string scheduler;
@@ -82,7 +95,8 @@ std::string kind_of(const std::string& bytes) {
 Row run(const Scheduler& s, int n, const test::SimOptions& base, std::shared_ptr<const BrickedVolume> vol,
         const proto::SubmitJob& job, std::vector<std::vector<char>>& reference) {
   test::SimOptions o = base;
-  o.weighted_split = s.weighted;
+  o.split = s.split;
+  o.help_any_slave = s.any_slave;
   if (!s.cooperate) o.minimum_cooperate_limit = job.width * job.height;
   test::ClusterSim sim(n, o, test::loader_of(vol));
   std::map<std::string, double> bytes;
@@ -192,7 +206,7 @@ int main(int argc, char** argv) {
   keep_freed_memory_in_heap();  // as the daemons do: their frames' buffers are reused, not faulted in again
   CLI::App app{"bench/scale: the real master and slave state machines on a virtual clock, 1 to 1024 slaves"};
   std::string volume = "data/cranium/cranium.nhdr", tf = "ct-bone", size = "512x512", slaves = "1,2,4,8,16,32,64";
-  std::string schedulers = "equal,weighted,paper", csv, svg;
+  std::string schedulers = "equal,weighted,paper,equalizer,steal", csv, svg;
   int frames = 35, brick = 32;
   bool deflate = false;
   double step = 5, azimuth = 180, latency_ms = 0.1, link_mbit = 1000, master_link_mbit = 1000, slice_ms = 2;
@@ -203,7 +217,7 @@ int main(int argc, char** argv) {
   app.add_option("--step-deg", step, "Degrees a frame")->capture_default_str();
   app.add_option("--azimuth", azimuth, "Azimuth of frame 1")->capture_default_str();
   app.add_option("--slaves", slaves, "Slave counts, comma-separated")->capture_default_str();
-  app.add_option("--schedulers", schedulers, "Of equal, weighted, paper")->capture_default_str();
+  app.add_option("--schedulers", schedulers, "Of equal, weighted, paper, equalizer, steal")->capture_default_str();
   app.add_option("--latency-ms", latency_ms, "One-way latency of every message")->capture_default_str();
   app.add_option("--link-mbit", link_mbit, "Each pair's link, Mbit/s")->capture_default_str();
   app.add_option("--master-link-mbit", master_link_mbit, "The master's link, shared by all its traffic, each way")
@@ -223,7 +237,7 @@ int main(int argc, char** argv) {
     std::stringstream in(schedulers);
     for (std::string item; std::getline(in, item, ',');) {
       const auto it = std::find_if(kSchedulers.begin(), kSchedulers.end(), [&](const auto& s) { return s.name == item; });
-      if (it == kSchedulers.end()) throw std::runtime_error("--schedulers: unknown '" + item + "' (equal, weighted, paper)");
+      if (it == kSchedulers.end()) throw std::runtime_error("--schedulers: unknown '" + item + "' (equal, weighted, paper, equalizer, steal)");
       chosen.push_back(*it);
     }
     const std::vector<int> counts = parse_counts(slaves);
@@ -294,8 +308,8 @@ int main(int argc, char** argv) {
     // It runs twice, the first for the frames and to warm the caches (the first run's handling
     // costs more: page faults, cold caches), the second for T(1).
     std::vector<std::vector<char>> reference;
-    run(kSchedulers[2], 1, o, vol, job, reference);
-    const double t1 = run(kSchedulers[2], 1, o, vol, job, reference).frames_s;
+    run(paper_scheduler(), 1, o, vol, job, reference);
+    const double t1 = run(paper_scheduler(), 1, o, vol, job, reference).frames_s;
     for (const Scheduler& s : chosen)
       for (int n : counts) {
         Row r = run(s, n, o, vol, job, reference);

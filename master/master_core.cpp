@@ -306,12 +306,7 @@ void MasterCore::start_frame(double now) {
   orbit.fov_deg = s.fov_deg;
   orbit.projection = s.orthographic ? Projection::Orthographic : Projection::Perspective;
   j.camera = orbit_camera(j.volume->meta, orbit, static_cast<double>(s.width) / s.height);
-  const std::uint32_t pixels = s.width * s.height;
-  // View coherence: frame 1 splits evenly, later frames by the previous frame's cost.
-  const std::vector<std::uint32_t>* prev = j.finished ? &j.finished->assembly->weights() : nullptr;
-  j.ranges = j.frame == 1 || !prev || prev->size() != pixels || !opts_.weighted_split
-                 ? equal_ranges(pixels, j.slaves.size())
-                 : weighted_ranges(*prev, j.slaves.size());
+  j.ranges = split_pixels();
   if (j.spare) {
     j.assembly = std::move(j.spare);
     j.assembly->restart();
@@ -346,6 +341,40 @@ void MasterCore::start_frame(double now) {
   for (std::size_t i = 0; i < j.slaves.size(); ++i)
     send_work(j.slaves[i], NewComputation{j.id, j.frame, to_msg(j.camera), j.ranges[i], {}, 0, 0, dealt[i]});
   if (j.frame == 1) deal(dealt);
+}
+
+std::vector<PixelRange> MasterCore::split_pixels() {
+  Job& j = *job_;
+  const std::uint32_t pixels = j.spec.width * j.spec.height;
+  const std::size_t n = j.slaves.size();
+  // View coherence: frame 1 splits evenly, later frames by the previous frame's cost.
+  const std::vector<std::uint32_t>* prev = j.finished ? &j.finished->assembly->weights() : nullptr;
+  if (j.frame == 1 || opts_.split == Split::Equal) return equal_ranges(pixels, n);
+  if (opts_.split == Split::Cost)
+    return prev && prev->size() == pixels ? weighted_ranges(*prev, n) : equal_ranges(pixels, n);
+  // Split::SlaveTime. A slave new to the job (no share or no pace yet) counts as an average one.
+  std::vector<double> last(n), speed(n);
+  double last_sum = 0, speed_sum = 0, known = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto it = j.share.find(j.slaves[i]);
+    last[i] = it != j.share.end() ? it->second : 1.0 / static_cast<double>(n);
+    last_sum += last[i];
+    speed[i] = j.standing[j.slaves[i]].pixels_per_s;
+    if (speed[i] > 0) {
+      speed_sum += speed[i];
+      known += 1;
+    }
+  }
+  for (double& v : speed)
+    if (!(v > 0)) v = known > 0 ? speed_sum / known : 1.0;
+  speed_sum = 0;
+  for (double v : speed) speed_sum += v;
+  std::vector<double> share(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    share[i] = 0.5 * last[i] / last_sum + 0.5 * speed[i] / speed_sum;
+    j.share[j.slaves[i]] = share[i];
+  }
+  return proportional_ranges(pixels, share);
 }
 
 void MasterCore::number_order(const std::vector<Peer>& peers) {
@@ -394,7 +423,7 @@ void MasterCore::set_up_slaves() {
     if (!j.set_up.emplace(p.id, 0).second) continue;
     send(slave_by_id(p.id)->peer, JobSetup{j.id, to_msg(j.volume->meta), j.spec.tf_json, j.spec.settings, j.spec.width,
                                            j.spec.height, opts_.processes, opts_.minimum_cooperate_limit,
-                                           j.spec.pixel_format, opts_.deflate_pixels});
+                                           j.spec.pixel_format, opts_.deflate_pixels, opts_.help_any_slave});
   }
 }
 
@@ -528,8 +557,10 @@ void MasterCore::on(double now, const std::string& peer, const HelpReply& m) {
     return std::find_if(order.begin(), order.end(), [&](const Peer& p) { return p.id == id; }) - order.begin();
   };
   const auto gi = index(giver->id), hi = index(m.to);
-  if (to < 0 || hi == static_cast<std::ptrdiff_t>(order.size()) || std::abs(gi - hi) != 1)
-    return refuse(Refusal::UnknownPeer, "the helper is not the giver's neighbour in this issue");
+  if (to < 0 || hi == static_cast<std::ptrdiff_t>(order.size()) || hi == gi ||
+      (!opts_.help_any_slave && std::abs(gi - hi) != 1))
+    return refuse(Refusal::UnknownPeer, opts_.help_any_slave ? "the helper is not in this issue"
+                                                             : "the helper is not the giver's neighbour in this issue");
   if (!j.assembly->hand_over(m.pixels, static_cast<std::uint32_t>(from), static_cast<std::uint32_t>(to)))
     return refuse(Refusal::NotResponsible, "not all of them are the giver's");
   j.standing[m.to].last_progress = now;
@@ -654,7 +685,7 @@ void MasterCore::send_finished(Job& j) {
   j.finished.reset();
 }
 
-void MasterCore::on(double now, const std::string& peer, const VoxelRequest& m) {
+void MasterCore::on(double now, const std::string&, const VoxelRequest& m) {
   // The end of the chain: the master always has the data.
   SlaveInfo* origin = slave_by_id(m.origin);
   if (!job_ || m.dataset != job_->volume->meta.content_hash || m.brick >= job_->volume->meta.grid.brick_count()) {

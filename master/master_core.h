@@ -28,6 +28,14 @@ struct Peer;
 
 namespace vrc::master {
 
+enum class Split : std::uint8_t {
+  Cost,       // by the previous frame's per-pixel cost (the paper's view coherence)
+  Equal,      // evenly, every frame
+  // Equalizer's load balancer: each slave's share of the pixels moves half-way
+  // from its last one towards its speed's share (pixels a second last frame).
+  SlaveTime,
+};
+
 struct MasterOptions {
   std::uint32_t heartbeat_ms = 1000;
   std::uint32_t liveness = 3;  // heartbeats missed before a slave counts as lost
@@ -48,10 +56,11 @@ struct MasterOptions {
   std::uint32_t max_refusals = 3;   // results with pixels not its own, in one job: dropped
   std::uint32_t max_restarts = 3;   // Hellos mid-frame (each re-issues the frame), in one job: dropped
   bool deflate_pixels = false;      // slaves deflate their results, the master its frames (cluster.deflate_pixels)
-  // Frames after the first split by the previous frame's per-pixel cost (the
-  // paper's view coherence); off, every frame splits evenly. Off only in
-  // bench/scale, which compares the two.
-  bool weighted_split = true;
+  // How frames after the first are split, and whom a slave that runs dry
+  // offers help. The paper's are the defaults; bench/scale alone sets the
+  // others, to compare the schedulers on the same rays.
+  Split split = Split::Cost;
+  bool help_any_slave = false;  // JobSetup::help_any_slave
 };
 
 // Loads (and bricks) a dataset by the path a client gave; throws with a message for the client.
@@ -155,6 +164,8 @@ class MasterCore {
   void set_up_slaves();
   // Gives `peers`, the order the next NewComputations carry, its epoch: a new
   // one when it differs from the last.
+  // The frame's ranges, one per slave of the frame, by opts_.split.
+  std::vector<proto::PixelRange> split_pixels();
   void number_order(const std::vector<proto::Peer>& peers);
   // Sends `m` under the current order's epoch, with the order itself unless
   // the slave said it holds it.

@@ -73,6 +73,7 @@ struct MasterCore::Job {
     std::uint32_t stalls = 0, refusals = 0, restarts = 0;
   };
   std::map<SlaveId, Standing> standing;
+  std::map<SlaveId, double> share;  // Split::SlaveTime: its share of the last frame's pixels
   std::map<SlaveId, std::uint64_t> refused_pixels;  // this frame: pixels sent that were not its
   std::string last_loss;  // why the last slave lost or dropped in this job went, for the client
   std::uint32_t issue = 0;      // NewComputation::issue: the frame's re-issues so far

@@ -4,6 +4,23 @@
 
 namespace vrc::master {
 
+namespace {
+
+// `cut[i]` is where range i should start (cut[0] = 0, cut[k] = n, rising):
+// the ranges between them, each moved to keep at least one pixel while there
+// are enough.
+std::vector<proto::PixelRange> ranges_between(std::uint32_t n, std::vector<std::uint32_t> cut) {
+  const std::size_t slaves = cut.size() - 1;
+  for (std::size_t i = 1; i < slaves; ++i)
+    cut[i] = n < slaves ? std::min<std::uint32_t>(static_cast<std::uint32_t>(i), n)
+                        : std::clamp<std::uint32_t>(cut[i], cut[i - 1] + 1, n - static_cast<std::uint32_t>(slaves - i));
+  std::vector<proto::PixelRange> out(slaves);
+  for (std::size_t i = 0; i < slaves; ++i) out[i] = {cut[i], cut[i + 1] - cut[i]};
+  return out;
+}
+
+}  // namespace
+
 std::vector<proto::PixelRange> equal_ranges(std::uint32_t pixels, std::size_t slaves) {
   std::vector<proto::PixelRange> out(slaves);
   const auto base = static_cast<std::uint32_t>(pixels / slaves);
@@ -18,8 +35,7 @@ std::vector<proto::PixelRange> weighted_ranges(const std::vector<std::uint32_t>&
   for (auto w : weights) total += w;
   if (slaves == 0) return {};
   if (total == 0) return equal_ranges(n, slaves);
-  // Boundary i sits where the running weight would pass i/k of the total;
-  // then every range keeps at least one pixel while there are enough.
+  // Boundary i sits where the running weight would pass i/k of the total.
   std::vector<std::uint32_t> cut(slaves + 1, 0);
   cut[slaves] = n;
   std::uint64_t run = 0;
@@ -27,12 +43,24 @@ std::vector<proto::PixelRange> weighted_ranges(const std::vector<std::uint32_t>&
   for (std::size_t i = 1; i < slaves; ++i) {
     const std::uint64_t target = (total * i + slaves / 2) / slaves;
     while (p < n && run + weights[p] <= target) run += weights[p++];
-    if (n < slaves) cut[i] = std::min<std::uint32_t>(static_cast<std::uint32_t>(i), n);
-    else cut[i] = std::clamp<std::uint32_t>(p, cut[i - 1] + 1, n - static_cast<std::uint32_t>(slaves - i));
+    cut[i] = p;
   }
-  std::vector<proto::PixelRange> out(slaves);
-  for (std::size_t i = 0; i < slaves; ++i) out[i] = {cut[i], cut[i + 1] - cut[i]};
-  return out;
+  return ranges_between(n, std::move(cut));
+}
+
+std::vector<proto::PixelRange> proportional_ranges(std::uint32_t pixels, const std::vector<double>& shares) {
+  double total = 0;
+  for (double s : shares) total += std::max(0.0, s);
+  if (shares.empty()) return {};
+  if (!(total > 0)) return equal_ranges(pixels, shares.size());
+  std::vector<std::uint32_t> cut(shares.size() + 1, 0);
+  cut.back() = pixels;
+  double run = 0;
+  for (std::size_t i = 1; i < shares.size(); ++i) {
+    run += std::max(0.0, shares[i - 1]);
+    cut[i] = static_cast<std::uint32_t>(std::min<double>(pixels, pixels * (run / total) + 0.5));
+  }
+  return ranges_between(pixels, std::move(cut));
 }
 
 }  // namespace vrc::master

@@ -17,4 +17,10 @@ std::vector<proto::PixelRange> equal_ranges(std::uint32_t pixels, std::size_t sl
 // pixel while there are pixels enough.
 std::vector<proto::PixelRange> weighted_ranges(const std::vector<std::uint32_t>& weights, std::size_t slaves);
 
+// Ranges whose sizes follow `shares` (non-negative, in any unit: range i gets
+// shares[i] / their sum of the pixels), each keeping at least one pixel while
+// there are pixels enough; no shares at all: equal ranges. The Equalizer-style
+// split that bench/scale compares with the paper's.
+std::vector<proto::PixelRange> proportional_ranges(std::uint32_t pixels, const std::vector<double>& shares);
+
 }  // namespace vrc::master

@@ -34,7 +34,7 @@ namespace vrc::proto {
 // 10: a frame may have any number of slaves up to kMaxFrameSlaves (an owner's
 // position is no longer one byte); NewComputation sends the frame's order
 // only to a slave whose FrameStats did not say it has it (order_epoch).
-inline constexpr std::uint16_t kProtocolVersion = 10;
+inline constexpr std::uint16_t kProtocolVersion = 11;
 
 using JobId = std::uint64_t;
 using SlaveId = std::uint32_t;
@@ -181,8 +181,12 @@ struct JobSetup {
   std::uint32_t processes = 40, minimum_cooperate_limit = 10;
   std::uint8_t pixel_format = 0;  // SubmitJob::pixel_format
   bool deflate_results = false;   // the cluster's cluster.deflate_pixels
+  // A slave that runs dry offers help to any slave of the frame, in an order
+  // of its own, not only to its neighbours: work stealing as in OSPRay's
+  // MPI device, which bench/scale compares with the paper's neighbours.
+  bool help_any_slave = false;
   MSGPACK_DEFINE(job, volume, tf_json, settings, width, height, processes, minimum_cooperate_limit, pixel_format,
-                 deflate_results)
+                 deflate_results, help_any_slave)
 };
 struct NewComputation {
   JobId job = 0;

@@ -1,6 +1,7 @@
 #include "slave_core.h"
 
 #include <algorithm>
+#include <random>
 #include <set>
 
 #include <fmt/format.h>
@@ -25,6 +26,7 @@ struct SlaveCore::Job {
   std::uint32_t width = 0, height = 0, processes = 40, limit = 10;
   PixelFormat pixel_format = PixelFormat::Rgb8;  // of the colours sent to the master
   bool deflate = false;                          // JobSetup::deflate_results
+  bool help_any = false;                         // JobSetup::help_any_slave
   std::shared_ptr<const FrameSetup> setup;  // the last frame's, for the next to start from
   // The last order the master sent in full, and its epoch: a NewComputation
   // of the same epoch comes without it (NewComputation::order_epoch).
@@ -56,14 +58,19 @@ struct SlaveCore::Frame {
   // accepting reply carries pixels its sender no longer computes. If the
   // neighbour dies, the master re-issues the frame and that resets this.
   std::optional<SlaveId> offered_to;
-  bool refused_by[2] = {false, false};  // [0] up, [1] down: they refused our offer
-  bool refused_to[2] = {false, false};  // we refused theirs, so owe them NOTIFY_WORK
+  // Whom a dry slave offers help, in turn: its neighbours, up first, or with
+  // JobSetup::help_any_slave every other slave of the frame in an order drawn
+  // from its id and the frame (made when it first runs dry). `next_victim`:
+  // where the next search for one starts (help_any only).
+  std::vector<SlaveId> victims;
+  std::size_t next_victim = 0;
+  std::set<SlaveId> refused_by;  // they refused our offer (until they notify)
+  std::set<SlaveId> refused_to;  // we refused theirs, so owe them NOTIFY_WORK
 
   std::uint32_t remaining() const { return end - next; }
 };
 
 namespace {
-int side_index(int side) { return side < 0 ? 0 : 1; }
 constexpr double kMaxHelloBackoff = 30.0;
 // Refused Hellos in a row before the slave gives up (at the back-off, some 7 s and more).
 constexpr std::uint32_t kMaxRefusedHellos = 4;
@@ -241,6 +248,7 @@ void SlaveCore::on(double now, const JobSetup& m) {
   job->limit = m.minimum_cooperate_limit;
   job->pixel_format = static_cast<PixelFormat>(m.pixel_format);
   job->deflate = m.deflate_results;
+  job->help_any = m.help_any_slave;
   // Finished pixels are never thrown away unsent: the master tells whether
   // they are still of use (after a loss they are stale).
   if (frame_) flush_results();
@@ -431,20 +439,21 @@ void SlaveCore::on(double, const HelpOffer& m) {
   int side = 0;
   if (m.from == neighbour(-1)) side = -1;
   else if (m.from == neighbour(+1)) side = +1;
+  const bool may_help = side != 0 || (job_ && job_->help_any && m.from != id() && known_peer(m.from));
   // An offer made under another assignment of the frame is refused: pixels
   // may change hands only between slaves that agree on who holds what.
-  if (!current(m.job, m.frame, m.issue) || side == 0) {
+  if (!current(m.job, m.frame, m.issue) || !may_help) {
     send(m.from, HelpReply{m.job, m.frame, id(), false, {}, m.issue, m.from});
     return;
   }
   Frame& f = *frame_;
   const std::uint32_t remaining = f.remaining();
   if (remaining < std::max<std::uint32_t>(job_->limit, 2)) {
-    f.refused_to[side_index(side)] = true;
+    f.refused_to.insert(m.from);
     send(m.from, HelpReply{m.job, m.frame, id(), false, {}, m.issue, m.from});
     return;
   }
-  // Half of Pixels_Remaining, the half nearest the helper.
+  // Half of Pixels_Remaining, the half nearest the helper (the far end for one not a neighbour).
   const std::uint32_t half = remaining / 2;
   PixelRange given;
   if (side < 0) {
@@ -465,9 +474,8 @@ void SlaveCore::on(double now, const HelpReply& m) {
   if (!current(m.job, m.frame, m.issue) || frame_->offered_to != m.from || (m.accept && m.to != id())) return;
   Frame& f = *frame_;
   f.offered_to.reset();
-  const int side = m.from == neighbour(-1) ? -1 : +1;
   if (!m.accept) {
-    f.refused_by[side_index(side)] = true;
+    f.refused_by.insert(m.from);
     stats_.help_offers_refused++;
     return;
   }
@@ -487,22 +495,17 @@ void SlaveCore::on(double now, const HelpReply& m) {
 }
 
 void SlaveCore::on(double, const NotifyWork& m) {
-  if (!current(m.job, m.frame, m.issue)) return;
-  if (m.from == neighbour(-1)) frame_->refused_by[0] = false;
-  if (m.from == neighbour(+1)) frame_->refused_by[1] = false;
+  if (current(m.job, m.frame, m.issue)) frame_->refused_by.erase(m.from);
 }
 
 void SlaveCore::notify_if_worth_it() {
   Frame& f = *frame_;
   if (f.remaining() <= job_->limit) return;
-  for (int side : {-1, +1}) {
-    auto& owed = f.refused_to[side_index(side)];
-    if (owed && neighbour(side)) {
-      send(*neighbour(side), NotifyWork{job_->id, f.number, id(), f.issue});
-      stats_.notify_work_sent++;
-      owed = false;
-    }
+  for (SlaveId to : f.refused_to) {
+    send(to, NotifyWork{job_->id, f.number, id(), f.issue});
+    stats_.notify_work_sent++;
   }
+  f.refused_to.clear();
 }
 
 void SlaveCore::request_brick(double now, BrickId brick, std::uint32_t pixel) {
@@ -610,14 +613,35 @@ void SlaveCore::idle_actions() {
   // A limit of the image's pixels or more turns cooperation off: no neighbour
   // could ever accept, so no offer is made.
   if (f.offered_to || job_->limit >= std::uint64_t{job_->width} * job_->height) return;
-  for (int side : {-1, +1}) {
-    const auto n = neighbour(side);
-    if (!n || f.refused_by[side_index(side)]) continue;
-    f.offered_to = *n;
+  if (f.victims.empty()) f.victims = victims();
+  // Neighbours: up first, every time. Any slave: on from the last one asked,
+  // so that each refusal costs one step, not a walk past all earlier ones.
+  const std::size_t n = f.victims.size(), start = job_->help_any ? f.next_victim : 0;
+  for (std::size_t k = 0; k < n && f.refused_by.size() < n; ++k) {
+    const std::size_t at = (start + k) % n;
+    const SlaveId to = f.victims[at];
+    if (f.refused_by.count(to)) continue;
+    f.next_victim = at;
+    f.offered_to = to;
     stats_.help_offers_sent++;
-    send(*n, HelpOffer{job_->id, f.number, id(), f.issue});
+    send(to, HelpOffer{job_->id, f.number, id(), f.issue});
     return;
   }
+}
+
+std::vector<SlaveId> SlaveCore::victims() const {
+  std::vector<SlaveId> out;
+  if (!job_->help_any) {
+    for (int side : {-1, +1})
+      if (const auto n = neighbour(side)) out.push_back(*n);
+    return out;
+  }
+  for (const Peer& p : *frame_->order)
+    if (p.id != id()) out.push_back(p.id);
+  // The same order every run (the tests replay it), a different one for each slave and frame.
+  std::mt19937_64 draw(std::uint64_t{id()} * 0x9e3779b97f4a7c15ull ^ frame_->number);
+  std::shuffle(out.begin(), out.end(), draw);
+  return out;
 }
 
 void SlaveCore::tick(double now) {

@@ -134,6 +134,7 @@ class SlaveCore {
   void idle_actions();
   void notify_if_worth_it();
   std::optional<proto::SlaveId> neighbour(int side) const;  // side -1: up, +1: down
+  std::vector<proto::SlaveId> victims() const;  // Frame::victims, made
   double master_deadline() const;
 
   SlaveOptions opts_;

@@ -58,7 +58,8 @@ struct SimOptions {
   // chances (drawn from the seed); the client's link to the master is spared.
   double loss = 0.0, duplicate = 0.0;
   bool deflate_pixels = false;  // MasterOptions::deflate_pixels
-  bool weighted_split = true;   // MasterOptions::weighted_split
+  master::Split split = master::Split::Cost;  // MasterOptions::split
+  bool help_any_slave = false;                // MasterOptions::help_any_slave
   // A slave runs rounds until this much of its time has passed (the daemon's
   // poll slice) before it takes its mail; 0: one round.
   double slice_s = 0.0;
@@ -77,7 +78,8 @@ class ClusterSim {
     mo.processes = opt_.processes;
     mo.minimum_cooperate_limit = opt_.minimum_cooperate_limit;
     mo.deflate_pixels = opt_.deflate_pixels;
-    mo.weighted_split = opt_.weighted_split;
+    mo.split = opt_.split;
+    mo.help_any_slave = opt_.help_any_slave;
     for (int i = 0; i < slaves; ++i) mo.slave_order.push_back("s" + std::to_string(i));
     master_options_ = mo;
     loader_ = loader;

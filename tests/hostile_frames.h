@@ -37,7 +37,7 @@ inline std::vector<std::string> message_seeds() {
       JobDone{1, 2},
       JobFailed{1, "lost", 1},
       JobSetup{1, to_msg(vol.meta), job.tf_json, SettingsMsg{}, 8, 8, 4, 10, 1},
-      NewComputation{1, 1, CameraMsg{{0, -50, 0}, {0, 0, 0}, {0, 0, 1}, 30, 0, 1}, {0, 32}, {{1, "tcp://h:1"}, {2, "tcp://h:2"}}, 1, 0, {}},
+      NewComputation{1, 1, CameraMsg{{0, -50, 0}, {0, 0, 0}, {0, 0, 1}, 30, 0, 1}, {0, 32}, {{1, "tcp://h:1", "s1"}, {2, "tcp://h:2", "s2"}}, 1, 0, {}},
       FrameEnd{1, 1},
       VoxelRequest{1, 1, vol.meta.content_hash, 0, 0, 1, 1},
       brick,

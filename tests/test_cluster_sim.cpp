@@ -248,7 +248,7 @@ TEST_CASE("the bench's ablations: a cooperation limit of the image's pixels make
   const auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0.0, 10.0, 20.0});
   test::SimOptions o;
   o.minimum_cooperate_limit = 48 * 40;
-  o.weighted_split = false;
+  o.split = master::Split::Equal;
   test::ClusterSim sim(3, o, loader_of(vol));
   REQUIRE(sim.run_job(job));
   REQUIRE(sim.frames.size() == 3);
@@ -261,5 +261,69 @@ TEST_CASE("the bench's ablations: a cooperation limit of the image's pixels make
       CHECK(s["assigned"] == 640);  // 1920 pixels in three even parts, every frame
       CHECK(s["computed"] == 640);  // and nobody helps
     }
+  }
+}
+
+TEST_CASE("the Equalizer-style split moves pixels from a slow slave half-way towards its speed, frame by frame") {
+  const auto vol = test::shared_phantom(24, 8);
+  const auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0.0, 5.0, 10.0, 15.0, 20.0});
+  test::SimOptions o;
+  o.split = master::Split::SlaveTime;
+  o.minimum_cooperate_limit = 48 * 40;  // no cooperation: the split alone balances
+  o.slowdown = {1.0, 4.0, 1.0};          // slave 1 computes at a quarter of the others' rate
+  test::ClusterSim sim(3, o, loader_of(vol));
+  REQUIRE(sim.run_job(job));
+  REQUIRE(sim.frames.size() == 5);
+  std::vector<std::uint32_t> slow;
+  for (std::size_t f = 0; f < 5; ++f) {
+    CAPTURE(f);
+    CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
+    const auto stats = nlohmann::json::parse(sim.frames[f].stats_json)["slaves"];
+    REQUIRE(stats.size() == 3);
+    std::uint32_t assigned = 0;
+    for (const auto& s : stats) assigned += s["assigned"].get<std::uint32_t>();
+    CHECK(assigned == 48 * 40);
+    slow.push_back(stats[1]["assigned"].get<std::uint32_t>());
+  }
+  // Frame 1 is even; each later frame gives the slow slave less, but never
+  // all the way at once (damped by a half).
+  CHECK(slow[0] == 640);
+  for (std::size_t f = 1; f < 5; ++f) {
+    CAPTURE(f);
+    CHECK(slow[f] < slow[f - 1]);
+  }
+  CHECK(slow[1] > 640 / 2);
+  CHECK(slow[4] < 640 / 2);
+  MESSAGE("the slow slave's pixels by frame: " << slow[0] << ", " << slow[1] << ", " << slow[2] << ", " << slow[3]
+                                               << ", " << slow[4]);
+}
+
+TEST_CASE("work stealing from any slave: slaves far from a slow one take its pixels, and the frames stay the same") {
+  const auto vol = test::shared_phantom(24, 8);
+  const auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0.0, 10.0, 20.0});
+  for (const bool any : {false, true}) {
+    CAPTURE(any);
+    test::SimOptions o;
+    o.split = master::Split::Equal;
+    o.help_any_slave = any;
+    o.slowdown = {8.0, 1.0, 1.0, 1.0, 1.0, 1.0};  // slave 0, at the top, is slow
+    test::ClusterSim sim(6, o, loader_of(vol));
+    // Hand-overs the master accepted and passed on, by how far apart giver and helper stand.
+    std::map<proto::SlaveId, int> position;
+    int far = 0, near = 0;
+    sim.on_deliver = [&](int dest, const std::string&, const proto::Message& m) {
+      const auto* r = std::get_if<proto::HelpReply>(&m);
+      if (!r || dest < 0 || !r->accept) return;  // at a slave: the master passed it on
+      if (position.empty())
+        for (int i = 0; i < sim.slaves(); ++i) position[sim.slave(i).id()] = i;
+      ++(std::abs(position.at(r->from) - position.at(r->to)) > 1 ? far : near);
+    };
+    REQUIRE(sim.run_job(job));
+    REQUIRE(sim.frames.size() == 3);
+    for (std::size_t f = 0; f < 3; ++f) CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
+    MESSAGE("hand-overs between neighbours " << near << ", farther apart " << far);
+    if (any) CHECK(far > 0);
+    else CHECK(far == 0);
+    CHECK(near > 0);
   }
 }

@@ -51,3 +51,21 @@ TEST_CASE("weighted ranges keep every slave busy even when one pixel holds all t
   const auto zero = weighted_ranges(std::vector<std::uint32_t>(9, 0), 3);  // no weights: equal split
   CHECK(zero[0].count == 3);
 }
+
+TEST_CASE("proportional ranges: sizes follow the shares, every slave keeps a pixel, no shares split evenly") {
+  const auto r = proportional_ranges(1000, {1.0, 3.0, 1.0});
+  REQUIRE(r.size() == 3);
+  CHECK(r[0].first == 0);
+  CHECK(r[0].count == 200);
+  CHECK(r[1].count == 600);
+  CHECK(r[2].first + r[2].count == 1000);
+  const auto starved = proportional_ranges(10, {0.0, 1.0, 0.0});
+  for (auto x : starved) CHECK(x.count >= 1);
+  CHECK(starved[2].first + starved[2].count == 10);
+  const auto none = proportional_ranges(9, {0.0, 0.0, 0.0});
+  CHECK(none[1].count == 3);
+  const auto few = proportional_ranges(2, {1.0, 1.0, 1.0});  // more slaves than pixels
+  std::uint32_t total = 0;
+  for (auto x : few) total += x.count;
+  CHECK(total == 2);
+}

@@ -23,10 +23,12 @@ struct MiniNet {
   std::vector<std::unique_ptr<slave::SlaveCore>> cores;
   std::vector<Message> to_master;
   std::map<std::string, int> count;  // message name -> sent
+  std::vector<HelpReply> handed_over;  // accepting replies, as the master passed them on
 
-  explicit MiniNet(int n, std::uint32_t processes = 40, std::uint32_t limit = 10) {
+  explicit MiniNet(int n, std::uint32_t processes = 40, std::uint32_t limit = 10, bool help_any = false) {
     JobSetup setup{7, to_msg(vol->meta), to_json(load_transfer_function("ct-skin-bone")).dump(),
                    to_msg(RenderSettings{}), kW, kH, processes, limit};
+    setup.help_any_slave = help_any;
     for (int i = 0; i < n; ++i) {
       slave::SlaveOptions o;
       o.name = "s" + std::to_string(i + 1);
@@ -71,8 +73,10 @@ struct MiniNet {
           count[message_name(s.msg)]++;
           auto d = decode(encode(s.msg));
           REQUIRE(d.message);
-          if (const auto* r = std::get_if<HelpReply>(&*d.message); r && s.to == kMaster) at(r->to).handle(0, *r, slave::Link::Master);
-          else if (s.to == kMaster) to_master.push_back(std::move(*d.message));
+          if (const auto* r = std::get_if<HelpReply>(&*d.message); r && s.to == kMaster) {
+            handed_over.push_back(*r);
+            at(r->to).handle(0, *r, slave::Link::Master);
+          } else if (s.to == kMaster) to_master.push_back(std::move(*d.message));
           else at(s.to).handle(0, std::move(*d.message), slave::Link::Neighbour, {c->name(), ""});
         }
     }
@@ -250,4 +254,36 @@ TEST_CASE("after a re-issue, a help reply to an offer of the old assignment is s
   while (net.at(1).runnable() || net.at(2).runnable())
     for (SlaveId id : {1u, 2u}) net.run_until_idle(id);
   CHECK(net.at(1).stats().computed + net.at(2).stats().computed == kW * kH);
+}
+
+TEST_CASE("with help from any slave (work stealing), a dry slave takes half of a far slave's pixels, from the far end") {
+  for (const bool any : {false, true}) {
+    CAPTURE(any);
+    MiniNet net(3, 4, 10, any);
+    for (SlaveId id : {1u, 2u, 3u}) net.give_all(id);
+    // 3 has every pixel; 1, two slaves away, and 2 have none.
+    net.start(3, {0, kW * kH});
+    net.start(1, {0, 0});
+    net.start(2, {0, 0});
+    net.drain();
+    const auto from_3_to_1 = std::find_if(net.handed_over.begin(), net.handed_over.end(),
+                                          [](const HelpReply& r) { return r.from == 3 && r.to == 1; });
+    if (!any) {
+      // Neighbours only: 1 may ask 2 alone, and takes what 2 was given.
+      CHECK(from_3_to_1 == net.handed_over.end());
+      CHECK(net.at(1).stats().help_offers_refused >= 1);
+    } else {
+      REQUIRE(from_3_to_1 != net.handed_over.end());
+      CHECK(from_3_to_1->pixels.count == kW * kH / 2);
+      CHECK(from_3_to_1->pixels.first + from_3_to_1->pixels.count == kW * kH);  // not a neighbour: the far end
+      CHECK(net.at(1).pixels_remaining() == kW * kH / 2);
+    }
+    // Each runs dry in turn; one that took help meanwhile runs again.
+    for (int pass = 0; pass < 10 && std::any_of(net.cores.begin(), net.cores.end(), [](auto& c) { return c->runnable(); });
+         ++pass)
+      for (SlaveId id : {1u, 2u, 3u}) net.run_until_idle(id);
+    std::uint32_t total = 0;
+    for (SlaveId id : {1u, 2u, 3u}) total += net.at(id).stats().computed;
+    CHECK(total == kW * kH);
+  }
 }
