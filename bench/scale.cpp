@@ -92,8 +92,9 @@ std::string kind_of(const std::string& bytes) {
 }
 
 // One job on n slaves. Its frames are compared with `reference`, or, if that is empty, become it.
+// With `frame_stats`, each frame's statistics (the master's, as stats.json has them) go there, a JSON line each.
 Row run(const Scheduler& s, int n, const test::SimOptions& base, std::shared_ptr<const BrickedVolume> vol,
-        const proto::SubmitJob& job, std::vector<std::vector<char>>& reference) {
+        const proto::SubmitJob& job, std::vector<std::vector<char>>& reference, std::ostream* frame_stats = nullptr) {
   test::SimOptions o = base;
   o.split = s.split;
   o.help_any_slave = s.any_slave;
@@ -116,6 +117,10 @@ Row run(const Scheduler& s, int n, const test::SimOptions& base, std::shared_ptr
   r.real_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::size_t frames = sim.frames.size();
   double imbalance = 0;
+  if (frame_stats)
+    for (const auto& f : sim.frames)
+      *frame_stats << nlohmann::json{{"scheduler", s.name}, {"slaves", n}, {"stats", nlohmann::json::parse(f.stats_json)}}.dump()
+                   << "\n";
   for (std::size_t f = 1; f < frames; ++f) {
     const auto st = nlohmann::json::parse(sim.frames[f].stats_json);
     r.frames_s += st["wall_s"].get<double>();
@@ -206,16 +211,17 @@ int main(int argc, char** argv) {
   keep_freed_memory_in_heap();  // as the daemons do: their frames' buffers are reused, not faulted in again
   CLI::App app{"bench/scale: the real master and slave state machines on a virtual clock, 1 to 1024 slaves"};
   std::string volume = "data/cranium/cranium.nhdr", tf = "ct-bone", size = "512x512", slaves = "1,2,4,8,16,32,64";
-  std::string schedulers = "equal,weighted,paper,equalizer,steal", csv, svg;
+  std::string schedulers = "equal,weighted,paper,equalizer,steal", csv, svg, frame_stats;
   int frames = 35, brick = 32;
   bool deflate = false;
-  double step = 5, azimuth = 180, latency_ms = 0.1, link_mbit = 1000, master_link_mbit = 1000, slice_ms = 2;
+  double step = 5, azimuth = 180, elevation = 15, latency_ms = 0.1, link_mbit = 1000, master_link_mbit = 1000, slice_ms = 2;
   app.add_option("--volume", volume, "Volume file")->capture_default_str();
   app.add_option("--tf", tf, "Transfer function preset")->capture_default_str();
   app.add_option("--size", size, "Image size WxH")->capture_default_str();
   app.add_option("--frames", frames, "Frames of the orbit (E over frames 2..)")->capture_default_str()->check(CLI::Range(2, 10000));
   app.add_option("--step-deg", step, "Degrees a frame")->capture_default_str();
   app.add_option("--azimuth", azimuth, "Azimuth of frame 1")->capture_default_str();
+  app.add_option("--elevation", elevation, "Elevation of the orbit")->capture_default_str();
   app.add_option("--slaves", slaves, "Slave counts, comma-separated")->capture_default_str();
   app.add_option("--schedulers", schedulers, "Of equal, weighted, paper, equalizer, steal")->capture_default_str();
   app.add_option("--latency-ms", latency_ms, "One-way latency of every message")->capture_default_str();
@@ -227,6 +233,8 @@ int main(int argc, char** argv) {
   app.add_flag("--deflate", deflate, "Results and frames deflated (cluster.deflate_pixels)");
   app.add_option("--csv", csv, "Also write the table as CSV here");
   app.add_option("--svg", svg, "Also plot E(N) per scheduler here");
+  app.add_option("--frame-stats", frame_stats,
+                 "Also write every frame's statistics here, a JSON line each (as stats.json's frames; bench/scale-check)");
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::err);  // thousands of simulated daemons' lines
   try {
@@ -244,7 +252,7 @@ int main(int argc, char** argv) {
     const auto vol = std::make_shared<const BrickedVolume>(make_bricks(load_volume(volume), brick));
     std::vector<double> azimuths;
     for (int f = 0; f < frames; ++f) azimuths.push_back(azimuth + step * f);
-    proto::SubmitJob job = test::orbit_job(volume, tf, w, h, azimuths);
+    proto::SubmitJob job = test::orbit_job(volume, tf, w, h, azimuths, elevation);
     job.pixel_format = static_cast<std::uint8_t>(PixelFormat::Rgb8);
 
     // Calibration: vrc render's code on one thread, frame 1.
@@ -310,9 +318,14 @@ int main(int argc, char** argv) {
     std::vector<std::vector<char>> reference;
     run(paper_scheduler(), 1, o, vol, job, reference);
     const double t1 = run(paper_scheduler(), 1, o, vol, job, reference).frames_s;
+    std::ofstream stats_out;
+    if (!frame_stats.empty()) {
+      stats_out.open(frame_stats);
+      if (!stats_out) throw std::runtime_error("--frame-stats: cannot write " + frame_stats);
+    }
     for (const Scheduler& s : chosen)
       for (int n : counts) {
-        Row r = run(s, n, o, vol, job, reference);
+        Row r = run(s, n, o, vol, job, reference, stats_out.is_open() ? &stats_out : nullptr);
         r.efficiency = t1 / (n * r.frames_s);
         fmt::print("{:>9} {:>5} {:>10.4f} {:>6.3f} {:>9.3f} {:>10.0f} {:>10.0f} {:>10.0f} {:>8.0f} {:>7.1f}% {:>18} "
                    "{:>7.1f} {:>4}\n",
