@@ -27,16 +27,17 @@ namespace vrc::master {
 
 using namespace vrc::proto;
 
-MasterCore::MasterCore(MasterOptions opts, VolumeLoader loader) : opts_(std::move(opts)), loader_(std::move(loader)) {}
+MasterCore::MasterCore(MasterOptions opts, VolumeLoader loader) : opts_(std::move(opts)), loader_(std::move(loader)) {
+  for (std::size_t i = 0; i < opts_.slave_order.size(); ++i) config_rank_.emplace(opts_.slave_order[i], i);
+}
 MasterCore::~MasterCore() = default;
 
 std::vector<Out> MasterCore::take_outbox() { return std::exchange(outbox_, {}); }
 void MasterCore::send(const std::string& peer, Message m) { outbox_.push_back({peer, std::move(m)}); }
 
 MasterCore::SlaveInfo* MasterCore::slave_by_peer(const std::string& peer) {
-  for (auto& [id, s] : slaves_)
-    if (s.peer == peer) return &s;
-  return nullptr;
+  const auto it = slave_of_peer_.find(peer);
+  return it == slave_of_peer_.end() ? nullptr : slave_by_id(it->second);
 }
 
 MasterCore::SlaveInfo* MasterCore::slave_by_id(SlaveId id) {
@@ -49,8 +50,8 @@ std::vector<const MasterCore::SlaveInfo*> MasterCore::order() const {
   for (const auto& [id, s] : slaves_)
     if (s.alive) out.push_back(&s);
   auto rank = [&](const SlaveInfo* s) {
-    const auto it = std::find(opts_.slave_order.begin(), opts_.slave_order.end(), s->name);
-    return std::pair{it - opts_.slave_order.begin(), s->id};  // configured first, then by arrival
+    const auto it = config_rank_.find(s->name);
+    return std::pair{it == config_rank_.end() ? opts_.slave_order.size() : it->second, s->id};  // configured first, then by arrival
   };
   std::sort(out.begin(), out.end(), [&](auto a, auto b) { return rank(a) < rank(b); });
   return out;
@@ -58,8 +59,8 @@ std::vector<const MasterCore::SlaveInfo*> MasterCore::order() const {
 
 int MasterCore::position_in_job(SlaveId id) const {
   if (!job_) return -1;
-  const auto it = std::find(job_->slaves.begin(), job_->slaves.end(), id);
-  return it == job_->slaves.end() ? -1 : static_cast<int>(it - job_->slaves.begin());
+  const auto it = job_->position.find(id);
+  return it == job_->position.end() ? -1 : static_cast<int>(it->second);
 }
 
 void MasterCore::handle(double now, const std::string& peer, Message msg, const std::string& key) {
@@ -119,7 +120,11 @@ void MasterCore::on(double now, const std::string& peer, const Hello& m) {
   const bool had_work = job_ && position_in_job(s->id) >= 0 && !job_->lost.count(s->id);
   if (job_) job_->set_up.erase(s->id);
   for (auto& [hash, held] : holdings_) held.erase(s->id);
+  // The old connection's entry is this slave's unless another slave has said Hello on it since.
+  if (const auto old = slave_of_peer_.find(s->peer); old != slave_of_peer_.end() && old->second == s->id)
+    slave_of_peer_.erase(old);
   s->peer = peer;
+  slave_of_peer_[peer] = s->id;
   s->endpoint = m.endpoint;
   s->processes = m.processes;
   s->last_seen = now;
@@ -290,6 +295,8 @@ void MasterCore::start_frame(double now) {
                    j.id, fit, j.slaves.size(), opts_.limits.max_message_bytes);
     j.slaves.resize(fit);
   }
+  j.position.clear();
+  for (std::size_t i = 0; i < j.slaves.size(); ++i) j.position.emplace(j.slaves[i], i);
   if (j.slaves.empty()) {
     fail_job("no slave is alive");
     start_next_job(now);
@@ -552,13 +559,12 @@ void MasterCore::on(double now, const std::string& peer, const HelpReply& m) {
   if (!m.accept || m.pixels.count == 0) return refuse(Refusal::Invalid, "a refusal or no pixels");
   if (from < 0 || j.lost.count(giver->id) || j.stalled.count(giver->id))
     return refuse(Refusal::NotResponsible, "the giver has no pixels of this issue");
-  const std::vector<Peer> order = active_peers();  // this issue's, as the slaves have it
-  const auto index = [&](SlaveId id) {
-    return std::find_if(order.begin(), order.end(), [&](const Peer& p) { return p.id == id; }) - order.begin();
-  };
-  const auto gi = index(giver->id), hi = index(m.to);
-  if (to < 0 || hi == static_cast<std::ptrdiff_t>(order.size()) || hi == gi ||
-      (!opts_.help_any_slave && std::abs(gi - hi) != 1))
+  // This issue's order, as the slaves have it, leaves out the lost and the stalled.
+  const auto active = [&](SlaveId id) { return !j.lost.count(id) && !j.stalled.count(id); };
+  bool adjacent = to >= 0;
+  for (int p = std::min(from, to) + 1; adjacent && p < std::max(from, to); ++p)
+    adjacent = !active(j.slaves[static_cast<std::size_t>(p)]);
+  if (to < 0 || to == from || !active(m.to) || (!opts_.help_any_slave && !adjacent))
     return refuse(Refusal::UnknownPeer, opts_.help_any_slave ? "the helper is not in this issue"
                                                              : "the helper is not the giver's neighbour in this issue");
   if (!j.assembly->hand_over(m.pixels, static_cast<std::uint32_t>(from), static_cast<std::uint32_t>(to)))
@@ -585,6 +591,7 @@ void MasterCore::end_frame(double now) {
   f->wall_s = now - j.frame_started;
   f->deadline = now + opts_.frame_stats_timeout_s;
   f->slaves = j.slaves;
+  f->position = j.position;
   f->lost = j.lost;
   f->stalled = j.stalled;
   f->refused_pixels = j.refused_pixels;

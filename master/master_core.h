@@ -15,6 +15,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "common/bricks.h"
@@ -181,6 +182,10 @@ class MasterCore {
   MasterOptions opts_;
   VolumeLoader loader_;
   std::map<proto::SlaveId, SlaveInfo> slaves_;
+  // Lookups that every message, or every frame, makes: a slave by its
+  // connection, a name's place in the config's order.
+  std::unordered_map<std::string, proto::SlaveId> slave_of_peer_;
+  std::unordered_map<std::string, std::size_t> config_rank_;
   proto::SlaveId next_id_ = 1;
   std::deque<std::unique_ptr<Job>> queue_;
   std::map<std::uint64_t, std::unique_ptr<Job>> loading_;  // submitted, their dataset being loaded

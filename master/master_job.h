@@ -8,6 +8,7 @@
 #include <memory>
 #include <set>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "common/camera.h"
@@ -30,6 +31,7 @@ struct MasterCore::Finished {
   double wall_s = 0;
   double deadline = 0;  // then it goes without the statistics still missing
   std::vector<SlaveId> slaves;
+  std::unordered_map<SlaveId, std::size_t> position;  // in slaves
   std::set<SlaveId> lost, stalled;
   std::vector<proto::PixelRange> ranges;
   std::unique_ptr<FrameAssembly> assembly;
@@ -40,7 +42,7 @@ struct MasterCore::Finished {
   std::map<SlaveId, proto::SlaveFrameStats> stats;
 
   bool takes_stats_of(SlaveId id) const {
-    return std::find(slaves.begin(), slaves.end(), id) != slaves.end() && !lost.count(id);
+    return position.count(id) && !lost.count(id);
   }
   bool reported_all() const {
     return std::all_of(slaves.begin(), slaves.end(), [&](SlaveId id) { return lost.count(id) || stats.count(id); });
@@ -63,6 +65,7 @@ struct MasterCore::Job {
   std::uint32_t order_epoch = 0;
   std::size_t slaves_capped_at = 0;  // the frame's slaves last capped to this many (logged when it changes)
   std::vector<SlaveId> slaves;  // this frame's slaves in neighbour order (owners and stats use these positions)
+  std::unordered_map<SlaveId, std::size_t> position;  // ... and each one's position there
   std::set<SlaveId> lost;       // ... of which lost during the frame (or dropped from the job)
   std::set<SlaveId> stalled;    // ... whose pixels went to the others as a backup
   std::set<SlaveId> dropped;    // out of this job: refused data, repeated stalls, an error
