@@ -34,18 +34,19 @@ HeaderFields read_fields(const std::string& path, HeaderLines& lines) {
   }
 }
 
-// Rotated images would need a direction matrix that Volume does not have.
-void check_axis_aligned(const std::string& path, const HeaderFields& fields) {
+// TransformMatrix lists each index axis's direction in turn (ITK's
+// MetaImageIO: values 0-2 are the first axis's), in LPS, ITK's patient space.
+// AnatomicalOrientation only names what the matrix says, and ITK ignores it
+// when reading; so does vrc.
+void read_directions(const std::string& path, const HeaderFields& fields, Volume& v) {
   const auto matrix = fields.get({"TransformMatrix", "Rotation", "Orientation"});
   if (!matrix) return;
   const auto values = split(*matrix, " \t");
   if (values.size() != 9)
     fail(path, fmt::format("malformed 'TransformMatrix': expected 9 values, got {}", values.size()));
-  for (std::size_t i = 0; i < 9; ++i) {
-    if (i % 4 != 0 && parse_real(path, "TransformMatrix", values[i]) != 0.0) {
-      fail(path, "TransformMatrix not axis-aligned; only diagonal directions are supported");
-    }
-  }
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b)
+      v.directions[a][b] = parse_real(path, "TransformMatrix", values[static_cast<std::size_t>(3 * a + b)]);
 }
 
 VoxelSource locate_data(const std::string& path, const HeaderFields& fields, const HeaderLines& lines) {
@@ -100,7 +101,7 @@ Volume load_metaimage(const std::string& path, const LoadLimits& limits) {
   }
   if (const auto origin = fields.get({"Offset", "Origin", "Position"}))
     v.origin = parse_reals3(path, "Offset", *origin);
-  check_axis_aligned(path, fields);
+  read_directions(path, fields, v);
   check_geometry(path, v, limits.max_voxel_bytes);
   const VoxelSource src = locate_data(path, fields, lines);
   check_confined(path, src.path, limits.confine_to);

@@ -8,6 +8,9 @@
 #include <cmath>
 #include <cstring>
 
+#include <glm/geometric.hpp>
+
+#include "patient_space.h"
 #include "volume_checks.h"
 #include "volume_file.h"
 #include "volume_io.h"
@@ -66,6 +69,34 @@ void check_dims(const std::string& path, const FieldReader& r) {
   check_dimension(path, used);
 }
 
+// Where the voxels lie, as nibabel reads it: the sform if its code is set,
+// else the qform if its code is, else no orientation at all (ANALYZE's
+// "method 1", taken as LPS axes from the origin). Both forms map to RAS;
+// vrc works in LPS (patient_space.h).
+void read_geometry(const FieldReader& r, Volume& v) {
+  if (r.get<std::int16_t>(254) > 0) {
+    for (int row = 0; row < 3; ++row) {
+      const std::size_t at = 280 + 16 * static_cast<std::size_t>(row);
+      const double sign = row < 2 ? -1.0 : 1.0;
+      for (int a = 0; a < 3; ++a) v.directions[a][row] = sign * r.get<float>(at + 4 * static_cast<std::size_t>(a));
+      v.origin[row] = sign * r.get<float>(at + 12);
+    }
+    for (int a = 0; a < 3; ++a) v.spacing[a] = glm::length(v.directions[a]);  // exact along an axis
+    return;
+  }
+  if (r.get<std::int16_t>(252) <= 0) return;
+  const double b = r.get<float>(256), c = r.get<float>(260), d = r.get<float>(264);
+  const double a = std::sqrt(std::max(0.0, 1.0 - (b * b + c * c + d * d)));
+  // nifti1.h's rotation of the quaternion (a, b, c, d); qfac (pixdim[0]) -1 reverses the third axis.
+  const double qfac = r.get<float>(76) < 0 ? -1.0 : 1.0;
+  const glm::dmat3 rotation{{a * a + b * b - c * c - d * d, 2 * b * c + 2 * a * d, 2 * b * d - 2 * a * c},
+                            {2 * b * c - 2 * a * d, a * a + c * c - b * b - d * d, 2 * c * d + 2 * a * b},
+                            {qfac * (2 * b * d + 2 * a * c), qfac * (2 * c * d - 2 * a * b),
+                             qfac * (a * a + d * d - c * c - b * b)}};
+  for (int a2 = 0; a2 < 3; ++a2) v.directions[a2] = ras_to_lps(rotation[a2]);
+  v.origin = ras_to_lps({r.get<float>(268), r.get<float>(272), r.get<float>(276)});
+}
+
 Header parse_header(const std::string& path, const RawHeader& raw, std::uint64_t max_voxel_bytes) {
   std::int32_t sizeof_hdr;
   std::memcpy(&sizeof_hdr, raw.data(), sizeof sizeof_hdr);
@@ -105,7 +136,7 @@ Header parse_header(const std::string& path, const RawHeader& raw, std::uint64_t
     v.value_scale = slope;
     v.value_offset = inter;
   }
-  if (r.get<std::int16_t>(252) > 0) v.origin = {r.get<float>(268), r.get<float>(272), r.get<float>(276)};
+  read_geometry(r, v);
   check_geometry(path, v, max_voxel_bytes);
   return h;
 }

@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
+
+#include <glm/geometric.hpp>
 
 #include "text_header.h"
 #include "volume_checks.h"
@@ -40,24 +43,30 @@ glm::dvec3 parse_vector(const std::string& path, std::string_view field, std::st
   return parse_reals3(path, field, token.substr(1, token.size() - 2), true);
 }
 
-// Only diagonal directions fit Volume's geometry; their lengths are the spacing.
-glm::dvec3 spacing_from_directions(const std::string& path, std::string_view value) {
+// The header's space as the signs that take its coordinates to LPS
+// (patient_space.h). Without one, or in a space with no anatomical meaning,
+// the axes are taken as LPS's, as vrc always did.
+glm::dvec3 signs_to_lps(const std::string& path, std::optional<std::string_view> space) {
+  if (!space) return {1, 1, 1};
+  const std::string s = lower(*space);
+  if (s == "left-posterior-superior" || s == "lps" || s == "scanner-xyz" || s == "3d-right-handed") return {1, 1, 1};
+  if (s == "right-anterior-superior" || s == "ras") return {-1, -1, 1};
+  if (s == "left-anterior-superior" || s == "las") return {1, -1, 1};
+  fail(path, fmt::format("unsupported space {} (3-D spaces: right-anterior-superior, left-anterior-superior, "
+                         "left-posterior-superior, scanner-xyz, 3D-right-handed)",
+                         quote(*space)));
+}
+
+// Each axis's vector: its direction (in LPS) and, by its length, its spacing.
+void read_directions(const std::string& path, std::string_view value, const glm::dvec3& signs, Volume& v) {
   const auto tokens = vector_tokens(value);
   if (tokens.size() != 3)
     fail(path, fmt::format("malformed 'space directions': expected 3 vectors, got {}", tokens.size()));
-  glm::dvec3 spacing;
   for (int a = 0; a < 3; ++a) {
-    const glm::dvec3 d = parse_vector(path, "space directions", tokens[a]);
-    for (int b = 0; b < 3; ++b) {
-      if (b != a && d[b] != 0.0) {
-        fail(path,
-             fmt::format("space directions not axis-aligned: axis {} is {}; only diagonal directions are supported", a,
-                         quote(tokens[a])));
-      }
-    }
-    spacing[a] = std::abs(d[a]);
+    const glm::dvec3 d = signs * parse_vector(path, "space directions", tokens[a]);
+    v.directions[a] = d;
+    v.spacing[a] = glm::length(d);  // exact for a vector along an axis: sqrt(x * x) is |x|
   }
-  return spacing;
 }
 
 HeaderFields read_fields(const std::string& path, HeaderLines& lines, bool& data_follows) {
@@ -126,9 +135,10 @@ Volume load_nrrd(const std::string& path, const LoadLimits& limits) {
   const auto spacings = fields.get({"spacings"});
   const auto directions = fields.get({"space directions"});
   if (spacings && directions) fail(path, "both 'spacings' and 'space directions' given");
+  const glm::dvec3 signs = signs_to_lps(path, fields.get({"space"}));
   if (spacings) v.spacing = parse_reals3(path, "spacings", *spacings);
-  if (directions) v.spacing = spacing_from_directions(path, *directions);
-  if (const auto origin = fields.get({"space origin"})) v.origin = parse_vector(path, "space origin", *origin);
+  if (directions) read_directions(path, *directions, signs, v);
+  if (const auto origin = fields.get({"space origin"})) v.origin = signs * parse_vector(path, "space origin", *origin);
   check_geometry(path, v, limits.max_voxel_bytes);
 
   VoxelSource src = locate_data(path, fields, lines, data_follows);

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 
 namespace vrc {
@@ -45,7 +46,10 @@ struct VolumeError : std::runtime_error {
 struct Volume {
   std::array<std::int64_t, 3> dims{0, 0, 0};  // x fastest, then y, then z
   glm::dvec3 spacing{1.0, 1.0, 1.0};          // mm, all > 0
-  glm::dvec3 origin{0.0, 0.0, 0.0};           // world position of voxel (0,0,0)
+  glm::dvec3 origin{0.0, 0.0, 0.0};           // voxel (0,0,0) in patient space (LPS, mm; patient_space.h)
+  // Column a: the direction of index axis a in LPS (unit or not: loaders
+  // store the file's vectors; to_lps_axes() leaves the identity).
+  glm::dmat3 directions{1.0};
   ScalarType type = ScalarType::UInt8;
   // physical value = stored * value_scale + value_offset (NIfTI scl_slope/scl_inter)
   double value_scale = 1.0;

@@ -1,5 +1,7 @@
 #include "volume_checks.h"
 
+#include "patient_space.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -59,6 +61,7 @@ std::uint64_t check_geometry(const std::string& path, const Volume& v, std::uint
     }
     if (!std::isfinite(v.origin[a])) fail(path, fmt::format("origin must be finite, axis {} has {}", a, v.origin[a]));
   }
+  unit_directions(path, v.directions);  // each a direction, and the three independent
   return bytes;
 }
 

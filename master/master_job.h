@@ -45,6 +45,8 @@ struct MasterCore::Finished {
     return position.count(id) && !lost.count(id);
   }
   bool reported_all() const {
+    // Asked at every report: the counts rule out most calls before the walk over the slaves.
+    if (stats.size() + lost.size() < slaves.size()) return false;
     return std::all_of(slaves.begin(), slaves.end(), [&](SlaveId id) { return lost.count(id) || stats.count(id); });
   }
 };

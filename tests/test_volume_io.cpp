@@ -350,8 +350,10 @@ TEST_CASE("NRRD: bad headers") {
   check(with_line(with_line(good, "sizes", "sizes: 2048 2048 1024"), "type", "type: double"),
         "exceeds the limit of 16 GiB");
   check(with_line(good, "space directions", "space directions: (0.5,0.1,0) (0,0.75,0) (0,0,2)"),
-        "space directions not axis-aligned: axis 0");
-  check(with_line(good, "space directions", "space directions: (0,0.5,0) (0.75,0,0) (0,0,2)"), "not axis-aligned");
+        "oblique directions (0.980581,0.196116,0) (0,1,0) (0,0,1) (in LPS)");
+  check(with_line(good, "space directions", "space directions: (0.5,0,0) (0.5,0,0) (0,0,2)"),
+        "not independent");
+  check(with_line(good, "space dimension", "space: right-anterior-superior-time"), "unsupported space");
   check(with_line(good, "space directions", "space directions: none (0,0.75,0) (0,0,2)"), "is not a vector");
   check(with_line(good, "space directions", "space directions: (0.5,0,0) (0,0.75,0)"), "expected 3 vectors");
   check(with_line(good, "space directions", "space directions: (0.5,0,0) (0,0.75) (0,0,2)"), "expected 3 values");
@@ -485,7 +487,9 @@ TEST_CASE("MetaImage: bad headers and data") {
   check_header(with_line(good, "ElementSpacing", "ElementSpacing = 1 -1 1"), "spacing must be positive and finite");
   check_header(with_line(good, "ElementSpacing", "ElementSpacing = 1 nan 1"), "spacing must be positive and finite");
   check_header(with_line(good, "Offset", "Offset = 0 inf 0"), "origin must be finite");
-  check_header(with_line(good, "TransformMatrix", "TransformMatrix = 0 1 0 1 0 0 0 0 1"), "not axis-aligned");
+  check_header(with_line(good, "TransformMatrix", "TransformMatrix = 0.8 0.6 0 -0.6 0.8 0 0 0 1"),
+               "oblique directions (0.8,0.6,0) (-0.6,0.8,0) (0,0,1)");
+  check_header(with_line(good, "TransformMatrix", "TransformMatrix = 0 0 0 0 1 0 0 0 1"), "direction of axis 0");
   check_header(with_line(good, "TransformMatrix", "TransformMatrix = 1 0 0"), "expected 9 values");
   check_header(with_line(good, "CompressedData", "CompressedData = maybe"), "'maybe' is not True or False");
   check_header(with_line(good, "BinaryData ", "BinaryData = False"), "ASCII data");
@@ -573,7 +577,7 @@ TEST_CASE("NIfTI: bad headers and data") {
     check(set_float(108, 1e30f), "bad vox_offset");
     check(set_float(112, nan), "scl_slope nan and scl_inter 0 must be finite");
     check(set_float(116, std::numeric_limits<float>::infinity()), "must be finite");
-    check(set_float(272, std::numeric_limits<float>::infinity()), "origin must be finite, axis 1 has inf");
+    check(set_float(272, std::numeric_limits<float>::infinity()), "origin must be finite, axis 1 has -inf");  // RAS y, negated in LPS
     check(set_float(108, 400.0f), gz ? "compressed data decompresses to only" : "truncated data");
     check([](auto& h) { h.resize(360); },
           gz ? "compressed data decompresses to more than" : "extra data after the voxels");

@@ -234,13 +234,17 @@ inline std::vector<std::byte> nifti_header(const Sample& s, bool big_endian, Nif
   for (int i = 0; i < 8; ++i) poke(h, 40 + 2 * i, dim[i], big_endian);
   poke(h, 70, nifti_datatype(s.type), big_endian);
   poke(h, 72, static_cast<std::int16_t>(8 * scalar_size(s.type)), big_endian);
-  poke(h, 76, -1.0f, big_endian);  // qfac
+  poke(h, 76, 1.0f, big_endian);  // qfac
   for (int a = 0; a < 3; ++a) poke(h, 80 + 4 * a, static_cast<float>(s.spacing[a]), big_endian);
   poke(h, 108, 352.0f, big_endian);
   poke(h, 112, scaling.slope, big_endian);
   poke(h, 116, scaling.inter, big_endian);
+  // The sample's LPS axes in NIfTI's RAS: a half turn about z (quaternion d = 1), the origin's x and y negated.
   poke<std::int16_t>(h, 252, 1, big_endian);  // qform_code: scanner
-  for (int a = 0; a < 3; ++a) poke(h, 268 + 4 * a, static_cast<float>(s.origin[a]), big_endian);
+  poke(h, 264, 1.0f, big_endian);             // quatern_d
+  const float ras[3] = {static_cast<float>(-s.origin[0]), static_cast<float>(-s.origin[1]),
+                        static_cast<float>(s.origin[2])};
+  for (int a = 0; a < 3; ++a) poke(h, 268 + 4 * a, ras[a], big_endian);
   std::memcpy(h.data() + 344, "n+1\0", 4);
   return h;
 }

@@ -1,0 +1,34 @@
+// Patient space: where a volume's voxels lie in the patient.
+//
+// vrc works in LPS, DICOM's patient coordinates: +x towards the patient's
+// left, +y posterior, +z superior, in mm. A loader reads the file's geometry
+// in full into Volume::directions (the unit vector of each index axis, in
+// LPS) and Volume::origin (voxel (0,0,0), in LPS), converting from the file's
+// own space (NIfTI and NRRD's right-anterior-superior: x and y negated).
+// Before anything renders, to_lps_axes() turns the voxel array so that its
+// index axes run along +L, +P and +S: an exact reordering, so one anatomy
+// stored under any of the 48 signed permutations of axes becomes the same
+// array, the same bricks and the same picture. Directions that are not a
+// signed permutation (oblique slices) are refused for now.
+#pragma once
+
+#include <string>
+
+#include <glm/mat3x3.hpp>
+
+#include "volume.h"
+
+namespace vrc {
+
+// Columns of `directions` scaled to unit length; a VolumeError naming `path`
+// if one is zero, not finite, or the three are not independent.
+glm::dmat3 unit_directions(const std::string& path, const glm::dmat3& directions);
+
+// RAS (NIfTI, NRRD right-anterior-superior) to LPS: x and y negated.
+glm::dvec3 ras_to_lps(const glm::dvec3& p);
+
+// Reorders v's voxels, dims, spacing and origin so that its directions become
+// the identity. A VolumeError naming `path` for oblique directions.
+void to_lps_axes(Volume& v, const std::string& path);
+
+}  // namespace vrc
