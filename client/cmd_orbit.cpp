@@ -346,7 +346,8 @@ void add_orbit_command(CLI::App& app) {
   sub->get_option("volume")->description(
       "Volume file (.nrrd .nhdr .mhd .mha .nii .nii.gz). With --master: the path on the master, relative to its "
       "data root; with --local: a path here");
-  sub->get_option("--azimuth")->description("Azimuth of the first frame in degrees (0 faces the volume's -y side)");
+  sub->get_option("--azimuth")->description(
+      "Azimuth of the first frame in degrees (0 looks from the patient's front, 90 from the left)");
   for (const char* name : {"--eye", "--center", "--up", "--raw-dims", "--raw-type", "--raw-spacing",
                            "--raw-big-endian", "--raw-skip"}) {
     CLI::Option* o = sub->get_option(name);

@@ -38,9 +38,16 @@ void RenderOptions::add_scene_options(CLI::App& app) {
   app.add_flag("--raw-big-endian", raw_big_endian, "Raw volume: big-endian data");
   app.add_option("--raw-skip", raw_skip, "Raw volume: header bytes to skip");
 
-  app.add_option("--azimuth", orbit.azimuth_deg, "Orbit azimuth in degrees (0 faces the volume's -y side)")
-      ->capture_default_str();
-  app.add_option("--elevation", orbit.elevation_deg, "Orbit elevation in degrees")->capture_default_str();
+  auto* azimuth = app.add_option("--azimuth", orbit.azimuth_deg,
+                                 "Orbit azimuth in degrees (0 looks from the patient's front, 90 from the left)")
+                      ->capture_default_str();
+  auto* elevation = app.add_option("--elevation", orbit.elevation_deg, "Orbit elevation in degrees")->capture_default_str();
+  app.add_option("--view", view,
+                 "Look from the patient's anterior, posterior, left, right, superior or inferior side (sets --azimuth "
+                 "and --elevation; head up, or the front up from above and below)")
+      ->check(CLI::IsMember({"anterior", "posterior", "left", "right", "superior", "inferior"}))
+      ->excludes(azimuth)
+      ->excludes(elevation);
   app.add_option("--up-axis", up_axis, "Orbit up axis: x, y, z, -z ... or X,Y,Z")->capture_default_str();
   app.add_option("--distance", orbit.distance, "Orbit eye distance in mm (0: fit the volume)")->capture_default_str();
   app.add_option("--fov", orbit.fov_deg, "Vertical field of view in degrees")
@@ -89,6 +96,7 @@ void RenderOptions::finish() {
     throw CLI::ValidationError("--up-axis", e.what());
   }
   orbit.projection = ortho ? Projection::Orthographic : Projection::Perspective;
+  if (!view.empty()) patient_view(view, orbit.azimuth_deg, orbit.elevation_deg);
   const int explicit_parts = !eye.empty() + !center.empty() + !up.empty();
   if (explicit_parts != 0 && explicit_parts != 3)
     throw CLI::ValidationError("--eye", "an explicit camera needs all of --eye, --center and --up");

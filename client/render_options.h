@@ -28,6 +28,7 @@ struct RenderOptions {
   // camera
   OrbitSpec orbit;
   std::string up_axis = "z";
+  std::string view;  // --view: a patient_view() name
   std::string eye, center, up;
   bool ortho = false;
   // settings

@@ -46,6 +46,25 @@ double volume_radius(const VolumeMeta& m) {
   return 0.5 * glm::length(glm::dvec3(d[0], d[1], d[2]) * m.spacing);
 }
 
+bool patient_view(std::string_view name, double& azimuth_deg, double& elevation_deg) {
+  // Azimuth 0 looks from -y (anterior), 90 from +x (the patient's left). At
+  // elevation +-90 orbit_camera's up is the horizontal direction away from
+  // the azimuth's side: azimuth 180 from above and 0 from below put the front up.
+  struct View {
+    std::string_view name;
+    double azimuth, elevation;
+  };
+  static constexpr View views[] = {{"anterior", 0, 0},   {"left", 90, 0},      {"posterior", 180, 0},
+                                   {"right", 270, 0},    {"superior", 180, 90}, {"inferior", 0, -90}};
+  for (const View& v : views)
+    if (v.name == name) {
+      azimuth_deg = v.azimuth;
+      elevation_deg = v.elevation;
+      return true;
+    }
+  return false;
+}
+
 Camera orbit_camera(const VolumeMeta& meta, const OrbitSpec& spec, double aspect) {
   if (glm::length(spec.up_axis) == 0.0) throw std::invalid_argument("orbit up axis must not be zero");
   const glm::dvec3 up = glm::normalize(spec.up_axis);

@@ -78,6 +78,14 @@ struct OrbitSpec {
 // the up axis is +z; in general from the direction of the world axis least
 // aligned with the up axis.
 Camera orbit_camera(const VolumeMeta& meta, const OrbitSpec& spec, double aspect);
+// The six views of a patient, for an orbit about the superior axis (the
+// default up axis, +z: volumes are in LPS axes, patient_space.h): the
+// azimuth and elevation that look at the patient from that side. From the
+// front, back and sides the head is up; from above (superior) and below
+// (inferior) the front is, as radiologists read axial images. Names:
+// anterior, posterior, left, right, superior, inferior. False for any other.
+bool patient_view(std::string_view name, double& azimuth_deg, double& elevation_deg);
+
 // World-space centre and bounding-sphere radius of the volume box.
 glm::dvec3 volume_center(const VolumeMeta& meta);
 double volume_radius(const VolumeMeta& meta);

@@ -207,3 +207,62 @@ TEST_CASE("one anatomy under each of the 48 signed permutations of axes, in ever
   }
   CHECK(n == 48);
 }
+
+namespace {
+
+// A 40^3 LPS volume of air (-1000) with one ball of bone (2000) around `at` (voxels).
+Volume marker_at(glm::dvec3 at) {
+  Volume v;
+  v.dims = {40, 40, 40};
+  v.type = ScalarType::Int16;
+  v.voxels.resize(40 * 40 * 40 * sizeof(std::int16_t));
+  auto* p = reinterpret_cast<std::int16_t*>(v.voxels.data());
+  for (int z = 0; z < 40; ++z)
+    for (int y = 0; y < 40; ++y)
+      for (int x = 0; x < 40; ++x)
+        *p++ = glm::length(glm::dvec3(x, y, z) - at) < 4.0 ? 2000 : -1000;
+  return v;
+}
+
+// The centre of the visible pixels of a 48x48 frame from `view`, as fractions of the width (left 0) and height (top 0).
+glm::dvec2 seen_at(Volume v, const char* view) {
+  const BrickedVolume b = make_bricks(std::move(v), 8);
+  OrbitSpec o;
+  REQUIRE(patient_view(view, o.azimuth_deg, o.elevation_deg));
+  const FrameSetup f(b.meta, load_transfer_function("ct-bone"), RenderSettings{}, orbit_camera(b.meta, o, 1.0), 48, 48);
+  const Image img = render_image(f, b.bricks, 1);
+  glm::dvec2 sum(0.0);
+  double n = 0;
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 48; ++x)
+      if (img.pixels[static_cast<std::size_t>(y * 48 + x)].a > 0.1f) {
+        sum += glm::dvec2(x + 0.5, y + 0.5);
+        n += 1;
+      }
+  REQUIRE(n > 0);
+  return sum / (48.0 * n);
+}
+
+}  // namespace
+
+TEST_CASE("--view: a marker on the patient's left, front or head appears where a radiologist expects it") {
+  const glm::dvec3 left{34, 20, 20}, front{20, 6, 20}, head{20, 20, 34};  // LPS: +x left, -y anterior, +z superior
+  // Facing the patient (anterior) their left is on the viewer's right; from behind, on the left.
+  CHECK(seen_at(marker_at(left), "anterior").x > 0.6);
+  CHECK(seen_at(marker_at(left), "posterior").x < 0.4);
+  // From the patient's left side the front is on the viewer's left; from the right side, on the right.
+  CHECK(seen_at(marker_at(front), "left").x < 0.4);
+  CHECK(seen_at(marker_at(front), "right").x > 0.6);
+  // The head is up from every side.
+  for (const char* side : {"anterior", "posterior", "left", "right"}) {
+    CAPTURE(side);
+    CHECK(seen_at(marker_at(head), side).y < 0.4);
+  }
+  // From below (as axial images are read) the front is up and the patient's left on the viewer's right; from above, the front is up and the left on the viewer's left.
+  CHECK(seen_at(marker_at(front), "inferior").y < 0.4);
+  CHECK(seen_at(marker_at(left), "inferior").x > 0.6);
+  CHECK(seen_at(marker_at(front), "superior").y < 0.4);
+  CHECK(seen_at(marker_at(left), "superior").x < 0.4);
+  double az, el;
+  CHECK_FALSE(patient_view("lateral", az, el));
+}
