@@ -14,6 +14,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/exr_write.h"
+#include "common/invisible_volume.h"
 #include "curve_flags.h"
 #include "endpoint_flag.h"
 #include "frame_files.h"
@@ -30,6 +31,20 @@
 namespace vrc::cli {
 
 namespace {
+
+// Frame 1's statistics say how much of the volume the transfer function hides.
+// They come from the master: anything not of the expected shape is passed over.
+void warn_if_invisible(const nlohmann::json& stats) {
+  const auto values = stats.find("volume_values");
+  const auto transparent = stats.find("bricks_transparent"), bricks = stats.find("bricks");
+  if (values == stats.end() || !values->is_array() || values->size() != 2 || !(*values)[0].is_number() ||
+      !(*values)[1].is_number() || transparent == stats.end() || !transparent->is_number_unsigned() ||
+      bricks == stats.end() || !bricks->is_number_unsigned())
+    return;
+  const std::string w = invisible_volume_warning(transparent->get<std::uint32_t>(), bricks->get<std::uint32_t>(),
+                                                 BrickRange{(*values)[0].get<float>(), (*values)[1].get<float>()});
+  if (!w.empty()) spdlog::warn("{}", w);
+}
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -292,6 +307,7 @@ void OrbitCommand::run() const {
         stats["files"] = {{"frame", files.frame}, {"ownership", files.ownership}, {"weights", files.weights}};
         if (!files.exr.empty()) stats["files"]["exr"] = files.exr;
         const double wall = stats.value("wall_s", 0.0);
+        if (m->frame == 1) warn_if_invisible(stats);
         report.frames.push_back(std::move(stats));
         state.written.push_back(static_cast<int>(m->frame));
         progress.frame_done(static_cast<int>(m->frame), wall, files.frame);

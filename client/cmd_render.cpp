@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/cpu_variant.h"
+#include "common/invisible_volume.h"
 #include "common/image_write.h"
 #include "common/render_stats.h"
 #include "render_options.h"
@@ -55,6 +56,11 @@ void RenderCommand::run() const {
     last = last ? std::make_unique<const FrameSetup>(*last, cam)
                 : std::make_unique<const FrameSetup>(vol.meta, tf, opt.settings, cam, opt.width, opt.height);
     const FrameSetup& setup = *last;
+    if (f == 0)
+      if (const std::string w = invisible_volume_warning(setup.transparent_bricks(), vol.meta.grid.brick_count(),
+                                                         value_range(vol.meta));
+          !w.empty())
+        fmt::print(stderr, "vrc render: warning: {}\n", w);
     // With --repeat the first render warms caches and the median of the rest is reported.
     const int runs = repeat > 1 ? repeat + 1 : 1;
     std::vector<double> times;

@@ -37,6 +37,7 @@ add_library(vrc_common STATIC
   transfer_function.cpp
   volume.cpp
   volume_io.cpp
+  invisible_volume.cpp
   nrrd.cpp
   patient_space.cpp
   metaimage.cpp

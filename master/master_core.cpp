@@ -17,6 +17,8 @@
 #include "master_job.h"
 #include "job_checks.h"
 #include "partition.h"
+
+#include "common/invisible_volume.h"
 #include "proto/convert.h"
 #include "common/endpoint.h"
 #include "proto/pixel_weights.h"
@@ -333,6 +335,7 @@ void MasterCore::start_frame(double now) {
     const FrameSetup setup(j.volume->meta, j.tf, j.settings, j.camera, static_cast<int>(s.width),
                            static_cast<int>(s.height));
     j.transparent_bricks = setup.transparent_bricks();
+    j.values = value_range(j.volume->meta);
     auto& held = holdings_[j.volume->meta.content_hash];
     dealt = deal_bricks(setup, j.ranges);
     for (auto& bricks : dealt)
@@ -648,6 +651,7 @@ void MasterCore::send_finished(Job& j) {
                        {"volume_bytes", j.volume->meta.voxel_bytes()},
                        {"bricks", j.volume->meta.grid.brick_count()},
                        {"bricks_transparent", j.transparent_bricks},
+                       {"volume_values", {j.values.min, j.values.max}},
                        {"bricks_on_no_slave", bricks_on_no_slave()},
                        {"pixels_reissued", f.reissued},
                        {"reissues", f.issue},

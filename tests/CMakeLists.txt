@@ -55,6 +55,11 @@ vrc_cli_test(cli_unknown_tf "no such transfer-function file or preset" render ${
 vrc_cli_test(cli_partial_camera "needs all of --eye, --center and --up" render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --eye 1,2,3)
 vrc_cli_test(cli_unwritable_output "does not exist" render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --out /nonexistent/x.png)
 vrc_cli_test(cli_help "Sample step in mm" render --help)
+# A transfer function that hides the whole volume is said, with the volume's values (the MRI's 0..255).
+vrc_cli_test(cli_invisible_volume "leaves 32 of the volume's 32 bricks transparent \\(all of them.*values run from 0 to 255"
+             render ${PROJECT_SOURCE_DIR}/data/mri/KmeansTest_T1UCharRaw.nii.gz --tf ${CMAKE_CURRENT_SOURCE_DIR}/tf-opaque-above-5000.json
+             --size 8x8 --out invisible.png)
+vrc_cli_test(cli_view_and_azimuth "--azimuth excludes --view" render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --view left --azimuth 3)
 # A local cluster may have as many slaves as a frame (no longer 255), and no more.
 vrc_cli_test(cli_local_slaves "--local: Value 9000 not in range 1 to 8192" orbit x.nrrd --local 9000)
 vrc_cli_test(cli_output_format "x.tif: vrc writes .png \\(8-bit RGB\\) or .exr \\(float RGBA\\) images, not '.tif'"

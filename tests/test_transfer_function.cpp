@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/invisible_volume.h"
 #include "common/classification.h"
 #include "common/tf_presets.h"
 #include "common/transfer_function.h"
@@ -104,4 +105,12 @@ TEST_CASE("below clear_below() every coordinate classifies to opacity 0, and jus
     CHECK(t.alpha(std::nextafter(below, -1.0f)) == 0.0f);
     if (below < ClassificationTable::kEntries - 1) CHECK(t.alpha(below + 1.5f) > 0.0f);  // the next entry is opaque
   }
+}
+
+TEST_CASE("a transfer function that hides all but a sliver of the volume is warned of, with its values") {
+  CHECK(vrc::invisible_volume_warning(98, 100, {0, 255}).empty());
+  const std::string all_but = vrc::invisible_volume_warning(99, 100, {-1024, 3071});
+  CHECK(all_but.find("leaves 99 of the volume's 100 bricks transparent: its values run from -1024 to 3071") != std::string::npos);
+  CHECK(vrc::invisible_volume_warning(100, 100, {0, 1}).find("all of them") != std::string::npos);
+  CHECK(vrc::invisible_volume_warning(0, 0, {}).empty());
 }
