@@ -28,6 +28,9 @@ void RenderOptions::add_scene_options(CLI::App& app) {
   std::string presets;
   for (const auto& n : preset_names()) presets += (presets.empty() ? "" : ", ") + n;
   app.add_option("--tf", tf, "Transfer function: preset (" + presets + ") or JSON file")->capture_default_str();
+  app.add_option("--window", window,
+                 "Stretch the transfer function's control points over this width of values (default: its own span)");
+  app.add_option("--level", level, "Centre the transfer function's control points on this value (default: its own centre)");
   app.add_option("--size", size, "Image size WxH")->capture_default_str();
   app.add_option("--brick-size", brick_size, "Brick edge in cells")->capture_default_str()->check(CLI::Range(1, 1024));
 
@@ -132,6 +135,14 @@ BrickedVolume RenderOptions::load() const { return make_bricks(load_voxels(), br
 
 TransferFunction RenderOptions::load_tf() const {
   TransferFunction t = load_transfer_function(tf);
+  if (window || level) {
+    try {
+      t = windowed(t, window.value_or(t.domain_hi() - t.domain_lo()),
+                   level.value_or((t.domain_lo() + t.domain_hi()) / 2));
+    } catch (const TransferFunctionError& e) {
+      throw CLI::ValidationError("--window", e.what());
+    }
+  }
   if (settings.preintegrate && settings.blend.value_or(t.blend) == Blend::Mip)
     throw CLI::ValidationError("--preintegrate", "pre-integration applies to composite blending only, and this render blends by MIP");
   return t;

@@ -29,6 +29,7 @@ struct RenderOptions {
   OrbitSpec orbit;
   std::string up_axis = "z";
   std::string view;  // --view: a patient_view() name
+  std::optional<double> window, level;  // --window, --level: windowed()
   std::string eye, center, up;
   bool ortho = false;
   // settings

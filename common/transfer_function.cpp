@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "tf_presets.h"
@@ -126,6 +127,22 @@ TransferFunction load_transfer_function(const std::string& preset_or_path) {
     throw TransferFunctionError(preset_or_path + ": not valid JSON (" + e.what() + ")");
   }
   return parse_transfer_function(j, preset_or_path);
+}
+
+}  // namespace vrc
+
+namespace vrc {
+
+TransferFunction windowed(const TransferFunction& tf, double width, double level) {
+  if (!(width > 0) || !std::isfinite(width) || !std::isfinite(level))
+    throw TransferFunctionError(fmt::format("a window needs a positive, finite width and a finite level, not {} and {}",
+                                            width, level));
+  const double lo = tf.domain_lo(), span = tf.domain_hi() - lo;
+  const auto to = [&](double v) { return span > 0 ? level - width / 2 + (v - lo) * (width / span) : level; };
+  TransferFunction out = tf;
+  for (ColorPoint& p : out.color) p.value = to(p.value);
+  for (OpacityPoint& p : out.opacity) p.value = to(p.value);
+  return out;
 }
 
 }  // namespace vrc

@@ -41,6 +41,13 @@ struct TransferFunction {
   double domain_hi() const;
 };
 
+// The transfer function moved and scaled, as radiologists set a window:
+// its control points' span [domain_lo, domain_hi] becomes
+// [level - width / 2, level + width / 2] (a single point moves to the
+// level); the opacities themselves stay. width > 0 and both finite, else
+// TransferFunctionError.
+TransferFunction windowed(const TransferFunction& tf, double width, double level);
+
 // Parses our JSON format (README, "Transfer functions"); `source` names the
 // file or preset in error messages.
 TransferFunction parse_transfer_function(const nlohmann::json& j, const std::string& source);

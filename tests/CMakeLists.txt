@@ -59,6 +59,7 @@ vrc_cli_test(cli_help "Sample step in mm" render --help)
 vrc_cli_test(cli_invisible_volume "leaves 32 of the volume's 32 bricks transparent \\(all of them.*values run from 0 to 255"
              render ${PROJECT_SOURCE_DIR}/data/mri/KmeansTest_T1UCharRaw.nii.gz --tf ${CMAKE_CURRENT_SOURCE_DIR}/tf-opaque-above-5000.json
              --size 8x8 --out invisible.png)
+vrc_cli_test(cli_bad_window "--window: a window needs a positive, finite width" render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --window -5)
 vrc_cli_test(cli_view_and_azimuth "--azimuth excludes --view" render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --view left --azimuth 3)
 # A local cluster may have as many slaves as a frame (no longer 255), and no more.
 vrc_cli_test(cli_local_slaves "--local: Value 9000 not in range 1 to 8192" orbit x.nrrd --local 9000)

@@ -114,3 +114,18 @@ TEST_CASE("a transfer function that hides all but a sliver of the volume is warn
   CHECK(vrc::invisible_volume_warning(100, 100, {0, 1}).find("all of them") != std::string::npos);
   CHECK(vrc::invisible_volume_warning(0, 0, {}).empty());
 }
+
+TEST_CASE("a window and level move and stretch the control points, keeping their opacities and order") {
+  const vrc::TransferFunction bone = vrc::load_transfer_function("ct-bone");  // 150 .. 3000
+  const vrc::TransferFunction w = vrc::windowed(bone, 570, 485);               // to 200 .. 770
+  CHECK(w.domain_lo() == doctest::Approx(200));
+  CHECK(w.domain_hi() == doctest::Approx(770));
+  REQUIRE(w.opacity.size() == bone.opacity.size());
+  for (std::size_t i = 0; i < w.opacity.size(); ++i) {
+    CHECK(w.opacity[i].alpha == bone.opacity[i].alpha);
+    CHECK(w.opacity[i].value == doctest::Approx(200 + (bone.opacity[i].value - 150) * 570.0 / 2850.0));
+  }
+  CHECK(w.opacity_at(485) == doctest::Approx(bone.opacity_at(1575)));
+  CHECK_THROWS_AS(vrc::windowed(bone, 0, 100), vrc::TransferFunctionError);
+  CHECK_THROWS_AS(vrc::windowed(bone, 100, std::numeric_limits<double>::infinity()), vrc::TransferFunctionError);
+}
