@@ -42,12 +42,14 @@ struct BenchAccuracyCommand {
 };
 
 void BenchAccuracyCommand::run() const {
-  const TransferFunction tf = opt.load_tf();
+  Volume voxels = opt.load_voxels();
+  const BrickedVolume vol = make_bricks(Volume(voxels), opt.brick_size);
+  std::string chosen_tf;
+  const TransferFunction tf = opt.load_tf(&vol.intensity, &chosen_tf);
+  if (!chosen_tf.empty()) fmt::print(stderr, "vrc bench accuracy: {}\n", chosen_tf);
   if (tf.blend != Blend::Composite)
     throw CLI::ValidationError("--tf", "'" + opt.tf + "' blends by MIP: the bench measures composite rendering only");
   fs::create_directories(out);
-  Volume voxels = opt.load_voxels();
-  const BrickedVolume vol = make_bricks(Volume(voxels), opt.brick_size);
   const VolumeMeta& meta = vol.meta;
   const double voxel_mm = std::min({meta.spacing.x, meta.spacing.y, meta.spacing.z});
   const Camera cam = opt.camera(meta, opt.orbit.azimuth_deg);

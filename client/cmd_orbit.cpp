@@ -87,6 +87,9 @@ void OrbitCommand::check() const {
                                     "give it an NRRD header (.nhdr) that points at the raw data");
     }
   if (master.empty() == (local == 0)) throw CLI::ValidationError("--master", "give exactly one of --master and --local");
+  if (opt.auto_tf() && (opt.window || opt.level))
+    throw CLI::ValidationError("--window", "with --tf auto the master picks the transfer function from the volume; "
+                                           "name one with --tf to window it");
   if (frames_opt->count() == 0 && azimuths_opt->count() == 0)
     throw CLI::ValidationError("--frames", "give --frames N (with --step-deg) or --azimuths A,B,...");
   if (azimuths_opt->count() > 0 && azimuths.empty()) throw CLI::ValidationError("--azimuths", "the list is empty");
@@ -108,7 +111,8 @@ proto::SubmitJob OrbitCommand::job() const {
   // The path as the master sees it: ours made absolute for our own master
   // (started with --data-root /), else as given, relative to its data root.
   j.volume = local > 0 ? fs::absolute(opt.volume).lexically_normal().string() : opt.volume;
-  j.tf_json = to_json(opt.load_tf()).dump();
+  // auto: the master picks, from the volume it loads (SubmitJob::tf_json empty).
+  j.tf_json = opt.auto_tf() ? std::string() : to_json(opt.load_tf(nullptr)).dump();
   j.settings = proto::to_msg(opt.settings);
   j.width = static_cast<std::uint32_t>(opt.width);
   j.height = static_cast<std::uint32_t>(opt.height);

@@ -42,8 +42,9 @@ void RenderCommand::run() const {
   if (!weights_path.empty()) check_png_path(weights_path);
   // A VRC_CPU that cannot be followed is refused here; elsewhere it is a warning.
   if (const CpuChoice& cpu = startup_cpu_choice(); !cpu.problem.empty()) throw std::runtime_error(cpu.problem);
-  const TransferFunction tf = opt.load_tf();
   const BrickedVolume vol = opt.load();
+  std::string chosen_tf;
+  const TransferFunction tf = opt.load_tf(&vol.intensity, &chosen_tf);
   const bool orbit = orbit_frames > 0;
   if (orbit) std::filesystem::create_directories(out);
   const int frames = orbit ? orbit_frames : 1;
@@ -56,6 +57,7 @@ void RenderCommand::run() const {
     last = last ? std::make_unique<const FrameSetup>(*last, cam)
                 : std::make_unique<const FrameSetup>(vol.meta, tf, opt.settings, cam, opt.width, opt.height);
     const FrameSetup& setup = *last;
+    if (f == 0 && !chosen_tf.empty()) fmt::print(stderr, "vrc render: {}\n", chosen_tf);
     if (f == 0)
       if (const std::string w = invisible_volume_warning(setup.transparent_bricks(), vol.meta.grid.brick_count(),
                                                          value_range(vol.meta));

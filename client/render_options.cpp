@@ -1,5 +1,7 @@
 #include "render_options.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <sstream>
 
@@ -27,7 +29,10 @@ void RenderOptions::add_scene_options(CLI::App& app) {
       ->required();
   std::string presets;
   for (const auto& n : preset_names()) presets += (presets.empty() ? "" : ", ") + n;
-  app.add_option("--tf", tf, "Transfer function: preset (" + presets + ") or JSON file")->capture_default_str();
+  app.add_option("--tf", tf,
+                 "Transfer function: auto (ct-bone for a CT in HU, else mri-brain over the volume's 1st-99th "
+                 "percentile), a preset (" + presets + ") or a JSON file")
+      ->capture_default_str();
   app.add_option("--window", window,
                  "Stretch the transfer function's control points over this width of values (default: its own span)");
   app.add_option("--level", level, "Centre the transfer function's control points on this value (default: its own centre)");
@@ -133,8 +138,16 @@ Volume RenderOptions::load_voxels() const {
 
 BrickedVolume RenderOptions::load() const { return make_bricks(load_voxels(), brick_size); }
 
-TransferFunction RenderOptions::load_tf() const {
-  TransferFunction t = load_transfer_function(tf);
+TransferFunction RenderOptions::load_tf(const IntensityStats* volume, std::string* chosen) const {
+  TransferFunction t;
+  if (auto_tf()) {
+    if (!volume) throw std::logic_error("--tf auto needs the volume's values");
+    AutoTransferFunction a = auto_transfer_function(*volume);
+    if (chosen) *chosen = fmt::format("transfer function {} (--tf picks another)", a.why);
+    t = std::move(a.tf);
+  } else {
+    t = load_transfer_function(tf);
+  }
   if (window || level) {
     try {
       t = windowed(t, window.value_or(t.domain_hi() - t.domain_lo()),

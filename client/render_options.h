@@ -17,7 +17,7 @@ namespace vrc::cli {
 
 struct RenderOptions {
   std::string volume;
-  std::string tf = "ct-bone";
+  std::string tf = "auto";
   std::string size = "512x512";
   int width = 512, height = 512;
   int brick_size = 32;
@@ -46,7 +46,12 @@ struct RenderOptions {
   void finish();
   Volume load_voxels() const;
   BrickedVolume load() const;
-  TransferFunction load_tf() const;
+  // --tf with --window and --level. "auto" (the default) picks one for the
+  // volume (auto_transfer_function) and says which in `chosen`, for the
+  // caller to print once the render is under way; `volume` is needed then,
+  // and only then.
+  TransferFunction load_tf(const IntensityStats* volume, std::string* chosen = nullptr) const;
+  bool auto_tf() const { return tf == "auto"; }
   // The camera for an orbit frame at the given azimuth (explicit cameras ignore it).
   Camera camera(const VolumeMeta& meta, double azimuth_deg) const;
 };

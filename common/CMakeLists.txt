@@ -38,6 +38,7 @@ add_library(vrc_common STATIC
   volume.cpp
   volume_io.cpp
   invisible_volume.cpp
+  modality.cpp
   nrrd.cpp
   patient_space.cpp
   metaimage.cpp

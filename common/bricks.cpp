@@ -158,6 +158,7 @@ BrickedVolume make_bricks(Volume&& volume, int brick_size) {
   for (std::size_t i = whole; i < n; ++i) lanes[i - whole].add(bytes + i, 1);
   for (const Fnv1a& lane : lanes) hash.add_value(lane.h);
   m.content_hash = hash.h;
+  out.intensity = intensity_stats(volume);
 
   const std::uint32_t count = m.grid.brick_count();
   out.bricks = BrickSet(count);

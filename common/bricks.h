@@ -19,6 +19,7 @@
 #include <memory>
 #include <vector>
 
+#include "modality.h"
 #include "volume.h"
 
 namespace vrc {
@@ -135,6 +136,7 @@ class BrickSet {
 struct BrickedVolume {
   VolumeMeta meta;
   BrickSet bricks;
+  IntensityStats intensity;  // of the voxels it was cut from: for auto_transfer_function()
 };
 
 // Cuts a volume into bricks and frees its voxel buffer, so a loaded volume

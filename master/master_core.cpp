@@ -19,6 +19,7 @@
 #include "partition.h"
 
 #include "common/invisible_volume.h"
+#include "common/modality.h"
 #include "proto/convert.h"
 #include "common/endpoint.h"
 #include "proto/pixel_weights.h"
@@ -161,7 +162,8 @@ void MasterCore::on(double now, const std::string& peer, const SubmitJob& m) {
     if (theirs >= lim.max_jobs_per_client)
       throw ProtocolError(fmt::format("this client has {} jobs queued or running, the master's limit", theirs));
     check_submission(m, lim, std::max(order().size(), opts_.slave_order.size()));
-    job->tf = parse_transfer_function(nlohmann::json::parse(m.tf_json), "transfer function");
+    // None: picked for the volume once it is loaded.
+    if (!m.tf_json.empty()) job->tf = parse_transfer_function(nlohmann::json::parse(m.tf_json), "transfer function");
     job->settings = from_msg(m.settings);
   } catch (const std::exception& e) {
     rejects_.reject(now, std::string("a job from a client: ") + e.what());
@@ -200,6 +202,12 @@ void MasterCore::loaded(double now, std::uint64_t token, std::shared_ptr<const B
   const std::string& peer = job->client;
   try {
     if (!volume) throw ProtocolError(error);
+    if (job->spec.tf_json.empty()) {
+      AutoTransferFunction a = auto_transfer_function(volume->intensity);
+      spdlog::info("master: a job for '{}' asked for no transfer function: {}", job->spec.volume, a.why);
+      job->spec.tf_json = to_json(a.tf).dump();  // what the slaves are set up with
+      job->tf = std::move(a.tf);
+    }
     check_step(job->settings, volume->meta);  // before any frame: FrameSetup would throw in start_frame
     check_dataset(m, *volume, opts_.limits);
     job->volume = std::move(volume);

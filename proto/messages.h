@@ -115,7 +115,7 @@ struct Heartbeat {
 // --- client <-> master ---
 struct SubmitJob {
   std::string volume;   // path on the master, under its data root
-  std::string tf_json;  // the transfer function itself
+  std::string tf_json;  // the transfer function itself; empty: the master picks one for the volume (common/modality.h)
   SettingsMsg settings;
   std::uint32_t width = 512, height = 512;
   std::int32_t brick_size = 32;

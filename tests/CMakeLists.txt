@@ -59,6 +59,9 @@ vrc_cli_test(cli_help "Sample step in mm" render --help)
 vrc_cli_test(cli_invisible_volume "leaves 32 of the volume's 32 bricks transparent \\(all of them.*values run from 0 to 255"
              render ${PROJECT_SOURCE_DIR}/data/mri/KmeansTest_T1UCharRaw.nii.gz --tf ${CMAKE_CURRENT_SOURCE_DIR}/tf-opaque-above-5000.json
              --size 8x8 --out invisible.png)
+# With no --tf the volume's values choose: the MRI gets mri-brain over its percentiles.
+vrc_cli_test(cli_auto_tf "transfer function mri-brain over [0-9.]+ to [0-9.]+, the 1st to 99th percentile"
+             render ${PROJECT_SOURCE_DIR}/data/mri/KmeansTest_T1UCharRaw.nii.gz --size 8x8 --out auto.png)
 vrc_cli_test(cli_bad_window "--window: a window needs a positive, finite width" render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --window -5)
 vrc_cli_test(cli_view_and_azimuth "--azimuth excludes --view" render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --view left --azimuth 3)
 # A local cluster may have as many slaves as a frame (no longer 255), and no more.

@@ -327,3 +327,21 @@ TEST_CASE("work stealing from any slave: slaves far from a slow one take its pix
     CHECK(near > 0);
   }
 }
+
+TEST_CASE("a job that names no transfer function gets the volume's own, on every slave alike") {
+  const auto vol = test::shared_phantom(24, 8);
+  auto job = test::orbit_job("phantom", "ct-skin-bone", 32, 24, {0.0, 20.0});
+  job.tf_json.clear();
+  test::ClusterSim sim(3, test::SimOptions{}, loader_of(vol));
+  std::vector<std::string> set_up_with;
+  sim.on_deliver = [&](int dest, const std::string&, const proto::Message& m) {
+    if (const auto* s = std::get_if<proto::JobSetup>(&m); s && dest >= 0) set_up_with.push_back(s->tf_json);
+  };
+  REQUIRE(sim.run_job(job));
+  REQUIRE(sim.frames.size() == 2);
+  const std::string chosen = to_json(auto_transfer_function(vol->intensity).tf).dump();
+  REQUIRE(set_up_with.size() == 3);
+  for (const auto& tf : set_up_with) CHECK(tf == chosen);
+  job.tf_json = chosen;
+  for (std::size_t f = 0; f < 2; ++f) CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
+}

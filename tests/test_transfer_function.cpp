@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/invisible_volume.h"
+#include "common/modality.h"
 #include "common/classification.h"
 #include "common/tf_presets.h"
 #include "common/transfer_function.h"
@@ -128,4 +129,29 @@ TEST_CASE("a window and level move and stretch the control points, keeping their
   CHECK(w.opacity_at(485) == doctest::Approx(bone.opacity_at(1575)));
   CHECK_THROWS_AS(vrc::windowed(bone, 0, 100), vrc::TransferFunctionError);
   CHECK_THROWS_AS(vrc::windowed(bone, 100, std::numeric_limits<double>::infinity()), vrc::TransferFunctionError);
+}
+
+TEST_CASE("auto transfer function: ct-bone for values in HU, else mri-brain over the 1st-99th percentile above the background") {
+  vrc::Volume v;
+  v.dims = {100, 10, 1};
+  v.type = vrc::ScalarType::UInt16;
+  v.voxels.resize(1000 * sizeof(std::uint16_t));
+  auto* p = reinterpret_cast<std::uint16_t*>(v.voxels.data());
+  // Half background (0), half 1..500 evenly: the percentiles of the latter.
+  for (int i = 0; i < 1000; ++i) p[i] = i < 500 ? 0 : static_cast<std::uint16_t>(i - 499);
+  const vrc::IntensityStats s = vrc::intensity_stats(v);
+  CHECK(s.min == 0);
+  CHECK(s.max == 500);
+  CHECK(s.p01 == doctest::Approx(5).epsilon(0.05));
+  CHECK(s.p99 == doctest::Approx(495).epsilon(0.01));
+  const vrc::AutoTransferFunction mri = vrc::auto_transfer_function(s);
+  CHECK(mri.tf.domain_lo() == doctest::Approx(s.p01));
+  CHECK(mri.tf.domain_hi() == doctest::Approx(s.p99));
+  CHECK(mri.why.find("mri-brain over") == 0);
+  // Air at -1000: a CT.
+  const vrc::AutoTransferFunction ct = vrc::auto_transfer_function({-1000, 2000, -900, 1500});
+  CHECK(ct.tf.name == "ct-bone");
+  CHECK(ct.why.find("Hounsfield") != std::string::npos);
+  // Nothing above the background: mri-brain as it is.
+  CHECK(vrc::auto_transfer_function({0, 0, 0, 0}).tf.name == "mri-brain");
 }

@@ -1,0 +1,35 @@
+// What a volume's values say about it, and the transfer function vrc picks
+// for it when none is asked for (--tf auto, SubmitJob with no transfer function).
+//
+// A CT is in Hounsfield units: air at -1000. An MRI has no absolute scale:
+// its values are non-negative and their range depends on the scanner, so a
+// fixed preset fits one series and hides or floods the next. Hence: a
+// volume whose lowest value is -500 or less is a CT (ct-bone); any other is
+// an MRI, and gets mri-brain stretched over the 1st to 99th percentile of
+// its values above the lowest one (the background).
+#pragma once
+
+#include <string>
+
+#include "transfer_function.h"
+#include "volume.h"
+
+namespace vrc {
+
+struct IntensityStats {
+  double min = 0, max = 0;
+  // Percentiles of the voxels above `min` (within 1/4096 of the range);
+  // both `min` if there are none.
+  double p01 = 0, p99 = 0;
+};
+
+// One pass over the voxels' physical values.
+IntensityStats intensity_stats(const Volume& v);
+
+struct AutoTransferFunction {
+  TransferFunction tf;
+  std::string why;  // one line: what was chosen, and from what
+};
+AutoTransferFunction auto_transfer_function(const IntensityStats& s);
+
+}  // namespace vrc
