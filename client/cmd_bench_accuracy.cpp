@@ -52,7 +52,7 @@ void BenchAccuracyCommand::run() const {
   fs::create_directories(out);
   const VolumeMeta& meta = vol.meta;
   const double voxel_mm = std::min({meta.spacing.x, meta.spacing.y, meta.spacing.z});
-  const Camera cam = opt.camera(meta, opt.orbit.azimuth_deg);
+  const Camera cam = opt.camera(meta, opt.orbit.azimuth_deg, tf);
   auto path = [&](const std::string& name) { return (fs::path(out) / name).string(); };
 
   // The references, one per shading setting: converged, in double, no early termination, no skipping.

@@ -119,6 +119,7 @@ proto::SubmitJob OrbitCommand::job() const {
   j.brick_size = opt.brick_size;
   j.up_axis = proto::to_msg(opt.orbit.up_axis);
   j.elevation_deg = opt.orbit.elevation_deg;
+  j.fit_visible = opt.fit_visible();
   j.distance = opt.orbit.distance;
   j.fov_deg = opt.orbit.fov_deg;
   j.orthographic = opt.orbit.projection == Projection::Orthographic ? 1 : 0;

@@ -53,7 +53,7 @@ void RenderCommand::run() const {
   // The frames share all of the setup but the camera (tables, cell masks, clear reach).
   std::unique_ptr<const FrameSetup> last;
   for (int f = 0; f < frames; ++f) {
-    const Camera cam = opt.camera(vol.meta, opt.orbit.azimuth_deg + f * step_deg);
+    const Camera cam = opt.camera(vol.meta, opt.orbit.azimuth_deg + f * step_deg, tf);
     last = last ? std::make_unique<const FrameSetup>(*last, cam)
                 : std::make_unique<const FrameSetup>(vol.meta, tf, opt.settings, cam, opt.width, opt.height);
     const FrameSetup& setup = *last;

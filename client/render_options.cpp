@@ -1,5 +1,7 @@
 #include "render_options.h"
 
+#include "common/visible_box.h"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -58,6 +60,11 @@ void RenderOptions::add_scene_options(CLI::App& app) {
       ->excludes(elevation);
   app.add_option("--up-axis", up_axis, "Orbit up axis: x, y, z, -z ... or X,Y,Z")->capture_default_str();
   app.add_option("--distance", orbit.distance, "Orbit eye distance in mm (0: fit the volume)")->capture_default_str();
+  app.add_option("--fit", fit,
+                 "What the orbit frames and turns about: box (the whole volume) or visible (the bricks the "
+                 "transfer function does not make transparent)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"box", "visible"}));
   app.add_option("--fov", orbit.fov_deg, "Vertical field of view in degrees")
       ->capture_default_str()->check(CLI::Range(1e-6, 179.999));
   app.add_flag("--ortho", ortho, "Orthographic projection");
@@ -161,7 +168,7 @@ TransferFunction RenderOptions::load_tf(const IntensityStats* volume, std::strin
   return t;
 }
 
-Camera RenderOptions::camera(const VolumeMeta& meta, double azimuth_deg) const {
+Camera RenderOptions::camera(const VolumeMeta& meta, double azimuth_deg, const TransferFunction& tf) const {
   if (!eye.empty()) {
     Camera c;
     c.eye = parse_vec3(eye, "--eye");
@@ -174,6 +181,7 @@ Camera RenderOptions::camera(const VolumeMeta& meta, double azimuth_deg) const {
   }
   OrbitSpec o = orbit;
   o.azimuth_deg = azimuth_deg;
+  if (fit_visible()) o.fit = visible_box(meta, tf, settings);
   return orbit_camera(meta, o, static_cast<double>(width) / height);
 }
 

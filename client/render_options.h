@@ -29,6 +29,7 @@ struct RenderOptions {
   OrbitSpec orbit;
   std::string up_axis = "z";
   std::string view;  // --view: a patient_view() name
+  std::string fit = "box";  // --fit: box or visible
   std::optional<double> window, level;  // --window, --level: windowed()
   std::string eye, center, up;
   bool ortho = false;
@@ -53,7 +54,9 @@ struct RenderOptions {
   TransferFunction load_tf(const IntensityStats* volume, std::string* chosen = nullptr) const;
   bool auto_tf() const { return tf == "auto"; }
   // The camera for an orbit frame at the given azimuth (explicit cameras ignore it).
-  Camera camera(const VolumeMeta& meta, double azimuth_deg) const;
+  // With --fit visible, `tf` is the transfer function whose visible part it frames.
+  Camera camera(const VolumeMeta& meta, double azimuth_deg, const TransferFunction& tf) const;
+  bool fit_visible() const { return fit == "visible"; }
 };
 
 glm::dvec3 parse_vec3(const std::string& s, const std::string& what);

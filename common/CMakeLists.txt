@@ -35,6 +35,7 @@ add_library(vrc_common STATIC
   render_stats.cpp
   synthetic_volumes.cpp
   transfer_function.cpp
+  visible_box.cpp
   volume.cpp
   volume_io.cpp
   invisible_volume.cpp

@@ -83,10 +83,10 @@ Camera orbit_camera(const VolumeMeta& meta, const OrbitSpec& spec, double aspect
   const glm::dvec3 dir = ce * (ca * ref + sa * side) + se * up;  // from centre to eye
 
   Camera cam;
-  cam.center = volume_center(meta);
+  cam.center = spec.fit ? (spec.fit->lo + spec.fit->hi) * 0.5 : volume_center(meta);
   cam.fov_deg = spec.fov_deg;
   cam.projection = spec.projection;
-  const double r = volume_radius(meta);
+  const double r = spec.fit ? 0.5 * glm::length(spec.fit->hi - spec.fit->lo) : volume_radius(meta);
   double dist = spec.distance;
   if (dist <= 0.0) {
     if (spec.projection == Projection::Perspective) {

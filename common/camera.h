@@ -3,6 +3,7 @@
 // through its centre.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -64,7 +65,15 @@ class CameraRays {
   std::vector<glm::dvec3> down_;    // per row: v up
 };
 
+// A box in world space (mm), for the camera to frame.
+struct Box {
+  glm::dvec3 lo, hi;
+};
+
 struct OrbitSpec {
+  // What the eye's distance fits in view, and the orbit turns about: the
+  // whole volume, or this box (visible_box(): what the transfer function shows).
+  std::optional<Box> fit;
   glm::dvec3 up_axis{0.0, 0.0, 1.0};
   double azimuth_deg = 0.0;
   double elevation_deg = 0.0;

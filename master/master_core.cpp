@@ -20,6 +20,7 @@
 
 #include "common/invisible_volume.h"
 #include "common/modality.h"
+#include "common/visible_box.h"
 #include "proto/convert.h"
 #include "common/endpoint.h"
 #include "proto/pixel_weights.h"
@@ -322,6 +323,7 @@ void MasterCore::start_frame(double now) {
   orbit.distance = s.distance;
   orbit.fov_deg = s.fov_deg;
   orbit.projection = s.orthographic ? Projection::Orthographic : Projection::Perspective;
+  if (s.fit_visible) orbit.fit = visible_box(j.volume->meta, j.tf, j.settings);
   j.camera = orbit_camera(j.volume->meta, orbit, static_cast<double>(s.width) / s.height);
   j.ranges = split_pixels();
   if (j.spare) {

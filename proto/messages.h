@@ -124,8 +124,9 @@ struct SubmitJob {
   std::uint8_t orthographic = 0;
   std::vector<double> azimuths_deg;  // one per frame
   std::uint8_t pixel_format = 0;     // PixelFormat of the frames' colours
+  bool fit_visible = false;          // the orbit frames visible_box(), not the whole volume (--fit visible)
   MSGPACK_DEFINE(volume, tf_json, settings, width, height, brick_size, up_axis, elevation_deg, distance, fov_deg,
-                 orthographic, azimuths_deg, pixel_format)
+                 orthographic, azimuths_deg, pixel_format, fit_visible)
 };
 struct JobAccepted {
   JobId job = 0;

@@ -9,6 +9,7 @@
 #include "common/pixel_format.h"
 #include "common/render_image.h"
 #include "common/synthetic_volumes.h"
+#include "common/visible_box.h"
 #include "proto/convert.h"
 
 namespace vrc::test {
@@ -36,9 +37,11 @@ inline std::vector<PixelColor> reference_frame(const BrickedVolume& vol, const p
   o.elevation_deg = j.elevation_deg;
   o.distance = j.distance;
   o.fov_deg = j.fov_deg;
+  const TransferFunction tf = parse_transfer_function(nlohmann::json::parse(j.tf_json), "tf");
+  if (j.fit_visible) o.fit = visible_box(vol.meta, tf, proto::from_msg(j.settings));
   const Camera cam = orbit_camera(vol.meta, o, static_cast<double>(j.width) / j.height);
-  const FrameSetup f(vol.meta, parse_transfer_function(nlohmann::json::parse(j.tf_json), "tf"),
-                     proto::from_msg(j.settings), cam, static_cast<int>(j.width), static_cast<int>(j.height));
+  const FrameSetup f(vol.meta, tf, proto::from_msg(j.settings), cam, static_cast<int>(j.width),
+                     static_cast<int>(j.height));
   return render_image(f, vol.bricks, 2).pixels;
 }
 

@@ -8,6 +8,7 @@
 #include "common/bricks.h"
 #include "common/camera.h"
 #include "common/synthetic_volumes.h"
+#include "common/visible_box.h"
 
 using namespace vrc;
 
@@ -133,4 +134,31 @@ TEST_CASE("an explicit camera whose up is parallel to the view is refused") {
   CHECK_THROWS_AS(parse_axis("w"), std::invalid_argument);
   CHECK(parse_axis("-y") == glm::dvec3(0, -1, 0));
   CHECK(parse_axis("1,2,3") == glm::dvec3(1, 2, 3));
+}
+
+TEST_CASE("--fit visible frames the bricks the transfer function shows, and the orbit turns about them") {
+  // 33^3 voxels of air, bone in the corner x, y, z > 24 (bricks of 8 cells: the last brick on each axis).
+  const BrickedVolume b = make_bricks(
+      function_volume({33, 33, 33}, {1, 1, 1}, ScalarType::Int16,
+                      [](auto x, auto y, auto z) { return x > 24 && y > 24 && z > 24 ? 2000.0 : -1000.0; }),
+      8);
+  const auto box = visible_box(b.meta, load_transfer_function("ct-bone"), RenderSettings{});
+  REQUIRE(box);
+  // The bricks whose values reach the bone: cells 24..32 on each axis (brick 3 takes cell 24's voxel 25 too).
+  CHECK(box->lo == glm::dvec3(24, 24, 24));
+  CHECK(box->hi == glm::dvec3(32, 32, 32));
+  OrbitSpec o;
+  o.fit = box;
+  const Camera fitted = orbit_camera(b.meta, o, 1.0);
+  CHECK(fitted.center == glm::dvec3(28, 28, 28));
+  CHECK(glm::length(fitted.eye - fitted.center) < glm::length(orbit_camera(b.meta, OrbitSpec{}, 1.0).eye - volume_center(b.meta)) / 3);
+  // Nothing visible: nothing to fit (the caller keeps the whole volume); MIP hides nothing.
+  const auto nothing = visible_box(
+      make_bricks(function_volume({9, 9, 9}, {1, 1, 1}, ScalarType::Int16, [](auto, auto, auto) { return -1000.0; }), 8).meta,
+      load_transfer_function("ct-bone"), RenderSettings{});
+  CHECK_FALSE(nothing.has_value());
+  const auto mip = visible_box(b.meta, load_transfer_function("mip-grey"), RenderSettings{});
+  REQUIRE(mip);
+  CHECK(mip->lo == glm::dvec3(0, 0, 0));
+  CHECK(mip->hi == glm::dvec3(32, 32, 32));
 }

@@ -345,3 +345,16 @@ TEST_CASE("a job that names no transfer function gets the volume's own, on every
   job.tf_json = chosen;
   for (std::size_t f = 0; f < 2; ++f) CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
 }
+
+TEST_CASE("an orbit fitted to what the transfer function shows renders as vrc render's with --fit visible") {
+  const auto vol = test::shared_phantom(24, 8);
+  auto job = test::orbit_job("phantom", "ct-bone", 32, 24, {0.0, 30.0});
+  job.fit_visible = true;
+  test::ClusterSim sim(3, test::SimOptions{}, loader_of(vol));
+  REQUIRE(sim.run_job(job));
+  REQUIRE(sim.frames.size() == 2);
+  for (std::size_t f = 0; f < 2; ++f) CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
+  // It frames something else than the whole box.
+  job.fit_visible = false;
+  CHECK_FALSE(test::same_colors(sim.frames[0].colors, test::reference_frame(*vol, job, 0)));
+}
