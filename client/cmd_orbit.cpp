@@ -305,7 +305,14 @@ void OrbitCommand::run() const {
         if (m->frame != next_frame || m->width != spec.width || m->height != spec.height)
           throw std::runtime_error(fmt::format("the master sent frame {} ({}x{}) where frame {} ({}x{}) was due",
                                                m->frame, m->width, m->height, next_frame, spec.width, spec.height));
-        const FrameFiles files = write_frame_files(dir, *m, pixel_format());
+        // The marker needs the frame's orientation only, known here without the volume.
+        std::optional<Camera> marker;
+        if (opt.orientation_marker) {
+          OrbitSpec o = opt.orbit;
+          o.azimuth_deg = spec.azimuths_deg[m->frame - 1];
+          marker = orbit_orientation(o);
+        }
+        const FrameFiles files = write_frame_files(dir, *m, pixel_format(), marker ? &*marker : nullptr);
         nlohmann::json stats = nlohmann::json::parse(m->stats_json, nullptr, false);
         if (stats.is_discarded() || !stats.is_object())
           stats = nlohmann::json{{"frame", m->frame}, {"stats_unreadable", m->stats_json}};

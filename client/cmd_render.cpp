@@ -78,7 +78,7 @@ void RenderCommand::run() const {
     char name[64];
     std::snprintf(name, sizeof name, "frame_%04d.png", f + 1);
     const std::string image_path = orbit ? (std::filesystem::path(out) / name).string() : out;
-    write_color_image(image_path, img);
+    write_color_image(image_path, img, opt.orientation_marker ? &setup.camera : nullptr);
     if (!weights_path.empty() || orbit) {
       std::snprintf(name, sizeof name, "weights_%04d.png", f + 1);
       write_weight_image(orbit ? (std::filesystem::path(out) / name).string() : weights_path, img.width, img.height,

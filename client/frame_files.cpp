@@ -40,7 +40,8 @@ std::string check_delivery(const proto::FrameDelivery& d, PixelFormat format) {
   return {};
 }
 
-FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::FrameDelivery& d, PixelFormat format) {
+FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::FrameDelivery& d, PixelFormat format,
+                             const Camera* marker) {
   if (const std::string bad = check_delivery(d, format); !bad.empty())
     throw std::runtime_error(fmt::format("frame {} from the master is malformed: {}", d.frame, bad));
   const auto w = static_cast<int>(d.width), h = static_cast<int>(d.height);
@@ -54,7 +55,7 @@ FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::Fram
   f.weights = name("weights", "png");
   if (format == PixelFormat::Rgb8) {
     // Already the PNG's bytes, quantised by the slaves.
-    write_rgb8(f.frame, w, h, bytes(d.colors));
+    write_rgb8(f.frame, w, h, bytes(d.colors), marker);
   } else {
     Image img;
     img.width = w;
@@ -62,7 +63,7 @@ FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::Fram
     img.pixels.resize(pixels);
     std::memcpy(img.pixels.data(), d.colors.data(), d.colors.size());
     f.exr = name("frame", "exr");
-    write_color_image(f.frame, img);
+    write_color_image(f.frame, img, marker);
     write_color_image(f.exr, img);
   }
   std::vector<std::uint32_t> cost(pixels);

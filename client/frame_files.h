@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string>
 
+#include "common/camera.h"
 #include "common/pixel_format.h"
 #include "proto/messages.h"
 
@@ -21,6 +22,8 @@ struct FrameFiles {
 std::string check_delivery(const proto::FrameDelivery& d, PixelFormat format);
 
 // Writes the files into `dir`; throws std::runtime_error.
-FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::FrameDelivery& d, PixelFormat format);
+// With `marker`, the frame's PNG gets the orientation marker of that camera (as vrc render draws it).
+FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::FrameDelivery& d, PixelFormat format,
+                             const Camera* marker = nullptr);
 
 }  // namespace vrc::cli

@@ -60,6 +60,8 @@ void RenderOptions::add_scene_options(CLI::App& app) {
       ->excludes(elevation);
   app.add_option("--up-axis", up_axis, "Orbit up axis: x, y, z, -z ... or X,Y,Z")->capture_default_str();
   app.add_option("--distance", orbit.distance, "Orbit eye distance in mm (0: fit the volume)")->capture_default_str();
+  app.add_flag("--orientation-marker", orientation_marker,
+               "Label the frame's edges with the patient directions they face (L/R, A/P, S/I), in the PNG frames");
   app.add_option("--fit", fit,
                  "What the orbit frames and turns about: box (the whole volume) or visible (the bricks the "
                  "transfer function does not make transparent)")

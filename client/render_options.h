@@ -30,6 +30,7 @@ struct RenderOptions {
   std::string up_axis = "z";
   std::string view;  // --view: a patient_view() name
   std::string fit = "box";  // --fit: box or visible
+  bool orientation_marker = false;  // --orientation-marker
   std::optional<double> window, level;  // --window, --level: windowed()
   std::string eye, center, up;
   bool ortho = false;

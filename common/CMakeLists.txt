@@ -41,6 +41,7 @@ add_library(vrc_common STATIC
   invisible_volume.cpp
   modality.cpp
   nrrd.cpp
+  orientation_marker.cpp
   patient_space.cpp
   metaimage.cpp
   nifti.cpp

@@ -65,7 +65,9 @@ bool patient_view(std::string_view name, double& azimuth_deg, double& elevation_
   return false;
 }
 
-Camera orbit_camera(const VolumeMeta& meta, const OrbitSpec& spec, double aspect) {
+namespace {
+// From the volume centre to the eye (unit), and the camera's up (unit, orthogonal to it).
+void orbit_directions(const OrbitSpec& spec, glm::dvec3& dir, glm::dvec3& cam_up) {
   if (glm::length(spec.up_axis) == 0.0) throw std::invalid_argument("orbit up axis must not be zero");
   const glm::dvec3 up = glm::normalize(spec.up_axis);
   // Reference direction: the world axis least aligned with up, made orthogonal.
@@ -80,8 +82,29 @@ Camera orbit_camera(const VolumeMeta& meta, const OrbitSpec& spec, double aspect
   double sa, ca, se, ce;
   det::sincos(det::radians(spec.azimuth_deg), sa, ca);
   det::sincos(det::radians(spec.elevation_deg), se, ce);
-  const glm::dvec3 dir = ce * (ca * ref + sa * side) + se * up;  // from centre to eye
+  dir = ce * (ca * ref + sa * side) + se * up;
+  // Up vector orthogonal to the view, so that elevation +-90 still works.
+  cam_up = up - glm::dot(up, dir) * dir;
+  if (glm::length(cam_up) < 1e-9) cam_up = -(ca * ref + sa * side) * (se > 0 ? 1.0 : -1.0);
+  cam_up = glm::normalize(cam_up);
+}
+}  // namespace
 
+Camera orbit_orientation(const OrbitSpec& spec) {
+  glm::dvec3 dir, up;
+  orbit_directions(spec, dir, up);
+  Camera cam;
+  cam.center = glm::dvec3(0.0);
+  cam.eye = dir;
+  cam.up = up;
+  cam.fov_deg = spec.fov_deg;
+  cam.projection = spec.projection;
+  return cam;
+}
+
+Camera orbit_camera(const VolumeMeta& meta, const OrbitSpec& spec, double aspect) {
+  glm::dvec3 dir, cam_up;
+  orbit_directions(spec, dir, cam_up);
   Camera cam;
   cam.center = spec.fit ? (spec.fit->lo + spec.fit->hi) * 0.5 : volume_center(meta);
   cam.fov_deg = spec.fov_deg;
@@ -100,10 +123,7 @@ Camera orbit_camera(const VolumeMeta& meta, const OrbitSpec& spec, double aspect
   }
   cam.ortho_height = 2.0 * r / std::min(1.0, aspect);
   cam.eye = cam.center + dist * dir;
-  // Up vector orthogonal to the view, so that elevation +-90 still works.
-  glm::dvec3 cam_up = up - glm::dot(up, dir) * dir;
-  if (glm::length(cam_up) < 1e-9) cam_up = -(ca * ref + sa * side) * (se > 0 ? 1.0 : -1.0);
-  cam.up = glm::normalize(cam_up);
+  cam.up = cam_up;
   return cam;
 }
 

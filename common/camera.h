@@ -87,6 +87,9 @@ struct OrbitSpec {
 // the up axis is +z; in general from the direction of the world axis least
 // aligned with the up axis.
 Camera orbit_camera(const VolumeMeta& meta, const OrbitSpec& spec, double aspect);
+// The same orbit's orientation alone (eye one unit from the origin): what
+// the frame's edges face, known without the volume (orientation_marker.h).
+Camera orbit_orientation(const OrbitSpec& spec);
 // The six views of a patient, for an orbit about the superior axis (the
 // default up axis, +z: volumes are in LPS axes, patient_space.h): the
 // azimuth and elevation that look at the patient from that side. From the

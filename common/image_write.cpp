@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "exr_write.h"
+#include "orientation_marker.h"
 #include "png_write.h"
 
 namespace vrc {
@@ -31,7 +32,7 @@ void check_color_image_path(const std::string& path) {
                              (ext.empty() ? std::string("a name without an extension") : "'" + ext + "'"));
 }
 
-void write_color_image(const std::string& path, const Image& img) {
+void write_color_image(const std::string& path, const Image& img, const Camera* marker) {
   check_color_image_path(path);
   if (extension(path) == ".exr") {
     write_exr(path, img);
@@ -41,7 +42,7 @@ void write_color_image(const std::string& path, const Image& img) {
   std::vector<std::uint8_t> rgb(img.pixels.size() * bytes_per_pixel(PixelFormat::Rgb8));
   for (std::size_t i = 0; i < img.pixels.size(); ++i)
     encode_pixel(PixelFormat::Rgb8, img.pixels[i], reinterpret_cast<char*>(&rgb[3 * i]));
-  write_rgb8(path, img.width, img.height, rgb);
+  write_rgb8(path, img.width, img.height, rgb, marker);
 }
 
 void write_weight_image(const std::string& path, int width, int height, std::span<const std::uint32_t> cost) {
@@ -61,9 +62,15 @@ void write_weight_image(const std::string& path, int width, int height, std::spa
   write_png(path, width, height, 1, grey.data());
 }
 
-void write_rgb8(const std::string& path, int width, int height, std::span<const std::uint8_t> rgb) {
+void write_rgb8(const std::string& path, int width, int height, std::span<const std::uint8_t> rgb, const Camera* marker) {
   check_png_path(path);
-  write_png(path, width, height, 3, rgb.data());
+  if (!marker) {
+    write_png(path, width, height, 3, rgb.data());
+    return;
+  }
+  std::vector<std::uint8_t> marked(rgb.begin(), rgb.end());
+  draw_orientation_marker(marked, width, height, *marker);
+  write_png(path, width, height, 3, marked.data());
 }
 
 }  // namespace vrc

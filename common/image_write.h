@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "camera.h"
 #include "pixel_format.h"
 #include "render_image.h"
 
@@ -16,11 +17,13 @@ namespace vrc {
 void check_color_image_path(const std::string& path);
 void check_png_path(const std::string& path);
 // PNG (8-bit RGB) or, by extension .exr, float RGBA. Throws std::runtime_error.
-void write_color_image(const std::string& path, const Image& img);
+// With `marker`, a PNG gets the orientation marker of that camera (orientation_marker.h).
+void write_color_image(const std::string& path, const Image& img, const Camera* marker = nullptr);
 // Pixel weights as grey levels, darker for costlier pixels (the paper's
 // Figure 4). This and write_rgb8 write PNG and want a .png name.
 void write_weight_image(const std::string& path, int width, int height, std::span<const std::uint32_t> cost);
-// 8-bit RGB pixels as given.
-void write_rgb8(const std::string& path, int width, int height, std::span<const std::uint8_t> rgb);
+// 8-bit RGB pixels as given (with `marker`, the orientation marker drawn over a copy).
+void write_rgb8(const std::string& path, int width, int height, std::span<const std::uint8_t> rgb,
+                const Camera* marker = nullptr);
 
 }  // namespace vrc

@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include <glm/geometric.hpp>
@@ -8,6 +9,7 @@
 #include "common/bricks.h"
 #include "common/camera.h"
 #include "common/synthetic_volumes.h"
+#include "common/orientation_marker.h"
 #include "common/visible_box.h"
 
 using namespace vrc;
@@ -161,4 +163,33 @@ TEST_CASE("--fit visible frames the bricks the transfer function shows, and the 
   REQUIRE(mip);
   CHECK(mip->lo == glm::dvec3(0, 0, 0));
   CHECK(mip->hi == glm::dvec3(32, 32, 32));
+}
+
+TEST_CASE("--orientation-marker: each edge is labelled with the patient direction it faces") {
+  const auto letters = [](const char* view) {
+    OrbitSpec o;
+    REQUIRE(patient_view(view, o.azimuth_deg, o.elevation_deg));
+    const EdgeLetters e = edge_letters(orbit_orientation(o));
+    return std::string{e.left, e.right, e.top, e.bottom};
+  };
+  // left, right, top, bottom: facing the patient their right is on the viewer's left.
+  CHECK(letters("anterior") == "RLSI");
+  CHECK(letters("posterior") == "LRSI");
+  CHECK(letters("left") == "APSI");
+  CHECK(letters("right") == "PASI");
+  CHECK(letters("inferior") == "RLAP");  // as axial images are read
+  CHECK(letters("superior") == "LRAP");
+  // The letters land at the edges' middles; the centre and a too-small image are left alone.
+  std::vector<std::uint8_t> rgb(64 * 48 * 3, 100);
+  OrbitSpec o;
+  draw_orientation_marker(rgb, 64, 48, orbit_orientation(o));
+  const auto at = [&](int x, int y) { return rgb[3 * static_cast<std::size_t>(y * 64 + x)]; };
+  CHECK(at(32, 24) == 100);
+  int changed = 0;
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 10; ++x) changed += at(x, y) != 100;
+  CHECK(changed > 20);
+  std::vector<std::uint8_t> tiny(8 * 8 * 3, 100);
+  draw_orientation_marker(tiny, 8, 8, orbit_orientation(o));
+  CHECK(std::all_of(tiny.begin(), tiny.end(), [](std::uint8_t v) { return v == 100; }));
 }

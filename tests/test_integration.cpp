@@ -54,6 +54,17 @@ TEST_CASE("vrc orbit --preintegrate equals vrc render --preintegrate: the settin
   CHECK(reference_png(0.0, pre) != reference_png(0.0));
 }
 
+TEST_CASE("vrc orbit --orientation-marker and --fit visible: the client draws the letters vrc render draws") {
+  test::ScratchDir out("integration-marker");
+  const std::vector<std::string> flags{"--orientation-marker", "--fit", "visible"};
+  const ProcessResult r = run_vrc({"orbit", phantom_path(), "--tf", kTf, "--size", kSize, "--elevation",
+                                   fmt::format("{}", kElevation), "--local", "2", "--azimuths", "0,100",
+                                   "--orientation-marker", "--fit", "visible", "--out", out.path().string()});
+  REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
+  check_orbit_output(out.path(), {0.0, 100.0}, 2, flags);
+  CHECK(reference_png(0.0, flags) != reference_png(0.0, {"--fit", "visible"}));
+}
+
 TEST_CASE("vrc orbit --exr: float frames equal vrc render's EXR, and the PNGs are still vrc render's bytes") {
   test::ScratchDir out("integration-exr");
   const ProcessResult r = run_vrc({"orbit", phantom_path(), "--tf", kTf, "--size", kSize, "--elevation",
