@@ -39,6 +39,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -347,7 +348,10 @@ int main(int argc, char** argv) {
                            r.efficiency, r.imbalance, r.result_bytes, r.brick_bytes, r.control_bytes, r.messages,
                            r.master_busy, r.moved, r.copied, r.from_master, r.forwarded, r.identical ? 1 : 0);
     }
-    if (!svg.empty()) write_svg(svg, rows, fmt::format("E(N), {}x{}, {} frames", w, h, frames));
+    if (!svg.empty())
+      write_svg(svg, rows,
+                fmt::format("E(N), {} {}x{}, {} frames, links {:g} Mbit/s, the master's {:g}",
+                            std::filesystem::path(volume).stem().string(), w, h, frames, link_mbit, master_link_mbit));
     const bool all_same = std::all_of(rows.begin(), rows.end(), [](const Row& r) { return r.identical; });
     if (!all_same) fmt::print(stderr, "bench/scale: some run's frames differ from the one-slave run's\n");
     return all_same ? 0 : 1;
