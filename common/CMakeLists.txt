@@ -34,6 +34,7 @@ add_library(vrc_common STATIC
   render_settings.cpp
   render_stats.cpp
   synthetic_volumes.cpp
+  tf_paraview.cpp
   transfer_function.cpp
   visible_box.cpp
   volume.cpp

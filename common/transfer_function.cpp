@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "tf_paraview.h"
 #include "tf_presets.h"
 
 namespace vrc {
@@ -126,6 +127,7 @@ TransferFunction load_transfer_function(const std::string& preset_or_path) {
   } catch (const nlohmann::json::parse_error& e) {
     throw TransferFunctionError(preset_or_path + ": not valid JSON (" + e.what() + ")");
   }
+  if (is_paraview_tf(j)) return parse_transfer_function(paraview_to_vrc(j, preset_or_path), preset_or_path);
   return parse_transfer_function(j, preset_or_path);
 }
 

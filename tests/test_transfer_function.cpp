@@ -1,10 +1,15 @@
 #include <doctest/doctest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "common/invisible_volume.h"
@@ -154,4 +159,37 @@ TEST_CASE("auto transfer function: ct-bone for values in HU, else mri-brain over
   CHECK(ct.why.find("Hounsfield") != std::string::npos);
   // Nothing above the background: mri-brain as it is.
   CHECK(vrc::auto_transfer_function({0, 0, 0, 0}).tf.name == "mri-brain");
+}
+
+TEST_CASE("a ParaView colour map with opacity (Save as preset) loads as a transfer function") {
+  const auto dir = std::filesystem::temp_directory_path() / fmt::format("vrc-tf-paraview-{}", ::getpid());
+  std::filesystem::create_directories(dir);
+  const auto write = [&](const std::string& name, const std::string& text) {
+    const std::string path = (dir / name).string();
+    std::ofstream(path) << text;
+    return path;
+  };
+  // As ParaView 5 writes it: a list of presets, extra keys included.
+  const std::string good = write("bone.json", R"([{
+    "ColorSpace": "RGB", "Name": "CT-Bone-ish", "NanColor": [1, 0, 0],
+    "RGBPoints": [-1000, 0, 0, 0, 200, 0.9, 0.8, 0.7, 3000, 1, 1, 1],
+    "Points": [-1000, 0, 0.5, 0, 200, 0, 0.5, 0, 1000, 0.8, 0.5, 0]
+  }])");
+  const vrc::TransferFunction tf = vrc::load_transfer_function(good);
+  CHECK(tf.name == "CT-Bone-ish");
+  REQUIRE(tf.color.size() == 3);
+  CHECK(tf.color[1].value == 200);
+  CHECK(tf.color[1].rgb == glm::dvec3(0.9, 0.8, 0.7));
+  REQUIRE(tf.opacity.size() == 3);
+  CHECK(tf.opacity[2].value == 1000);
+  CHECK(tf.opacity[2].alpha == doctest::Approx(0.8));
+  CHECK(tf.opacity_at(600) == doctest::Approx(0.4));
+  CHECK_THROWS_WITH_AS(vrc::load_transfer_function(write("nopoints.json", R"([{"RGBPoints": [0, 0, 0, 0, 1, 1, 1, 1]}])")),
+                       doctest::Contains("has no opacity"), vrc::TransferFunctionError);
+  CHECK_THROWS_WITH_AS(vrc::load_transfer_function(write(
+                           "curved.json", R"([{"RGBPoints": [0, 0, 0, 0, 1, 1, 1, 1], "Points": [0, 0, 0.3, 0, 1, 1, 0.5, 0]}])")),
+                       doctest::Contains("opacity point 0 has midpoint 0.3"), vrc::TransferFunctionError);
+  CHECK_THROWS_WITH_AS(vrc::load_transfer_function(write("odd.json", R"([{"RGBPoints": [0, 0, 0], "Points": [0, 0, 0.5, 0]}])")),
+                       doctest::Contains("value, r, g, b"), vrc::TransferFunctionError);
+  std::filesystem::remove_all(dir);
 }
