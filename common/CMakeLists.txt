@@ -35,6 +35,7 @@ add_library(vrc_common STATIC
   render_stats.cpp
   synthetic_volumes.cpp
   tf_paraview.cpp
+  tf_slicer.cpp
   transfer_function.cpp
   visible_box.cpp
   volume.cpp

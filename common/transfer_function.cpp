@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tf_paraview.h"
+#include "tf_slicer.h"
 #include "tf_presets.h"
 
 namespace vrc {
@@ -121,6 +122,8 @@ TransferFunction load_transfer_function(const std::string& preset_or_path) {
   }
   std::stringstream ss;
   ss << in.rdbuf();
+  if (std::filesystem::path(preset_or_path).extension() == ".vp")
+    return parse_transfer_function(slicer_vp_to_vrc(ss.str(), preset_or_path), preset_or_path);
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(ss.str());

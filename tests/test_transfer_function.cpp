@@ -193,3 +193,36 @@ TEST_CASE("a ParaView colour map with opacity (Save as preset) loads as a transf
                        doctest::Contains("value, r, g, b"), vrc::TransferFunctionError);
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("a 3D Slicer volume property (.vp) loads as a transfer function") {
+  const auto dir = std::filesystem::temp_directory_path() / fmt::format("vrc-tf-slicer-{}", ::getpid());
+  std::filesystem::create_directories(dir);
+  const auto write = [&](const std::string& name, const std::string& text) {
+    const std::string path = (dir / name).string();
+    std::ofstream(path) << text;
+    return path;
+  };
+  // The layout of Slicer's CT presets: interpolation, shade, ambient, diffuse, specular, power, then the curves.
+  const std::string good = write("CT-Bone.vp",
+                                 "1\n1\n0.1\n0.9\n0.2\n10\n"
+                                 "8 -3024 0 -16.4458 0 641.385 0.715686 3071 0.705882\n"
+                                 "4 0 1 255 1\n"
+                                 "16 -3024 0 0 0 -16.4458 0.729412 0.254902 0.301961 641.385 0.905882 0.815686 "
+                                 "0.552941 3071 1 1 1\n");
+  const vrc::TransferFunction tf = vrc::load_transfer_function(good);
+  CHECK(tf.name == "CT-Bone");
+  REQUIRE(tf.opacity.size() == 4);
+  CHECK(tf.opacity[2].value == doctest::Approx(641.385));
+  CHECK(tf.opacity[2].alpha == doctest::Approx(0.715686));
+  REQUIRE(tf.color.size() == 4);
+  CHECK(tf.color[1].rgb == glm::dvec3(0.729412, 0.254902, 0.301961));
+  const auto bad = [&](const std::string& text, const char* phrase) {
+    CHECK_THROWS_WITH_AS(vrc::load_transfer_function(write("bad.vp", text)), doctest::Contains(phrase),
+                         vrc::TransferFunctionError);
+  };
+  bad("0\n1\n0.1\n0.9\n0.2\n10\n4 0 0 1 1\n4 0 1 255 1\n8 0 0 0 0 1 1 1 1\n", "nearest-neighbour");
+  bad("1\n1\n0.1\n0.9\n0.2\n10\n4 0 0 1 1\n4 0 0 255 1\n8 0 0 0 0 1 1 1 1\n", "gradient opacity other than 1");
+  bad("1\n1\n0.1\n0.9\n0.2\n10\n6 0 0 1 1\n4 0 1 255 1\n8 0 0 0 0 1 1 1 1\n", "says 6 numbers and holds 4");
+  bad("1\n1\n0.1\n", "has 9 lines, this one 3");
+  std::filesystem::remove_all(dir);
+}
