@@ -2,11 +2,16 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <type_traits>
 
+#include <glm/common.hpp>
 #include <glm/mat3x3.hpp>
+#include <glm/matrix.hpp>
 
 #include "volume_checks.h"
 
@@ -18,6 +23,7 @@ namespace {
 constexpr double kAxisTolerance = 1e-4;
 
 std::string vec_text(const glm::dvec3& d) { return fmt::format("({:g},{:g},{:g})", d.x, d.y, d.z); }
+
 }  // namespace
 
 glm::dmat3 unit_directions(const std::string& path, const glm::dmat3& directions) {
@@ -34,7 +40,85 @@ glm::dmat3 unit_directions(const std::string& path, const glm::dmat3& directions
 
 glm::dvec3 ras_to_lps(const glm::dvec3& p) { return {-p.x, -p.y, p.z}; }
 
-void to_lps_axes(Volume& v, const std::string& path) {
+namespace {
+
+// Stored value at (i, j, k), the voxels' type kept.
+template <class T>
+double stored(const Volume& v, std::int64_t i, std::int64_t j, std::int64_t k) {
+  return static_cast<double>(reinterpret_cast<const T*>(v.voxels.data())[i + v.dims[0] * (j + v.dims[1] * k)]);
+}
+
+// The oblique volume on an axis-aligned LPS grid over its patient-space box,
+// at its smallest spacing on every axis: each new voxel trilinear between the
+// eight stored voxels around its position, the lowest stored value (the
+// background) outside them. Integer types round to nearest.
+Volume resampled(const Volume& v, const glm::dmat3& dir, const std::string& path, std::uint64_t max_bytes) {
+  glm::dmat3 m;  // index -> patient offset from the origin
+  for (int a = 0; a < 3; ++a) m[a] = dir[a] * v.spacing[a];
+  const glm::dmat3 to_index = glm::inverse(m);
+  glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+  for (int c = 0; c < 8; ++c) {
+    const glm::dvec3 corner = v.origin + m * glm::dvec3(c & 1 ? v.dims[0] - 1 : 0, c & 2 ? v.dims[1] - 1 : 0,
+                                                         c & 4 ? v.dims[2] - 1 : 0);
+    lo = glm::min(lo, corner);
+    hi = glm::max(hi, corner);
+  }
+  const double step = std::min({v.spacing.x, v.spacing.y, v.spacing.z});
+  Volume out;
+  out.type = v.type;
+  out.value_scale = v.value_scale;
+  out.value_offset = v.value_offset;
+  out.spacing = glm::dvec3(step);
+  out.origin = lo;
+  std::uint64_t count = 1;
+  for (int a = 0; a < 3; ++a) {
+    out.dims[a] = static_cast<std::int64_t>(std::floor((hi[a] - lo[a]) / step + 1e-9)) + 1;
+    count *= static_cast<std::uint64_t>(out.dims[a]);
+  }
+  if (count * scalar_size(v.type) > max_bytes)
+    fail(path, fmt::format("oblique directions: the axis-aligned grid that holds it ({} x {} x {}) exceeds the limit of "
+                           "{} bytes of voxels",
+                           out.dims[0], out.dims[1], out.dims[2], max_bytes));
+  out.voxels.resize(count * scalar_size(v.type));
+  with_scalar_type(v.type, [&](auto zero) {
+    using T = decltype(zero);
+    double background = std::numeric_limits<double>::infinity();
+    for (std::int64_t i = 0, n = v.voxel_count(); i < n; ++i)
+      background = std::min(background, static_cast<double>(reinterpret_cast<const T*>(v.voxels.data())[i]));
+    T* dst = reinterpret_cast<T*>(out.voxels.data());
+    for (std::int64_t z = 0; z < out.dims[2]; ++z)
+      for (std::int64_t y = 0; y < out.dims[1]; ++y)
+        for (std::int64_t x = 0; x < out.dims[0]; ++x) {
+          const glm::dvec3 p = lo + step * glm::dvec3(x, y, z);
+          const glm::dvec3 f = to_index * (p - v.origin);
+          double value = background;
+          if (f.x >= -1e-9 && f.y >= -1e-9 && f.z >= -1e-9 && f.x <= v.dims[0] - 1 + 1e-9 &&
+              f.y <= v.dims[1] - 1 + 1e-9 && f.z <= v.dims[2] - 1 + 1e-9) {
+            std::int64_t i0[3];
+            double t[3];
+            for (int a = 0; a < 3; ++a) {
+              const double c = std::clamp(f[a], 0.0, static_cast<double>(v.dims[a] - 1));
+              i0[a] = std::min<std::int64_t>(static_cast<std::int64_t>(c), std::max<std::int64_t>(v.dims[a] - 2, 0));
+              t[a] = v.dims[a] > 1 ? c - static_cast<double>(i0[a]) : 0.0;
+            }
+            value = 0;
+            for (int c = 0; c < 8; ++c) {
+              const std::int64_t i = std::min(i0[0] + (c & 1), v.dims[0] - 1), j = std::min(i0[1] + (c >> 1 & 1), v.dims[1] - 1),
+                                 k = std::min(i0[2] + (c >> 2 & 1), v.dims[2] - 1);
+              const double w = (c & 1 ? t[0] : 1 - t[0]) * (c & 2 ? t[1] : 1 - t[1]) * (c & 4 ? t[2] : 1 - t[2]);
+              value += w * stored<T>(v, i, j, k);
+            }
+          }
+          if constexpr (std::is_integral_v<T>) value = std::nearbyint(value);
+          *dst++ = static_cast<T>(value);
+        }
+  });
+  return out;
+}
+
+}  // namespace
+
+bool to_lps_axes(Volume& v, const std::string& path, std::uint64_t max_bytes) {
   const glm::dmat3 dir = unit_directions(path, v.directions);
   // For each index axis a: the patient axis it runs along and its sign.
   std::array<int, 3> along{};
@@ -44,17 +128,17 @@ void to_lps_axes(Volume& v, const std::string& path) {
     int best = 0;
     for (int p = 1; p < 3; ++p)
       if (std::abs(dir[a][p]) > std::abs(dir[a][best])) best = p;
-    if (std::abs(std::abs(dir[a][best]) - 1.0) > kAxisTolerance || taken[best])
-      fail(path, fmt::format("oblique directions {} {} {} (in LPS): vrc renders volumes whose axes run along the "
-                             "patient's axes, in any order and sense; resample this one axis-aligned first",
-                             vec_text(dir[0]), vec_text(dir[1]), vec_text(dir[2])));
+    if (std::abs(std::abs(dir[a][best]) - 1.0) > kAxisTolerance || taken[best]) {
+      v = resampled(v, dir, path, max_bytes);
+      return true;
+    }
     taken[best] = true;
     along[a] = best;
     reversed[a] = dir[a][best] < 0;
   }
   if (along == std::array<int, 3>{0, 1, 2} && reversed == std::array<bool, 3>{false, false, false}) {
     v.directions = glm::dmat3(1.0);
-    return;
+    return false;
   }
   // The new origin: the voxel that becomes (0,0,0), at the far end of each reversed axis.
   glm::dvec3 origin = v.origin;
@@ -88,6 +172,7 @@ void to_lps_axes(Volume& v, const std::string& path) {
   v.spacing = spacing;
   v.origin = origin;
   v.directions = glm::dmat3(1.0);
+  return false;
 }
 
 }  // namespace vrc

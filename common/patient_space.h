@@ -9,7 +9,9 @@
 // index axes run along +L, +P and +S: an exact reordering, so one anatomy
 // stored under any of the 48 signed permutations of axes becomes the same
 // array, the same bricks and the same picture. Directions that are not a
-// signed permutation (oblique slices) are refused for now.
+// signed permutation (oblique slices) are resampled onto an axis-aligned
+// grid instead: the anatomy in its place, at the price of one trilinear
+// interpolation of the stored values.
 #pragma once
 
 #include <string>
@@ -17,6 +19,7 @@
 #include <glm/mat3x3.hpp>
 
 #include "volume.h"
+#include "volume_checks.h"
 
 namespace vrc {
 
@@ -27,8 +30,9 @@ glm::dmat3 unit_directions(const std::string& path, const glm::dmat3& directions
 // RAS (NIfTI, NRRD right-anterior-superior) to LPS: x and y negated.
 glm::dvec3 ras_to_lps(const glm::dvec3& p);
 
-// Reorders v's voxels, dims, spacing and origin so that its directions become
-// the identity. A VolumeError naming `path` for oblique directions.
-void to_lps_axes(Volume& v, const std::string& path);
+// Reorders v's voxels, dims, spacing and origin so that its directions
+// become the identity; true if that took resampling (oblique directions),
+// whose grid must fit `max_bytes` (else a VolumeError naming `path`).
+bool to_lps_axes(Volume& v, const std::string& path, std::uint64_t max_bytes = kMaxVolumeBytes);
 
 }  // namespace vrc

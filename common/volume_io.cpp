@@ -1,5 +1,7 @@
 #include "volume_io.h"
 
+#include <cstdio>
+
 #include "patient_space.h"
 #include "text_header.h"
 #include "volume_checks.h"
@@ -7,18 +9,26 @@
 namespace vrc {
 
 namespace {
-// Every volume reaches the renderer with its axes along +L, +P, +S.
-Volume in_lps_axes(Volume v, const std::string& path) {
-  to_lps_axes(v, path);
+// Every volume reaches the renderer with its axes along +L, +P, +S; an
+// oblique one resampled, which stderr is told (the picture is interpolated once more).
+Volume in_lps_axes(Volume v, const std::string& path, const LoadLimits& limits) {
+  const glm::dmat3 directions = unit_directions(path, v.directions);
+  if (to_lps_axes(v, path, limits.max_voxel_bytes))
+    std::fprintf(stderr, "%s: oblique directions (%g,%g,%g) (%g,%g,%g) (%g,%g,%g) in LPS: resampled onto an "
+                 "axis-aligned grid of %lld x %lld x %lld at %g mm\n",
+                 path.c_str(), directions[0].x, directions[0].y, directions[0].z, directions[1].x, directions[1].y,
+                 directions[1].z, directions[2].x, directions[2].y, directions[2].z,
+                 static_cast<long long>(v.dims[0]), static_cast<long long>(v.dims[1]),
+                 static_cast<long long>(v.dims[2]), v.spacing.x);
   return v;
 }
 }  // namespace
 
 Volume load_volume(const std::string& path, const LoadLimits& limits) {
   const std::string name = lower(path);
-  if (name.ends_with(".nrrd") || name.ends_with(".nhdr")) return in_lps_axes(load_nrrd(path, limits), path);
-  if (name.ends_with(".mhd") || name.ends_with(".mha")) return in_lps_axes(load_metaimage(path, limits), path);
-  if (name.ends_with(".nii") || name.ends_with(".nii.gz")) return in_lps_axes(load_nifti(path, limits), path);
+  if (name.ends_with(".nrrd") || name.ends_with(".nhdr")) return in_lps_axes(load_nrrd(path, limits), path, limits);
+  if (name.ends_with(".mhd") || name.ends_with(".mha")) return in_lps_axes(load_metaimage(path, limits), path, limits);
+  if (name.ends_with(".nii") || name.ends_with(".nii.gz")) return in_lps_axes(load_nifti(path, limits), path, limits);
   fail(path,
        "unknown volume format; supported extensions are .nrrd .nhdr .mhd .mha .nii .nii.gz "
        "(headerless raw data needs --raw-dims and the other --raw-* options)");

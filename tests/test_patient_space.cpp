@@ -266,3 +266,79 @@ TEST_CASE("--view: a marker on the patient's left, front or head appears where a
   double az, el;
   CHECK_FALSE(patient_view("lateral", az, el));
 }
+
+namespace {
+// A smooth anatomy in patient space (LPS mm): a Gaussian blob of 1000 in a background of 0.
+double anatomy(const glm::dvec3& p) {
+  const glm::dvec3 d = p - glm::dvec3(13.0, 11.0, 7.5);
+  return 1000.0 * std::exp(-glm::dot(d, d) / (2.0 * 4.0 * 4.0));
+}
+}  // namespace
+
+TEST_CASE("an oblique volume is resampled onto an axis-aligned grid: the same anatomy in its place, and its picture") {
+  TempDir dir;
+  // Slices turned 30 degrees about the superior axis, 1 mm voxels.
+  const double c = std::cos(0.5235987755982988), s = std::sin(0.5235987755982988);
+  const glm::dvec3 d0(c, s, 0), d1(-s, c, 0), d2(0, 0, 1), origin(6.0, -4.0, 0.0);
+  const std::int64_t n0 = 24, n1 = 24, n2 = 16;
+  std::vector<std::byte> raw;
+  for (std::int64_t k = 0; k < n2; ++k)
+    for (std::int64_t j = 0; j < n1; ++j)
+      for (std::int64_t i = 0; i < n0; ++i)
+        append(raw, static_cast<float>(anatomy(origin + d0 * double(i) + d1 * double(j) + d2 * double(k))), false);
+  const std::string path = dir.file("oblique.nrrd");
+  write_file(path,
+             fmt::format("NRRD0004\ntype: float\ndimension: 3\nsizes: {} {} {}\nspace: left-posterior-superior\n"
+                         "space directions: ({:.17g},{:.17g},0) ({:.17g},{:.17g},0) (0,0,1)\nspace origin: (6,-4,0)\n"
+                         "encoding: raw\nendian: little\n\n",
+                         n0, n1, n2, c, s, -s, c),
+             raw);
+  const Volume v = load_volume(path);
+  CHECK(v.directions == glm::dmat3(1.0));
+  CHECK(v.spacing == glm::dvec3(1.0));
+  // The grid covers the turned box: x from 6 - 23 sin 30, y from -4.
+  CHECK(v.origin.x == doctest::Approx(6.0 - 23 * s));
+  CHECK(v.origin.y == doctest::Approx(-4.0));
+  // Each new voxel holds the anatomy at its own patient position (within trilinear interpolation's error).
+  double worst = 0;
+  Volume direct = v;  // the anatomy sampled on the new grid itself: what the resampling stands for
+  auto* out = reinterpret_cast<float*>(direct.voxels.data());
+  for (std::int64_t z = 0; z < v.dims[2]; ++z)
+    for (std::int64_t y = 0; y < v.dims[1]; ++y)
+      for (std::int64_t x = 0; x < v.dims[0]; ++x) {
+        const glm::dvec3 p = v.origin + glm::dvec3(x, y, z);
+        const double want = anatomy(p);
+        *out++ = static_cast<float>(want);
+        const glm::dvec3 f(glm::dot(p - origin, d0), glm::dot(p - origin, d1), glm::dot(p - origin, d2));
+        if (f.x >= 0 && f.y >= 0 && f.z >= 0 && f.x <= n0 - 1 && f.y <= n1 - 1 && f.z <= n2 - 1)
+          worst = std::max(worst, std::abs(v.value_at(x, y, z) - want));
+      }
+  CHECK(worst < 40.0);  // of a peak of 1000
+  // Rendered from the front, the resampled volume's picture is the directly sampled one's, nearly;
+  // the stored array taken as axis-aligned (the rotation ignored) is not.
+  const auto rmse = [](const std::vector<PixelColor>& a, const std::vector<PixelColor>& b) {
+    double sum = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) sum += (a[i].r - b[i].r) * (a[i].r - b[i].r);
+    return std::sqrt(sum / static_cast<double>(a.size()));
+  };
+  const auto front = [](Volume vol) {
+    const BrickedVolume b = make_bricks(std::move(vol), 8);
+    OrbitSpec o;
+    o.fit = Box{glm::dvec3(0, -10, 0), glm::dvec3(30, 25, 16)};  // the same frame for all three
+    TransferFunction tf;
+    tf.color = {{0, glm::dvec3(1.0)}, {1000, glm::dvec3(1.0)}};
+    tf.opacity = {{0, 0.0}, {1000, 0.3}};
+    return render_image(FrameSetup(b.meta, tf, RenderSettings{}, orbit_camera(b.meta, o, 1.0), 32, 32), b.bricks, 1)
+        .pixels;
+  };
+  Volume ignored;
+  ignored.dims = {n0, n1, n2};
+  ignored.type = ScalarType::Float32;
+  ignored.origin = origin;
+  ignored.voxels = raw;
+  const auto resampled_picture = front(v), direct_picture = front(direct), ignored_picture = front(ignored);
+  const double err = rmse(resampled_picture, direct_picture), wrong = rmse(ignored_picture, direct_picture);
+  MESSAGE("RMSE against the direct sampling: resampled " << err << ", rotation ignored " << wrong);
+  CHECK(err < 0.01);
+  CHECK(wrong > 5 * err);
+}

@@ -349,8 +349,6 @@ TEST_CASE("NRRD: bad headers") {
   check(with_line(good, "sizes", "sizes: 9223372036854775807 9223372036854775807 2"), "too many voxels");
   check(with_line(with_line(good, "sizes", "sizes: 2048 2048 1024"), "type", "type: double"),
         "exceeds the limit of 16 GiB");
-  check(with_line(good, "space directions", "space directions: (0.5,0.1,0) (0,0.75,0) (0,0,2)"),
-        "oblique directions (0.980581,0.196116,0) (0,1,0) (0,0,1) (in LPS)");
   check(with_line(good, "space directions", "space directions: (0.5,0,0) (0.5,0,0) (0,0,2)"),
         "not independent");
   check(with_line(good, "space dimension", "space: right-anterior-superior-time"), "unsupported space");
@@ -487,8 +485,6 @@ TEST_CASE("MetaImage: bad headers and data") {
   check_header(with_line(good, "ElementSpacing", "ElementSpacing = 1 -1 1"), "spacing must be positive and finite");
   check_header(with_line(good, "ElementSpacing", "ElementSpacing = 1 nan 1"), "spacing must be positive and finite");
   check_header(with_line(good, "Offset", "Offset = 0 inf 0"), "origin must be finite");
-  check_header(with_line(good, "TransformMatrix", "TransformMatrix = 0.8 0.6 0 -0.6 0.8 0 0 0 1"),
-               "oblique directions (0.8,0.6,0) (-0.6,0.8,0) (0,0,1)");
   check_header(with_line(good, "TransformMatrix", "TransformMatrix = 0 0 0 0 1 0 0 0 1"), "direction of axis 0");
   check_header(with_line(good, "TransformMatrix", "TransformMatrix = 1 0 0"), "expected 9 values");
   check_header(with_line(good, "CompressedData", "CompressedData = maybe"), "'maybe' is not True or False");
