@@ -63,22 +63,34 @@ Volume resampled(const Volume& v, const glm::dmat3& dir, const std::string& path
     lo = glm::min(lo, corner);
     hi = glm::max(hi, corner);
   }
-  const double step = std::min({v.spacing.x, v.spacing.y, v.spacing.z});
   Volume out;
   out.type = v.type;
   out.value_scale = v.value_scale;
   out.value_offset = v.value_offset;
-  out.spacing = glm::dvec3(step);
   out.origin = lo;
-  std::uint64_t count = 1;
-  for (int a = 0; a < 3; ++a) {
-    out.dims[a] = static_cast<std::int64_t>(std::floor((hi[a] - lo[a]) / step + 1e-9)) + 1;
-    count *= static_cast<std::uint64_t>(out.dims[a]);
+  // Each patient axis gets the spacings of the index axes that run along
+  // it, weighted by how much they do: thick slices stay thick, and the grid
+  // holds about the voxels the file did, times its box's growth.
+  double grid = 1;
+  for (int p = 0; p < 3; ++p) {
+    double weight = 0, sum = 0;
+    for (int a = 0; a < 3; ++a) {
+      weight += std::abs(dir[a][p]);
+      sum += std::abs(dir[a][p]) * v.spacing[a];
+    }
+    out.spacing[p] = sum / weight;
+    grid *= std::floor((hi[p] - lo[p]) / out.spacing[p] + 1e-9) + 1;
   }
-  if (count * scalar_size(v.type) > max_bytes)
-    fail(path, fmt::format("oblique directions: the axis-aligned grid that holds it ({} x {} x {}) exceeds the limit of "
-                           "{} bytes of voxels",
-                           out.dims[0], out.dims[1], out.dims[2], max_bytes));
+  // In double first: a lying header's grid may not fit an integer.
+  const double limit = std::min(static_cast<double>(max_bytes) / static_cast<double>(scalar_size(v.type)),
+                                8.0 * static_cast<double>(v.voxel_count()) + 4096.0);
+  if (!(grid <= limit))
+    fail(path, fmt::format("oblique directions: the axis-aligned grid that would hold it has {:g} voxels, more than "
+                           "{:g} (eight times the file's, and the voxel limit)",
+                           grid, limit));
+  for (int p = 0; p < 3; ++p)
+    out.dims[p] = static_cast<std::int64_t>(std::floor((hi[p] - lo[p]) / out.spacing[p] + 1e-9)) + 1;
+  const auto count = static_cast<std::uint64_t>(out.dims[0] * out.dims[1] * out.dims[2]);
   out.voxels.resize(count * scalar_size(v.type));
   with_scalar_type(v.type, [&](auto zero) {
     using T = decltype(zero);
@@ -89,7 +101,7 @@ Volume resampled(const Volume& v, const glm::dmat3& dir, const std::string& path
     for (std::int64_t z = 0; z < out.dims[2]; ++z)
       for (std::int64_t y = 0; y < out.dims[1]; ++y)
         for (std::int64_t x = 0; x < out.dims[0]; ++x) {
-          const glm::dvec3 p = lo + step * glm::dvec3(x, y, z);
+          const glm::dvec3 p = lo + out.spacing * glm::dvec3(x, y, z);
           const glm::dvec3 f = to_index * (p - v.origin);
           double value = background;
           if (f.x >= -1e-9 && f.y >= -1e-9 && f.z >= -1e-9 && f.x <= v.dims[0] - 1 + 1e-9 &&

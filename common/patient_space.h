@@ -10,7 +10,8 @@
 // stored under any of the 48 signed permutations of axes becomes the same
 // array, the same bricks and the same picture. Directions that are not a
 // signed permutation (oblique slices) are resampled onto an axis-aligned
-// grid instead: the anatomy in its place, at the price of one trilinear
+// grid instead (each patient axis at the spacings of the index axes along
+// it): the anatomy in its place, at the price of one trilinear
 // interpolation of the stored values.
 #pragma once
 
