@@ -60,7 +60,8 @@ void RenderCommand::run() const {
     if (f == 0 && !chosen_tf.empty()) fmt::print(stderr, "vrc render: {}\n", chosen_tf);
     if (f == 0)
       if (const std::string w = invisible_volume_warning(setup.transparent_bricks(), vol.meta.grid.brick_count(),
-                                                         value_range(vol.meta));
+                                                         BrickRange{static_cast<float>(vol.intensity.min),
+                                                                    static_cast<float>(vol.intensity.max)});
           !w.empty())
         fmt::print(stderr, "vrc render: warning: {}\n", w);
     // With --repeat the first render warms caches and the median of the rest is reported.

@@ -2,19 +2,7 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
-
 namespace vrc {
-
-BrickRange value_range(const VolumeMeta& meta) {
-  if (meta.ranges.empty()) return {};
-  BrickRange r = meta.ranges.front();
-  for (const BrickRange& b : meta.ranges) {
-    r.min = std::min(r.min, b.min);
-    r.max = std::max(r.max, b.max);
-  }
-  return r;
-}
 
 std::string invisible_volume_warning(std::uint32_t transparent, std::uint32_t bricks, BrickRange values) {
   if (bricks == 0 || transparent < kInvisibleShare * bricks) return {};

@@ -13,11 +13,9 @@ namespace vrc {
 // Bricks that may be transparent before the frame counts as invisible: all but a sliver.
 inline constexpr double kInvisibleShare = 0.99;
 
-// The volume's physical values, lowest and highest (from its bricks' ranges).
-BrickRange value_range(const VolumeMeta& meta);
-
 // A one-line warning if `transparent` of the volume's bricks are at least
-// kInvisibleShare of them, else empty.
+// kInvisibleShare of them, else empty; `values` the volume's lowest and
+// highest physical value (BrickedVolume::intensity).
 std::string invisible_volume_warning(std::uint32_t transparent, std::uint32_t bricks, BrickRange values);
 
 }  // namespace vrc

@@ -18,7 +18,6 @@
 #include "job_checks.h"
 #include "partition.h"
 
-#include "common/invisible_volume.h"
 #include "common/modality.h"
 #include "common/visible_box.h"
 #include "proto/convert.h"
@@ -345,7 +344,6 @@ void MasterCore::start_frame(double now) {
     const FrameSetup setup(j.volume->meta, j.tf, j.settings, j.camera, static_cast<int>(s.width),
                            static_cast<int>(s.height));
     j.transparent_bricks = setup.transparent_bricks();
-    j.values = value_range(j.volume->meta);
     auto& held = holdings_[j.volume->meta.content_hash];
     dealt = deal_bricks(setup, j.ranges);
     for (auto& bricks : dealt)
@@ -661,7 +659,7 @@ void MasterCore::send_finished(Job& j) {
                        {"volume_bytes", j.volume->meta.voxel_bytes()},
                        {"bricks", j.volume->meta.grid.brick_count()},
                        {"bricks_transparent", j.transparent_bricks},
-                       {"volume_values", {j.values.min, j.values.max}},
+                       {"volume_values", {j.volume->intensity.min, j.volume->intensity.max}},
                        {"bricks_on_no_slave", bricks_on_no_slave()},
                        {"pixels_reissued", f.reissued},
                        {"reissues", f.issue},

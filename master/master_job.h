@@ -96,7 +96,6 @@ struct MasterCore::Job {
   std::uint32_t bricks_dealt = 0;
   std::uint64_t bytes_dealt = 0;
   std::uint32_t transparent_bricks = 0;  // under the job's transfer function, whatever the camera
-  BrickRange values;                     // the volume's lowest and highest physical value
   bool ending = false;  // the last frame's pixels are in: no frame runs
   // The JobQueued its client last had, so that it hears only of changes.
   std::uint32_t told_ahead = ~0u, told_missing = ~0u;

@@ -1,22 +1,18 @@
 #include <doctest/doctest.h>
 
-#include <unistd.h>
-
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <limits>
 #include <string>
 #include <vector>
 
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "common/classification.h"
 #include "common/invisible_volume.h"
 #include "common/modality.h"
-#include "common/classification.h"
 #include "common/tf_presets.h"
 #include "common/transfer_function.h"
+#include "volume_files.h"
 
 using namespace vrc;
 
@@ -161,14 +157,18 @@ TEST_CASE("auto transfer function: ct-bone for values in HU, else mri-brain over
   CHECK(vrc::auto_transfer_function({0, 0, 0, 0}).tf.name == "mri-brain");
 }
 
+namespace {
+// A transfer-function file of `text` in `dir`; its path.
+std::string write_tf(const vrc::test::TempDir& dir, const std::string& name, const std::string& text) {
+  const std::string path = dir.file(name);
+  vrc::test::write_file(path, text);
+  return path;
+}
+}  // namespace
+
 TEST_CASE("a ParaView colour map with opacity (Save as preset) loads as a transfer function") {
-  const auto dir = std::filesystem::temp_directory_path() / fmt::format("vrc-tf-paraview-{}", ::getpid());
-  std::filesystem::create_directories(dir);
-  const auto write = [&](const std::string& name, const std::string& text) {
-    const std::string path = (dir / name).string();
-    std::ofstream(path) << text;
-    return path;
-  };
+  const vrc::test::TempDir dir;
+  const auto write = [&](const std::string& name, const std::string& text) { return write_tf(dir, name, text); };
   // As ParaView 5 writes it: a list of presets, extra keys included.
   const std::string good = write("bone.json", R"([{
     "ColorSpace": "RGB", "Name": "CT-Bone-ish", "NanColor": [1, 0, 0],
@@ -191,17 +191,11 @@ TEST_CASE("a ParaView colour map with opacity (Save as preset) loads as a transf
                        doctest::Contains("opacity point 0 has midpoint 0.3"), vrc::TransferFunctionError);
   CHECK_THROWS_WITH_AS(vrc::load_transfer_function(write("odd.json", R"([{"RGBPoints": [0, 0, 0], "Points": [0, 0, 0.5, 0]}])")),
                        doctest::Contains("value, r, g, b"), vrc::TransferFunctionError);
-  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("a 3D Slicer volume property (.vp) loads as a transfer function") {
-  const auto dir = std::filesystem::temp_directory_path() / fmt::format("vrc-tf-slicer-{}", ::getpid());
-  std::filesystem::create_directories(dir);
-  const auto write = [&](const std::string& name, const std::string& text) {
-    const std::string path = (dir / name).string();
-    std::ofstream(path) << text;
-    return path;
-  };
+  const vrc::test::TempDir dir;
+  const auto write = [&](const std::string& name, const std::string& text) { return write_tf(dir, name, text); };
   // The layout of Slicer's CT presets: interpolation, shade, ambient, diffuse, specular, power, then the curves.
   const std::string good = write("CT-Bone.vp",
                                  "1\n1\n0.1\n0.9\n0.2\n10\n"
@@ -224,5 +218,4 @@ TEST_CASE("a 3D Slicer volume property (.vp) loads as a transfer function") {
   bad("1\n1\n0.1\n0.9\n0.2\n10\n4 0 0 1 1\n4 0 0 255 1\n8 0 0 0 0 1 1 1 1\n", "gradient opacity other than 1");
   bad("1\n1\n0.1\n0.9\n0.2\n10\n6 0 0 1 1\n4 0 1 255 1\n8 0 0 0 0 1 1 1 1\n", "says 6 numbers and holds 4");
   bad("1\n1\n0.1\n", "has 9 lines, this one 3");
-  std::filesystem::remove_all(dir);
 }
