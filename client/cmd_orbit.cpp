@@ -111,6 +111,7 @@ proto::SubmitJob OrbitCommand::job() const {
   // The path as the master sees it: ours made absolute for our own master
   // (started with --data-root /), else as given, relative to its data root.
   j.volume = local > 0 ? fs::absolute(opt.volume).lexically_normal().string() : opt.volume;
+  j.series = opt.series;
   // auto: the master picks, from the volume it loads (SubmitJob::tf_json empty).
   j.tf_json = opt.auto_tf() ? std::string() : to_json(opt.load_tf(nullptr)).dump();
   j.settings = proto::to_msg(opt.settings);

@@ -27,8 +27,13 @@ void RenderOptions::add_to(CLI::App& app) {
 }
 
 void RenderOptions::add_scene_options(CLI::App& app) {
-  app.add_option("volume", volume, "Volume file (.nrrd .nhdr .mhd .mha .nii .nii.gz, or raw with --raw-dims)")
+  app.add_option("volume", volume,
+                 "Volume: .nrrd .nhdr .mhd .mha .nii .nii.gz; DICOM as a folder of one series' slices, a DICOMDIR, "
+                 "or one file of a series; or raw with --raw-dims")
       ->required();
+  app.add_option("--series", series,
+                 "DICOM: the SeriesInstanceUID to read where the folder or DICOMDIR holds several (without it, vrc "
+                 "lists them)");
   std::string presets;
   for (const auto& n : preset_names()) presets += (presets.empty() ? "" : ", ") + n;
   app.add_option("--tf", tf,
@@ -142,7 +147,9 @@ Volume RenderOptions::load_voxels() const {
     spec.header_bytes = raw_skip;
     return load_raw(volume, spec);
   }
-  return load_volume(volume);
+  LoadLimits limits;
+  limits.series = series;
+  return load_volume(volume, limits);
 }
 
 BrickedVolume RenderOptions::load() const { return make_bricks(load_voxels(), brick_size); }

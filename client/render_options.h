@@ -17,6 +17,7 @@ namespace vrc::cli {
 
 struct RenderOptions {
   std::string volume;
+  std::string series;  // DICOM: SeriesInstanceUID, where the input holds several
   std::string tf = "auto";
   std::string size = "512x512";
   int width = 512, height = 512;

@@ -26,6 +26,9 @@ add_library(vrc_common STATIC
   ray_footprint.cpp
   preintegration.cpp
   cpu_variant.cpp
+  dicom.cpp
+  dicom_file.cpp
+  dicom_slice.cpp
   ray_caster.cpp
   ray_caster_v3.cpp
   ray_entry.cpp
@@ -68,7 +71,8 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT VRC_FUZZ)
                               PROPERTIES COMPILE_OPTIONS -O3)
 endif()
 target_link_libraries(vrc_common PUBLIC glm::glm nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads
-                      PRIVATE ZLIB::ZLIB tomlplusplus::tomlplusplus)
+                      PRIVATE ZLIB::ZLIB tomlplusplus::tomlplusplus gdcmMSFF)
+target_include_directories(vrc_common PRIVATE ${GDCM_INCLUDE_DIRS})
 
 # Image files. PNG goes through libpng. OpenImageIO (for EXR) maps and
 # relocates some 260 libraries at start-up (0.4 s, 130 MB), so it lives in a

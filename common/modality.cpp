@@ -17,6 +17,7 @@ IntensityStats intensity_stats(const Volume& v) {
   const auto range = v.value_range();
   s.min = s.p01 = s.p99 = range[0];
   s.max = range[1];
+  s.modality = v.modality;
   if (!(s.max > s.min)) return s;
   std::vector<std::uint64_t> bins(kBins, 0);
   const double scale = kBins / (s.max - s.min);
@@ -44,7 +45,11 @@ IntensityStats intensity_stats(const Volume& v) {
 }
 
 AutoTransferFunction auto_transfer_function(const IntensityStats& s) {
-  if (s.min <= kAirHu)
+  if (s.modality == "CT")
+    return {load_transfer_function("ct-bone"),
+            fmt::format("ct-bone: the file's Modality is CT (values from {:g} to {:g})", s.min, s.max)};
+  const bool says_mr = s.modality == "MR";
+  if (!says_mr && s.min <= kAirHu)
     return {load_transfer_function("ct-bone"),
             fmt::format("ct-bone: values from {:g} to {:g}, a CT in Hounsfield units (air below {:g})", s.min, s.max,
                         kAirHu)};
@@ -56,8 +61,9 @@ AutoTransferFunction auto_transfer_function(const IntensityStats& s) {
   TransferFunction tf = windowed(brain, s.p99 - s.p01, (s.p01 + s.p99) / 2);
   tf.name = "mri-brain (auto)";
   return {tf, fmt::format("mri-brain over {:g} to {:g}, the 1st to 99th percentile of the values above the "
-                          "background ({:g}): no value below {:g}, so not a CT",
-                          s.p01, s.p99, s.min, kAirHu)};
+                          "background ({:g}): {}",
+                          s.p01, s.p99, s.min,
+                          says_mr ? "the file's Modality is MR" : fmt::format("no value below {:g}, so not a CT", kAirHu))};
 }
 
 }  // namespace vrc

@@ -4,9 +4,10 @@
 // A CT is in Hounsfield units: air at -1000. An MRI has no absolute scale:
 // its values are non-negative and their range depends on the scanner, so a
 // fixed preset fits one series and hides or floods the next. Hence: a
-// volume whose lowest value is -500 or less is a CT (ct-bone); any other is
-// an MRI, and gets mri-brain stretched over the 1st to 99th percentile of
-// its values above the lowest one (the background).
+// volume the file calls a CT (DICOM's Modality CT) or, where the file does
+// not say, whose lowest value is -500 or less, is a CT (ct-bone); any other
+// is taken for an MRI, and gets mri-brain stretched over the 1st to 99th
+// percentile of its values above the lowest one (the background).
 #pragma once
 
 #include <string>
@@ -21,6 +22,7 @@ struct IntensityStats {
   // Percentiles of the voxels above `min` (within 1/4096 of the range);
   // both `min` if there are none.
   double p01 = 0, p99 = 0;
+  std::string modality;  // Volume::modality: what the file says it is, if it says
 };
 
 // One pass over the voxels' physical values.

@@ -54,6 +54,7 @@ struct Volume {
   // physical value = stored * value_scale + value_offset (NIfTI scl_slope/scl_inter)
   double value_scale = 1.0;
   double value_offset = 0.0;
+  std::string modality;  // DICOM's Modality (CT, MR, ...); empty where the format does not say
   std::vector<std::byte> voxels;  // host byte order, dims[0]*dims[1]*dims[2] elements
 
   std::int64_t voxel_count() const { return dims[0] * dims[1] * dims[2]; }

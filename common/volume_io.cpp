@@ -2,6 +2,7 @@
 
 #include <cstdio>
 
+#include "dicom.h"
 #include "patient_space.h"
 #include "text_header.h"
 #include "volume_checks.h"
@@ -29,9 +30,10 @@ Volume load_volume(const std::string& path, const LoadLimits& limits) {
   if (name.ends_with(".nrrd") || name.ends_with(".nhdr")) return in_lps_axes(load_nrrd(path, limits), path, limits);
   if (name.ends_with(".mhd") || name.ends_with(".mha")) return in_lps_axes(load_metaimage(path, limits), path, limits);
   if (name.ends_with(".nii") || name.ends_with(".nii.gz")) return in_lps_axes(load_nifti(path, limits), path, limits);
+  if (is_dicom_input(path)) return in_lps_axes(load_dicom(path, limits), path, limits);
   fail(path,
-       "unknown volume format; supported extensions are .nrrd .nhdr .mhd .mha .nii .nii.gz "
-       "(headerless raw data needs --raw-dims and the other --raw-* options)");
+       "unknown volume format; vrc reads .nrrd .nhdr .mhd .mha .nii .nii.gz and DICOM (a folder of slices, a "
+       "DICOMDIR, .dcm files); headerless raw data needs --raw-dims and the other --raw-* options");
 }
 
 }  // namespace vrc

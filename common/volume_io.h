@@ -12,10 +12,12 @@ namespace vrc {
 
 // What a loader may read: at most max_voxel_bytes of voxels (a header asking
 // for more fails before anything is allocated) and, when confine_to is set,
-// only files below that folder, the data file a header names included.
+// only files below that folder, the data file a header names and every file
+// of a DICOM series included.
 struct LoadLimits {
   std::uint64_t max_voxel_bytes = kMaxVolumeBytes;
   std::string confine_to;
+  std::string series;  // DICOM: the SeriesInstanceUID to read where the input holds several
 };
 
 // Headerless raw files need their geometry from the command line.
@@ -28,7 +30,8 @@ struct RawSpec {
   std::size_t header_bytes = 0;  // bytes to skip at the start
 };
 
-// Picks the loader by extension: .nrrd .nhdr .mhd .mha .nii .nii.gz
+// Picks the loader by extension: .nrrd .nhdr .mhd .mha .nii .nii.gz, and
+// DICOM (dicom.h) for a folder, a DICOMDIR, .dcm files and files marked "DICM".
 Volume load_volume(const std::string& path, const LoadLimits& limits = {});
 Volume load_nrrd(const std::string& path, const LoadLimits& limits = {});
 Volume load_metaimage(const std::string& path, const LoadLimits& limits = {});

@@ -49,7 +49,7 @@ void LoadWorker::run() {
     }
     Done d{r.token, nullptr, {}};
     try {
-      d.volume = loader_(r.path, r.brick_size);
+      d.volume = loader_(r.dataset);
     } catch (const std::exception& e) {
       d.error = e.what();
     }

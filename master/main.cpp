@@ -69,13 +69,13 @@ int main(int argc, char** argv) {
   spdlog::info("master: {}", security->describe());
   // Connections are accepted meanwhile (ZeroMQ's own thread); messages wait.
   if (!preload.empty()) try {
-      store.load(preload, static_cast<int>(cfg.brick_size));
+      store.load({preload, "", static_cast<int>(cfg.brick_size)});
     } catch (const std::exception& e) {
       spdlog::warn("master: --preload {}: {} (a job for it will be rejected with this)", preload, e.what());
     }
 
   // The store is the worker's alone from here on (--preload used it before).
-  vrc::master::LoadWorker loads(ctx, [&](const std::string& path, int brick) { return store.load(path, brick); });
+  vrc::master::LoadWorker loads(ctx, [&](const vrc::master::DatasetRequest& d) { return store.load(d); });
   while (!vrc::proto::stop_requested()) {
     for (auto& o : core.take_outbox()) vrc::proto::send_routed(router, o.peer, o.msg);
     for (auto& l : core.take_loads()) loads.start(std::move(l));

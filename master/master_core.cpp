@@ -178,17 +178,18 @@ void MasterCore::on(double now, const std::string& peer, const SubmitJob& m) {
   // make every slave drop its job), and hands the volume back.
   const std::uint64_t token = next_load_++;
   loading_.emplace(token, std::move(job));
+  DatasetRequest dataset{m.volume, m.series, m.brick_size};
   if (loader_) {
     std::shared_ptr<const BrickedVolume> volume;
     std::string error;
     try {
-      volume = loader_(m.volume, m.brick_size);
+      volume = loader_(dataset);
     } catch (const std::exception& e) {
       error = e.what();
     }
     loaded(now, token, std::move(volume), error);
   } else {
-    loads_.push_back({token, m.volume, m.brick_size});
+    loads_.push_back({token, std::move(dataset)});
   }
 }
 

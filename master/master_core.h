@@ -64,15 +64,21 @@ struct MasterOptions {
   bool help_any_slave = false;  // JobSetup::help_any_slave
 };
 
-// Loads (and bricks) a dataset by the path a client gave; throws with a message for the client.
-using VolumeLoader = std::function<std::shared_ptr<const BrickedVolume>(const std::string& path, int brick_size)>;
+// A dataset as a job names it: the path the client gave, the DICOM series
+// in it (empty: the only one, or not DICOM), and the brick size.
+struct DatasetRequest {
+  std::string path;
+  std::string series;
+  int brick_size = 0;
+};
+// Loads (and bricks) a dataset; throws with a message for the client.
+using VolumeLoader = std::function<std::shared_ptr<const BrickedVolume>(const DatasetRequest&)>;
 
 // A dataset the core needs loaded: the driver loads it off its loop and
 // hands it back with MasterCore::loaded().
 struct LoadRequest {
   std::uint64_t token = 0;
-  std::string path;
-  int brick_size = 0;
+  DatasetRequest dataset;
 };
 
 struct Out {

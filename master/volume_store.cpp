@@ -11,7 +11,8 @@
 
 namespace vrc::master {
 
-std::shared_ptr<const BrickedVolume> VolumeStore::load(const std::string& path, int brick_size) {
+std::shared_ptr<const BrickedVolume> VolumeStore::load(const DatasetRequest& dataset) {
+  const std::string& path = dataset.path;
   const auto real = confined_path(root_, path);
   if (!real) throw std::runtime_error("'" + path + "' is outside the master's data root " + root_);
   if (std::error_code ec; !std::filesystem::exists(*real, ec)) {
@@ -23,16 +24,17 @@ std::shared_ptr<const BrickedVolume> VolumeStore::load(const std::string& path, 
                                       "mount the folder that holds the volume"
                                     : ""));
   }
-  const auto key = std::pair{real->string(), brick_size};
+  const auto key = std::tuple{real->string(), dataset.series, dataset.brick_size};
   if (auto it = cache_.find(key); it != cache_.end())
     if (auto vol = it->second.lock()) return vol;
   spdlog::info("master: loading {}", real->string());
   LoadLimits limits;
   limits.max_voxel_bytes = limits_.max_volume_bytes;
   limits.confine_to = root_;
+  limits.series = dataset.series;
   Volume raw = load_volume(real->string(), limits);
-  check_bricking(path, raw, brick_size, limits_);
-  auto vol = std::make_shared<const BrickedVolume>(make_bricks(std::move(raw), brick_size));
+  check_bricking(path, raw, dataset.brick_size, limits_);
+  auto vol = std::make_shared<const BrickedVolume>(make_bricks(std::move(raw), dataset.brick_size));
   cache_[key] = vol;
   latest_ = vol;
   return vol;

@@ -8,10 +8,12 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <utility>
 
 #include "common/bricks.h"
 #include "common/limits.h"
+#include "master_core.h"
 
 namespace vrc::master {
 
@@ -21,14 +23,14 @@ class VolumeStore {
   // A path relative to the data root (or absolute, inside it). Throws with a
   // message for the client if it leaves the root, does not load, or would
   // make more bricks than the limits allow (checked before any is built).
-  std::shared_ptr<const BrickedVolume> load(const std::string& path, int brick_size);
+  std::shared_ptr<const BrickedVolume> load(const DatasetRequest& dataset);
 
  private:
   std::string root_;
   Limits limits_;
   // Every brick size a client asks for is another copy of the volume: keep
   // only those jobs still hold.
-  std::map<std::pair<std::string, int>, std::weak_ptr<const BrickedVolume>> cache_;
+  std::map<std::tuple<std::string, std::string, int>, std::weak_ptr<const BrickedVolume>> cache_;
   std::shared_ptr<const BrickedVolume> latest_;
 };
 

@@ -34,7 +34,7 @@ namespace vrc::proto {
 // 10: a frame may have any number of slaves up to kMaxFrameSlaves (an owner's
 // position is no longer one byte); NewComputation sends the frame's order
 // only to a slave whose FrameStats did not say it has it (order_epoch).
-inline constexpr std::uint16_t kProtocolVersion = 11;
+inline constexpr std::uint16_t kProtocolVersion = 12;
 
 using JobId = std::uint64_t;
 using SlaveId = std::uint32_t;
@@ -125,8 +125,9 @@ struct SubmitJob {
   std::vector<double> azimuths_deg;  // one per frame
   std::uint8_t pixel_format = 0;     // PixelFormat of the frames' colours
   bool fit_visible = false;          // the orbit frames visible_box(), not the whole volume (--fit visible)
+  std::string series;                // DICOM: the SeriesInstanceUID, where `volume` holds several
   MSGPACK_DEFINE(volume, tf_json, settings, width, height, brick_size, up_axis, elevation_deg, distance, fov_deg,
-                 orthographic, azimuths_deg, pixel_format, fit_visible)
+                 orthographic, azimuths_deg, pixel_format, fit_visible, series)
 };
 struct JobAccepted {
   JobId job = 0;

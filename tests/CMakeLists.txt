@@ -9,7 +9,7 @@ function(vrc_test name)
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "VRC_SOURCE_DIR=${PROJECT_SOURCE_DIR};VRC_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
 endfunction()
 
-vrc_test(test_volume_io test_volume_io.cpp test_volume_files.cpp test_patient_space.cpp)
+vrc_test(test_volume_io test_volume_io.cpp test_volume_files.cpp test_patient_space.cpp test_dicom.cpp)
 # volume_files.h writes gzip and zlib test files.
 target_link_libraries(test_volume_io PRIVATE ZLIB::ZLIB)
 vrc_test(test_render test_render_analytic.cpp test_render_determinism.cpp test_cell_masks.cpp test_clear_reach.cpp

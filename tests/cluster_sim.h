@@ -31,7 +31,7 @@ namespace vrc::test {
 
 // A master's loader that always has this one volume.
 inline master::VolumeLoader loader_of(std::shared_ptr<const BrickedVolume> v) {
-  return [v](const std::string&, int) { return v; };
+  return [v](const master::DatasetRequest&) { return v; };
 }
 
 struct SimOptions {

@@ -35,7 +35,7 @@ TEST_CASE("more slaves and processes than pixels: 1x1 on 6 slaves, 2x1 on 5 with
     const auto job = test::orbit_job("phantom", "ct-skin-bone", w, h, {0.0, 10.0, 20.0});
     test::SimOptions o;
     o.processes = processes;
-    test::ClusterSim sim(slaves, o, [vol](const std::string&, int) { return vol; });
+    test::ClusterSim sim(slaves, o, [vol](const master::DatasetRequest&) { return vol; });
     sim.submit(job);
     REQUIRE(sim.run());
     REQUIRE(sim.done_);
@@ -65,7 +65,7 @@ TEST_CASE("a job whose step is too fine for its volume is refused with the reaso
   const auto vol = test::shared_phantom(24, 8);
   auto job = test::orbit_job("phantom", "ct-skin-bone", 4, 4, {0.0});
   job.settings.step_mm = 1e-9;
-  test::ClusterSim sim(2, test::SimOptions{}, [vol](const std::string&, int) { return vol; });
+  test::ClusterSim sim(2, test::SimOptions{}, [vol](const master::DatasetRequest&) { return vol; });
   sim.submit(job);
   REQUIRE(sim.run());
   REQUIRE(sim.failed_);

@@ -24,8 +24,8 @@ struct Master {
   std::shared_ptr<const BrickedVolume> vol = test::shared_phantom(24, 8);
   master::MasterCore core;
 
-  explicit Master(Limits limits = {}) : core(options(limits), [this](const std::string& path, int) {
-      if (path != "phantom") throw std::runtime_error("no such volume");
+  explicit Master(Limits limits = {}) : core(options(limits), [this](const master::DatasetRequest& d) {
+      if (d.path != "phantom") throw std::runtime_error("no such volume");
       return vol;
     }) {}
   static master::MasterOptions options(Limits limits) {
@@ -338,7 +338,7 @@ TEST_CASE("with CURVE, keys decide roles: a client's key cannot say Hello, a sla
   master::MasterOptions o;
   o.authenticated = true;
   const auto vol = test::shared_phantom(24, 8);
-  master::MasterCore core(o, [vol](const std::string&, int) { return vol; });
+  master::MasterCore core(o, [vol](const master::DatasetRequest&) { return vol; });
   core.handle(0, "s1", Hello{"s1", "tcp://127.0.0.1:7001", 4}, "client alice");  // a client key as a slave
   core.handle(0, "s1", Hello{"s1", "tcp://127.0.0.1:7001", 4}, "slave s2");      // another slave's key
   core.handle(0, "s1", Hello{"s1", "tcp://127.0.0.1:7001", 4}, "");
@@ -389,7 +389,7 @@ TEST_CASE("a slow load is off the loop: the master heartbeats and keeps its slav
   core.handle(0, "client", test::orbit_job("phantom", "ct-bone", 8, 8, {0.0}));
   const auto loads = core.take_loads();
   REQUIRE(loads.size() == 1);
-  CHECK(loads[0].path == "phantom");
+  CHECK(loads[0].dataset.path == "phantom");
   core.take_outbox();
   // Ten seconds of loading, twenty heartbeat intervals: the slave heartbeats and is kept; so is the client.
   int heartbeats = 0;

@@ -114,7 +114,7 @@ std::vector<ClusterFrame> run_cluster(std::shared_ptr<const BrickedVolume> vol, 
   proto::SubmitJob job = test::orbit_job("halves", "ct-bone", 48, 40, {30.0, 40.0}, 20.0);
   job.tf_json = to_json(tf).dump();
   job.brick_size = 8;
-  test::ClusterSim sim(3, test::SimOptions{}, [vol](const std::string&, int) { return vol; });
+  test::ClusterSim sim(3, test::SimOptions{}, [vol](const master::DatasetRequest&) { return vol; });
   sim.submit(job);
   REQUIRE(sim.run());
   REQUIRE(sim.done_);

@@ -13,14 +13,14 @@ using namespace vrc;
 TEST_CASE("a load runs off the caller's loop and wakes its poll when done, in order, errors included") {
   const auto vol = test::shared_phantom(16, 8);
   zmq::context_t ctx;
-  master::LoadWorker worker(ctx, [&](const std::string& path, int) -> std::shared_ptr<const BrickedVolume> {
+  master::LoadWorker worker(ctx, [&](const master::DatasetRequest& d) -> std::shared_ptr<const BrickedVolume> {
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
-    if (path == "bad") throw std::runtime_error("no such file");
+    if (d.path == "bad") throw std::runtime_error("no such file");
     return vol;
   });
   const auto t0 = std::chrono::steady_clock::now();
-  worker.start({1, "good", 8});
-  worker.start({2, "bad", 8});
+  worker.start({1, {"good", "", 8}});
+  worker.start({2, {"bad", "", 8}});
   CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(100));  // start() does not wait
   std::vector<master::LoadWorker::Done> done;
   for (int i = 0; i < 50 && done.size() < 2; ++i) {

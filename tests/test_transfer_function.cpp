@@ -150,11 +150,11 @@ TEST_CASE("auto transfer function: ct-bone for values in HU, else mri-brain over
   CHECK(mri.tf.domain_hi() == doctest::Approx(s.p99));
   CHECK(mri.why.find("mri-brain over") == 0);
   // Air at -1000: a CT.
-  const vrc::AutoTransferFunction ct = vrc::auto_transfer_function({-1000, 2000, -900, 1500});
+  const vrc::AutoTransferFunction ct = vrc::auto_transfer_function({-1000, 2000, -900, 1500, ""});
   CHECK(ct.tf.name == "ct-bone");
   CHECK(ct.why.find("Hounsfield") != std::string::npos);
   // Nothing above the background: mri-brain as it is.
-  CHECK(vrc::auto_transfer_function({0, 0, 0, 0}).tf.name == "mri-brain");
+  CHECK(vrc::auto_transfer_function({0, 0, 0, 0, ""}).tf.name == "mri-brain");
 }
 
 namespace {

@@ -6,18 +6,11 @@
 #include <filesystem>
 
 #include "common/volume_io.h"
+#include "volume_files.h"
 
 using namespace vrc;
 
-namespace {
-std::string data_file(const std::string& relative) {
-  const char* dir = std::getenv("VRC_DATA_DIR");
-  REQUIRE_MESSAGE(dir != nullptr, "VRC_DATA_DIR is not set; run the tests through ctest");
-  const auto path = (std::filesystem::path(dir) / relative).string();
-  REQUIRE_MESSAGE(std::filesystem::exists(path), path, " is missing: run scripts/prepare-data");
-  return path;
-}
-}  // namespace
+using test::data_file;
 
 TEST_CASE("real data: cranium CT, detached NRRD header over InVesalius' matrix.dat") {
   const Volume v = load_volume(data_file("cranium/cranium.nhdr"));

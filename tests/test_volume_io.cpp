@@ -289,7 +289,7 @@ TEST_CASE("load_volume picks the loader by extension, in any case") {
   check_matches(load_volume(dir.file("b.Nii.Gz")), s);
 
   write_file(dir.file("c.raw"), {}, voxel_bytes(s, false));
-  check_error(dir.file("c.raw"), "supported extensions are .nrrd .nhdr .mhd .mha .nii .nii.gz");
+  check_error(dir.file("c.raw"), "vrc reads .nrrd .nhdr .mhd .mha .nii .nii.gz and DICOM");
   check_error(dir.file("c.raw"), "--raw-dims");
 }
 

@@ -2,6 +2,7 @@
 // check what comes back and corrupt headers one field at a time.
 #pragma once
 
+#include <doctest/doctest.h>
 #include <fmt/format.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -10,6 +11,7 @@
 #include <array>
 #include <atomic>
 #include <bit>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -35,10 +37,21 @@ class TempDir {
   TempDir(const TempDir&) = delete;
   TempDir& operator=(const TempDir&) = delete;
   std::string file(std::string_view name) const { return (dir_ / name).string(); }
+  const std::filesystem::path& path() const { return dir_; }
 
  private:
   std::filesystem::path dir_;
 };
+
+// A file of the real data sets scripts/prepare-data lays out under
+// $VRC_DATA_DIR. Absent files fail the tests: CI prepares them.
+inline std::string data_file(const std::string& relative) {
+  const char* dir = std::getenv("VRC_DATA_DIR");
+  REQUIRE_MESSAGE(dir != nullptr, "VRC_DATA_DIR is not set; run the tests through ctest");
+  const auto path = (std::filesystem::path(dir) / relative).string();
+  REQUIRE_MESSAGE(std::filesystem::exists(path), path, " is missing: run scripts/prepare-data");
+  return path;
+}
 
 // What a test writes and what the loader must give back.
 struct Sample {
