@@ -57,6 +57,7 @@ add_library(vrc_common STATIC
   text_header.cpp
   path_confine.cpp
   heap_tuning.cpp
+  isolated_call.cpp
 )
 target_include_directories(vrc_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 # The ray loop at -O3: 698 M -> 662 M instructions and 71-72 ms -> 65-68 ms a

@@ -2,6 +2,8 @@
 // a DICOMDIR, or one file of a series (its folder is read for the rest).
 // The slices are stacked by dicom_slice.h's rules and decoded by GDCM
 // (dicom_file.h), every file confined to the data root like a NRRD's data file.
+// GDCM runs in a child process (isolated_call.h): on a file that makes it
+// abort, the load fails with a message naming the file, and the caller lives.
 #pragma once
 
 #include <string>

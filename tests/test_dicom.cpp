@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
+
+#include <fmt/format.h>
 #include <fstream>
 
 #include "common/dicom_slice.h"
@@ -215,6 +217,44 @@ TEST_CASE("DICOM: the series vrc refuses, each with one line naming the file") {
     refused(root.file("notes"), root.file("notes") + ": holds no DICOM images (subfolders are not searched");
     refused(pydicom("rtplan.dcm"), pydicom("rtplan.dcm") + ": is neither a DICOM image nor a DICOMDIR");
   }
+}
+
+TEST_CASE("DICOM: damaged files end in a VolumeError naming them, never in a crash of the caller") {
+  // Cut inside the file meta group: GDCM, as Debian builds it, asserts on this.
+  TempDir root;
+  const std::vector<char> mr = bytes_of(pydicom("MR_small.dcm"));
+  write_bytes(root.file("cut/MR.dcm"), mr, 200);
+  CHECK_THROWS_WITH_AS(load_volume(root.file("cut/MR.dcm")), has(root.file("cut/MR.dcm") + ": "), VolumeError);
+  // Bytes overwritten and files cut short at random (seeded): a volume or a
+  // VolumeError, each time, and this process still here.
+  const char* sources[] = {"dicomdirtests/98892001/CT5N/2062", "MR_small.dcm", "MR_small_RLE.dcm",
+                           "MR_small_jpeg_ls_lossless.dcm", "MR_small_jp2klossless.dcm", "MR_small_bigendian.dcm",
+                           "MR_small_implicit.dcm", "CT_small.dcm"};
+  std::uint64_t state = 12345;
+  const auto next = [&](std::uint64_t n) {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (state >> 33) % n;
+  };
+  int loaded = 0, refused = 0;
+  for (int i = 0; i < 150; ++i) {
+    std::vector<char> b = bytes_of(pydicom(sources[next(std::size(sources))]));
+    for (int edits = 1 + static_cast<int>(next(6)); edits > 0; --edits) {
+      if (next(4) == 0)
+        b.resize(next(b.size()) + 1);
+      else
+        b[next(b.size())] = static_cast<char>(next(256));
+    }
+    const std::string file = root.file(fmt::format("m{}/x.dcm", i));
+    write_bytes(file, b, b.size());
+    try {
+      load_volume(file);
+      ++loaded;
+    } catch (const VolumeError& e) {
+      CHECK_MESSAGE(std::string(e.what()).starts_with(file + ": "), e.what());
+      ++refused;
+    }
+  }
+  MESSAGE(loaded, " damaged files loaded, ", refused, " refused");
 }
 
 TEST_CASE("DICOM: every file of a series stays below the data root, through links too") {

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "integration_orbit.h"
+#include "volume_files.h"
 
 using namespace vrc;
 using namespace vrc::test;
@@ -63,6 +64,20 @@ TEST_CASE("vrc orbit --orientation-marker and --fit visible: the client draws th
   REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
   check_orbit_output(out.path(), {0.0, 100.0}, 2, flags);
   CHECK(reference_png(0.0, flags) != reference_png(0.0, {"--fit", "visible"}));
+}
+
+TEST_CASE("vrc orbit of the sample CT as a JPEG-LS DICOM series, its transfer function chosen by its Modality, "
+          "equals vrc render of the NRRD") {
+  test::ScratchDir out("integration-dicom");
+  const std::string series = test::data_file("cranium-dicom-jpegls"), nrrd = test::data_file("cranium/cranium.nhdr");
+  const ProcessResult r = run_vrc({"orbit", series, "--size", kSize, "--elevation", fmt::format("{}", kElevation),
+                                   "--local", "2", "--azimuths", "0,20", "--out", out.path().string()});
+  REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
+  const std::vector<double> azimuths{0.0, 20.0};
+  for (std::size_t f = 0; f < azimuths.size(); ++f) {
+    const std::string frame = (out.path() / fmt::format("frame_{:04d}.png", f + 1)).string();
+    CHECK_MESSAGE(file_bytes(frame) == reference_png(nrrd, frame_flags(azimuths[f], {})), frame);
+  }
 }
 
 TEST_CASE("vrc orbit --exr: float frames equal vrc render's EXR, and the PNGs are still vrc render's bytes") {
