@@ -121,7 +121,14 @@ void keep_stored_bits(std::byte* data, std::size_t count, int bits_stored, bool 
 std::optional<DicomSlice> read_dicom_header(const std::string& file) {
   gdcm::Reader reader;
   reader.SetFileName(file.c_str());
-  if (!reader.ReadUpToTag(kPixelData)) fail(file, "its DICOM header cannot be parsed (not DICOM, or damaged)");
+  if (!reader.ReadUpToTag(kPixelData)) {
+    // The meta group may have been read: a transfer syntax GDCM does not
+    // know stops the parse of the rest, and is the better thing to say.
+    const std::string ts = transfer_syntax_uid(reader.GetFile());
+    if (!ts.empty() && gdcm::TransferSyntax::GetTSType(ts.c_str()) == gdcm::TransferSyntax::TS_END)
+      fail(file, fmt::format("transfer syntax {} is not one vrc (GDCM) can read", quote(ts)));
+    fail(file, "its DICOM header cannot be parsed (not DICOM, or damaged)");
+  }
   const gdcm::File& f = reader.GetFile();
   const Fields d(f.GetDataSet());
   DicomSlice s;

@@ -101,7 +101,9 @@ ChildOutcome isolated_call(const std::function<void(ChildWriter&)>& work,
   }
   if (pid == 0) {
     ::close(fds[0]);
-    ::signal(SIGPIPE, SIG_DFL);
+    // The parent's crash handlers (a test framework's, say) would report the
+    // child's death as their own: the child dies as a plain process does.
+    for (int sig : {SIGPIPE, SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL}) ::signal(sig, SIG_DFL);
     // What an abort prints (GDCM's assertion text) is not the user's to read:
     // the parent says what happened, naming the child's last note.
     if (const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC); null >= 0) ::dup2(null, STDERR_FILENO);

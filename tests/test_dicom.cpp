@@ -204,6 +204,17 @@ TEST_CASE("DICOM: the series vrc refuses, each with one line naming the file") {
     refused(root.file("j/MR.dcm"), root.file("j/MR.dcm") + ": its pixel data cannot be decoded (transfer syntax "
                                                          "1.2.840.10008.1.2.4.80");
   }
+  SUBCASE("a transfer syntax GDCM does not know") {
+    TempDir root;
+    std::vector<char> b = bytes_of(pydicom("MR_small.dcm"));
+    const std::string uid("1.2.840.10008.1.2.1\0", 20);  // explicit little-endian, in the meta group
+    const auto at = std::search(b.begin(), b.end(), uid.begin(), uid.end());
+    REQUIRE(at != b.end());
+    at[18] = '9';
+    write_bytes(root.file("ts/MR.dcm"), b, b.size());
+    refused(root.file("ts/MR.dcm"), root.file("ts/MR.dcm") + ": transfer syntax '1.2.840.10008.1.2.9' is not one "
+                                                           "vrc (GDCM) can read");
+  }
   SUBCASE("colour and multi-frame images") {
     TempDir root;
     copy_into(root.file("rgb"), {pydicom("SC_rgb_small_odd.dcm")});
@@ -226,7 +237,8 @@ TEST_CASE("DICOM: damaged files end in a VolumeError naming them, never in a cra
   write_bytes(root.file("cut/MR.dcm"), mr, 200);
   CHECK_THROWS_WITH_AS(load_volume(root.file("cut/MR.dcm")), has(root.file("cut/MR.dcm") + ": "), VolumeError);
   // Bytes overwritten and files cut short at random (seeded): a volume or a
-  // VolumeError, each time, and this process still here.
+  // VolumeError, each time, and this process still here. (Some take GDCM
+  // seconds: it allocates what a damaged length says before it reads.)
   const char* sources[] = {"dicomdirtests/98892001/CT5N/2062", "MR_small.dcm", "MR_small_RLE.dcm",
                            "MR_small_jpeg_ls_lossless.dcm", "MR_small_jp2klossless.dcm", "MR_small_bigendian.dcm",
                            "MR_small_implicit.dcm", "CT_small.dcm"};
@@ -236,7 +248,7 @@ TEST_CASE("DICOM: damaged files end in a VolumeError naming them, never in a cra
     return (state >> 33) % n;
   };
   int loaded = 0, refused = 0;
-  for (int i = 0; i < 150; ++i) {
+  for (int i = 0; i < 100; ++i) {
     std::vector<char> b = bytes_of(pydicom(sources[next(std::size(sources))]));
     for (int edits = 1 + static_cast<int>(next(6)); edits > 0; --edits) {
       if (next(4) == 0)
