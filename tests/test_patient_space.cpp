@@ -1,6 +1,6 @@
 // Patient space (common/patient_space.h): one anatomy stored under each of
 // the 48 signed permutations of axes, in NRRD (LPS and RAS), MetaImage and
-// NIfTI (sform and qform), loads as the same LPS array and renders the same
+// NIfTI-1 and NIfTI-2 (sform and qform), loads as the same LPS array and renders the same
 // bytes.
 #include <doctest/doctest.h>
 
@@ -104,8 +104,10 @@ std::string write_metaimage_in(const TempDir& dir, const std::string& name, cons
   return path;
 }
 
-// NIfTI with the sform (qform_code 0) or the qform (sform_code 0); both in RAS.
-std::string write_nifti_in(const TempDir& dir, const std::string& name, const Stored& st, bool qform) {
+// NIfTI with the sform (qform_code 0) or the qform (sform_code 0); both in
+// RAS; NIfTI-1, or the same fields as NIfTI-2.
+std::string write_nifti_in(const TempDir& dir, const std::string& name, const Stored& st, bool qform,
+                           bool nifti2 = false) {
   const Sample& s = st.sample;
   std::vector<std::byte> h = nifti_header(s, false);
   poke<std::int16_t>(h, 252, 0, false);
@@ -133,7 +135,7 @@ std::string write_nifti_in(const TempDir& dir, const std::string& name, const St
     poke(h, 264, static_cast<float>(q.z), false);
     for (int a = 0; a < 3; ++a) poke(h, 268 + 4 * a, static_cast<float>(ras_origin[a]), false);
   }
-  return write_nifti(dir.file(name + ".nii"), h, s, false, false);
+  return write_nifti(dir.file(name + ".nii"), nifti2 ? nifti2_from(h, false) : h, s, false, false);
 }
 
 // A 24x24 frame of v under an oblique orbit camera, every channel's bytes.
@@ -190,7 +192,8 @@ TEST_CASE("one anatomy under each of the 48 signed permutations of axes, in ever
     for (const std::string& path :
          {write_nrrd_in(dir, name + "lps", st, false), write_nrrd_in(dir, name + "ras", st, true),
           write_metaimage_in(dir, name, st), write_nifti_in(dir, name + "s", st, false),
-          write_nifti_in(dir, name + "q", st, true)}) {
+          write_nifti_in(dir, name + "q", st, true), write_nifti_in(dir, name + "s2", st, false, true),
+          write_nifti_in(dir, name + "q2", st, true, true)}) {
       CAPTURE(path);
       CAPTURE(axes.along);
       CAPTURE(axes.sign);

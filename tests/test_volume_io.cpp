@@ -220,6 +220,10 @@ TEST_CASE("NIfTI: .nii and .nii.gz, every type, both byte orders") {
         check_matches(v, s);
         CHECK(v.value_scale == 1.0);
         CHECK(v.value_offset == 0.0);
+        // NIfTI-2: the same fields, wider, elsewhere.
+        const auto path2 = write_nifti(dir.file(gz ? "n2.nii.gz" : "n2.nii"), nifti2_from(nifti_header(s, big), big),
+                                       s, big, gz);
+        check_matches(load_volume(path2), s);
       }
     }
   }
@@ -541,7 +545,10 @@ TEST_CASE("NIfTI: bad headers and data") {
     };
     const float nan = std::numeric_limits<float>::quiet_NaN();
 
-    check([](auto& h) { poke<std::int32_t>(h, 0, 540, true); }, "bad magic: sizeof_hdr is not 348");
+    check([](auto& h) { poke<std::int32_t>(h, 0, 541, true); },
+          "bad magic: sizeof_hdr is neither 348 (NIfTI-1) nor 540 (NIfTI-2)");
+    // NIfTI-2's size with NIfTI-1's header behind it.
+    check([](auto& h) { poke<std::int32_t>(h, 0, 540, true); }, "expected 'n+2' for a NIfTI-2 file (sizeof_hdr 540)");
     check([](auto& h) { std::memcpy(h.data() + 344, "ni1\0", 4); }, "header/image pairs");
     check([](auto& h) { std::memcpy(h.data() + 344, "n+2\0", 4); }, "bad magic 'n+2?'");
     check(set16(40, 0), "dim[0] is 0, must be 1..7");

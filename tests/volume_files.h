@@ -262,6 +262,41 @@ inline std::vector<std::byte> nifti_header(const Sample& s, bool big_endian, Nif
   return h;
 }
 
+template <class T>
+T peek(const std::vector<std::byte>& bytes, std::size_t offset, bool big_endian) {
+  std::array<std::byte, sizeof(T)> b;
+  std::memcpy(b.data(), bytes.data() + offset, sizeof(T));
+  if (big_endian != (std::endian::native == std::endian::big)) std::reverse(b.begin(), b.end());
+  return std::bit_cast<T>(b);
+}
+
+// The same header as NIfTI-2 (nifti2.h): 540 bytes and the extension flag,
+// each field at its NIfTI-2 place and width, voxels from offset 544.
+inline std::vector<std::byte> nifti2_from(const std::vector<std::byte>& h1, bool big_endian) {
+  std::vector<std::byte> h(544);
+  const auto copy_real = [&](std::size_t from, std::size_t to, int count) {
+    for (int i = 0; i < count; ++i)
+      poke(h, to + 8 * static_cast<std::size_t>(i),
+           static_cast<double>(peek<float>(h1, from + 4 * static_cast<std::size_t>(i), big_endian)), big_endian);
+  };
+  poke<std::int32_t>(h, 0, 540, big_endian);
+  std::memcpy(h.data() + 4, "n+2\0\r\n\032\n", 8);
+  poke(h, 12, peek<std::int16_t>(h1, 70, big_endian), big_endian);  // datatype
+  poke(h, 14, peek<std::int16_t>(h1, 72, big_endian), big_endian);  // bitpix
+  for (int i = 0; i < 8; ++i)
+    poke(h, 16 + 8 * static_cast<std::size_t>(i),
+         static_cast<std::int64_t>(peek<std::int16_t>(h1, 40 + 2 * static_cast<std::size_t>(i), big_endian)),
+         big_endian);
+  copy_real(76, 104, 8);                                  // pixdim
+  poke<std::int64_t>(h, 168, 544, big_endian);            // vox_offset
+  copy_real(112, 176, 2);                                 // scl_slope, scl_inter
+  poke(h, 344, static_cast<std::int32_t>(peek<std::int16_t>(h1, 252, big_endian)), big_endian);  // qform_code
+  poke(h, 348, static_cast<std::int32_t>(peek<std::int16_t>(h1, 254, big_endian)), big_endian);  // sform_code
+  copy_real(256, 352, 6);                                 // quatern_b..d, qoffset_x..z
+  copy_real(280, 400, 12);                                // srow_x, srow_y, srow_z
+  return h;
+}
+
 inline std::string write_nifti(const std::string& path, const std::vector<std::byte>& header, const Sample& s,
                                bool big_endian, bool gz) {
   std::vector<std::byte> file = header;
