@@ -150,6 +150,19 @@ struct Shape {
   glm::dmat3 directions;
   ScalarType type;
   double value_scale, value_offset;
+
+  static Shape of(const Volume& v) {
+    return {v.dims, v.spacing, v.origin, v.directions, v.type, v.value_scale, v.value_offset};
+  }
+  void onto(Volume& v) const {
+    v.dims = dims;
+    v.spacing = spacing;
+    v.origin = origin;
+    v.directions = directions;
+    v.type = type;
+    v.value_scale = value_scale;
+    v.value_offset = value_offset;
+  }
 };
 static_assert(std::is_trivially_copyable_v<Shape>);
 
@@ -166,7 +179,7 @@ Volume load_dicom(const std::string& path, const LoadLimits& limits) {
   // geometry, then its voxels in pieces.
   const auto read_in_child = [&](ChildWriter& out) {
     const Volume v = read_series(path, limits, [&](const std::string& file) { out.note(file); });
-    const Shape shape{v.dims, v.spacing, v.origin, v.directions, v.type, v.value_scale, v.value_offset};
+    const Shape shape = Shape::of(v);
     out.data(std::as_bytes(std::span(&shape, 1)));
     out.data(std::as_bytes(std::span(v.modality)));
     constexpr std::size_t kPiece = std::size_t{16} << 20;
@@ -181,13 +194,7 @@ Volume load_dicom(const std::string& path, const LoadLimits& limits) {
       if (piece.size() != sizeof(Shape)) fail(path, "the DICOM reader sent a broken volume");
       Shape shape;
       std::memcpy(&shape, piece.data(), sizeof shape);
-      v.dims = shape.dims;
-      v.spacing = shape.spacing;
-      v.origin = shape.origin;
-      v.directions = shape.directions;
-      v.type = shape.type;
-      v.value_scale = shape.value_scale;
-      v.value_offset = shape.value_offset;
+      shape.onto(v);
       check_geometry(path, v, limits.max_voxel_bytes);
       allocate_voxels(path, v);
     } else if (pieces == 1) {

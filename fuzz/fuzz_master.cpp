@@ -18,11 +18,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   master::MasterOptions o;
   o.slave_order = {"s0", "s1"};
   o.limits.max_image_pixels = 64 * 64;  // keeps each run fast; the checks are the same
-  master::MasterCore core(o, [](const std::string& path, int brick) {
+  master::MasterCore core(o, [](const master::DatasetRequest& d) {
     static std::map<int, std::shared_ptr<const BrickedVolume>> bricked;
-    if (path != "phantom") throw std::runtime_error("no such volume");
-    auto& v = bricked[brick];
-    if (!v) v = std::make_shared<const BrickedVolume>(make_bricks(shepp_logan_volume(16), brick));
+    if (d.path != "phantom") throw std::runtime_error("no such volume");
+    auto& v = bricked[d.brick_size];
+    if (!v) v = std::make_shared<const BrickedVolume>(make_bricks(shepp_logan_volume(16), d.brick_size));
     return v;
   });
   double now = 0;

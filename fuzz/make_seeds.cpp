@@ -37,7 +37,7 @@ std::uint8_t ticks(double dt) { return static_cast<std::uint8_t>(std::clamp(std:
 
 void record_run(const fs::path& out, int run, std::vector<double> azimuths, std::uint32_t w, std::uint32_t h) {
   const auto vol = test::shared_phantom(16, 8);
-  test::ClusterSim sim(2, {}, [vol](const std::string&, int) { return vol; });
+  test::ClusterSim sim(2, {}, [vol](const master::DatasetRequest&) { return vol; });
   Recording r;
   sim.on_post = [&](int dest, const std::string& from, const std::string& bytes) {
     const auto type = static_cast<std::uint8_t>(bytes.size() > 2 ? bytes[2] : 0);

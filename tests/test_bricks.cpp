@@ -14,14 +14,12 @@
 #include "common/synthetic_volumes.h"
 #include "common/volume_io.h"
 #include "integration_files.h"
+#include "data_files.h"
 
 using namespace vrc;
 
 TEST_CASE("a loaded volume costs about 1.3x its raw bytes: the real CT in 32^3 bricks") {
-  const char* dir = std::getenv("VRC_DATA_DIR");
-  REQUIRE(dir);
-  const std::string path = std::string(dir) + "/cranium/cranium.nhdr";
-  REQUIRE_MESSAGE(std::filesystem::exists(path), path << " is missing: run scripts/prepare-data");
+  const std::string path = test::data_file("cranium/cranium.nhdr");
   Volume v = load_volume(path);
   const std::size_t raw = v.byte_size();
   const BrickedVolume b = make_bricks(std::move(v), 32);

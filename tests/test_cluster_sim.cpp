@@ -12,6 +12,7 @@
 #include "cluster_helpers.h"
 #include "cluster_sim.h"
 #include "render_helpers.h"
+#include "data_files.h"
 
 using namespace vrc;
 
@@ -110,10 +111,7 @@ TEST_CASE("pre-integrated jobs: the setting reaches every slave and frames equal
 }
 
 TEST_CASE("the paper's second run: 3 slaves, 200x200, 40 processes, limit 10, views 0, 5 and 5 degrees") {
-  const char* dir = std::getenv("VRC_DATA_DIR");
-  REQUIRE_MESSAGE(dir, "VRC_DATA_DIR is not set (ctest sets it)");
-  const std::string path = std::string(dir) + "/cranium/cranium.nhdr";
-  REQUIRE_MESSAGE(std::filesystem::exists(path), path << " is missing: run scripts/prepare-data");
+  const std::string path = test::data_file("cranium/cranium.nhdr");
   const auto vol = std::make_shared<const BrickedVolume>(make_bricks(load_volume(path), 32));
   const auto job = test::orbit_job("cranium", "ct-bone", 200, 200, {0.0, 5.0, 5.0}, 0.0);
   test::SimOptions o;

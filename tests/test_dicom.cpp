@@ -15,6 +15,7 @@
 #include "common/dicom_slice.h"
 #include "common/modality.h"
 #include "common/volume_io.h"
+#include "data_files.h"
 #include "volume_files.h"
 
 using namespace vrc;

@@ -9,7 +9,7 @@
 #include <thread>
 
 #include "integration_orbit.h"
-#include "volume_files.h"
+#include "data_files.h"
 
 using namespace vrc;
 using namespace vrc::test;

@@ -6,7 +6,7 @@
 #include <filesystem>
 
 #include "common/volume_io.h"
-#include "volume_files.h"
+#include "data_files.h"
 
 using namespace vrc;
 

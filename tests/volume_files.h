@@ -2,7 +2,6 @@
 // check what comes back and corrupt headers one field at a time.
 #pragma once
 
-#include <doctest/doctest.h>
 #include <fmt/format.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -11,7 +10,6 @@
 #include <array>
 #include <atomic>
 #include <bit>
-#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -42,16 +40,6 @@ class TempDir {
  private:
   std::filesystem::path dir_;
 };
-
-// A file of the real data sets scripts/prepare-data lays out under
-// $VRC_DATA_DIR. Absent files fail the tests: CI prepares them.
-inline std::string data_file(const std::string& relative) {
-  const char* dir = std::getenv("VRC_DATA_DIR");
-  REQUIRE_MESSAGE(dir != nullptr, "VRC_DATA_DIR is not set; run the tests through ctest");
-  const auto path = (std::filesystem::path(dir) / relative).string();
-  REQUIRE_MESSAGE(std::filesystem::exists(path), path, " is missing: run scripts/prepare-data");
-  return path;
-}
 
 // What a test writes and what the loader must give back.
 struct Sample {
