@@ -37,7 +37,7 @@ void RenderOptions::add_scene_options(CLI::App& app) {
   std::string presets;
   for (const auto& n : preset_names()) presets += (presets.empty() ? "" : ", ") + n;
   app.add_option("--tf", tf,
-                 "Transfer function: auto (ct-bone for a CT in HU, else mri-brain over the volume's 1st-99th "
+                 "Transfer function: auto (ct-bone for a CT: DICOM Modality CT, or values down to -500 HU; else mri-brain over the volume's 1st-99th "
                  "percentile), a preset (" + presets + ") or a JSON file")
       ->capture_default_str();
   app.add_option("--window", window,

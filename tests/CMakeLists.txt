@@ -54,6 +54,12 @@ vrc_cli_test(cli_bad_size "--size: '0x5' is not WxH" render ${PROJECT_SOURCE_DIR
 vrc_cli_test(cli_unknown_tf "no such transfer-function file or preset" render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --tf nosuch)
 vrc_cli_test(cli_partial_camera "needs all of --eye, --center and --up" render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --eye 1,2,3)
 vrc_cli_test(cli_unwritable_output "does not exist" render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --out /nonexistent/x.png)
+# DICOM: a DICOMDIR of several series lists them; --series picks one (pydicom's test files).
+vrc_cli_test(cli_dicom_series_listed "holds 13 series; pick one with --series UID: .*CT, 5 slices"
+             render ${PROJECT_SOURCE_DIR}/data/pydicom/dicomdirtests/DICOMDIR --size 16x16)
+vrc_cli_test(cli_dicom_series_picked "wrote .*ct5n.png"
+             render ${PROJECT_SOURCE_DIR}/data/pydicom/dicomdirtests/DICOMDIR --size 16x16 --series
+             1.3.6.1.4.1.5962.1.1.0.0.0.1194734704.16302.0.6 --out ct5n.png)
 vrc_cli_test(cli_help "Sample step in mm" render --help)
 # A transfer function that hides the whole volume is said, with the volume's values (the MRI's 0..255).
 vrc_cli_test(cli_invisible_volume "leaves 32 of the volume's 32 bricks transparent \\(all of them.*values run from 0 to 255"
