@@ -147,8 +147,8 @@ class ClusterSim {
       for (std::size_t i = 0; i < nodes_.size(); ++i) {
         auto& n = nodes_[i];
         if (stopped(i)) continue;
-        t = std::min(t, std::max(n.core->next_wakeup(), n.free_at));  // a busy slave ticks when its round ends
-        if (n.core->runnable() && static_cast<int>(i) != opt_.idle_slave) t = std::min(t, std::max(n.free_at, now_));
+        t = std::min(t, std::max(n.wake, n.free_at));  // a busy slave ticks when its round ends
+        if (n.can_run && static_cast<int>(i) != opt_.idle_slave) t = std::min(t, std::max(n.free_at, now_));
       }
       if (!client_silent) t = std::min(t, client_next_heartbeat_);
       if (job_finished()) return true;
@@ -209,6 +209,11 @@ class ClusterSim {
   struct Node {
     std::unique_ptr<slave::SlaveCore> core;
     double free_at;
+    // The core's next_wakeup() and runnable(), as of its last change: only
+    // the sim changes a core, and route_slave() follows every change, so the
+    // scans of all nodes at every step read these instead of asking each core.
+    double wake = 0;
+    bool can_run = false;
   };
 
   void post(double at, int dest, std::string from, const proto::Message& m) {
@@ -261,8 +266,8 @@ class ClusterSim {
   // does nothing, and reading a thread's CPU clock is a system call, which
   // at every step for every node would cost the bench more than the rays.
   template <class Core>
-  double tick_charged(Core& core) {
-    if (core.next_wakeup() > now_) {
+  double tick_charged(Core& core, double wakeup) {
+    if (wakeup > now_) {
       core.tick(now_);
       return 0.0;
     }
@@ -286,6 +291,11 @@ class ClusterSim {
       const int dest = s.to == proto::kMaster ? kMasterNode : node_of_slave_id(s.to);
       if (dest >= kMasterNode) post(at, dest, n.core->name(), s.msg);
     }
+    refresh(n);
+  }
+  static void refresh(Node& n) {
+    n.wake = n.core->next_wakeup();
+    n.can_run = n.core->runnable();
   }
 
   void route_master(double at) {
@@ -366,8 +376,12 @@ class ClusterSim {
     for (std::size_t i = 0; i < nodes_.size(); ++i) {
       auto& n = nodes_[i];
       if (n.free_at > now_ || stopped(i)) continue;
-      n.free_at = now_ + tick_charged(*n.core);
-      if (n.core->runnable() && static_cast<int>(i) != opt_.idle_slave) {
+      // Nothing due and nothing to run: the daemon would sit in its poll (a
+      // tick now would do nothing).
+      if (n.wake > now_ && !n.can_run) continue;
+      n.free_at = now_ + tick_charged(*n.core, n.wake);
+      refresh(n);
+      if (n.can_run && static_cast<int>(i) != opt_.idle_slave) {
         // Rounds for a slice, as the daemon runs them between polls; what they send leaves as it is made.
         const double slow = i < opt_.slowdown.size() ? opt_.slowdown[i] : 1.0;
         const double start = n.free_at;
@@ -377,13 +391,13 @@ class ClusterSim {
           n.core->add_busy_time(took, took);  // a simulated slave has its core to itself
           n.free_at += took;
           route_slave(static_cast<int>(i), n.free_at);
-        } while (n.core->runnable() && n.free_at - start < opt_.slice_s);
+        } while (n.can_run && n.free_at - start < opt_.slice_s);
       } else {
         route_slave(static_cast<int>(i), n.free_at);
       }
     }
     if (master_free_at_ <= now_) {
-      const double took = tick_charged(*master_);
+      const double took = tick_charged(*master_, master_->next_wakeup());
       master_free_at_ = now_ + took;
       master_busy_s_ += took;
       master_busy_by_["timers"] += took;
