@@ -215,6 +215,7 @@ int main(int argc, char** argv) {
   std::string schedulers = "equal,weighted,paper,equalizer,steal", csv, svg, frame_stats;
   int frames = 35, brick = 32;
   bool deflate = false;
+  std::uint32_t max_forwards = slave::SlaveOptions{}.max_forwards;
   double step = 5, azimuth = 180, elevation = 15, latency_ms = 0.1, link_mbit = 1000, master_link_mbit = 1000, slice_ms = 2;
   app.add_option("--volume", volume, "Volume file")->capture_default_str();
   app.add_option("--tf", tf, "Transfer function preset")->capture_default_str();
@@ -231,6 +232,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--slice-ms", slice_ms, "The slave daemon's rounds between polls")->capture_default_str();
   app.add_option("--brick-size", brick, "Brick edge in cells")->capture_default_str();
+  app.add_option("--max-forwards", max_forwards,
+                 "A brick request goes to the master after this many forwards (the paper's chain: as many as slaves)")
+      ->capture_default_str();
   app.add_flag("--deflate", deflate, "Results and frames deflated (cluster.deflate_pixels)");
   app.add_option("--csv", csv, "Also write the table as CSV here");
   app.add_option("--svg", svg, "Also plot E(N) per scheduler here");
@@ -298,6 +302,7 @@ int main(int argc, char** argv) {
     o.link_bytes_per_s = link_mbit * 1e6 / 8;
     o.master_link_bytes_per_s = master_link_mbit * 1e6 / 8;
     o.slice_s = slice_ms / 1000;
+    o.max_forwards = max_forwards;
     o.cpu_clock = proto::thread_cpu_now;
     o.deflate_pixels = deflate;
     o.time_cap_s = 1e6;
@@ -305,10 +310,11 @@ int main(int argc, char** argv) {
     fmt::print("bench/scale: {} {}x{}, {} frames of {} deg; compute {:.3g} cost units/s (frame 1 on one thread: {} "
                "units in {:.3f} s CPU); a frame's set-up {:.2f} ms CPU for a slave's none of the rows, {:.2f} for all; "
                "latency {} ms, links {} Mbit/s, the "
-               "master's {} Mbit/s; budget {}, slice {} ms; pixels {}; handling charged at its measured CPU time\n",
+               "master's {} Mbit/s; budget {}, slice {} ms; requests to the master after {} forwards; pixels {}; handling "
+               "charged at its measured CPU time\n",
                volume, w, h, frames, step, o.rate, counters.cost, render_s, 1e3 * setup_none_s, 1e3 * setup_all_s,
                latency_ms, link_mbit,
-               master_link_mbit, o.budget, slice_ms, deflate ? "deflated" : "plain");
+               master_link_mbit, o.budget, slice_ms, max_forwards, deflate ? "deflated" : "plain");
     fmt::print("{:>9} {:>5} {:>10} {:>6} {:>9} {:>10} {:>10} {:>10} {:>8} {:>8} {:>18} {:>7} {:>4}\n", "scheduler",
                "N", "T(N) s", "E(N)", "imbalance", "results/f", "bricks/f", "control/f", "msgs/f", "master%",
                "mv/cp/master/fwd", "real s", "same");

@@ -36,7 +36,10 @@ MasterCore::MasterCore(MasterOptions opts, VolumeLoader loader) : opts_(std::mov
 MasterCore::~MasterCore() = default;
 
 std::vector<Out> MasterCore::take_outbox() { return std::exchange(outbox_, {}); }
-void MasterCore::send(const std::string& peer, Message m) { outbox_.push_back({peer, std::move(m)}); }
+void MasterCore::send(const std::string& peer, Message m) {
+  if (job_) ++job_->messages_sent;
+  outbox_.push_back({peer, std::move(m)});
+}
 
 MasterCore::SlaveInfo* MasterCore::slave_by_peer(const std::string& peer) {
   const auto it = slave_of_peer_.find(peer);
@@ -68,6 +71,7 @@ int MasterCore::position_in_job(SlaveId id) const {
 
 void MasterCore::handle(double now, const std::string& peer, Message msg, const std::string& key) {
   if (!admit(now, peer, msg, key)) return;
+  if (job_) ++job_->messages_received;
   note_client(now, peer);
   if (SlaveInfo* s = slave_by_peer(peer)) {
     s->last_seen = now;  // any message counts as a heartbeat
@@ -294,6 +298,7 @@ void MasterCore::start_frame(double now) {
   j.stale_pixels = 0;
   j.earlier_frames_pixels = 0;
   j.result_bytes = 0;
+  j.messages_received = j.messages_sent = 0;
   for (const SlaveInfo* s : order())
     if (!j.dropped.count(s->id)) j.slaves.push_back(s->id);
   // Each slave adds its statistics to the frame's delivery, which must fit one message.
@@ -614,6 +619,8 @@ void MasterCore::end_frame(double now) {
   f->stale_pixels = j.stale_pixels;
   f->earlier_frames_pixels = j.earlier_frames_pixels;
   f->result_bytes = j.result_bytes;
+  f->messages_received = j.messages_received;
+  f->messages_sent = j.messages_sent;
   j.finished = std::move(f);
   if (j.frame < j.spec.azimuths_deg.size()) start_frame(now);
   else j.ending = true;
@@ -667,6 +674,8 @@ void MasterCore::send_finished(Job& j) {
                        {"stale_pixels_dropped", f.stale_pixels},
                        {"earlier_frames_pixels_dropped", f.earlier_frames_pixels},
                        {"result_bytes", f.result_bytes},
+                       {"master_messages_received", f.messages_received},
+                       {"master_messages_sent", f.messages_sent},
                        {"slaves", nlohmann::json::array()}};
   for (std::size_t i = 0; i < f.slaves.size(); ++i) {
     SlaveInfo* s = slave_by_id(f.slaves[i]);

@@ -38,6 +38,7 @@ struct MasterCore::Finished {
   std::uint32_t issue = 0, reissued = 0;
   std::uint64_t stale_pixels = 0, earlier_frames_pixels = 0;
   std::uint64_t result_bytes = 0;
+  std::uint64_t messages_received = 0, messages_sent = 0;
   std::map<SlaveId, std::uint64_t> refused_pixels;
   std::map<SlaveId, proto::SlaveFrameStats> stats;
 
@@ -86,6 +87,9 @@ struct MasterCore::Job {
   std::uint64_t stale_pixels = 0;  // late pixels of this frame, dropped
   std::uint64_t earlier_frames_pixels = 0;  // late pixels of frames long over, dropped while this one ran
   std::uint64_t result_bytes = 0;  // colours and weights of this frame's results, as they came (deflated or not)
+  // Every message the master handled and sent while the frame ran (from its
+  // first NewComputation to its last pixel), whoever it was for.
+  std::uint64_t messages_received = 0, messages_sent = 0;
   std::uint32_t frame = 0;      // 1-based; 0 before the first
   std::uint32_t delivered = 0;  // frames 1..delivered went to the client
   Camera camera;

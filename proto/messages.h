@@ -228,7 +228,8 @@ struct VoxelRequest {
   std::uint8_t mode = 0;  // RequestMode
   SlaveId origin = 0;     // who needs it: the data goes straight there
   SlaveId from = 0;       // the previous hop
-  MSGPACK_DEFINE(job, frame, dataset, brick, mode, origin, from)
+  std::uint16_t forwards = 0;  // slaves it has passed through
+  MSGPACK_DEFINE(job, frame, dataset, brick, mode, origin, from, forwards)
 };
 struct VoxelData {
   JobId job = 0;
@@ -305,11 +306,15 @@ struct SlaveFrameStats {
   // The CPU time of the slave's thread in busy_s: less than busy_s by the
   // time the slave was ready to run but had no core (a shared machine).
   double busy_cpu_s = 0;
+  // Every message the slave sent (to the master and its neighbours) and
+  // handled in the frame, from its first NewComputation to its FrameStats.
+  std::uint32_t messages_sent = 0, messages_received = 0;
   MSGPACK_DEFINE(assigned, computed, cost, busy_s, idle_s, help_offers_sent, help_offers_accepted,
                  help_offers_refused, pixels_given, pixels_received, notify_work_sent, voxel_requests_sent,
                  voxel_requests_forwarded, voxel_requests_served, bricks_moved_out, bricks_copied_out,
                  bricks_from_master, bytes_received, bricks_held, samples, samples_skipped, bytes_from_master,
-                 samples_terminated, blocks_skipped, bricks_read, dealt_bricks_awaited, busy_cpu_s)
+                 samples_terminated, blocks_skipped, bricks_read, dealt_bricks_awaited, busy_cpu_s, messages_sent,
+                 messages_received)
 };
 struct FrameStats {
   JobId job = 0;

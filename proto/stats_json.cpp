@@ -29,7 +29,9 @@ nlohmann::json to_json(const SlaveFrameStats& s) {
           {"samples", s.samples},
           {"samples_skipped", s.samples_skipped},
           {"samples_saved_by_termination", s.samples_terminated},
-          {"block_visits_skipped", s.blocks_skipped}};
+          {"block_visits_skipped", s.blocks_skipped},
+          {"messages_sent", s.messages_sent},
+          {"messages_received", s.messages_received}};
 }
 
 nlohmann::json to_json(const StatusReport& r) {

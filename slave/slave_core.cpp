@@ -130,6 +130,7 @@ std::vector<Send> SlaveCore::take_outbox() { return std::exchange(outbox_, {}); 
 
 void SlaveCore::send(SlaveId to, Message m) {
   if (to == kMaster) last_to_master_ = now_;
+  if (frame_) ++stats_.messages_sent;
   outbox_.push_back({to, std::move(m)});
 }
 
@@ -201,6 +202,7 @@ std::optional<SlaveId> SlaveCore::neighbour(int side) const {
 void SlaveCore::handle(double now, Message msg, Link link, const Connection& from) {
   now_ = now;
   if (!admit(now, msg, link, from)) return;
+  if (frame_) ++stats_.messages_received;
   if (link == Link::Master) {
     last_from_master_ = now;
     hello_backoff_ = 0;
@@ -395,13 +397,16 @@ void SlaveCore::on(double now, const VoxelRequest& m) {
     send(m.origin, std::move(d));
     return;
   }
-  // Not here: pass it on away from where it came, or to the master at the end of the chain.
+  // Not here: pass it on away from where it came, or to the master at the
+  // end of the chain or once it has gone far enough.
   stats_.voxel_requests_forwarded++;
   std::optional<SlaveId> onward;
   if (m.from == neighbour(-1)) onward = neighbour(+1);
   else if (m.from == neighbour(+1)) onward = neighbour(-1);
   VoxelRequest fwd = m;
   fwd.from = id();
+  fwd.forwards = static_cast<std::uint16_t>(std::min<std::uint32_t>(m.forwards + 1u, 0xffff));
+  if (fwd.forwards >= opts_.max_forwards) onward.reset();
   send(onward.value_or(kMaster), std::move(fwd));
 }
 

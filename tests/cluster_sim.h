@@ -44,6 +44,7 @@ struct SimOptions {
   std::uint32_t processes = 40;
   std::uint32_t minimum_cooperate_limit = 10;
   std::uint32_t budget = 256;
+  std::uint32_t max_forwards = slave::SlaveOptions{}.max_forwards;
   std::vector<double> slowdown;      // per slave: divides its rate (1: normal)
   std::uint64_t seed = 1;
   std::uint64_t step_cap = 20'000'000;
@@ -196,6 +197,7 @@ class ClusterSim {
     so.name = name;
     so.endpoint = "tcp://" + name + ":1";  // never connected to, but of a form the master accepts
     so.budget = opt_.budget;
+    so.max_forwards = opt_.max_forwards;
     return so;
   }
   struct Pending {

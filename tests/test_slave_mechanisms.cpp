@@ -138,6 +138,26 @@ TEST_CASE("MOVE hands a brick over and leaves the holder without it; a brick rea
   CHECK(net.holds(2, other));
 }
 
+TEST_CASE("a request goes to the master after 16 forwards, not to the far end of a long chain") {
+  MiniNet net(20);
+  const BrickId b = 5;
+  net.give(20, b);  // only the last slave holds it
+  for (SlaveId id = 1; id <= 20; ++id) net.start(id, {0, 0});
+  net.drain();
+  net.to_master.clear();
+  const std::uint64_t ds = net.vol->meta.content_hash;
+  net.at(2).handle(0, VoxelRequest{7, 1, ds, b, 1, 1, 1}, slave::Link::Neighbour, MiniNet::from(1));
+  net.drain();
+  for (SlaveId id = 2; id <= 17; ++id) CHECK(net.at(id).stats().voxel_requests_forwarded == 1);
+  CHECK(net.at(18).stats().voxel_requests_forwarded == 0);
+  CHECK(net.at(20).stats().voxel_requests_served == 0);
+  const auto to_master = of_type<VoxelRequest>(net.to_master);
+  REQUIRE(to_master.size() == 1);
+  CHECK(to_master[0].origin == 1);
+  CHECK(to_master[0].from == 17);
+  CHECK(to_master[0].forwards == 16);
+}
+
 TEST_CASE("a slave that lacks a brick forwards the request; the far slave serves it; the chain's end asks the master") {
   MiniNet net(3);
   const BrickId b = 5, c = 6;
