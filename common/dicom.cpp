@@ -94,6 +94,7 @@ std::vector<DicomSlice> dicomdir_slices(const std::string& input, const LoadLimi
 // The slices of the series the input names, before stacking.
 std::vector<DicomSlice> series_slices(const std::string& input, const LoadLimits& limits, const Reading& reading) {
   std::error_code ec;
+  if (!fs::exists(input, ec)) fail(input, "cannot open: no such file or folder");
   if (fs::is_directory(input, ec))
     return pick_series(input, folder_slices(input, input, limits, reading), limits.series);
   if (named_dicomdir(input)) return pick_series(input, dicomdir_slices(input, limits, reading), limits.series);

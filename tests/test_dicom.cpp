@@ -228,6 +228,7 @@ TEST_CASE("DICOM: the series vrc refuses, each with one line naming the file") {
     write_bytes(root.file("notes/README.txt"), {}, 0);
     refused(root.file("notes"), root.file("notes") + ": holds no DICOM images (subfolders are not searched");
     refused(pydicom("rtplan.dcm"), pydicom("rtplan.dcm") + ": is neither a DICOM image nor a DICOMDIR");
+    refused(root.file("gone.dcm"), root.file("gone.dcm") + ": cannot open: no such file or folder");
   }
 }
 
