@@ -12,8 +12,8 @@
 #include <type_traits>
 
 #include "dicom_file.h"
-#include "isolated_call.h"
 #include "dicom_slice.h"
+#include "isolated_call.h"
 #include "path_confine.h"
 #include "text_header.h"
 #include "volume_checks.h"
@@ -47,12 +47,13 @@ std::string confined(const std::string& input, const fs::path& file, const LoadL
   return real->string();
 }
 
+// Said before each file GDCM parses: the file to name if it brings the reader down.
+using Reading = std::function<void(const std::string& file)>;
+
 // The images of one folder (not of its subfolders), in name order. Only
 // files that say they are DICOM ("DICM" at byte 128, or a DICOM extension)
 // are parsed: the rest of a folder (notes, other formats) is no business of
 // GDCM's parser.
-// Said before each file GDCM parses: the file to name if it brings the reader down.
-using Reading = std::function<void(const std::string& file)>;
 
 std::vector<DicomSlice> folder_slices(const std::string& input, const fs::path& dir, const LoadLimits& limits,
                                       const Reading& reading) {

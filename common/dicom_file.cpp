@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <charconv>
-#include <filesystem>
 #include <cstring>
+#include <filesystem>
 
 #include <gdcmBitmap.h>
 #include <gdcmDataSet.h>
