@@ -34,6 +34,10 @@ namespace vrc::proto {
 // 10: a frame may have any number of slaves up to kMaxFrameSlaves (an owner's
 // position is no longer one byte); NewComputation sends the frame's order
 // only to a slave whose FrameStats did not say it has it (order_epoch).
+// 11: JobSetup::help_any_slave (bench/scale's work stealing).
+// 12: SubmitJob::series (a DICOM series); VoxelRequest::forwards (the master
+// takes a request after SlaveOptions::max_forwards); SlaveFrameStats counts
+// the slave's messages.
 inline constexpr std::uint16_t kProtocolVersion = 12;
 
 using JobId = std::uint64_t;
