@@ -10,10 +10,12 @@
 #include "cmd_render.h"
 #include "cmd_status.h"
 #include "common/heap_tuning.h"
+#include "proto/version.h"
 
 int main(int argc, char** argv) {
   vrc::keep_freed_memory_in_heap();  // an orbit receives and writes megabytes a frame
   CLI::App app{"vrc: distributed volume ray casting of CT and MRI data"};
+  app.set_version_flag("--version", vrc::proto::version_text("vrc"));
   app.require_subcommand(1);
   vrc::cli::add_render_command(app);
   vrc::cli::add_orbit_command(app);

@@ -21,6 +21,17 @@ glm::dvec3 parse_vec3(const std::string& s, const std::string& what) {
   return v;
 }
 
+namespace {
+// A colour's channels lie in 0..1: "255,255,255" is someone's 8-bit white.
+glm::dvec3 parse_colour(const std::string& s, const std::string& what) {
+  const glm::dvec3 c = parse_vec3(s, what);
+  for (int i = 0; i < 3; ++i)
+    if (!(c[i] >= 0.0 && c[i] <= 1.0))
+      throw CLI::ValidationError(what, "'" + s + "': each of R,G,B must lie within 0 to 1 (1,1,1 is white)");
+  return c;
+}
+}  // namespace
+
 void RenderOptions::add_to(CLI::App& app) {
   add_scene_options(app);
   add_sampling_options(app);
@@ -56,7 +67,9 @@ void RenderOptions::add_scene_options(CLI::App& app) {
   auto* azimuth = app.add_option("--azimuth", orbit.azimuth_deg,
                                  "Orbit azimuth in degrees (0 looks from the patient's front, 90 from the left)")
                       ->capture_default_str();
-  auto* elevation = app.add_option("--elevation", orbit.elevation_deg, "Orbit elevation in degrees")->capture_default_str();
+  auto* elevation = app.add_option("--elevation", orbit.elevation_deg, "Orbit elevation in degrees, -90 to 90")
+                        ->capture_default_str()
+                        ->check(CLI::Range(-90.0, 90.0));
   app.add_option("--view", view,
                  "Look from the patient's anterior, posterior, left, right, superior or inferior side (sets --azimuth "
                  "and --elevation; head up, or the front up from above and below)")
@@ -80,14 +93,19 @@ void RenderOptions::add_scene_options(CLI::App& app) {
   app.add_option("--up", up, "Explicit camera: up vector X,Y,Z");
 
   auto& s = settings;
-  app.add_option("--ambient", s.shading.ambient, "Ambient coefficient")->capture_default_str();
-  app.add_option("--diffuse", s.shading.diffuse, "Diffuse coefficient")->capture_default_str();
-  app.add_option("--specular", s.shading.specular, "Specular coefficient")->capture_default_str();
+  // Coefficients scale light: a negative one would take it away, and above
+  // 100 no picture is left to see.
+  app.add_option("--ambient", s.shading.ambient, "Ambient coefficient (0 to 100)")->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
+  app.add_option("--diffuse", s.shading.diffuse, "Diffuse coefficient (0 to 100)")->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
+  app.add_option("--specular", s.shading.specular, "Specular coefficient (0 to 100)")->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
   app.add_option("--shininess", s.shading.shininess, "Specular exponent")->capture_default_str()
       ->check(CLI::Range(0.0, 1e4));
   app.add_option("--light-pos", light_pos, "Light position X,Y,Z in mm (default: at the eye)");
-  app.add_option("--light-color", light_color, "Light colour R,G,B (default 1,1,1)");
-  app.add_option("--background", background, "Background colour R,G,B (default 0,0,0)");
+  app.add_option("--light-color", light_color, "Light colour R,G,B, each 0 to 1 (default 1,1,1)");
+  app.add_option("--background", background, "Background colour R,G,B, each 0 to 1 (default 0,0,0)");
 }
 
 void RenderOptions::add_sampling_options(CLI::App& app) {
@@ -131,8 +149,8 @@ void RenderOptions::finish() {
   settings.shading.enabled = shading == "on";
   if (!blend.empty()) settings.blend = blend == "mip" ? Blend::Mip : Blend::Composite;
   if (!light_pos.empty()) settings.shading.light_position = parse_vec3(light_pos, "--light-pos");
-  if (!light_color.empty()) settings.shading.light_color = parse_vec3(light_color, "--light-color");
-  if (!background.empty()) settings.background = parse_vec3(background, "--background");
+  if (!light_color.empty()) settings.shading.light_color = parse_colour(light_color, "--light-color");
+  if (!background.empty()) settings.background = parse_colour(background, "--background");
 }
 
 Volume RenderOptions::load_voxels() const {

@@ -7,10 +7,12 @@
 #include "master_core.h"
 #include "proto/daemon.h"
 #include "proto/transport.h"
+#include "proto/version.h"
 #include "volume_store.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"vrc-master: splits frames among the slaves and assembles them for clients"};
+  app.set_version_flag("--version", vrc::proto::version_text("vrc-master"));
   vrc::proto::DaemonFlags flags;
   flags.add_to(app);
   std::string endpoint, bind, data_root, preload;

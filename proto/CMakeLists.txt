@@ -1,6 +1,6 @@
 add_library(vrc_proto STATIC codec.cpp convert.cpp pixel_weights.cpp reject_log.cpp pixel_packing.cpp stats_json.cpp)
 target_include_directories(vrc_proto PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_definitions(vrc_proto PUBLIC MSGPACK_NO_BOOST)
+target_compile_definitions(vrc_proto PUBLIC MSGPACK_NO_BOOST VRC_VERSION="${PROJECT_VERSION}")
 target_link_libraries(vrc_proto PUBLIC vrc_common PRIVATE ZLIB::ZLIB)
 
 # ZeroMQ sockets: only the daemons and the client link this.

@@ -13,6 +13,7 @@
 #include "proto/reject_log.h"
 #include "proto/daemon.h"
 #include "proto/transport.h"
+#include "proto/version.h"
 #include "slave_core.h"
 #include "slave_sockets.h"
 
@@ -27,6 +28,7 @@ std::string host_name() {
 
 int main(int argc, char** argv) {
   CLI::App app{"vrc-slave: renders its share of each frame and cooperates with its neighbours"};
+  app.set_version_flag("--version", vrc::proto::version_text("vrc-slave"));
   vrc::proto::DaemonFlags flags;
   flags.add_to(app);
   std::string name, endpoint, bind, master;

@@ -60,6 +60,17 @@ vrc_cli_test(cli_dicom_series_listed "holds 13 series; pick one with --series UI
 vrc_cli_test(cli_dicom_series_picked "wrote .*ct5n.png"
              render ${PROJECT_SOURCE_DIR}/data/pydicom/dicomdirtests/DICOMDIR --size 16x16 --series
              1.3.6.1.4.1.5962.1.1.0.0.0.1194734704.16302.0.6 --out ct5n.png)
+# Out-of-range values name their flag (255,255,255 is not a colour here).
+vrc_cli_test(cli_colour_range "--background: '255,255,255': each of R,G,B must lie within 0 to 1"
+             render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --background 255,255,255)
+vrc_cli_test(cli_coefficient_range "--specular: Value -1 not in range 0" render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --specular -1)
+vrc_cli_test(cli_elevation_range "--elevation: Value 100 not in range -90" orbit x.nrrd --elevation 100)
+# --version: the release and the protocol, from the client and both daemons.
+vrc_cli_test(cli_version "^vrc [0-9]+[.][0-9]+[.][0-9]+ [(]protocol [0-9]+[)]" --version)
+foreach(daemon vrc-master vrc-slave)
+  add_test(NAME cli_version_${daemon} COMMAND ${daemon} --version)
+  set_tests_properties(cli_version_${daemon} PROPERTIES PASS_REGULAR_EXPRESSION "^${daemon} [0-9]+[.][0-9]+[.][0-9]+ [(]protocol [0-9]+[)]")
+endforeach()
 vrc_cli_test(cli_help "Sample step in mm" render --help)
 # A transfer function that hides the whole volume is said, with the volume's values (the MRI's 0..255).
 vrc_cli_test(cli_invisible_volume "leaves 32 of the volume's 32 bricks transparent \\(all of them.*values run from 0 to 255"
