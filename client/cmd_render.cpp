@@ -111,9 +111,12 @@ void add_render_command(CLI::App& app) {
   sub->add_option("--threads", cmd->threads, "Threads (0: all cores)")->capture_default_str()->check(CLI::Range(0, 4096));
   sub->add_option("--repeat", cmd->repeat, "Render each frame this many times and report the median time; above 1, after one more, untimed, warm-up render")
       ->capture_default_str()->check(CLI::Range(1, 1000));
-  sub->add_option("--orbit-frames", cmd->orbit_frames, "Render an orbit of N frames into the folder --out")
-      ->check(CLI::Range(1, 100000));
-  sub->add_option("--step-deg", cmd->step_deg, "Orbit: azimuth step per frame in degrees")->capture_default_str();
+  auto* frames = sub->add_option("--orbit-frames", cmd->orbit_frames, "Render an orbit of N frames into the folder --out")
+                    ->check(CLI::Range(1, 100000));
+  // Without an orbit the step would be silently ignored.
+  sub->add_option("--step-deg", cmd->step_deg, "Orbit: azimuth step per frame in degrees (needs --orbit-frames)")
+      ->capture_default_str()
+      ->needs(frames);
   sub->add_option("--out", cmd->out, "Output image (.png or .exr); with --orbit-frames, a folder")->capture_default_str();
   sub->add_option("--stats", cmd->stats_path, "Write statistics as JSON to this file");
   sub->add_option("--weights", cmd->weights_path, "Write per-pixel cost as a grey PNG (.png; darker: costlier)");
