@@ -67,6 +67,7 @@ struct OrbitCommand {
   double timeout_s = 60.0;
   bool exr = false;
   std::string out;
+  bool overwrite = false;
   CLI::Option *frames_opt = nullptr, *start_opt = nullptr, *azimuths_opt = nullptr;
   std::vector<std::pair<std::string, CLI::Option*>> unsupported;  // RenderOptions flags orbit cannot honour (hidden)
 
@@ -155,6 +156,17 @@ void OrbitCommand::run() const {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create the output folder " + dir.string() + ": " + ec.message());
+  // An earlier job's frames would stay beside this one's, of another size or count.
+  if (const std::vector<fs::path> old = job_files_in(dir); !old.empty()) {
+    if (!overwrite)
+      throw std::runtime_error(fmt::format("{} holds {} files of an earlier job ({} ... {}): give --overwrite to "
+                                           "remove them first, or another --out",
+                                           dir.string(), old.size(), old.front().filename().string(),
+                                           old.back().filename().string()));
+    for (const fs::path& p : old)
+      if (!fs::remove(p, ec) && ec)
+        throw std::runtime_error(fmt::format("--overwrite: cannot remove {}: {}", p.string(), ec.message()));
+  }
   install_interrupt_handlers();
 
   std::unique_ptr<LocalCluster> cluster;
@@ -425,6 +437,9 @@ void add_orbit_command(CLI::App& app) {
                 "Also write frame_NNNN.exr (float RGBA; the slaves then send float colours, 16 bytes a pixel "
                 "instead of 3)");
   sub->add_option("--out", cmd->out, "Output folder")->required();
+  sub->add_flag("--overwrite", cmd->overwrite,
+                "Remove an earlier job's frame, ownership and weight images and stats.json from --out first "
+                "(without it, such a folder is refused)");
   sub->footer(
       "Writes, in --out: frame_NNNN.png (the bytes `vrc render` writes for that frame's camera), ownership_NNNN.png\n"
       "(each pixel coloured by the position of the slave that computed it), weights_NNNN.png (pixel cost, darker\n"

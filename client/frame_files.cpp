@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <regex>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -73,6 +74,19 @@ FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::Fram
   write_ownership_image(f.ownership, w, h, owners);
   write_weight_image(f.weights, w, h, cost);
   return f;
+}
+
+std::vector<std::filesystem::path> job_files_in(const std::filesystem::path& dir) {
+  const std::regex numbered("(frame|ownership|weights)_[0-9]{4,}[.](png|exr)");
+  std::vector<std::filesystem::path> out;
+  std::error_code ec;
+  for (auto it = std::filesystem::directory_iterator(dir, ec); !ec && it != std::filesystem::directory_iterator();
+       it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name == "stats.json" || std::regex_match(name, numbered)) out.push_back(it->path());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 }  // namespace vrc::cli

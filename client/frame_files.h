@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "common/camera.h"
 #include "common/pixel_format.h"
@@ -25,5 +26,10 @@ std::string check_delivery(const proto::FrameDelivery& d, PixelFormat format);
 // With `marker`, the frame's PNG gets the orientation marker of that camera (as vrc render draws it).
 FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::FrameDelivery& d, PixelFormat format,
                              const Camera* marker = nullptr);
+
+// The files an orbit job writes that are already in `dir` (frame_NNNN.png
+// and .exr, ownership_NNNN.png, weights_NNNN.png, stats.json), in name order:
+// an earlier job's, which a new one would leave beside its own.
+std::vector<std::filesystem::path> job_files_in(const std::filesystem::path& dir);
 
 }  // namespace vrc::cli

@@ -138,3 +138,14 @@ TEST_CASE("owner runs must tile the image in pixel order; weights come in 2 or 4
   CHECK(owner_positions(cli::write_frame_files(narrow, many, PixelFormat::Rgb8).ownership) ==
         std::vector<int>{0, 0, 15, 15, 16, 16});
 }
+
+TEST_CASE("an orbit's files already in a folder are found, and nothing else is") {
+  test::ScratchDir dir("job-files");
+  for (const char* name : {"frame_0001.png", "frame_0012.exr", "ownership_0003.png", "weights_0003.png",
+                           "stats.json", "notes.txt", "frame_1.png", "frame_0001.png.bak", "logs"})
+    std::ofstream((dir.path() / name).string()) << "x";
+  std::vector<std::string> found;
+  for (const auto& p : cli::job_files_in(dir.path())) found.push_back(p.filename().string());
+  CHECK(found == std::vector<std::string>{"frame_0001.png", "frame_0012.exr", "ownership_0003.png", "stats.json",
+                                          "weights_0003.png"});
+}

@@ -80,6 +80,26 @@ TEST_CASE("vrc orbit of the sample CT as a JPEG-LS DICOM series, its transfer fu
   }
 }
 
+TEST_CASE("vrc orbit refuses a folder holding an earlier job's frames; --overwrite removes them, and only them") {
+  test::ScratchDir out("integration-overwrite");
+  std::ofstream(out.file("frame_0009.png")) << "an earlier job's";
+  std::ofstream(out.file("notes.txt")) << "the user's";
+  std::vector<std::string> args{"orbit", phantom_path(), "--tf", kTf, "--size", kSize, "--local", "1",
+                                "--azimuths", "0", "--out", out.path().string()};
+  const ProcessResult refused = run_vrc(args);
+  CHECK(refused.exit_code == 1);
+  CHECK_MESSAGE(refused.err.find("holds 1 files of an earlier job (frame_0009.png ... frame_0009.png): give "
+                                 "--overwrite") != std::string::npos,
+                refused.err);
+  CHECK(std::filesystem::exists(out.file("frame_0009.png")));
+  args.push_back("--overwrite");
+  const ProcessResult r = run_vrc(args);
+  REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
+  CHECK_FALSE(std::filesystem::exists(out.file("frame_0009.png")));
+  CHECK(std::filesystem::exists(out.file("frame_0001.png")));
+  CHECK(std::filesystem::exists(out.file("notes.txt")));
+}
+
 TEST_CASE("vrc orbit --exr: float frames equal vrc render's EXR, and the PNGs are still vrc render's bytes") {
   test::ScratchDir out("integration-exr");
   const ProcessResult r = run_vrc({"orbit", phantom_path(), "--tf", kTf, "--size", kSize, "--elevation",
