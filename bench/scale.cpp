@@ -41,6 +41,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -214,7 +215,7 @@ int main(int argc, char** argv) {
   std::string volume = "data/cranium/cranium.nhdr", tf = "ct-bone", size = "512x512", slaves = "1,2,4,8,16,32,64";
   std::string schedulers = "equal,weighted,paper,equalizer,steal", csv, svg, frame_stats;
   int frames = 35, brick = 32;
-  bool deflate = false;
+  bool deflate = false, master_free = false, no_redirect = false;
   std::uint32_t max_forwards = slave::SlaveOptions{}.max_forwards;
   double step = 5, azimuth = 180, elevation = 15, latency_ms = 0.1, link_mbit = 1000, master_link_mbit = 1000, slice_ms = 2;
   app.add_option("--volume", volume, "Volume file")->capture_default_str();
@@ -235,6 +236,10 @@ int main(int argc, char** argv) {
   app.add_option("--max-forwards", max_forwards,
                  "A brick request goes to the master after this many forwards (the paper's chain: as many as slaves)")
       ->capture_default_str();
+  app.add_flag("--no-redirect", no_redirect,
+               "The master serves every brick request that reaches it, instead of sending it on to a holder");
+  app.add_flag("--master-free", master_free,
+               "The master's handling takes no time and its link is unbounded: the bound the slaves alone set");
   app.add_flag("--deflate", deflate, "Results and frames deflated (cluster.deflate_pixels)");
   app.add_option("--csv", csv, "Also write the table as CSV here");
   app.add_option("--svg", svg, "Also plot E(N) per scheduler here");
@@ -305,16 +310,22 @@ int main(int argc, char** argv) {
     o.max_forwards = max_forwards;
     o.cpu_clock = proto::thread_cpu_now;
     o.deflate_pixels = deflate;
+    o.redirect_requests = !no_redirect;
+    if (master_free) {
+      o.charge_master = false;
+      o.master_link_bytes_per_s = std::numeric_limits<double>::infinity();
+    }
     o.time_cap_s = 1e6;
     o.step_cap = ~std::uint64_t{0};
     fmt::print("bench/scale: {} {}x{}, {} frames of {} deg; compute {:.3g} cost units/s (frame 1 on one thread: {} "
                "units in {:.3f} s CPU); a frame's set-up {:.2f} ms CPU for a slave's none of the rows, {:.2f} for all; "
                "latency {} ms, links {} Mbit/s, the "
-               "master's {} Mbit/s; budget {}, slice {} ms; requests to the master after {} forwards; pixels {}; handling "
-               "charged at its measured CPU time\n",
+               "master's {}; budget {}, slice {} ms; requests to the master after {} forwards, {}; pixels {}; handling "
+               "charged at its measured CPU time{}\n",
                volume, w, h, frames, step, o.rate, counters.cost, render_s, 1e3 * setup_none_s, 1e3 * setup_all_s,
                latency_ms, link_mbit,
-               master_link_mbit, o.budget, slice_ms, max_forwards, deflate ? "deflated" : "plain");
+               master_free ? std::string("unbounded") : fmt::format("{} Mbit/s", master_link_mbit), o.budget, slice_ms,
+               max_forwards, no_redirect ? "which serves them" : "which sends them on to a holder it knows of", deflate ? "deflated" : "plain", master_free ? ", the master's as nothing" : "");
     fmt::print("{:>9} {:>5} {:>10} {:>6} {:>9} {:>10} {:>10} {:>10} {:>8} {:>8} {:>18} {:>7} {:>4}\n", "scheduler",
                "N", "T(N) s", "E(N)", "imbalance", "results/f", "bricks/f", "control/f", "msgs/f", "master%",
                "mv/cp/master/fwd", "real s", "same");

@@ -126,7 +126,7 @@ void MasterCore::on(double now, const std::string& peer, const Hello& m) {
   // way it has no job set up, and a restarted one no bricks.
   const bool had_work = job_ && position_in_job(s->id) >= 0 && !job_->lost.count(s->id);
   if (job_) job_->set_up.erase(s->id);
-  for (auto& [hash, held] : holdings_) held.erase(s->id);
+  holdings_.forget(s->id);
   // The old connection's entry is this slave's unless another slave has said Hello on it since.
   if (const auto old = slave_of_peer_.find(s->peer); old != slave_of_peer_.end() && old->second == s->id)
     slave_of_peer_.erase(old);
@@ -350,11 +350,11 @@ void MasterCore::start_frame(double now) {
     const FrameSetup setup(j.volume->meta, j.tf, j.settings, j.camera, static_cast<int>(s.width),
                            static_cast<int>(s.height));
     j.transparent_bricks = setup.transparent_bricks();
-    auto& held = holdings_[j.volume->meta.content_hash];
     dealt = deal_bricks(setup, j.ranges);
     for (auto& bricks : dealt)
       std::erase_if(bricks, [&](BrickId b) {
-        return std::any_of(j.slaves.begin(), j.slaves.end(), [&](SlaveId id) { return held[id].count(b); });
+        const auto& holders = holdings_.holders(j.volume->meta.content_hash, b);
+        return std::any_of(holders.begin(), holders.end(), [&](SlaveId id) { return position_in_job(id) >= 0; });
       });
   }
   // The frame's work goes first, the bricks after it: a slave computes while
@@ -419,7 +419,6 @@ void MasterCore::send_work(SlaveId to, NewComputation m) {
 void MasterCore::deal(const std::vector<std::vector<BrickId>>& dealt) {
   Job& j = *job_;
   const std::uint64_t hash = j.volume->meta.content_hash;
-  auto& held = holdings_[hash];
   j.bricks_dealt = 0;
   j.bytes_dealt = 0;
   std::size_t longest = 0;
@@ -434,7 +433,7 @@ void MasterCore::deal(const std::vector<std::vector<BrickId>>& dealt) {
       d.sender = kMaster;
       j.bytes_dealt += d.data.size();
       j.bricks_dealt++;
-      held[j.slaves[i]].insert(b);
+      holdings_.add(hash, j.slaves[i], b);
       send(slave_by_id(j.slaves[i])->peer, std::move(d));
     }
   spdlog::info("master: job {}: dealt {} bricks ({} bytes) to {} slaves", j.id, j.bricks_dealt, j.bytes_dealt,
@@ -463,10 +462,7 @@ std::vector<Peer> MasterCore::active_peers() const {
 
 // Bricks no slave holds, as the slaves last reported: never dealt, fetched or moved to one.
 std::uint32_t MasterCore::bricks_on_no_slave() const {
-  std::set<BrickId> held;
-  if (const auto it = holdings_.find(job_->volume->meta.content_hash); it != holdings_.end())
-    for (const auto& [slave, bricks] : it->second) held.insert(bricks.begin(), bricks.end());
-  return job_->volume->meta.grid.brick_count() - static_cast<std::uint32_t>(held.size());
+  return job_->volume->meta.grid.brick_count() - holdings_.bricks_held(job_->volume->meta.content_hash);
 }
 
 void MasterCore::lose_slave(double now, SlaveInfo& s, const std::string& why, bool orderly) {
@@ -639,17 +635,17 @@ void MasterCore::on(double now, const std::string& peer, const FrameStats& m) {
   }
   f->stats[s->id] = m.stats;
   if (const auto it = job_->set_up.find(s->id); it != job_->set_up.end()) it->second = m.order_epoch;
-  auto& held = holdings_[job_->volume->meta.content_hash][s->id];
-  held.clear();
+  std::vector<BrickId> held;
   for (auto b : m.bricks_held)
-    if (b < job_->volume->meta.grid.brick_count()) held.insert(b);
+    if (b < job_->volume->meta.grid.brick_count()) held.push_back(b);
+  holdings_.replace(job_->volume->meta.content_hash, s->id, held);
   if (f->reported_all()) deliver_frame(now);
 }
 
 void MasterCore::deliver_frame(double now) {
   send_finished(*job_);
   if (!job_->ending) return;
-  spdlog::info("master: job {} done", job_->id);
+  spdlog::info("master: job {} done: {}", job_->id, job_->summary.line());
   send(job_->client, JobDone{job_->id, job_->delivered});
   job_.reset();
   start_next_job(now);
@@ -701,6 +697,7 @@ void MasterCore::send_finished(Job& j) {
                   stats.dump()};
   // The frame is over once delivered: its colours move into the message.
   d.colors = a.take_colors();
+  j.summary.add_frame(f.frame, f.wall_s, f.stats, f.result_bytes);
   const std::vector<std::uint32_t>& w = a.weights();
   d.weight_bytes = weight_bytes_for(*std::max_element(w.begin(), w.end()));
   append_weights(d.weights, w, d.weight_bytes);
@@ -714,7 +711,7 @@ void MasterCore::send_finished(Job& j) {
   j.finished.reset();
 }
 
-void MasterCore::on(double now, const std::string&, const VoxelRequest& m) {
+void MasterCore::on(double now, const std::string& peer, const VoxelRequest& m) {
   // The end of the chain: the master always has the data.
   SlaveInfo* origin = slave_by_id(m.origin);
   if (!job_ || m.dataset != job_->volume->meta.content_hash || m.brick >= job_->volume->meta.grid.brick_count()) {
@@ -728,12 +725,43 @@ void MasterCore::on(double now, const std::string&, const VoxelRequest& m) {
                     Refusal::UnknownPeer);
     return;
   }
+  if (m.redirected) {
+    // Sent back by the slave we believed held it: it does not (moved away since).
+    holdings_.remove(m.dataset, slave_by_peer(peer)->id, m.brick);
+  } else if (const std::optional<SlaveId> holder = holder_for(m); holder && opts_.redirect_requests) {
+    // One hop to a slave that holds it, instead of the master's link and CPU
+    // for the brick's bytes, or a chain that goes on slave by slave, each
+    // taking it at its next poll (bench/scale: "Brick requests").
+    VoxelRequest on = m;
+    on.redirected = true;
+    on.from = kMaster;
+    send(slave_by_id(*holder)->peer, std::move(on));
+    return;
+  }
   VoxelData d = to_voxel_data(*job_->volume->bricks.find(m.brick), m.dataset);
   d.job = m.job;
   d.frame = m.frame;
   d.sender = kMaster;
-  holdings_[m.dataset][origin->id].insert(m.brick);
+  holdings_.add(m.dataset, origin->id, m.brick);
   send(origin->peer, std::move(d));
+}
+
+std::optional<SlaveId> MasterCore::holder_for(const VoxelRequest& m) const {
+  if (m.job != job_->id) return std::nullopt;
+  const Job& j = *job_;
+  const int at = position_in_job(m.origin);
+  std::optional<SlaveId> best;
+  int best_distance = 0;
+  // The one nearest the origin in the frame's order, which the chain would have reached first.
+  for (SlaveId id : holdings_.holders(m.dataset, m.brick)) {
+    const int pos = position_in_job(id);
+    if (id == m.origin || id == m.from || pos < 0 || j.lost.count(id) || j.stalled.count(id) || j.dropped.count(id))
+      continue;
+    if (const auto s = slaves_.find(id); s == slaves_.end() || !s->second.alive) continue;
+    const int distance = std::abs(pos - at);
+    if (!best || distance < best_distance) best = id, best_distance = distance;
+  }
+  return best;
 }
 
 void MasterCore::on(double now, const std::string& peer, const ErrorMsg& m) {
@@ -752,8 +780,8 @@ void MasterCore::fail_job(const std::string& reason) {
   if (!job_) return;
   Job& j = *job_;
   if (j.finished) send_finished(j);  // its pixels are all in: the client gets it
-  spdlog::error("master: job {} failed after {} of {} frames: {}", j.id, j.delivered, j.spec.azimuths_deg.size(),
-                reason);
+  spdlog::error("master: job {} failed after {} of {} frames: {}{}", j.id, j.delivered, j.spec.azimuths_deg.size(),
+                reason, j.delivered ? "; until then: " + j.summary.line() : "");
   send(j.client, JobFailed{j.id, reason, j.delivered});
   // Free the slaves still at work on the frame: FrameEnd makes them forget it.
   if (j.frame > 0 && !j.ending)
@@ -802,8 +830,7 @@ void MasterCore::on(double now, const std::string& peer, const StatusRequest&) {
     st.endpoint = s->endpoint;
     st.alive = s->alive;
     st.silent_s = now - s->last_seen;
-    for (const auto& [hash, held] : holdings_)
-      if (auto it = held.find(s->id); it != held.end()) st.bricks_held += static_cast<std::uint32_t>(it->second.size());
+    st.bricks_held = holdings_.held_by(s->id);
     const LastFrame& lf = s->last_frame;
     st.last_job = lf.job;
     st.last_frame = lf.frame;

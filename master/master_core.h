@@ -20,6 +20,7 @@
 
 #include "common/bricks.h"
 #include "common/limits.h"
+#include "master/brick_holdings.h"
 #include "proto/messages.h"
 #include "proto/reject_log.h"
 
@@ -57,6 +58,9 @@ struct MasterOptions {
   std::uint32_t max_refusals = 3;   // results with pixels not its own, in one job: dropped
   std::uint32_t max_restarts = 3;   // Hellos mid-frame (each re-issues the frame), in one job: dropped
   bool deflate_pixels = false;      // slaves deflate their results, the master its frames (cluster.deflate_pixels)
+  // A brick request that reaches the master goes on to a slave believed to
+  // hold the brick; false: the master serves it (bench/scale compares both).
+  bool redirect_requests = true;
   // How frames after the first are split, and whom a slave that runs dry
   // offers help. The paper's are the defaults; bench/scale alone sets the
   // others, to compare the schedulers on the same rays.
@@ -134,6 +138,9 @@ class MasterCore {
   void on(double now, const std::string& peer, const proto::ComputationResult& m);
   void on(double now, const std::string& peer, const proto::FrameStats& m);
   void on(double now, const std::string& peer, const proto::VoxelRequest& m);
+  // A live slave of the frame, other than the request's origin and last hop,
+  // believed to hold its brick.
+  std::optional<proto::SlaveId> holder_for(const proto::VoxelRequest& m) const;
   void on(double now, const std::string& peer, const proto::ErrorMsg& m);
   void on(double now, const std::string& peer, const proto::HelpReply& m);
   void on(double, const std::string&, const proto::Heartbeat&) {}  // any message is one: handle() took it
@@ -199,8 +206,7 @@ class MasterCore {
   std::uint64_t next_load_ = 1;
   std::unique_ptr<Job> job_;
   proto::JobId next_job_ = 1;
-  // Where bricks live, per dataset: what the slaves reported at frame ends.
-  std::map<std::uint64_t, std::map<proto::SlaveId, std::set<BrickId>>> holdings_;
+  BrickHoldings holdings_;
   std::vector<Out> outbox_;
   proto::RejectLog rejects_{"master"};
   // Lines a peer can cause at will, one a second each.

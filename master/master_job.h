@@ -15,6 +15,7 @@
 #include "common/render_settings.h"
 #include "common/transfer_function.h"
 #include "frame_assembly.h"
+#include "job_summary.h"
 #include "master_core.h"
 
 namespace vrc::master {
@@ -104,6 +105,7 @@ struct MasterCore::Job {
   // The JobQueued its client last had, so that it hears only of changes.
   std::uint32_t told_ahead = ~0u, told_missing = ~0u;
   std::unique_ptr<Finished> finished;
+  JobSummary summary;  // of the frames delivered, for the log line at its end
 };
 
 }  // namespace vrc::master

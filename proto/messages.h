@@ -38,7 +38,9 @@ namespace vrc::proto {
 // 12: SubmitJob::series (a DICOM series); VoxelRequest::forwards (the master
 // takes a request after SlaveOptions::max_forwards); SlaveFrameStats counts
 // the slave's messages.
-inline constexpr std::uint16_t kProtocolVersion = 12;
+// 13: VoxelRequest::redirected (the master sends a request on to a slave it
+// believes holds the brick).
+inline constexpr std::uint16_t kProtocolVersion = 13;
 
 using JobId = std::uint64_t;
 using SlaveId = std::uint32_t;
@@ -233,7 +235,11 @@ struct VoxelRequest {
   SlaveId origin = 0;     // who needs it: the data goes straight there
   SlaveId from = 0;       // the previous hop
   std::uint16_t forwards = 0;  // slaves it has passed through
-  MSGPACK_DEFINE(job, frame, dataset, brick, mode, origin, from, forwards)
+  // Sent on by the master to a slave it believes holds the brick (on the
+  // master's link); one that does not hold it sends it back, and the master
+  // serves it.
+  bool redirected = false;
+  MSGPACK_DEFINE(job, frame, dataset, brick, mode, origin, from, forwards, redirected)
 };
 struct VoxelData {
   JobId job = 0;

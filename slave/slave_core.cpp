@@ -81,11 +81,12 @@ constexpr std::size_t kResultBatch = kMaxResultPixels;
 // anything but these. Bricks come from both: the master deals them and ends
 // request chains; neighbours answer requests. A help reply that accepts
 // comes through the master, which hands the pixels over; a refusal straight
-// from the neighbour.
+// from the neighbour. A request the master sends on to a holder comes on its
+// link.
 bool between_slaves(const Message& m) {
   if (const auto* r = std::get_if<HelpReply>(&m)) return !r->accept;
-  return std::holds_alternative<VoxelRequest>(m) || std::holds_alternative<HelpOffer>(m) ||
-         std::holds_alternative<NotifyWork>(m);
+  if (const auto* r = std::get_if<VoxelRequest>(&m)) return !r->redirected;
+  return std::holds_alternative<HelpOffer>(m) || std::holds_alternative<NotifyWork>(m);
 }
 bool expected_on(Link link, const Message& m) {
   return std::holds_alternative<VoxelData>(m) || between_slaves(m) == (link == Link::Neighbour);
@@ -398,7 +399,8 @@ void SlaveCore::on(double now, const VoxelRequest& m) {
     return;
   }
   // Not here: pass it on away from where it came, or to the master at the
-  // end of the chain or once it has gone far enough.
+  // end of the chain, once it has gone far enough, or when the master sent
+  // it here believing we hold it (it then serves the brick itself).
   stats_.voxel_requests_forwarded++;
   std::optional<SlaveId> onward;
   if (m.from == neighbour(-1)) onward = neighbour(+1);
@@ -406,7 +408,7 @@ void SlaveCore::on(double now, const VoxelRequest& m) {
   VoxelRequest fwd = m;
   fwd.from = id();
   fwd.forwards = static_cast<std::uint16_t>(std::min<std::uint32_t>(m.forwards + 1u, 0xffff));
-  if (fwd.forwards >= opts_.max_forwards) onward.reset();
+  if (fwd.forwards >= opts_.max_forwards || m.redirected) onward.reset();
   send(onward.value_or(kMaster), std::move(fwd));
 }
 

@@ -32,13 +32,15 @@ struct SlaveOptions {
   std::uint32_t budget = 16384;
   double heartbeat_s = 1.0;
   double request_timeout_s = 3.0;    // then ask the master, which always has the data
-  // A request not served after this many forwards goes to the master. The
+  // A request not served after this many forwards goes to the master, which
+  // sends it on to a slave it believes holds the brick, or serves it. The
   // paper's chain runs to its end; with hundreds of slaves a request for a
-  // brick nobody near holds crossed most of them. bench/scale, CT 2048x2048,
-  // 512 slaves, 10 Gbit/s: 135,000 forwards a frame and 143,000 messages
-  // unbounded, 25,000 and 36,000 at 16, frame time 0.50 s and 0.47 s; at 4
-  // the master serves twice the bricks and the frame takes 0.55 s.
-  std::uint32_t max_forwards = 16;
+  // brick nobody near holds crossed most of them, a poll slice's wait at each.
+  // bench/scale, CT 2048x2048, 10 Gbit/s, 8 frames, the master sending
+  // requests on: 64 slaves 0.41 s at 16, 0.37 s at 2, 0.38 s at 0; 256
+  // slaves 0.42, 0.40, 0.41 s. (Before the master sent requests on, 512
+  // slaves: 135,000 forwards a frame unbounded, 25,000 at 16.)
+  std::uint32_t max_forwards = 2;
   std::uint64_t max_image_pixels = Limits{}.max_image_pixels;  // a job's frames hold a result per pixel
   // CURVE on: a neighbour's message must come with the key listed for the
   // slave its connection names ("slave NAME", the ZAP user id).

@@ -25,7 +25,9 @@ target_link_libraries(test_cluster_sim PRIVATE vrc_master_core vrc_slave_core)
 # Peers that lie, and the chaos soak, in the simulated cluster.
 vrc_test(test_trust test_lying_peers.cpp)
 target_link_libraries(test_trust PRIVATE vrc_master_core vrc_slave_core)
-vrc_test(test_units test_partition.cpp test_codec.cpp test_frame_assembly.cpp test_config.cpp test_bricks.cpp test_frame_files.cpp
+vrc_test(test_units test_partition.cpp test_codec.cpp test_frame_assembly.cpp test_brick_holdings.cpp test_job_summary.cpp
+         test_config.cpp
+         test_bricks.cpp test_frame_files.cpp
          test_load_worker.cpp test_isolated_call.cpp ${PROJECT_SOURCE_DIR}/master/load_worker.cpp
          ${PROJECT_SOURCE_DIR}/client/frame_files.cpp ${PROJECT_SOURCE_DIR}/client/ownership_image.cpp)
 target_link_libraries(test_units PRIVATE vrc_master_core vrc_transport)

@@ -61,6 +61,7 @@ struct SimOptions {
   bool deflate_pixels = false;  // MasterOptions::deflate_pixels
   master::Split split = master::Split::Cost;  // MasterOptions::split
   bool help_any_slave = false;                // MasterOptions::help_any_slave
+  bool redirect_requests = true;              // MasterOptions::redirect_requests
   // A slave runs rounds until this much of its time has passed (the daemon's
   // poll slice) before it takes its mail; 0: one round.
   double slice_s = 0.0;
@@ -70,6 +71,9 @@ struct SimOptions {
   // If set, a thread's CPU clock: the nodes are charged what their message
   // handling and timers take (set-up, assembly, encoding), measured.
   std::function<double()> cpu_clock;
+  // False: the master's handling takes no time (with a CPU clock, the slaves'
+  // still does): bench/scale's bound for a master that costs nothing.
+  bool charge_master = true;
 };
 
 class ClusterSim {
@@ -81,6 +85,7 @@ class ClusterSim {
     mo.deflate_pixels = opt_.deflate_pixels;
     mo.split = opt_.split;
     mo.help_any_slave = opt_.help_any_slave;
+    mo.redirect_requests = opt_.redirect_requests;
     for (int i = 0; i < slaves; ++i) mo.slave_order.push_back("s" + std::to_string(i));
     master_options_ = mo;
     loader_ = loader;
@@ -358,7 +363,8 @@ class ClusterSim {
       if (p.dest == kMasterNode) {
         master_busy_by_["decoding"] += took;
         const char* name = proto::message_name(*m);
-        const double handled = charged([&] { master_->handle(now_, p.from, std::move(*m)); });
+        double handled = charged([&] { master_->handle(now_, p.from, std::move(*m)); });
+        if (!opt_.charge_master) took = handled = 0;
         took += handled;
         master_free_at_ = now_ + took;
         master_busy_s_ += took;
@@ -399,7 +405,8 @@ class ClusterSim {
       }
     }
     if (master_free_at_ <= now_) {
-      const double took = tick_charged(*master_, master_->next_wakeup());
+      double took = tick_charged(*master_, master_->next_wakeup());
+      if (!opt_.charge_master) took = 0;
       master_free_at_ = now_ + took;
       master_busy_s_ += took;
       master_busy_by_["timers"] += took;

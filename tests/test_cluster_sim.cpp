@@ -241,6 +241,41 @@ TEST_CASE("a frame of 300 slaves, past a byte's positions: every slave computes,
                                                << ", " << with_order[4]);
 }
 
+TEST_CASE("brick requests that reach the master go on to a slave that holds the brick: fewer bricks from the master") {
+  const auto vol = test::shared_phantom(40, 8);
+  const auto job = test::orbit_job("phantom", "ct-skin-bone", 64, 48, {0.0, 20.0, 40.0, 60.0, 80.0});
+  struct Counts {
+    int redirected = 0, sent_back = 0, served_after_deal = 0;
+  };
+  const auto run = [&](bool redirect) {
+    test::SimOptions o;
+    o.processes = 4;
+    o.max_forwards = 1;  // most requests reach the master
+    o.redirect_requests = redirect;
+    test::ClusterSim sim(6, o, loader_of(vol));
+    Counts c;
+    sim.on_post = [&](int dest, const std::string& from, const std::string& bytes) {
+      const auto d = proto::decode(bytes);
+      if (const auto* r = std::get_if<proto::VoxelRequest>(&*d.message); r && r->redirected)
+        ++(from == "master" ? c.redirected : c.sent_back);
+      if (const auto* v = std::get_if<proto::VoxelData>(&*d.message); v && from == "master" && v->frame > 0 && dest >= 0)
+        ++c.served_after_deal;
+    };
+    REQUIRE(sim.run_job(job));
+    REQUIRE(sim.frames.size() == job.azimuths_deg.size());
+    for (std::size_t f = 0; f < sim.frames.size(); ++f)
+      CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
+    return c;
+  };
+  const Counts with = run(true), without = run(false);
+  MESSAGE("sent on " << with.redirected << ", sent back " << with.sent_back << "; bricks from the master "
+                     << with.served_after_deal << " against " << without.served_after_deal);
+  CHECK(without.redirected == 0);
+  CHECK(with.redirected > 0);
+  CHECK(with.sent_back < with.redirected);
+  CHECK(with.served_after_deal < without.served_after_deal);
+}
+
 TEST_CASE("the bench's ablations: a cooperation limit of the image's pixels makes no offer; an unweighted split stays even") {
   const auto vol = test::shared_phantom(24, 8);
   const auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0.0, 10.0, 20.0});

@@ -430,6 +430,10 @@ TEST_CASE("time queued behind another job does not count against --timeout, and 
   CHECK_MESSAGE(r.exit_code == 0, describe(r));
   CHECK_MESSAGE(r.err.find("job 2 started") != std::string::npos, r.err);
   CHECK(c.master_lines({"master: job 2 done"}) == 1);
+  // The master's one line for the job: its frames, time, balance and bytes.
+  CHECK_MESSAGE(c.master_lines({"master: job 2 done: 2 frames in ", "frame 1 ", "later ones", "load imbalance",
+                                "from the master, results"}) == 1,
+                c.master_log());
 }
 
 TEST_CASE("a second slave under a live slave's name is refused, says so in both logs, and exits non-zero") {

@@ -10,6 +10,7 @@
 #include <zmq.hpp>
 
 #include "hostile_frames.h"
+#include "proto/codec.h"
 #include "integration_orbit.h"
 
 using namespace vrc;
@@ -40,25 +41,32 @@ TEST_CASE("a flood of hostile frames: the daemons log it rate-limited and keep s
   REQUIRE_MESSAGE(slave2.wait_for_output("registered", 10), slave2.output());
 
   const std::vector<std::string> frames = test::hostile_frames(3000, 11);
+  std::size_t undecodable_sent = 0;
+  for (std::size_t i = 0; i < frames.size(); ++i)
+    if (i % 97 == 0 || !proto::decode(frames[i]).message) ++undecodable_sent;
+  // The flood's connections stay open until the daemons have stopped: a
+  // daemon drops what it has not yet read from a connection that closes
+  // (the master counted 1473 to 2698 of its 2698 undecodable frames when
+  // they closed at once), and an oversized message closes its own.
   zmq::context_t ctx;
+  std::vector<zmq::socket_t> socks;
   auto flood = [&](const std::string& endpoint) {
-    // From several connections, some of which send multi-part and oversized messages.
-    std::vector<zmq::socket_t> socks;
-    for (int i = 0; i < 4; ++i) {
+    // From several connections, some of which send multi-part messages.
+    const std::size_t first = socks.size();
+    for (int i = 0; i < 5; ++i) {
       socks.emplace_back(ctx, zmq::socket_type::dealer);
-      socks.back().set(zmq::sockopt::linger, 2000);
+      socks.back().set(zmq::sockopt::linger, 0);
       socks.back().connect(endpoint);
     }
     for (std::size_t i = 0; i < frames.size(); ++i) {
-      zmq::socket_t& s = socks[i % socks.size()];
+      zmq::socket_t& s = socks[first + i % 4];
       if (i % 97 == 0) s.send(zmq::buffer(frames[i]), zmq::send_flags::sndmore);
       s.send(zmq::buffer(frames[i]), zmq::send_flags::none);
     }
-    socks[0].send(zmq::buffer(std::string(kMaxMessage + 1, '\x93')), zmq::send_flags::none);
+    socks[first + 4].send(zmq::buffer(std::string(kMaxMessage + 1, '\x93')), zmq::send_flags::none);
   };
   flood(master_ep);
   flood(slave_eps[0]);
-  ctx.close();  // sends what is queued, within the sockets' linger time
 
   const std::vector<double> azimuths{0.0, 5.0, 10.0};
   const ProcessResult r = run_vrc({"orbit", "phantom.nrrd", "--tf", kTf, "--size", kSize, "--elevation",
@@ -76,6 +84,8 @@ TEST_CASE("a flood of hostile frames: the daemons log it rate-limited and keep s
   CHECK(master.signal_and_wait(SIGTERM, 10).exit_code == 0);
   CHECK(slave1.signal_and_wait(SIGTERM, 10).exit_code == 0);
   CHECK(slave2.signal_and_wait(SIGTERM, 10).exit_code == 0);
+  socks.clear();
+  ctx.close();
   // Each daemon counts what it refused; its log has a line a second at most
   // per kind of refusal: far fewer lines than refusals.
   for (const auto* daemon : {&master, &slave1}) {
@@ -88,7 +98,12 @@ TEST_CASE("a flood of hostile frames: the daemons log it rate-limited and keep s
     unsigned long undecodable = 0, unchecked = 0;
     REQUIRE(std::sscanf(log.c_str() + tail, "stopping; refused %lu undecodable messages and %lu", &undecodable,
                         &unchecked) == 2);
-    CHECK(undecodable + unchecked > frames.size() / 2);
+    // Every frame that does not decode, and every one sent in two parts, is
+    // counted: those alone are known here (what decodes is checked against
+    // the daemon's state, and frames that register a slave make more of the
+    // rest acceptable, as "zz" did once the message encoding changed).
+    CHECK(undecodable >= undecodable_sent);
+    CHECK(undecodable + unchecked > undecodable_sent);
     CHECK(lines > 0);
     CHECK(lines * 10 < undecodable + unchecked);
   }

@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <numeric>
+#include <random>
 
 #include "master/partition.h"
 
@@ -68,4 +69,42 @@ TEST_CASE("proportional ranges: sizes follow the shares, every slave keeps a pix
   std::uint32_t total = 0;
   for (auto x : few) total += x.count;
   CHECK(total == 2);
+}
+
+TEST_CASE("weighted ranges cut where a walk over every pixel would, whole blocks passed or not") {
+  // The split as it was: pixel by pixel to each boundary.
+  const auto walked = [](const std::vector<std::uint32_t>& w, std::size_t k) {
+    std::uint64_t total = 0;
+    for (auto x : w) total += x;
+    std::vector<std::uint32_t> cut(k + 1, 0);
+    cut[k] = static_cast<std::uint32_t>(w.size());
+    std::uint64_t run = 0;
+    std::uint32_t p = 0;
+    for (std::size_t i = 1; i < k; ++i) {
+      const std::uint64_t target = (total * i + k / 2) / k;
+      while (p < w.size() && run + w[p] <= target) run += w[p++];
+      cut[i] = p;
+    }
+    return cut;
+  };
+  std::mt19937 rng(5);
+  for (std::uint32_t n : {1u, 4095u, 4096u, 4097u, 50000u, 262144u}) {
+    for (std::size_t k : {1u, 2u, 3u, 64u, 300u}) {
+      std::vector<std::uint32_t> w(n);
+      // Long runs of background (4), empty stretches (0) and costly rays, as a frame has.
+      for (std::uint32_t p = 0; p < n; ++p) {
+        const std::uint32_t zone = (p / 3000) % 3;
+        w[p] = zone == 0 ? 4 : zone == 1 ? 0 : 100 + rng() % 900;
+      }
+      if (n < k) continue;
+      const auto cut = walked(w, k);
+      CAPTURE(n);
+      CAPTURE(k);
+      // Distinct boundaries, which no range keeping a pixel has to move.
+      for (std::size_t i = 1; i <= k; ++i) REQUIRE(cut[i] > cut[i - 1]);
+      const auto ranges = weighted_ranges(w, k);
+      REQUIRE(ranges.size() == k);
+      for (std::size_t i = 0; i < k; ++i) CHECK(ranges[i].first == cut[i]);
+    }
+  }
 }

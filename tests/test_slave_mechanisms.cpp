@@ -138,8 +138,10 @@ TEST_CASE("MOVE hands a brick over and leaves the holder without it; a brick rea
   CHECK(net.holds(2, other));
 }
 
-TEST_CASE("a request goes to the master after 16 forwards, not to the far end of a long chain") {
+TEST_CASE("a request goes to the master after max_forwards forwards, not to the far end of a long chain") {
+  const std::uint32_t most = slave::SlaveOptions{}.max_forwards;
   MiniNet net(20);
+  REQUIRE(most + 4 < 20);
   const BrickId b = 5;
   net.give(20, b);  // only the last slave holds it
   for (SlaveId id = 1; id <= 20; ++id) net.start(id, {0, 0});
@@ -148,14 +150,46 @@ TEST_CASE("a request goes to the master after 16 forwards, not to the far end of
   const std::uint64_t ds = net.vol->meta.content_hash;
   net.at(2).handle(0, VoxelRequest{7, 1, ds, b, 1, 1, 1}, slave::Link::Neighbour, MiniNet::from(1));
   net.drain();
-  for (SlaveId id = 2; id <= 17; ++id) CHECK(net.at(id).stats().voxel_requests_forwarded == 1);
-  CHECK(net.at(18).stats().voxel_requests_forwarded == 0);
+  for (SlaveId id = 2; id <= most + 1; ++id) CHECK(net.at(id).stats().voxel_requests_forwarded == 1);
+  CHECK(net.at(most + 2).stats().voxel_requests_forwarded == 0);
   CHECK(net.at(20).stats().voxel_requests_served == 0);
   const auto to_master = of_type<VoxelRequest>(net.to_master);
   REQUIRE(to_master.size() == 1);
   CHECK(to_master[0].origin == 1);
-  CHECK(to_master[0].from == 17);
-  CHECK(to_master[0].forwards == 16);
+  CHECK(to_master[0].from == most + 1);
+  CHECK(to_master[0].forwards == most);
+}
+
+TEST_CASE("a request the master sends on: a holder serves the origin, a slave without the brick sends it back") {
+  MiniNet net(4);
+  const BrickId b = 5;
+  net.give(3, b);
+  for (SlaveId id = 1; id <= 4; ++id) net.start(id, {0, 0});
+  net.drain();
+  net.to_master.clear();
+  const std::uint64_t ds = net.vol->meta.content_hash;
+  VoxelRequest on{7, 1, ds, b, 1, 1, kMaster};
+  on.redirected = true;
+  // Slave 3 holds it: the brick goes straight to the origin, slave 1.
+  net.at(3).handle(0, on, slave::Link::Master);
+  const auto served = net.at(3).take_outbox();
+  REQUIRE(served.size() == 1);
+  CHECK(served[0].to == 1);
+  CHECK(std::get<VoxelData>(served[0].msg).brick == b);
+  // Slave 2 does not: back to the master at once, not down the chain to 3.
+  net.at(2).handle(0, on, slave::Link::Master);
+  const auto back = net.at(2).take_outbox();
+  REQUIRE(back.size() == 1);
+  CHECK(back[0].to == kMaster);
+  const auto& r = std::get<VoxelRequest>(back[0].msg);
+  CHECK(r.redirected);
+  CHECK(r.from == 2);
+  CHECK(r.origin == 1);
+  // From a neighbour it would be a forgery of the master's word: refused.
+  const std::uint32_t rejected = net.at(4).rejected();
+  net.at(4).handle(0, on, slave::Link::Neighbour, MiniNet::from(3));
+  CHECK(net.at(4).take_outbox().empty());
+  CHECK(net.at(4).rejected() == rejected + 1);
 }
 
 TEST_CASE("a slave that lacks a brick forwards the request; the far slave serves it; the chain's end asks the master") {

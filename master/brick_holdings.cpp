@@ -1,0 +1,66 @@
+#include "brick_holdings.h"
+
+namespace vrc::master {
+
+void BrickHoldings::add(std::uint64_t dataset, proto::SlaveId slave, BrickId brick) {
+  Dataset& d = datasets_[dataset];
+  d.by_slave[slave].insert(brick);
+  d.by_brick[brick].insert(slave);
+}
+
+void BrickHoldings::remove(std::uint64_t dataset, proto::SlaveId slave, BrickId brick) {
+  const auto it = datasets_.find(dataset);
+  if (it == datasets_.end()) return;
+  Dataset& d = it->second;
+  if (const auto s = d.by_slave.find(slave); s != d.by_slave.end()) s->second.erase(brick);
+  if (const auto b = d.by_brick.find(brick); b != d.by_brick.end()) {
+    b->second.erase(slave);
+    if (b->second.empty()) d.by_brick.erase(b);
+  }
+}
+
+void BrickHoldings::replace(std::uint64_t dataset, proto::SlaveId slave, const std::vector<BrickId>& bricks) {
+  Dataset& d = datasets_[dataset];
+  std::set<BrickId>& mine = d.by_slave[slave];
+  for (BrickId b : mine)
+    if (const auto it = d.by_brick.find(b); it != d.by_brick.end()) {
+      it->second.erase(slave);
+      if (it->second.empty()) d.by_brick.erase(it);
+    }
+  mine.clear();
+  for (BrickId b : bricks) {
+    mine.insert(b);
+    d.by_brick[b].insert(slave);
+  }
+}
+
+void BrickHoldings::forget(proto::SlaveId slave) {
+  for (auto& [hash, d] : datasets_) replace(hash, slave, {});
+  for (auto& [hash, d] : datasets_) d.by_slave.erase(slave);
+}
+
+bool BrickHoldings::holds(std::uint64_t dataset, proto::SlaveId slave, BrickId brick) const {
+  return holders(dataset, brick).count(slave) > 0;
+}
+
+const std::set<proto::SlaveId>& BrickHoldings::holders(std::uint64_t dataset, BrickId brick) const {
+  static const std::set<proto::SlaveId> nobody;
+  const auto d = datasets_.find(dataset);
+  if (d == datasets_.end()) return nobody;
+  const auto b = d->second.by_brick.find(brick);
+  return b == d->second.by_brick.end() ? nobody : b->second;
+}
+
+std::uint32_t BrickHoldings::bricks_held(std::uint64_t dataset) const {
+  const auto d = datasets_.find(dataset);
+  return d == datasets_.end() ? 0 : static_cast<std::uint32_t>(d->second.by_brick.size());
+}
+
+std::uint32_t BrickHoldings::held_by(proto::SlaveId slave) const {
+  std::uint32_t n = 0;
+  for (const auto& [hash, d] : datasets_)
+    if (const auto it = d.by_slave.find(slave); it != d.by_slave.end()) n += static_cast<std::uint32_t>(it->second.size());
+  return n;
+}
+
+}  // namespace vrc::master

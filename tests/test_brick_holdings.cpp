@@ -1,0 +1,40 @@
+// The master's belief of where bricks live, indexed by slave and by brick:
+// the two indexes must agree through every change.
+#include <doctest/doctest.h>
+
+#include "master/brick_holdings.h"
+
+using vrc::master::BrickHoldings;
+using Set = std::set<vrc::proto::SlaveId>;
+
+TEST_CASE("brick holdings: added, removed, replaced by a report, forgotten with a slave") {
+  BrickHoldings h;
+  constexpr std::uint64_t kA = 1, kB = 2;
+  h.add(kA, 1, 10);
+  h.add(kA, 2, 10);
+  h.add(kA, 2, 11);
+  h.add(kB, 1, 10);
+  CHECK(h.holders(kA, 10) == Set{1, 2});
+  CHECK(h.holders(kB, 10) == Set{1});
+  CHECK(h.holders(kA, 12).empty());
+  CHECK(h.holders(7, 10).empty());
+  CHECK(h.bricks_held(kA) == 2);
+  CHECK(h.held_by(1) == 2);  // one of each dataset
+  h.remove(kA, 2, 10);
+  CHECK(h.holders(kA, 10) == Set{1});
+  CHECK_FALSE(h.holds(kA, 2, 10));
+  CHECK(h.holds(kA, 2, 11));
+  h.remove(kA, 3, 10);  // nobody's: no change
+  CHECK(h.holders(kA, 10) == Set{1});
+  // A frame's report replaces what was believed of that slave, in both indexes.
+  h.replace(kA, 2, {12, 13});
+  CHECK(h.holders(kA, 11).empty());
+  CHECK(h.holders(kA, 12) == Set{2});
+  CHECK(h.bricks_held(kA) == 3);  // 10, 12, 13
+  h.forget(1);
+  CHECK(h.holders(kA, 10).empty());
+  CHECK(h.holders(kB, 10).empty());
+  CHECK(h.held_by(1) == 0);
+  CHECK(h.bricks_held(kA) == 2);
+  CHECK(h.held_by(2) == 2);
+}
