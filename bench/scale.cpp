@@ -101,7 +101,15 @@ Row run(const Scheduler& s, int n, const test::SimOptions& base, std::shared_ptr
   o.split = s.split;
   o.help_any_slave = s.any_slave;
   if (!s.cooperate) o.minimum_cooperate_limit = job.width * job.height;
+  o.keep_pixels = false;
   test::ClusterSim sim(n, o, test::loader_of(vol));
+  // Each frame against the one-slave run's (which makes the reference), as it comes.
+  const bool making_reference = reference.empty();
+  bool identical = true;
+  sim.on_frame = [&](const proto::FrameDelivery& f) {
+    if (making_reference) reference.push_back(f.colors);
+    else identical = identical && f.frame <= reference.size() && f.colors == reference[f.frame - 1];
+  };
   std::map<std::string, double> bytes;
   double messages = 0;
   // Traffic after frame 1 is in: the frames that view coherence splits.
@@ -152,9 +160,7 @@ Row run(const Scheduler& s, int n, const test::SimOptions& base, std::shared_ptr
   for (std::size_t i = 0; i < std::min<std::size_t>(3, costs.size()); ++i)
     r.master_costs += fmt::format("{}{} {:.2f}", i ? ", " : "", costs[i].second,
                                   1e3 * costs[i].first / static_cast<double>(frames));
-  if (reference.empty())
-    for (const auto& f : sim.frames) reference.push_back(f.colors);
-  for (std::size_t f = 0; f < frames; ++f) r.identical = r.identical && sim.frames[f].colors == reference[f];
+  r.identical = identical;
   return r;
 }
 

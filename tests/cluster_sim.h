@@ -74,6 +74,13 @@ struct SimOptions {
   // False: the master's handling takes no time (with a CPU clock, the slaves'
   // still does): bench/scale's bound for a master that costs nothing.
   bool charge_master = true;
+  // False: frames and to_client keep a delivery's statistics but not its
+  // pixels, which on_frame sees. A run that kept every frame's pixels grew
+  // the heap by twice a frame's bytes a frame, and the fresh pages the
+  // master's next delivery faulted in were charged to it (at 2048 x 2048,
+  // 5 ms of its 6.4 ms for the delivery's weights), where a daemon reuses
+  // the memory of the frame it sent.
+  bool keep_pixels = true;
 };
 
 class ClusterSim {
@@ -171,6 +178,8 @@ class ClusterSim {
   std::function<void(int dest, const std::string& from, const std::string& bytes)> on_post;
   // Messages for which this holds are lost on the wire (after on_post saw them).
   std::function<bool(int dest, const std::string& from, const proto::Message& m)> lose;
+  // Sees every frame delivered to the client, inflated, pixels and all.
+  std::function<void(const proto::FrameDelivery&)> on_frame;
   // Sees every message as it is handed to its destination, before it is handled.
   std::function<void(int dest, const std::string& from, const proto::Message& m)> on_deliver;
   SimOptions& options() { return opt_; }
@@ -319,6 +328,8 @@ class ClusterSim {
           const std::string bad = proto::inflate_pixels(
               *f, pixels * bytes_per_pixel(static_cast<PixelFormat>(f->pixel_format)), pixels * f->weight_bytes);
           if (!bad.empty()) throw std::runtime_error("sim: a malformed delivery: " + bad);
+          if (on_frame) on_frame(*f);
+          if (!opt_.keep_pixels) f->colors = {}, f->weights = {};
           frames.push_back(*f);
         }
         if (std::holds_alternative<proto::JobDone>(o.msg)) done_ = true;
