@@ -10,6 +10,7 @@
 #include "cmd_render.h"
 #include "cmd_status.h"
 #include "common/heap_tuning.h"
+#include "proto/command_line.h"
 #include "proto/version.h"
 
 int main(int argc, char** argv) {
@@ -30,7 +31,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return vrc::proto::exit_after_parse_error(app, e, "vrc");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vrc: error: %s\n", e.what());
     return 1;

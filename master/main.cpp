@@ -5,6 +5,7 @@
 #include "job_checks.h"
 #include "load_worker.h"
 #include "master_core.h"
+#include "proto/command_line.h"
 #include "proto/daemon.h"
 #include "proto/transport.h"
 #include "proto/version.h"
@@ -27,7 +28,11 @@ int main(int argc, char** argv) {
       "Every master.heartbeat_ms the master heartbeats its slaves and clients; a slave silent for master.liveness\n"
       "heartbeats (or that says goodbye) is lost and its missing pixels go to the others; a client silent as long\n"
       "(or that cancels) has its job cancelled. `vrc status --master ENDPOINT` shows the slaves.");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return vrc::proto::exit_after_parse_error(app, e, "vrc-master");
+  }
   auto loaded = vrc::proto::start_daemon(flags);
   if (!loaded) return 2;
   vrc::ClusterConfig& cfg = *loaded;

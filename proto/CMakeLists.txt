@@ -4,7 +4,7 @@ target_compile_definitions(vrc_proto PUBLIC MSGPACK_NO_BOOST VRC_VERSION="${PROJ
 target_link_libraries(vrc_proto PUBLIC vrc_common PRIVATE ZLIB::ZLIB)
 
 # ZeroMQ sockets: only the daemons and the client link this.
-add_library(vrc_transport STATIC transport.cpp daemon.cpp
+add_library(vrc_transport STATIC transport.cpp daemon.cpp command_line.cpp
   curve_keys.cpp curve_security.cpp handshake_monitor.cpp zap_handler.cpp zap_policy.cpp)
 target_link_libraries(vrc_transport PUBLIC vrc_proto cppzmq CLI11::CLI11 PRIVATE tomlplusplus::tomlplusplus)
 # The weights' 16 <-> 32-bit loops, a pass over every pixel of every result

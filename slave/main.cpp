@@ -10,6 +10,7 @@
 
 #include "common/cpu_variant.h"
 #include "common/endpoint.h"
+#include "proto/command_line.h"
 #include "proto/reject_log.h"
 #include "proto/daemon.h"
 #include "proto/transport.h"
@@ -49,7 +50,11 @@ int main(int argc, char** argv) {
       "The master sets the heartbeat; if the master is silent for `liveness` heartbeats (it died or restarted), the\n"
       "slave drops its job and says hello again, backing off up to 30 s. SIGTERM or SIGINT: it sends the pixels it\n"
       "has finished and a goodbye, so the master re-issues the rest at once, and exits with 0.");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return vrc::proto::exit_after_parse_error(app, e, "vrc-slave");
+  }
   auto loaded = vrc::proto::start_daemon(flags);
   if (!loaded) return 2;
   vrc::ClusterConfig& cfg = *loaded;

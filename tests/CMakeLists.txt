@@ -26,7 +26,7 @@ target_link_libraries(test_cluster_sim PRIVATE vrc_master_core vrc_slave_core)
 vrc_test(test_trust test_lying_peers.cpp)
 target_link_libraries(test_trust PRIVATE vrc_master_core vrc_slave_core)
 vrc_test(test_units test_partition.cpp test_codec.cpp test_frame_assembly.cpp test_brick_holdings.cpp test_job_summary.cpp
-         test_config.cpp
+         test_command_line.cpp test_config.cpp
          test_bricks.cpp test_frame_files.cpp
          test_load_worker.cpp test_isolated_call.cpp ${PROJECT_SOURCE_DIR}/master/load_worker.cpp
          ${PROJECT_SOURCE_DIR}/client/frame_files.cpp ${PROJECT_SOURCE_DIR}/client/ownership_image.cpp)
@@ -107,6 +107,14 @@ set_tests_properties(cli_exr_module_missing PROPERTIES ENVIRONMENT "VRC_EXR_MODU
 vrc_cli_test(cli_orbit_exr_module_missing "vrc: error: EXR output needs vrc's OpenImageIO module libvrc_exr.so, not found"
              orbit ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --size 8x8 --local 1 --frames 1 --exr --out orbit_missing_module)
 set_tests_properties(cli_orbit_exr_module_missing PROPERTIES ENVIRONMENT "VRC_EXR_MODULE=/nonexistent/libvrc_exr.so")
+# A misspelt flag or subcommand: the nearest one, in all three programs.
+vrc_cli_test(cli_suggest_flag "vrc: did you mean --elevation[?]" render x.nrrd --elevaton 3 --out x.png)
+vrc_cli_test(cli_suggest_with_required "vrc: did you mean --azimuths[?]" orbit x.nrrd --aziumths 1,2)
+vrc_cli_test(cli_suggest_subcommand "vrc: did you mean orbit[?]" orbt)
+add_test(NAME cli_suggest_master COMMAND vrc-master --confg x.toml)
+set_tests_properties(cli_suggest_master PROPERTIES PASS_REGULAR_EXPRESSION "vrc-master: did you mean --config[?]")
+add_test(NAME cli_suggest_slave COMMAND vrc-slave --nmae s1)
+set_tests_properties(cli_suggest_slave PROPERTIES PASS_REGULAR_EXPRESSION "vrc-slave: did you mean --name[?]")
 vrc_cli_test(cli_orbit_key_needs_master_key "--key requires --master-key" orbit x.nrrd --frames 1 --out o --master tcp://127.0.0.1:1 --key k.key)
 # Real daemons on loopback ports, driven through the real `vrc` binary.
 function(vrc_integration_test name timeout_s)
