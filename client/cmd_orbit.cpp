@@ -16,6 +16,7 @@
 #include "common/exr_write.h"
 #include "common/invisible_volume.h"
 #include "curve_flags.h"
+#include "orbit_flags.h"
 #include "endpoint_flag.h"
 #include "frame_files.h"
 #include "interrupt.h"
@@ -55,10 +56,7 @@ constexpr double kReachWithin_s = 5.0;
 
 struct OrbitCommand {
   RenderOptions opt;
-  int frames = 0;
-  double step_deg = 5.0;
-  double start_azimuth = 0.0;
-  std::vector<double> azimuths;
+  OrbitFlags frames;
   std::string master;
   CurveFlags curve;
   int local = 0;
@@ -68,11 +66,9 @@ struct OrbitCommand {
   bool exr = false;
   std::string out;
   bool overwrite = false;
-  CLI::Option *frames_opt = nullptr, *start_opt = nullptr, *azimuths_opt = nullptr;
   std::vector<std::pair<std::string, CLI::Option*>> unsupported;  // RenderOptions flags orbit cannot honour (hidden)
 
   void check() const;
-  std::vector<double> frame_azimuths() const;
   PixelFormat pixel_format() const { return exr ? PixelFormat::RgbaF32 : PixelFormat::Rgb8; }
   proto::SubmitJob job() const;
   void run() const;
@@ -91,20 +87,7 @@ void OrbitCommand::check() const {
   if (opt.auto_tf() && (opt.window || opt.level))
     throw CLI::ValidationError("--window", "with --tf auto the master picks the transfer function from the volume; "
                                            "name one with --tf to window it");
-  if (frames_opt->count() == 0 && azimuths_opt->count() == 0)
-    throw CLI::ValidationError("--frames", "give --frames N (with --step-deg) or --azimuths A,B,...");
-  if (azimuths_opt->count() > 0 && azimuths.empty()) throw CLI::ValidationError("--azimuths", "the list is empty");
-  for (double a : frame_azimuths())
-    if (!std::isfinite(a)) throw CLI::ValidationError("--azimuths", "azimuths must be finite");
-}
-
-std::vector<double> OrbitCommand::frame_azimuths() const {
-  if (!azimuths.empty()) return azimuths;
-  // As `vrc render --orbit-frames`: start + i * step, not a running sum, so frame i's camera can be re-rendered.
-  const double start = start_opt->count() > 0 ? start_azimuth : opt.orbit.azimuth_deg;
-  std::vector<double> a;
-  for (int i = 0; i < frames; ++i) a.push_back(start + i * step_deg);
-  return a;
+  frames.check(opt.orbit.azimuth_deg);
 }
 
 proto::SubmitJob OrbitCommand::job() const {
@@ -125,7 +108,7 @@ proto::SubmitJob OrbitCommand::job() const {
   j.distance = opt.orbit.distance;
   j.fov_deg = opt.orbit.fov_deg;
   j.orthographic = opt.orbit.projection == Projection::Orthographic ? 1 : 0;
-  j.azimuths_deg = frame_azimuths();
+  j.azimuths_deg = frames.list(opt.orbit.azimuth_deg);
   // PNGs alone need only the 8-bit colours: the slaves send those.
   j.pixel_format = static_cast<std::uint8_t>(pixel_format());
   return j;
@@ -396,16 +379,7 @@ void add_orbit_command(CLI::App& app) {
     cmd->unsupported.emplace_back(name, o);
   }
 
-  cmd->frames_opt = sub->add_option("--frames", cmd->frames, "Number of frames, --step-deg apart")
-                        ->check(CLI::Range(1, 100000));
-  sub->add_option("--step-deg", cmd->step_deg, "Azimuth step per frame in degrees")->capture_default_str();
-  cmd->start_opt = sub->add_option("--start-azimuth", cmd->start_azimuth, "Azimuth of frame 1 (default: --azimuth)");
-  cmd->azimuths_opt = sub->add_option("--azimuths", cmd->azimuths,
-                                      "Explicit azimuths in degrees, one per frame, e.g. 0,5,5")
-                          ->delimiter(',')
-                          ->excludes(cmd->frames_opt)
-                          ->excludes(cmd->start_opt);
-  sub->get_option("--step-deg")->excludes(cmd->azimuths_opt);
+  cmd->frames.add_to(*sub, true);
 
   auto* master = sub->add_option("--master", cmd->master, "Submit to this master, e.g. tcp://HOST:5555")
                      ->check(check_endpoint);

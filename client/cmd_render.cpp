@@ -12,6 +12,7 @@
 #include "common/invisible_volume.h"
 #include "common/image_write.h"
 #include "common/render_stats.h"
+#include "orbit_flags.h"
 #include "render_options.h"
 #include "text_file.h"
 
@@ -23,8 +24,7 @@ struct RenderCommand {
   RenderOptions opt;
   int threads = 0;
   int repeat = 1;
-  int orbit_frames = 0;
-  double step_deg = 5.0;
+  OrbitFlags orbit_flags;
   std::string out = "frame.png";
   std::string stats_path, weights_path;
 
@@ -36,24 +36,26 @@ void write_json(const std::string& path, const nlohmann::json& j) { write_text_f
 void RenderCommand::run() const {
   // Refuse an unwritable destination before the work, not after it.
   const auto parent = std::filesystem::absolute(out).parent_path();
-  if (orbit_frames == 0 && !std::filesystem::is_directory(parent))
+  const bool orbit = orbit_flags.given();
+  if (!orbit && !std::filesystem::is_directory(parent))
     throw std::runtime_error(out + ": folder " + parent.string() + " does not exist");
-  if (orbit_frames == 0) check_color_image_path(out);
+  if (!orbit) check_color_image_path(out);
   if (!weights_path.empty()) check_png_path(weights_path);
   // A VRC_CPU that cannot be followed is refused here; elsewhere it is a warning.
   if (const CpuChoice& cpu = startup_cpu_choice(); !cpu.problem.empty()) throw std::runtime_error(cpu.problem);
   const BrickedVolume vol = opt.load();
   std::string chosen_tf;
   const TransferFunction tf = opt.load_tf(&vol.intensity, &chosen_tf);
-  const bool orbit = orbit_frames > 0;
   if (orbit) std::filesystem::create_directories(out);
-  const int frames = orbit ? orbit_frames : 1;
+  const std::vector<double> azimuths =
+      orbit ? orbit_flags.list(opt.orbit.azimuth_deg) : std::vector{opt.orbit.azimuth_deg};
+  const int frames = static_cast<int>(azimuths.size());
   nlohmann::json all = nlohmann::json::array();
 
   // The frames share all of the setup but the camera (tables, cell masks, clear reach).
   std::unique_ptr<const FrameSetup> last;
   for (int f = 0; f < frames; ++f) {
-    const Camera cam = opt.camera(vol.meta, opt.orbit.azimuth_deg + f * step_deg, tf);
+    const Camera cam = opt.camera(vol.meta, azimuths[static_cast<std::size_t>(f)], tf);
     last = last ? std::make_unique<const FrameSetup>(*last, cam)
                 : std::make_unique<const FrameSetup>(vol.meta, tf, opt.settings, cam, opt.width, opt.height);
     const FrameSetup& setup = *last;
@@ -106,22 +108,19 @@ void RenderCommand::run() const {
 
 void add_render_command(CLI::App& app) {
   auto cmd = std::make_shared<RenderCommand>();
-  CLI::App* sub = app.add_subcommand("render", "Render in this process (one frame, or an orbit with --orbit-frames)");
+  CLI::App* sub = app.add_subcommand("render", "Render in this process (one frame, or an orbit with --frames or --azimuths)");
   cmd->opt.add_to(*sub);
   sub->add_option("--threads", cmd->threads, "Threads (0: all cores)")->capture_default_str()->check(CLI::Range(0, 4096));
   sub->add_option("--repeat", cmd->repeat, "Render each frame this many times and report the median time; above 1, after one more, untimed, warm-up render")
       ->capture_default_str()->check(CLI::Range(1, 1000));
-  auto* frames = sub->add_option("--orbit-frames", cmd->orbit_frames, "Render an orbit of N frames into the folder --out")
-                    ->check(CLI::Range(1, 100000));
-  // Without an orbit the step would be silently ignored.
-  sub->add_option("--step-deg", cmd->step_deg, "Orbit: azimuth step per frame in degrees (needs --orbit-frames)")
-      ->capture_default_str()
-      ->needs(frames);
-  sub->add_option("--out", cmd->out, "Output image (.png or .exr); with --orbit-frames, a folder")->capture_default_str();
+  // --orbit-frames: its name before render and orbit shared their orbit flags.
+  cmd->orbit_flags.add_to(*sub, false, "--frames,--orbit-frames");
+  sub->add_option("--out", cmd->out, "Output image (.png or .exr); with --frames or --azimuths, a folder")->capture_default_str();
   sub->add_option("--stats", cmd->stats_path, "Write statistics as JSON to this file");
   sub->add_option("--weights", cmd->weights_path, "Write per-pixel cost as a grey PNG (.png; darker: costlier)");
   sub->callback([cmd] {
     cmd->opt.finish();
+    cmd->orbit_flags.check(cmd->opt.orbit.azimuth_deg);
     cmd->run();
   });
 }

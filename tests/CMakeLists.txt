@@ -68,7 +68,7 @@ vrc_cli_test(cli_colour_range "--background: '255,255,255': each of R,G,B must l
 vrc_cli_test(cli_coefficient_range "--specular: Value -1 not in range 0" render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --specular -1)
 vrc_cli_test(cli_elevation_range "--elevation: Value 100 not in range -90" orbit x.nrrd --elevation 100)
 # --version: the release and the protocol, from the client and both daemons.
-vrc_cli_test(cli_step_needs_orbit "--step-deg requires --orbit-frames" render x.nrrd --step-deg 10)
+vrc_cli_test(cli_step_needs_orbit "--step-deg requires --frames" render x.nrrd --step-deg 10)
 vrc_cli_test(cli_help_exit_codes "Exit codes: 0 done; 1 an error" --help)
 vrc_cli_test(cli_version "^vrc [0-9]+[.][0-9]+[.][0-9]+ [(]protocol [0-9]+[)]" --version)
 foreach(daemon vrc-master vrc-slave)

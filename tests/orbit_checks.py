@@ -7,7 +7,7 @@ def references(build, src, work, size, frames):
     """`vrc render` of the orbit's frames (the CT, ct-bone, azimuth 180, 5 degrees a frame) into work/reference."""
     out = work / "reference"
     subprocess.run([str(build / "client/vrc"), "render", str(src / "data/cranium/cranium.nhdr"), "--tf", "ct-bone",
-                    "--size", size, "--azimuth", "180", "--orbit-frames", str(frames), "--step-deg", "5", "--out",
+                    "--size", size, "--azimuth", "180", "--frames", str(frames), "--step-deg", "5", "--out",
                     str(out)], check=True, capture_output=True)
     return out
 

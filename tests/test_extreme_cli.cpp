@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
@@ -127,4 +128,32 @@ TEST_CASE("a 1x1 orbit on three real daemons: two of them get no pixel, every fr
     REQUIRE_MESSAGE(rr.exit_code == 0, rr.err);
     CHECK(test::file_bytes(dir.file(fmt::format("orbit/frame_{:04d}.png", f + 1))) == test::file_bytes(ref));
   }
+}
+
+TEST_CASE("vrc render takes vrc orbit's frame flags: --azimuths, --frames with --start-azimuth, the same frames") {
+  test::ScratchDir dir("render-orbit-flags");
+  const std::string path = dir.file("phantom.nrrd");
+  test::write_attached_nrrd(path, shepp_logan_volume(24));
+  const std::vector<std::string> scene{"--tf", "ct-skin-bone", "--size", "24x16", "--elevation", "15"};
+  const auto render = [&](std::vector<std::string> flags, const std::string& out) {
+    std::vector<std::string> args{"render", path};
+    args.insert(args.end(), scene.begin(), scene.end());
+    args.insert(args.end(), flags.begin(), flags.end());
+    args.insert(args.end(), {"--out", out});
+    const test::ProcessResult r = run_vrc(args);
+    REQUIRE_MESSAGE(r.exit_code == 0, r.err);
+  };
+  render({"--azimuths", "30,40,-5"}, dir.file("list"));
+  render({"--frames", "2", "--start-azimuth", "30", "--step-deg", "10"}, dir.file("stepped"));
+  render({"--azimuth", "-5"}, dir.file("one.png"));
+  const auto frame = [&](const std::string& folder, int f) {
+    return test::file_bytes(dir.file(fmt::format("{}/frame_{:04d}.png", folder, f)));
+  };
+  CHECK(frame("list", 1) == frame("stepped", 1));
+  CHECK(frame("list", 2) == frame("stepped", 2));
+  CHECK(frame("list", 1) != frame("list", 2));
+  CHECK(frame("list", 3) == test::file_bytes(dir.file("one.png")));
+  CHECK_FALSE(std::filesystem::exists(dir.file("stepped/frame_0003.png")));
+  const nlohmann::json stats = nlohmann::json::parse(std::ifstream(dir.file("list/stats.json")));
+  CHECK(stats.at("frames").size() == 3);
 }
