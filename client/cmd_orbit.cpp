@@ -69,7 +69,7 @@ struct OrbitCommand {
   std::vector<std::pair<std::string, CLI::Option*>> unsupported;  // RenderOptions flags orbit cannot honour (hidden)
 
   void check() const;
-  PixelFormat pixel_format() const { return exr ? PixelFormat::RgbaF32 : PixelFormat::Rgb8; }
+  PixelFormat pixel_format() const { return exr ? PixelFormat::RgbaF32 : opt.png_format(); }
   proto::SubmitJob job() const;
   void run() const;
 };
@@ -308,7 +308,7 @@ void OrbitCommand::run() const {
           o.azimuth_deg = spec.azimuths_deg[m->frame - 1];
           marker = orbit_orientation(o);
         }
-        const FrameFiles files = write_frame_files(dir, *m, pixel_format(), marker ? &*marker : nullptr);
+        const FrameFiles files = write_frame_files(dir, *m, pixel_format(), marker ? &*marker : nullptr, opt.png_format());
         nlohmann::json stats = nlohmann::json::parse(m->stats_json, nullptr, false);
         if (stats.is_discarded() || !stats.is_object())
           stats = nlohmann::json{{"frame", m->frame}, {"stats_unreadable", m->stats_json}};

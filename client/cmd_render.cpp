@@ -81,7 +81,7 @@ void RenderCommand::run() const {
     char name[64];
     std::snprintf(name, sizeof name, "frame_%04d.png", f + 1);
     const std::string image_path = orbit ? (std::filesystem::path(out) / name).string() : out;
-    write_color_image(image_path, img, opt.orientation_marker ? &setup.camera : nullptr);
+    write_color_image(image_path, img, opt.orientation_marker ? &setup.camera : nullptr, opt.png_format());
     if (!weights_path.empty() || orbit) {
       std::snprintf(name, sizeof name, "weights_%04d.png", f + 1);
       write_weight_image(orbit ? (std::filesystem::path(out) / name).string() : weights_path, img.width, img.height,

@@ -42,7 +42,7 @@ std::string check_delivery(const proto::FrameDelivery& d, PixelFormat format) {
 }
 
 FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::FrameDelivery& d, PixelFormat format,
-                             const Camera* marker) {
+                             const Camera* marker, PixelFormat png) {
   if (const std::string bad = check_delivery(d, format); !bad.empty())
     throw std::runtime_error(fmt::format("frame {} from the master is malformed: {}", d.frame, bad));
   const auto w = static_cast<int>(d.width), h = static_cast<int>(d.height);
@@ -57,6 +57,8 @@ FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::Fram
   if (format == PixelFormat::Rgb8) {
     // Already the PNG's bytes, quantised by the slaves.
     write_rgb8(f.frame, w, h, bytes(d.colors), marker);
+  } else if (format == PixelFormat::Rgba8) {
+    write_rgba8(f.frame, w, h, bytes(d.colors));
   } else {
     Image img;
     img.width = w;
@@ -64,7 +66,7 @@ FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::Fram
     img.pixels.resize(pixels);
     std::memcpy(img.pixels.data(), d.colors.data(), d.colors.size());
     f.exr = name("frame", "exr");
-    write_color_image(f.frame, img, marker);
+    write_color_image(f.frame, img, marker, png);
     write_color_image(f.exr, img);
   }
   std::vector<std::uint32_t> cost(pixels);

@@ -24,8 +24,9 @@ std::string check_delivery(const proto::FrameDelivery& d, PixelFormat format);
 
 // Writes the files into `dir`; throws std::runtime_error.
 // With `marker`, the frame's PNG gets the orientation marker of that camera (as vrc render draws it).
+// The PNG of float RGBA pixels is RGBA with `png` Rgba8, else RGB.
 FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::FrameDelivery& d, PixelFormat format,
-                             const Camera* marker = nullptr);
+                             const Camera* marker = nullptr, PixelFormat png = PixelFormat::Rgb8);
 
 // The files an orbit job writes that are already in `dir` (frame_NNNN.png
 // and .exr, ownership_NNNN.png, weights_NNNN.png, stats.json), in name order:

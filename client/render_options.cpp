@@ -105,7 +105,9 @@ void RenderOptions::add_scene_options(CLI::App& app) {
       ->check(CLI::Range(0.0, 1e4));
   app.add_option("--light-pos", light_pos, "Light position X,Y,Z in mm (default: at the eye)");
   app.add_option("--light-color", light_color, "Light colour R,G,B, each 0 to 1 (default 1,1,1)");
-  app.add_option("--background", background, "Background colour R,G,B, each 0 to 1 (default 0,0,0)");
+  app.add_option("--background", background,
+                 "Background colour R,G,B, each 0 to 1 (default 0,0,0), or 'transparent': PNGs with alpha (not "
+                 "premultiplied), EXRs premultiplied, over black");
 }
 
 void RenderOptions::add_sampling_options(CLI::App& app) {
@@ -150,7 +152,14 @@ void RenderOptions::finish() {
   if (!blend.empty()) settings.blend = blend == "mip" ? Blend::Mip : Blend::Composite;
   if (!light_pos.empty()) settings.shading.light_position = parse_vec3(light_pos, "--light-pos");
   if (!light_color.empty()) settings.shading.light_color = parse_colour(light_color, "--light-color");
-  if (!background.empty()) settings.background = parse_colour(background, "--background");
+  if (transparent()) {
+    settings.background = {0.0, 0.0, 0.0};  // the colour then is premultiplied by the alpha
+    if (orientation_marker)
+      throw CLI::ValidationError("--orientation-marker", "the marker is drawn on opaque PNGs only, not with "
+                                                         "--background transparent");
+  } else if (!background.empty()) {
+    settings.background = parse_colour(background, "--background");
+  }
 }
 
 Volume RenderOptions::load_voxels() const {

@@ -9,6 +9,7 @@
 
 #include "common/bricks.h"
 #include "common/camera.h"
+#include "common/pixel_format.h"
 #include "common/render_settings.h"
 #include "common/transfer_function.h"
 #include "common/volume_io.h"
@@ -38,6 +39,11 @@ struct RenderOptions {
   // settings
   RenderSettings settings;
   std::string shading = "on", blend, light_pos, light_color, background;
+
+  // --background transparent: rendered over black, written with alpha.
+  bool transparent() const { return background == "transparent"; }
+  // A PNG's pixels: 8-bit RGB, or RGBA over a transparent background.
+  PixelFormat png_format() const { return transparent() ? PixelFormat::Rgba8 : PixelFormat::Rgb8; }
 
   // Every option: the scene's and the sampling's.
   void add_to(CLI::App& app);

@@ -32,17 +32,19 @@ void check_color_image_path(const std::string& path) {
                              (ext.empty() ? std::string("a name without an extension") : "'" + ext + "'"));
 }
 
-void write_color_image(const std::string& path, const Image& img, const Camera* marker) {
+void write_color_image(const std::string& path, const Image& img, const Camera* marker, PixelFormat png) {
   check_color_image_path(path);
   if (extension(path) == ".exr") {
     write_exr(path, img);
     return;
   }
   // The same bytes a cluster's slaves send for a PNG job.
-  std::vector<std::uint8_t> rgb(img.pixels.size() * bytes_per_pixel(PixelFormat::Rgb8));
+  const std::size_t bpp = bytes_per_pixel(png);
+  std::vector<std::uint8_t> bytes(img.pixels.size() * bpp);
   for (std::size_t i = 0; i < img.pixels.size(); ++i)
-    encode_pixel(PixelFormat::Rgb8, img.pixels[i], reinterpret_cast<char*>(&rgb[3 * i]));
-  write_rgb8(path, img.width, img.height, rgb, marker);
+    encode_pixel(png, img.pixels[i], reinterpret_cast<char*>(&bytes[bpp * i]));
+  if (png == PixelFormat::Rgba8) write_rgba8(path, img.width, img.height, bytes);
+  else write_rgb8(path, img.width, img.height, bytes, marker);
 }
 
 void write_weight_image(const std::string& path, int width, int height, std::span<const std::uint32_t> cost) {
@@ -71,6 +73,11 @@ void write_rgb8(const std::string& path, int width, int height, std::span<const 
   std::vector<std::uint8_t> marked(rgb.begin(), rgb.end());
   draw_orientation_marker(marked, width, height, *marker);
   write_png(path, width, height, 3, marked.data());
+}
+
+void write_rgba8(const std::string& path, int width, int height, std::span<const std::uint8_t> rgba) {
+  check_png_path(path);
+  write_png(path, width, height, 4, rgba.data());
 }
 
 }  // namespace vrc

@@ -76,8 +76,10 @@ void write_file(const std::string& path, int width, int height, int color_type, 
 }  // namespace
 
 void write_png(const std::string& path, int width, int height, int channels, const std::uint8_t* pixels) {
-  if (channels != 1 && channels != 3) throw std::runtime_error(path + ": PNGs are written as grey or RGB");
-  write_file(path, width, height, channels == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB, pixels,
+  if (channels != 1 && channels != 3 && channels != 4)
+    throw std::runtime_error(path + ": PNGs are written as grey, RGB or RGBA");
+  const int type = channels == 1 ? PNG_COLOR_TYPE_GRAY : channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_RGBA;
+  write_file(path, width, height, type, pixels,
              static_cast<std::size_t>(width) * channels);
 }
 

@@ -52,7 +52,7 @@ void check_submission(const proto::SubmitJob& m, const Limits& limits, std::size
   if (m.width < 1 || m.height < 1 || pixels > limits.max_image_pixels)
     refuse(fmt::format("image size {}x{} is outside the master's limit of {} pixels", m.width, m.height,
                        limits.max_image_pixels));
-  if (!valid_pixel_format(m.pixel_format)) refuse("pixel format is 0 (8-bit RGB) or 1 (float RGBA)");
+  if (!valid_pixel_format(m.pixel_format)) refuse("pixel format is 0 (8-bit RGB), 1 (float RGBA) or 2 (8-bit RGBA)");
   if (delivery_bytes(m, slaves) > limits.max_message_bytes)
     refuse(fmt::format("a frame of {}x{} would not fit in one message of at most {} bytes (limits.max_message_bytes)",
                        m.width, m.height, limits.max_message_bytes));

@@ -40,7 +40,8 @@ namespace vrc::proto {
 // the slave's messages.
 // 13: VoxelRequest::redirected (the master sends a request on to a slave it
 // believes holds the brick).
-inline constexpr std::uint16_t kProtocolVersion = 13;
+// 14: PixelFormat::Rgba8 (PNGs with a transparent background).
+inline constexpr std::uint16_t kProtocolVersion = 14;
 
 using JobId = std::uint64_t;
 using SlaveId = std::uint32_t;

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/image_read.h"
 #include "common/render_stats.h"
 #include "extreme_helpers.h"
 #include "integration_files.h"
@@ -156,4 +157,35 @@ TEST_CASE("vrc render takes vrc orbit's frame flags: --azimuths, --frames with -
   CHECK_FALSE(std::filesystem::exists(dir.file("stepped/frame_0003.png")));
   const nlohmann::json stats = nlohmann::json::parse(std::ifstream(dir.file("list/stats.json")));
   CHECK(stats.at("frames").size() == 3);
+}
+
+TEST_CASE("--background transparent: the cluster's RGBA PNGs equal vrc render's, clear where no ray hit") {
+  test::ScratchDir dir("transparent");
+  const std::string path = dir.file("phantom.nrrd");
+  test::write_attached_nrrd(path, shepp_logan_volume(24));
+  const std::vector<std::string> scene{"--tf", "ct-skin-bone", "--size", "40x30", "--elevation", "15",
+                                       "--background", "transparent"};
+  std::vector<std::string> orbit{"orbit", path, "--local", "2", "--azimuths", "0,30", "--timeout", "20", "--out",
+                                 dir.file("orbit")};
+  orbit.insert(orbit.end(), scene.begin(), scene.end());
+  const test::ProcessResult o = run_vrc(orbit);
+  REQUIRE_MESSAGE(o.exit_code == 0, o.err);
+  std::vector<std::string> render{"render", path, "--azimuths", "0,30", "--out", dir.file("render")};
+  render.insert(render.end(), scene.begin(), scene.end());
+  const test::ProcessResult r = run_vrc(render);
+  REQUIRE_MESSAGE(r.exit_code == 0, r.err);
+  for (int f = 1; f <= 2; ++f) {
+    CAPTURE(f);
+    const std::string name = fmt::format("frame_{:04d}.png", f);
+    CHECK(test::file_bytes(dir.file("orbit/" + name)) == test::file_bytes(dir.file("render/" + name)));
+    int w = 0, h = 0;
+    const std::vector<float> px = read_rgba_float(dir.file("render/" + name), &w, &h);
+    REQUIRE(px.size() == 40u * 30u * 4u);
+    CHECK(px[3] == 0.0f);  // a corner: no ray hits the phantom there
+    CHECK(*std::max_element(px.begin(), px.end()) > 0.5f);
+  }
+  const test::ProcessResult marker =
+      run_vrc({"render", path, "--background", "transparent", "--orientation-marker", "--out", dir.file("m.png")});
+  CHECK(marker.exit_code != 0);
+  CHECK(marker.err.find("--orientation-marker: the marker is drawn on opaque PNGs only") != std::string::npos);
 }

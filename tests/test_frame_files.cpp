@@ -92,6 +92,41 @@ TEST_CASE("frame_NNNN.png is the same file from 8-bit and from float colours, an
   CHECK(test::file_bytes(from_rgb8.ownership) == test::file_bytes(from_float.ownership));
 }
 
+TEST_CASE("a transparent background: an RGBA PNG of straight alpha, the same from 8-bit RGBA and float colours") {
+  // Rendered over black, a pixel's colour is premultiplied: 0.25 at alpha 0.5 is 0.5 in the PNG.
+  char px[4];
+  encode_pixel(PixelFormat::Rgba8, {0.25f, 0.1f, 0.0f, 0.5f}, px);
+  CHECK(std::vector<int>{px[0] & 255, px[1] & 255, px[2] & 255, px[3] & 255} == std::vector<int>{128, 51, 0, 128});
+  encode_pixel(PixelFormat::Rgba8, {0.0f, 0.0f, 0.0f, 0.0f}, px);  // nothing hit: clear
+  CHECK(std::vector<int>{px[0], px[1], px[2], px[3]} == std::vector<int>{0, 0, 0, 0});
+  char rgb[3];
+  encode_pixel(PixelFormat::Rgb8, {0.9f, 0.8f, 0.7f, 1.0f}, rgb);
+  encode_pixel(PixelFormat::Rgba8, {0.9f, 0.8f, 0.7f, 1.0f}, px);  // opaque: the RGB PNG's bytes
+  CHECK(std::memcmp(rgb, px, 3) == 0);
+  CHECK((px[3] & 255) == 255);
+
+  test::ScratchDir dir("frame-files-alpha");
+  Image img;
+  img.width = kW;
+  img.height = kH;
+  img.pixels = kPixels;
+  const std::string reference = dir.file("reference.png");
+  write_color_image(reference, img, nullptr, PixelFormat::Rgba8);
+  const std::filesystem::path a = dir.path() / "rgba8", b = dir.path() / "float";
+  std::filesystem::create_directories(a);
+  std::filesystem::create_directories(b);
+  const cli::FrameFiles from_rgba8 = cli::write_frame_files(a, delivery(PixelFormat::Rgba8), PixelFormat::Rgba8);
+  const cli::FrameFiles from_float =
+      cli::write_frame_files(b, delivery(PixelFormat::RgbaF32), PixelFormat::RgbaF32, nullptr, PixelFormat::Rgba8);
+  CHECK(test::file_bytes(from_rgba8.frame) == test::file_bytes(reference));
+  CHECK(test::file_bytes(from_float.frame) == test::file_bytes(reference));
+  // Read back by another decoder: four channels, the alpha as rendered.
+  int w = 0, h = 0;
+  const std::vector<float> back = read_rgba_float(from_rgba8.frame, &w, &h);
+  REQUIRE(back.size() == kPixels.size() * 4);
+  for (std::size_t i = 0; i < kPixels.size(); ++i) CHECK(back[4 * i + 3] == doctest::Approx(kPixels[i].a).epsilon(0.003));
+}
+
 TEST_CASE("owner runs must tile the image in pixel order; weights come in 2 or 4 bytes") {
   const auto good = delivery(PixelFormat::Rgb8);
   const auto refusal = [&](auto change) {

@@ -92,8 +92,8 @@ TEST_CASE("jobs past the configured limits are refused with the reason") {
   bad.up_axis = {0, 0, 0};
   CHECK(rejection(m, bad).find("up axis") != std::string::npos);
   bad = job(10, 10, 1);
-  bad.pixel_format = 2;
-  CHECK(rejection(m, bad).find("pixel format is 0 (8-bit RGB) or 1 (float RGBA)") != std::string::npos);
+  bad.pixel_format = 3;
+  CHECK(rejection(m, bad).find("pixel format is 0 (8-bit RGB), 1 (float RGBA) or 2 (8-bit RGBA)") != std::string::npos);
   bad = job(10, 10, 1);
   bad.tf_json = "{";
   CHECK(rejection(m, bad) != "accepted");

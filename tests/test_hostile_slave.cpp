@@ -102,7 +102,7 @@ TEST_CASE("a job setup with an unknown pixel format is refused and reported to t
   Slave s;
   JobSetup bad = s.setup;
   bad.job = 8;
-  bad.pixel_format = 2;
+  bad.pixel_format = 3;
   s.core.handle(1, bad, Link::Master);
   CHECK(s.core.rejected() == 1);
   const auto errors = of_type<ErrorMsg>(s.core.take_outbox());
