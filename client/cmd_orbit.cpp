@@ -77,9 +77,6 @@ struct OrbitCommand {
 void OrbitCommand::check() const {
   for (const auto& [n, o] : unsupported)
     if (o->count() > 0) {
-      if (n == "--eye" || n == "--center" || n == "--up")
-        throw CLI::ValidationError(n, "vrc orbit does not take an explicit camera: the orbit turns the eye about "
-                                      "the volume centre; use --azimuth/--elevation/--up-axis/--distance");
       throw CLI::ValidationError(n, "vrc orbit cannot send raw volumes: the master loads a volume by its file type; "
                                     "give it an NRRD header (.nhdr) that points at the raw data");
     }
@@ -109,6 +106,12 @@ proto::SubmitJob OrbitCommand::job() const {
   j.fov_deg = opt.orbit.fov_deg;
   j.orthographic = opt.orbit.projection == Projection::Orthographic ? 1 : 0;
   j.azimuths_deg = frames.list(opt.orbit.azimuth_deg);
+  if (const std::optional<Camera> c = opt.explicit_camera()) {
+    j.explicit_camera = true;
+    j.eye = proto::to_msg(c->eye);
+    j.center = proto::to_msg(c->center);
+    j.up = proto::to_msg(c->up);
+  }
   // PNGs alone need only the 8-bit colours: the slaves send those.
   j.pixel_format = static_cast<std::uint8_t>(pixel_format());
   return j;
@@ -372,8 +375,7 @@ void add_orbit_command(CLI::App& app) {
       "data root; with --local: a path here");
   sub->get_option("--azimuth")->description(
       "Azimuth of the first frame in degrees (0 looks from the patient's front, 90 from the left)");
-  for (const char* name : {"--eye", "--center", "--up", "--raw-dims", "--raw-type", "--raw-spacing",
-                           "--raw-big-endian", "--raw-skip"}) {
+  for (const char* name : {"--raw-dims", "--raw-type", "--raw-spacing", "--raw-big-endian", "--raw-skip"}) {
     CLI::Option* o = sub->get_option(name);
     o->group("");  // hidden: check() explains why orbit refuses them
     cmd->unsupported.emplace_back(name, o);

@@ -70,17 +70,19 @@ void RenderOptions::add_scene_options(CLI::App& app) {
   auto* elevation = app.add_option("--elevation", orbit.elevation_deg, "Orbit elevation in degrees, -90 to 90")
                         ->capture_default_str()
                         ->check(CLI::Range(-90.0, 90.0));
-  app.add_option("--view", view,
+  auto* view_opt = app.add_option("--view", view,
                  "Look from the patient's anterior, posterior, left, right, superior or inferior side (sets --azimuth "
                  "and --elevation; head up, or the front up from above and below)")
       ->check(CLI::IsMember({"anterior", "posterior", "left", "right", "superior", "inferior"}))
       ->excludes(azimuth)
       ->excludes(elevation);
-  app.add_option("--up-axis", up_axis, "Orbit up axis: x, y, z, -z ... or X,Y,Z")->capture_default_str();
-  app.add_option("--distance", orbit.distance, "Orbit eye distance in mm (0: fit the volume)")->capture_default_str();
+  auto* up_axis_opt =
+      app.add_option("--up-axis", up_axis, "Orbit up axis: x, y, z, -z ... or X,Y,Z")->capture_default_str();
+  auto* distance = app.add_option("--distance", orbit.distance, "Orbit eye distance in mm (0: fit the volume)")
+                       ->capture_default_str();
   app.add_flag("--orientation-marker", orientation_marker,
                "Label the frame's edges with the patient directions they face (L/R, A/P, S/I), in the PNG frames");
-  app.add_option("--fit", fit,
+  auto* fit_opt = app.add_option("--fit", fit,
                  "What the orbit frames and turns about: box (the whole volume) or visible (the bricks the "
                  "transfer function does not make transparent)")
       ->capture_default_str()
@@ -88,7 +90,15 @@ void RenderOptions::add_scene_options(CLI::App& app) {
   app.add_option("--fov", orbit.fov_deg, "Vertical field of view in degrees")
       ->capture_default_str()->check(CLI::Range(1e-6, 179.999));
   app.add_flag("--ortho", ortho, "Orthographic projection");
-  app.add_option("--eye", eye, "Explicit camera: eye X,Y,Z (with --center and --up)");
+  // The orbit's own placing has no say over an explicit camera: refused beside it, not ignored.
+  app.add_option("--eye", eye,
+                 "Explicit camera: eye X,Y,Z (with --center and --up); an orbit turns it by each frame's azimuth "
+                 "about --up through --center")
+      ->excludes(view_opt)
+      ->excludes(elevation)
+      ->excludes(up_axis_opt)
+      ->excludes(distance)
+      ->excludes(fit_opt);
   app.add_option("--center", center, "Explicit camera: centre X,Y,Z");
   app.add_option("--up", up, "Explicit camera: up vector X,Y,Z");
 
@@ -204,17 +214,18 @@ TransferFunction RenderOptions::load_tf(const IntensityStats* volume, std::strin
   return t;
 }
 
+std::optional<Camera> RenderOptions::explicit_camera() const {
+  if (eye.empty()) return std::nullopt;
+  Camera c;
+  c.eye = parse_vec3(eye, "--eye");
+  c.center = parse_vec3(center, "--center");
+  c.up = parse_vec3(up, "--up");
+  return c;
+}
+
 Camera RenderOptions::camera(const VolumeMeta& meta, double azimuth_deg, const TransferFunction& tf) const {
-  if (!eye.empty()) {
-    Camera c;
-    c.eye = parse_vec3(eye, "--eye");
-    c.center = parse_vec3(center, "--center");
-    c.up = parse_vec3(up, "--up");
-    c.fov_deg = orbit.fov_deg;
-    c.projection = orbit.projection;
-    c.ortho_height = 2.0 * volume_radius(meta);
-    return c;
-  }
+  if (const std::optional<Camera> c = explicit_camera())
+    return turned(vrc::explicit_camera(meta, c->eye, c->center, c->up, orbit.fov_deg, orbit.projection), azimuth_deg);
   OrbitSpec o = orbit;
   o.azimuth_deg = azimuth_deg;
   if (fit_visible()) o.fit = visible_box(meta, tf, settings);

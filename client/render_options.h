@@ -61,7 +61,9 @@ struct RenderOptions {
   // and only then.
   TransferFunction load_tf(const IntensityStats* volume, std::string* chosen = nullptr) const;
   bool auto_tf() const { return tf == "auto"; }
-  // The camera for an orbit frame at the given azimuth (explicit cameras ignore it).
+  // --eye, --center and --up as a camera's (its other fields as they come), if given.
+  std::optional<Camera> explicit_camera() const;
+  // The camera for an orbit frame at the given azimuth (an explicit camera turned by it about --up through --center).
   // With --fit visible, `tf` is the transfer function whose visible part it frames.
   Camera camera(const VolumeMeta& meta, double azimuth_deg, const TransferFunction& tf) const;
   bool fit_visible() const { return fit == "visible"; }

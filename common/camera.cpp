@@ -90,6 +90,30 @@ void orbit_directions(const OrbitSpec& spec, glm::dvec3& dir, glm::dvec3& cam_up
 }
 }  // namespace
 
+Camera explicit_camera(const VolumeMeta& meta, const glm::dvec3& eye, const glm::dvec3& center, const glm::dvec3& up,
+                       double fov_deg, Projection projection) {
+  Camera c;
+  c.eye = eye;
+  c.center = center;
+  c.up = up;
+  c.fov_deg = fov_deg;
+  c.projection = projection;
+  c.ortho_height = 2.0 * volume_radius(meta);
+  return c;
+}
+
+Camera turned(const Camera& c, double degrees) {
+  if (degrees == 0.0) return c;
+  // Rodrigues' rotation of the eye's offset about the unit up axis.
+  const glm::dvec3 k = c.up / std::sqrt(glm::dot(c.up, c.up));
+  const glm::dvec3 v = c.eye - c.center;
+  double s = 0, co = 1;
+  det::sincos(det::radians(degrees), s, co);
+  Camera out = c;
+  out.eye = c.center + v * co + glm::cross(k, v) * s + k * (glm::dot(k, v) * (1.0 - co));
+  return out;
+}
+
 Camera orbit_orientation(const OrbitSpec& spec) {
   glm::dvec3 dir, up;
   orbit_directions(spec, dir, up);

@@ -87,6 +87,15 @@ struct OrbitSpec {
 // the up axis is +z; in general from the direction of the world axis least
 // aligned with the up axis.
 Camera orbit_camera(const VolumeMeta& meta, const OrbitSpec& spec, double aspect);
+// An explicit camera (eye, centre and up given), whose orthographic view
+// spans the volume's diameter.
+Camera explicit_camera(const VolumeMeta& meta, const glm::dvec3& eye, const glm::dvec3& center, const glm::dvec3& up,
+                       double fov_deg, Projection projection);
+// The camera with its eye turned `degrees` about the line through its centre
+// along its up vector, right-handed (the orbit of an explicit camera: frame
+// i turned by its azimuth). Deterministic (det_math.h): the cluster's frames
+// equal vrc render's.
+Camera turned(const Camera& c, double degrees);
 // The same orbit's orientation alone (eye one unit from the origin): what
 // the frame's edges face, known without the volume (orientation_marker.h).
 Camera orbit_orientation(const OrbitSpec& spec);

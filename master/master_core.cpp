@@ -321,15 +321,22 @@ void MasterCore::start_frame(double now) {
   set_up_slaves();
   j.frame += 1;
   const SubmitJob& s = j.spec;
-  OrbitSpec orbit;
-  orbit.up_axis = from_msg(s.up_axis);
-  orbit.azimuth_deg = s.azimuths_deg[j.frame - 1];
-  orbit.elevation_deg = s.elevation_deg;
-  orbit.distance = s.distance;
-  orbit.fov_deg = s.fov_deg;
-  orbit.projection = s.orthographic ? Projection::Orthographic : Projection::Perspective;
-  if (s.fit_visible) orbit.fit = visible_box(j.volume->meta, j.tf, j.settings);
-  j.camera = orbit_camera(j.volume->meta, orbit, static_cast<double>(s.width) / s.height);
+  const Projection projection = s.orthographic ? Projection::Orthographic : Projection::Perspective;
+  if (s.explicit_camera) {
+    j.camera = turned(explicit_camera(j.volume->meta, from_msg(s.eye), from_msg(s.center), from_msg(s.up), s.fov_deg,
+                                      projection),
+                      s.azimuths_deg[j.frame - 1]);
+  } else {
+    OrbitSpec orbit;
+    orbit.up_axis = from_msg(s.up_axis);
+    orbit.azimuth_deg = s.azimuths_deg[j.frame - 1];
+    orbit.elevation_deg = s.elevation_deg;
+    orbit.distance = s.distance;
+    orbit.fov_deg = s.fov_deg;
+    orbit.projection = projection;
+    if (s.fit_visible) orbit.fit = visible_box(j.volume->meta, j.tf, j.settings);
+    j.camera = orbit_camera(j.volume->meta, orbit, static_cast<double>(s.width) / s.height);
+  }
   j.ranges = split_pixels();
   if (j.spare) {
     j.assembly = std::move(j.spare);

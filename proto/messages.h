@@ -40,7 +40,8 @@ namespace vrc::proto {
 // the slave's messages.
 // 13: VoxelRequest::redirected (the master sends a request on to a slave it
 // believes holds the brick).
-// 14: PixelFormat::Rgba8 (PNGs with a transparent background).
+// 14: PixelFormat::Rgba8 (PNGs with a transparent background); SubmitJob's
+// explicit camera (eye, center, up), which the azimuths turn.
 inline constexpr std::uint16_t kProtocolVersion = 14;
 
 using JobId = std::uint64_t;
@@ -133,8 +134,12 @@ struct SubmitJob {
   std::uint8_t pixel_format = 0;     // PixelFormat of the frames' colours
   bool fit_visible = false;          // the orbit frames visible_box(), not the whole volume (--fit visible)
   std::string series;                // DICOM: the SeriesInstanceUID, where `volume` holds several
+  // An explicit camera instead of the orbit's: frame i is it turned by
+  // azimuths_deg[i] about `up` through `center` (common/camera.h, turned()).
+  bool explicit_camera = false;
+  Vec3 eye, center, up;
   MSGPACK_DEFINE(volume, tf_json, settings, width, height, brick_size, up_axis, elevation_deg, distance, fov_deg,
-                 orthographic, azimuths_deg, pixel_format, fit_visible, series)
+                 orthographic, azimuths_deg, pixel_format, fit_visible, series, explicit_camera, eye, center, up)
 };
 struct JobAccepted {
   JobId job = 0;

@@ -193,3 +193,21 @@ TEST_CASE("--orientation-marker: each edge is labelled with the patient directio
   draw_orientation_marker(tiny, 8, 8, orbit_orientation(o));
   CHECK(std::all_of(tiny.begin(), tiny.end(), [](std::uint8_t v) { return v == 100; }));
 }
+
+TEST_CASE("an explicit camera turned about its up vector through its centre, right-handed; 0 degrees leaves it") {
+  Camera c;
+  c.eye = {11.0, 2.0, 7.0};
+  c.center = {1.0, 2.0, 3.0};
+  c.up = {0.0, 0.0, 2.0};  // not unit: only its direction counts
+  const Camera q = turned(c, 90.0);
+  CHECK(q.eye.x == doctest::Approx(1.0));
+  CHECK(q.eye.y == doctest::Approx(12.0));  // +x turned about +z goes to +y
+  CHECK(q.eye.z == doctest::Approx(7.0));   // the height along up is kept
+  CHECK(q.center == c.center);
+  CHECK(q.up == c.up);
+  const Camera full = turned(c, 360.0);
+  CHECK(glm::length(full.eye - c.eye) < 1e-9);
+  CHECK(turned(c, 0.0).eye == c.eye);
+  // Two turns add up.
+  CHECK(glm::length(turned(turned(c, 30.0), 45.0).eye - turned(c, 75.0).eye) < 1e-9);
+}

@@ -189,3 +189,31 @@ TEST_CASE("--background transparent: the cluster's RGBA PNGs equal vrc render's,
   CHECK(marker.exit_code != 0);
   CHECK(marker.err.find("--orientation-marker: the marker is drawn on opaque PNGs only") != std::string::npos);
 }
+
+TEST_CASE("vrc orbit takes an explicit camera, turned by each azimuth: its frames equal vrc render's") {
+  test::ScratchDir dir("explicit-orbit");
+  const std::string path = dir.file("phantom.nrrd");
+  test::write_attached_nrrd(path, shepp_logan_volume(24));
+  const std::vector<std::string> scene{"--tf", "ct-skin-bone", "--size", "32x24", "--eye", "12,-60,30",
+                                       "--center", "12,12,12", "--up", "0,0,1"};
+  std::vector<std::string> orbit{"orbit", path, "--local", "2", "--azimuths", "0,40", "--timeout", "20", "--out",
+                                 dir.file("orbit")};
+  orbit.insert(orbit.end(), scene.begin(), scene.end());
+  const test::ProcessResult o = run_vrc(orbit);
+  REQUIRE_MESSAGE(o.exit_code == 0, o.err);
+  std::vector<std::string> one{"render", path, "--out", dir.file("one.png")}, turned{"render", path, "--azimuth", "40",
+                                                                                      "--out", dir.file("turned.png")};
+  one.insert(one.end(), scene.begin(), scene.end());
+  turned.insert(turned.end(), scene.begin(), scene.end());
+  REQUIRE(run_vrc(one).exit_code == 0);
+  REQUIRE(run_vrc(turned).exit_code == 0);
+  CHECK(test::file_bytes(dir.file("orbit/frame_0001.png")) == test::file_bytes(dir.file("one.png")));
+  CHECK(test::file_bytes(dir.file("orbit/frame_0002.png")) == test::file_bytes(dir.file("turned.png")));
+  CHECK(test::file_bytes(dir.file("one.png")) != test::file_bytes(dir.file("turned.png")));
+  // The orbit's own placing has no say over an explicit camera: refused, not ignored.
+  std::vector<std::string> placed{"render", path, "--elevation", "10", "--out", dir.file("x.png")};
+  placed.insert(placed.end(), scene.begin(), scene.end());
+  const test::ProcessResult p = run_vrc(placed);
+  CHECK(p.exit_code != 0);
+  CHECK(p.err.find("--elevation excludes --eye") != std::string::npos);
+}

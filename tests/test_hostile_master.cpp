@@ -95,6 +95,15 @@ TEST_CASE("jobs past the configured limits are refused with the reason") {
   bad.pixel_format = 3;
   CHECK(rejection(m, bad).find("pixel format is 0 (8-bit RGB), 1 (float RGBA) or 2 (8-bit RGBA)") != std::string::npos);
   bad = job(10, 10, 1);
+  bad.explicit_camera = true;
+  bad.eye = bad.center = {1, 2, 3};
+  bad.up = {0, 0, 1};
+  CHECK(rejection(m, bad).find("eye and centre must differ") != std::string::npos);
+  bad.eye = {1, 2, 10};  // looking along the up vector
+  CHECK(rejection(m, bad).find("must not be parallel") != std::string::npos);
+  bad.eye = {1e300, 0, 0};
+  CHECK(rejection(m, bad).find("must be finite") != std::string::npos);
+  bad = job(10, 10, 1);
   bad.tf_json = "{";
   CHECK(rejection(m, bad) != "accepted");
   bad = job(10, 10, 1);
