@@ -203,6 +203,7 @@ void OrbitCommand::run() const {
     session = std::make_unique<MasterSession>(endpoint, keys);
     submitted = Clock::now();
     session->send(spec);
+    progress.status(fmt::format("submitted to {}: the master loads and checks {}", endpoint, spec.volume));
     auto last_progress = Clock::now();  // the job's acceptance, then each frame
     std::uint32_t next_frame = 1;
     std::uint32_t heartbeat_ms = 0;
@@ -256,7 +257,10 @@ void OrbitCommand::run() const {
         // Time in the queue is not the frames' time: --timeout counts from the start.
         last_progress = Clock::now();
         queued = !m->started;
-        if (m->started) progress.status(fmt::format("job {} started", m->job));
+        if (m->started)
+          progress.status(fmt::format("job {} started on {}; {} ({:.1f} MB) dealt to them for frame 1", m->job,
+                                      plural(m->slaves, "slave"), plural(m->bricks_dealt, "brick"),
+                                      static_cast<double>(m->bytes_dealt) / 1e6));
         else if (m->ahead > 0)
           progress.status(fmt::format("job {} queued: {} ahead of it", m->job, plural(m->ahead, "job")));
         else if (m->missing_slaves > 0)

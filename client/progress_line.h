@@ -1,8 +1,10 @@
 // Progress of an orbit on stderr: on a terminal one line that updates in
-// place (a bar, frame i/N, the last frame's time); otherwise, for logs and
-// pipes, one line per frame.
+// place (a bar, frame i/N, the last frame's time, the time since the job
+// began and an estimate of what is left); otherwise, for logs and pipes, one
+// line per frame.
 #pragma once
 
+#include <chrono>
 #include <string>
 
 namespace vrc::cli {
@@ -17,10 +19,17 @@ class ProgressLine {
   // Ends an open terminal line so what follows starts on its own.
   void finish();
 
+  // The terminal line after `frame` of `total` frames, `elapsed_s` into the
+  // job and `rendering_s` since frame 1 was in (the estimate: the frames
+  // since then at their pace; before, the last frame's time for each).
+  static std::string terminal_text(int frame, int total, double last_s, double elapsed_s, double rendering_s);
+
  private:
+  using Clock = std::chrono::steady_clock;
   int total_;
   bool tty_;
   bool open_ = false;
+  Clock::time_point start_ = Clock::now(), first_frame_{};
 };
 
 }  // namespace vrc::cli

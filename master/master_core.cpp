@@ -256,9 +256,14 @@ void MasterCore::start_next_job(double now) {
   }
   job_ = std::move(queue_.front());
   queue_.pop_front();
-  send(job_->client, JobQueued{job_->id, 0, 0, 0, true});
   announce_queue(now);
+  const JobId id = job_->id;
+  const std::string client = job_->client;
   start_frame(now);
+  // After the first frame's start (which may fail the job): its slaves and what it dealt them.
+  if (job_ && job_->id == id)
+    send(client, JobQueued{id, 0, 0, 0, true, static_cast<std::uint32_t>(job_->slaves.size()), job_->bricks_dealt,
+                           job_->bytes_dealt});
 }
 
 // Each queued client hears where its job stands whenever that changes: how

@@ -41,7 +41,8 @@ namespace vrc::proto {
 // 13: VoxelRequest::redirected (the master sends a request on to a slave it
 // believes holds the brick).
 // 14: PixelFormat::Rgba8 (PNGs with a transparent background); SubmitJob's
-// explicit camera (eye, center, up), which the azimuths turn.
+// explicit camera (eye, center, up), which the azimuths turn; JobQueued
+// says, once started, how many slaves and bricks dealt.
 inline constexpr std::uint16_t kProtocolVersion = 14;
 
 using JobId = std::uint64_t;
@@ -390,7 +391,10 @@ struct JobQueued {
   std::uint32_t missing_slaves = 0;  // configured slaves it waits for (ahead 0), wait_s at most
   double wait_s = 0;
   bool started = false;              // its first frame is out: no more of these
-  MSGPACK_DEFINE(job, ahead, missing_slaves, wait_s, started)
+  // With started: the first frame's slaves, and the bricks dealt to them before it.
+  std::uint32_t slaves = 0, bricks_dealt = 0;
+  std::uint64_t bytes_dealt = 0;
+  MSGPACK_DEFINE(job, ahead, missing_slaves, wait_s, started, slaves, bricks_dealt, bytes_dealt)
 };
 
 // The order of the alternatives is the wire's type number: append only.

@@ -26,10 +26,11 @@ target_link_libraries(test_cluster_sim PRIVATE vrc_master_core vrc_slave_core)
 vrc_test(test_trust test_lying_peers.cpp)
 target_link_libraries(test_trust PRIVATE vrc_master_core vrc_slave_core)
 vrc_test(test_units test_partition.cpp test_codec.cpp test_frame_assembly.cpp test_brick_holdings.cpp test_job_summary.cpp
-         test_command_line.cpp test_config.cpp
+         test_command_line.cpp test_progress_line.cpp test_config.cpp
          test_bricks.cpp test_frame_files.cpp
          test_load_worker.cpp test_isolated_call.cpp ${PROJECT_SOURCE_DIR}/master/load_worker.cpp
-         ${PROJECT_SOURCE_DIR}/client/frame_files.cpp ${PROJECT_SOURCE_DIR}/client/ownership_image.cpp)
+         ${PROJECT_SOURCE_DIR}/client/frame_files.cpp ${PROJECT_SOURCE_DIR}/client/ownership_image.cpp
+         ${PROJECT_SOURCE_DIR}/client/progress_line.cpp)
 target_link_libraries(test_units PRIVATE vrc_master_core vrc_transport)
 # Its own binary: the heap must be fresh, as a daemon's is when main() tunes it.
 vrc_test(test_heap test_heap_tuning.cpp)

@@ -201,6 +201,10 @@ TEST_CASE("vrc orbit takes an explicit camera, turned by each azimuth: its frame
   orbit.insert(orbit.end(), scene.begin(), scene.end());
   const test::ProcessResult o = run_vrc(orbit);
   REQUIRE_MESSAGE(o.exit_code == 0, o.err);
+  // The phases, each a line of its own when stderr is not a terminal.
+  CHECK(o.err.find(": the master loads and checks " + path) != std::string::npos);
+  CHECK(o.err.find("job 1 started on 2 slaves; ") != std::string::npos);
+  CHECK(o.err.find(" dealt to them for frame 1") != std::string::npos);
   std::vector<std::string> one{"render", path, "--out", dir.file("one.png")}, turned{"render", path, "--azimuth", "40",
                                                                                       "--out", dir.file("turned.png")};
   one.insert(one.end(), scene.begin(), scene.end());
