@@ -59,6 +59,18 @@ add_subdirectory(master)
 add_subdirectory(client)
 add_subdirectory(tests)
 add_subdirectory(bench)
+
+# `cmake --install build [--prefix P]`: the three programs in P/bin, the EXR
+# module where they look for it (P/lib/vrc, exr_write.cpp), the slave's
+# systemd unit where systemd looks under P (lib/systemd/system: its
+# ExecStart names /usr/local/bin, the default prefix) and the example
+# configs and presets in P/share/vrc.
+if(NOT VRC_FUZZ)
+  install(TARGETS vrc vrc-master vrc-slave RUNTIME DESTINATION bin)
+  install(TARGETS vrc_exr LIBRARY DESTINATION lib/vrc)
+  install(FILES configs/vrc-slave.service DESTINATION lib/systemd/system)
+  install(DIRECTORY configs/ DESTINATION share/vrc/configs PATTERN "*.service" EXCLUDE)
+endif()
 if(VRC_FUZZ)
   add_subdirectory(fuzz)
 endif()

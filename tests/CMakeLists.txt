@@ -153,3 +153,7 @@ set_tests_properties(docker_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1800 
 # Debian's interpreter, which python3-yaml installs for: another python3 (pyenv, venv) may come first on PATH.
 add_test(NAME deployment_files COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_deployment.py ${PROJECT_SOURCE_DIR}
          ${PROJECT_BINARY_DIR} $<TARGET_FILE:vrc-master> $<TARGET_FILE:vrc-slave> $<TARGET_FILE:vrc>)
+# The install rules' layout, and the installed vrc finding its EXR module in it.
+add_test(NAME install_layout COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_install.sh ${PROJECT_BINARY_DIR}
+         ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr)
+set_tests_properties(install_layout PROPERTIES PASS_REGULAR_EXPRESSION "check_install: installed and ran from")
