@@ -10,19 +10,16 @@ namespace vrc::master {
 
 FrameAssembly::FrameAssembly(std::uint32_t width, std::uint32_t height, PixelFormat format)
     : bpp_(bytes_per_pixel(format)),
-      colors_(std::size_t{width} * height * bpp_),
-      weights_(std::size_t{width} * height),
-      held_(weights_.size(), 0),
-      owner_(weights_.size(), kNobody),
-      backup_(weights_.size(), kNobody) {}
+      pixels_(width * height),
+      colors_(std::size_t{pixels_} * bpp_),
+      weights_(pixels_),
+      stretches_{{0, Stretch{}}} {}
 
 void FrameAssembly::restart() {
   // Colours and weights are written for every pixel before the frame is
   // complete; only the colours, taken for the delivery, need their room back.
-  colors_.resize(weights_.size() * bpp_);
-  std::fill(held_.begin(), held_.end(), std::uint8_t{0});
-  std::fill(owner_.begin(), owner_.end(), kNobody);
-  std::fill(backup_.begin(), backup_.end(), kNobody);
+  colors_.resize(std::size_t{pixels_} * bpp_);
+  stretches_ = {{0, Stretch{}}};
   runs_.clear();
   received_ = 0;
   computed_.clear();
@@ -34,90 +31,121 @@ std::uint32_t& FrameAssembly::count_of(std::vector<std::uint32_t>& v, std::uint3
   return v[i];
 }
 
-void FrameAssembly::assign(proto::PixelRange range, std::uint32_t position) {
-  const std::uint32_t end = std::min<std::uint64_t>(std::uint64_t{range.first} + range.count, held_.size());
-  std::uint32_t& mine = count_of(outstanding_, position);
-  for (std::uint32_t p = range.first; p < end; ++p) {
-    if (held_[p] || owner_[p] == position) continue;
-    if (owner_[p] != kNobody) {
-      outstanding_[owner_[p]]--;
-      backup_[p] = owner_[p];
-    }
-    owner_[p] = static_cast<std::uint16_t>(position);
-    ++mine;
+FrameAssembly::Stretches::iterator FrameAssembly::split_at(std::uint32_t p) {
+  if (p >= pixels_) return stretches_.end();
+  auto it = std::prev(stretches_.upper_bound(p));
+  return it->first == p ? it : stretches_.emplace_hint(std::next(it), p, it->second);
+}
+
+void FrameAssembly::join(std::uint32_t first, std::uint32_t last) {
+  auto it = stretches_.lower_bound(first);
+  if (it != stretches_.begin()) --it;
+  for (auto next = std::next(it); next != stretches_.end() && next->first <= last; next = std::next(it)) {
+    if (next->second == it->second) stretches_.erase(next);
+    else it = next;
   }
 }
 
-bool FrameAssembly::hand_over(proto::PixelRange range, std::uint32_t from, std::uint32_t to) {
-  if (std::uint64_t{range.first} + range.count > held_.size() || from == to) return false;
-  const std::uint32_t end = range.first + range.count;
-  for (std::uint32_t p = range.first; p < end; ++p)
-    if (!held_[p] && owner_[p] != from) return false;
-  std::uint32_t moved = 0;
-  for (std::uint32_t p = range.first; p < end; ++p)
-    if (!held_[p]) {
-      owner_[p] = static_cast<std::uint16_t>(to);
-      ++moved;
+void FrameAssembly::assign(proto::PixelRange range, std::uint32_t position) {
+  const std::uint32_t end = std::min<std::uint64_t>(std::uint64_t{range.first} + range.count, pixels_);
+  count_of(outstanding_, position);
+  if (range.first >= end) return;
+  const auto stop = split_at(end);
+  for (auto it = split_at(range.first); it != stop; ++it) {
+    Stretch& s = it->second;
+    if (s.held || s.owner == position) continue;
+    const std::uint32_t n = end_of(it) - it->first;
+    if (s.owner != kNobody) {
+      outstanding_[s.owner] -= n;
+      s.backup = s.owner;
     }
+    s.owner = static_cast<std::uint16_t>(position);
+    outstanding_[position] += n;
+  }
+  join(range.first, end);
+}
+
+bool FrameAssembly::hand_over(proto::PixelRange range, std::uint32_t from, std::uint32_t to) {
+  if (std::uint64_t{range.first} + range.count > pixels_ || from == to) return false;
+  const std::uint32_t end = range.first + range.count;
+  std::uint32_t moved = 0;
+  if (range.count > 0) {
+    const auto stop = split_at(end);
+    const auto start = split_at(range.first);
+    const bool givers = std::all_of(start, stop, [&](const auto& e) { return e.second.held || e.second.owner == from; });
+    if (givers)
+      for (auto it = start; it != stop; ++it)
+        if (!it->second.held) {
+          it->second.owner = static_cast<std::uint16_t>(to);
+          moved += end_of(it) - it->first;
+        }
+    join(range.first, end);
+    if (!givers) return false;
+  }
   count_of(outstanding_, from) -= moved;
   count_of(outstanding_, to) += moved;
   return true;
 }
 
 void FrameAssembly::distrust(std::uint32_t position) {
-  for (std::size_t p = 0; p < held_.size(); ++p) {
-    if (backup_[p] == position) backup_[p] = kNobody;
-    if (owner_[p] != position || held_[p]) continue;
-    outstanding_[position]--;
-    owner_[p] = std::exchange(backup_[p], kNobody);
-    if (owner_[p] != kNobody) outstanding_[owner_[p]]++;
+  for (auto it = stretches_.begin(); it != stretches_.end(); ++it) {
+    Stretch& s = it->second;
+    if (s.backup == position) s.backup = kNobody;
+    if (s.owner != position || s.held) continue;
+    const std::uint32_t n = end_of(it) - it->first;
+    outstanding_[position] -= n;
+    s.owner = std::exchange(s.backup, kNobody);
+    if (s.owner != kNobody) outstanding_[s.owner] += n;
   }
+  join(0, pixels_);
 }
 
 FrameAssembly::Taken FrameAssembly::add(const proto::ComputationResult& r, std::uint32_t position) {
   Taken t;
   std::uint64_t total = 0;
   for (const auto& range : r.ranges) {
-    if (std::uint64_t{range.first} + range.count > held_.size()) return {"pixel range outside the image"};
+    if (std::uint64_t{range.first} + range.count > pixels_) return {"pixel range outside the image"};
     total += range.count;
   }
   if (!proto::valid_weight_bytes(r.weight_bytes)) return {"weights are 2 or 4 bytes a pixel"};
   if (r.colors.size() != total * bpp_ || r.weights.size() != total * r.weight_bytes)
     return {"colour or weight bytes do not match the pixel ranges"};
-  std::size_t i = 0;  // the result's pixel at range pixel p
+  std::size_t i = 0;  // the result's pixel at a stretch's first
   for (const auto& range : r.ranges) {
+    if (range.count == 0) continue;
     const std::uint32_t end = range.first + range.count;
-    // Copied in runs of pixels the sender may give and that are not yet
-    // held: nearly always the whole range.
-    for (std::uint32_t p = range.first; p < end;) {
-      if (held_[p] || !may_send(p, position)) {
-        ++(held_[p] ? t.held_already : t.not_responsible);
-        ++p, ++i;
+    const auto stop = split_at(end);
+    for (auto it = split_at(range.first); it != stop; ++it) {
+      Stretch& s = it->second;
+      const std::uint32_t p = it->first, n = end_of(it) - p;
+      if (s.held || (s.owner != position && s.backup != position)) {
+        (s.held ? t.held_already : t.not_responsible) += n;
+        i += n;
         continue;
       }
-      std::uint32_t q = p;
-      for (; q < end && !held_[q] && may_send(q, position); ++q)
-        if (owner_[q] != kNobody) outstanding_[owner_[q]]--;
-      const std::size_t n = q - p;
-      std::memcpy(&colors_[p * bpp_], r.colors.data() + i * bpp_, n * bpp_);
+      if (s.owner != kNobody) outstanding_[s.owner] -= n;
+      s.held = true;
+      std::memcpy(&colors_[std::size_t{p} * bpp_], r.colors.data() + i * bpp_, std::size_t{n} * bpp_);
       proto::read_weights(r.weights.data() + i * r.weight_bytes, r.weight_bytes, std::span(&weights_[p], n));
-      std::fill_n(&held_[p], n, std::uint8_t{1});
-      runs_.push_back({p, static_cast<std::uint32_t>(n), position});
-      received_ += static_cast<std::uint32_t>(n);
-      count_of(computed_, position) += static_cast<std::uint32_t>(n);
-      t.taken += static_cast<std::uint32_t>(n);
+      runs_.push_back({p, n, position});
+      received_ += n;
+      count_of(computed_, position) += n;
+      t.taken += n;
       i += n;
-      p = q;
     }
+    join(range.first, end);
   }
   return t;
 }
 
 proto::PixelRange FrameAssembly::missing_span() const {
-  const auto first = std::find(held_.begin(), held_.end(), 0);
-  if (first == held_.end()) return {0, 0};
-  const auto last = std::find(held_.rbegin(), held_.rend(), 0).base();
-  return {static_cast<std::uint32_t>(first - held_.begin()), static_cast<std::uint32_t>(last - first)};
+  std::uint32_t first = pixels_, last = 0;
+  for (auto it = stretches_.begin(); it != stretches_.end(); ++it)
+    if (!it->second.held) {
+      first = std::min(first, it->first);
+      last = end_of(it);
+    }
+  return first == pixels_ ? proto::PixelRange{0, 0} : proto::PixelRange{first, last - first};
 }
 
 std::vector<proto::OwnerRun> FrameAssembly::owner_runs() const {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -43,7 +44,7 @@ class FrameAssembly {
   };
   Taken add(const proto::ComputationResult& r, std::uint32_t position);
 
-  bool complete() const { return received_ == held_.size(); }
+  bool complete() const { return received_ == pixels_; }
   std::uint32_t received() const { return received_; }
   std::uint32_t computed_by(std::uint32_t position) const { return at(computed_, position); }
   // Pixels not yet held that the slave at `position` is responsible for.
@@ -60,18 +61,35 @@ class FrameAssembly {
   std::vector<proto::OwnerRun> owner_runs() const;
 
  private:
+  // Who answers for a stretch of pixels, and whether they are in. The frame is
+  // a handful of such stretches (one a slave, split by hand-overs and by the
+  // results taken), not a record a pixel: at 2048 x 2048 the per-pixel arrays
+  // cost the master 3.1 ms a frame to assign and most of its 4.5 ms to take
+  // results in, passes over 20 MB (bench/README, "Brick requests").
+  struct Stretch {
+    std::uint16_t owner = kNobody;   // the position responsible, or kNobody
+    std::uint16_t backup = kNobody;  // the position responsible before a re-issue
+    bool held = false;               // taken
+    bool operator==(const Stretch&) const = default;
+  };
+  using Stretches = std::map<std::uint32_t, Stretch>;  // by first pixel, covering the image
+
   static std::uint32_t at(const std::vector<std::uint32_t>& v, std::uint32_t i) { return i < v.size() ? v[i] : 0; }
   std::uint32_t& count_of(std::vector<std::uint32_t>& v, std::uint32_t i);
-  bool may_send(std::uint32_t pixel, std::uint32_t position) const {
-    return owner_[pixel] == position || backup_[pixel] == position;
+  // A stretch begins at p (p < pixels_; else end()), split off the one holding it.
+  Stretches::iterator split_at(std::uint32_t p);
+  std::uint32_t end_of(Stretches::const_iterator it) const {
+    const auto next = std::next(it);
+    return next == stretches_.end() ? pixels_ : next->first;
   }
+  // Joins equal neighbours among the stretches that begin within [first, last].
+  void join(std::uint32_t first, std::uint32_t last);
 
   std::size_t bpp_;
+  std::uint32_t pixels_;
   std::vector<char> colors_;
   std::vector<std::uint32_t> weights_;
-  std::vector<std::uint8_t> held_;        // per pixel: taken yet
-  std::vector<std::uint16_t> owner_;      // per pixel: the position responsible, or kNobody
-  std::vector<std::uint16_t> backup_;     // per pixel: the position responsible before a re-issue
+  Stretches stretches_;
   std::vector<proto::OwnerRun> runs_;     // as taken: disjoint, in no order
   std::uint32_t received_ = 0;
   std::vector<std::uint32_t> computed_;     // pixels taken, by position
