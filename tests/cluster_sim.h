@@ -372,10 +372,11 @@ class ClusterSim {
       });
       if (on_deliver) on_deliver(p.dest, p.from, *m);
       if (p.dest == kMasterNode) {
+        if (!opt_.charge_master) took = 0;
         master_busy_by_["decoding"] += took;
         const char* name = proto::message_name(*m);
         double handled = charged([&] { master_->handle(now_, p.from, std::move(*m)); });
-        if (!opt_.charge_master) took = handled = 0;
+        if (!opt_.charge_master) handled = 0;
         took += handled;
         master_free_at_ = now_ + took;
         master_busy_s_ += took;
