@@ -35,12 +35,10 @@ void BrickHoldings::replace(std::uint64_t dataset, proto::SlaveId slave, const s
 }
 
 void BrickHoldings::forget(proto::SlaveId slave) {
-  for (auto& [hash, d] : datasets_) replace(hash, slave, {});
-  for (auto& [hash, d] : datasets_) d.by_slave.erase(slave);
-}
-
-bool BrickHoldings::holds(std::uint64_t dataset, proto::SlaveId slave, BrickId brick) const {
-  return holders(dataset, brick).count(slave) > 0;
+  for (auto& [hash, d] : datasets_) {
+    replace(hash, slave, {});
+    d.by_slave.erase(slave);
+  }
 }
 
 const std::set<proto::SlaveId>& BrickHoldings::holders(std::uint64_t dataset, BrickId brick) const {

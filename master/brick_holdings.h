@@ -28,7 +28,6 @@ class BrickHoldings {
   // A slave that starts again (or is gone) holds nothing.
   void forget(proto::SlaveId slave);
 
-  bool holds(std::uint64_t dataset, proto::SlaveId slave, BrickId brick) const;
   // Empty when nobody is believed to hold it.
   const std::set<proto::SlaveId>& holders(std::uint64_t dataset, BrickId brick) const;
   // Bricks of the dataset that somebody is believed to hold.

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include <fmt/format.h>
+#include <glm/geometric.hpp>
 
 #include "common/pixel_format.h"
 #include "proto/codec.h"
@@ -70,14 +71,12 @@ void check_submission(const proto::SubmitJob& m, const Limits& limits, std::size
   if (m.orthographic > 1) refuse("projection is 0 or 1");
   if (m.explicit_camera) {
     // As `vrc render` checks --eye, --center and --up.
-    const auto finite = [](const proto::Vec3& v) {
-      return std::abs(v.x) <= kMaxDistanceMm && std::abs(v.y) <= kMaxDistanceMm && std::abs(v.z) <= kMaxDistanceMm;
-    };
-    if (!finite(m.eye) || !finite(m.center) || !finite(m.up)) refuse("the explicit camera's vectors must be finite");
-    const double d[3] = {m.center.x - m.eye.x, m.center.y - m.eye.y, m.center.z - m.eye.z};
-    const double c[3] = {d[1] * m.up.z - d[2] * m.up.y, d[2] * m.up.x - d[0] * m.up.z, d[0] * m.up.y - d[1] * m.up.x};
-    if (d[0] == 0 && d[1] == 0 && d[2] == 0) refuse("the explicit camera's eye and centre must differ");
-    if (c[0] == 0 && c[1] == 0 && c[2] == 0)
+    const glm::dvec3 eye = proto::from_msg(m.eye), center = proto::from_msg(m.center), up = proto::from_msg(m.up);
+    for (const glm::dvec3& v : {eye, center, up})
+      for (int a = 0; a < 3; ++a)
+        if (!(std::abs(v[a]) <= kMaxDistanceMm)) refuse("the explicit camera's vectors must be finite");
+    if (eye == center) refuse("the explicit camera's eye and centre must differ");
+    if (glm::cross(center - eye, up) == glm::dvec3(0.0))
       refuse("the explicit camera's up vector must not be parallel to the view direction");
   }
   if (m.brick_size < 1 || m.brick_size > 1024) refuse("brick size must lie in 1..1024");

@@ -22,8 +22,8 @@ TEST_CASE("brick holdings: added, removed, replaced by a report, forgotten with 
   CHECK(h.held_by(1) == 2);  // one of each dataset
   h.remove(kA, 2, 10);
   CHECK(h.holders(kA, 10) == Set{1});
-  CHECK_FALSE(h.holds(kA, 2, 10));
-  CHECK(h.holds(kA, 2, 11));
+  CHECK(h.holders(kA, 10).count(2) == 0);
+  CHECK(h.holders(kA, 11).count(2) == 1);
   h.remove(kA, 3, 10);  // nobody's: no change
   CHECK(h.holders(kA, 10) == Set{1});
   // A frame's report replaces what was believed of that slave, in both indexes.

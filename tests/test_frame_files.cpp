@@ -22,6 +22,15 @@ const std::vector<PixelColor> kPixels{{0.0f, 0.5f, 1.0f, 1.0f},  {2.0f, -1.0f, 0
 
 const std::vector<std::uint32_t> kCost{1, 2, 3, 4, 5, 60000};
 
+// The frame as vrc render holds it before writing.
+Image rendered() {
+  Image img;
+  img.width = kW;
+  img.height = kH;
+  img.pixels = kPixels;
+  return img;
+}
+
 proto::FrameDelivery delivery(PixelFormat format) {
   proto::FrameDelivery d;
   d.job = 1;
@@ -70,12 +79,8 @@ TEST_CASE("a delivery in another pixel format than the job's, or of the wrong si
 
 TEST_CASE("frame_NNNN.png is the same file from 8-bit and from float colours, and the same as vrc render's") {
   test::ScratchDir dir("frame-files");
-  Image img;
-  img.width = kW;
-  img.height = kH;
-  img.pixels = kPixels;
   const std::string reference = dir.file("reference.png");
-  write_color_image(reference, img);
+  write_color_image(reference, rendered());
   const auto png = test::file_bytes(reference);
 
   const std::filesystem::path a = dir.path() / "rgb8", b = dir.path() / "float";
@@ -106,12 +111,8 @@ TEST_CASE("a transparent background: an RGBA PNG of straight alpha, the same fro
   CHECK((px[3] & 255) == 255);
 
   test::ScratchDir dir("frame-files-alpha");
-  Image img;
-  img.width = kW;
-  img.height = kH;
-  img.pixels = kPixels;
   const std::string reference = dir.file("reference.png");
-  write_color_image(reference, img, nullptr, PixelFormat::Rgba8);
+  write_color_image(reference, rendered(), nullptr, PixelFormat::Rgba8);
   const std::filesystem::path a = dir.path() / "rgba8", b = dir.path() / "float";
   std::filesystem::create_directories(a);
   std::filesystem::create_directories(b);
