@@ -41,7 +41,6 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(cppzmq REQUIRED)
-# DICOM: GDCM's parser and codecs (common/dicom_file.cpp alone includes them).
 find_package(GDCM REQUIRED)
 # Debian's OpenImageIO CMake package names files of optional packages
 # (opencv, the command-line tools); its pkg-config file does not.
@@ -54,6 +53,7 @@ enable_testing()
 
 add_subdirectory(common)
 add_subdirectory(proto)
+add_subdirectory(net)
 add_subdirectory(slave)
 add_subdirectory(master)
 add_subdirectory(client)

@@ -20,7 +20,7 @@ RUN apt-get update -qq \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /src/build/master/vrc-master /src/build/slave/vrc-slave /src/build/client/vrc /usr/local/bin/
 # vrc opens it (and so OpenImageIO) only to write an EXR: lib/vrc beside bin.
-COPY --from=build /src/build/common/libvrc_exr.so /usr/local/lib/vrc/
+COPY --from=build /src/build/lib/vrc/libvrc_exr.so /usr/local/lib/vrc/
 COPY configs/ /etc/vrc/
 RUN useradd --system --uid 10001 --home-dir /nonexistent --shell /usr/sbin/nologin vrc
 USER vrc

@@ -1,4 +1,4 @@
-# bench/scale's program: the multi-node harness of the tests (tests/cluster_sim.h)
+# bench/scale's program: the multi-node harness of the tests (tests/support/cluster_sim.h)
 # with the daemons' budget, slice and measured handling costs.
 add_executable(vrc-bench-scale scale.cpp)
 target_include_directories(vrc-bench-scale PRIVATE ${PROJECT_SOURCE_DIR})

@@ -1,4 +1,4 @@
-// bench/scale: the real master and slave state machines (tests/cluster_sim.h)
+// bench/scale: the real master and slave state machines (tests/support/cluster_sim.h)
 // on a virtual clock, for N = 1, 2, 4, ... slaves, on the same orbit, under
 // several schedulers. Not a test: it prints what it measured.
 //
@@ -46,12 +46,12 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "common/heap_tuning.h"
-#include "common/render_image.h"
-#include "common/volume_io.h"
-#include "proto/transport.h"
-#include "tests/cluster_helpers.h"
-#include "tests/cluster_sim.h"
+#include "common/system/heap_tuning.h"
+#include "common/render/render_image.h"
+#include "common/volume/volume_io.h"
+#include "net/transport.h"
+#include "tests/support/cluster_helpers.h"
+#include "tests/support/cluster_sim.h"
 
 using namespace vrc;
 
@@ -286,9 +286,9 @@ int main(int argc, char** argv) {
     double render_s = 1e30;
     for (int i = 0; i < 3; ++i) {
       counters = {};
-      const double c0 = proto::thread_cpu_now();
+      const double c0 = net::thread_cpu_now();
       render_image(setup, vol->bricks, 1, &counters);
-      render_s = std::min(render_s, proto::thread_cpu_now() - c0);
+      render_s = std::min(render_s, net::thread_cpu_now() - c0);
     }
     // The set-up of each later frame (FrameSetup for a new camera): a slave's tables only its own rows,
     // so its cost lies between that of no rows and of all (a single process's).
@@ -298,9 +298,9 @@ int main(int argc, char** argv) {
       const FrameSetup last(setup, next, rows);  // the slave's last frame's, with the same rows tabled
       double best = 1e30;
       for (int i = 0; i < 5; ++i) {
-        const double c0 = proto::thread_cpu_now();
+        const double c0 = net::thread_cpu_now();
         const FrameSetup again(last, next, rows);
-        best = std::min(best, proto::thread_cpu_now() - c0);
+        best = std::min(best, net::thread_cpu_now() - c0);
       }
       return best;
     };
@@ -314,7 +314,7 @@ int main(int argc, char** argv) {
     o.master_link_bytes_per_s = master_link_mbit * 1e6 / 8;
     o.slice_s = slice_ms / 1000;
     o.max_forwards = max_forwards;
-    o.cpu_clock = proto::thread_cpu_now;
+    o.cpu_clock = net::thread_cpu_now;
     o.deflate_pixels = deflate;
     o.redirect_requests = !no_redirect;
     if (master_free) {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "common/render_settings.h"
+#include "common/render/render_settings.h"
 #include "image_error.h"
 
 namespace vrc::cli {

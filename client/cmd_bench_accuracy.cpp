@@ -13,8 +13,8 @@
 #include "accuracy_plot.h"
 #include "accuracy_report.h"
 #include "accuracy_sweep.h"
-#include "common/image_write.h"
-#include "common/reference_render.h"
+#include "common/image/image_write.h"
+#include "common/render/reference_render.h"
 #include "render_options.h"
 #include "text_file.h"
 
@@ -175,7 +175,7 @@ void add_bench_command(CLI::App& app) {
                 "Do not render the reference again at twice its step to show how converged it is");
   sub->add_option("--out", cmd->out, "Output folder")->capture_default_str();
   sub->footer(
-      "The reference is a separate integrator in double precision (common/reference_render.h): no tables, no\n"
+      "The reference is a separate integrator in double precision (common/render/reference_render.h): no tables, no\n"
       "early termination, no skipping, the transfer function integrated exactly along each step (the value taken\n"
       "as linear over it); one for shading on and one for off, and again at twice its step to show how far it is\n"
       "converged. The sweep, for shading on and off: every --steps step with pre-integration off and on, every\n"

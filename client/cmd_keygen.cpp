@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <memory>
 
-#include "proto/curve_keys.h"
+#include "net/curve_keys.h"
 
 namespace vrc::cli {
 
@@ -17,8 +17,8 @@ void add_keygen_command(CLI::App& app) {
       "public_key, or a [[clients]] entry); give the daemon its NAME.key (key_file in the config, or --key-file),\n"
       "and a client `vrc orbit --key NAME.key --master-key MASTER.pub`.");
   sub->callback([base] {
-    const proto::CurveKeyPair pair = proto::generate_key_pair();
-    proto::write_key_files(*base, pair);
+    const net::CurveKeyPair pair = net::generate_key_pair();
+    net::write_key_files(*base, pair);
     std::fprintf(stderr, "vrc: wrote %s.key (secret, mode 0600) and %s.pub\n", base->c_str(), base->c_str());
     std::printf("%s\n", pair.public_key.c_str());
   });

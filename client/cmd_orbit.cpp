@@ -13,8 +13,8 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
-#include "common/exr_write.h"
-#include "common/invisible_volume.h"
+#include "common/image/exr_write.h"
+#include "common/render/invisible_volume.h"
 #include "curve_flags.h"
 #include "orbit_flags.h"
 #include "endpoint_flag.h"

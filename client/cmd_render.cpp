@@ -8,10 +8,10 @@
 
 #include <spdlog/spdlog.h>
 
-#include "common/cpu_variant.h"
-#include "common/invisible_volume.h"
-#include "common/image_write.h"
-#include "common/render_stats.h"
+#include "common/render/cpu_variant.h"
+#include "common/render/invisible_volume.h"
+#include "common/image/image_write.h"
+#include "common/render/render_stats.h"
 #include "orbit_flags.h"
 #include "render_options.h"
 #include "text_file.h"

@@ -15,7 +15,7 @@ void CurveFlags::add_to(CLI::App& app, CLI::Option* master) {
 
 std::optional<ClientCurve> CurveFlags::load() const {
   if (key_file.empty()) return std::nullopt;
-  return ClientCurve{proto::read_key_pair_file(key_file), proto::read_public_key_file(master_key_file)};
+  return ClientCurve{net::read_key_pair_file(key_file), net::read_public_key_file(master_key_file)};
 }
 
 }  // namespace vrc::cli

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "common/endpoint.h"
+#include "common/config/endpoint.h"
 
 namespace vrc::cli {
 

@@ -7,7 +7,7 @@
 
 #include <fmt/format.h>
 
-#include "common/image_write.h"
+#include "common/image/image_write.h"
 #include "ownership_image.h"
 #include "proto/pixel_weights.h"
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "common/camera.h"
-#include "common/pixel_format.h"
+#include "common/render/camera.h"
+#include "common/render/pixel_format.h"
 #include "proto/messages.h"
 
 namespace vrc::cli {

@@ -5,7 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "common/image_write.h"
+#include "common/image/image_write.h"
 
 namespace vrc::cli {
 

@@ -3,7 +3,7 @@
 // output and for its 8-bit rounding.
 #pragma once
 
-#include "common/render_image.h"
+#include "common/render/render_image.h"
 
 namespace vrc::cli {
 

@@ -9,8 +9,8 @@
 #include "cmd_orbit.h"
 #include "cmd_render.h"
 #include "cmd_status.h"
-#include "common/heap_tuning.h"
-#include "proto/command_line.h"
+#include "common/system/heap_tuning.h"
+#include "net/command_line.h"
 #include "proto/version.h"
 
 int main(int argc, char** argv) {
@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return vrc::proto::exit_after_parse_error(app, e, "vrc");
+    return vrc::net::exit_after_parse_error(app, e, "vrc");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vrc: error: %s\n", e.what());
     return 1;

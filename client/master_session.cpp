@@ -2,20 +2,20 @@
 
 #include <algorithm>
 
-#include "common/cluster_config.h"
-#include "proto/curve_security.h"
-#include "proto/transport.h"
+#include "common/config/cluster_config.h"
+#include "net/curve_security.h"
+#include "net/transport.h"
 
 namespace vrc::cli {
 
 MasterSession::MasterSession(const std::string& endpoint, const std::optional<ClientCurve>& curve)
     : endpoint_(endpoint), ctx_(1), sock_(ctx_, zmq::socket_type::dealer), monitor_(ctx_, sock_) {
-  proto::bounded_queues(sock_, proto::kSlaveQueueLimit, proto::kSlaveQueueLimit);
-  proto::reconnect_quickly(sock_);
+  net::bounded_queues(sock_, net::kSlaveQueueLimit, net::kSlaveQueueLimit);
+  net::reconnect_quickly(sock_);
   // The client has no config file; VRC_MAX_MESSAGE_BYTES raises its limit with the master's.
-  proto::limit_message_size(sock_, load_cluster_config("").limits.max_message_bytes);
+  net::limit_message_size(sock_, load_cluster_config("").limits.max_message_bytes);
   if (curve) {
-    proto::make_curve_client(sock_, curve->own, curve->master_public_key);
+    net::make_curve_client(sock_, curve->own, curve->master_public_key);
     public_key_ = curve->own.public_key;
   }
   try {
@@ -26,12 +26,12 @@ MasterSession::MasterSession(const std::string& endpoint, const std::optional<Cl
 }
 
 void MasterSession::send(const proto::Message& m) {
-  proto::send_message(sock_, m);
+  net::send_message(sock_, m);
   last_sent_ = Clock::now();
 }
 
 std::optional<proto::Message> MasterSession::take() {
-  auto r = proto::receive(sock_, false);
+  auto r = net::receive(sock_, false);
   if (!r) return std::nullopt;
   last_heard_ = Clock::now();
   return std::move(r->message);

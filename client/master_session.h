@@ -11,15 +11,15 @@
 
 #include <zmq.hpp>
 
-#include "proto/curve_keys.h"
-#include "proto/handshake_monitor.h"
+#include "net/curve_keys.h"
+#include "net/handshake_monitor.h"
 #include "proto/messages.h"
 
 namespace vrc::cli {
 
 // CURVE to a master that has security.curve on: our key pair and its public key.
 struct ClientCurve {
-  proto::CurveKeyPair own;
+  net::CurveKeyPair own;
   std::string master_public_key;
 };
 
@@ -59,7 +59,7 @@ class MasterSession {
   std::string public_key_;  // ours, for the message when the master refuses it
   zmq::context_t ctx_;
   zmq::socket_t sock_;
-  proto::HandshakeMonitor monitor_;
+  net::HandshakeMonitor monitor_;
   Clock::time_point last_heard_ = Clock::now(), last_sent_ = Clock::now();
   std::optional<std::chrono::milliseconds> heartbeat_;
   std::uint32_t liveness_ = 3;

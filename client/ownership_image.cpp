@@ -1,6 +1,6 @@
 #include "ownership_image.h"
 
-#include "common/png_write.h"
+#include "common/image/png_write.h"
 
 namespace vrc::cli {
 

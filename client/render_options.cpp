@@ -1,6 +1,7 @@
 #include "render_options.h"
 
-#include "common/visible_box.h"
+#include "common/render/auto_transfer_function.h"
+#include "common/render/visible_box.h"
 
 #include <fmt/format.h>
 

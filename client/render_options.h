@@ -7,12 +7,12 @@
 
 #include <CLI/CLI.hpp>
 
-#include "common/bricks.h"
-#include "common/camera.h"
-#include "common/pixel_format.h"
-#include "common/render_settings.h"
-#include "common/transfer_function.h"
-#include "common/volume_io.h"
+#include "common/volume/bricks.h"
+#include "common/render/camera.h"
+#include "common/render/pixel_format.h"
+#include "common/render/render_settings.h"
+#include "common/render/transfer_function.h"
+#include "common/volume/volume_io.h"
 
 namespace vrc::cli {
 

@@ -8,8 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "common/synthetic_volumes.h"
-#include "common/transfer_function.h"
+#include "common/volume/synthetic_volumes.h"
+#include "common/render/transfer_function.h"
 #include "proto/codec.h"
 #include "proto/convert.h"
 

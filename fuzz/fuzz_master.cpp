@@ -4,7 +4,7 @@
 // jobs and frames. Whatever arrives, handle() and tick() must not crash.
 #include <map>
 
-#include "common/synthetic_volumes.h"
+#include "common/volume/synthetic_volumes.h"
 #include "frames.h"
 #include "quiet_log.h"
 #include "master/master_core.h"

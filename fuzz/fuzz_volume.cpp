@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "common/volume_io.h"
+#include "common/volume/volume_io.h"
 
 using namespace vrc;
 

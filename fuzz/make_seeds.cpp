@@ -1,7 +1,7 @@
 // Writes the fuzzers' seed corpora from real encodings: every message of a
 // simulated cluster run (the real master and slave state machines, the real
-// codec; tests/cluster_sim.h) and volume files of every format
-// (tests/volume_files.h). Usage: make_seeds OUT_DIR; writes OUT_DIR/decode,
+// codec; tests/support/cluster_sim.h) and volume files of every format
+// (tests/support/volume_files.h). Usage: make_seeds OUT_DIR; writes OUT_DIR/decode,
 // OUT_DIR/master, OUT_DIR/slave and OUT_DIR/volume.
 #include <cmath>
 #include <cstdio>
@@ -10,9 +10,9 @@
 #include <map>
 
 #include "frames.h"
-#include "tests/cluster_helpers.h"
-#include "tests/cluster_sim.h"
-#include "tests/volume_files.h"
+#include "tests/support/cluster_helpers.h"
+#include "tests/support/cluster_sim.h"
+#include "tests/support/volume_files.h"
 
 using namespace vrc;
 namespace fs = std::filesystem;

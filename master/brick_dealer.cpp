@@ -6,7 +6,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "common/camera.h"
+#include "common/render/camera.h"
 
 namespace vrc::master {
 

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "common/frame_setup.h"
+#include "common/render/frame_setup.h"
 #include "proto/messages.h"
 
 namespace vrc::master {

@@ -14,7 +14,7 @@
 #include <set>
 #include <vector>
 
-#include "common/bricks.h"
+#include "common/volume/bricks.h"
 #include "proto/messages.h"
 
 namespace vrc::master {

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "common/pixel_format.h"
+#include "common/render/pixel_format.h"
 #include "proto/messages.h"
 
 namespace vrc::master {

@@ -6,7 +6,7 @@
 #include <fmt/format.h>
 #include <glm/geometric.hpp>
 
-#include "common/pixel_format.h"
+#include "common/render/pixel_format.h"
 #include "proto/codec.h"
 #include "proto/convert.h"
 

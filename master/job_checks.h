@@ -1,12 +1,12 @@
 // What a submitted job must satisfy before the master queues it: sane
-// numbers, the configured limits (common/limits.h), and, once its dataset is
+// numbers, the configured limits (common/config/limits.h), and, once its dataset is
 // loaded, that every message the job will need fits through the sockets, so a
 // job that cannot run is refused at once instead of stalling. Each check
 // throws ProtocolError with the reason the client is given.
 #pragma once
 
-#include "common/bricks.h"
-#include "common/limits.h"
+#include "common/volume/bricks.h"
+#include "common/config/limits.h"
 #include "proto/messages.h"
 
 namespace vrc::master {

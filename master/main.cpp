@@ -5,16 +5,16 @@
 #include "job_checks.h"
 #include "load_worker.h"
 #include "master_core.h"
-#include "proto/command_line.h"
-#include "proto/daemon.h"
-#include "proto/transport.h"
+#include "net/command_line.h"
+#include "net/daemon.h"
+#include "net/transport.h"
 #include "proto/version.h"
 #include "volume_store.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"vrc-master: splits frames among the slaves and assembles them for clients"};
   app.set_version_flag("--version", vrc::proto::version_text("vrc-master"));
-  vrc::proto::DaemonFlags flags;
+  vrc::net::DaemonFlags flags;
   flags.add_to(app);
   std::string endpoint, bind, data_root, preload;
   app.add_option("--endpoint", endpoint, "Where slaves and clients reach the master (overrides the config)");
@@ -31,14 +31,14 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return vrc::proto::exit_after_parse_error(app, e, "vrc-master");
+    return vrc::net::exit_after_parse_error(app, e, "vrc-master");
   }
-  auto loaded = vrc::proto::start_daemon(flags);
+  auto loaded = vrc::net::start_daemon(flags);
   if (!loaded) return 2;
   vrc::ClusterConfig& cfg = *loaded;
   if (!endpoint.empty()) cfg.master_endpoint = endpoint;
   if (!data_root.empty()) cfg.data_root = data_root;
-  if (bind.empty()) bind = vrc::proto::bind_address(cfg.master_endpoint);
+  if (bind.empty()) bind = vrc::net::bind_address(cfg.master_endpoint);
 
   vrc::master::MasterOptions opts;
   opts.heartbeat_ms = cfg.heartbeat_ms;
@@ -51,14 +51,14 @@ int main(int argc, char** argv) {
   for (const auto& s : cfg.slaves) opts.slave_order.push_back(s.name);
 
   zmq::context_t ctx;
-  auto security = vrc::proto::start_security(ctx, cfg, flags, "");
+  auto security = vrc::net::start_security(ctx, cfg, flags, "");
   if (!security) return 2;
   opts.authenticated = security->on();
   vrc::master::VolumeStore store(cfg.data_root, cfg.limits);
   vrc::master::MasterCore core(opts, nullptr);  // it asks for its loads: the worker runs them
   zmq::socket_t router(ctx, zmq::socket_type::router);
-  vrc::proto::bounded_queues(router, vrc::proto::kMasterQueueLimit, vrc::proto::kMasterInboundQueue);
-  vrc::proto::limit_message_size(router, vrc::master::master_inbound_bytes(cfg.limits));
+  vrc::net::bounded_queues(router, vrc::net::kMasterQueueLimit, vrc::net::kMasterInboundQueue);
+  vrc::net::limit_message_size(router, vrc::master::master_inbound_bytes(cfg.limits));
   // A slave whose host died leaves a half-open connection holding its name
   // (routing id), and no one may take a live connection's name: ZMTP
   // heartbeats close such a connection, so the restarted slave gets in.
@@ -83,23 +83,23 @@ int main(int argc, char** argv) {
 
   // The store is the worker's alone from here on (--preload used it before).
   vrc::master::LoadWorker loads(ctx, [&](const vrc::master::DatasetRequest& d) { return store.load(d); });
-  while (!vrc::proto::stop_requested()) {
-    for (auto& o : core.take_outbox()) vrc::proto::send_routed(router, o.peer, o.msg);
+  while (!vrc::net::stop_requested()) {
+    for (auto& o : core.take_outbox()) vrc::net::send_routed(router, o.peer, o.msg);
     for (auto& l : core.take_loads()) loads.start(std::move(l));
-    const double now = vrc::proto::monotonic_now();
+    const double now = vrc::net::monotonic_now();
     const long timeout_ms = static_cast<long>(std::clamp((core.next_wakeup() - now) * 1000.0, 0.0, 1000.0));
     zmq::pollitem_t items[] = {{router.handle(), 0, ZMQ_POLLIN, 0}, {loads.done_signal().handle(), 0, ZMQ_POLLIN, 0}};
-    if (!vrc::proto::poll_input(items, 2, timeout_ms)) continue;
-    for (auto& d : loads.take_done()) core.loaded(vrc::proto::monotonic_now(), d.token, std::move(d.volume), d.error);
+    if (!vrc::net::poll_input(items, 2, timeout_ms)) continue;
+    for (auto& d : loads.take_done()) core.loaded(vrc::net::monotonic_now(), d.token, std::move(d.volume), d.error);
     for (int i = 0; i < 1024; ++i) {
-      auto r = vrc::proto::receive(router, true);
+      auto r = vrc::net::receive(router, true);
       if (!r) break;
-      core.handle(vrc::proto::monotonic_now(), r->peer, std::move(r->message), r->key);
-      for (auto& o : core.take_outbox()) vrc::proto::send_routed(router, o.peer, o.msg);
+      core.handle(vrc::net::monotonic_now(), r->peer, std::move(r->message), r->key);
+      for (auto& o : core.take_outbox()) vrc::net::send_routed(router, o.peer, o.msg);
     }
-    core.tick(vrc::proto::monotonic_now());
+    core.tick(vrc::net::monotonic_now());
   }
   spdlog::info("master: stopping; refused {} undecodable messages and {} that failed its checks",
-               vrc::proto::undecodable_messages(), core.rejected());
+               vrc::net::undecodable_messages(), core.rejected());
   return 0;
 }

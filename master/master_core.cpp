@@ -11,17 +11,17 @@
 #include <spdlog/spdlog.h>
 
 #include "brick_dealer.h"
-#include "common/camera.h"
-#include "common/frame_setup.h"
+#include "common/render/camera.h"
+#include "common/render/frame_setup.h"
 #include "frame_assembly.h"
 #include "master_job.h"
 #include "job_checks.h"
 #include "partition.h"
 
-#include "common/modality.h"
-#include "common/visible_box.h"
+#include "common/render/auto_transfer_function.h"
+#include "common/render/visible_box.h"
 #include "proto/convert.h"
-#include "common/endpoint.h"
+#include "common/config/endpoint.h"
 #include "proto/pixel_weights.h"
 #include "proto/pixel_packing.h"
 #include "proto/stats_json.h"

@@ -18,8 +18,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "common/bricks.h"
-#include "common/limits.h"
+#include "common/volume/bricks.h"
+#include "common/config/limits.h"
 #include "master/brick_holdings.h"
 #include "proto/messages.h"
 #include "proto/reject_log.h"

@@ -11,9 +11,9 @@
 #include <unordered_map>
 #include <vector>
 
-#include "common/camera.h"
-#include "common/render_settings.h"
-#include "common/transfer_function.h"
+#include "common/render/camera.h"
+#include "common/render/render_settings.h"
+#include "common/render/transfer_function.h"
 #include "frame_assembly.h"
 #include "job_summary.h"
 #include "master_core.h"

@@ -5,8 +5,8 @@
 
 #include <spdlog/spdlog.h>
 
-#include "common/path_confine.h"
-#include "common/volume_io.h"
+#include "common/system/path_confine.h"
+#include "common/volume/volume_io.h"
 #include "job_checks.h"
 
 namespace vrc::master {

@@ -7,7 +7,7 @@
 #include <string>
 #include <string_view>
 
-#include "common/limits.h"
+#include "common/config/limits.h"
 #include "messages.h"
 
 namespace vrc::proto {

@@ -19,7 +19,7 @@ namespace vrc::proto {
 // 3: re-issue numbers, heartbeats in JobAccepted, status.
 // 4: SettingsMsg carries preintegrate and VolumeMetaMsg block_border_ranges (a
 // peer without them would render other pixels).
-// 5: a job's pixel_format (common/pixel_format.h): colours as 8-bit RGB unless
+// 5: a job's pixel_format (common/render/pixel_format.h): colours as 8-bit RGB unless
 // the client asks for float RGBA.
 // 6: weights in 16 bits when they fit (proto/pixel_weights.h), FrameDelivery's
 // owners as runs.
@@ -124,7 +124,7 @@ struct Heartbeat {
 // --- client <-> master ---
 struct SubmitJob {
   std::string volume;   // path on the master, under its data root
-  std::string tf_json;  // the transfer function itself; empty: the master picks one for the volume (common/modality.h)
+  std::string tf_json;  // the transfer function itself; empty: the master picks one for the volume (common/render/auto_transfer_function.h)
   SettingsMsg settings;
   std::uint32_t width = 512, height = 512;
   std::int32_t brick_size = 32;
@@ -136,7 +136,7 @@ struct SubmitJob {
   bool fit_visible = false;          // the orbit frames visible_box(), not the whole volume (--fit visible)
   std::string series;                // DICOM: the SeriesInstanceUID, where `volume` holds several
   // An explicit camera instead of the orbit's: frame i is it turned by
-  // azimuths_deg[i] about `up` through `center` (common/camera.h, turned()).
+  // azimuths_deg[i] about `up` through `center` (common/render/camera.h, turned()).
   bool explicit_camera = false;
   Vec3 eye, center, up;
   MSGPACK_DEFINE(volume, tf_json, settings, width, height, brick_size, up_axis, elevation_deg, distance, fov_deg,

@@ -7,7 +7,7 @@
 #include <memory>
 #include <vector>
 
-#include "common/bricks.h"
+#include "common/volume/bricks.h"
 
 namespace vrc::slave {
 

@@ -8,12 +8,12 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
-#include "common/cpu_variant.h"
-#include "common/endpoint.h"
-#include "proto/command_line.h"
+#include "common/render/cpu_variant.h"
+#include "common/config/endpoint.h"
+#include "net/command_line.h"
 #include "proto/reject_log.h"
-#include "proto/daemon.h"
-#include "proto/transport.h"
+#include "net/daemon.h"
+#include "net/transport.h"
 #include "proto/version.h"
 #include "slave_core.h"
 #include "slave_sockets.h"
@@ -30,7 +30,7 @@ std::string host_name() {
 int main(int argc, char** argv) {
   CLI::App app{"vrc-slave: renders its share of each frame and cooperates with its neighbours"};
   app.set_version_flag("--version", vrc::proto::version_text("vrc-slave"));
-  vrc::proto::DaemonFlags flags;
+  vrc::net::DaemonFlags flags;
   flags.add_to(app);
   std::string name, endpoint, bind, master;
   app.add_option("--name", name,
@@ -53,9 +53,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return vrc::proto::exit_after_parse_error(app, e, "vrc-slave");
+    return vrc::net::exit_after_parse_error(app, e, "vrc-slave");
   }
-  auto loaded = vrc::proto::start_daemon(flags);
+  auto loaded = vrc::net::start_daemon(flags);
   if (!loaded) return 2;
   vrc::ClusterConfig& cfg = *loaded;
   if (name.empty() && std::getenv("VRC_SLAVE_NAME")) name = std::getenv("VRC_SLAVE_NAME");
@@ -84,7 +84,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (!master.empty()) cfg.master_endpoint = master;
-  if (bind.empty()) bind = vrc::proto::bind_address(endpoint);
+  if (bind.empty()) bind = vrc::net::bind_address(endpoint);
 
   vrc::slave::SlaveOptions opts;
   opts.name = name;
@@ -94,19 +94,19 @@ int main(int argc, char** argv) {
   opts.max_image_pixels = cfg.limits.max_image_pixels;
 
   zmq::context_t ctx;
-  auto security = vrc::proto::start_security(ctx, cfg, flags, name);
+  auto security = vrc::net::start_security(ctx, cfg, flags, name);
   if (!security) return 2;
   opts.authenticated = security->on();
   vrc::slave::SlaveCore core(opts);
 
   zmq::socket_t inbox(ctx, zmq::socket_type::router);
-  vrc::proto::bounded_queues(inbox, vrc::proto::kSlaveQueueLimit, vrc::proto::kSlaveQueueLimit);
+  vrc::net::bounded_queues(inbox, vrc::net::kSlaveQueueLimit, vrc::net::kSlaveQueueLimit);
   // A neighbour's connection is named by the neighbour (its name as the
   // routing id); a restarted one, or one whose address moved, takes its name
   // over from the half-open connection it left. With CURVE every message's
   // key is checked against the name, so no one else can.
   inbox.set(zmq::sockopt::router_handover, true);
-  vrc::proto::limit_message_size(inbox, cfg.limits.max_message_bytes);
+  vrc::net::limit_message_size(inbox, cfg.limits.max_message_bytes);
   security->serve(inbox);
   std::unique_ptr<vrc::slave::SlaveSockets> sockets;
   try {
@@ -121,23 +121,23 @@ int main(int argc, char** argv) {
   // Both builds give the same bytes; the log says which one this machine runs.
   spdlog::info("slave {}: ray loop built for {}", name, vrc::cpu_variant_name(vrc::ray_cpu_variant()));
 
-  core.start(vrc::proto::monotonic_now());
+  core.start(vrc::net::monotonic_now());
   std::uint64_t hellos = core.hellos();
-  while (!vrc::proto::stop_requested()) {
+  while (!vrc::net::stop_requested()) {
     sockets->send(core);
-    const double now = vrc::proto::monotonic_now();
+    const double now = vrc::net::monotonic_now();
     const long timeout_ms =
         core.runnable() ? 0 : static_cast<long>(std::clamp((core.next_wakeup() - now) * 1000.0, 0.0, 1000.0));
     zmq::pollitem_t items[] = {{sockets->master().handle(), 0, ZMQ_POLLIN, 0}, {inbox.handle(), 0, ZMQ_POLLIN, 0}};
-    if (!vrc::proto::poll_input(items, 2, timeout_ms)) continue;
+    if (!vrc::net::poll_input(items, 2, timeout_ms)) continue;
     // Take what has arrived (a bounded batch, so the ray processes keep running).
     for (int i = 0; i < 256; ++i) {
-      auto a = vrc::proto::receive(sockets->master(), false);
-      auto b = vrc::proto::receive(inbox, true);
+      auto a = vrc::net::receive(sockets->master(), false);
+      auto b = vrc::net::receive(inbox, true);
       if (!a && !b) break;
-      if (a) core.handle(vrc::proto::monotonic_now(), std::move(a->message), vrc::slave::Link::Master);
+      if (a) core.handle(vrc::net::monotonic_now(), std::move(a->message), vrc::slave::Link::Master);
       if (b)
-        core.handle(vrc::proto::monotonic_now(), std::move(b->message), vrc::slave::Link::Neighbour, {b->peer, b->key});
+        core.handle(vrc::net::monotonic_now(), std::move(b->message), vrc::slave::Link::Neighbour, {b->peer, b->key});
     }
     if (!core.refused().empty()) {
       spdlog::error("slave {}: stopping: the master keeps refusing it: {}", name, core.refused());
@@ -148,16 +148,16 @@ int main(int argc, char** argv) {
     // costs system calls, a round of few processes only microseconds. What
     // the rounds send (brick requests above all) leaves at once.
     if (core.runnable()) {
-      const double t0 = vrc::proto::monotonic_now(), cpu0 = vrc::proto::thread_cpu_now();
+      const double t0 = vrc::net::monotonic_now(), cpu0 = vrc::net::thread_cpu_now();
       double t = t0;
       do {
         core.run_round(t);
         sockets->send(core);
-        t = vrc::proto::monotonic_now();
+        t = vrc::net::monotonic_now();
       } while (core.runnable() && t - t0 < kRoundSliceSeconds);
-      core.add_busy_time(t - t0, vrc::proto::thread_cpu_now() - cpu0);
+      core.add_busy_time(t - t0, vrc::net::thread_cpu_now() - cpu0);
     }
-    core.tick(vrc::proto::monotonic_now());
+    core.tick(vrc::net::monotonic_now());
     // The master fell silent and the core says Hello again; if it did not
     // answer the last Hello either, this one goes on a new connection.
     if (core.hellos() != hellos) {
@@ -166,10 +166,10 @@ int main(int argc, char** argv) {
     }
   }
   // Tell the master, and give the message a moment to leave (bounded_queues set linger 0).
-  core.leave(vrc::proto::monotonic_now());
+  core.leave(vrc::net::monotonic_now());
   sockets->master().set(zmq::sockopt::linger, 1000);
   sockets->send(core);
   spdlog::info("slave {}: stopping; refused {} undecodable messages and {} that failed its checks", name,
-               vrc::proto::undecodable_messages(), core.rejected());
+               vrc::net::undecodable_messages(), core.rejected());
   return 0;
 }

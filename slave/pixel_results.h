@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "common/pixel_format.h"
+#include "common/render/pixel_format.h"
 #include "proto/messages.h"
 
 namespace vrc::slave {

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "brick_database.h"
-#include "common/ray_caster.h"
+#include "common/render/ray_caster.h"
 
 namespace vrc::slave {
 

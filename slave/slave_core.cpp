@@ -8,10 +8,10 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
-#include "common/pixel_format.h"
+#include "common/render/pixel_format.h"
 #include "proto/convert.h"
 #include "proto/pixel_packing.h"
-#include "common/endpoint.h"
+#include "common/config/endpoint.h"
 #include "pixel_results.h"
 
 namespace vrc::slave {

@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "brick_database.h"
-#include "common/frame_setup.h"
-#include "common/limits.h"
+#include "common/render/frame_setup.h"
+#include "common/config/limits.h"
 #include "proto/messages.h"
 #include "proto/reject_log.h"
 #include "ray_processes.h"

@@ -6,7 +6,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
-#include "proto/transport.h"
+#include "net/transport.h"
 
 namespace vrc::slave {
 
@@ -19,7 +19,7 @@ void heartbeat(zmq::socket_t& s, const ClusterConfig& cfg) {
 }
 }  // namespace
 
-SlaveSockets::SlaveSockets(zmq::context_t& ctx, const ClusterConfig& cfg, const proto::DaemonSecurity& security,
+SlaveSockets::SlaveSockets(zmq::context_t& ctx, const ClusterConfig& cfg, const net::DaemonSecurity& security,
                            std::string name)
     : ctx_(ctx), cfg_(cfg), security_(security), name_(std::move(name)), master_(open_master()) {}
 
@@ -33,9 +33,9 @@ std::unique_ptr<zmq::socket_t> SlaveSockets::open_master() {
   // from another connection, with the reason.
   s->set(zmq::sockopt::routing_id, fmt::format("{}#{:016x}", name_, std::random_device{}() * 0x9e3779b97f4a7c15ull ^
                                                                            static_cast<std::uint64_t>(::getpid())));
-  proto::bounded_queues(*s, proto::kSlaveQueueLimit, proto::kSlaveQueueLimit);
-  proto::reconnect_quickly(*s);
-  proto::limit_message_size(*s, cfg_.limits.max_message_bytes);
+  net::bounded_queues(*s, net::kSlaveQueueLimit, net::kSlaveQueueLimit);
+  net::reconnect_quickly(*s);
+  net::limit_message_size(*s, cfg_.limits.max_message_bytes);
   heartbeat(*s, cfg_);
   security_.connect_to_master(*s);
   s->connect(cfg_.master_endpoint);
@@ -50,7 +50,7 @@ void SlaveSockets::reopen_master() {
 
 void SlaveSockets::send(SlaveCore& core) {
   for (auto& s : core.take_outbox()) {
-    if (s.to == proto::kMaster) proto::send_message(*master_, s.msg);
+    if (s.to == proto::kMaster) net::send_message(*master_, s.msg);
     else to_peer(core, s);
   }
 }
@@ -66,9 +66,9 @@ void SlaveSockets::to_peer(const SlaveCore& core, const Send& s) {
   if (it == peers_.end() || (!ep.empty() && ep != it->second.endpoint)) {
     if (ep.empty()) return drop("no endpoint for it");
     zmq::socket_t sock(ctx_, zmq::socket_type::dealer);
-    proto::bounded_queues(sock, proto::kSlaveQueueLimit, proto::kSlaveQueueLimit);
-    proto::reconnect_quickly(sock);
-    proto::limit_message_size(sock, cfg_.limits.max_message_bytes);
+    net::bounded_queues(sock, net::kSlaveQueueLimit, net::kSlaveQueueLimit);
+    net::reconnect_quickly(sock);
+    net::limit_message_size(sock, cfg_.limits.max_message_bytes);
     heartbeat(sock, cfg_);
     sock.set(zmq::sockopt::routing_id, name_);  // who we are to the neighbour's inbox
     if (!security_.connect_to_slave(sock, ep)) return drop("no CURVE key is listed for " + ep);
@@ -79,7 +79,7 @@ void SlaveSockets::to_peer(const SlaveCore& core, const Send& s) {
     }
     it = peers_.insert_or_assign(s.to, Peer{ep, std::move(sock)}).first;
   }
-  proto::send_message(it->second.socket, s.msg);
+  net::send_message(it->second.socket, s.msg);
 }
 
 void SlaveSockets::prune(const SlaveCore& core) {

@@ -16,15 +16,15 @@
 
 #include <zmq.hpp>
 
-#include "common/cluster_config.h"
-#include "proto/curve_security.h"
+#include "common/config/cluster_config.h"
+#include "net/curve_security.h"
 #include "slave_core.h"
 
 namespace vrc::slave {
 
 class SlaveSockets {
  public:
-  SlaveSockets(zmq::context_t& ctx, const ClusterConfig& cfg, const proto::DaemonSecurity& security, std::string name);
+  SlaveSockets(zmq::context_t& ctx, const ClusterConfig& cfg, const net::DaemonSecurity& security, std::string name);
 
   zmq::socket_t& master() { return *master_; }
   // Closes the master's socket, losing what it still queued, and connects a new one.
@@ -41,7 +41,7 @@ class SlaveSockets {
 
   zmq::context_t& ctx_;
   const ClusterConfig& cfg_;
-  const proto::DaemonSecurity& security_;
+  const net::DaemonSecurity& security_;
   std::string name_;
   std::unique_ptr<zmq::socket_t> master_;
   struct Peer {

@@ -1,5 +1,5 @@
 # One doctest binary per area; ctest runs each as one test.
-add_library(vrc_test_main STATIC test_main.cpp)
+add_library(vrc_test_main STATIC support/test_main.cpp)
 target_link_libraries(vrc_test_main PUBLIC doctest::doctest vrc_image vrc_image_read)
 
 function(vrc_test name)
@@ -9,41 +9,41 @@ function(vrc_test name)
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "VRC_SOURCE_DIR=${PROJECT_SOURCE_DIR};VRC_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
 endfunction()
 
-vrc_test(test_volume_io test_volume_io.cpp test_volume_files.cpp test_patient_space.cpp test_dicom.cpp)
+vrc_test(test_volume_io unit/test_volume_io.cpp unit/test_volume_files.cpp unit/test_patient_space.cpp unit/test_dicom.cpp)
 # volume_files.h writes gzip and zlib test files.
 target_link_libraries(test_volume_io PRIVATE ZLIB::ZLIB)
-vrc_test(test_render test_render_analytic.cpp test_render_determinism.cpp test_cell_masks.cpp test_clear_reach.cpp
-         test_cpu_variant.cpp test_cell_reuse.cpp test_ray_footprint.cpp)
-vrc_test(test_camera test_camera.cpp)
-vrc_test(test_accuracy test_preintegration.cpp test_reference_render.cpp test_preintegrated_render.cpp
-         test_accuracy_report.cpp)
+vrc_test(test_render unit/test_render_analytic.cpp unit/test_render_determinism.cpp unit/test_cell_masks.cpp unit/test_clear_reach.cpp
+         unit/test_cpu_variant.cpp unit/test_cell_reuse.cpp unit/test_ray_footprint.cpp)
+vrc_test(test_camera unit/test_camera.cpp)
+vrc_test(test_accuracy unit/test_preintegration.cpp unit/test_reference_render.cpp unit/test_preintegrated_render.cpp
+         unit/test_accuracy_report.cpp)
 target_link_libraries(test_accuracy PRIVATE vrc_accuracy)
-vrc_test(test_transfer_function test_transfer_function.cpp test_det_math.cpp)
-vrc_test(test_cluster_sim test_cluster_sim.cpp test_cluster_failures.cpp test_slave_mechanisms.cpp
-         test_pixel_results.cpp test_dealt_bricks.cpp)
+vrc_test(test_transfer_function unit/test_transfer_function.cpp unit/test_det_math.cpp)
+vrc_test(test_cluster_sim sim/test_cluster_sim.cpp sim/test_cluster_failures.cpp sim/test_slave_mechanisms.cpp
+         unit/test_pixel_results.cpp sim/test_dealt_bricks.cpp)
 target_link_libraries(test_cluster_sim PRIVATE vrc_master_core vrc_slave_core)
 # Peers that lie, and the chaos soak, in the simulated cluster.
-vrc_test(test_trust test_lying_peers.cpp)
+vrc_test(test_trust sim/test_lying_peers.cpp)
 target_link_libraries(test_trust PRIVATE vrc_master_core vrc_slave_core)
-vrc_test(test_units test_partition.cpp test_codec.cpp test_frame_assembly.cpp test_brick_holdings.cpp test_job_summary.cpp
-         test_command_line.cpp test_progress_line.cpp test_config.cpp
-         test_bricks.cpp test_frame_files.cpp
-         test_load_worker.cpp test_isolated_call.cpp ${PROJECT_SOURCE_DIR}/master/load_worker.cpp
+vrc_test(test_units unit/test_partition.cpp unit/test_codec.cpp unit/test_frame_assembly.cpp unit/test_brick_holdings.cpp unit/test_job_summary.cpp
+         unit/test_command_line.cpp unit/test_progress_line.cpp unit/test_config.cpp
+         unit/test_bricks.cpp unit/test_frame_files.cpp
+         unit/test_load_worker.cpp unit/test_isolated_call.cpp ${PROJECT_SOURCE_DIR}/master/load_worker.cpp
          ${PROJECT_SOURCE_DIR}/client/frame_files.cpp ${PROJECT_SOURCE_DIR}/client/ownership_image.cpp
          ${PROJECT_SOURCE_DIR}/client/progress_line.cpp)
 target_link_libraries(test_units PRIVATE vrc_master_core vrc_transport)
 # Its own binary: the heap must be fresh, as a daemon's is when main() tunes it.
-vrc_test(test_heap test_heap_tuning.cpp)
-vrc_test(test_curve test_curve_keys.cpp test_zap.cpp)
+vrc_test(test_heap unit/test_heap_tuning.cpp)
+vrc_test(test_curve unit/test_curve_keys.cpp unit/test_zap.cpp)
 target_link_libraries(test_curve PRIVATE vrc_transport)
 # Extreme cases and stability against analytic answers; what a frame leaves out.
-vrc_test(test_extreme test_stability.cpp test_extreme_camera.cpp test_extreme_volumes.cpp test_extreme_images.cpp
-         test_leave_out.cpp)
+vrc_test(test_extreme unit/test_stability.cpp unit/test_extreme_camera.cpp unit/test_extreme_volumes.cpp sim/test_extreme_images.cpp
+         sim/test_leave_out.cpp)
 target_link_libraries(test_extreme PRIVATE vrc_master_core vrc_slave_core ZLIB::ZLIB)
 # Alone in its process, so that its peak memory is the big image's.
-vrc_test(test_extreme_large_image test_extreme_large_image.cpp)
+vrc_test(test_extreme_large_image unit/test_extreme_large_image.cpp)
 # Hostile and broken input: every check of invariant 4, the limits, the data root.
-vrc_test(test_hostile test_hostile_input.cpp test_hostile_master.cpp test_hostile_slave.cpp)
+vrc_test(test_hostile unit/test_hostile_input.cpp sim/test_hostile_master.cpp sim/test_hostile_slave.cpp)
 target_link_libraries(test_hostile PRIVATE vrc_master_core vrc_slave_core vrc_transport ZLIB::ZLIB)
 
 # The command line: one clear line and a non-zero exit for bad input.
@@ -79,7 +79,7 @@ endforeach()
 vrc_cli_test(cli_help "Sample step in mm" render --help)
 # A transfer function that hides the whole volume is said, with the volume's values (the MRI's 0..255).
 vrc_cli_test(cli_invisible_volume "leaves 32 of the volume's 32 bricks transparent \\(all of them.*values run from 0 to 255"
-             render ${PROJECT_SOURCE_DIR}/data/mri/KmeansTest_T1UCharRaw.nii.gz --tf ${CMAKE_CURRENT_SOURCE_DIR}/tf-opaque-above-5000.json
+             render ${PROJECT_SOURCE_DIR}/data/mri/KmeansTest_T1UCharRaw.nii.gz --tf ${CMAKE_CURRENT_SOURCE_DIR}/support/tf-opaque-above-5000.json
              --size 8x8 --out invisible.png)
 # With no --tf the volume's values choose: the MRI gets mri-brain over its percentiles.
 vrc_cli_test(cli_auto_tf "transfer function mri-brain over [0-9.]+ to [0-9.]+, the 1st to 99th percentile"
@@ -126,34 +126,37 @@ function(vrc_integration_test name timeout_s)
   add_dependencies(${name} vrc vrc-master vrc-slave)
   set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout_s})
 endfunction()
-vrc_integration_test(test_integration 300 test_integration.cpp)
+vrc_integration_test(test_integration 300 live/test_integration.cpp)
 # The same with CURVE on: listed keys render, unknown ones get nothing.
-vrc_integration_test(test_integration_curve 120 test_integration_curve.cpp)
+vrc_integration_test(test_integration_curve 120 live/test_integration_curve.cpp)
 target_link_libraries(test_integration_curve PRIVATE vrc_transport)
-vrc_integration_test(test_extreme_cli 120 test_extreme_cli.cpp)
+vrc_integration_test(test_extreme_cli 120 live/test_extreme_cli.cpp)
 # Thousands of hostile frames to live daemons, then an orbit.
-vrc_integration_test(test_flood 180 test_flood.cpp)
+vrc_integration_test(test_flood 180 live/test_flood.cpp)
 target_link_libraries(test_flood PRIVATE vrc_transport)
 # Lying peers and memory floods against live daemons.
-vrc_integration_test(test_live_attacks 240 test_live_attacks.cpp)
+vrc_integration_test(test_live_attacks 240 live/test_live_attacks.cpp)
 target_link_libraries(test_live_attacks PRIVATE vrc_transport vrc_master_core)
 # Failures with real daemons on loopback: kills, pauses, restarts, joins, cancels.
-vrc_integration_test(test_failures 300 test_failures.cpp)
+vrc_integration_test(test_failures 300 live/test_failures.cpp)
 # Hosts with their own addresses in network namespaces, links shaped with tc:
 # root only; exits 77 (skipped, with the reason printed) where namespaces cannot be made.
-add_test(NAME netns_cluster COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/netns_cluster.py ${PROJECT_SOURCE_DIR}
+add_test(NAME netns_cluster COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/live/netns_cluster.py ${PROJECT_SOURCE_DIR}
          ${PROJECT_BINARY_DIR})
 set_tests_properties(netns_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 # The compose cluster started for real, on a private engine where none answers; skipped (77) where none can run.
 # Its image build takes both cores for minutes: PROCESSORS 2 keeps the timing-sensitive tests from running beside it.
-add_test(NAME docker_cluster COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docker_cluster.py ${PROJECT_SOURCE_DIR}
+add_test(NAME docker_cluster COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/live/docker_cluster.py ${PROJECT_SOURCE_DIR}
          ${PROJECT_BINARY_DIR})
 set_tests_properties(docker_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1800 PROCESSORS 2)
 # docker-compose.yml, the Dockerfile, configs/compose.toml and configs/vrc-slave.service agree (no Docker engine here).
 # Debian's interpreter, which python3-yaml installs for: another python3 (pyenv, venv) may come first on PATH.
-add_test(NAME deployment_files COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_deployment.py ${PROJECT_SOURCE_DIR}
+add_test(NAME deployment_files COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/live/check_deployment.py ${PROJECT_SOURCE_DIR}
          ${PROJECT_BINARY_DIR} $<TARGET_FILE:vrc-master> $<TARGET_FILE:vrc-slave> $<TARGET_FILE:vrc>)
 # The install rules' layout, and the installed vrc finding its EXR module in it.
-add_test(NAME install_layout COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_install.sh ${PROJECT_BINARY_DIR}
+add_test(NAME install_layout COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live/check_install.sh ${PROJECT_BINARY_DIR}
          ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr)
 set_tests_properties(install_layout PROPERTIES PASS_REGULAR_EXPRESSION "check_install: installed and ran from")
+# The folders' layering: common/system <- volume <- render <- image, config, proto, net (docs/design.md).
+add_test(NAME layering COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/unit/check_layering.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(layering PROPERTIES PASS_REGULAR_EXPRESSION "every include below its own")

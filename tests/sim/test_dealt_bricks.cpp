@@ -1,0 +1,143 @@
+// Frame 1 does not wait for the initial distribution: the master sends each
+// slave its NewComputation with the list of bricks dealt to it, then the
+// bricks; the slave computes meanwhile, and a ray that reaches a dealt brick
+// still on its way waits for it instead of asking for it. Links carry a
+// limited number of bytes a second here, so the deal takes time.
+#include <doctest/doctest.h>
+
+#include <map>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/support/cluster_helpers.h"
+#include "tests/support/cluster_sim.h"
+
+using namespace vrc;
+using test::loader_of;
+
+namespace {
+
+// What each slave (by index) was dealt, in what order the bricks came, and what it asked for.
+struct DealLog {
+  std::map<int, std::vector<BrickId>> dealt;        // from its frame-1 NewComputation, in order
+  std::map<int, std::vector<BrickId>> arrival;      // dealt bricks from the master, as they were handed over
+  std::map<int, std::uint32_t> computed_before_last;  // its pixels computed when its last dealt brick came
+  std::map<int, std::vector<BrickId>> asked_early;  // VoxelRequests of its own for a dealt brick not yet come
+  std::map<int, std::vector<BrickId>> asked;        // every VoxelRequest it started
+
+  static bool listed(const std::map<int, std::vector<BrickId>>& lists, int i, BrickId b) {
+    const auto it = lists.find(i);
+    return it != lists.end() && std::find(it->second.begin(), it->second.end(), b) != it->second.end();
+  }
+  bool was_dealt(int i, BrickId b) const { return listed(dealt, i, b); }
+  bool arrived(int i, BrickId b) const { return listed(arrival, i, b); }
+
+  void watch(test::ClusterSim& sim) {
+    sim.on_post = [this, &sim](int dest, const std::string& from, const std::string& bytes) {
+      auto d = proto::decode(bytes);
+      if (!d.message) return;
+      if (const auto* nc = std::get_if<proto::NewComputation>(&*d.message); nc && from == "master" && nc->frame == 1 &&
+                                                                            nc->issue == 0)
+        dealt[dest] = nc->dealt;
+      if (const auto* r = std::get_if<proto::VoxelRequest>(&*d.message); r && r->from == r->origin)
+        for (int i = 0; i < sim.slaves(); ++i)
+          if (sim.slave(i).name() == from) {
+            asked[i].push_back(r->brick);
+            if (was_dealt(i, r->brick) && !arrived(i, r->brick)) asked_early[i].push_back(r->brick);
+          }
+    };
+    sim.on_deliver = [this, &sim](int dest, const std::string& from, const proto::Message& m) {
+      const auto* v = std::get_if<proto::VoxelData>(&m);
+      if (!v || from != "master" || !was_dealt(dest, v->brick) || arrived(dest, v->brick)) return;
+      arrival[dest].push_back(v->brick);
+      if (arrival[dest].size() == dealt[dest].size()) computed_before_last[dest] = sim.slave(dest).stats().computed;
+    };
+  }
+};
+
+// A two-frame orbit on slow links, watched by a DealLog.
+struct DealRun {
+  std::shared_ptr<const BrickedVolume> vol = test::shared_phantom(40, 8);
+  proto::SubmitJob job = test::orbit_job("phantom", "ct-skin-bone", 96, 80, {0.0, 5.0});
+  std::unique_ptr<test::ClusterSim> sim;
+  DealLog log;
+
+  explicit DealRun(int slaves) {
+    test::SimOptions o;
+    o.rate = 1e6;
+    o.link_bytes_per_s = 4e5;  // the phantom's dealt bricks take about 0.15 s to each of two slaves
+    sim = std::make_unique<test::ClusterSim>(slaves, o, loader_of(vol));
+    log.watch(*sim);
+  }
+  // Runs the job: both frames must come, byte for byte. Returns frame 1's statistics.
+  nlohmann::json finish() {
+    REQUIRE(sim->run_job(job));
+    REQUIRE(sim->frames.size() == 2);
+    for (std::size_t f = 0; f < 2; ++f)
+      CHECK(test::same_colors(sim->frames[f].colors, test::reference_frame(*vol, job, f)));
+    return nlohmann::json::parse(sim->frames[0].stats_json);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("frame 1 starts before its dealt bricks are in; rays wait for dealt bricks on their way, asking nobody") {
+  DealRun run(2);
+  DealLog& log = run.log;
+  const auto stats = run.finish();
+  std::size_t dealt = 0;
+  for (int i = 0; i < 2; ++i) {
+    CAPTURE(i);
+    REQUIRE(!log.dealt[i].empty());
+    // They came in the order the list gave, all of them.
+    CHECK(log.arrival[i] == log.dealt[i]);
+    CHECK(log.computed_before_last[i] > 0);
+    CHECK(log.asked_early[i].empty());
+    // Its rays did reach dealt bricks before they came: the waiting was real.
+    CHECK(stats["slaves"][i]["dealt_bricks_awaited"].get<int>() > 0);
+    dealt += log.dealt[i].size();
+  }
+  // The master's figures are still what went out.
+  CHECK(stats["bricks_dealt"].get<std::size_t>() == dealt);
+  std::uint64_t bytes = 0;
+  for (int i = 0; i < 2; ++i)
+    for (BrickId b : log.dealt[i]) bytes += proto::to_voxel_data(*run.vol->bricks.find(b), 0).data.size();
+  CHECK(stats["bytes_dealt"].get<std::uint64_t>() == bytes);
+}
+
+TEST_CASE("one slave dealt every brick asks for none of them, though its first rays run before they come") {
+  DealRun run(1);
+  const auto stats = run.finish();
+  // The deal is the master's figure; the slave fetched nothing besides.
+  CHECK(stats["bricks_dealt"].get<std::size_t>() == run.log.dealt[0].size());
+  CHECK(stats["slaves"][0]["bricks_from_master"] == 0);
+  CHECK(stats["slaves"][0]["bytes_received"] == 0);
+  CHECK(run.log.computed_before_last[0] > 0);
+  CHECK(run.log.asked[0].empty());
+  CHECK(run.sim->sent_by_type["VoxelRequest"] == 0);
+}
+
+TEST_CASE("dealt bricks lost on the way are fetched from the master after the request time-out; the frame completes") {
+  DealRun run(2);
+  DealLog& log = run.log;
+  // The deal's copy of every brick dealt to slave 0 is lost, and of the first half of slave 1's.
+  std::map<int, std::set<BrickId>> lost;
+  run.sim->lose = [&](int dest, const std::string& from, const proto::Message& m) {
+    const auto* v = std::get_if<proto::VoxelData>(&m);
+    if (!v || from != "master" || !log.was_dealt(dest, v->brick) || log.arrived(dest, v->brick)) return false;
+    if (dest == 1 && 2 * lost[1].size() >= log.dealt[1].size()) return false;
+    return lost[dest].insert(v->brick).second;
+  };
+  const auto stats = run.finish();
+  // Slave 0 got none of its deal, so its rays, having waited, fell back on
+  // requests to the master for what they needed of it, and only for that.
+  CHECK(lost[0].size() == log.dealt[0].size());
+  CHECK(stats["slaves"][0]["dealt_bricks_awaited"].get<int>() > 0);
+  CHECK(stats["slaves"][0]["bricks_from_master"].get<int>() > 0);
+  CHECK(!log.asked_early[0].empty());
+  for (int i = 0; i < 2; ++i)
+    for (BrickId b : log.asked_early[i]) CHECK(lost[i].count(b) == 1);
+  // Frame 1 waited the time-out (3 s) for them; it is exact all the same.
+  CHECK(stats["wall_s"].get<double>() > 3.0);
+}
