@@ -31,10 +31,10 @@
 // times and T(1) the paper's one-slave run; the load imbalance (the busiest
 // slave's busy time over the mean, per frame, averaged); bytes and messages
 // per frame; the master's busy share. As a table, CSV and an SVG of E(N).
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -46,8 +46,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "common/system/heap_tuning.h"
 #include "common/render/render_image.h"
+#include "common/system/heap_tuning.h"
 #include "common/volume/volume_io.h"
 #include "net/transport.h"
 #include "tests/support/cluster_helpers.h"
@@ -72,16 +72,16 @@ const Scheduler& paper_scheduler() { return kSchedulers[2]; }
 struct Row {
   std::string scheduler;
   int slaves = 0;
-  double frames_s = 0;     // summed frame times, frames 2..
+  double frames_s = 0;  // summed frame times, frames 2..
   double efficiency = 0;
   double imbalance = 0;
   double result_bytes = 0, brick_bytes = 0, control_bytes = 0;  // per frame, frames 2..
-  double messages = 0;                                           // per frame, frames 2..
+  double messages = 0;                                          // per frame, frames 2..
   // Bricks a frame, frames 2..: moved and copied between slaves, sent by the master; requests forwarded.
   double moved = 0, copied = 0, from_master = 0, forwarded = 0;
-  double master_busy = 0;  // share of the job's time
+  double master_busy = 0;    // share of the job's time
   std::string master_costs;  // its three costliest kinds of handling, ms a frame
-  double real_s = 0;       // what the run took here
+  double real_s = 0;         // what the run took here
   bool identical = true;
 };
 
@@ -120,7 +120,8 @@ Row run(const Scheduler& s, int n, const test::SimOptions& base, std::shared_ptr
   };
   const auto t0 = std::chrono::steady_clock::now();
   const double v0 = sim.now();
-  if (!sim.run_job(job)) throw std::runtime_error(fmt::format("{} with {} slaves: the job did not complete", s.name, n));
+  if (!sim.run_job(job))
+    throw std::runtime_error(fmt::format("{} with {} slaves: the job did not complete", s.name, n));
   Row r;
   r.scheduler = s.name;
   r.slaves = n;
@@ -129,8 +130,9 @@ Row run(const Scheduler& s, int n, const test::SimOptions& base, std::shared_ptr
   double imbalance = 0;
   if (frame_stats)
     for (const auto& f : sim.frames)
-      *frame_stats << nlohmann::json{{"scheduler", s.name}, {"slaves", n}, {"stats", nlohmann::json::parse(f.stats_json)}}.dump()
-                   << "\n";
+      *frame_stats
+          << nlohmann::json{{"scheduler", s.name}, {"slaves", n}, {"stats", nlohmann::json::parse(f.stats_json)}}.dump()
+          << "\n";
   for (std::size_t f = 1; f < frames; ++f) {
     const auto st = nlohmann::json::parse(sim.frames[f].stats_json);
     r.frames_s += st["wall_s"].get<double>();
@@ -158,8 +160,8 @@ Row run(const Scheduler& s, int n, const test::SimOptions& base, std::shared_ptr
   for (const auto& [what, s] : sim.master_busy_by()) costs.emplace_back(s, what);
   std::sort(costs.rbegin(), costs.rend());
   for (std::size_t i = 0; i < std::min<std::size_t>(3, costs.size()); ++i)
-    r.master_costs += fmt::format("{}{} {:.2f}", i ? ", " : "", costs[i].second,
-                                  1e3 * costs[i].first / static_cast<double>(frames));
+    r.master_costs +=
+        fmt::format("{}{} {:.2f}", i ? ", " : "", costs[i].second, 1e3 * costs[i].first / static_cast<double>(frames));
   r.identical = identical;
   return r;
 }
@@ -184,18 +186,22 @@ void write_svg(const std::string& path, const std::vector<Row>& rows, const std:
   const auto x = [&](int n) { return left + (w - left - right) * std::log2(static_cast<double>(n)) / lmax; };
   const auto y = [&](double e) { return top + (h - top - bottom) * (1.0 - std::clamp(e, 0.0, 1.2) / 1.2); };
   std::ofstream out(path);
-  out << fmt::format(R"(<svg xmlns="http://www.w3.org/2000/svg" width="{}" height="{}" font-family="sans-serif" font-size="12">)", w, h)
+  out << fmt::format(
+             R"(<svg xmlns="http://www.w3.org/2000/svg" width="{}" height="{}" font-family="sans-serif" font-size="12">)",
+             w, h)
       << "\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
       << fmt::format(R"(<text x="{}" y="20" font-size="14">{}</text>)", left, title) << "\n";
   for (double e = 0; e <= 1.2001; e += 0.2)
-    out << fmt::format(R"(<line x1="{}" x2="{}" y1="{:.1f}" y2="{:.1f}" stroke="#ddd"/><text x="{}" y="{:.1f}" text-anchor="end">{:.1f}</text>)",
-                       left, w - right, y(e), y(e), left - 6, y(e) + 4, e)
+    out << fmt::format(
+               R"(<line x1="{}" x2="{}" y1="{:.1f}" y2="{:.1f}" stroke="#ddd"/><text x="{}" y="{:.1f}" text-anchor="end">{:.1f}</text>)",
+               left, w - right, y(e), y(e), left - 6, y(e) + 4, e)
         << "\n";
   for (int n = 1; n <= most; n *= 2)
     out << fmt::format(R"(<text x="{:.1f}" y="{}" text-anchor="middle">{}</text>)", x(n), h - bottom + 18, n) << "\n";
   out << fmt::format(R"(<text x="{}" y="{}" text-anchor="middle">slaves</text>)", (left + w - right) / 2, h - 12)
-      << fmt::format("<text x=\"16\" y=\"{}\" transform=\"rotate(-90 16 {})\" text-anchor=\"middle\">efficiency E(N)</text>",
-                     (top + h - bottom) / 2, (top + h - bottom) / 2)
+      << fmt::format(
+             "<text x=\"16\" y=\"{}\" transform=\"rotate(-90 16 {})\" text-anchor=\"middle\">efficiency E(N)</text>",
+             (top + h - bottom) / 2, (top + h - bottom) / 2)
       << "\n";
   const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd"};
   int k = 0;
@@ -223,11 +229,14 @@ int main(int argc, char** argv) {
   int frames = 35, brick = 32;
   bool deflate = false, master_free = false, no_redirect = false;
   std::uint32_t max_forwards = slave::SlaveOptions{}.max_forwards;
-  double step = 5, azimuth = 180, elevation = 15, latency_ms = 0.1, link_mbit = 1000, master_link_mbit = 1000, slice_ms = 2;
+  double step = 5, azimuth = 180, elevation = 15, latency_ms = 0.1, link_mbit = 1000, master_link_mbit = 1000,
+         slice_ms = 2;
   app.add_option("--volume", volume, "Volume file")->capture_default_str();
   app.add_option("--tf", tf, "Transfer function preset")->capture_default_str();
   app.add_option("--size", size, "Image size WxH")->capture_default_str();
-  app.add_option("--frames", frames, "Frames of the orbit (E over frames 2..)")->capture_default_str()->check(CLI::Range(2, 10000));
+  app.add_option("--frames", frames, "Frames of the orbit (E over frames 2..)")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 10000));
   app.add_option("--step-deg", step, "Degrees a frame")->capture_default_str();
   app.add_option("--azimuth", azimuth, "Azimuth of frame 1")->capture_default_str();
   app.add_option("--elevation", elevation, "Elevation of the orbit")->capture_default_str();
@@ -249,8 +258,9 @@ int main(int argc, char** argv) {
   app.add_flag("--deflate", deflate, "Results and frames deflated (cluster.deflate_pixels)");
   app.add_option("--csv", csv, "Also write the table as CSV here");
   app.add_option("--svg", svg, "Also plot E(N) per scheduler here");
-  app.add_option("--frame-stats", frame_stats,
-                 "Also write every frame's statistics here, a JSON line each (as stats.json's frames; bench/scale-check)");
+  app.add_option(
+      "--frame-stats", frame_stats,
+      "Also write every frame's statistics here, a JSON line each (as stats.json's frames; bench/scale-check)");
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::err);  // thousands of simulated daemons' lines
   try {
@@ -260,8 +270,10 @@ int main(int argc, char** argv) {
     std::vector<Scheduler> chosen;
     std::stringstream in(schedulers);
     for (std::string item; std::getline(in, item, ',');) {
-      const auto it = std::find_if(kSchedulers.begin(), kSchedulers.end(), [&](const auto& s) { return s.name == item; });
-      if (it == kSchedulers.end()) throw std::runtime_error("--schedulers: unknown '" + item + "' (equal, weighted, paper, equalizer, steal)");
+      const auto it =
+          std::find_if(kSchedulers.begin(), kSchedulers.end(), [&](const auto& s) { return s.name == item; });
+      if (it == kSchedulers.end())
+        throw std::runtime_error("--schedulers: unknown '" + item + "' (equal, weighted, paper, equalizer, steal)");
       chosen.push_back(*it);
     }
     const std::vector<int> counts = parse_counts(slaves);
@@ -323,17 +335,18 @@ int main(int argc, char** argv) {
     }
     o.time_cap_s = 1e6;
     o.step_cap = ~std::uint64_t{0};
-    fmt::print("bench/scale: {} {}x{}, {} frames of {} deg; compute {:.3g} cost units/s (frame 1 on one thread: {} "
-               "units in {:.3f} s CPU); a frame's set-up {:.2f} ms CPU for a slave's none of the rows, {:.2f} for all; "
-               "latency {} ms, links {} Mbit/s, the "
-               "master's {}; budget {}, slice {} ms; requests to the master after {} forwards, {}; pixels {}; handling "
-               "charged at its measured CPU time{}\n",
-               volume, w, h, frames, step, o.rate, counters.cost, render_s, 1e3 * setup_none_s, 1e3 * setup_all_s,
-               latency_ms, link_mbit,
-               master_free ? std::string("unbounded") : fmt::format("{} Mbit/s", master_link_mbit), o.budget, slice_ms,
-               max_forwards, no_redirect ? "which serves them" : "which sends them on to a holder it knows of", deflate ? "deflated" : "plain", master_free ? ", the master's as nothing" : "");
-    fmt::print("{:>9} {:>5} {:>10} {:>6} {:>9} {:>10} {:>10} {:>10} {:>8} {:>8} {:>18} {:>7} {:>4}\n", "scheduler",
-               "N", "T(N) s", "E(N)", "imbalance", "results/f", "bricks/f", "control/f", "msgs/f", "master%",
+    fmt::print(
+        "bench/scale: {} {}x{}, {} frames of {} deg; compute {:.3g} cost units/s (frame 1 on one thread: {} "
+        "units in {:.3f} s CPU); a frame's set-up {:.2f} ms CPU for a slave's none of the rows, {:.2f} for all; "
+        "latency {} ms, links {} Mbit/s, the "
+        "master's {}; budget {}, slice {} ms; requests to the master after {} forwards, {}; pixels {}; handling "
+        "charged at its measured CPU time{}\n",
+        volume, w, h, frames, step, o.rate, counters.cost, render_s, 1e3 * setup_none_s, 1e3 * setup_all_s, latency_ms,
+        link_mbit, master_free ? std::string("unbounded") : fmt::format("{} Mbit/s", master_link_mbit), o.budget,
+        slice_ms, max_forwards, no_redirect ? "which serves them" : "which sends them on to a holder it knows of",
+        deflate ? "deflated" : "plain", master_free ? ", the master's as nothing" : "");
+    fmt::print("{:>9} {:>5} {:>10} {:>6} {:>9} {:>10} {:>10} {:>10} {:>8} {:>8} {:>18} {:>7} {:>4}\n", "scheduler", "N",
+               "T(N) s", "E(N)", "imbalance", "results/f", "bricks/f", "control/f", "msgs/f", "master%",
                "mv/cp/master/fwd", "real s", "same");
     std::vector<Row> rows;
     // The one-slave run of the paper's scheduler: T(1), and the frames every other run must equal.
@@ -351,12 +364,13 @@ int main(int argc, char** argv) {
       for (int n : counts) {
         Row r = run(s, n, o, vol, job, reference, stats_out.is_open() ? &stats_out : nullptr);
         r.efficiency = t1 / (n * r.frames_s);
-        fmt::print("{:>9} {:>5} {:>10.4f} {:>6.3f} {:>9.3f} {:>10.0f} {:>10.0f} {:>10.0f} {:>8.0f} {:>7.1f}% {:>18} "
-                   "{:>7.1f} {:>4}\n",
-                   r.scheduler, r.slaves, r.frames_s, r.efficiency, r.imbalance, r.result_bytes, r.brick_bytes,
-                   r.control_bytes, r.messages, 100 * r.master_busy,
-                   fmt::format("{:.0f}/{:.0f}/{:.0f}/{:.0f}", r.moved, r.copied, r.from_master, r.forwarded),
-                   r.real_s, r.identical ? "yes" : "NO");
+        fmt::print(
+            "{:>9} {:>5} {:>10.4f} {:>6.3f} {:>9.3f} {:>10.0f} {:>10.0f} {:>10.0f} {:>8.0f} {:>7.1f}% {:>18} "
+            "{:>7.1f} {:>4}\n",
+            r.scheduler, r.slaves, r.frames_s, r.efficiency, r.imbalance, r.result_bytes, r.brick_bytes,
+            r.control_bytes, r.messages, 100 * r.master_busy,
+            fmt::format("{:.0f}/{:.0f}/{:.0f}/{:.0f}", r.moved, r.copied, r.from_master, r.forwarded), r.real_s,
+            r.identical ? "yes" : "NO");
         fmt::print("{:>17} the master's busiest, ms a frame: {}\n", "", r.master_costs);
         std::fflush(stdout);
         rows.push_back(r);

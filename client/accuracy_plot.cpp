@@ -17,11 +17,20 @@ std::string escape(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -85,7 +94,8 @@ std::string accuracy_svg(const std::vector<SweepRow>& rows, const std::string& t
       if (d == x.d1 && m > 1) break;
       const double v = m * std::pow(10.0, d), px = x(v);
       line(px, kTop, px, kHeight - kBottom, m == 1);
-      if (m == 1) s += fmt(R"(<text x="%.1f" y="%g" text-anchor="middle">%g</text>)", px, kHeight - kBottom + 18, v) + "\n";
+      if (m == 1)
+        s += fmt(R"(<text x="%.1f" y="%g" text-anchor="middle">%g</text>)", px, kHeight - kBottom + 18, v) + "\n";
     }
   for (int d = y.d0; d <= y.d1; ++d)
     for (int m : {1, 2, 5}) {
@@ -95,9 +105,12 @@ std::string accuracy_svg(const std::vector<SweepRow>& rows, const std::string& t
       if (m == 1) s += fmt(R"(<text x="%g" y="%.1f" text-anchor="end">%g</text>)", kLeft - 6, py + 4, v) + "\n";
     }
   s += fmt(R"(<text x="%g" y="%g" text-anchor="middle">CPU time per frame, s (median)</text>)",
-           0.5 * (kLeft + kWidth - kRight), kHeight - 25) + "\n";
-  s += fmt(R"svg(<text transform="translate(22 %g) rotate(-90)" text-anchor="middle">RMSE against the reference (float RGB)</text>)svg",
-           0.5 * (kTop + kHeight - kBottom)) + "\n";
+           0.5 * (kLeft + kWidth - kRight), kHeight - 25) +
+       "\n";
+  s +=
+      fmt(R"svg(<text transform="translate(22 %g) rotate(-90)" text-anchor="middle">RMSE against the reference (float RGB)</text>)svg",
+          0.5 * (kTop + kHeight - kBottom)) +
+      "\n";
 
   for (const Series& ser : kSeries) {
     std::vector<const SweepRow*> front;
@@ -121,8 +134,8 @@ std::string accuracy_svg(const std::vector<SweepRow>& rows, const std::string& t
              escape(point_label(r.point)) + "</text>\n";
       if (r.is_default)
         s += fmt(R"(<circle cx="%.1f" cy="%.1f" r="10" fill="none" stroke="black" stroke-width="1.5"/>)", px, py) +
-             "\n" + fmt(R"(<text x="%.1f" y="%.1f" font-size="11" font-weight="bold">default</text>)", px + 7, py + 16) +
-             "\n";
+             "\n" +
+             fmt(R"(<text x="%.1f" y="%.1f" font-size="11" font-weight="bold">default</text>)", px + 7, py + 16) + "\n";
     }
   }
 
@@ -134,8 +147,8 @@ std::string accuracy_svg(const std::vector<SweepRow>& rows, const std::string& t
     s += fmt(R"(<text x="%g" y="%g">)", lx + 12, ly + 4) + ser.name + "</text>\n";
     ly += 22;
   }
-  for (const char* line : {"filled, joined: Pareto-optimal", "hollow: beaten in time and error", "ringed: vrc's default",
-                           "v: step in voxels (smallest spacing)", "pre: pre-integrated"}) {
+  for (const char* line : {"filled, joined: Pareto-optimal", "hollow: beaten in time and error",
+                           "ringed: vrc's default", "v: step in voxels (smallest spacing)", "pre: pre-integrated"}) {
     s += fmt(R"(<text x="%g" y="%g" font-size="11">)", lx - 5, ly + 4) + escape(line) + "</text>\n";
     ly += 18;
   }

@@ -30,10 +30,10 @@ std::string accuracy_csv(const std::vector<SweepRow>& rows) {
     for (const std::string& f :
          {std::string(p.shading ? "on" : "off"), number(p.step_voxels), number(r.step_mm), number(p.early_termination),
           std::string(p.skip_empty ? "on" : "off"), std::string(p.preintegrate ? "on" : "off"),
-          std::string(r.is_default ? "yes" : "no"), std::string(r.pareto ? "yes" : "no"), number(r.time_s), number(r.cpu_s),
-          number(samples_per_s(r)), std::to_string(r.samples), number(r.setup_s), number(e.linear.rmse),
-          number(e.linear.psnr), number(e.linear.max_abs), number(e.eight.rmse), number(e.eight.psnr),
-          number(e.eight.max_abs)})
+          std::string(r.is_default ? "yes" : "no"), std::string(r.pareto ? "yes" : "no"), number(r.time_s),
+          number(r.cpu_s), number(samples_per_s(r)), std::to_string(r.samples), number(r.setup_s),
+          number(e.linear.rmse), number(e.linear.psnr), number(e.linear.max_abs), number(e.eight.rmse),
+          number(e.eight.psnr), number(e.eight.max_abs)})
       out += f + ',';
     out.back() = '\n';
   }
@@ -45,24 +45,25 @@ nlohmann::json accuracy_rows_json(const std::vector<SweepRow>& rows) {
   for (const auto& r : rows) {
     const auto& p = r.point;
     const auto& e = r.error;
-    out.push_back({{"label", point_label(p)},
-                   {"shading", p.shading},
-                   {"step_voxels", p.step_voxels},
-                   {"step_mm", r.step_mm},
-                   {"early_termination", p.early_termination},
-                   {"skip_empty", p.skip_empty},
-                   {"preintegrate", p.preintegrate},
-                   {"default", r.is_default},
-                   {"pareto", r.pareto},
-                   {"time_s", r.time_s},
-                   {"times_s", r.times_s},
-                   {"cpu_s", r.cpu_s},
-                   {"cpu_times_s", r.cpu_times_s},
-                   {"samples_per_s", samples_per_s(r)},
-                   {"samples", r.samples},
-                   {"setup_s", r.setup_s},
-                   {"float", {{"rmse", e.linear.rmse}, {"psnr_db", psnr_json(e.linear.psnr)}, {"max_abs", e.linear.max_abs}}},
-                   {"8bit", {{"rmse", e.eight.rmse}, {"psnr_db", psnr_json(e.eight.psnr)}, {"max_abs", e.eight.max_abs}}}});
+    out.push_back(
+        {{"label", point_label(p)},
+         {"shading", p.shading},
+         {"step_voxels", p.step_voxels},
+         {"step_mm", r.step_mm},
+         {"early_termination", p.early_termination},
+         {"skip_empty", p.skip_empty},
+         {"preintegrate", p.preintegrate},
+         {"default", r.is_default},
+         {"pareto", r.pareto},
+         {"time_s", r.time_s},
+         {"times_s", r.times_s},
+         {"cpu_s", r.cpu_s},
+         {"cpu_times_s", r.cpu_times_s},
+         {"samples_per_s", samples_per_s(r)},
+         {"samples", r.samples},
+         {"setup_s", r.setup_s},
+         {"float", {{"rmse", e.linear.rmse}, {"psnr_db", psnr_json(e.linear.psnr)}, {"max_abs", e.linear.max_abs}}},
+         {"8bit", {{"rmse", e.eight.rmse}, {"psnr_db", psnr_json(e.eight.psnr)}, {"max_abs", e.eight.max_abs}}}});
   }
   return out;
 }

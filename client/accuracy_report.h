@@ -2,10 +2,9 @@
 // aligned text table for the terminal.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "accuracy_sweep.h"
 

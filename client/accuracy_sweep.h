@@ -53,8 +53,8 @@ struct SweepRow {
   // processes' load on a shared machine inflates wall time and not this.
   double cpu_s = 0.0;
   std::vector<double> cpu_times_s;
-  double setup_s = 0.0;         // frame setup (tables) before the first run
-  std::uint64_t samples = 0;    // per frame
+  double setup_s = 0.0;       // frame setup (tables) before the first run
+  std::uint64_t samples = 0;  // per frame
   bool is_default = false;
   bool pareto = false;
 };

@@ -1,14 +1,14 @@
 #include "cmd_bench_accuracy.h"
 
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <memory>
-
-#include <spdlog/sinks/stdout_color_sinks.h>
-#include <spdlog/spdlog.h>
 
 #include "accuracy_plot.h"
 #include "accuracy_report.h"
@@ -75,15 +75,20 @@ void BenchAccuracyCommand::run() const {
     const double ref_s = seconds_since(t0);
     const std::string name = shading ? "reference_shading_on.png" : "reference_shading_off.png";
     write_color_image(path(name), ref);
-    nlohmann::json j{{"shading", shading}, {"step_voxels", reference_step}, {"step_mm", reference_step * voxel_mm},
-                     {"time_s", ref_s}, {"image", name}};
+    nlohmann::json j{{"shading", shading},
+                     {"step_voxels", reference_step},
+                     {"step_mm", reference_step * voxel_mm},
+                     {"time_s", ref_s},
+                     {"image", name}};
     spdlog::info("bench accuracy: reference, shading {}, step {} voxels: {:.1f} s", shading ? "on" : "off",
                  reference_step, ref_s);
     if (check_reference) {
       // How converged the reference is: the same integrator at twice the step, against it.
       const ImageError e = image_error(render_reference(2.0 * reference_step), ref);
-      j["check"] = {{"step_voxels", 2.0 * reference_step}, {"rmse_float", e.linear.rmse},
-                    {"max_abs_float", e.linear.max_abs}, {"max_abs_8bit", e.eight.max_abs}};
+      j["check"] = {{"step_voxels", 2.0 * reference_step},
+                    {"rmse_float", e.linear.rmse},
+                    {"max_abs_float", e.linear.max_abs},
+                    {"max_abs_8bit", e.eight.max_abs}};
       spdlog::info("bench accuracy: reference, shading {}, step {} voxels against it: RMSE {:.3g}, max {:.3g}",
                    shading ? "on" : "off", 2.0 * reference_step, e.linear.rmse, e.linear.max_abs);
     }
@@ -132,7 +137,8 @@ void BenchAccuracyCommand::run() const {
                         {"reference", ref_json},
                         {"rows", accuracy_rows_json(rows)}};
   for (const auto& r : rows)
-    if (r.is_default) report[r.point.shading ? "default_on_front_shading_on" : "default_on_front_shading_off"] = r.pareto;
+    if (r.is_default)
+      report[r.point.shading ? "default_on_front_shading_on" : "default_on_front_shading_off"] = r.pareto;
   write_text_file(path("accuracy.json"), report.dump(2) + '\n');
   write_text_file(path("accuracy.csv"), accuracy_csv(rows));
   char title[512];
@@ -159,18 +165,27 @@ void add_bench_command(CLI::App& app) {
   CLI::App* sub = bench->add_subcommand(
       "accuracy", "Error against render time: a converged reference, then a sweep of sampling settings");
   cmd->opt.add_scene_options(*sub);
-  sub->add_option("--steps", cmd->spec.steps_voxels, "Steps of the sweep, in voxels (multiples of the smallest spacing)")
-      ->capture_default_str()->delimiter(',')->check(CLI::Range(1e-3, 64.0));
+  sub->add_option("--steps", cmd->spec.steps_voxels,
+                  "Steps of the sweep, in voxels (multiples of the smallest spacing)")
+      ->capture_default_str()
+      ->delimiter(',')
+      ->check(CLI::Range(1e-3, 64.0));
   sub->add_option("--erts", cmd->spec.early_terminations, "Early-termination thresholds of the sweep (1: off)")
-      ->capture_default_str()->delimiter(',')->check(CLI::Range(0.0, 1.0));
+      ->capture_default_str()
+      ->delimiter(',')
+      ->check(CLI::Range(0.0, 1.0));
   sub->add_option("--runs", cmd->runs, "Timed renders per setting, after a warm-up; the medians are reported")
-      ->capture_default_str()->check(CLI::Range(1, 1000));
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   sub->add_option("--threads", cmd->threads, "Threads of the timed renders (0: all cores)")
-      ->capture_default_str()->check(CLI::Range(0, 4096));
+      ->capture_default_str()
+      ->check(CLI::Range(0, 4096));
   sub->add_option("--reference-threads", cmd->reference_threads, "Threads of the reference (0: all cores)")
-      ->capture_default_str()->check(CLI::Range(0, 4096));
+      ->capture_default_str()
+      ->check(CLI::Range(0, 4096));
   sub->add_option("--reference-step", cmd->reference_step, "The reference's step, in voxels")
-      ->capture_default_str()->check(CLI::Range(1e-4, 1.0));
+      ->capture_default_str()
+      ->check(CLI::Range(1e-4, 1.0));
   sub->add_flag("!--no-reference-check", cmd->check_reference,
                 "Do not render the reference again at twice its step to show how converged it is");
   sub->add_option("--out", cmd->out, "Output folder")->capture_default_str();

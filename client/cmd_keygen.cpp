@@ -10,7 +10,8 @@ namespace vrc::cli {
 void add_keygen_command(CLI::App& app) {
   auto base = std::make_shared<std::string>();
   CLI::App* sub = app.add_subcommand(
-      "keygen", "Make a CURVE key pair for a cluster with security.curve on: NAME.key (secret, mode 0600) and NAME.pub");
+      "keygen",
+      "Make a CURVE key pair for a cluster with security.curve on: NAME.key (secret, mode 0600) and NAME.pub");
   sub->add_option("--out", *base, "NAME: writes NAME.key and NAME.pub (never over existing files)")->required();
   sub->footer(
       "Prints the public key on stdout. List it in the cluster config (master.public_key, a [[slaves]] entry's\n"

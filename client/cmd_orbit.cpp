@@ -1,5 +1,8 @@
 #include "cmd_orbit.h"
 
+#include <fmt/format.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -9,19 +12,15 @@
 #include <memory>
 #include <optional>
 
-#include <fmt/format.h>
-#include <spdlog/sinks/stdout_color_sinks.h>
-#include <spdlog/spdlog.h>
-
 #include "common/image/exr_write.h"
 #include "common/render/invisible_volume.h"
 #include "curve_flags.h"
-#include "orbit_flags.h"
 #include "endpoint_flag.h"
 #include "frame_files.h"
 #include "interrupt.h"
 #include "local_cluster.h"
 #include "master_session.h"
+#include "orbit_flags.h"
 #include "orbit_report.h"
 #include "progress_line.h"
 #include "proto/convert.h"
@@ -77,13 +76,16 @@ struct OrbitCommand {
 void OrbitCommand::check() const {
   for (const auto& [n, o] : unsupported)
     if (o->count() > 0) {
-      throw CLI::ValidationError(n, "vrc orbit cannot send raw volumes: the master loads a volume by its file type; "
-                                    "give it an NRRD header (.nhdr) that points at the raw data");
+      throw CLI::ValidationError(n,
+                                 "vrc orbit cannot send raw volumes: the master loads a volume by its file type; "
+                                 "give it an NRRD header (.nhdr) that points at the raw data");
     }
-  if (master.empty() == (local == 0)) throw CLI::ValidationError("--master", "give exactly one of --master and --local");
+  if (master.empty() == (local == 0))
+    throw CLI::ValidationError("--master", "give exactly one of --master and --local");
   if (opt.auto_tf() && (opt.window || opt.level))
-    throw CLI::ValidationError("--window", "with --tf auto the master picks the transfer function from the volume; "
-                                           "name one with --tf to window it");
+    throw CLI::ValidationError("--window",
+                               "with --tf auto the master picks the transfer function from the volume; "
+                               "name one with --tf to window it");
   frames.check(opt.orbit.azimuth_deg);
 }
 
@@ -145,10 +147,10 @@ void OrbitCommand::run() const {
   // An earlier job's frames would stay beside this one's, of another size or count.
   if (const std::vector<fs::path> old = job_files_in(dir); !old.empty()) {
     if (!overwrite)
-      throw std::runtime_error(fmt::format("{} holds {} files of an earlier job ({} ... {}): give --overwrite to "
-                                           "remove them first, or another --out",
-                                           dir.string(), old.size(), old.front().filename().string(),
-                                           old.back().filename().string()));
+      throw std::runtime_error(
+          fmt::format("{} holds {} files of an earlier job ({} ... {}): give --overwrite to "
+                      "remove them first, or another --out",
+                      dir.string(), old.size(), old.front().filename().string(), old.back().filename().string()));
     for (const fs::path& p : old)
       if (!fs::remove(p, ec) && ec)
         throw std::runtime_error(fmt::format("--overwrite: cannot remove {}: {}", p.string(), ec.message()));
@@ -242,9 +244,10 @@ void OrbitCommand::run() const {
                                      keys ? ", and is --master-key its public key (a master with another key "
                                             "cannot read this client's handshake and stays silent)"
                                           : "")
-                       : fmt::format("the master at {} delivered no frame for {:g} s while frame {} of {} was due "
-                                     "(raise --timeout for slow frames); {}",
-                                     endpoint, timeout_s, next_frame, state.total, state.written_text());
+                       : fmt::format(
+                             "the master at {} delivered no frame for {:g} s while frame {} of {} was due "
+                             "(raise --timeout for slow frames); {}",
+                             endpoint, timeout_s, next_frame, state.total, state.written_text());
         if (state.job) finish_report(why);
         throw std::runtime_error(why);
       }
@@ -264,8 +267,8 @@ void OrbitCommand::run() const {
         else if (m->ahead > 0)
           progress.status(fmt::format("job {} queued: {} ahead of it", m->job, plural(m->ahead, "job")));
         else if (m->missing_slaves > 0)
-          progress.status(fmt::format("job {} waits up to {:.0f} s for {} of the master's config to register",
-                                      m->job, m->wait_s, plural(m->missing_slaves, "slave")));
+          progress.status(fmt::format("job {} waits up to {:.0f} s for {} of the master's config to register", m->job,
+                                      m->wait_s, plural(m->missing_slaves, "slave")));
         continue;
       }
       if (const auto* m = std::get_if<proto::JobAccepted>(&*msg)) {
@@ -315,7 +318,8 @@ void OrbitCommand::run() const {
           o.azimuth_deg = spec.azimuths_deg[m->frame - 1];
           marker = orbit_orientation(o);
         }
-        const FrameFiles files = write_frame_files(dir, *m, pixel_format(), marker ? &*marker : nullptr, opt.png_format());
+        const FrameFiles files =
+            write_frame_files(dir, *m, pixel_format(), marker ? &*marker : nullptr, opt.png_format());
         nlohmann::json stats = nlohmann::json::parse(m->stats_json, nullptr, false);
         if (stats.is_discarded() || !stats.is_object())
           stats = nlohmann::json{{"frame", m->frame}, {"stats_unreadable", m->stats_json}};
@@ -377,8 +381,8 @@ void add_orbit_command(CLI::App& app) {
   sub->get_option("volume")->description(
       "Volume file (.nrrd .nhdr .mhd .mha .nii .nii.gz). With --master: the path on the master, relative to its "
       "data root; with --local: a path here");
-  sub->get_option("--azimuth")->description(
-      "Azimuth of the first frame in degrees (0 looks from the patient's front, 90 from the left)");
+  sub->get_option("--azimuth")
+      ->description("Azimuth of the first frame in degrees (0 looks from the patient's front, 90 from the left)");
   for (const char* name : {"--raw-dims", "--raw-type", "--raw-spacing", "--raw-big-endian", "--raw-skip"}) {
     CLI::Option* o = sub->get_option(name);
     o->group("");  // hidden: check() explains why orbit refuses them
@@ -387,8 +391,8 @@ void add_orbit_command(CLI::App& app) {
 
   cmd->frames.add_to(*sub, true);
 
-  auto* master = sub->add_option("--master", cmd->master, "Submit to this master, e.g. tcp://HOST:5555")
-                     ->check(check_endpoint);
+  auto* master =
+      sub->add_option("--master", cmd->master, "Submit to this master, e.g. tcp://HOST:5555")->check(check_endpoint);
   auto* local = sub->add_option("--local", cmd->local,
                                 "Start a master and N slaves on free loopback ports for this job, and stop them after")
                     ->check(CLI::Range(1u, proto::kMaxFrameSlaves))

@@ -1,16 +1,16 @@
 #include "cmd_render.h"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 
-#include <spdlog/spdlog.h>
-
+#include "common/image/image_write.h"
 #include "common/render/cpu_variant.h"
 #include "common/render/invisible_volume.h"
-#include "common/image/image_write.h"
 #include "common/render/render_stats.h"
 #include "orbit_flags.h"
 #include "render_options.h"
@@ -61,9 +61,9 @@ void RenderCommand::run() const {
     const FrameSetup& setup = *last;
     if (f == 0 && !chosen_tf.empty()) fmt::print(stderr, "vrc render: {}\n", chosen_tf);
     if (f == 0)
-      if (const std::string w = invisible_volume_warning(setup.transparent_bricks(), vol.meta.grid.brick_count(),
-                                                         BrickRange{static_cast<float>(vol.intensity.min),
-                                                                    static_cast<float>(vol.intensity.max)});
+      if (const std::string w = invisible_volume_warning(
+              setup.transparent_bricks(), vol.meta.grid.brick_count(),
+              BrickRange{static_cast<float>(vol.intensity.min), static_cast<float>(vol.intensity.max)});
           !w.empty())
         fmt::print(stderr, "vrc render: warning: {}\n", w);
     // With --repeat the first render warms caches and the median of the rest is reported.
@@ -108,14 +108,21 @@ void RenderCommand::run() const {
 
 void add_render_command(CLI::App& app) {
   auto cmd = std::make_shared<RenderCommand>();
-  CLI::App* sub = app.add_subcommand("render", "Render in this process (one frame, or an orbit with --frames or --azimuths)");
+  CLI::App* sub =
+      app.add_subcommand("render", "Render in this process (one frame, or an orbit with --frames or --azimuths)");
   cmd->opt.add_to(*sub);
-  sub->add_option("--threads", cmd->threads, "Threads (0: all cores)")->capture_default_str()->check(CLI::Range(0, 4096));
-  sub->add_option("--repeat", cmd->repeat, "Render each frame this many times and report the median time; above 1, after one more, untimed, warm-up render")
-      ->capture_default_str()->check(CLI::Range(1, 1000));
+  sub->add_option("--threads", cmd->threads, "Threads (0: all cores)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 4096));
+  sub->add_option("--repeat", cmd->repeat,
+                  "Render each frame this many times and report the median time; above 1, after one more, untimed, "
+                  "warm-up render")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   // --orbit-frames: its name before render and orbit shared their orbit flags.
   cmd->orbit_flags.add_to(*sub, false, "--frames,--orbit-frames");
-  sub->add_option("--out", cmd->out, "Output image (.png or .exr); with --frames or --azimuths, a folder")->capture_default_str();
+  sub->add_option("--out", cmd->out, "Output image (.png or .exr); with --frames or --azimuths, a folder")
+      ->capture_default_str();
   sub->add_option("--stats", cmd->stats_path, "Write statistics as JSON to this file");
   sub->add_option("--weights", cmd->weights_path, "Write per-pixel cost as a grey PNG (.png; darker: costlier)");
   sub->callback([cmd] {

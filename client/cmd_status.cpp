@@ -1,11 +1,11 @@
 #include "cmd_status.h"
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 #include "curve_flags.h"
 #include "endpoint_flag.h"
@@ -45,8 +45,8 @@ std::string table(const std::string& endpoint, const proto::StatusReport& r) {
       out += "none yet\n";
       continue;
     }
-    out += fmt::format("{:<20} {:>8} {:>8}", fmt::format("job {} frame {}{}", s.last_job, s.last_frame,
-                                                        s.lost_in_last_frame ? " lost" : ""),
+    out += fmt::format("{:<20} {:>8} {:>8}",
+                       fmt::format("job {} frame {}{}", s.last_job, s.last_frame, s.lost_in_last_frame ? " lost" : ""),
                        s.assigned, s.computed);
     if (s.stats_reported)
       out += fmt::format(" {:>11} {:>7.3f} {:>6} {:>8} {:>11}", s.last.cost, s.last.busy_s, s.last.pixels_given,
@@ -69,8 +69,8 @@ void StatusCommand::run() const {
     std::fflush(stdout);
     return;
   }
-  throw std::runtime_error(fmt::format("no answer from the master at {} within {:g} s: is it running and reachable?",
-                                       master, timeout_s));
+  throw std::runtime_error(
+      fmt::format("no answer from the master at {} within {:g} s: is it running and reachable?", master, timeout_s));
 }
 
 }  // namespace

@@ -2,10 +2,9 @@
 // security.curve on (`vrc orbit --master`, `vrc status`).
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <optional>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "master_session.h"
 

@@ -1,11 +1,11 @@
 #include "frame_files.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cstring>
 #include <regex>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 #include "common/image/image_write.h"
 #include "ownership_image.h"
@@ -22,7 +22,8 @@ std::span<const std::uint8_t> bytes(const std::vector<char>& v) {
 
 std::string check_delivery(const proto::FrameDelivery& d, PixelFormat format) {
   const std::uint64_t pixels = std::uint64_t{d.width} * d.height;
-  if (d.width < 1 || d.height < 1 || pixels > (std::uint64_t{1} << 31)) return fmt::format("size {}x{}", d.width, d.height);
+  if (d.width < 1 || d.height < 1 || pixels > (std::uint64_t{1} << 31))
+    return fmt::format("size {}x{}", d.width, d.height);
   if (d.pixel_format != static_cast<std::uint8_t>(format))
     return fmt::format("pixel format {} where {} was asked for", d.pixel_format, static_cast<int>(format));
   if (d.colors.size() != pixels * bytes_per_pixel(format))

@@ -9,7 +9,7 @@ namespace vrc::cli {
 
 struct ErrorStats {
   double rmse = 0.0;
-  double psnr = 0.0;     // dB against the range's peak; +inf when rmse is 0
+  double psnr = 0.0;  // dB against the range's peak; +inf when rmse is 0
   double max_abs = 0.0;
 };
 

@@ -85,7 +85,7 @@ bool listening(std::uint16_t port) {
 // Our environment without the variables that would override the generated
 // config (the loader lets VRC_* win over the file).
 std::vector<std::string> child_environment() {
-  static const char* const owned[] = {"VRC_MASTER_ENDPOINT", "VRC_DATA_ROOT",   "VRC_PROCESSES",
+  static const char* const owned[] = {"VRC_MASTER_ENDPOINT",         "VRC_DATA_ROOT",  "VRC_PROCESSES",
                                       "VRC_MINIMUM_COOPERATE_LIMIT", "VRC_BRICK_SIZE", "VRC_SLAVE_NAME",
                                       "VRC_SLAVE_ENDPOINT"};
   std::vector<std::string> env;
@@ -311,8 +311,7 @@ std::string LocalCluster::describe_end(const Child& c) const {
     how = std::string("was killed by signal ") + std::to_string(WTERMSIG(c.status)) + " (" +
           ::strsignal(WTERMSIG(c.status)) + ")";
   else how = "ended";
-  std::string out = (c.name == "master" ? "vrc-master" : "vrc-slave " + c.name) + " " + how + "; see " +
-                    c.log.string();
+  std::string out = (c.name == "master" ? "vrc-master" : "vrc-slave " + c.name) + " " + how + "; see " + c.log.string();
   if (const std::string last = last_log_line(c.log); !last.empty()) out += " (last line: " + last + ")";
   return out;
 }

@@ -21,7 +21,7 @@ struct LocalClusterSpec {
   int brick_size = 32;
   double wait_for_slaves_s = 10.0;
   std::string log_level = "info";  // the daemons' --log-level
-  std::filesystem::path log_dir;  // master.log, slave-K.log
+  std::filesystem::path log_dir;   // master.log, slave-K.log
   std::string master_bin, slave_bin;
   std::string preload;  // a volume for the master to load while the slaves start
 };

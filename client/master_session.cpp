@@ -65,9 +65,7 @@ void MasterSession::expect_heartbeats(std::uint32_t heartbeat_ms, std::uint32_t 
 
 double MasterSession::silent_s() const { return std::chrono::duration<double>(Clock::now() - last_heard_).count(); }
 
-bool MasterSession::master_gone() const {
-  return heartbeat_ && Clock::now() >= last_heard_ + *heartbeat_ * liveness_;
-}
+bool MasterSession::master_gone() const { return heartbeat_ && Clock::now() >= last_heard_ + *heartbeat_ * liveness_; }
 
 void MasterSession::cancel(proto::JobId job) {
   // A short linger: long enough to pass a few bytes to a connected master,

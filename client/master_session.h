@@ -8,7 +8,6 @@
 #include <cstdint>
 #include <optional>
 #include <string>
-
 #include <zmq.hpp>
 
 #include "net/curve_keys.h"

@@ -6,7 +6,8 @@ namespace vrc::cli {
 
 void OrbitFlags::add_to(CLI::App& app, bool required, const std::string& frames_names) {
   required_ = required;
-  frames_opt_ = app.add_option(frames_names, frames, "Number of frames, --step-deg apart")->check(CLI::Range(1, 100000));
+  frames_opt_ =
+      app.add_option(frames_names, frames, "Number of frames, --step-deg apart")->check(CLI::Range(1, 100000));
   step_opt_ = app.add_option("--step-deg", step_deg, "Azimuth step per frame in degrees")->capture_default_str();
   start_opt_ = app.add_option("--start-azimuth", start_azimuth, "Azimuth of frame 1 (default: --azimuth)");
   azimuths_opt_ = app.add_option("--azimuths", azimuths, "Explicit azimuths in degrees, one per frame, e.g. 0,5,5")

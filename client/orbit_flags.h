@@ -3,9 +3,8 @@
 // --azimuths), so that a command line moves from one to the other unchanged.
 #pragma once
 
-#include <vector>
-
 #include <CLI/CLI.hpp>
+#include <vector>
 
 namespace vrc::cli {
 

@@ -1,15 +1,15 @@
 #include "orbit_report.h"
 
+#include <fmt/format.h>
+
 #include <fstream>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 namespace vrc::cli {
 
 nlohmann::json OrbitReport::to_json() const {
-  nlohmann::json j{{"job", job},         {"master", master},     {"volume", volume}, {"width", width},
-                   {"height", height},   {"frames", frames},     {"total_s", total_s}};
+  nlohmann::json j{{"job", job},       {"master", master}, {"volume", volume},  {"width", width},
+                   {"height", height}, {"frames", frames}, {"total_s", total_s}};
   if (!error.empty()) j["error"] = error;
   return j;
 }
@@ -44,7 +44,8 @@ std::string OrbitReport::table() const {
   std::vector<std::string> names;
   if (!frames.empty())
     if (const auto it = frames.front().find("slaves"); it != frames.front().end() && it->is_array())
-      for (const auto& s : *it) names.push_back(get<std::string>(s, "name", "slave " + std::to_string(names.size() + 1)));
+      for (const auto& s : *it)
+        names.push_back(get<std::string>(s, "name", "slave " + std::to_string(names.size() + 1)));
   constexpr std::size_t kCell = 17;  // "assigned computed"
   std::string out;
   out += "Table 1. Pixels assigned by the master and computed by each slave, per frame\n";

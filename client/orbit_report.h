@@ -3,10 +3,9 @@
 // and computed by each slave, per frame, with the frame time of Figure 1).
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace vrc::cli {
 

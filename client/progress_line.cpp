@@ -1,10 +1,10 @@
 #include "progress_line.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-
-#include <fmt/format.h>
 
 namespace vrc::cli {
 
@@ -20,7 +20,8 @@ namespace {
 // 0:07, 12:30, 1:02:03.
 std::string clock_text(double seconds) {
   const long s = std::lround(std::max(0.0, seconds));
-  return s >= 3600 ? fmt::format("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60) : fmt::format("{}:{:02}", s / 60, s % 60);
+  return s >= 3600 ? fmt::format("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60)
+                   : fmt::format("{}:{:02}", s / 60, s % 60);
 }
 }  // namespace
 
@@ -32,8 +33,8 @@ std::string ProgressLine::terminal_text(int frame, int total, double last_s, dou
   bar.resize(kBar, '.');
   const int left = std::max(0, total - frame);
   const double eta = frame > 1 ? rendering_s / (frame - 1) * left : last_s * left;
-  std::string text = fmt::format("[{}] frame {}/{}  last {:.3f} s  {} elapsed", bar, frame, total, last_s,
-                                 clock_text(elapsed_s));
+  std::string text =
+      fmt::format("[{}] frame {}/{}  last {:.3f} s  {} elapsed", bar, frame, total, last_s, clock_text(elapsed_s));
   if (left > 0) text += ", about " + clock_text(eta) + " left";
   return text;
 }

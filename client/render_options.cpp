@@ -1,14 +1,13 @@
 #include "render_options.h"
 
-#include "common/render/auto_transfer_function.h"
-#include "common/render/visible_box.h"
-
 #include <fmt/format.h>
 
 #include <cmath>
+#include <glm/geometric.hpp>
 #include <sstream>
 
-#include <glm/geometric.hpp>
+#include "common/render/auto_transfer_function.h"
+#include "common/render/visible_box.h"
 
 namespace vrc::cli {
 
@@ -16,8 +15,8 @@ glm::dvec3 parse_vec3(const std::string& s, const std::string& what) {
   std::stringstream ss(s);
   glm::dvec3 v;
   char c1 = 0, c2 = 0;
-  if (!(ss >> v.x >> c1 >> v.y >> c2 >> v.z) || c1 != ',' || c2 != ',' || ss.peek() != EOF ||
-      !std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
+  if (!(ss >> v.x >> c1 >> v.y >> c2 >> v.z) || c1 != ',' || c2 != ',' || ss.peek() != EOF || !std::isfinite(v.x) ||
+      !std::isfinite(v.y) || !std::isfinite(v.z))
     throw CLI::ValidationError(what, "'" + s + "' is not X,Y,Z");
   return v;
 }
@@ -49,12 +48,15 @@ void RenderOptions::add_scene_options(CLI::App& app) {
   std::string presets;
   for (const auto& n : preset_names()) presets += (presets.empty() ? "" : ", ") + n;
   app.add_option("--tf", tf,
-                 "Transfer function: auto (ct-bone for a CT: DICOM Modality CT, or values down to -500 HU; else mri-brain over the volume's 1st-99th "
-                 "percentile), a preset (" + presets + ") or a JSON file")
+                 "Transfer function: auto (ct-bone for a CT: DICOM Modality CT, or values down to -500 HU; else "
+                 "mri-brain over the volume's 1st-99th "
+                 "percentile), a preset (" +
+                     presets + ") or a JSON file")
       ->capture_default_str();
   app.add_option("--window", window,
                  "Stretch the transfer function's control points over this width of values (default: its own span)");
-  app.add_option("--level", level, "Centre the transfer function's control points on this value (default: its own centre)");
+  app.add_option("--level", level,
+                 "Centre the transfer function's control points on this value (default: its own centre)");
   app.add_option("--size", size, "Image size WxH")->capture_default_str();
   app.add_option("--brick-size", brick_size, "Brick edge in cells")->capture_default_str()->check(CLI::Range(1, 1024));
 
@@ -71,25 +73,29 @@ void RenderOptions::add_scene_options(CLI::App& app) {
   auto* elevation = app.add_option("--elevation", orbit.elevation_deg, "Orbit elevation in degrees, -90 to 90")
                         ->capture_default_str()
                         ->check(CLI::Range(-90.0, 90.0));
-  auto* view_opt = app.add_option("--view", view,
-                 "Look from the patient's anterior, posterior, left, right, superior or inferior side (sets --azimuth "
-                 "and --elevation; head up, or the front up from above and below)")
-      ->check(CLI::IsMember({"anterior", "posterior", "left", "right", "superior", "inferior"}))
-      ->excludes(azimuth)
-      ->excludes(elevation);
+  auto* view_opt =
+      app.add_option(
+             "--view", view,
+             "Look from the patient's anterior, posterior, left, right, superior or inferior side (sets --azimuth "
+             "and --elevation; head up, or the front up from above and below)")
+          ->check(CLI::IsMember({"anterior", "posterior", "left", "right", "superior", "inferior"}))
+          ->excludes(azimuth)
+          ->excludes(elevation);
   auto* up_axis_opt =
       app.add_option("--up-axis", up_axis, "Orbit up axis: x, y, z, -z ... or X,Y,Z")->capture_default_str();
   auto* distance = app.add_option("--distance", orbit.distance, "Orbit eye distance in mm (0: fit the volume)")
                        ->capture_default_str();
   app.add_flag("--orientation-marker", orientation_marker,
                "Label the frame's edges with the patient directions they face (L/R, A/P, S/I), in the PNG frames");
-  auto* fit_opt = app.add_option("--fit", fit,
-                 "What the orbit frames and turns about: box (the whole volume) or visible (the bricks the "
-                 "transfer function does not make transparent)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"box", "visible"}));
+  auto* fit_opt =
+      app.add_option("--fit", fit,
+                     "What the orbit frames and turns about: box (the whole volume) or visible (the bricks the "
+                     "transfer function does not make transparent)")
+          ->capture_default_str()
+          ->check(CLI::IsMember({"box", "visible"}));
   app.add_option("--fov", orbit.fov_deg, "Vertical field of view in degrees")
-      ->capture_default_str()->check(CLI::Range(1e-6, 179.999));
+      ->capture_default_str()
+      ->check(CLI::Range(1e-6, 179.999));
   app.add_flag("--ortho", ortho, "Orthographic projection");
   // The orbit's own placing has no say over an explicit camera: refused beside it, not ignored.
   app.add_option("--eye", eye,
@@ -106,13 +112,17 @@ void RenderOptions::add_scene_options(CLI::App& app) {
   auto& s = settings;
   // Coefficients scale light: a negative one would take it away, and above
   // 100 no picture is left to see.
-  app.add_option("--ambient", s.shading.ambient, "Ambient coefficient (0 to 100)")->capture_default_str()
+  app.add_option("--ambient", s.shading.ambient, "Ambient coefficient (0 to 100)")
+      ->capture_default_str()
       ->check(CLI::Range(0.0, 100.0));
-  app.add_option("--diffuse", s.shading.diffuse, "Diffuse coefficient (0 to 100)")->capture_default_str()
+  app.add_option("--diffuse", s.shading.diffuse, "Diffuse coefficient (0 to 100)")
+      ->capture_default_str()
       ->check(CLI::Range(0.0, 100.0));
-  app.add_option("--specular", s.shading.specular, "Specular coefficient (0 to 100)")->capture_default_str()
+  app.add_option("--specular", s.shading.specular, "Specular coefficient (0 to 100)")
+      ->capture_default_str()
       ->check(CLI::Range(0.0, 100.0));
-  app.add_option("--shininess", s.shading.shininess, "Specular exponent")->capture_default_str()
+  app.add_option("--shininess", s.shading.shininess, "Specular exponent")
+      ->capture_default_str()
       ->check(CLI::Range(0.0, 1e4));
   app.add_option("--light-pos", light_pos, "Light position X,Y,Z in mm (default: at the eye)");
   app.add_option("--light-color", light_color, "Light colour R,G,B, each 0 to 1 (default 1,1,1)");
@@ -123,15 +133,18 @@ void RenderOptions::add_scene_options(CLI::App& app) {
 
 void RenderOptions::add_sampling_options(CLI::App& app) {
   auto& s = settings;
-  app.add_option("--step", s.step_mm, "Sample step in mm (0: half the smallest spacing)")->capture_default_str()
+  app.add_option("--step", s.step_mm, "Sample step in mm (0: half the smallest spacing)")
+      ->capture_default_str()
       ->check(CLI::Range(0.0, 1e6));
   app.add_option("--ert", s.early_termination, "Early ray termination opacity (1: off)")
-      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   app.add_flag("!--no-skip", s.skip_empty, "Do not skip empty space (blocks the transfer function makes transparent)");
   app.add_flag("--preintegrate", s.preintegrate,
                "Pre-integrated classification: classify each step's whole segment (for steep transfer functions; "
                "composite only)");
-  app.add_option("--shading", shading, "Blinn-Phong shading: on or off")->capture_default_str()
+  app.add_option("--shading", shading, "Blinn-Phong shading: on or off")
+      ->capture_default_str()
       ->check(CLI::IsMember({"on", "off"}));
   app.add_option("--blend", blend, "composite or mip (default: the transfer function's)")
       ->check(CLI::IsMember({"composite", "mip"}));
@@ -166,8 +179,9 @@ void RenderOptions::finish() {
   if (transparent()) {
     settings.background = {0.0, 0.0, 0.0};  // the colour then is premultiplied by the alpha
     if (orientation_marker)
-      throw CLI::ValidationError("--orientation-marker", "the marker is drawn on opaque PNGs only, not with "
-                                                         "--background transparent");
+      throw CLI::ValidationError("--orientation-marker",
+                                 "the marker is drawn on opaque PNGs only, not with "
+                                 "--background transparent");
   } else if (!background.empty()) {
     settings.background = parse_colour(background, "--background");
   }
@@ -211,7 +225,8 @@ TransferFunction RenderOptions::load_tf(const IntensityStats* volume, std::strin
     }
   }
   if (settings.preintegrate && settings.blend.value_or(t.blend) == Blend::Mip)
-    throw CLI::ValidationError("--preintegrate", "pre-integration applies to composite blending only, and this render blends by MIP");
+    throw CLI::ValidationError("--preintegrate",
+                               "pre-integration applies to composite blending only, and this render blends by MIP");
   return t;
 }
 

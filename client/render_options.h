@@ -2,16 +2,15 @@
 // settings, image size, camera), shared by `vrc render` and `vrc orbit`.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <optional>
 #include <string>
 
-#include <CLI/CLI.hpp>
-
-#include "common/volume/bricks.h"
 #include "common/render/camera.h"
 #include "common/render/pixel_format.h"
 #include "common/render/render_settings.h"
 #include "common/render/transfer_function.h"
+#include "common/volume/bricks.h"
 #include "common/volume/volume_io.h"
 
 namespace vrc::cli {
@@ -30,9 +29,9 @@ struct RenderOptions {
   // camera
   OrbitSpec orbit;
   std::string up_axis = "z";
-  std::string view;  // --view: a patient_view() name
-  std::string fit = "box";  // --fit: box or visible
-  bool orientation_marker = false;  // --orientation-marker
+  std::string view;                     // --view: a patient_view() name
+  std::string fit = "box";              // --fit: box or visible
+  bool orientation_marker = false;      // --orientation-marker
   std::optional<double> window, level;  // --window, --level: windowed()
   std::string eye, center, up;
   bool ortho = false;

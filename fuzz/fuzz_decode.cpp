@@ -5,11 +5,10 @@
 // ProtocolError.
 #include <cstdint>
 #include <cstdlib>
-
 #include <nlohmann/json.hpp>
 
-#include "common/volume/synthetic_volumes.h"
 #include "common/render/transfer_function.h"
+#include "common/volume/synthetic_volumes.h"
 #include "proto/codec.h"
 #include "proto/convert.h"
 

@@ -6,9 +6,9 @@
 
 #include "common/volume/synthetic_volumes.h"
 #include "frames.h"
-#include "quiet_log.h"
 #include "master/master_core.h"
 #include "proto/codec.h"
+#include "quiet_log.h"
 
 using namespace vrc;
 

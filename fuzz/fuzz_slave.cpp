@@ -4,8 +4,8 @@
 // running its ray processes between them. Seeds are what slave s0 received
 // in real runs (make_seeds). Whatever arrives, nothing may crash.
 #include "frames.h"
-#include "quiet_log.h"
 #include "proto/codec.h"
+#include "quiet_log.h"
 #include "slave/slave_core.h"
 
 using namespace vrc;
@@ -23,7 +23,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     now += f.dt_s;
     proto::Decoded d = proto::decode(f.bytes);
     if (!d.message) continue;
-    if (f.who & 1) core.handle(now, std::move(*d.message), slave::Link::Neighbour, {"s" + std::to_string(f.who >> 1), ""});
+    if (f.who & 1)
+      core.handle(now, std::move(*d.message), slave::Link::Neighbour, {"s" + std::to_string(f.who >> 1), ""});
     else core.handle(now, std::move(*d.message), slave::Link::Master);
     for (int round = 0; round < 16 && core.runnable(); ++round) core.run_round(now);
     core.tick(now);

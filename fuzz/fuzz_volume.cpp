@@ -20,7 +20,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }();
   if (size < 1) return 0;
   const std::string path = (dir / kNames[data[0] % 6]).string();
-  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(data + 1), static_cast<std::streamsize>(size - 1));
+  std::ofstream(path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(data + 1), static_cast<std::streamsize>(size - 1));
   LoadLimits limits;
   limits.max_voxel_bytes = 16 << 20;
   limits.confine_to = dir.string();

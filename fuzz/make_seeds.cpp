@@ -24,7 +24,9 @@ void write(const fs::path& dir, const std::string& name, const std::string& byte
   std::ofstream(dir / name, std::ios::binary) << bytes;
 }
 
-std::string as_string(const std::vector<std::byte>& b) { return std::string(reinterpret_cast<const char*>(b.data()), b.size()); }
+std::string as_string(const std::vector<std::byte>& b) {
+  return std::string(reinterpret_cast<const char*>(b.data()), b.size());
+}
 
 // The messages the master and slave s0 received in one orbit, as frames.
 struct Recording {
@@ -41,7 +43,9 @@ void record_run(const fs::path& out, int run, std::vector<double> azimuths, std:
   Recording r;
   sim.on_post = [&](int dest, const std::string& from, const std::string& bytes) {
     const auto type = static_cast<std::uint8_t>(bytes.size() > 2 ? bytes[2] : 0);
-    if (r.per_type[type]++ < 3) write(out / "decode", "run" + std::to_string(run) + "_" + std::to_string(bytes.size()) + "_" + std::to_string(type), bytes);
+    if (r.per_type[type]++ < 3)
+      write(out / "decode",
+            "run" + std::to_string(run) + "_" + std::to_string(bytes.size()) + "_" + std::to_string(type), bytes);
     if (dest == -1) {
       const std::uint8_t who = from == "client" ? 0 : from == "s0" ? 1 : 2;
       fuzz::append_frame(r.to_master, who, ticks(sim.now() - r.master_last), bytes);

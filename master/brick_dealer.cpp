@@ -2,9 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <tuple>
-
 #include <glm/geometric.hpp>
+#include <tuple>
 
 #include "common/render/camera.h"
 
@@ -14,8 +13,7 @@ namespace {
 // The pixel (x, y) a world point projects to, clamped into the image.
 std::pair<std::int64_t, std::int64_t> project(const FrameSetup& f, const ImagePlane& v, const glm::dvec3& p) {
   const glm::dvec3 d = p - f.camera.eye;
-  const double depth =
-      f.camera.projection == Projection::Orthographic ? 1.0 : std::max(1e-9, glm::dot(d, v.forward));
+  const double depth = f.camera.projection == Projection::Orthographic ? 1.0 : std::max(1e-9, glm::dot(d, v.forward));
   const double u = glm::dot(d, v.right) / depth / v.half_w, w = glm::dot(d, v.up) / depth / v.half_h;
   const auto x = static_cast<std::int64_t>(std::floor((u + 1.0) * 0.5 * f.width));
   const auto y = static_cast<std::int64_t>(std::floor((1.0 - w) * 0.5 * f.height));

@@ -57,7 +57,8 @@ std::uint32_t BrickHoldings::bricks_held(std::uint64_t dataset) const {
 std::uint32_t BrickHoldings::held_by(proto::SlaveId slave) const {
   std::uint32_t n = 0;
   for (const auto& [hash, d] : datasets_)
-    if (const auto it = d.by_slave.find(slave); it != d.by_slave.end()) n += static_cast<std::uint32_t>(it->second.size());
+    if (const auto it = d.by_slave.find(slave); it != d.by_slave.end())
+      n += static_cast<std::uint32_t>(it->second.size());
   return n;
 }
 

@@ -72,7 +72,8 @@ bool FrameAssembly::hand_over(proto::PixelRange range, std::uint32_t from, std::
   if (range.count > 0) {
     const auto stop = split_at(end);
     const auto start = split_at(range.first);
-    const bool givers = std::all_of(start, stop, [&](const auto& e) { return e.second.held || e.second.owner == from; });
+    const bool givers =
+        std::all_of(start, stop, [&](const auto& e) { return e.second.held || e.second.owner == from; });
     if (givers)
       for (auto it = start; it != stop; ++it)
         if (!it->second.held) {
@@ -155,8 +156,7 @@ std::vector<proto::OwnerRun> FrameAssembly::owner_runs() const {
   for (const auto& run : sorted) {
     if (!out.empty() && out.back().position == run.position && out.back().first + out.back().count == run.first)
       out.back().count += run.count;
-    else
-      out.push_back(run);
+    else out.push_back(run);
   }
   return out;
 }

@@ -90,7 +90,7 @@ class FrameAssembly {
   std::vector<char> colors_;
   std::vector<std::uint32_t> weights_;
   Stretches stretches_;
-  std::vector<proto::OwnerRun> runs_;     // as taken: disjoint, in no order
+  std::vector<proto::OwnerRun> runs_;  // as taken: disjoint, in no order
   std::uint32_t received_ = 0;
   std::vector<std::uint32_t> computed_;     // pixels taken, by position
   std::vector<std::uint32_t> outstanding_;  // pixels owned and not held, by position

@@ -1,9 +1,9 @@
 #include "job_checks.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <fmt/format.h>
 #include <glm/geometric.hpp>
 
 #include "common/render/pixel_format.h"
@@ -96,14 +96,16 @@ void check_bricking(const std::string& path, const Volume& volume, int brick_siz
     voxels_a_brick *= static_cast<std::uint64_t>(std::min<std::int64_t>(brick_size, grid.cells(a))) + 3;
   }
   if (bricks > limits.max_bricks)
-    refuse(fmt::format("'{}' in bricks of {} cells makes more than {} bricks (limits.max_bricks): choose a larger "
-                       "brick size",
-                       path, brick_size, limits.max_bricks));
+    refuse(
+        fmt::format("'{}' in bricks of {} cells makes more than {} bricks (limits.max_bricks): choose a larger "
+                    "brick size",
+                    path, brick_size, limits.max_bricks));
   const std::uint64_t bytes = bricks * voxels_a_brick * scalar_size(volume.type);
   if (bytes > limits.max_volume_bytes)
-    refuse(fmt::format("'{}' in bricks of {} cells takes {} bytes with their ghost voxels, over the master's limit of "
-                       "{} (limits.max_volume_bytes): choose a larger brick size",
-                       path, brick_size, bytes, limits.max_volume_bytes));
+    refuse(
+        fmt::format("'{}' in bricks of {} cells takes {} bytes with their ghost voxels, over the master's limit of "
+                    "{} (limits.max_volume_bytes): choose a larger brick size",
+                    path, brick_size, bytes, limits.max_volume_bytes));
 }
 
 void check_dataset(const proto::SubmitJob& m, const BrickedVolume& volume, const Limits& limits) {

@@ -5,8 +5,8 @@
 // throws ProtocolError with the reason the client is given.
 #pragma once
 
-#include "common/volume/bricks.h"
 #include "common/config/limits.h"
+#include "common/volume/bricks.h"
 #include "proto/messages.h"
 
 namespace vrc::master {

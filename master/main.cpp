@@ -1,6 +1,7 @@
 // vrc-master: a thin zmq_poll driver around MasterCore.
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
 
 #include "job_checks.h"
 #include "load_worker.h"

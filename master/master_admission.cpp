@@ -46,8 +46,8 @@ bool MasterCore::admit(double now, const std::string& peer, const Message& msg, 
   if (from_clients(msg) && s) return refuse(Refusal::WrongRole, "from the connection of slave " + s->name);
   if (from_slaves(msg) && !s) return refuse(Refusal::UnknownSender, "from a connection that said no Hello");
   if (const auto claimed = claimed_sender(msg); claimed && *claimed != s->id)
-    return refuse(Refusal::ForgedSender,
-                  fmt::format("claiming to be from slave {}, on the connection of slave {} ({})", *claimed, s->name, s->id));
+    return refuse(Refusal::ForgedSender, fmt::format("claiming to be from slave {}, on the connection of slave {} ({})",
+                                                     *claimed, s->name, s->id));
   return true;
 }
 

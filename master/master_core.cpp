@@ -1,29 +1,28 @@
 #include "master_core.h"
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <limits>
-
-#include <fmt/format.h>
-#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
-#include <spdlog/spdlog.h>
 
 #include "brick_dealer.h"
+#include "common/config/endpoint.h"
+#include "common/render/auto_transfer_function.h"
 #include "common/render/camera.h"
 #include "common/render/frame_setup.h"
-#include "frame_assembly.h"
-#include "master_job.h"
-#include "job_checks.h"
-#include "partition.h"
-
-#include "common/render/auto_transfer_function.h"
 #include "common/render/visible_box.h"
+#include "frame_assembly.h"
+#include "job_checks.h"
+#include "master_job.h"
+#include "partition.h"
 #include "proto/convert.h"
-#include "common/config/endpoint.h"
-#include "proto/pixel_weights.h"
 #include "proto/pixel_packing.h"
+#include "proto/pixel_weights.h"
 #include "proto/stats_json.h"
 
 namespace vrc::master {
@@ -57,7 +56,8 @@ std::vector<const MasterCore::SlaveInfo*> MasterCore::order() const {
     if (s.alive) out.push_back(&s);
   auto rank = [&](const SlaveInfo* s) {
     const auto it = config_rank_.find(s->name);
-    return std::pair{it == config_rank_.end() ? opts_.slave_order.size() : it->second, s->id};  // configured first, then by arrival
+    return std::pair{it == config_rank_.end() ? opts_.slave_order.size() : it->second,
+                     s->id};  // configured first, then by arrival
   };
   std::sort(out.begin(), out.end(), [&](auto a, auto b) { return rank(a) < rank(b); });
   return out;
@@ -112,7 +112,8 @@ void MasterCore::on(double now, const std::string& peer, const Hello& m) {
     return;
   }
   if (!s && slaves_.size() >= kMaxFrameSlaves) {
-    rejects_.reject(now, fmt::format("Hello from new slave '{}': {} slaves are known already", m.name, kMaxFrameSlaves));
+    rejects_.reject(now,
+                    fmt::format("Hello from new slave '{}': {} slaves are known already", m.name, kMaxFrameSlaves));
     return;
   }
   if (!s) {
@@ -247,8 +248,10 @@ void MasterCore::start_next_job(double now) {
     if (present.empty() && waited) {
       auto& j = *queue_.front();
       spdlog::error("master: job {} failed: no slave registered within {:.0f} s", j.id, opts_.wait_for_slaves_s);
-      send(j.client, JobFailed{j.id, "no slave registered with the master within " +
-                                         std::to_string(static_cast<int>(opts_.wait_for_slaves_s)) + " s", 0});
+      send(j.client, JobFailed{j.id,
+                               "no slave registered with the master within " +
+                                   std::to_string(static_cast<int>(opts_.wait_for_slaves_s)) + " s",
+                               0});
       queue_.pop_front();
     }
     announce_queue(now);
@@ -311,9 +314,10 @@ void MasterCore::start_frame(double now) {
   while (fit > 1 && delivery_bytes(j.spec, fit) > opts_.limits.max_message_bytes) --fit;
   if (fit < j.slaves.size()) {
     if (std::exchange(j.slaves_capped_at, fit) != fit)
-      spdlog::warn("master: job {}: {} of {} slaves take part: a frame's delivery with more would pass "
-                   "limits.max_message_bytes ({})",
-                   j.id, fit, j.slaves.size(), opts_.limits.max_message_bytes);
+      spdlog::warn(
+          "master: job {}: {} of {} slaves take part: a frame's delivery with more would pass "
+          "limits.max_message_bytes ({})",
+          j.id, fit, j.slaves.size(), opts_.limits.max_message_bytes);
     j.slaves.resize(fit);
   }
   j.position.clear();
@@ -328,9 +332,9 @@ void MasterCore::start_frame(double now) {
   const SubmitJob& s = j.spec;
   const Projection projection = s.orthographic ? Projection::Orthographic : Projection::Perspective;
   if (s.explicit_camera) {
-    j.camera = turned(explicit_camera(j.volume->meta, from_msg(s.eye), from_msg(s.center), from_msg(s.up), s.fov_deg,
-                                      projection),
-                      s.azimuths_deg[j.frame - 1]);
+    j.camera = turned(
+        explicit_camera(j.volume->meta, from_msg(s.eye), from_msg(s.center), from_msg(s.up), s.fov_deg, projection),
+        s.azimuths_deg[j.frame - 1]);
   } else {
     OrbitSpec orbit;
     orbit.up_axis = from_msg(s.up_axis);
@@ -540,8 +544,9 @@ void MasterCore::on(double now, const std::string& peer, const ComputationResult
   // helper hears of it). Under an earlier issue they are late, not lies.
   if (t.not_responsible > 0 && m.issue == j.issue) {
     j.refused_pixels[s->id] += t.not_responsible;
-    rejects_.reject(now, fmt::format("job {} frame {}: {} pixels from slave {} that are not its to compute", m.job,
-                                     m.frame, t.not_responsible, s->name),
+    rejects_.reject(now,
+                    fmt::format("job {} frame {}: {} pixels from slave {} that are not its to compute", m.job, m.frame,
+                                t.not_responsible, s->name),
                     Refusal::NotResponsible);
     if (++j.standing[s->id].refusals >= opts_.max_refusals) {
       drop_from_job(now, *s, fmt::format("{} results with pixels not its own", j.standing[s->id].refusals));
@@ -565,8 +570,9 @@ void MasterCore::drop_stale(double now, const ComputationResult& m, const SlaveI
     else job_->earlier_frames_pixels += pixels;
   }
   if (std::uint64_t held = 0; stale_log_.allow(now, held))
-    spdlog::info("master: {} late pixels of job {} frame {} from slave {} dropped as stale: {} ({} such lines held back)",
-                 pixels, m.job, m.frame, s.name, why, held);
+    spdlog::info(
+        "master: {} late pixels of job {} frame {} from slave {} dropped as stale: {} ({} such lines held back)",
+        pixels, m.job, m.frame, s.name, why, held);
 }
 
 void MasterCore::on(double now, const std::string& peer, const HelpReply& m) {
@@ -577,8 +583,9 @@ void MasterCore::on(double now, const std::string& peer, const HelpReply& m) {
   Job& j = *job_;
   const int from = position_in_job(giver->id), to = position_in_job(m.to);
   const auto refuse = [&](Refusal why, const char* what) {
-    rejects_.reject(now, fmt::format("job {} frame {}: slave {} hands pixels {}+{} to slave {}: {}", m.job, m.frame,
-                                     giver->name, m.pixels.first, m.pixels.count, m.to, what),
+    rejects_.reject(now,
+                    fmt::format("job {} frame {}: slave {} hands pixels {}+{} to slave {}: {}", m.job, m.frame,
+                                giver->name, m.pixels.first, m.pixels.count, m.to, what),
                     why);
   };
   if (!m.accept || m.pixels.count == 0) return refuse(Refusal::Invalid, "a refusal or no pixels");
@@ -641,8 +648,9 @@ void MasterCore::on(double now, const std::string& peer, const FrameStats& m) {
   // They go into the statistics' JSON, where only finite numbers can go.
   const auto bad = [](double seconds) { return !std::isfinite(seconds) || seconds < 0; };
   if (bad(m.stats.busy_s) || bad(m.stats.idle_s) || bad(m.stats.busy_cpu_s)) {
-    rejects_.reject(now, fmt::format("job {} frame {}: statistics from slave {} with busy {} s, idle {} s, busy CPU {} s",
-                                     m.job, m.frame, s->name, m.stats.busy_s, m.stats.idle_s, m.stats.busy_cpu_s));
+    rejects_.reject(
+        now, fmt::format("job {} frame {}: statistics from slave {} with busy {} s, idle {} s, busy CPU {} s", m.job,
+                         m.frame, s->name, m.stats.busy_s, m.stats.idle_s, m.stats.busy_cpu_s));
     return;
   }
   f->stats[s->id] = m.stats;
@@ -688,8 +696,9 @@ void MasterCore::send_finished(Job& j) {
   for (std::size_t i = 0; i < f.slaves.size(); ++i) {
     SlaveInfo* s = slave_by_id(f.slaves[i]);
     const auto reported = f.stats.find(s->id);
-    s->last_frame = {j.id, f.frame, f.lost.count(s->id) > 0, f.ranges[i].count,
-                     a.computed_by(static_cast<std::uint32_t>(i)), std::nullopt};
+    s->last_frame = {
+        j.id,        f.frame, f.lost.count(s->id) > 0, f.ranges[i].count, a.computed_by(static_cast<std::uint32_t>(i)),
+        std::nullopt};
     if (reported != f.stats.end()) s->last_frame.stats = reported->second;
     nlohmann::json js{{"id", s->id},
                       {"name", s->name},
@@ -705,8 +714,8 @@ void MasterCore::send_finished(Job& j) {
     else js["stats_missing"] = true;
     stats["slaves"].push_back(std::move(js));
   }
-  FrameDelivery d{j.id, f.frame, j.spec.width, j.spec.height, j.spec.pixel_format, {}, a.owner_runs(), 0, {},
-                  stats.dump()};
+  FrameDelivery d{j.id,           f.frame, j.spec.width, j.spec.height, j.spec.pixel_format, {},
+                  a.owner_runs(), 0,       {},           stats.dump()};
   // The frame is over once delivered: its colours move into the message.
   d.colors = a.take_colors();
   j.summary.add_frame(f.frame, f.wall_s, f.stats, f.result_bytes);
@@ -715,8 +724,7 @@ void MasterCore::send_finished(Job& j) {
   append_weights(d.weights, w, d.weight_bytes);
   // On a slow link the delivery's bytes would hold up the next frame's work behind them.
   if (opts_.deflate_pixels) deflate_pixels(d);
-  spdlog::info("master: job {} frame {}/{} delivered ({:.3f} s)", j.id, f.frame, j.spec.azimuths_deg.size(),
-               f.wall_s);
+  spdlog::info("master: job {} frame {}/{} delivered ({:.3f} s)", j.id, f.frame, j.spec.azimuths_deg.size(), f.wall_s);
   send(j.client, std::move(d));
   j.delivered = f.frame;
   j.spare = std::move(j.finished->assembly);
@@ -733,7 +741,8 @@ void MasterCore::on(double now, const std::string& peer, const VoxelRequest& m) 
   }
   // Bricks go only to a slave of the job that is still in it: not to one lost, or never there.
   if (!origin || !origin->alive || position_in_job(origin->id) < 0 || job_->dropped.count(origin->id)) {
-    rejects_.reject(now, fmt::format("VoxelRequest for brick {} for slave {}, which is not in the job", m.brick, m.origin),
+    rejects_.reject(now,
+                    fmt::format("VoxelRequest for brick {} for slave {}, which is not in the job", m.brick, m.origin),
                     Refusal::UnknownPeer);
     return;
   }
@@ -812,8 +821,8 @@ void MasterCore::on(double now, const std::string& peer, const CancelJob& m) {
     start_next_job(now);
     return;
   }
-  const auto it = std::find_if(queue_.begin(), queue_.end(),
-                               [&](const auto& j) { return j->id == m.job && j->client == peer; });
+  const auto it =
+      std::find_if(queue_.begin(), queue_.end(), [&](const auto& j) { return j->id == m.job && j->client == peer; });
   if (it == queue_.end()) return;
   if (std::uint64_t held = 0; accepted_log_.allow(now, held))
     spdlog::warn("master: queued job {} cancelled by its client{}", m.job,
@@ -896,7 +905,8 @@ void MasterCore::tick(double now) {
     if (s.alive && now >= s.last_seen + hb * opts_.liveness)
       lose_slave(now, s, fmt::format("nothing heard for {:.1f} s", now - s.last_seen), false);
   drop_silent_clients(now);
-  if (job_ && job_->finished && now >= job_->finished->deadline) deliver_frame(now);  // stats are late: deliver without them
+  if (job_ && job_->finished && now >= job_->finished->deadline)
+    deliver_frame(now);  // stats are late: deliver without them
   check_progress(now);
   if (!job_) start_next_job(now);
   announce_queue(now);  // cancelled or silent clients' jobs left the queue

@@ -18,8 +18,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "common/volume/bricks.h"
 #include "common/config/limits.h"
+#include "common/volume/bricks.h"
 #include "master/brick_holdings.h"
 #include "proto/messages.h"
 #include "proto/reject_log.h"
@@ -31,8 +31,8 @@ struct Peer;
 namespace vrc::master {
 
 enum class Split : std::uint8_t {
-  Cost,       // by the previous frame's per-pixel cost (the paper's view coherence)
-  Equal,      // evenly, every frame
+  Cost,   // by the previous frame's per-pixel cost (the paper's view coherence)
+  Equal,  // evenly, every frame
   // Equalizer's load balancer: each slave's share of the pixels moves half-way
   // from its last one towards its speed's share (pixels a second last frame).
   SlaveTime,
@@ -54,10 +54,10 @@ struct MasterOptions {
   // progress for this long (or for four times what their own pace says the
   // pixels should take, if longer) gives those pixels to the others as a backup.
   double stall_floor_s = 6.0;
-  std::uint32_t max_stalls = 2;     // in one job: then the slave is dropped from it
-  std::uint32_t max_refusals = 3;   // results with pixels not its own, in one job: dropped
-  std::uint32_t max_restarts = 3;   // Hellos mid-frame (each re-issues the frame), in one job: dropped
-  bool deflate_pixels = false;      // slaves deflate their results, the master its frames (cluster.deflate_pixels)
+  std::uint32_t max_stalls = 2;    // in one job: then the slave is dropped from it
+  std::uint32_t max_refusals = 3;  // results with pixels not its own, in one job: dropped
+  std::uint32_t max_restarts = 3;  // Hellos mid-frame (each re-issues the frame), in one job: dropped
+  bool deflate_pixels = false;     // slaves deflate their results, the master its frames (cluster.deflate_pixels)
   // A brick request that reaches the master goes on to a slave believed to
   // hold the brick; false: the master serves it (bench/scale compares both).
   bool redirect_requests = true;

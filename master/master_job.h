@@ -43,9 +43,7 @@ struct MasterCore::Finished {
   std::map<SlaveId, std::uint64_t> refused_pixels;
   std::map<SlaveId, proto::SlaveFrameStats> stats;
 
-  bool takes_stats_of(SlaveId id) const {
-    return position.count(id) && !lost.count(id);
-  }
+  bool takes_stats_of(SlaveId id) const { return position.count(id) && !lost.count(id); }
   bool reported_all() const {
     // Asked at every report: the counts rule out most calls before the walk over the slaves.
     if (stats.size() + lost.size() < slaves.size()) return false;
@@ -68,11 +66,11 @@ struct MasterCore::Job {
   std::vector<proto::Peer> order;  // the last order sent, of epoch order_epoch
   std::uint32_t order_epoch = 0;
   std::size_t slaves_capped_at = 0;  // the frame's slaves last capped to this many (logged when it changes)
-  std::vector<SlaveId> slaves;  // this frame's slaves in neighbour order (owners and stats use these positions)
+  std::vector<SlaveId> slaves;       // this frame's slaves in neighbour order (owners and stats use these positions)
   std::unordered_map<SlaveId, std::size_t> position;  // ... and each one's position there
-  std::set<SlaveId> lost;       // ... of which lost during the frame (or dropped from the job)
-  std::set<SlaveId> stalled;    // ... whose pixels went to the others as a backup
-  std::set<SlaveId> dropped;    // out of this job: refused data, repeated stalls, an error
+  std::set<SlaveId> lost;                             // ... of which lost during the frame (or dropped from the job)
+  std::set<SlaveId> stalled;                          // ... whose pixels went to the others as a backup
+  std::set<SlaveId> dropped;                          // out of this job: refused data, repeated stalls, an error
   // A slave's record in this job, for the progress deadline.
   struct Standing {
     double last_progress = 0;  // its last pixel taken, or its last assignment
@@ -80,12 +78,12 @@ struct MasterCore::Job {
     std::uint32_t stalls = 0, refusals = 0, restarts = 0;
   };
   std::map<SlaveId, Standing> standing;
-  std::map<SlaveId, double> share;  // Split::SlaveTime: its share of the last frame's pixels
+  std::map<SlaveId, double> share;                  // Split::SlaveTime: its share of the last frame's pixels
   std::map<SlaveId, std::uint64_t> refused_pixels;  // this frame: pixels sent that were not its
-  std::string last_loss;  // why the last slave lost or dropped in this job went, for the client
-  std::uint32_t issue = 0;      // NewComputation::issue: the frame's re-issues so far
-  std::uint32_t reissued = 0;   // pixels handed out again this frame
-  std::uint64_t stale_pixels = 0;  // late pixels of this frame, dropped
+  std::string last_loss;                    // why the last slave lost or dropped in this job went, for the client
+  std::uint32_t issue = 0;                  // NewComputation::issue: the frame's re-issues so far
+  std::uint32_t reissued = 0;               // pixels handed out again this frame
+  std::uint64_t stale_pixels = 0;           // late pixels of this frame, dropped
   std::uint64_t earlier_frames_pixels = 0;  // late pixels of frames long over, dropped while this one ran
   std::uint64_t result_bytes = 0;  // colours and weights of this frame's results, as they came (deflated or not)
   // Every message the master handled and sent while the frame ran (from its
@@ -101,7 +99,7 @@ struct MasterCore::Job {
   std::uint32_t bricks_dealt = 0;
   std::uint64_t bytes_dealt = 0;
   std::uint32_t transparent_bricks = 0;  // under the job's transfer function, whatever the camera
-  bool ending = false;  // the last frame's pixels are in: no frame runs
+  bool ending = false;                   // the last frame's pixels are in: no frame runs
   // The JobQueued its client last had, so that it hears only of changes.
   std::uint32_t told_ahead = ~0u, told_missing = ~0u;
   std::unique_ptr<Finished> finished;

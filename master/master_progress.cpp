@@ -1,11 +1,11 @@
 // Progress, not only liveness (DESIGN.md, invariant 5): re-issues, slaves
 // dropped from a job, and the deadline after which a slave's pixels go to
 // the others as a backup.
-#include <algorithm>
-#include <limits>
-
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <limits>
 
 #include "master_job.h"
 #include "partition.h"

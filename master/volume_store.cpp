@@ -1,9 +1,9 @@
 #include "volume_store.h"
 
+#include <spdlog/spdlog.h>
+
 #include <filesystem>
 #include <stdexcept>
-
-#include <spdlog/spdlog.h>
 
 #include "common/system/path_confine.h"
 #include "common/volume/volume_io.h"

@@ -11,8 +11,8 @@
 #include <tuple>
 #include <utility>
 
-#include "common/volume/bricks.h"
 #include "common/config/limits.h"
+#include "common/volume/bricks.h"
 #include "master_core.h"
 
 namespace vrc::master {

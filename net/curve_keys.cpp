@@ -1,17 +1,16 @@
 #include "net/curve_keys.h"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <sys/stat.h>
+#include <toml++/toml.h>
 #include <unistd.h>
+#include <zmq.h>
 
 #include <array>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-
-#include <fmt/format.h>
-#include <toml++/toml.h>
-#include <zmq.h>
 
 namespace vrc::net {
 
@@ -81,19 +80,20 @@ void write_key_files(const std::string& base, const CurveKeyPair& pair) {
   for (const auto& p : {key, pub})
     if (std::filesystem::exists(p)) throw KeyError(p + " exists already: remove it first to make a new key pair");
   const std::string pub_line = "public_key = \"" + pair.public_key + "\"\n";
-  write_new_file(key, "# A CURVE key pair made by `vrc keygen`. Keep this file secret: it is who you are.\n" +
-                          pub_line + "secret_key = \"" + pair.secret_key + "\"\n",
+  write_new_file(key,
+                 "# A CURVE key pair made by `vrc keygen`. Keep this file secret: it is who you are.\n" + pub_line +
+                     "secret_key = \"" + pair.secret_key + "\"\n",
                  0600);
   write_new_file(pub, "# The public half of " + key + ": list it in the cluster config.\n" + pub_line, 0644);
 }
 
 CurveKeyPair read_key_pair_file(const std::string& path) {
   require_curve_support();  // to check that the halves belong together
-  struct stat st{};
+  struct stat st {};
   if (::stat(path.c_str(), &st) != 0) throw KeyError(path + ": cannot read the key file: " + errno_text());
   if (st.st_mode & 077)
-    throw KeyError(fmt::format("{}: the secret key file is open to group or others (mode {:03o}): chmod 600 it",
-                               path, st.st_mode & 0777));
+    throw KeyError(fmt::format("{}: the secret key file is open to group or others (mode {:03o}): chmod 600 it", path,
+                               st.st_mode & 0777));
   const toml::table t = parse_key_file(path);
   CurveKeyPair pair{key_field(t, path, "public_key"), key_field(t, path, "secret_key")};
   std::array<char, kZ85Chars + 1> derived{};
@@ -102,6 +102,8 @@ CurveKeyPair read_key_pair_file(const std::string& path) {
   return pair;
 }
 
-std::string read_public_key_file(const std::string& path) { return key_field(parse_key_file(path), path, "public_key"); }
+std::string read_public_key_file(const std::string& path) {
+  return key_field(parse_key_file(path), path, "public_key");
+}
 
 }  // namespace vrc::net

@@ -36,7 +36,8 @@ DaemonSecurity DaemonSecurity::for_slave(zmq::context_t& ctx, const ClusterConfi
   if (!cfg.curve.on) return DaemonSecurity(cfg, std::nullopt);
   require_curve_support();
   const SlaveEntry* self = cfg.slave(name);
-  if (!self) throw KeyError("security.curve is on, so slave '" + name + "' must be listed in the config with its public_key");
+  if (!self)
+    throw KeyError("security.curve is on, so slave '" + name + "' must be listed in the config with its public_key");
   DaemonSecurity s(cfg, own_key_pair(key_file.empty() ? self->key_file : key_file, self->public_key,
                                      "slave '" + name + "'", "its key_file"));
   decode_key(cfg.curve.master_public_key, "master.public_key");
@@ -76,7 +77,8 @@ bool DaemonSecurity::connect_to_slave(zmq::socket_t& dealer, const std::string& 
 
 std::string DaemonSecurity::describe() const {
   if (!on())
-    return "CURVE is off: connections are neither authenticated nor encrypted, so keep the cluster on a private network";
+    return "CURVE is off: connections are neither authenticated nor encrypted, so keep the cluster on a private "
+           "network";
   return "CURVE is on: encrypted, admitting only the " + std::to_string(admitted_) + " public keys the config lists";
 }
 

@@ -1,8 +1,8 @@
 #include "net/daemon.h"
 
-#include <csignal>
-
 #include <spdlog/spdlog.h>
+
+#include <csignal>
 
 #include "common/system/heap_tuning.h"
 
@@ -15,7 +15,8 @@ void on_signal(int) { g_stop = 1; }
 
 void DaemonFlags::add_to(CLI::App& app) {
   app.add_option("--config", config_path, "Cluster config (TOML); VRC_* environment variables override it");
-  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->capture_default_str()
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
+      ->capture_default_str()
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   app.add_option("--key-file", key_file,
                  "With security.curve on: this daemon's CURVE key pair (NAME.key of `vrc keygen`), instead of the "

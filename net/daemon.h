@@ -2,10 +2,9 @@
 // SIGINT/SIGTERM, and a poll that a signal interrupts cleanly.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <optional>
 #include <string>
-
-#include <CLI/CLI.hpp>
 #include <zmq.hpp>
 
 #include "common/config/cluster_config.h"

@@ -1,15 +1,16 @@
 #include "net/handshake_monitor.h"
 
-#include <cstring>
-
 #include <fmt/format.h>
+
+#include <cstring>
 
 namespace vrc::net {
 
 std::optional<std::string> describe_handshake_failure(std::uint16_t event, std::uint32_t value) {
   switch (event) {
     case ZMQ_EVENT_HANDSHAKE_FAILED_AUTH:
-      if (value == 400) return "refused this client's CURVE key: it is not among the [[clients]] of the master's config";
+      if (value == 400)
+        return "refused this client's CURVE key: it is not among the [[clients]] of the master's config";
       return fmt::format("could not check this client's CURVE key (ZAP status {})", value);
     case ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL:
       if (value == ZMQ_PROTOCOL_ERROR_ZMTP_MECHANISM_MISMATCH)

@@ -77,15 +77,17 @@ std::optional<Received> receive(zmq::socket_t& s, bool routed) {
       more = rest.more();
       extra = true;
     }
-    proto::Decoded d = extra ? proto::Decoded{std::nullopt, "unexpected extra frames"}
-                      : proto::decode(std::string_view(static_cast<const char*>(part.data()), part.size()), max_bytes);
+    proto::Decoded d =
+        extra ? proto::Decoded{std::nullopt, "unexpected extra frames"}
+              : proto::decode(std::string_view(static_cast<const char*>(part.data()), part.size()), max_bytes);
     if (d.message) {
       r.message = std::move(*d.message);
       // Set by our ZAP handler from the key the peer authenticated with.
       if (const char* user = zmq_msg_gets(part.handle(), "User-Id")) r.key = user;
       return r;
     }
-    g_rejects.reject(monotonic_now(), std::string("a message") + (r.peer.empty() ? "" : " from a peer") + ": " + d.error);
+    g_rejects.reject(monotonic_now(),
+                     std::string("a message") + (r.peer.empty() ? "" : " from a peer") + ": " + d.error);
   }
   return std::nullopt;
 }

@@ -5,7 +5,6 @@
 #include <chrono>
 #include <optional>
 #include <string>
-
 #include <zmq.hpp>
 
 #include "proto/codec.h"

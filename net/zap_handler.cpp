@@ -1,10 +1,9 @@
 #include "net/zap_handler.h"
 
 #include <pthread.h>
+#include <spdlog/spdlog.h>
 
 #include <csignal>
-
-#include <spdlog/spdlog.h>
 
 #include "net/transport.h"
 
@@ -46,7 +45,8 @@ void ZapHandler::serve() {
       const ZapDecision d = decide_zap(request, allowed_);
       log(d);
       for (std::size_t i = 0; i < d.reply.size(); ++i)
-        socket_.send(zmq::buffer(d.reply[i]), i + 1 < d.reply.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);
+        socket_.send(zmq::buffer(d.reply[i]),
+                     i + 1 < d.reply.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);
     } catch (const zmq::error_t& e) {
       if (e.num() == EINTR) continue;
       if (e.num() == ETERM) return;

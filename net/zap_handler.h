@@ -7,7 +7,6 @@
 #include <atomic>
 #include <string>
 #include <thread>
-
 #include <zmq.hpp>
 
 #include "net/zap_policy.h"

@@ -24,9 +24,9 @@ class AllowedKeys {
 
 struct ZapDecision {
   bool accepted = false;
-  std::string address;  // the peer's IP address, for the log
-  std::string key;      // its public key in Z85, if it offered one
-  std::string name;     // its listed name, if accepted
+  std::string address;             // the peer's IP address, for the log
+  std::string key;                 // its public key in Z85, if it offered one
+  std::string name;                // its listed name, if accepted
   std::vector<std::string> reply;  // the six frames to send back; [3] is the reason
 };
 

@@ -16,12 +16,12 @@ constexpr int kMaxDepth = 32;
 template <std::size_t I = 0>
 const char* name_of(std::size_t index) {
   if constexpr (I < std::variant_size_v<Message>) {
-    static constexpr std::array kNames{"Hello",      "Welcome",        "Heartbeat", "SubmitJob",   "JobAccepted",
-                                       "JobRejected", "FrameDelivery", "JobDone",   "JobFailed",   "JobSetup",
-                                       "NewComputation", "FrameEnd",   "VoxelRequest", "VoxelData", "HelpOffer",
-                                       "HelpReply",  "NotifyWork",     "ComputationResult", "FrameStats", "Error",
-                                       "Goodbye",    "CancelJob",      "StatusRequest", "StatusReport",
-                                       "JobQueued"};
+    static constexpr std::array kNames{
+        "Hello",          "Welcome",       "Heartbeat",         "SubmitJob",    "JobAccepted",
+        "JobRejected",    "FrameDelivery", "JobDone",           "JobFailed",    "JobSetup",
+        "NewComputation", "FrameEnd",      "VoxelRequest",      "VoxelData",    "HelpOffer",
+        "HelpReply",      "NotifyWork",    "ComputationResult", "FrameStats",   "Error",
+        "Goodbye",        "CancelJob",     "StatusRequest",     "StatusReport", "JobQueued"};
     static_assert(kNames.size() == std::variant_size_v<Message>);
     return kNames[index];
   }
@@ -53,7 +53,8 @@ struct ShapeCheck : msgpack::null_visitor {
   explicit ShapeCheck(std::size_t bytes) : budget(std::min(bytes, kMaxElements)) {}
   bool claim(std::uint64_t n) {
     if (++depth > kMaxDepth) error = "nested deeper than " + std::to_string(kMaxDepth);
-    else if (n > budget) error = "an array or map claims " + std::to_string(n) + " elements, more than the message holds";
+    else if (n > budget)
+      error = "an array or map claims " + std::to_string(n) + " elements, more than the message holds";
     else budget -= n;
     return error.empty();
   }
@@ -113,7 +114,8 @@ std::string encode(const Message& m) {
 }
 
 Decoded decode(std::string_view bytes, std::size_t max_bytes) {
-  if (bytes.size() > max_bytes) return {std::nullopt, "message of " + std::to_string(bytes.size()) + " bytes is over the limit"};
+  if (bytes.size() > max_bytes)
+    return {std::nullopt, "message of " + std::to_string(bytes.size()) + " bytes is over the limit"};
   try {
     ShapeCheck shape(bytes.size());
     std::size_t offset = 0;
@@ -133,10 +135,11 @@ Decoded decode(std::string_view bytes, std::size_t max_bytes) {
     if (e[0].type != msgpack::type::POSITIVE_INTEGER || e[1].type != msgpack::type::POSITIVE_INTEGER)
       return {std::nullopt, "not a vrc envelope"};
     if (e[0].via.u64 != kProtocolVersion)
-      return {std::nullopt, "protocol version " + std::to_string(e[0].via.u64) + ", expected " +
-                                std::to_string(kProtocolVersion)};
+      return {std::nullopt,
+              "protocol version " + std::to_string(e[0].via.u64) + ", expected " + std::to_string(kProtocolVersion)};
     Decoded d;
-    if (!convert_body(e[1].via.u64, e[2], d.message)) return {std::nullopt, "unknown message type " + std::to_string(e[1].via.u64)};
+    if (!convert_body(e[1].via.u64, e[2], d.message))
+      return {std::nullopt, "unknown message type " + std::to_string(e[1].via.u64)};
     return d;
   } catch (const std::exception& ex) {
     return {std::nullopt, std::string("malformed message: ") + ex.what()};

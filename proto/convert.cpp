@@ -20,8 +20,12 @@ Vec3 to_msg(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
 glm::dvec3 from_msg(const Vec3& v) { return {v.x, v.y, v.z}; }
 
 CameraMsg to_msg(const Camera& c) {
-  return {to_msg(c.eye), to_msg(c.center), to_msg(c.up), c.fov_deg,
-          static_cast<std::uint8_t>(c.projection == Projection::Orthographic), c.ortho_height};
+  return {to_msg(c.eye),
+          to_msg(c.center),
+          to_msg(c.up),
+          c.fov_deg,
+          static_cast<std::uint8_t>(c.projection == Projection::Orthographic),
+          c.ortho_height};
 }
 
 Camera from_msg(const CameraMsg& m) {

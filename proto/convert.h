@@ -6,9 +6,9 @@
 #include <memory>
 #include <stdexcept>
 
-#include "common/volume/bricks.h"
 #include "common/render/camera.h"
 #include "common/render/render_settings.h"
+#include "common/volume/bricks.h"
 #include "messages.h"
 
 namespace vrc::proto {

@@ -124,7 +124,8 @@ struct Heartbeat {
 // --- client <-> master ---
 struct SubmitJob {
   std::string volume;   // path on the master, under its data root
-  std::string tf_json;  // the transfer function itself; empty: the master picks one for the volume (common/render/auto_transfer_function.h)
+  std::string tf_json;  // the transfer function itself; empty: the master picks one for the volume
+                        // (common/render/auto_transfer_function.h)
   SettingsMsg settings;
   std::uint32_t width = 512, height = 512;
   std::int32_t brick_size = 32;
@@ -171,7 +172,7 @@ struct FrameDelivery {  // master -> client
   std::uint8_t weight_bytes = 4;  // a weight's bytes in `weights`: 2 or 4
   std::vector<char> weights;      // cost per pixel
   std::string stats_json;
-  std::uint8_t packing = 0;       // as ComputationResult::packing
+  std::uint8_t packing = 0;  // as ComputationResult::packing
   MSGPACK_DEFINE(job, frame, width, height, pixel_format, colors, owners, weight_bytes, weights, stats_json, packing)
 };
 struct JobDone {
@@ -238,9 +239,9 @@ struct VoxelRequest {
   std::uint32_t frame = 0;
   std::uint64_t dataset = 0;
   std::uint32_t brick = 0;
-  std::uint8_t mode = 0;  // RequestMode
-  SlaveId origin = 0;     // who needs it: the data goes straight there
-  SlaveId from = 0;       // the previous hop
+  std::uint8_t mode = 0;       // RequestMode
+  SlaveId origin = 0;          // who needs it: the data goes straight there
+  SlaveId from = 0;            // the previous hop
   std::uint16_t forwards = 0;  // slaves it has passed through
   // Sent on by the master to a slave it believes holds the brick (on the
   // master's link); one that does not hold it sends it back, and the master
@@ -253,8 +254,8 @@ struct VoxelData {
   std::uint32_t frame = 0;  // 0: dealt by the master before the job's first frame
   std::uint64_t dataset = 0;
   std::uint32_t brick = 0;
-  bool moved = false;      // the sender dropped its copy
-  SlaveId sender = 0;      // kMaster for the master
+  bool moved = false;                      // the sender dropped its copy
+  SlaveId sender = 0;                      // kMaster for the master
   std::vector<std::int64_t> origin, size;  // 3 each
   std::vector<char> data;
   MSGPACK_DEFINE(job, frame, dataset, brick, moved, sender, origin, size, data)
@@ -275,7 +276,7 @@ struct HelpReply {
   std::uint32_t frame = 0;
   SlaveId from = 0;
   bool accept = false;
-  PixelRange pixels;  // handed over when accepted
+  PixelRange pixels;        // handed over when accepted
   std::uint32_t issue = 0;  // the offer's
   SlaveId to = 0;           // the helper whose offer this answers
   MSGPACK_DEFINE(job, frame, from, accept, pixels, issue, to)
@@ -316,9 +317,9 @@ struct SlaveFrameStats {
   std::uint64_t bytes_received = 0;
   std::uint32_t bricks_held = 0;
   std::uint64_t samples = 0, samples_skipped = 0;
-  std::uint64_t bytes_from_master = 0;  // of bytes_received
+  std::uint64_t bytes_from_master = 0;                       // of bytes_received
   std::uint64_t samples_terminated = 0, blocks_skipped = 0;  // as in RenderCounters
-  std::uint32_t bricks_read = 0;  // bricks this slave's rays read (or waited for) in the frame
+  std::uint32_t bricks_read = 0;           // bricks this slave's rays read (or waited for) in the frame
   std::uint32_t dealt_bricks_awaited = 0;  // dealt bricks its rays reached before they came: waited for, not asked
   // The CPU time of the slave's thread in busy_s: less than busy_s by the
   // time the slave was ready to run but had no core (a shared machine).
@@ -326,12 +327,11 @@ struct SlaveFrameStats {
   // Every message the slave sent (to the master and its neighbours) and
   // handled in the frame, from its first NewComputation to its FrameStats.
   std::uint32_t messages_sent = 0, messages_received = 0;
-  MSGPACK_DEFINE(assigned, computed, cost, busy_s, idle_s, help_offers_sent, help_offers_accepted,
-                 help_offers_refused, pixels_given, pixels_received, notify_work_sent, voxel_requests_sent,
-                 voxel_requests_forwarded, voxel_requests_served, bricks_moved_out, bricks_copied_out,
-                 bricks_from_master, bytes_received, bricks_held, samples, samples_skipped, bytes_from_master,
-                 samples_terminated, blocks_skipped, bricks_read, dealt_bricks_awaited, busy_cpu_s, messages_sent,
-                 messages_received)
+  MSGPACK_DEFINE(assigned, computed, cost, busy_s, idle_s, help_offers_sent, help_offers_accepted, help_offers_refused,
+                 pixels_given, pixels_received, notify_work_sent, voxel_requests_sent, voxel_requests_forwarded,
+                 voxel_requests_served, bricks_moved_out, bricks_copied_out, bricks_from_master, bytes_received,
+                 bricks_held, samples, samples_skipped, bytes_from_master, samples_terminated, blocks_skipped,
+                 bricks_read, dealt_bricks_awaited, busy_cpu_s, messages_sent, messages_received)
 };
 struct FrameStats {
   JobId job = 0;
@@ -370,7 +370,7 @@ struct SlaveStatus {
   std::uint32_t last_frame = 0;
   bool lost_in_last_frame = false;
   std::uint32_t assigned = 0, computed = 0;  // as the master counted them
-  bool stats_reported = false;                // whether `last` holds its report of that frame
+  bool stats_reported = false;               // whether `last` holds its report of that frame
   SlaveFrameStats last;
   MSGPACK_DEFINE(id, name, endpoint, alive, silent_s, bricks_held, last_job, last_frame, lost_in_last_frame, assigned,
                  computed, stats_reported, last)
@@ -390,7 +390,7 @@ struct JobQueued {
   std::uint32_t ahead = 0;           // jobs before it, the running one included
   std::uint32_t missing_slaves = 0;  // configured slaves it waits for (ahead 0), wait_s at most
   double wait_s = 0;
-  bool started = false;              // its first frame is out: no more of these
+  bool started = false;  // its first frame is out: no more of these
   // With started: the first frame's slaves, and the bricks dealt to them before it.
   std::uint32_t slaves = 0, bricks_dealt = 0;
   std::uint64_t bytes_dealt = 0;
@@ -398,10 +398,10 @@ struct JobQueued {
 };
 
 // The order of the alternatives is the wire's type number: append only.
-using Message = std::variant<Hello, Welcome, Heartbeat, SubmitJob, JobAccepted, JobRejected, FrameDelivery, JobDone,
-                             JobFailed, JobSetup, NewComputation, FrameEnd, VoxelRequest, VoxelData, HelpOffer,
-                             HelpReply, NotifyWork, ComputationResult, FrameStats, ErrorMsg, Goodbye, CancelJob,
-                             StatusRequest, StatusReport, JobQueued>;
+using Message =
+    std::variant<Hello, Welcome, Heartbeat, SubmitJob, JobAccepted, JobRejected, FrameDelivery, JobDone, JobFailed,
+                 JobSetup, NewComputation, FrameEnd, VoxelRequest, VoxelData, HelpOffer, HelpReply, NotifyWork,
+                 ComputationResult, FrameStats, ErrorMsg, Goodbye, CancelJob, StatusRequest, StatusReport, JobQueued>;
 
 // For logs: "VoxelRequest", ...
 const char* message_name(const Message& m);

@@ -37,12 +37,8 @@ nlohmann::json to_json(const SlaveFrameStats& s) {
 nlohmann::json to_json(const StatusReport& r) {
   nlohmann::json slaves = nlohmann::json::array();
   for (const SlaveStatus& s : r.slaves) {
-    nlohmann::json j{{"id", s.id},
-                     {"name", s.name},
-                     {"endpoint", s.endpoint},
-                     {"alive", s.alive},
-                     {"silent_s", s.silent_s},
-                     {"bricks_held", s.bricks_held}};
+    nlohmann::json j{{"id", s.id},       {"name", s.name},         {"endpoint", s.endpoint},
+                     {"alive", s.alive}, {"silent_s", s.silent_s}, {"bricks_held", s.bricks_held}};
     if (s.last_frame > 0) {
       nlohmann::json last{{"job", s.last_job},
                           {"frame", s.last_frame},
@@ -54,7 +50,9 @@ nlohmann::json to_json(const StatusReport& r) {
     }
     slaves.push_back(std::move(j));
   }
-  nlohmann::json j{{"heartbeat_ms", r.heartbeat_ms}, {"liveness", r.liveness}, {"jobs_queued", r.jobs_queued},
+  nlohmann::json j{{"heartbeat_ms", r.heartbeat_ms},
+                   {"liveness", r.liveness},
+                   {"jobs_queued", r.jobs_queued},
                    {"slaves", std::move(slaves)}};
   if (r.job) j["job"] = {{"id", r.job}, {"frame", r.frame}, {"frames", r.frames}};
   return j;

@@ -1,19 +1,18 @@
 // vrc-slave: a thin zmq_poll driver around SlaveCore (DESIGN.md, invariant 2:
 // it polls with timeout 0 while a ray process can run, else until the core's
 // next timer, and never sleeps or blocks on a receive).
-#include <memory>
-
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <spdlog/spdlog.h>
+#include <memory>
 
-#include "common/render/cpu_variant.h"
 #include "common/config/endpoint.h"
+#include "common/render/cpu_variant.h"
 #include "net/command_line.h"
-#include "proto/reject_log.h"
 #include "net/daemon.h"
 #include "net/transport.h"
+#include "proto/reject_log.h"
 #include "proto/version.h"
 #include "slave_core.h"
 #include "slave_sockets.h"
@@ -80,7 +79,8 @@ int main(int argc, char** argv) {
     }
   }
   if (!vrc::valid_endpoint(endpoint)) {
-    spdlog::error("slave {}: endpoint '{}' is not tcp://HOST:PORT or ipc://PATH", name, vrc::proto::printable(endpoint));
+    spdlog::error("slave {}: endpoint '{}' is not tcp://HOST:PORT or ipc://PATH", name,
+                  vrc::proto::printable(endpoint));
     return 2;
   }
   if (!master.empty()) cfg.master_endpoint = master;

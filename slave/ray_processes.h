@@ -13,10 +13,10 @@
 namespace vrc::slave {
 
 enum class Step : std::uint8_t {
-  Finished,     // no pixel assigned
-  Initialize,   // camera ray and ray-box test still to do
-  Compute,      // DATA_REQUEST and COMPUTE: advance_ray finds or asks for each brick as it goes
-  DataWait,     // waiting for `waiting` to arrive
+  Finished,    // no pixel assigned
+  Initialize,  // camera ray and ray-box test still to do
+  Compute,     // DATA_REQUEST and COMPUTE: advance_ray finds or asks for each brick as it goes
+  DataWait,    // waiting for `waiting` to arrive
 };
 
 struct RayProcess {
@@ -30,8 +30,8 @@ struct RayProcess {
 template <class H>
 concept ProcessHost = requires(H& h, std::uint32_t& pixel, const RayState& ray, BrickId brick) {
   { h.next_pixel(pixel) } -> std::same_as<bool>;  // false: Pixels_Remaining is 0
-  h.need_brick(brick, pixel);                      // not held and not REQUESTED
-  h.finished(ray);                                 // colour and weight are known
+  h.need_brick(brick, pixel);                     // not held and not REQUESTED
+  h.finished(ray);                                // colour and weight are known
 };
 
 class RayProcesses {

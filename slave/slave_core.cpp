@@ -1,18 +1,18 @@
 #include "slave_core.h"
 
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <set>
 
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
-#include <spdlog/spdlog.h>
-
+#include "common/config/endpoint.h"
 #include "common/render/pixel_format.h"
+#include "pixel_results.h"
 #include "proto/convert.h"
 #include "proto/pixel_packing.h"
-#include "common/config/endpoint.h"
-#include "pixel_results.h"
 
 namespace vrc::slave {
 
@@ -27,7 +27,7 @@ struct SlaveCore::Job {
   PixelFormat pixel_format = PixelFormat::Rgb8;  // of the colours sent to the master
   bool deflate = false;                          // JobSetup::deflate_results
   bool help_any = false;                         // JobSetup::help_any_slave
-  std::shared_ptr<const FrameSetup> setup;  // the last frame's, for the next to start from
+  std::shared_ptr<const FrameSetup> setup;       // the last frame's, for the next to start from
   // The last order the master sent in full, and its epoch: a NewComputation
   // of the same epoch comes without it (NewComputation::order_epoch).
   std::shared_ptr<const std::vector<Peer>> order;
@@ -52,7 +52,7 @@ struct SlaveCore::Frame {
     SlaveId giver;
   };
   std::vector<HelpRange> help;  // pixels taken on as help, and whose they were
-  PixelResults results;  // finished, until sent
+  PixelResults results;         // finished, until sent
   double started = 0;
   // The neighbour our offer went to. An offer is never given up on: an
   // accepting reply carries pixels its sender no longer computes. If the
@@ -162,19 +162,23 @@ bool SlaveCore::admit(double now, const Message& msg, Link link, const Connectio
   const auto named = peer_named_.find(from.routing_id);
   const auto it = named == peer_named_.end() ? peers_.end() : peers_.find(named->second);
   if (it == peers_.end()) {
-    reject(now, fmt::format("{} from a connection ('{}') that is no slave of this frame", message_name(msg), from.routing_id),
-           Refusal::UnknownSender);
+    reject(
+        now,
+        fmt::format("{} from a connection ('{}') that is no slave of this frame", message_name(msg), from.routing_id),
+        Refusal::UnknownSender);
     return false;
   }
   if (opts_.authenticated && from.key != "slave " + it->second.name) {
-    reject(now, fmt::format("{} on slave {}'s connection from the key of '{}'", message_name(msg), it->second.name,
-                            from.key),
-           Refusal::WrongRole);
+    reject(
+        now,
+        fmt::format("{} on slave {}'s connection from the key of '{}'", message_name(msg), it->second.name, from.key),
+        Refusal::WrongRole);
     return false;
   }
   if (claimed && *claimed != it->first) {
-    reject(now, fmt::format("{} claiming to be from slave {}, on the connection of slave {} ({})", message_name(msg),
-                            *claimed, it->second.name, it->first),
+    reject(now,
+           fmt::format("{} claiming to be from slave {}, on the connection of slave {} ({})", message_name(msg),
+                       *claimed, it->second.name, it->first),
            Refusal::ForgedSender);
     return false;
   }
@@ -273,7 +277,8 @@ void SlaveCore::on(double now, const NewComputation& m) {
   const bool new_order = !m.order.empty();
   try {
     const auto pixels = std::uint64_t{job_->width} * job_->height;
-    if (std::uint64_t{m.assigned.first} + m.assigned.count > pixels) throw ProtocolError("assigned range outside the image");
+    if (std::uint64_t{m.assigned.first} + m.assigned.count > pixels)
+      throw ProtocolError("assigned range outside the image");
     const std::uint32_t bricks = job_->dataset->meta.grid.brick_count();
     if (m.dealt.size() > bricks ||
         std::any_of(m.dealt.begin(), m.dealt.end(), [&](std::uint32_t b) { return b >= bricks; }))
@@ -373,16 +378,17 @@ void SlaveCore::on(double now, const VoxelRequest& m) {
   // Bricks go only to the slaves of the frame: a request for any other (one
   // lost, or none at all) would queue bricks to nobody.
   if (!known_peer(m.origin)) {
-    reject(now, fmt::format("VoxelRequest for job {} frame {} brick {} for slave {}, which is not in the frame", m.job,
-                            m.frame, m.brick, m.origin),
+    reject(now,
+           fmt::format("VoxelRequest for job {} frame {} brick {} for slave {}, which is not in the frame", m.job,
+                       m.frame, m.brick, m.origin),
            Refusal::UnknownPeer);
     return;
   }
   std::shared_ptr<const Brick> b = ds ? ds->bricks.get(m.brick) : nullptr;
   if (b) {
     // MOVE hands the brick over only if no ray of ours read it this frame.
-    const bool move = m.mode == static_cast<std::uint8_t>(RequestMode::Move) && current(m.job, m.frame) &&
-                      db_.movable(m.brick);
+    const bool move =
+        m.mode == static_cast<std::uint8_t>(RequestMode::Move) && current(m.job, m.frame) && db_.movable(m.brick);
     VoxelData d = to_voxel_data(*b, m.dataset);
     d.job = m.job;
     d.frame = m.frame;
@@ -555,7 +561,7 @@ std::uint64_t SlaveCore::run_round(double now) {
     SlaveCore& core;
     Frame& f;
     double now;
-    PixelColor left_out;  // the colour of a pixel the footprint leaves out
+    PixelColor left_out;              // the colour of a pixel the footprint leaves out
     std::uint64_t left_out_cost = 0;  // their cost units this round
     // A pixel the footprint leaves out is a ray done at INITIALIZE (begin_ray):
     // it is finished here, without taking a process.

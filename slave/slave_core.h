@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "brick_database.h"
-#include "common/render/frame_setup.h"
 #include "common/config/limits.h"
+#include "common/render/frame_setup.h"
 #include "proto/messages.h"
 #include "proto/reject_log.h"
 #include "ray_processes.h"
@@ -22,8 +22,8 @@ namespace vrc::slave {
 
 struct SlaveOptions {
   std::string name = "slave";
-  std::string endpoint;              // where neighbours reach this slave
-  std::uint32_t processes = 40;      // Number_Of_Processes (the master's job setup may override)
+  std::string endpoint;          // where neighbours reach this slave
+  std::uint32_t processes = 40;  // Number_Of_Processes (the master's job setup may override)
   // Cost units a process runs per turn. A turn that ends early saves and
   // restores the ray's state; at 256 the slaves of a 2-slave 512x512 CT
   // orbit spent about a sixth more CPU than one process rendering the same
@@ -31,7 +31,7 @@ struct SlaveOptions {
   // messages are still taken between rounds within the loop's 2 ms slice.
   std::uint32_t budget = 16384;
   double heartbeat_s = 1.0;
-  double request_timeout_s = 3.0;    // then ask the master, which always has the data
+  double request_timeout_s = 3.0;  // then ask the master, which always has the data
   // A request not served after this many forwards goes to the master, which
   // sends it on to a slave it believes holds the brick, or serves it. The
   // paper's chain runs to its end; with hundreds of slaves a request for a
@@ -143,7 +143,7 @@ class SlaveCore {
   void idle_actions();
   void notify_if_worth_it();
   std::optional<proto::SlaveId> neighbour(int side) const;  // side -1: up, +1: down
-  std::vector<proto::SlaveId> victims() const;  // Frame::victims, made
+  std::vector<proto::SlaveId> victims() const;              // Frame::victims, made
   double master_deadline() const;
 
   SlaveOptions opts_;
@@ -153,7 +153,7 @@ class SlaveCore {
   std::unique_ptr<Frame> frame_;
   RayProcesses procs_;
   proto::SlaveFrameStats stats_;
-  std::map<proto::SlaveId, proto::Peer> peers_;  // the slaves of the latest frame's order
+  std::map<proto::SlaveId, proto::Peer> peers_;       // the slaves of the latest frame's order
   std::map<std::string, proto::SlaveId> peer_named_;  // the same by name: their connections' routing ids
   proto::RejectLog rejects_;
   std::vector<Send> outbox_;

@@ -1,10 +1,10 @@
 #include "slave_sockets.h"
 
-#include <random>
-
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
+
+#include <random>
 
 #include "net/transport.h"
 
@@ -31,8 +31,9 @@ std::unique_ptr<zmq::socket_t> SlaveSockets::open_master() {
   // name), so a reused id would leave this slave unheard. The master knows
   // the slave by the name its Hello gives, and refuses a live slave's name
   // from another connection, with the reason.
-  s->set(zmq::sockopt::routing_id, fmt::format("{}#{:016x}", name_, std::random_device{}() * 0x9e3779b97f4a7c15ull ^
-                                                                           static_cast<std::uint64_t>(::getpid())));
+  s->set(zmq::sockopt::routing_id,
+         fmt::format("{}#{:016x}", name_,
+                     std::random_device{}() * 0x9e3779b97f4a7c15ull ^ static_cast<std::uint64_t>(::getpid())));
   net::bounded_queues(*s, net::kSlaveQueueLimit, net::kSlaveQueueLimit);
   net::reconnect_quickly(*s);
   net::limit_message_size(*s, cfg_.limits.max_message_bytes);

@@ -13,7 +13,6 @@
 #include <map>
 #include <memory>
 #include <string>
-
 #include <zmq.hpp>
 
 #include "common/config/cluster_config.h"

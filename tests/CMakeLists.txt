@@ -160,3 +160,6 @@ set_tests_properties(install_layout PROPERTIES PASS_REGULAR_EXPRESSION "check_in
 # The folders' layering: common/system <- volume <- render <- image, config, proto, net (docs/design.md).
 add_test(NAME layering COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/unit/check_layering.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(layering PROPERTIES PASS_REGULAR_EXPRESSION "every include below its own")
+# The sources as .clang-format has them.
+add_test(NAME format COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/unit/check_format.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(format PROPERTIES PASS_REGULAR_EXPRESSION "files as .clang-format has them")

@@ -1,8 +1,8 @@
 #include "common/config/cluster_config.h"
 
-#include <cstdlib>
-
 #include <toml++/toml.h>
+
+#include <cstdlib>
 
 #include "common/config/config_keys.h"
 #include "common/config/curve_config.h"
@@ -35,8 +35,8 @@ void read_file(ClusterConfig& c, const std::string& path) {
   try {
     t = toml::parse_file(path);
   } catch (const toml::parse_error& e) {
-    throw ConfigError(path + ": " + std::string(e.description()) + " (line " +
-                      std::to_string(e.source().begin.line) + ")");
+    throw ConfigError(path + ": " + std::string(e.description()) + " (line " + std::to_string(e.source().begin.line) +
+                      ")");
   }
   check_known_keys(t, path);
   auto str = [&](const toml::node_view<toml::node>& n, const char* key, std::string& out) {

@@ -19,7 +19,7 @@ struct ConfigError : std::runtime_error {
 
 struct SlaveEntry {
   std::string name;
-  std::string endpoint;  // where its neighbours reach it, e.g. tcp://10.0.0.5:5561
+  std::string endpoint;    // where its neighbours reach it, e.g. tcp://10.0.0.5:5561
   std::string public_key;  // CURVE: the key the master and its neighbours accept from it (Z85)
   std::string key_file;    // CURVE: its key pair, read by this slave alone
 };
@@ -32,19 +32,19 @@ struct NamedKey {
 // slaves accept only the public keys listed here. Key files are relative to
 // the config file's folder.
 struct CurveConfig {
-  bool on = false;                 // security.curve
-  std::string master_public_key;   // master.public_key
-  std::string master_key_file;     // master.key_file, read by the master alone
-  std::vector<NamedKey> clients;   // [[clients]]: who may submit jobs
+  bool on = false;                // security.curve
+  std::string master_public_key;  // master.public_key
+  std::string master_key_file;    // master.key_file, read by the master alone
+  std::vector<NamedKey> clients;  // [[clients]]: who may submit jobs
 };
 
 struct ClusterConfig {
   std::string master_endpoint = "tcp://127.0.0.1:5555";
-  std::string data_root = ".";        // the master loads datasets only from below here
+  std::string data_root = ".";  // the master loads datasets only from below here
   std::uint32_t heartbeat_ms = 1000;
   std::uint32_t liveness = 3;
-  std::uint32_t processes = 40;               // Number_Of_Processes per slave
-  std::uint32_t minimum_cooperate_limit = 10; // Minimum_Cooperate_Limit
+  std::uint32_t processes = 40;                // Number_Of_Processes per slave
+  std::uint32_t minimum_cooperate_limit = 10;  // Minimum_Cooperate_Limit
   std::uint32_t brick_size = 32;
   // Slaves deflate the colours and weights they send the master: on links of
   // 100 Mbit/s or less the results set the frame time; on loopback and fast

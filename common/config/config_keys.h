@@ -3,9 +3,9 @@
 // kept.
 #pragma once
 
-#include <string>
-
 #include <toml++/toml.h>
+
+#include <string>
 
 namespace vrc {
 

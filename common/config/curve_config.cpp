@@ -6,7 +6,8 @@ namespace vrc {
 
 namespace {
 
-std::string optional_string(const toml::node_view<const toml::node>& n, const std::string& path, const std::string& key) {
+std::string optional_string(const toml::node_view<const toml::node>& n, const std::string& path,
+                            const std::string& key) {
   if (!n) return {};
   if (!n.is_string()) throw ConfigError(path + ": " + key + " must be a string");
   return *n.value<std::string>();
@@ -48,7 +49,8 @@ void read_curve_config(const toml::table& t, const std::string& path, ClusterCon
     if (!clients.is_array_of_tables()) throw ConfigError(path + ": [[clients]] must be an array of tables");
     for (const auto& node : *clients.as_array()) {
       const toml::node_view<const toml::node> n{node};
-      NamedKey k{optional_string(n["name"], path, "clients.name"), optional_string(n["public_key"], path, "clients.public_key")};
+      NamedKey k{optional_string(n["name"], path, "clients.name"),
+                 optional_string(n["public_key"], path, "clients.public_key")};
       if (k.name.empty() || k.public_key.empty())
         throw ConfigError(path + ": every [[clients]] entry needs name and public_key strings");
       for (const NamedKey& other : curve.clients)

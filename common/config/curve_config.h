@@ -2,9 +2,9 @@
 // key_file, the slaves' public_key and key_file, [[clients]].
 #pragma once
 
-#include <string>
-
 #include <toml++/toml.h>
+
+#include <string>
 
 #include "common/config/cluster_config.h"
 

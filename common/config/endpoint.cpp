@@ -26,4 +26,4 @@ bool valid_slave_name(std::string_view name) {
   });
 }
 
-}  // namespace vrc::proto
+}  // namespace vrc

@@ -1,9 +1,9 @@
 // The loadable module that writes EXR files through OpenImageIO. OpenImageIO
 // brings some 260 libraries that take the loader 0.4 s and 130 MB to map and
 // relocate, so vrc opens this module only when it writes an EXR (exr_write.cpp).
-#include <string>
-
 #include <OpenImageIO/imageio.h>
+
+#include <string>
 
 extern "C" {
 

@@ -37,13 +37,15 @@ WriteExr load_module() {
     // The module is there but its libraries may not be (the container image
     // leaves OpenImageIO out unless built with VRC_EXR=1).
     if (!h)
-      throw std::runtime_error("cannot open the EXR module " + p.string() + ": " + ::dlerror() +
-                               " (EXR output needs OpenImageIO's library; on Debian: apt-get install libopenimageio2.4)");
+      throw std::runtime_error(
+          "cannot open the EXR module " + p.string() + ": " + ::dlerror() +
+          " (EXR output needs OpenImageIO's library; on Debian: apt-get install libopenimageio2.4)");
     if (auto f = reinterpret_cast<WriteExr>(::dlsym(h, "vrc_write_exr"))) return f;
     throw std::runtime_error(p.string() + " is not vrc's EXR module (no vrc_write_exr)");
   }
-  throw std::runtime_error(std::string("EXR output needs vrc's OpenImageIO module ") + kModule + ", not found (looked at " +
-                           (tried.empty() ? "nothing" : tried) + "); set VRC_EXR_MODULE to its path");
+  throw std::runtime_error(std::string("EXR output needs vrc's OpenImageIO module ") + kModule +
+                           ", not found (looked at " + (tried.empty() ? "nothing" : tried) +
+                           "); set VRC_EXR_MODULE to its path");
 }
 
 WriteExr module_writer() {

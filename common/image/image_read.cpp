@@ -1,9 +1,9 @@
 #include "common/image/image_read.h"
 
+#include <OpenImageIO/imageio.h>
+
 #include <algorithm>
 #include <stdexcept>
-
-#include <OpenImageIO/imageio.h>
 
 namespace vrc {
 

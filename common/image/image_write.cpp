@@ -64,7 +64,8 @@ void write_weight_image(const std::string& path, int width, int height, std::spa
   write_png(path, width, height, 1, grey.data());
 }
 
-void write_rgb8(const std::string& path, int width, int height, std::span<const std::uint8_t> rgb, const Camera* marker) {
+void write_rgb8(const std::string& path, int width, int height, std::span<const std::uint8_t> rgb,
+                const Camera* marker) {
   check_png_path(path);
   if (!marker) {
     write_png(path, width, height, 3, rgb.data());

@@ -23,12 +23,18 @@ const std::array<std::uint8_t, 7>& glyph(char c) {
       P{0x1E, 0x11, 0x11, 0x1E, 0x10, 0x10, 0x10}, R{0x1E, 0x11, 0x11, 0x1E, 0x14, 0x12, 0x11},
       S{0x0F, 0x10, 0x10, 0x0E, 0x01, 0x01, 0x1E};
   switch (c) {
-    case 'A': return A;
-    case 'I': return I;
-    case 'L': return L;
-    case 'P': return P;
-    case 'R': return R;
-    default: return S;
+    case 'A':
+      return A;
+    case 'I':
+      return I;
+    case 'L':
+      return L;
+    case 'P':
+      return P;
+    case 'R':
+      return R;
+    default:
+      return S;
   }
 }
 
@@ -50,7 +56,8 @@ void draw_letter(std::span<std::uint8_t> rgb, int w, int h, char c, int x0, int 
         for (int px = 0; px < scale; ++px) {
           const int x = x0 + gx * scale + px, y = y0 + gy * scale + py;
           if (x < 0 || y < 0 || x >= w || y >= h) continue;
-          const std::size_t at = 3 * (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x));
+          const std::size_t at =
+              3 * (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x));
           rgb[at] = rgb[at + 1] = rgb[at + 2] = v;
         }
     }

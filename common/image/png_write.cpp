@@ -79,8 +79,7 @@ void write_png(const std::string& path, int width, int height, int channels, con
   if (channels != 1 && channels != 3 && channels != 4)
     throw std::runtime_error(path + ": PNGs are written as grey, RGB or RGBA");
   const int type = channels == 1 ? PNG_COLOR_TYPE_GRAY : channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_RGBA;
-  write_file(path, width, height, type, pixels,
-             static_cast<std::size_t>(width) * channels);
+  write_file(path, width, height, type, pixels, static_cast<std::size_t>(width) * channels);
 }
 
 void write_png_palette(const std::string& path, int width, int height, const std::uint8_t* indices,

@@ -24,10 +24,11 @@ AutoTransferFunction auto_transfer_function(const IntensityStats& s) {
                                s.min, s.max)};
   TransferFunction tf = windowed(brain, s.p99 - s.p01, (s.p01 + s.p99) / 2);
   tf.name = "mri-brain (auto)";
-  return {tf, fmt::format("mri-brain over {:g} to {:g}, the 1st to 99th percentile of the values above the "
-                          "background ({:g}): {}",
-                          s.p01, s.p99, s.min,
-                          says_mr ? "the file's Modality is MR" : fmt::format("no value below {:g}, so not a CT", kAirHu))};
+  return {tf,
+          fmt::format("mri-brain over {:g} to {:g}, the 1st to 99th percentile of the values above the "
+                      "background ({:g}): {}",
+                      s.p01, s.p99, s.min,
+                      says_mr ? "the file's Modality is MR" : fmt::format("no value below {:g}, so not a CT", kAirHu))};
 }
 
 }  // namespace vrc

@@ -2,14 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 
-#include <glm/geometric.hpp>
-#include <nlohmann/json.hpp>
-
-#include "common/volume/bricks.h"
 #include "common/render/det_math.h"
+#include "common/volume/bricks.h"
 
 namespace vrc {
 
@@ -20,8 +19,8 @@ ImagePlane::ImagePlane(const Camera& cam, int width, int height) {
   right = glm::normalize(right);
   up = glm::cross(right, forward);
   const double aspect = static_cast<double>(width) / height;
-  half_h = cam.projection == Projection::Orthographic ? cam.ortho_height * 0.5
-                                                      : det::tan(det::radians(cam.fov_deg) * 0.5);
+  half_h =
+      cam.projection == Projection::Orthographic ? cam.ortho_height * 0.5 : det::tan(det::radians(cam.fov_deg) * 0.5);
   half_w = half_h * aspect;
 }
 
@@ -54,8 +53,8 @@ bool patient_view(std::string_view name, double& azimuth_deg, double& elevation_
     std::string_view name;
     double azimuth, elevation;
   };
-  static constexpr View views[] = {{"anterior", 0, 0},   {"left", 90, 0},      {"posterior", 180, 0},
-                                   {"right", 270, 0},    {"superior", 180, 90}, {"inferior", 0, -90}};
+  static constexpr View views[] = {{"anterior", 0, 0}, {"left", 90, 0},       {"posterior", 180, 0},
+                                   {"right", 270, 0},  {"superior", 180, 90}, {"inferior", 0, -90}};
   for (const View& v : views)
     if (v.name == name) {
       azimuth_deg = v.azimuth;
@@ -166,9 +165,7 @@ glm::dvec3 parse_axis(const std::string& s) {
   throw std::invalid_argument("'" + s + "' is not an axis: use x, -y, +z or X,Y,Z");
 }
 
-std::string_view projection_name(Projection p) {
-  return p == Projection::Perspective ? "perspective" : "orthographic";
-}
+std::string_view projection_name(Projection p) { return p == Projection::Perspective ? "perspective" : "orthographic"; }
 
 nlohmann::json to_json(const Camera& c) {
   nlohmann::json j{{"eye", {c.eye.x, c.eye.y, c.eye.z}},

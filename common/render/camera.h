@@ -3,13 +3,12 @@
 // through its centre.
 #pragma once
 
-#include <optional>
-#include <string>
-#include <vector>
-
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 #include <nlohmann/json_fwd.hpp>
+#include <optional>
+#include <string>
+#include <vector>
 
 namespace vrc {
 
@@ -21,9 +20,9 @@ struct Camera {
   glm::dvec3 eye{0.0, -1.0, 0.0};
   glm::dvec3 center{0.0, 0.0, 0.0};
   glm::dvec3 up{0.0, 0.0, 1.0};
-  double fov_deg = 30.0;        // vertical field of view (perspective)
+  double fov_deg = 30.0;  // vertical field of view (perspective)
   Projection projection = Projection::Perspective;
-  double ortho_height = 1.0;    // world height of the view (orthographic)
+  double ortho_height = 1.0;  // world height of the view (orthographic)
 };
 
 struct Ray {

@@ -129,7 +129,8 @@ void CellMasks::mark_by_physical_values(const Brick& b, std::uint64_t* out) cons
 std::vector<std::uint64_t> CellMasks::compute(const Brick& b) const {
   const std::int64_t n = b.size[0] * b.size[1] * b.size[2];
   std::vector<std::uint64_t> out(static_cast<std::size_t>(n + 63) / 64 + 1, 0);
-  if (b.size[0] < 2 || b.size[1] < 2 || b.size[2] < 2) return out;  // no cell has all 8 corners stored: nothing is dropped
+  if (b.size[0] < 2 || b.size[1] < 2 || b.size[2] < 2)
+    return out;  // no cell has all 8 corners stored: nothing is dropped
   with_scalar_type(b.type, [&](auto zero) {
     using T = decltype(zero);
     if constexpr (std::is_integral_v<T> && sizeof(T) <= 2) {

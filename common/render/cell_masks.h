@@ -20,8 +20,8 @@
 #include <mutex>
 #include <vector>
 
-#include "common/volume/bricks.h"
 #include "common/render/classification.h"
+#include "common/volume/bricks.h"
 
 namespace vrc {
 
@@ -60,7 +60,7 @@ class CellMasks {
   std::vector<std::uint16_t> first_, last_;
   mutable std::mutex mu_;
   mutable std::vector<std::unique_ptr<const std::vector<std::uint64_t>>> bits_;  // owned, by BrickId
-  mutable std::vector<std::atomic<const std::uint64_t*>> ready_;                // published, by BrickId
+  mutable std::vector<std::atomic<const std::uint64_t*>> ready_;                 // published, by BrickId
 };
 
 inline bool cell_transparent(const std::uint64_t* bits, std::int64_t offset) {

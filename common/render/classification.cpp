@@ -35,8 +35,8 @@ ClassificationTable::ClassificationTable(const TransferFunction& tf, double step
   }
   // With z the first entry of opacity above 0, a coordinate c < z - 1 has
   // floor(c) + 1 < z (c < 0 clamps to entry 0, weight 0). For z = 0 none does.
-  const int z = static_cast<int>(std::find_if(alpha_.begin(), alpha_.end(), [](float a) { return a > 0.0f; }) -
-                                 alpha_.begin());
+  const int z =
+      static_cast<int>(std::find_if(alpha_.begin(), alpha_.end(), [](float a) { return a > 0.0f; }) - alpha_.begin());
   clear_below_ = z == 0 ? -std::numeric_limits<float>::infinity() : static_cast<float>(z - 1);
 }
 

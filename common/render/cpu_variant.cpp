@@ -1,10 +1,10 @@
 #include "common/render/cpu_variant.h"
 
+#include <spdlog/spdlog.h>
+
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
-
-#include <spdlog/spdlog.h>
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <cpuid.h>

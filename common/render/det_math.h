@@ -25,9 +25,18 @@ inline double exp(double x) {
   const double k = std::floor(x / (kLn2Hi + kLn2Lo) + 0.5);
   const double r = (x - k * kLn2Hi) - k * kLn2Lo;
   double p = 1.0 / 6227020800.0;  // 1/13!
-  const double inv_fact[] = {1.0 / 479001600.0, 1.0 / 39916800.0, 1.0 / 3628800.0, 1.0 / 362880.0,
-                             1.0 / 40320.0,     1.0 / 5040.0,     1.0 / 720.0,     1.0 / 120.0,
-                             1.0 / 24.0,        1.0 / 6.0,        0.5,             1.0,
+  const double inv_fact[] = {1.0 / 479001600.0,
+                             1.0 / 39916800.0,
+                             1.0 / 3628800.0,
+                             1.0 / 362880.0,
+                             1.0 / 40320.0,
+                             1.0 / 5040.0,
+                             1.0 / 720.0,
+                             1.0 / 120.0,
+                             1.0 / 24.0,
+                             1.0 / 6.0,
+                             0.5,
+                             1.0,
                              1.0};
   for (double c : inv_fact) p = p * r + c;
   return std::ldexp(p, static_cast<int>(k));
@@ -90,10 +99,22 @@ inline void sincos(double x, double& s, double& c) {
   }
   const long q = static_cast<long>(std::fmod(k, 4.0) + 4.0) % 4;
   switch (q) {
-    case 0: s = ps; c = pc; break;
-    case 1: s = pc; c = -ps; break;
-    case 2: s = -ps; c = -pc; break;
-    default: s = -pc; c = ps; break;
+    case 0:
+      s = ps;
+      c = pc;
+      break;
+    case 1:
+      s = pc;
+      c = -ps;
+      break;
+    case 2:
+      s = -ps;
+      c = -pc;
+      break;
+    default:
+      s = -pc;
+      c = ps;
+      break;
   }
 }
 

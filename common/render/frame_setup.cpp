@@ -68,8 +68,8 @@ double step_reach_in_cells(const VolumeMeta& m, double step_mm) {
 }
 }  // namespace
 
-FrameSetup::FrameSetup(const VolumeMeta& m, const TransferFunction& t, const RenderSettings& s, const Camera& c,
-                       int w, int h, std::shared_ptr<const CellMasks> reuse, RowSpan rows)
+FrameSetup::FrameSetup(const VolumeMeta& m, const TransferFunction& t, const RenderSettings& s, const Camera& c, int w,
+                       int h, std::shared_ptr<const CellMasks> reuse, RowSpan rows)
     : meta(m),
       tf(t),
       settings(s),
@@ -99,7 +99,7 @@ FrameSetup::FrameSetup(const VolumeMeta& m, const TransferFunction& t, const Ren
       const double reach = step_reach_in_cells(m, step_mm);
       const std::vector<BrickRange> around =
           reach <= kBorderVoxels ? m.block_border_ranges
-                       : dilated_block_ranges(m, static_cast<int>(std::ceil(reach / m.grid.block_size())));
+                                 : dilated_block_ranges(m, static_cast<int>(std::ceil(reach / m.grid.block_size())));
       for (std::uint32_t b = 0; b < skippable.size(); ++b)
         skippable[b] = preintegration->transparent(around[b].min, around[b].max) ? 1 : 0;
     } else {

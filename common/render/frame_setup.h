@@ -5,7 +5,6 @@
 #include <memory>
 #include <vector>
 
-#include "common/volume/bricks.h"
 #include "common/render/camera.h"
 #include "common/render/cell_masks.h"
 #include "common/render/classification.h"
@@ -15,6 +14,7 @@
 #include "common/render/ray_frame_consts.h"
 #include "common/render/render_settings.h"
 #include "common/render/transfer_function.h"
+#include "common/volume/bricks.h"
 
 namespace vrc {
 
@@ -23,9 +23,8 @@ struct FrameSetup {
   // they still fit (they cost a pass over each brick the first time).
   // `rows`: those whose pixels' footprint depths are tabled (ray_footprint.h):
   // a slave's own; the others' cost a little more a ray.
-  FrameSetup(const VolumeMeta& meta, const TransferFunction& tf, const RenderSettings& settings,
-             const Camera& camera, int width, int height, std::shared_ptr<const CellMasks> reuse = nullptr,
-             RowSpan rows = {});
+  FrameSetup(const VolumeMeta& meta, const TransferFunction& tf, const RenderSettings& settings, const Camera& camera,
+             int width, int height, std::shared_ptr<const CellMasks> reuse = nullptr, RowSpan rows = {});
   // The same job's setup for another camera: all but the camera, its rays
   // and a light at the eye is kept (the tables, the skippable blocks and
   // their clear reach cost a slave milliseconds at every frame's start).
@@ -45,7 +44,7 @@ struct FrameSetup {
   // Turns a sample's central differences of stored values into its gradient
   // in value per mm, times a power of two (see frame_setup.cpp).
   glm::vec3 gradient_scale;
-  std::vector<float> specular_table;   // (n.h)^shininess over [0, 1]
+  std::vector<float> specular_table;  // (n.h)^shininess over [0, 1]
   // The ray caster's per-frame constants (ray_frame_consts.h).
   GridConsts grid_consts;
   ShadeConsts shade;

@@ -3,13 +3,12 @@
 #include <algorithm>
 #include <bit>
 #include <cstdint>
+#include <glm/vec3.hpp>
 #include <list>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
-
-#include <glm/vec3.hpp>
-#include <nlohmann/json.hpp>
 
 #include "common/render/det_math.h"
 

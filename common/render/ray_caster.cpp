@@ -92,8 +92,8 @@ struct Where {
   // origin + p * spacing, in float: the sample's world position.
   void world(const glm::dvec3& origin, const glm::dvec3& spacing, float out[3]) const {
 #if VRC_SSE2
-    const __m128 w = _mm_cvtpd_ps(_mm_add_pd(_mm_set_pd(origin.y, origin.x),
-                                             _mm_mul_pd(pxy, _mm_set_pd(spacing.y, spacing.x))));
+    const __m128 w =
+        _mm_cvtpd_ps(_mm_add_pd(_mm_set_pd(origin.y, origin.x), _mm_mul_pd(pxy, _mm_set_pd(spacing.y, spacing.x))));
     out[0] = _mm_cvtss_f32(w);
     out[1] = _mm_cvtss_f32(_mm_shuffle_ps(w, w, 1));
     out[2] = static_cast<float>(origin.z + pz * spacing.z);
@@ -229,12 +229,11 @@ VRC_TARGET inline unsigned transparent4(const SampleWalk& walk, const BrickCells
 #pragma GCC unroll 3
   for (int a = 0; a < 3; ++a)
     c[a] = _mm256_cvttpd_epi32(_mm256_add_pd(_mm256_set1_pd(walk.e[a]), _mm256_mul_pd(s, _mm256_set1_pd(walk.d[a]))));
-  const __m128i offset = _mm_add_epi32(
-      _mm_add_epi32(c[0], _mm_mullo_epi32(_mm_set1_epi32(static_cast<std::int32_t>(cells.sx)), c[1])),
-      _mm_add_epi32(_mm_mullo_epi32(_mm_set1_epi32(static_cast<std::int32_t>(cells.sxy)), c[2]),
-                    _mm_set1_epi32(static_cast<std::int32_t>(cells.base))));
-  const __m256i words =
-      _mm256_i32gather_epi64(reinterpret_cast<const long long*>(clear), _mm_srli_epi32(offset, 6), 8);
+  const __m128i offset =
+      _mm_add_epi32(_mm_add_epi32(c[0], _mm_mullo_epi32(_mm_set1_epi32(static_cast<std::int32_t>(cells.sx)), c[1])),
+                    _mm_add_epi32(_mm_mullo_epi32(_mm_set1_epi32(static_cast<std::int32_t>(cells.sxy)), c[2]),
+                                  _mm_set1_epi32(static_cast<std::int32_t>(cells.base))));
+  const __m256i words = _mm256_i32gather_epi64(reinterpret_cast<const long long*>(clear), _mm_srli_epi32(offset, 6), 8);
   const __m256i bits = _mm256_srlv_epi64(words, _mm256_cvtepu32_epi64(_mm_and_si128(offset, _mm_set1_epi32(63))));
   return static_cast<unsigned>(_mm256_movemask_pd(_mm256_castsi256_pd(_mm256_slli_epi64(bits, 63))));
 }
@@ -246,11 +245,11 @@ VRC_TARGET inline unsigned transparent4(const SampleWalk& walk, const BrickCells
 // Kept out of march() so that this loop's few values stay in registers:
 // inlined there, they were spilled and reloaded every sample.
 [[gnu::noinline]] VRC_TARGET std::uint64_t first_unclear(const SampleWalk& walk, const BrickCells& cells,
-                                              const std::uint64_t* clear, std::uint64_t i, std::uint64_t end) {
+                                                         const std::uint64_t* clear, std::uint64_t i,
+                                                         std::uint64_t end) {
   // Only the cell of each position is used: inlined, the rest of locate_inside() drops out.
-  auto transparent = [&](std::uint64_t j) VRC_HOT_LAMBDA {
-    return cell_transparent(clear, cells.of(walk.locate_inside(j).c));
-  };
+  auto transparent = [&](std::uint64_t j)
+                         VRC_HOT_LAMBDA { return cell_transparent(clear, cells.of(walk.locate_inside(j).c)); };
 #if VRC_RAY_V3
   if (cells.fits32) {
     const std::uint64_t end4 = std::min(end, walk.count - 1);  // the samples at (i + offset) step
@@ -274,9 +273,9 @@ VRC_TARGET inline unsigned transparent4(const SampleWalk& walk, const BrickCells
 // answer. Rays move to a neighbouring block nearly always, so for a block
 // size that is not a power of two the cursor steps there instead of dividing.
 struct BlockCursor {
-  int size = 1;      // S
-  int shift = -1;    // log2(S) if S is a power of two (cells are >= 0: c >> shift == c / S)
-  int count[3]{};    // blocks per axis
+  int size = 1;    // S
+  int shift = -1;  // log2(S) if S is a power of two (cells are >= 0: c >> shift == c / S)
+  int count[3]{};  // blocks per axis
   int bc[3]{-1, -1, -1};
   std::int64_t lo[3]{0, 0, 0};
   std::uint64_t width = 0;  // 0 until the first move, so that contains() is false
@@ -291,8 +290,7 @@ struct BlockCursor {
   std::uint32_t id() const { return bid; }
   // No face of the block is a face of the volume, so its cells need no clamping.
   bool interior() const {
-    return bc[0] > 0 && bc[0] < count[0] - 1 && bc[1] > 0 && bc[1] < count[1] - 1 && bc[2] > 0 &&
-           bc[2] < count[2] - 1;
+    return bc[0] > 0 && bc[0] < count[0] - 1 && bc[1] > 0 && bc[1] < count[1] - 1 && bc[2] > 0 && bc[2] < count[2] - 1;
   }
   // The block the ray is expected to enter next (see march()): the
   // neighbour across one face, or this block itself if there is none.
@@ -430,8 +428,8 @@ struct Cell16 {
   }
   VRC_HOT float blend(float fx, float fy, float fz) const {
     const __m128 x = _mm_add_ps(a, _mm_mul_ps(_mm_set1_ps(fx), _mm_sub_ps(b, a)));  // x00 x10 x01 x11
-    const __m128 y0 = _mm_shuffle_ps(x, x, _MM_SHUFFLE(2, 0, 2, 0));                 // x00 x01
-    const __m128 y1 = _mm_shuffle_ps(x, x, _MM_SHUFFLE(3, 1, 3, 1));                 // x10 x11
+    const __m128 y0 = _mm_shuffle_ps(x, x, _MM_SHUFFLE(2, 0, 2, 0));                // x00 x01
+    const __m128 y1 = _mm_shuffle_ps(x, x, _MM_SHUFFLE(3, 1, 3, 1));                // x10 x11
     const __m128 y = _mm_add_ps(y0, _mm_mul_ps(_mm_set1_ps(fy), _mm_sub_ps(y1, y0)));
     return lerp(_mm_cvtss_f32(y), _mm_cvtss_f32(_mm_shuffle_ps(y, y, 1)), fz);
   }
@@ -472,8 +470,8 @@ struct Cell16 {
     pairs(q, -sx, 2 * sx, sxy - sx, sxy + 2 * sx, lo, hi);
     auto ydiff = [](__m128 c, __m128 e) {
       const __m128 l = _mm_unpacklo_ps(c, e), h = _mm_unpackhi_ps(c, e);  // c0 e0 c1 e1, c2 e2 c3 e3
-      return _mm_sub_ps(_mm_shuffle_ps(l, h, _MM_SHUFFLE(3, 2, 3, 2)),   // c1 e1 c3 e3
-                        _mm_shuffle_ps(l, h, _MM_SHUFFLE(0, 1, 0, 1)));  // e0 c0 e2 c2
+      return _mm_sub_ps(_mm_shuffle_ps(l, h, _MM_SHUFFLE(3, 2, 3, 2)),    // c1 e1 c3 e3
+                        _mm_shuffle_ps(l, h, _MM_SHUFFLE(0, 1, 0, 1)));   // e0 c0 e2 c2
     };
     g.ay = ydiff(a, lo);
     g.by = ydiff(b, hi);
@@ -493,8 +491,8 @@ struct Cell16 {
     const __m128 xx = lerp4(g.ax, g.bx, tx), xy = lerp4(g.ay, g.by, tx), xz = lerp4(g.az, g.bz, tx);
     const __m128 yxy = lerp4(_mm_shuffle_ps(xx, xy, _MM_SHUFFLE(2, 0, 2, 0)),  // x axis lo hi, y axis lo hi
                              _mm_shuffle_ps(xx, xy, _MM_SHUFFLE(3, 1, 3, 1)), ty);
-    const __m128 yz = lerp4(_mm_shuffle_ps(xz, xz, _MM_SHUFFLE(2, 0, 2, 0)), _mm_shuffle_ps(xz, xz, _MM_SHUFFLE(3, 1, 3, 1)),
-                            ty);
+    const __m128 yz =
+        lerp4(_mm_shuffle_ps(xz, xz, _MM_SHUFFLE(2, 0, 2, 0)), _mm_shuffle_ps(xz, xz, _MM_SHUFFLE(3, 1, 3, 1)), ty);
     const __m128 r = lerp4(_mm_shuffle_ps(yxy, yz, _MM_SHUFFLE(0, 0, 2, 0)),  // lo of x, y, z
                            _mm_shuffle_ps(yxy, yz, _MM_SHUFFLE(1, 1, 3, 1)), tz);
     alignas(16) float v[4];
@@ -725,8 +723,8 @@ enum class Mode { Mip, Flat, Shaded };
 // gives the same bits: x * 1 + 0 is x for every x but -0, and a blend of
 // integers is never -0 (a + t (b - a) is -0 only for a = -0).
 template <class T, Mode M, bool Pre, bool Stored = false>
-VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std::uint32_t budget, BrickId* needed,
-                std::vector<std::uint8_t>* used) {
+VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std::uint32_t budget,
+                           BrickId* needed, std::vector<std::uint8_t>* used) {
   constexpr bool mip = M == Mode::Mip;
   static_assert(!(mip && Pre), "pre-integration is for composite blending");
   const VolumeMeta& m = f.meta;
@@ -762,8 +760,8 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
   const T* vox = nullptr;
   const CellMasks* masks = mip ? nullptr : f.cells.get();
   const std::uint64_t* clear_cells = nullptr;  // the brick's transparent cells, if masks
-  BrickCells cells;  // the current brick's
-  std::uint32_t spent = 0;  // cost units this call
+  BrickCells cells;                            // the current brick's
+  std::uint32_t spent = 0;                     // cost units this call
   // The hot state lives in locals for the loop and goes back into `ray` on the way out.
   std::uint64_t next = ray.next;
   std::uint32_t block = ray.block;
@@ -840,9 +838,12 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
     edge[a] = d > 0.0 ? grid.blocks[a] - 1 : (d < 0.0 ? 0 : -1);
     dir[a] = d > 0.0 ? 1 : -1;
     lo_step[a] = std::int64_t{dir[a]} * grid.block;
-    id_step[a] = static_cast<std::uint32_t>(dir[a] * (a == 0 ? 1 : a == 1 ? grid.blocks[0] : grid.blocks[0] * grid.blocks[1]));
+    id_step[a] = static_cast<std::uint32_t>(dir[a] * (a == 0   ? 1
+                                                      : a == 1 ? grid.blocks[0]
+                                                               : grid.blocks[0] * grid.blocks[1]));
     exit_a[a] = d != 0.0 ? grid.block * inv_d[a] : 0.0;
-    exit_b[a] = d != 0.0 ? ((d > 0.0 ? grid.block : 0) - walk.e[a]) * inv_d[a] : std::numeric_limits<double>::infinity();
+    exit_b[a] =
+        d != 0.0 ? ((d > 0.0 ? grid.block : 0) - walk.e[a]) * inv_d[a] : std::numeric_limits<double>::infinity();
   }
   const double count_d = static_cast<double>(static_cast<std::int64_t>(count));
   auto exit_estimate = [&]() VRC_HOT_LAMBDA {
@@ -880,11 +881,11 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
   // box whether its cell is clamped or not, so the cells need no clamps
   // (SampleWalk::locate_inside(); the Where it leaves in *last holds the
   // truncated cell, which is the sample's only if the sample needs no clamps).
-  auto checked_end = [&](double t, auto inside, Where* last, [[maybe_unused]] bool truncated) VRC_HOT_LAMBDA -> std::uint64_t {
+  auto checked_end = [&](double t, auto inside, Where* last, [[maybe_unused]] bool truncated)
+                         VRC_HOT_LAMBDA -> std::uint64_t {
     const double x = t * inv_step - walk.offset;  // first sample at or past t
     std::uint64_t to = next + 1;
-    if (!(x < count_d))
-      to = count;
+    if (!(x < count_d)) to = count;
     else if (x > static_cast<double>(static_cast<std::int64_t>(to)))
       to = std::min(count, static_cast<std::uint64_t>(x) + 1);  // x > 0: truncation is floor
     for (int tries = 0; tries < 2 && to > next + 1; ++tries) {
@@ -907,8 +908,8 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
   // in the block, and *last is left alone). `interior`: the block is, and the
   // walk narrow (see checked_end()).
   auto block_end = [&](Where* last, bool interior) VRC_HOT_LAMBDA {
-    const std::uint64_t to =
-        checked_end(exit_estimate(), [&](const std::int64_t c[3]) { return cur.contains(c); }, last, interior);
+    const std::uint64_t to = checked_end(
+        exit_estimate(), [&](const std::int64_t c[3]) { return cur.contains(c); }, last, interior);
     return to ? to : next + 1;
   };
 
@@ -1025,18 +1026,16 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
     located = false;
 
     if (!cur.contains(w.c)) {
-      if (cur.guess_contains(w.c))
-        cur.take_guess();
-      else
-        cur.move_to(w.c);
+      if (cur.guess_contains(w.c)) cur.take_guess();
+      else cur.move_to(w.c);
       const std::uint32_t blk = cur.id();
       // A ray resumed inside the block it was in must neither pay for entering
       // it again nor decide afresh whether to skip it: cost and image may not
       // depend on where the budget cut the ray.
       const bool new_visit = blk != block;
       reach = clear_reach[blk];  // > 0 exactly where f.skippable is set
-      in_skipped = new_visit ? reach > 0 || (mip && f.settings.skip_empty && m.block_ranges[blk].max <= mip_max)
-                             : block_skipped;
+      in_skipped =
+          new_visit ? reach > 0 || (mip && f.settings.skip_empty && m.block_ranges[blk].max <= mip_max) : block_skipped;
       if (new_visit) {
         spent += 1;
         blocks_skipped += in_skipped;
@@ -1175,14 +1174,22 @@ RayMarch march_for(const FrameSetup& f) {
 
 RayMarch ray_march_for(const FrameSetup& frame) {
   switch (frame.meta.type) {
-    case ScalarType::Int8: return march_for<std::int8_t>(frame);
-    case ScalarType::UInt8: return march_for<std::uint8_t>(frame);
-    case ScalarType::Int16: return march_for<std::int16_t>(frame);
-    case ScalarType::UInt16: return march_for<std::uint16_t>(frame);
-    case ScalarType::Int32: return march_for<std::int32_t>(frame);
-    case ScalarType::UInt32: return march_for<std::uint32_t>(frame);
-    case ScalarType::Float32: return march_for<float>(frame);
-    case ScalarType::Float64: return march_for<double>(frame);
+    case ScalarType::Int8:
+      return march_for<std::int8_t>(frame);
+    case ScalarType::UInt8:
+      return march_for<std::uint8_t>(frame);
+    case ScalarType::Int16:
+      return march_for<std::int16_t>(frame);
+    case ScalarType::UInt16:
+      return march_for<std::uint16_t>(frame);
+    case ScalarType::Int32:
+      return march_for<std::int32_t>(frame);
+    case ScalarType::UInt32:
+      return march_for<std::uint32_t>(frame);
+    case ScalarType::Float32:
+      return march_for<float>(frame);
+    case ScalarType::Float64:
+      return march_for<double>(frame);
   }
   // Not a ScalarType: nothing to march.
   return [](RayState&, const FrameSetup&, const BrickSet&, std::uint32_t, BrickId*, std::vector<std::uint8_t>*) {

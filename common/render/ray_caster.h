@@ -15,12 +15,11 @@
 #pragma once
 
 #include <cstdint>
+#include <glm/vec3.hpp>
 #include <limits>
 
-#include <glm/vec3.hpp>
-
-#include "common/volume/bricks.h"
 #include "common/render/frame_setup.h"
+#include "common/volume/bricks.h"
 
 namespace vrc {
 
@@ -34,26 +33,26 @@ inline constexpr BrickId kNoBrick = std::numeric_limits<BrickId>::max();
 struct RayState {
   std::uint32_t pixel = 0;
   bool done = true;
-  glm::dvec3 entry{0.0};       // index space, where the ray enters the box
-  glm::dvec3 dir{0.0};         // index space per world mm
-  glm::dvec3 inv_dir{0.0};     // 1 / dir per axis, 0 where dir is 0
-  glm::dvec3 world_dir{0.0};   // unit, world space
-  double last_ds = 0.0;        // length of the final segment, (0, step]
-  std::uint64_t next = 0;      // next sample
-  std::uint64_t count = 0;     // steps on the ray (its samples; one more with pre-integration)
+  glm::dvec3 entry{0.0};           // index space, where the ray enters the box
+  glm::dvec3 dir{0.0};             // index space per world mm
+  glm::dvec3 inv_dir{0.0};         // 1 / dir per axis, 0 where dir is 0
+  glm::dvec3 world_dir{0.0};       // unit, world space
+  double last_ds = 0.0;            // length of the final segment, (0, step]
+  std::uint64_t next = 0;          // next sample
+  std::uint64_t count = 0;         // steps on the ray (its samples; one more with pre-integration)
   std::uint64_t end = UINT64_MAX;  // the samples from here on (and those before the first `next`) lie in skipped blocks
   double r = 0.0, g = 0.0, b = 0.0, transmittance = 1.0;  // front-to-back accumulators
   float mip_max = -std::numeric_limits<float>::infinity();
-  float front = 0.0f;     // pre-integration: the previous sample's value,
-  bool front_ok = false;  // ... if it was taken,
+  float front = 0.0f;                        // pre-integration: the previous sample's value,
+  bool front_ok = false;                     // ... if it was taken,
   float front_grad[3] = {0.0f, 0.0f, 0.0f};  // ... and its gradient (shading),
   bool front_grad_ok = false;                // ... if it was computed
   std::uint32_t cost = 0;
   std::uint32_t block = kNoBrick;  // block the last sample was in
-  bool block_skipped = false;     // ... and whether it was skipped
+  bool block_skipped = false;      // ... and whether it was skipped
   std::uint32_t samples = 0;       // samples taken (interpolated)
   std::uint32_t blocks_skipped = 0;
-  std::uint64_t samples_skipped = 0;  // samples jumped over in skipped blocks
+  std::uint64_t samples_skipped = 0;     // samples jumped over in skipped blocks
   std::uint64_t samples_terminated = 0;  // sample positions past where early termination stopped the ray
 };
 

@@ -1,12 +1,11 @@
 // The ray caster's entry points (ray_caster.h): a ray's two ends, and
 // advance_ray(), which hands the ray to the build of the ray loop for this
 // CPU (cpu_variant.h).
-#include "common/render/ray_caster.h"
-
 #include <algorithm>
 #include <cmath>
 
 #include "common/render/cpu_variant.h"
+#include "common/render/ray_caster.h"
 #include "common/render/ray_loop.h"
 
 namespace vrc {

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
-
 #include <glm/geometric.hpp>
 
 namespace vrc {
@@ -174,7 +173,8 @@ void ImageFootprint::keep_blocks(const VolumeMeta& meta, const std::vector<unsig
         v /= depth;
         far = std::max(far, glm::length(q));
       }
-      // Column x's and row y's rays are at u = ((x + 0.5) / width * 2 - 1) half_w, v = (1 - (y + 0.5) / height * 2) half_h.
+      // Column x's and row y's rays are at u = ((x + 0.5) / width * 2 - 1) half_w, v = (1 - (y + 0.5) / height * 2)
+      // half_h.
       const double x = (u / plane.half_w + 1.0) * 0.5 * width - 0.5;
       const double y = (1.0 - v / plane.half_h) * 0.5 * height - 0.5;
       if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(near) || !std::isfinite(far)) ok = false;
@@ -186,8 +186,8 @@ void ImageFootprint::keep_blocks(const VolumeMeta& meta, const std::vector<unsig
     if (!ok) return;
     const auto clamp_to = [](double v, int n) { return static_cast<int>(std::clamp(v, 0.0, static_cast<double>(n))); };
     rows.emplace_back(clamp_to(std::floor(y0) - 1.0, height), clamp_to(std::ceil(y1) + 2.0, height));
-    outlines.push_back({clamp_to(std::floor(x0) - 1.0, width), clamp_to(std::ceil(x1) + 2.0, width),
-                        rounded_down(near), rounded_up(far)});
+    outlines.push_back({clamp_to(std::floor(x0) - 1.0, width), clamp_to(std::ceil(x1) + 2.0, width), rounded_down(near),
+                        rounded_up(far)});
   });
   if (!ok) return;
   std::vector<std::int32_t> first(first_.size(), width), end(end_.size(), 0);
@@ -202,7 +202,8 @@ void ImageFootprint::keep_blocks(const VolumeMeta& meta, const std::vector<unsig
   row_outlines_.resize(start.back());
   std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
   for (std::size_t i = 0; i < outlines.size(); ++i)
-    for (int r = rows[i].first; r < rows[i].second; ++r) row_outlines_[fill[static_cast<std::size_t>(r)]++] = static_cast<std::uint32_t>(i);
+    for (int r = rows[i].first; r < rows[i].second; ++r)
+      row_outlines_[fill[static_cast<std::size_t>(r)]++] = static_cast<std::uint32_t>(i);
   painted_ = {std::clamp(painted.lo, 0, height), std::clamp(painted.hi, 0, height)};
   painted_.hi = std::max(painted_.lo, painted_.hi);
   width_ = width;
@@ -227,8 +228,7 @@ void ImageFootprint::keep_blocks(const VolumeMeta& meta, const std::vector<unsig
 }
 
 ImageFootprint::ImageFootprint(const VolumeMeta& meta, const std::vector<unsigned char>& skippable,
-                               const IndexBox& visible, const Camera& camera, int width, int height,
-                               RowSpan painted)
+                               const IndexBox& visible, const Camera& camera, int width, int height, RowSpan painted)
     : first_(static_cast<std::size_t>(height), 0), end_(static_cast<std::size_t>(height), width) {
   if (visible.empty) {
     std::fill(end_.begin(), end_.end(), 0);

@@ -31,21 +31,20 @@
 // per-pixel tables only for the rows asked for: a slave's own (painted for
 // the whole image they cost every slave 6.4 ms of every frame at 2048x2048,
 // whatever its share, with the daemons' heap, and 117 ms with glibc's
-// default one, which hands the tables back to the kernel every frame). A pixel of another row (help from a neighbour) takes
-// its bounds from its row's list: the same numbers, some 20 ns a ray dearer
-// (the sample CT at 512x512 rendered 11% slower with no tables at all).
+// default one, which hands the tables back to the kernel every frame). A pixel of another row (help from a neighbour)
+// takes its bounds from its row's list: the same numbers, some 20 ns a ray dearer (the sample CT at 512x512 rendered
+// 11% slower with no tables at all).
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <glm/vec3.hpp>
 #include <limits>
 #include <vector>
 
-#include <glm/vec3.hpp>
-
-#include "common/volume/bricks.h"
 #include "common/render/camera.h"
+#include "common/volume/bricks.h"
 
 namespace vrc {
 
@@ -88,12 +87,13 @@ class ImageFootprint {
   Depths depths(int x, int y) const {
     if (row_start_.empty()) return {0.0f, INFINITY};
     if (y >= painted_.lo && y < painted_.hi) {
-      const std::size_t i = static_cast<std::size_t>(y - painted_.lo) * static_cast<std::size_t>(width_) +
-                            static_cast<std::size_t>(x);
+      const std::size_t i =
+          static_cast<std::size_t>(y - painted_.lo) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(x);
       return {near_[i], far_[i]};
     }
     Depths d{INFINITY, -INFINITY};
-    for (std::uint32_t i = row_start_[static_cast<std::size_t>(y)]; i < row_start_[static_cast<std::size_t>(y) + 1]; ++i) {
+    for (std::uint32_t i = row_start_[static_cast<std::size_t>(y)]; i < row_start_[static_cast<std::size_t>(y) + 1];
+         ++i) {
       const Outline& o = outlines_[row_outlines_[i]];
       if (x < o.c0 || x >= o.c1) continue;
       d.near = std::min(d.near, o.near);
@@ -104,8 +104,8 @@ class ImageFootprint {
 
  private:
   // Narrows each row to the columns that may see `box` (its plane's polygon).
-  void keep_box(const VolumeMeta& meta, const IndexBox& box, const Camera& camera, const ImagePlane& plane,
-                int width, int height);
+  void keep_box(const VolumeMeta& meta, const IndexBox& box, const Camera& camera, const ImagePlane& plane, int width,
+                int height);
   // Narrows each row further to the union of the outlines of the runs of
   // visible blocks (each the rectangle about its projected corners), unless
   // a run lies partly behind the eye.

@@ -4,13 +4,12 @@
 #pragma once
 
 #include <cstdint>
+#include <glm/vec3.hpp>
 #include <vector>
 
-#include <glm/vec3.hpp>
-
-#include "common/volume/bricks.h"
 #include "common/render/camera.h"
 #include "common/render/render_settings.h"
+#include "common/volume/bricks.h"
 
 namespace vrc {
 
@@ -23,11 +22,11 @@ struct GridConsts {
   int block = 1, block_shift = -1;  // S, and log2(S) if S is a power of two
   int blocks[3]{};
   std::int64_t cells[3]{};
-  std::int64_t cmax[3]{};      // the last cell per axis
-  double cmax_xy[2]{};         // cmax[0], cmax[1] as doubles (the ray loop's SIMD lanes)
-  double cells_xy[2]{};        // cmax[0] + 1, cmax[1] + 1 as doubles
-  double cells_z = 0.0;        // cmax[2] + 1 as a double
-  bool narrow = true;          // every axis has fewer than 2^30 cells (32-bit conversions are exact)
+  std::int64_t cmax[3]{};  // the last cell per axis
+  double cmax_xy[2]{};     // cmax[0], cmax[1] as doubles (the ray loop's SIMD lanes)
+  double cells_xy[2]{};    // cmax[0] + 1, cmax[1] + 1 as doubles
+  double cells_z = 0.0;    // cmax[2] + 1 as a double
+  bool narrow = true;      // every axis has fewer than 2^30 cells (32-bit conversions are exact)
   // Per block id, the id of the brick holding it (BrickGrid::brick_of_block):
   // a ray entering a visible block looks its brick up here.
   std::vector<std::uint32_t> block_brick;
@@ -44,8 +43,7 @@ struct ShadeConsts {
   bool headlight;
   std::int64_t spec_last;  // specular table size - 1
 
-  ShadeConsts(const Shading& s, const glm::dvec3& light_position, const Camera& camera,
-              std::size_t specular_entries);
+  ShadeConsts(const Shading& s, const glm::dvec3& light_position, const Camera& camera, std::size_t specular_entries);
 };
 
 // The volume box [-0.5, N - 0.5]^3 in index space (each voxel a cell of its
@@ -57,11 +55,11 @@ struct ShadeConsts {
 // waits on a chain of them (see begin_ray()).
 struct RayBox {
   double lo = -0.5, hi[3]{};
-  bool from_eye = false;       // perspective: the members below are set
-  glm::dvec3 eye{0.0};         // (eye - origin) / spacing
+  bool from_eye = false;            // perspective: the members below are set
+  glm::dvec3 eye{0.0};              // (eye - origin) / spacing
   double eye_lo[3]{}, eye_hi[3]{};  // lo - eye, hi - eye per axis
-  glm::dvec3 inv_spacing;      // 1 / spacing
-  double inv_step;             // 1 / step_mm
+  glm::dvec3 inv_spacing;           // 1 / spacing
+  double inv_step;                  // 1 / step_mm
 
   RayBox(const VolumeMeta& m, const Camera& camera, double step_mm);
 };

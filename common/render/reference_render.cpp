@@ -2,12 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
 #include <limits>
 #include <stdexcept>
 #include <vector>
-
-#include <glm/common.hpp>
-#include <glm/geometric.hpp>
 
 #include "common/render/ray_caster.h"
 
@@ -65,8 +64,7 @@ struct Integrator {
   glm::dvec3 grad_scale;       // stored units per voxel of central difference -> physical units per mm
   std::vector<double> breaks;  // the transfer function's control values, sorted
 
-  explicit Integrator(const FrameSetup& f)
-      : frame(f), grad_scale(f.meta.value_scale / (2.0 * f.meta.spacing)) {
+  explicit Integrator(const FrameSetup& f) : frame(f), grad_scale(f.meta.value_scale / (2.0 * f.meta.spacing)) {
     for (const auto& p : f.tf.color) breaks.push_back(p.value);
     for (const auto& p : f.tf.opacity) breaks.push_back(p.value);
     std::sort(breaks.begin(), breaks.end());
@@ -96,9 +94,12 @@ struct Integrator {
   glm::dvec3 normal_dir(const Voxels<T>& vox, const Cell& k) const {
     const auto* c = k.c;
     const auto* t = k.t;
-    return {-grad_scale.x * trilinear(c, t, [&](auto x, auto y, auto z) { return vox.at(x + 1, y, z) - vox.at(x - 1, y, z); }),
-            -grad_scale.y * trilinear(c, t, [&](auto x, auto y, auto z) { return vox.at(x, y + 1, z) - vox.at(x, y - 1, z); }),
-            -grad_scale.z * trilinear(c, t, [&](auto x, auto y, auto z) { return vox.at(x, y, z + 1) - vox.at(x, y, z - 1); })};
+    return {-grad_scale.x *
+                trilinear(c, t, [&](auto x, auto y, auto z) { return vox.at(x + 1, y, z) - vox.at(x - 1, y, z); }),
+            -grad_scale.y *
+                trilinear(c, t, [&](auto x, auto y, auto z) { return vox.at(x, y + 1, z) - vox.at(x, y - 1, z); }),
+            -grad_scale.z *
+                trilinear(c, t, [&](auto x, auto y, auto z) { return vox.at(x, y, z + 1) - vox.at(x, y, z - 1); })};
   }
 
   // The samples lie at the steps' ends; over each step the value is taken as
@@ -161,7 +162,8 @@ struct Integrator {
   }
 
   // Blinn-Phong with a two-sided normal, the exponent taken with pow.
-  glm::dvec3 shade(const glm::dvec3& color, const glm::dvec3& grad, const glm::dvec3& world, const glm::dvec3& view) const {
+  glm::dvec3 shade(const glm::dvec3& color, const glm::dvec3& grad, const glm::dvec3& world,
+                   const glm::dvec3& view) const {
     const Shading& sh = frame.settings.shading;
     double diffuse = 0.0, specular = 0.0;
     const double g2 = glm::dot(grad, grad);
@@ -192,7 +194,8 @@ Image reference_render(const FrameSetup& frame, const Volume& volume, int thread
   const std::uint32_t n = frame.pixel_count();
   with_scalar_type(volume.type, [&](auto zero) {
     using T = decltype(zero);
-    const Voxels<T> vox{reinterpret_cast<const T*>(volume.voxels.data()), {volume.dims[0], volume.dims[1], volume.dims[2]}};
+    const Voxels<T> vox{reinterpret_cast<const T*>(volume.voxels.data()),
+                        {volume.dims[0], volume.dims[1], volume.dims[2]}};
     for_pixel_chunks(n, threads, [&](std::uint32_t first, std::uint32_t count) {
       for (std::uint32_t i = first; i < first + count; ++i) img.pixels[i] = integ.pixel(vox, i, &img.cost[i]);
     });

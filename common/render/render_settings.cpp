@@ -1,12 +1,11 @@
 #include "common/render/render_settings.h"
 
-#include <algorithm>
-#include <stdexcept>
-
 #include <fmt/format.h>
-#include <glm/geometric.hpp>
 
+#include <algorithm>
+#include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "common/volume/bricks.h"
 
@@ -22,9 +21,10 @@ void check_step(const RenderSettings& s, const VolumeMeta& meta) {
   const double diagonal = glm::length(glm::dvec3(d[0], d[1], d[2]) * meta.spacing);
   const double step = effective_step(s, meta), samples = diagonal / step;
   if (!(samples <= kMaxRaySamples))
-    throw std::invalid_argument(fmt::format("step {:g} mm is too small for this volume: its longest ray would take "
-                                            "{:.3g} samples, more than 2^30",
-                                            step, samples));
+    throw std::invalid_argument(
+        fmt::format("step {:g} mm is too small for this volume: its longest ray would take "
+                    "{:.3g} samples, more than 2^30",
+                    step, samples));
 }
 
 nlohmann::json to_json(const RenderSettings& s, const VolumeMeta& meta, const TransferFunction& tf) {

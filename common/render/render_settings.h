@@ -1,10 +1,9 @@
 // Everything besides volume, transfer function and camera that a pixel depends on.
 #pragma once
 
-#include <optional>
-
 #include <glm/vec3.hpp>
 #include <nlohmann/json_fwd.hpp>
+#include <optional>
 
 #include "common/render/transfer_function.h"
 
@@ -23,12 +22,12 @@ struct Shading {
 };
 
 struct RenderSettings {
-  double step_mm = 0.0;          // 0: half the smallest voxel spacing
+  double step_mm = 0.0;             // 0: half the smallest voxel spacing
   double early_termination = 0.99;  // stop a ray at this opacity; 1 turns it off
-  bool skip_empty = true;        // skip bricks the transfer function makes transparent
-  bool preintegrate = false;     // classify whole segments (preintegration.h); composite blending only
+  bool skip_empty = true;           // skip bricks the transfer function makes transparent
+  bool preintegrate = false;        // classify whole segments (preintegration.h); composite blending only
   Shading shading;
-  std::optional<Blend> blend;    // unset: the transfer function's
+  std::optional<Blend> blend;  // unset: the transfer function's
   glm::dvec3 background{0.0, 0.0, 0.0};
 };
 

@@ -2,9 +2,8 @@
 #pragma once
 
 #include <cstdint>
-#include <vector>
-
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "common/render/frame_setup.h"
 #include "common/render/render_image.h"
@@ -14,7 +13,8 @@ namespace vrc {
 // min / max / mean / total of the per-pixel cost (the paper's pixel weights).
 nlohmann::json cost_summary(const std::vector<std::uint32_t>& cost);
 // Camera, settings, image size, counters: what a frame's statistics always carry.
-nlohmann::json frame_stats(const FrameSetup& frame, const RenderCounters& counters, const std::vector<std::uint32_t>& cost);
+nlohmann::json frame_stats(const FrameSetup& frame, const RenderCounters& counters,
+                           const std::vector<std::uint32_t>& cost);
 // Peak resident memory of this process.
 std::uint64_t peak_rss_bytes();
 

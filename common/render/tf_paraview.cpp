@@ -30,11 +30,13 @@ nlohmann::json paraview_to_vrc(const nlohmann::json& j, const std::string& sourc
   if (!rgb.is_array() || rgb.empty() || rgb.size() % 4 != 0)
     throw TransferFunctionError(source + ": ParaView's \"RGBPoints\" must hold value, r, g, b for each point");
   if (!p->contains("Points"))
-    throw TransferFunctionError(source + ": this ParaView colour map has no opacity (\"Points\"): export it from a "
-                                         "volume's colour map editor, or write vrc's own format");
+    throw TransferFunctionError(source +
+                                ": this ParaView colour map has no opacity (\"Points\"): export it from a "
+                                "volume's colour map editor, or write vrc's own format");
   const nlohmann::json& opacity = (*p)["Points"];
   if (!opacity.is_array() || opacity.empty() || opacity.size() % 4 != 0)
-    throw TransferFunctionError(source + ": ParaView's \"Points\" must hold value, alpha, midpoint, sharpness for each point");
+    throw TransferFunctionError(source +
+                                ": ParaView's \"Points\" must hold value, alpha, midpoint, sharpness for each point");
   nlohmann::json out{{"name", p->value("Name", std::string("paraview"))}, {"blend", "composite"}};
   nlohmann::json color = nlohmann::json::array(), alpha = nlohmann::json::array();
   for (std::size_t i = 0; i < rgb.size(); i += 4)
@@ -43,9 +45,10 @@ nlohmann::json paraview_to_vrc(const nlohmann::json& j, const std::string& sourc
   for (std::size_t i = 0; i < opacity.size(); i += 4) {
     const double mid = number(opacity[i + 2], source, "Points"), sharp = number(opacity[i + 3], source, "Points");
     if (mid != 0.5 || sharp != 0.0)
-      throw TransferFunctionError(fmt::format("{}: opacity point {} has midpoint {} and sharpness {}; vrc joins points "
-                                              "linearly (ParaView's 0.5 and 0)",
-                                              source, i / 4, mid, sharp));
+      throw TransferFunctionError(
+          fmt::format("{}: opacity point {} has midpoint {} and sharpness {}; vrc joins points "
+                      "linearly (ParaView's 0.5 and 0)",
+                      source, i / 4, mid, sharp));
     alpha.push_back({number(opacity[i], source, "Points"), number(opacity[i + 1], source, "Points")});
   }
   out["color"] = std::move(color);

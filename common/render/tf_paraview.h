@@ -3,9 +3,8 @@
 // and "Points" (the opacity: value, alpha, midpoint, sharpness, ...).
 #pragma once
 
-#include <string>
-
 #include <nlohmann/json_fwd.hpp>
+#include <string>
 
 namespace vrc {
 

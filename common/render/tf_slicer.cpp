@@ -4,10 +4,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "common/render/transfer_function.h"
 
@@ -36,7 +35,8 @@ nlohmann::json slicer_vp_to_vrc(const std::string& text, const std::string& sour
   for (std::string line; std::getline(in, line);)
     if (line.find_first_not_of(" \t\r") != std::string::npos) lines.push_back(line);
   if (lines.size() < 9)
-    throw TransferFunctionError(fmt::format("{}: a Slicer volume property has 9 lines, this one {}", source, lines.size()));
+    throw TransferFunctionError(
+        fmt::format("{}: a Slicer volume property has 9 lines, this one {}", source, lines.size()));
   std::istringstream first(lines[0]);
   int interpolation = -1;
   if (!(first >> interpolation) || (interpolation != 0 && interpolation != 1))

@@ -5,9 +5,8 @@
 // colour ("count v r g b ...").
 #pragma once
 
-#include <string>
-
 #include <nlohmann/json_fwd.hpp>
+#include <string>
 
 namespace vrc {
 

@@ -1,17 +1,17 @@
 #include "common/render/transfer_function.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
-
 #include "common/render/tf_paraview.h"
-#include "common/render/tf_slicer.h"
 #include "common/render/tf_presets.h"
+#include "common/render/tf_slicer.h"
 
 namespace vrc {
 
@@ -21,8 +21,7 @@ template <class Point, class Get>
 auto piecewise_linear(const std::vector<Point>& pts, double v, Get get) {
   if (v <= pts.front().value) return get(pts.front());
   if (v >= pts.back().value) return get(pts.back());
-  const auto hi = std::upper_bound(pts.begin(), pts.end(), v,
-                                   [](double x, const Point& p) { return x < p.value; });
+  const auto hi = std::upper_bound(pts.begin(), pts.end(), v, [](double x, const Point& p) { return x < p.value; });
   const auto lo = hi - 1;
   const double span = hi->value - lo->value;
   const double t = span > 0.0 ? (v - lo->value) / span : 1.0;
@@ -41,8 +40,8 @@ void check_sorted(const std::vector<Point>& pts, const std::string& source, cons
   if (pts.empty()) throw TransferFunctionError(source + ": \"" + curve + "\" needs at least one point");
   for (std::size_t i = 1; i < pts.size(); ++i)
     if (pts[i].value < pts[i - 1].value)
-      throw TransferFunctionError(source + ": \"" + curve + "\" values must not decrease (point " +
-                                  std::to_string(i) + ")");
+      throw TransferFunctionError(source + ": \"" + curve + "\" values must not decrease (point " + std::to_string(i) +
+                                  ")");
 }
 
 }  // namespace
@@ -79,9 +78,9 @@ TransferFunction parse_transfer_function(const nlohmann::json& j, const std::str
   for (const auto& p : j["color"]) {
     if (!p.is_array() || p.size() != 4)
       throw TransferFunctionError(source + ": each \"color\" point is [value, r, g, b]");
-    ColorPoint c{finite_number(p[0], source, "a colour point's value"),
-                 {finite_number(p[1], source, "r"), finite_number(p[2], source, "g"),
-                  finite_number(p[3], source, "b")}};
+    ColorPoint c{
+        finite_number(p[0], source, "a colour point's value"),
+        {finite_number(p[1], source, "r"), finite_number(p[2], source, "g"), finite_number(p[3], source, "b")}};
     for (int k = 0; k < 3; ++k)
       if (c.rgb[k] < 0.0 || c.rgb[k] > 1.0) throw TransferFunctionError(source + ": colours must lie in [0, 1]");
     tf.color.push_back(c);
@@ -89,8 +88,7 @@ TransferFunction parse_transfer_function(const nlohmann::json& j, const std::str
   for (const auto& p : j["opacity"]) {
     if (!p.is_array() || p.size() != 2)
       throw TransferFunctionError(source + ": each \"opacity\" point is [value, alpha]");
-    OpacityPoint o{finite_number(p[0], source, "an opacity point's value"),
-                   finite_number(p[1], source, "alpha")};
+    OpacityPoint o{finite_number(p[0], source, "an opacity point's value"), finite_number(p[1], source, "alpha")};
     if (o.alpha < 0.0 || o.alpha > 1.0) throw TransferFunctionError(source + ": opacities must lie in [0, 1]");
     tf.opacity.push_back(o);
   }
@@ -140,8 +138,8 @@ namespace vrc {
 
 TransferFunction windowed(const TransferFunction& tf, double width, double level) {
   if (!(width > 0) || !std::isfinite(width) || !std::isfinite(level))
-    throw TransferFunctionError(fmt::format("a window needs a positive, finite width and a finite level, not {} and {}",
-                                            width, level));
+    throw TransferFunctionError(
+        fmt::format("a window needs a positive, finite width and a finite level, not {} and {}", width, level));
   const double lo = tf.domain_lo(), span = tf.domain_hi() - lo;
   const auto to = [&](double v) { return span > 0 ? level - width / 2 + (v - lo) * (width / span) : level; };
   TransferFunction out = tf;

@@ -3,12 +3,11 @@
 // its step (alpha = 1 - (1 - alpha_tf)^(step / unit_length)).
 #pragma once
 
+#include <glm/vec3.hpp>
+#include <nlohmann/json_fwd.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <glm/vec3.hpp>
-#include <nlohmann/json_fwd.hpp>
 
 namespace vrc {
 
@@ -30,9 +29,9 @@ struct TransferFunctionError : std::runtime_error {
 struct TransferFunction {
   std::string name;
   Blend blend = Blend::Composite;
-  double unit_length = 1.0;  // mm over which `alpha` is the opacity
-  std::vector<ColorPoint> color;     // sorted by value, at least one
-  std::vector<OpacityPoint> opacity; // sorted by value, at least one
+  double unit_length = 1.0;           // mm over which `alpha` is the opacity
+  std::vector<ColorPoint> color;      // sorted by value, at least one
+  std::vector<OpacityPoint> opacity;  // sorted by value, at least one
 
   glm::dvec3 color_at(double v) const;
   double opacity_at(double v) const;

@@ -9,7 +9,9 @@ namespace vrc {
 
 std::optional<Box> visible_box(const VolumeMeta& meta, const TransferFunction& tf, const RenderSettings& settings) {
   const BrickGrid& g = meta.grid;
-  const auto world = [&](int axis, std::int64_t cell) { return meta.origin[axis] + meta.spacing[axis] * static_cast<double>(cell); };
+  const auto world = [&](int axis, std::int64_t cell) {
+    return meta.origin[axis] + meta.spacing[axis] * static_cast<double>(cell);
+  };
   if (settings.blend.value_or(tf.blend) != Blend::Composite) {
     Box whole;
     for (int a = 0; a < 3; ++a) {

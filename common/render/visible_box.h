@@ -5,10 +5,10 @@
 
 #include <optional>
 
-#include "common/volume/bricks.h"
 #include "common/render/camera.h"
 #include "common/render/render_settings.h"
 #include "common/render/transfer_function.h"
+#include "common/volume/bricks.h"
 
 namespace vrc {
 

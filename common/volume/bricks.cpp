@@ -9,7 +9,8 @@
 namespace vrc {
 
 std::uint32_t BrickSet::held() const {
-  return static_cast<std::uint32_t>(std::count_if(slots_.begin(), slots_.end(), [](const auto& b) { return b != nullptr; }));
+  return static_cast<std::uint32_t>(
+      std::count_if(slots_.begin(), slots_.end(), [](const auto& b) { return b != nullptr; }));
 }
 
 std::size_t BrickSet::held_bytes() const {
@@ -32,7 +33,9 @@ struct Fnv1a {
     }
   }
   template <class T>
-  void add_value(const T& v) { add(&v, sizeof v); }
+  void add_value(const T& v) {
+    add(&v, sizeof v);
+  }
 };
 
 Brick cut_brick(const Volume& v, const BrickGrid& g, BrickId id) {

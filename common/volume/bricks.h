@@ -28,17 +28,13 @@ using BrickId = std::uint32_t;
 
 struct BrickGrid {
   std::array<std::int64_t, 3> dims{1, 1, 1};  // voxels
-  int brick_size = 32;                          // B, cells per brick edge
+  int brick_size = 32;                        // B, cells per brick edge
 
   // Cells per axis: a volume of N voxels has N - 1 cells, a single voxel one.
   std::int64_t cells(int axis) const { return dims[axis] > 1 ? dims[axis] - 1 : 1; }
   int bricks(int axis) const { return static_cast<int>((cells(axis) + brick_size - 1) / brick_size); }
-  std::uint32_t brick_count() const {
-    return static_cast<std::uint32_t>(bricks(0)) * bricks(1) * bricks(2);
-  }
-  BrickId id(int bx, int by, int bz) const {
-    return static_cast<BrickId>(bx + bricks(0) * (by + bricks(1) * bz));
-  }
+  std::uint32_t brick_count() const { return static_cast<std::uint32_t>(bricks(0)) * bricks(1) * bricks(2); }
+  BrickId id(int bx, int by, int bz) const { return static_cast<BrickId>(bx + bricks(0) * (by + bricks(1) * bz)); }
   std::array<int, 3> coords(BrickId id) const {
     const int nx = bricks(0), ny = bricks(1);
     return {static_cast<int>(id % nx), static_cast<int>((id / nx) % ny), static_cast<int>(id / (nx * ny))};
@@ -103,7 +99,7 @@ struct VolumeMeta {
   // value sampled within that many cells of the block lies in it
   // (pre-integration's skipping: a step shorter than two voxels reaches no further).
   std::vector<BrickRange> block_border_ranges;
-  std::vector<BrickRange> ranges;        // indexed by BrickId: the union of its blocks' ranges
+  std::vector<BrickRange> ranges;  // indexed by BrickId: the union of its blocks' ranges
   std::uint64_t content_hash = 0;  // of geometry, voxels and brick size: identifies the dataset across jobs
 
   const std::array<std::int64_t, 3>& dims() const { return grid.dims; }

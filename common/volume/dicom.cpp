@@ -11,10 +11,10 @@
 #include <span>
 #include <type_traits>
 
-#include "common/volume/dicom_file.h"
-#include "common/volume/dicom_slice.h"
 #include "common/system/isolated_call.h"
 #include "common/system/path_confine.h"
+#include "common/volume/dicom_file.h"
+#include "common/volume/dicom_slice.h"
 #include "common/volume/text_header.h"
 #include "common/volume/volume_checks.h"
 
@@ -107,8 +107,7 @@ std::vector<DicomSlice> series_slices(const std::string& input, const LoadLimits
   if (!limits.series.empty() && limits.series != one->series_uid)
     fail(input, fmt::format("belongs to the series {}, not to {}", quote(one->series_uid), quote(limits.series)));
   const fs::path dir = fs::path(input).parent_path();
-  return pick_series(input, folder_slices(input, dir.empty() ? fs::path(".") : dir, limits, reading),
-                     one->series_uid);
+  return pick_series(input, folder_slices(input, dir.empty() ? fs::path(".") : dir, limits, reading), one->series_uid);
 }
 
 // One slice's stored values as physical values in float32: the series'
@@ -135,10 +134,8 @@ Volume read_series(const std::string& path, const LoadLimits& limits, const Read
     reading(stack.slices[k].file);
     const std::vector<std::byte> pixels = read_dicom_pixels(stack.slices[k]);
     std::byte* out = v.voxels.data() + k * per_slice * scalar_size(v.type);
-    if (stack.uniform_rescale)
-      std::memcpy(out, pixels.data(), pixels.size());
-    else
-      rescale_into(stack.slices[k], stack.stored, pixels, reinterpret_cast<float*>(out));
+    if (stack.uniform_rescale) std::memcpy(out, pixels.data(), pixels.size());
+    else rescale_into(stack.slices[k], stack.stored, pixels, reinterpret_cast<float*>(out));
   }
   finish_voxels(path, v, std::endian::native == std::endian::big);  // read_dicom_pixels gives host order
   v.modality = stack.slices.front().modality;

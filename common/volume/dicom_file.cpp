@@ -1,12 +1,6 @@
 #include "common/volume/dicom_file.h"
 
 #include <fmt/format.h>
-
-#include <algorithm>
-#include <charconv>
-#include <cstring>
-#include <filesystem>
-
 #include <gdcmBitmap.h>
 #include <gdcmDataSet.h>
 #include <gdcmExplicitDataElement.h>
@@ -15,6 +9,11 @@
 #include <gdcmSequenceOfItems.h>
 #include <gdcmTrace.h>
 #include <gdcmTransferSyntax.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cstring>
+#include <filesystem>
 
 #include "common/volume/volume_checks.h"
 
@@ -175,35 +174,36 @@ std::vector<std::byte> read_dicom_pixels(const DicomSlice& s) {
   // GDCM reads a file cut short without failing (it warns, and pads): the
   // elements it holds must fit the file. A deflated data set is smaller.
   if (ts != gdcm::TransferSyntax::DeflatedExplicitVRLittleEndian) {
-    const std::uint64_t need = f.GetHeader().GetFullLength() +
-                               (ts.IsExplicit() ? std::uint64_t{ds.GetLength<gdcm::ExplicitDataElement>()}
-                                                : std::uint64_t{ds.GetLength<gdcm::ImplicitDataElement>()});
+    const std::uint64_t need =
+        f.GetHeader().GetFullLength() + (ts.IsExplicit() ? std::uint64_t{ds.GetLength<gdcm::ExplicitDataElement>()}
+                                                         : std::uint64_t{ds.GetLength<gdcm::ImplicitDataElement>()});
     std::error_code ec;
     const std::uint64_t size = std::filesystem::file_size(s.file, ec);
     if (!ec && size < need)
       fail(s.file, fmt::format("is cut short: its elements need {} bytes, the file has {}", need, size));
   }
-  const std::size_t bytes =
-      static_cast<std::size_t>(s.rows) * static_cast<std::size_t>(s.columns) * static_cast<std::size_t>(s.bits_allocated / 8);
+  const std::size_t bytes = static_cast<std::size_t>(s.rows) * static_cast<std::size_t>(s.columns) *
+                            static_cast<std::size_t>(s.bits_allocated / 8);
   if (!ts.IsEncapsulated()) {
     const gdcm::ByteValue* bv = pixels.GetByteValue();
     if (!bv || bv->GetLength() < bytes)
       fail(s.file, fmt::format("has {} bytes of pixel data, {} x {} pixels of {} bits need {}",
-                               bv ? static_cast<std::uint32_t>(bv->GetLength()) : 0u, s.columns, s.rows, s.bits_allocated, bytes));
+                               bv ? static_cast<std::uint32_t>(bv->GetLength()) : 0u, s.columns, s.rows,
+                               s.bits_allocated, bytes));
   }
   gdcm::Bitmap image;
   image.SetNumberOfDimensions(2);
   image.SetDimension(0, static_cast<unsigned>(s.columns));
   image.SetDimension(1, static_cast<unsigned>(s.rows));
-  image.SetPixelFormat(gdcm::PixelFormat(1, static_cast<unsigned short>(s.bits_allocated),
-                                         static_cast<unsigned short>(s.bits_stored),
-                                         static_cast<unsigned short>(s.high_bit),
-                                         static_cast<unsigned short>(s.pixel_representation)));
+  image.SetPixelFormat(
+      gdcm::PixelFormat(1, static_cast<unsigned short>(s.bits_allocated), static_cast<unsigned short>(s.bits_stored),
+                        static_cast<unsigned short>(s.high_bit), static_cast<unsigned short>(s.pixel_representation)));
   image.SetPhotometricInterpretation(gdcm::PhotometricInterpretation::GetPIType(s.photometric.c_str()));
   image.SetTransferSyntax(ts);
   image.SetDataElement(pixels);
   if (image.GetBufferLength() != bytes)
-    fail(s.file, fmt::format("GDCM sizes its pixels at {} bytes, not {}", static_cast<std::size_t>(image.GetBufferLength()), bytes));
+    fail(s.file, fmt::format("GDCM sizes its pixels at {} bytes, not {}",
+                             static_cast<std::size_t>(image.GetBufferLength()), bytes));
   std::vector<std::byte> out(bytes);
   if (!image.GetBuffer(reinterpret_cast<char*>(out.data())))
     fail(s.file, fmt::format("its pixel data cannot be decoded (transfer syntax {}, {})", s.transfer_syntax,
@@ -211,9 +211,15 @@ std::vector<std::byte> read_dicom_pixels(const DicomSlice& s) {
   const std::size_t count = bytes / static_cast<std::size_t>(s.bits_allocated / 8);
   const bool sign = s.pixel_representation == 1;
   switch (s.bits_allocated) {
-    case 8: keep_stored_bits<std::uint8_t>(out.data(), count, s.bits_stored, sign); break;
-    case 16: keep_stored_bits<std::uint16_t>(out.data(), count, s.bits_stored, sign); break;
-    default: keep_stored_bits<std::uint32_t>(out.data(), count, s.bits_stored, sign); break;
+    case 8:
+      keep_stored_bits<std::uint8_t>(out.data(), count, s.bits_stored, sign);
+      break;
+    case 16:
+      keep_stored_bits<std::uint16_t>(out.data(), count, s.bits_stored, sign);
+      break;
+    default:
+      keep_stored_bits<std::uint32_t>(out.data(), count, s.bits_stored, sign);
+      break;
   }
   return out;
 }

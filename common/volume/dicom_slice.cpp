@@ -4,9 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
-
 #include <glm/geometric.hpp>
+#include <map>
 
 #include "common/volume/volume_checks.h"
 
@@ -37,9 +36,12 @@ Axes axes_of(const DicomSlice& s) {
 ScalarType type_of(const DicomSlice& s) {
   const bool sign = s.pixel_representation == 1;
   switch (s.bits_allocated) {
-    case 8: return sign ? ScalarType::Int8 : ScalarType::UInt8;
-    case 16: return sign ? ScalarType::Int16 : ScalarType::UInt16;
-    default: return sign ? ScalarType::Int32 : ScalarType::UInt32;
+    case 8:
+      return sign ? ScalarType::Int8 : ScalarType::UInt8;
+    case 16:
+      return sign ? ScalarType::Int16 : ScalarType::UInt16;
+    default:
+      return sign ? ScalarType::Int32 : ScalarType::UInt32;
   }
 }
 
@@ -83,8 +85,8 @@ void check_alike(const DicomSlice& s, const Axes& a, const DicomSlice& first, co
                              first.pixel_representation ? "signed" : "unsigned"));
   const glm::dvec2 d = glm::abs(*s.pixel_spacing - *first.pixel_spacing);
   if (std::max(d.x / first.pixel_spacing->x, d.y / first.pixel_spacing->y) > kSliceSpacingTolerance)
-    fail(s.file, fmt::format("has PixelSpacing ({:g}, {:g}), {} ({:g}, {:g})", s.pixel_spacing->x,
-                             s.pixel_spacing->y, first.file, first.pixel_spacing->x, first.pixel_spacing->y));
+    fail(s.file, fmt::format("has PixelSpacing ({:g}, {:g}), {} ({:g}, {:g})", s.pixel_spacing->x, s.pixel_spacing->y,
+                             first.file, first.pixel_spacing->x, first.pixel_spacing->y));
   if (glm::length(a.row - first_axes.row) > kDirectionTolerance ||
       glm::length(a.column - first_axes.column) > kDirectionTolerance)
     fail(s.file, fmt::format("is not parallel to {}: its rows run along {} and columns along {}, there {} and {} "
@@ -160,8 +162,7 @@ DicomStack stack_series(std::vector<DicomSlice> series) {
     }
     step = mean / depth;
   }
-  if (!(std::isfinite(depth) && depth > 0))
-    fail(first.file, fmt::format("gives a slice spacing of {:g} mm", depth));
+  if (!(std::isfinite(depth) && depth > 0)) fail(first.file, fmt::format("gives a slice spacing of {:g} mm", depth));
 
   Volume& v = out.geometry;
   v.dims = {first.columns, first.rows, static_cast<std::int64_t>(n)};

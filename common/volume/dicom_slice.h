@@ -11,12 +11,11 @@
 #pragma once
 
 #include <array>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <glm/vec2.hpp>
-#include <glm/vec3.hpp>
 
 #include "common/volume/volume.h"
 
@@ -55,10 +54,10 @@ inline constexpr double kSliceSpacingTolerance = 0.01;  // of the mean spacing
 inline constexpr double kDirectionTolerance = 1e-3;     // difference of unit vectors
 
 struct DicomStack {
-  std::vector<DicomSlice> slices;  // in volume order: along the slices' normal
-  Volume geometry;                 // dims, spacing, origin, directions, type, and the rescale if uniform
+  std::vector<DicomSlice> slices;         // in volume order: along the slices' normal
+  Volume geometry;                        // dims, spacing, origin, directions, type, and the rescale if uniform
   ScalarType stored = ScalarType::UInt8;  // the files' values
-  bool uniform_rescale = true;     // false: each slice's own slope and intercept apply (float32 voxels)
+  bool uniform_rescale = true;            // false: each slice's own slope and intercept apply (float32 voxels)
 };
 
 // Checks that the series is one regular stack of parallel, equal slices of

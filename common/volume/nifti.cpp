@@ -7,7 +7,6 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
-
 #include <glm/geometric.hpp>
 
 #include "common/volume/patient_space.h"
@@ -29,10 +28,42 @@ struct Layout {
   std::string_view single_magic, pair_magic;
   const char* name;
 };
-constexpr Layout kNifti1{348, false, 344, 40, 70, 72, 76, 108, 112, 116, 252, 254, 256, 268, 280,
-                         std::string_view("n+1\0", 4), std::string_view("ni1\0", 4), "NIfTI-1"};
-constexpr Layout kNifti2{540, true, 4, 16, 12, 14, 104, 168, 176, 184, 344, 348, 352, 376, 400,
-                         std::string_view("n+2\0\r\n\032\n", 8), std::string_view("ni2\0\r\n\032\n", 8), "NIfTI-2"};
+constexpr Layout kNifti1{348,
+                         false,
+                         344,
+                         40,
+                         70,
+                         72,
+                         76,
+                         108,
+                         112,
+                         116,
+                         252,
+                         254,
+                         256,
+                         268,
+                         280,
+                         std::string_view("n+1\0", 4),
+                         std::string_view("ni1\0", 4),
+                         "NIfTI-1"};
+constexpr Layout kNifti2{540,
+                         true,
+                         4,
+                         16,
+                         12,
+                         14,
+                         104,
+                         168,
+                         176,
+                         184,
+                         344,
+                         348,
+                         352,
+                         376,
+                         400,
+                         std::string_view("n+2\0\r\n\032\n", 8),
+                         std::string_view("ni2\0\r\n\032\n", 8),
+                         "NIfTI-2"};
 constexpr std::size_t kMaxHeader = 540;
 
 using RawHeader = std::array<std::byte, kMaxHeader>;
@@ -65,7 +96,9 @@ class FieldReader {
     const auto at = static_cast<std::size_t>(i);
     return l_.wide ? get<std::int64_t>(l_.dim + 8 * at) : get<std::int16_t>(l_.dim + 2 * at);
   }
-  std::int32_t code(std::size_t offset) const { return l_.wide ? get<std::int32_t>(offset) : get<std::int16_t>(offset); }
+  std::int32_t code(std::size_t offset) const {
+    return l_.wide ? get<std::int32_t>(offset) : get<std::int16_t>(offset);
+  }
   const Layout& layout() const { return l_; }
 
  private:
@@ -76,15 +109,32 @@ class FieldReader {
 
 bool scalar_type_of(std::int16_t datatype, ScalarType& t) {
   switch (datatype) {
-    case 2: t = ScalarType::UInt8; return true;
-    case 4: t = ScalarType::Int16; return true;
-    case 8: t = ScalarType::Int32; return true;
-    case 16: t = ScalarType::Float32; return true;
-    case 64: t = ScalarType::Float64; return true;
-    case 256: t = ScalarType::Int8; return true;
-    case 512: t = ScalarType::UInt16; return true;
-    case 768: t = ScalarType::UInt32; return true;
-    default: return false;
+    case 2:
+      t = ScalarType::UInt8;
+      return true;
+    case 4:
+      t = ScalarType::Int16;
+      return true;
+    case 8:
+      t = ScalarType::Int32;
+      return true;
+    case 16:
+      t = ScalarType::Float32;
+      return true;
+    case 64:
+      t = ScalarType::Float64;
+      return true;
+    case 256:
+      t = ScalarType::Int8;
+      return true;
+    case 512:
+      t = ScalarType::UInt16;
+      return true;
+    case 768:
+      t = ScalarType::UInt32;
+      return true;
+    default:
+      return false;
   }
 }
 
@@ -118,10 +168,10 @@ void read_geometry(const FieldReader& r, Volume& v) {
   const double a = std::sqrt(std::max(0.0, 1.0 - (b * b + c * c + d * d)));
   // nifti1.h's rotation of the quaternion (a, b, c, d); qfac (pixdim[0]) -1 reverses the third axis.
   const double qfac = r.real(l.pixdim, 0) < 0 ? -1.0 : 1.0;
-  const glm::dmat3 rotation{{a * a + b * b - c * c - d * d, 2 * b * c + 2 * a * d, 2 * b * d - 2 * a * c},
-                            {2 * b * c - 2 * a * d, a * a + c * c - b * b - d * d, 2 * c * d + 2 * a * b},
-                            {qfac * (2 * b * d + 2 * a * c), qfac * (2 * c * d - 2 * a * b),
-                             qfac * (a * a + d * d - c * c - b * b)}};
+  const glm::dmat3 rotation{
+      {a * a + b * b - c * c - d * d, 2 * b * c + 2 * a * d, 2 * b * d - 2 * a * c},
+      {2 * b * c - 2 * a * d, a * a + c * c - b * b - d * d, 2 * c * d + 2 * a * b},
+      {qfac * (2 * b * d + 2 * a * c), qfac * (2 * c * d - 2 * a * b), qfac * (a * a + d * d - c * c - b * b)}};
   for (int a2 = 0; a2 < 3; ++a2) v.directions[a2] = ras_to_lps(rotation[a2]);
   v.origin = ras_to_lps({r.real(l.qoffset, 0), r.real(l.qoffset, 1), r.real(l.qoffset, 2)});
 }

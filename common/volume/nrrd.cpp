@@ -5,9 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <optional>
-
 #include <glm/geometric.hpp>
+#include <optional>
 
 #include "common/volume/text_header.h"
 #include "common/volume/volume_checks.h"

@@ -6,12 +6,11 @@
 #include <array>
 #include <cmath>
 #include <cstring>
-#include <limits>
-#include <type_traits>
-
 #include <glm/common.hpp>
 #include <glm/mat3x3.hpp>
 #include <glm/matrix.hpp>
+#include <limits>
+#include <type_traits>
 
 #include "common/volume/volume_checks.h"
 
@@ -31,10 +30,12 @@ glm::dmat3 unit_directions(const std::string& path, const glm::dmat3& directions
   for (int a = 0; a < 3; ++a) {
     const glm::dvec3 d = directions[a];
     const double len = glm::length(d);
-    if (!std::isfinite(len) || len == 0.0) fail(path, fmt::format("direction of axis {} is {}: not a direction", a, vec_text(d)));
+    if (!std::isfinite(len) || len == 0.0)
+      fail(path, fmt::format("direction of axis {} is {}: not a direction", a, vec_text(d)));
     out[a] = d / len;
   }
-  if (std::abs(glm::determinant(out)) < 1e-6) fail(path, "the axes' directions are not independent (a degenerate geometry)");
+  if (std::abs(glm::determinant(out)) < 1e-6)
+    fail(path, "the axes' directions are not independent (a degenerate geometry)");
   return out;
 }
 
@@ -58,8 +59,8 @@ Volume resampled(const Volume& v, const glm::dmat3& dir, const std::string& path
   const glm::dmat3 to_index = glm::inverse(m);
   glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
   for (int c = 0; c < 8; ++c) {
-    const glm::dvec3 corner = v.origin + m * glm::dvec3(c & 1 ? v.dims[0] - 1 : 0, c & 2 ? v.dims[1] - 1 : 0,
-                                                         c & 4 ? v.dims[2] - 1 : 0);
+    const glm::dvec3 corner =
+        v.origin + m * glm::dvec3(c & 1 ? v.dims[0] - 1 : 0, c & 2 ? v.dims[1] - 1 : 0, c & 4 ? v.dims[2] - 1 : 0);
     lo = glm::min(lo, corner);
     hi = glm::max(hi, corner);
   }
@@ -115,7 +116,8 @@ Volume resampled(const Volume& v, const glm::dmat3& dir, const std::string& path
             }
             value = 0;
             for (int c = 0; c < 8; ++c) {
-              const std::int64_t i = std::min(i0[0] + (c & 1), v.dims[0] - 1), j = std::min(i0[1] + (c >> 1 & 1), v.dims[1] - 1),
+              const std::int64_t i = std::min(i0[0] + (c & 1), v.dims[0] - 1),
+                                 j = std::min(i0[1] + (c >> 1 & 1), v.dims[1] - 1),
                                  k = std::min(i0[2] + (c >> 2 & 1), v.dims[2] - 1);
               const double w = (c & 1 ? t[0] : 1 - t[0]) * (c & 2 ? t[1] : 1 - t[1]) * (c & 4 ? t[2] : 1 - t[2]);
               value += w * stored<T>(v, i, j, k);
@@ -154,7 +156,8 @@ bool to_lps_axes(Volume& v, const std::string& path, std::uint64_t max_bytes) {
   }
   // The new origin: the voxel that becomes (0,0,0), at the far end of each reversed axis.
   glm::dvec3 origin = v.origin;
-  // Along the axis itself (a direction within the tolerance counts as the axis), so that a header's exact values stay exact.
+  // Along the axis itself (a direction within the tolerance counts as the axis), so that a header's exact values stay
+  // exact.
   for (int a = 0; a < 3; ++a)
     if (reversed[a]) origin[along[a]] -= v.spacing[a] * static_cast<double>(v.dims[a] - 1);
   std::array<std::int64_t, 3> dims{};

@@ -15,9 +15,8 @@
 // interpolation of the stored values.
 #pragma once
 
-#include <string>
-
 #include <glm/mat3x3.hpp>
+#include <string>
 
 #include "common/volume/volume.h"
 #include "common/volume/volume_checks.h"

@@ -5,13 +5,12 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <glm/mat3x3.hpp>
+#include <glm/vec3.hpp>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <glm/mat3x3.hpp>
-#include <glm/vec3.hpp>
 
 namespace vrc {
 
@@ -21,14 +20,22 @@ enum class ScalarType : std::uint8_t { Int8, UInt8, Int16, UInt16, Int32, UInt32
 template <class F>
 decltype(auto) with_scalar_type(ScalarType t, F&& f) {
   switch (t) {
-    case ScalarType::Int8: return f(std::int8_t{});
-    case ScalarType::UInt8: return f(std::uint8_t{});
-    case ScalarType::Int16: return f(std::int16_t{});
-    case ScalarType::UInt16: return f(std::uint16_t{});
-    case ScalarType::Int32: return f(std::int32_t{});
-    case ScalarType::UInt32: return f(std::uint32_t{});
-    case ScalarType::Float32: return f(float{});
-    case ScalarType::Float64: break;
+    case ScalarType::Int8:
+      return f(std::int8_t{});
+    case ScalarType::UInt8:
+      return f(std::uint8_t{});
+    case ScalarType::Int16:
+      return f(std::int16_t{});
+    case ScalarType::UInt16:
+      return f(std::uint16_t{});
+    case ScalarType::Int32:
+      return f(std::int32_t{});
+    case ScalarType::UInt32:
+      return f(std::uint32_t{});
+    case ScalarType::Float32:
+      return f(float{});
+    case ScalarType::Float64:
+      break;
   }
   return f(double{});
 }
@@ -54,7 +61,7 @@ struct Volume {
   // physical value = stored * value_scale + value_offset (NIfTI scl_slope/scl_inter)
   double value_scale = 1.0;
   double value_offset = 0.0;
-  std::string modality;  // DICOM's Modality (CT, MR, ...); empty where the format does not say
+  std::string modality;           // DICOM's Modality (CT, MR, ...); empty where the format does not say
   std::vector<std::byte> voxels;  // host byte order, dims[0]*dims[1]*dims[2] elements
 
   std::int64_t voxel_count() const { return dims[0] * dims[1] * dims[2]; }

@@ -1,7 +1,5 @@
 #include "common/volume/volume_checks.h"
 
-#include "common/volume/patient_space.h"
-
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -9,10 +7,11 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <type_traits>
 #include <new>
+#include <type_traits>
 
 #include "common/system/path_confine.h"
+#include "common/volume/patient_space.h"
 
 namespace vrc {
 
@@ -51,8 +50,8 @@ std::uint64_t check_geometry(const std::string& path, const Volume& v, std::uint
   }
   const std::uint64_t bytes = static_cast<std::uint64_t>(count) * scalar_size(v.type);
   if (bytes > max_bytes) {
-    const std::string limit = max_bytes % (1 << 30) == 0 ? fmt::format("{} GiB", max_bytes >> 30)
-                                                          : fmt::format("{} bytes", max_bytes);
+    const std::string limit =
+        max_bytes % (1 << 30) == 0 ? fmt::format("{} GiB", max_bytes >> 30) : fmt::format("{} bytes", max_bytes);
     fail(path, fmt::format("{} bytes of voxels exceeds the limit of {}", bytes, limit));
   }
   for (int a = 0; a < 3; ++a) {
@@ -118,9 +117,11 @@ void check_values(const std::string& path, const Volume& v) {
   auto check = [&](std::string_view what, double a, double b) {
     if (a > b) std::swap(a, b);
     if (std::max(-a, b) > kFloatMax)
-      fail(path, fmt::format("{} {:g} is beyond float32's range, in which voxels are rendered", what, std::abs(a) > b ? a : b));
+      fail(path, fmt::format("{} {:g} is beyond float32's range, in which voxels are rendered", what,
+                             std::abs(a) > b ? a : b));
     if (b - a > kFloatMax)
-      fail(path, fmt::format("{}s span {:g} .. {:g}, more than float32 holds: their differences would overflow", what, a, b));
+      fail(path,
+           fmt::format("{}s span {:g} .. {:g}, more than float32 holds: their differences would overflow", what, a, b));
   };
   check("voxel value", lo, hi);
   if (v.value_scale != 1.0 || v.value_offset != 0.0)
@@ -132,10 +133,17 @@ void finish_voxels(const std::string& path, Volume& v, bool big_endian) {
   const auto count = static_cast<std::size_t>(v.voxel_count());
   if (big_endian != (std::endian::native == std::endian::big)) {
     switch (scalar_size(v.type)) {
-      case 2: swap_each<std::uint16_t>(v.voxels.data(), count); break;
-      case 4: swap_each<std::uint32_t>(v.voxels.data(), count); break;
-      case 8: swap_each<std::uint64_t>(v.voxels.data(), count); break;
-      default: break;
+      case 2:
+        swap_each<std::uint16_t>(v.voxels.data(), count);
+        break;
+      case 4:
+        swap_each<std::uint32_t>(v.voxels.data(), count);
+        break;
+      case 8:
+        swap_each<std::uint64_t>(v.voxels.data(), count);
+        break;
+      default:
+        break;
     }
   }
   // Integers of up to 32 bits lie well within float32, unless scaled.

@@ -15,12 +15,13 @@ namespace {
 Volume in_lps_axes(Volume v, const std::string& path, const LoadLimits& limits) {
   const glm::dmat3 directions = unit_directions(path, v.directions);
   if (to_lps_axes(v, path, limits.max_voxel_bytes))
-    std::fprintf(stderr, "%s: oblique directions (%g,%g,%g) (%g,%g,%g) (%g,%g,%g) in LPS: resampled onto an "
+    std::fprintf(stderr,
+                 "%s: oblique directions (%g,%g,%g) (%g,%g,%g) (%g,%g,%g) in LPS: resampled onto an "
                  "axis-aligned grid of %lld x %lld x %lld voxels of %g x %g x %g mm\n",
                  path.c_str(), directions[0].x, directions[0].y, directions[0].z, directions[1].x, directions[1].y,
-                 directions[1].z, directions[2].x, directions[2].y, directions[2].z,
-                 static_cast<long long>(v.dims[0]), static_cast<long long>(v.dims[1]),
-                 static_cast<long long>(v.dims[2]), v.spacing.x, v.spacing.y, v.spacing.z);
+                 directions[1].z, directions[2].x, directions[2].y, directions[2].z, static_cast<long long>(v.dims[0]),
+                 static_cast<long long>(v.dims[1]), static_cast<long long>(v.dims[2]), v.spacing.x, v.spacing.y,
+                 v.spacing.z);
   return v;
 }
 }  // namespace

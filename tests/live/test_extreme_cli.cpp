@@ -8,7 +8,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 
 #include "common/image/image_read.h"
@@ -56,7 +55,8 @@ TEST_CASE("bad spacing, values float32 cannot hold, and a step too fine: one lin
   const std::string nan = dir.file("nan.nrrd");
   test::write_attached_nrrd(nan, with_values(ScalarType::Float32, {1.0, 2.0, std::nan("")}));
   check_one_line_error(run_vrc({"render", nan, "--out", dir.file("x.png")}), "non-finite voxel value nan at index 2");
-  check_one_line_error(run_vrc({"render", f64, "--out", dir.file("x.png")}), "voxel value 1e+300 is beyond float32's range");
+  check_one_line_error(run_vrc({"render", f64, "--out", dir.file("x.png")}),
+                       "voxel value 1e+300 is beyond float32's range");
   check_one_line_error(run_vrc({"render", f32, "--out", dir.file("x.png")}),
                        "voxel values span -3e+38 .. 3e+38, more than float32 holds");
   check_one_line_error(run_vrc({"render", raw, "--raw-dims", "4,4,4", "--raw-type", "uint8", "--step", "1e-12", "--out",
@@ -75,9 +75,10 @@ TEST_CASE("vrc render --stats: samples skipped and saved, bricks read and unread
   const auto tf = parse_transfer_function(
       nlohmann::json::parse(R"({"color": [[0, 1, 1, 1]], "opacity": [[500, 0], [510, 0.4]]})"), "tf");
   std::ofstream(tf_path) << to_json(tf).dump();
-  const test::ProcessResult r = run_vrc({"render", path, "--tf", tf_path, "--size", "40x30", "--brick-size", "8",
-                                         "--eye", "-30,-40,35", "--center", "16,10,10", "--up", "0,0,1", "--out",
-                                         dir.file("frame.png"), "--stats", stats, "--threads", "2"});
+  const test::ProcessResult r = run_vrc(
+      {"render",  path,         "--tf",      tf_path,    "--size", "40x30", "--brick-size", "8",
+       "--eye",   "-30,-40,35", "--center",  "16,10,10", "--up",   "0,0,1", "--out",        dir.file("frame.png"),
+       "--stats", stats,        "--threads", "2"});
   REQUIRE_MESSAGE(r.exit_code == 0, r.err);
   const nlohmann::json got = nlohmann::json::parse(std::ifstream(stats));
 
@@ -108,9 +109,9 @@ TEST_CASE("a 1x1 orbit on three real daemons: two of them get no pixel, every fr
   test::ScratchDir dir("extreme-tiny-orbit");
   const std::string path = dir.file("phantom.nrrd");
   test::write_attached_nrrd(path, shepp_logan_volume(24));
-  const test::ProcessResult r = run_vrc({"orbit", path, "--tf", "ct-skin-bone", "--size", "1x1", "--elevation", "15",
-                                         "--local", "3", "--frames", "2", "--step-deg", "30", "--timeout", "20", "--out",
-                                         dir.file("orbit")});
+  const test::ProcessResult r =
+      run_vrc({"orbit", path, "--tf", "ct-skin-bone", "--size", "1x1", "--elevation", "15", "--local", "3", "--frames",
+               "2", "--step-deg", "30", "--timeout", "20", "--out", dir.file("orbit")});
   REQUIRE_MESSAGE(r.exit_code == 0, r.err);
   const nlohmann::json stats = nlohmann::json::parse(std::ifstream(dir.file("orbit/stats.json")));
   REQUIRE(stats.at("frames").size() == 2);
@@ -163,10 +164,10 @@ TEST_CASE("--background transparent: the cluster's RGBA PNGs equal vrc render's,
   test::ScratchDir dir("transparent");
   const std::string path = dir.file("phantom.nrrd");
   test::write_attached_nrrd(path, shepp_logan_volume(24));
-  const std::vector<std::string> scene{"--tf", "ct-skin-bone", "--size", "40x30", "--elevation", "15",
-                                       "--background", "transparent"};
-  std::vector<std::string> orbit{"orbit", path, "--local", "2", "--azimuths", "0,30", "--timeout", "20", "--out",
-                                 dir.file("orbit")};
+  const std::vector<std::string> scene{"--tf",        "ct-skin-bone", "--size",       "40x30",
+                                       "--elevation", "15",           "--background", "transparent"};
+  std::vector<std::string> orbit{"orbit", path,        "--local", "2",     "--azimuths",
+                                 "0,30",  "--timeout", "20",      "--out", dir.file("orbit")};
   orbit.insert(orbit.end(), scene.begin(), scene.end());
   const test::ProcessResult o = run_vrc(orbit);
   REQUIRE_MESSAGE(o.exit_code == 0, o.err);
@@ -194,10 +195,10 @@ TEST_CASE("vrc orbit takes an explicit camera, turned by each azimuth: its frame
   test::ScratchDir dir("explicit-orbit");
   const std::string path = dir.file("phantom.nrrd");
   test::write_attached_nrrd(path, shepp_logan_volume(24));
-  const std::vector<std::string> scene{"--tf", "ct-skin-bone", "--size", "32x24", "--eye", "12,-60,30",
-                                       "--center", "12,12,12", "--up", "0,0,1"};
-  std::vector<std::string> orbit{"orbit", path, "--local", "2", "--azimuths", "0,40", "--timeout", "20", "--out",
-                                 dir.file("orbit")};
+  const std::vector<std::string> scene{"--tf",      "ct-skin-bone", "--size",   "32x24", "--eye",
+                                       "12,-60,30", "--center",     "12,12,12", "--up",  "0,0,1"};
+  std::vector<std::string> orbit{"orbit", path,        "--local", "2",     "--azimuths",
+                                 "0,40",  "--timeout", "20",      "--out", dir.file("orbit")};
   orbit.insert(orbit.end(), scene.begin(), scene.end());
   const test::ProcessResult o = run_vrc(orbit);
   REQUIRE_MESSAGE(o.exit_code == 0, o.err);
@@ -205,8 +206,8 @@ TEST_CASE("vrc orbit takes an explicit camera, turned by each azimuth: its frame
   CHECK(o.err.find(": the master loads and checks " + path) != std::string::npos);
   CHECK(o.err.find("job 1 started on 2 slaves; ") != std::string::npos);
   CHECK(o.err.find(" dealt to them for frame 1") != std::string::npos);
-  std::vector<std::string> one{"render", path, "--out", dir.file("one.png")}, turned{"render", path, "--azimuth", "40",
-                                                                                      "--out", dir.file("turned.png")};
+  std::vector<std::string> one{"render", path, "--out", dir.file("one.png")},
+      turned{"render", path, "--azimuth", "40", "--out", dir.file("turned.png")};
   one.insert(one.end(), scene.begin(), scene.end());
   turned.insert(turned.end(), scene.begin(), scene.end());
   REQUIRE(run_vrc(one).exit_code == 0);

@@ -28,8 +28,8 @@ constexpr int kHeartbeatMs = 500, kLiveness = 3;
 constexpr int kPixels = 64 * 64;
 // Small frames, made slow by a fine step without early termination, so that
 // a failure lands in the middle of one.
-const std::vector<std::string> kFrameFlags{"--tf", "ct-bone", "--size", "64x64", "--elevation", "15",
-                                           "--step", "0.004", "--ert", "1"};
+const std::vector<std::string> kFrameFlags{"--tf", "ct-bone", "--size", "64x64", "--elevation",
+                                           "15",   "--step",  "0.004",  "--ert", "1"};
 // The orbit cycles through three views, so three references serve every test.
 constexpr double kViews[] = {0, 10, 20};
 
@@ -52,7 +52,8 @@ int count_lines(const std::string& text, std::initializer_list<std::string> part
   std::istringstream in(text);
   int n = 0;
   for (std::string line; std::getline(in, line);)
-    n += std::all_of(parts.begin(), parts.end(), [&](const std::string& p) { return line.find(p) != std::string::npos; });
+    n += std::all_of(parts.begin(), parts.end(),
+                     [&](const std::string& p) { return line.find(p) != std::string::npos; });
   return n;
 }
 
@@ -108,7 +109,9 @@ class TestCluster {
     return false;
   }
   int frames_delivered() const { return master_lines({"master: job", "delivered"}); }
-  bool wait_frames(int count, double timeout_s) const { return wait_master({"master: job", "delivered"}, count, timeout_s); }
+  bool wait_frames(int count, double timeout_s) const {
+    return wait_master({"master: job", "delivered"}, count, timeout_s);
+  }
 
   // `vrc orbit` of `frames` frames against this master, in the background.
   std::unique_ptr<test::Background> orbit(int frames, const std::string& out) const {
@@ -134,8 +137,8 @@ class TestCluster {
   void start(const std::string& name, std::vector<std::string> args, std::vector<std::string> env = {}) {
     const int n = ++starts_[name];
     daemons_[name].reset();  // one that is still running is killed first
-    daemons_[name] = std::make_unique<test::Background>(std::move(args), file(fmt::format("{}-{}.log", name, n)),
-                                                        std::move(env));
+    daemons_[name] =
+        std::make_unique<test::Background>(std::move(args), file(fmt::format("{}-{}.log", name, n)), std::move(env));
   }
 
   test::ScratchDir dir_;
@@ -212,15 +215,17 @@ TEST_CASE("a slave killed with SIGKILL mid-frame: its pixels are re-issued, the 
   CHECK((*lost)["reissues"].get<int>() >= 1);
   // Dropped from the order from the next frame on.
   REQUIRE(at < kFrames);
-  for (std::size_t f = static_cast<std::size_t>(at); f < frames.size(); ++f) CHECK_FALSE(has_slave(frames[f], "slave-2"));
+  for (std::size_t f = static_cast<std::size_t>(at); f < frames.size(); ++f)
+    CHECK_FALSE(has_slave(frames[f], "slave-2"));
   // Bricks the survivors lacked came from the master (none, when they held copies already).
   std::uint64_t from_master = 0;
   for (std::size_t f = static_cast<std::size_t>(at) - 1; f < frames.size(); ++f)
     for (const auto& s : frames[f]["slaves"]) from_master += s.value("bricks_from_master", 0);
-  MESSAGE(fmt::format("SIGKILL: loss noticed after {:.2f} s; frame {} re-issued {} pixels and took {:.2f} s (median "
-                      "frame {:.2f} s); {} bricks from the master from then on",
-                      noticed_s, at, (*lost)["pixels_reissued"].get<int>(), (*lost)["wall_s"].get<double>(),
-                      median_wall(frames, lost), from_master));
+  MESSAGE(
+      fmt::format("SIGKILL: loss noticed after {:.2f} s; frame {} re-issued {} pixels and took {:.2f} s (median "
+                  "frame {:.2f} s); {} bricks from the master from then on",
+                  noticed_s, at, (*lost)["pixels_reissued"].get<int>(), (*lost)["wall_s"].get<double>(),
+                  median_wall(frames, lost), from_master));
 
   // Restarted, it registers again, and the next job has it in every frame.
   c.start_slave("slave-2");
@@ -270,13 +275,15 @@ TEST_CASE("a slave stopped with SIGSTOP for seconds: its work is taken over; res
   std::uint64_t stale = 0;
   for (const auto& f : frames) stale += f["stale_pixels_dropped"].get<std::uint64_t>();
   CHECK(slave_in(frames.back(), "slave-2")["computed"].get<int>() > 0);  // back in the order
-  MESSAGE(fmt::format("SIGSTOP for {:.1f} s: frame {} re-issued {} pixels in {:.2f} s (median frame {:.2f} s); {} "
-                      "stale pixels dropped after SIGCONT",
-                      paused_s, (*lost)["frame"].get<int>(), (*lost)["pixels_reissued"].get<int>(),
-                      (*lost)["wall_s"].get<double>(), median_wall(frames, lost), stale));
+  MESSAGE(
+      fmt::format("SIGSTOP for {:.1f} s: frame {} re-issued {} pixels in {:.2f} s (median frame {:.2f} s); {} "
+                  "stale pixels dropped after SIGCONT",
+                  paused_s, (*lost)["frame"].get<int>(), (*lost)["pixels_reissued"].get<int>(),
+                  (*lost)["wall_s"].get<double>(), median_wall(frames, lost), stale));
 }
 
-TEST_CASE("a master killed mid-job: the client fails at once, naming the frames written; restarted, the slaves find it") {
+TEST_CASE(
+    "a master killed mid-job: the client fails at once, naming the frames written; restarted, the slaves find it") {
   TestCluster c("fail-master", {"slave-1", "slave-2"});
   auto orbit = c.orbit_under_way(1000, "out");
   c.kill("master");
@@ -384,8 +391,8 @@ TEST_CASE("a job that loses every slave fails with a message saying which frames
   CHECK_MESSAGE(r.exit_code == 1, describe(r));
   const int delivered = c.frames_delivered();
   CHECK(delivered >= 2);
-  CHECK_MESSAGE(r.err.find("job 1 failed: every slave of the job was lost; the last: slave slave-") != std::string::npos,
-                r.err);
+  CHECK_MESSAGE(
+      r.err.find("job 1 failed: every slave of the job was lost; the last: slave slave-") != std::string::npos, r.err);
   CHECK_MESSAGE(r.err.find(fmt::format("(the master delivered {} of 1000 frames; frames written: 1-{} in ", delivered,
                                        delivered)) != std::string::npos,
                 r.err);
@@ -407,8 +414,8 @@ TEST_CASE("a master nobody listens for is reported within seconds, not after the
                                          "--timeout", "60", "--out", test::ScratchDir("unreachable").file("out")},
                                         30);
   CHECK_MESSAGE(r.exit_code == 1, describe(r));
-  CHECK_MESSAGE(r.err.find("cannot reach the master at " + endpoint + ": no connection within 5 s") != std::string::npos,
-                r.err);
+  CHECK_MESSAGE(
+      r.err.find("cannot reach the master at " + endpoint + ": no connection within 5 s") != std::string::npos, r.err);
   CHECK(seconds_since(t0) < 15);
   const ProcessResult bad = test::run_vrc({"orbit", test::phantom_path(), "--master", "127.0.0.1:5555", "--out", "x"});
   CHECK(bad.err.find("'127.0.0.1:5555' is not an endpoint: give tcp://HOST:PORT") != std::string::npos);

@@ -6,11 +6,10 @@
 
 #include <csignal>
 #include <cstdio>
-
 #include <zmq.hpp>
 
-#include "tests/support/hostile_frames.h"
 #include "proto/codec.h"
+#include "tests/support/hostile_frames.h"
 #include "tests/support/integration_orbit.h"
 
 using namespace vrc;
@@ -25,9 +24,10 @@ TEST_CASE("a flood of hostile frames: the daemons log it rate-limited and keep s
   constexpr std::size_t kMaxMessage = 2 << 20;
   {
     std::ofstream cfg(run.file("cluster.toml"));
-    cfg << fmt::format("[master]\nendpoint = \"{}\"\ndata_root = \"{}\"\nheartbeat_ms = 200\nliveness = 3\n\n"
-                       "[limits]\nmax_message_bytes = {}\n",
-                       master_ep, data.string(), kMaxMessage);
+    cfg << fmt::format(
+        "[master]\nendpoint = \"{}\"\ndata_root = \"{}\"\nheartbeat_ms = 200\nliveness = 3\n\n"
+        "[limits]\nmax_message_bytes = {}\n",
+        master_ep, data.string(), kMaxMessage);
     for (int k = 0; k < 2; ++k)
       cfg << fmt::format("\n[[slaves]]\nname = \"flood-{}\"\nendpoint = \"{}\"\n", k + 1, slave_eps[k]);
   }
@@ -69,10 +69,10 @@ TEST_CASE("a flood of hostile frames: the daemons log it rate-limited and keep s
   flood(slave_eps[0]);
 
   const std::vector<double> azimuths{0.0, 5.0, 10.0};
-  const ProcessResult r = run_vrc({"orbit", "phantom.nrrd", "--tf", kTf, "--size", kSize, "--elevation",
-                                   fmt::format("{}", kElevation), "--frames", "3", "--step-deg", "5", "--master",
-                                   master_ep, "--timeout", "30", "--out", run.file("out")},
-                                  120);
+  const ProcessResult r =
+      run_vrc({"orbit", "phantom.nrrd", "--tf", kTf, "--size", kSize, "--elevation", fmt::format("{}", kElevation),
+               "--frames", "3", "--step-deg", "5", "--master", master_ep, "--timeout", "30", "--out", run.file("out")},
+              120);
   REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
   for (std::size_t f = 0; f < azimuths.size(); ++f) {
     const std::string frame = run.file(fmt::format("out/frame_{:04d}.png", f + 1));
@@ -92,7 +92,8 @@ TEST_CASE("a flood of hostile frames: the daemons log it rate-limited and keep s
     const std::string log = daemon->output();
     CAPTURE(log.substr(0, 4000));
     std::size_t lines = 0;
-    for (std::size_t at = log.find(": rejected "); at != std::string::npos; at = log.find(": rejected ", at + 1)) ++lines;
+    for (std::size_t at = log.find(": rejected "); at != std::string::npos; at = log.find(": rejected ", at + 1))
+      ++lines;
     const auto tail = log.find("stopping; refused ");
     REQUIRE(tail != std::string::npos);
     unsigned long undecodable = 0, unchecked = 0;

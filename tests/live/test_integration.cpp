@@ -8,8 +8,8 @@
 #include <cstring>
 #include <thread>
 
-#include "tests/support/integration_orbit.h"
 #include "tests/support/data_files.h"
+#include "tests/support/integration_orbit.h"
 
 using namespace vrc;
 using namespace vrc::test;
@@ -22,14 +22,22 @@ TEST_CASE("vrc orbit --local equals vrc render for 1, 2, 3, 5 and 8 slaves and 1
       CAPTURE(processes);
       test::ScratchDir out("integration-orbit");
       // Bricks of 16 (27 of them) rather than the 32 of the references: the image must not depend on it.
-      const ProcessResult r =
-          run_vrc({"orbit", phantom_path(), "--tf", kTf, "--size", kSize, "--elevation", fmt::format("{}", kElevation),
-               "--local", std::to_string(slaves), "--processes", std::to_string(processes), "--brick-size", "16",
-               "--frames", "3", "--step-deg", "5", "--timeout", "20", "--out", out.path().string()});
+      const ProcessResult r = run_vrc({"orbit",        phantom_path(),
+                                       "--tf",         kTf,
+                                       "--size",       kSize,
+                                       "--elevation",  fmt::format("{}", kElevation),
+                                       "--local",      std::to_string(slaves),
+                                       "--processes",  std::to_string(processes),
+                                       "--brick-size", "16",
+                                       "--frames",     "3",
+                                       "--step-deg",   "5",
+                                       "--timeout",    "20",
+                                       "--out",        out.path().string()});
       REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
       CHECK(r.out.find("Table 1") != std::string::npos);
       check_orbit_output(out.path(), azimuths, slaves);
-      for (int k = 1; k <= slaves; ++k) CHECK(std::filesystem::exists(out.path() / fmt::format("logs/slave-{}.log", k)));
+      for (int k = 1; k <= slaves; ++k)
+        CHECK(std::filesystem::exists(out.path() / fmt::format("logs/slave-{}.log", k)));
       CHECK(test::live_children().empty());
     }
   }
@@ -37,9 +45,9 @@ TEST_CASE("vrc orbit --local equals vrc render for 1, 2, 3, 5 and 8 slaves and 1
 
 TEST_CASE("vrc orbit --azimuths repeats a view: the paper's second run, 0, 5, 5 degrees") {
   test::ScratchDir out("integration-azimuths");
-  const ProcessResult r = run_vrc({"orbit", phantom_path(), "--tf", kTf, "--size", kSize, "--elevation",
-                               fmt::format("{}", kElevation), "--local", "3", "--azimuths", "0,5,5", "--out",
-                               out.path().string()});
+  const ProcessResult r =
+      run_vrc({"orbit", phantom_path(), "--tf", kTf, "--size", kSize, "--elevation", fmt::format("{}", kElevation),
+               "--local", "3", "--azimuths", "0,5,5", "--out", out.path().string()});
   REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
   check_orbit_output(out.path(), {0.0, 5.0, 5.0}, 3);
 }
@@ -47,9 +55,9 @@ TEST_CASE("vrc orbit --azimuths repeats a view: the paper's second run, 0, 5, 5 
 TEST_CASE("vrc orbit --preintegrate equals vrc render --preintegrate: the setting reaches the slaves") {
   test::ScratchDir out("integration-preintegrate");
   const std::vector<std::string> pre{"--preintegrate"};
-  const ProcessResult r = run_vrc({"orbit", phantom_path(), "--tf", kTf, "--size", kSize, "--elevation",
-                               fmt::format("{}", kElevation), "--local", "2", "--azimuths", "0,20", "--preintegrate",
-                               "--out", out.path().string()});
+  const ProcessResult r =
+      run_vrc({"orbit", phantom_path(), "--tf", kTf, "--size", kSize, "--elevation", fmt::format("{}", kElevation),
+               "--local", "2", "--azimuths", "0,20", "--preintegrate", "--out", out.path().string()});
   REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
   check_orbit_output(out.path(), {0.0, 20.0}, 2, pre);
   CHECK(reference_png(0.0, pre) != reference_png(0.0));
@@ -66,8 +74,9 @@ TEST_CASE("vrc orbit --orientation-marker and --fit visible: the client draws th
   CHECK(reference_png(0.0, flags) != reference_png(0.0, {"--fit", "visible"}));
 }
 
-TEST_CASE("vrc orbit of the sample CT as a JPEG-LS DICOM series, its transfer function chosen by its Modality, "
-          "equals vrc render of the NRRD") {
+TEST_CASE(
+    "vrc orbit of the sample CT as a JPEG-LS DICOM series, its transfer function chosen by its Modality, "
+    "equals vrc render of the NRRD") {
   test::ScratchDir out("integration-dicom");
   const std::string series = test::data_file("cranium-dicom-jpegls"), nrrd = test::data_file("cranium/cranium.nhdr");
   const ProcessResult r = run_vrc({"orbit", series, "--size", kSize, "--elevation", fmt::format("{}", kElevation),
@@ -84,8 +93,8 @@ TEST_CASE("vrc orbit refuses a folder holding an earlier job's frames; --overwri
   test::ScratchDir out("integration-overwrite");
   std::ofstream(out.file("frame_0009.png")) << "an earlier job's";
   std::ofstream(out.file("notes.txt")) << "the user's";
-  std::vector<std::string> args{"orbit", phantom_path(), "--tf", kTf, "--size", kSize, "--local", "1",
-                                "--azimuths", "0", "--out", out.path().string()};
+  std::vector<std::string> args{"orbit", phantom_path(), "--tf", kTf,     "--size",           kSize, "--local",
+                                "1",     "--azimuths",   "0",    "--out", out.path().string()};
   const ProcessResult refused = run_vrc(args);
   CHECK(refused.exit_code == 1);
   CHECK_MESSAGE(refused.err.find("holds 1 files of an earlier job (frame_0009.png ... frame_0009.png): give "
@@ -102,9 +111,9 @@ TEST_CASE("vrc orbit refuses a folder holding an earlier job's frames; --overwri
 
 TEST_CASE("vrc orbit --exr: float frames equal vrc render's EXR, and the PNGs are still vrc render's bytes") {
   test::ScratchDir out("integration-exr");
-  const ProcessResult r = run_vrc({"orbit", phantom_path(), "--tf", kTf, "--size", kSize, "--elevation",
-                                   fmt::format("{}", kElevation), "--local", "2", "--azimuths", "0,20", "--exr",
-                                   "--out", out.path().string()});
+  const ProcessResult r =
+      run_vrc({"orbit", phantom_path(), "--tf", kTf, "--size", kSize, "--elevation", fmt::format("{}", kElevation),
+               "--local", "2", "--azimuths", "0,20", "--exr", "--out", out.path().string()});
   REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
   check_orbit_output(out.path(), {0.0, 20.0}, 2);
   const nlohmann::json stats = read_json((out.path() / "stats.json").string());
@@ -120,8 +129,8 @@ TEST_CASE("vrc orbit --exr: float frames equal vrc render's EXR, and the PNGs ar
   }
   // Without --exr there is no float file: the slaves sent 8-bit colours.
   test::ScratchDir png_only("integration-png-only");
-  const ProcessResult p = run_vrc({"orbit", phantom_path(), "--tf", kTf, "--size", kSize, "--local", "1",
-                                   "--frames", "1", "--out", png_only.path().string()});
+  const ProcessResult p = run_vrc({"orbit", phantom_path(), "--tf", kTf, "--size", kSize, "--local", "1", "--frames",
+                                   "1", "--out", png_only.path().string()});
   REQUIRE_MESSAGE(p.exit_code == 0, describe(p));
   CHECK(std::filesystem::exists(png_only.path() / "frame_0001.png"));
   CHECK_FALSE(std::filesystem::exists(png_only.path() / "frame_0001.exr"));
@@ -131,8 +140,8 @@ TEST_CASE("vrc orbit --master with nobody listening fails within a few seconds, 
   test::ScratchDir out("integration-timeout");
   const std::string endpoint = fmt::format("tcp://127.0.0.1:{}", test::unused_port());
   const ProcessResult r = run_vrc({"orbit", "phantom.nrrd", "--size", kSize, "--frames", "2", "--master", endpoint,
-                               "--timeout", "2", "--out", out.path().string()},
-                              15);
+                                   "--timeout", "2", "--out", out.path().string()},
+                                  15);
   CHECK_MESSAGE(r.exit_code == 1, describe(r));
   CHECK(r.seconds < 5);
   CHECK_MESSAGE(r.err.find("vrc: error: no answer from the master at " + endpoint + " within 2 s") != std::string::npos,
@@ -142,8 +151,8 @@ TEST_CASE("vrc orbit --master with nobody listening fails within a few seconds, 
 TEST_CASE("a volume the master cannot load is rejected: exit 1 with the master's reason") {
   test::ScratchDir out("integration-reject");
   const std::string missing = (out.path() / "no-such-volume.nrrd").string();
-  const ProcessResult r = run_vrc({"orbit", missing, "--size", kSize, "--frames", "2", "--local", "2", "--timeout", "20",
-                               "--out", out.path().string()});
+  const ProcessResult r = run_vrc({"orbit", missing, "--size", kSize, "--frames", "2", "--local", "2", "--timeout",
+                                   "20", "--out", out.path().string()});
   CHECK_MESSAGE(r.exit_code == 1, describe(r));
   CHECK_MESSAGE(r.err.find("vrc: error: ") != std::string::npos, r.err);
   CHECK_MESSAGE(r.err.find("no-such-volume.nrrd") != std::string::npos, r.err);
@@ -165,14 +174,14 @@ TEST_CASE("vrc orbit --master: paths are relative to the master's data root, and
 
   SUBCASE("a relative path inside the root renders") {
     const ProcessResult r = run_vrc({"orbit", "phantom.nrrd", "--tf", kTf, "--size", kSize, "--elevation",
-                                 fmt::format("{}", kElevation), "--frames", "2", "--start-azimuth", "5",
-                                 "--master", master_ep, "--timeout", "20", "--out", run.file("out")});
+                                     fmt::format("{}", kElevation), "--frames", "2", "--start-azimuth", "5", "--master",
+                                     master_ep, "--timeout", "20", "--out", run.file("out")});
     REQUIRE_MESSAGE(r.exit_code == 0, describe(r));
     check_orbit_output(run.file("out"), {5.0, 10.0}, 1);
   }
   SUBCASE("a path outside the root is refused with the master's reason") {
-    const ProcessResult r = run_vrc({"orbit", "../outside.nrrd", "--size", kSize, "--frames", "1", "--master", master_ep,
-                                 "--timeout", "20", "--out", run.file("out")});
+    const ProcessResult r = run_vrc({"orbit", "../outside.nrrd", "--size", kSize, "--frames", "1", "--master",
+                                     master_ep, "--timeout", "20", "--out", run.file("out")});
     CHECK_MESSAGE(r.exit_code == 1, describe(r));
     CHECK_MESSAGE(r.err.find("vrc: error: '../outside.nrrd' is outside the master's data root") != std::string::npos,
                   r.err);
@@ -181,7 +190,8 @@ TEST_CASE("vrc orbit --master: paths are relative to the master's data root, and
     const ProcessResult r = run_vrc({"orbit", "missing.nrrd", "--size", kSize, "--frames", "1", "--master", master_ep,
                                      "--timeout", "20", "--out", run.file("out")});
     CHECK_MESSAGE(r.exit_code == 1, describe(r));
-    CHECK_MESSAGE(r.err.find("vrc: error: 'missing.nrrd' is not in the master's data root") != std::string::npos, r.err);
+    CHECK_MESSAGE(r.err.find("vrc: error: 'missing.nrrd' is not in the master's data root") != std::string::npos,
+                  r.err);
     CHECK_MESSAGE(r.err.find("(looked for ") != std::string::npos, r.err);
   }
 }
@@ -189,16 +199,17 @@ TEST_CASE("vrc orbit --master: paths are relative to the master's data root, and
 TEST_CASE("Ctrl-C stops the local cluster and exits 130; a slave that dies is reported with its log") {
   test::ScratchDir out("integration-signals");
   // Many frames, so the job is still running when the test steps in.
-  const std::vector<std::string> args{VRC_BIN,      "orbit",   phantom_path(), "--size", kSize, "--local", "3",
-                                      "--frames",   "100000",  "--step-deg",   "1",      "--timeout", "20",
-                                      "--out",      out.path().string()};
+  const std::vector<std::string> args{VRC_BIN,   "orbit",     phantom_path(), "--size", kSize,
+                                      "--local", "3",         "--frames",     "100000", "--step-deg",
+                                      "1",       "--timeout", "20",           "--out",  out.path().string()};
   SUBCASE("SIGINT") {
     test::Background orbit(args, out.file("vrc.log"));
     REQUIRE_MESSAGE(orbit.wait_for_output("frame 2/", 20), orbit.output());
     const ProcessResult r = orbit.signal_and_wait(SIGINT, 10);
     CHECK_MESSAGE(r.exit_code == 130, describe(r));
     CHECK(r.seconds < 5);
-    CHECK_MESSAGE(r.err.find("vrc: interrupted, job 1 cancelled, stopping the local cluster") != std::string::npos, r.err);
+    CHECK_MESSAGE(r.err.find("vrc: interrupted, job 1 cancelled, stopping the local cluster") != std::string::npos,
+                  r.err);
     // Daemons vrc failed to stop would now be orphans, and so our children.
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     CHECK(test::live_children().empty());

@@ -4,12 +4,11 @@
 #include <doctest/doctest.h>
 
 #include <fstream>
-
 #include <zmq.hpp>
 
-#include "tests/support/integration_orbit.h"
-#include "proto/codec.h"
 #include "net/curve_security.h"
+#include "proto/codec.h"
+#include "tests/support/integration_orbit.h"
 
 using namespace vrc;
 using namespace vrc::test;
@@ -49,14 +48,15 @@ struct CurveCluster {
   CurveCluster() {
     const Keys& k = keys();
     std::ofstream f(config);
-    f << fmt::format("[security]\ncurve = true\n\n[master]\nendpoint = \"{}\"\ndata_root = \"{}\"\n"
-                     "wait_for_slaves_s = 2\npublic_key = \"{}\"\nkey_file = \"{}\"\n",
-                     master_ep, std::filesystem::path(phantom_path()).parent_path().string(), k.master,
-                     k.file("master.key"));
+    f << fmt::format(
+        "[security]\ncurve = true\n\n[master]\nendpoint = \"{}\"\ndata_root = \"{}\"\n"
+        "wait_for_slaves_s = 2\npublic_key = \"{}\"\nkey_file = \"{}\"\n",
+        master_ep, std::filesystem::path(phantom_path()).parent_path().string(), k.master, k.file("master.key"));
     for (int s = 1; s <= 2; ++s)
-      f << fmt::format("\n[[slaves]]\nname = \"slave-{}\"\nendpoint = \"tcp://127.0.0.1:{}\"\npublic_key = \"{}\"\n"
-                       "key_file = \"{}\"\n",
-                       s, unused_port(), k.slaves[s - 1], k.file(fmt::format("slave-{}.key", s)));
+      f << fmt::format(
+          "\n[[slaves]]\nname = \"slave-{}\"\nendpoint = \"tcp://127.0.0.1:{}\"\npublic_key = \"{}\"\n"
+          "key_file = \"{}\"\n",
+          s, unused_port(), k.slaves[s - 1], k.file(fmt::format("slave-{}.key", s)));
     f << fmt::format("\n[[clients]]\nname = \"tester\"\npublic_key = \"{}\"\n", k.client);
     REQUIRE(f.flush());
   }
@@ -69,9 +69,28 @@ struct CurveCluster {
     return start({VRC_SLAVE_BIN, "--config", config, "--name", name}, name + ".log");
   }
   ProcessResult orbit(const std::string& key, const std::string& out, int frames) {
-    return run_vrc({"orbit", "phantom.nrrd", "--tf", kTf, "--size", kSize, "--elevation", fmt::format("{}", kElevation),
-                    "--frames", std::to_string(frames), "--start-azimuth", "5", "--master", master_ep, "--key", key,
-                    "--master-key", keys().file("master.pub"), "--timeout", "20", "--out", out});
+    return run_vrc({"orbit",
+                    "phantom.nrrd",
+                    "--tf",
+                    kTf,
+                    "--size",
+                    kSize,
+                    "--elevation",
+                    fmt::format("{}", kElevation),
+                    "--frames",
+                    std::to_string(frames),
+                    "--start-azimuth",
+                    "5",
+                    "--master",
+                    master_ep,
+                    "--key",
+                    key,
+                    "--master-key",
+                    keys().file("master.pub"),
+                    "--timeout",
+                    "20",
+                    "--out",
+                    out});
   }
 };
 
@@ -121,18 +140,17 @@ TEST_CASE("CURVE on: a client with an unknown key gets nothing and is told so at
 
   SUBCASE("and a client with the wrong --master-key hears nothing and is told to check it") {
     // The master cannot decrypt such a handshake and hangs up without a reason.
-    const ProcessResult wrong =
-        run_vrc({"orbit", "phantom.nrrd", "--size", kSize, "--frames", "1", "--master", c.master_ep, "--key",
-                 keys().file("client.key"), "--master-key", keys().file("slave-1.pub"), "--timeout", "2", "--out", out});
+    const ProcessResult wrong = run_vrc({"orbit", "phantom.nrrd", "--size", kSize, "--frames", "1", "--master",
+                                         c.master_ep, "--key", keys().file("client.key"), "--master-key",
+                                         keys().file("slave-1.pub"), "--timeout", "2", "--out", out});
     CHECK_MESSAGE(wrong.exit_code == 1, describe(wrong));
     CHECK_MESSAGE(wrong.err.find("within 2 s: is it running and reachable, and is --master-key its public key") !=
                       std::string::npos,
                   wrong.err);
   }
   SUBCASE("and a client without CURVE is told the master wants it") {
-    const ProcessResult plain =
-        run_vrc({"orbit", "phantom.nrrd", "--size", kSize, "--frames", "1", "--master", c.master_ep, "--timeout", "20",
-                 "--out", out});
+    const ProcessResult plain = run_vrc({"orbit", "phantom.nrrd", "--size", kSize, "--frames", "1", "--master",
+                                         c.master_ep, "--timeout", "20", "--out", out});
     CHECK_MESSAGE(plain.exit_code == 1, describe(plain));
     CHECK(plain.seconds < 10);
     CHECK_MESSAGE(plain.err.find("has CURVE on and this client off") != std::string::npos, plain.err);
@@ -155,8 +173,8 @@ TEST_CASE("CURVE on: a slave with an unknown key does not join, even under a lis
   text.replace(at, impostor.size(), impostor);
   text.replace(text.find("slave-1.key"), 11, "impostor.key");
   std::ofstream(c.dir.file("impostor.toml")) << text;
-  Background& rogue = c.start({VRC_SLAVE_BIN, "--config", c.dir.file("impostor.toml"), "--name", "slave-1"},
-                              "impostor.log");
+  Background& rogue =
+      c.start({VRC_SLAVE_BIN, "--config", c.dir.file("impostor.toml"), "--name", "slave-1"}, "impostor.log");
   REQUIRE_MESSAGE(rogue.wait_for_output("CURVE is on", 10), rogue.output());
   CHECK_MESSAGE(master.wait_for_output("refused CURVE key " + impostor + " from 127.0.0.1", 10), master.output());
 
@@ -177,7 +195,8 @@ TEST_CASE("vrc keygen never overwrites a key pair") {
   CHECK(std::string(pub.begin(), pub.end()).find(keys().client) != std::string::npos);
 }
 
-TEST_CASE("CURVE on: keys are roles: a listed client's key saying Hello as a slave is refused, and the orbit is untouched") {
+TEST_CASE(
+    "CURVE on: keys are roles: a listed client's key saying Hello as a slave is refused, and the orbit is untouched") {
   CurveCluster c;
   Background& master = c.start_master();
   REQUIRE_MESSAGE(master.wait_for_output("CURVE is on", 10), master.output());
@@ -188,7 +207,7 @@ TEST_CASE("CURVE on: keys are roles: a listed client's key saying Hello as a sla
   zmq::socket_t impostor(ctx, zmq::socket_type::dealer);
   impostor.set(zmq::sockopt::linger, 2000);
   net::make_curve_client(impostor, net::read_key_pair_file(keys().file("client.key")),
-                           net::read_public_key_file(keys().file("master.pub")));
+                         net::read_public_key_file(keys().file("master.pub")));
   impostor.connect(c.master_ep);
   const std::string hello = proto::encode(proto::Hello{"slave-2", fmt::format("tcp://127.0.0.1:{}", unused_port()), 4});
   impostor.send(zmq::buffer(hello), zmq::send_flags::none);

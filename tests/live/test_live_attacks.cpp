@@ -8,16 +8,15 @@
 #include <doctest/doctest.h>
 
 #include <atomic>
-#include <functional>
 #include <csignal>
 #include <fstream>
+#include <functional>
 #include <thread>
-
 #include <zmq.hpp>
 
-#include "tests/support/integration_orbit.h"
 #include "master/job_checks.h"
 #include "proto/codec.h"
+#include "tests/support/integration_orbit.h"
 
 using namespace vrc;
 using namespace vrc::test;
@@ -55,8 +54,8 @@ struct LiveCluster {
     for (std::size_t k = 0; k < slave_eps.size(); ++k)
       cfg << fmt::format("[[slaves]]\nname = \"atk-{}\"\nendpoint = \"{}\"\n", k + 1, slave_eps[k]);
     cfg.close();
-    master = std::make_unique<Background>(std::vector<std::string>{VRC_MASTER_BIN, "--config", run.file("cluster.toml")},
-                                          run.file("master.log"));
+    master = std::make_unique<Background>(
+        std::vector<std::string>{VRC_MASTER_BIN, "--config", run.file("cluster.toml")}, run.file("master.log"));
     REQUIRE_MESSAGE(master->wait_for_output("listening", 10), master->output());
     slave1 = start_slave("atk-1");
     slave2 = start_slave("atk-2");
@@ -81,9 +80,15 @@ struct LiveCluster {
   }
   // A 4-frame orbit, checked frame by frame against vrc render.
   void orbit_is_identical(const std::string& out, std::vector<std::string> extra = {}) {
-    std::vector<std::string> args{"orbit", "phantom.nrrd", "--tf", kTf, "--size", kSize, "--elevation",
-                                  fmt::format("{}", kElevation), "--frames", "4", "--step-deg", "5", "--master",
-                                  master_ep, "--timeout", "40", "--out", run.file(out)};
+    std::vector<std::string> args{"orbit",       "phantom.nrrd",
+                                  "--tf",        kTf,
+                                  "--size",      kSize,
+                                  "--elevation", fmt::format("{}", kElevation),
+                                  "--frames",    "4",
+                                  "--step-deg",  "5",
+                                  "--master",    master_ep,
+                                  "--timeout",   "40",
+                                  "--out",       run.file(out)};
     args.insert(args.end(), extra.begin(), extra.end());
     const ProcessResult r = run_vrc(args, 120);
     REQUIRE_MESSAGE(r.exit_code == 0, (describe(r) + "\n--- master\n" + master->output()));
@@ -142,7 +147,7 @@ void send(zmq::socket_t& s, const proto::Message& m) {
 // with red for every pixel but its own, three times (the master's limit of
 // lies), or, with `lie` false, heartbeats and never computes a pixel.
 std::function<void(zmq::socket_t&, const std::atomic<bool>&)> lying_slave(std::atomic<int>& lies, bool lie = true,
-                                                                           std::string name = "liar") {
+                                                                          std::string name = "liar") {
   return [&lies, lie, name](zmq::socket_t& s, const std::atomic<bool>& stop) {
     send(s, proto::Hello{name, fmt::format("tcp://127.0.0.1:{}", unused_port()), 4});
     proto::SlaveId me = 0;
@@ -165,7 +170,8 @@ std::function<void(zmq::socket_t&, const std::atomic<bool>&)> lying_slave(std::a
       std::vector<char> red;
       for (std::uint32_t i = 0; i < n; ++i) red.insert(red.end(), {'\xff', 0, 0});
       for (int k = 0; k < 3; ++k) {
-        send(s, proto::ComputationResult{nc->job, nc->frame, me, others, red, 4, std::vector<char>(n * 4, 1), nc->issue});
+        send(s,
+             proto::ComputationResult{nc->job, nc->frame, me, others, red, 4, std::vector<char>(n * 4, 1), nc->issue});
         ++lies;
       }
     }
@@ -174,7 +180,8 @@ std::function<void(zmq::socket_t&, const std::atomic<bool>&)> lying_slave(std::a
 
 }  // namespace
 
-TEST_CASE("a peer that says Hello and sends red for every pixel but its own is refused, dropped, and changes no pixel") {
+TEST_CASE(
+    "a peer that says Hello and sends red for every pixel but its own is refused, dropped, and changes no pixel") {
   LiveCluster c;
   std::atomic<int> lies{0};
   Peer liar(c.master_ep, "liar", lying_slave(lies));
@@ -187,7 +194,8 @@ TEST_CASE("a peer that says Hello and sends red for every pixel but its own is r
   CHECK(log.find("not_responsible") != std::string::npos);
 }
 
-TEST_CASE("a peer that heartbeats but never computes holds a frame up by the progress deadline, twice, then is dropped") {
+TEST_CASE(
+    "a peer that heartbeats but never computes holds a frame up by the progress deadline, twice, then is dropped") {
   LiveCluster c;
   std::atomic<int> unused{0};
   Peer idler(c.master_ep, "idler", lying_slave(unused, false, "idler"));
@@ -231,22 +239,29 @@ TEST_CASE("floods meant to take memory: oversized and near-limit messages to the
     // master's inbound limit (read, and refused as undecodable).
     std::vector<std::unique_ptr<Peer>> flood;
     for (int i = 0; i < 8; ++i)
-      flood.push_back(std::make_unique<Peer>(c.master_ep, "", [&](zmq::socket_t& s, const std::atomic<bool>&) {
-        const std::string near(inbound - 1024, '\x93');
-        for (int k = 0; k < 16; ++k) s.send(zmq::buffer(near), zmq::send_flags::none);
-        s.send(zmq::buffer(std::string(std::size_t{200} << 20, '\x93')), zmq::send_flags::none);
-      }, 10000));
+      flood.push_back(std::make_unique<Peer>(
+          c.master_ep, "",
+          [&](zmq::socket_t& s, const std::atomic<bool>&) {
+            const std::string near(inbound - 1024, '\x93');
+            for (int k = 0; k < 16; ++k) s.send(zmq::buffer(near), zmq::send_flags::none);
+            s.send(zmq::buffer(std::string(std::size_t{200} << 20, '\x93')), zmq::send_flags::none);
+          },
+          10000));
     // 20000 brick requests, for a slave that does not exist, at a slave's inbox.
-    flood.push_back(std::make_unique<Peer>(c.slave_eps[0], "atk-2", [&](zmq::socket_t& s, const std::atomic<bool>&) {
-      for (int k = 0; k < 20000; ++k) send(s, proto::VoxelRequest{1, 1, 0, 0, 0, 99, 2});
-    }, 10000));
+    flood.push_back(std::make_unique<Peer>(
+        c.slave_eps[0], "atk-2",
+        [&](zmq::socket_t& s, const std::atomic<bool>&) {
+          for (int k = 0; k < 20000; ++k) send(s, proto::VoxelRequest{1, 1, 0, 0, 0, 99, 2});
+        },
+        10000));
   }  // the peers' threads have sent everything
   std::this_thread::sleep_for(std::chrono::seconds(2));
   c.orbit_is_identical("out");
   const double master_growth = peak_mib(c.master->pid()) - master_before;
   const double slave_growth = peak_mib(c.slave1->pid()) - slave_before;
-  MESSAGE(fmt::format("peak memory grew by {:.1f} MiB at the master and {:.1f} MiB at the slave (inbound limit {:.1f} MiB)",
-                      master_growth, slave_growth, inbound / 1048576.0));
+  MESSAGE(
+      fmt::format("peak memory grew by {:.1f} MiB at the master and {:.1f} MiB at the slave (inbound limit {:.1f} MiB)",
+                  master_growth, slave_growth, inbound / 1048576.0));
   // The bound: eight connections' near-limit messages in the master's queues
   // at once, 64 a connection, is far more than it can hold at once as it reads them.
   CHECK(master_growth < 128);
@@ -260,8 +275,8 @@ TEST_CASE("a job whose brick size would make too many bricks is refused before a
                                    "--brick-size", "1", "--master", c.master_ep, "--out", c.run.file("tiny")},
                                   60);
   CHECK_MESSAGE(r.exit_code == 1, describe(r));
-  CHECK_MESSAGE(r.err.find("in bricks of 1 cells makes more than 20000 bricks (limits.max_bricks)") != std::string::npos,
-                r.err);
+  CHECK_MESSAGE(
+      r.err.find("in bricks of 1 cells makes more than 20000 bricks (limits.max_bricks)") != std::string::npos, r.err);
   CHECK(peak_mib(c.master->pid()) - before < 16);
   c.orbit_is_identical("out");
 }
@@ -269,11 +284,12 @@ TEST_CASE("a job whose brick size would make too many bricks is refused before a
 TEST_CASE("live chaos: a slave paused, one killed and restarted, a liar and spoofed offers, during one orbit") {
   LiveCluster c("", 3);
   // Frames slow enough (a fine step, no early termination) that each event lands mid-orbit.
-  const std::vector<std::string> flags{"--tf", kTf, "--size", kSize, "--elevation", fmt::format("{}", kElevation),
-                                       "--step", "0.01", "--ert", "1"};
+  const std::vector<std::string> flags{"--tf",   kTf,    "--size", kSize, "--elevation", fmt::format("{}", kElevation),
+                                       "--step", "0.01", "--ert",  "1"};
   constexpr int kFrames = 24;
-  std::vector<std::string> args{VRC_BIN, "orbit", "phantom.nrrd", "--frames", std::to_string(kFrames), "--step-deg",
-                                "5", "--master", c.master_ep, "--timeout", "60", "--out", c.run.file("chaos")};
+  std::vector<std::string> args{VRC_BIN,      "orbit", "phantom.nrrd",     "--frames",  std::to_string(kFrames),
+                                "--step-deg", "5",     "--master",         c.master_ep, "--timeout",
+                                "60",         "--out", c.run.file("chaos")};
   args.insert(args.end(), flags.begin(), flags.end());
   Peer spoofer(c.slave_eps[1], "", [&](zmq::socket_t& s, const std::atomic<bool>& stop) {
     for (std::uint32_t frame = 1; !stop; frame = frame % kFrames + 1) {
@@ -308,12 +324,14 @@ TEST_CASE("live chaos: a slave paused, one killed and restarted, a liar and spoo
   for (int f = 0; f < kFrames; ++f) {
     std::vector<std::string> ref = flags;
     ref.insert(ref.end(), {"--azimuth", fmt::format("{}", 5.0 * f)});
-    identical += file_bytes(c.run.file(fmt::format("chaos/frame_{:04d}.png", f + 1))) == reference_png(phantom_path(), ref);
+    identical +=
+        file_bytes(c.run.file(fmt::format("chaos/frame_{:04d}.png", f + 1))) == reference_png(phantom_path(), ref);
   }
-  MESSAGE(fmt::format("live chaos: {} of {} frames delivered, {} byte-identical, worst frame {:.2f} s; peak memory "
-                      "master {:.0f} MiB, slaves {:.0f}, {:.0f}, {:.0f} MiB",
-                      stats["frames"].size(), kFrames, identical, worst, peak_mib(c.master->pid()),
-                      peak_mib(c.slave1->pid()), peak_mib(c.slave2->pid()), peak_mib(c.more[0]->pid())));
+  MESSAGE(
+      fmt::format("live chaos: {} of {} frames delivered, {} byte-identical, worst frame {:.2f} s; peak memory "
+                  "master {:.0f} MiB, slaves {:.0f}, {:.0f}, {:.0f} MiB",
+                  stats["frames"].size(), kFrames, identical, worst, peak_mib(c.master->pid()),
+                  peak_mib(c.slave1->pid()), peak_mib(c.slave2->pid()), peak_mib(c.more[0]->pid())));
   CHECK(identical == kFrames);
   CHECK(lies >= 3);
   CHECK(count(c.master->output(), "lost") >= 1);

@@ -7,7 +7,6 @@
 
 #include <functional>
 #include <limits>
-
 #include <nlohmann/json.hpp>
 
 #include "tests/support/cluster_helpers.h"
@@ -129,8 +128,12 @@ TEST_CASE("a slave that says goodbye mid-frame is dropped at once and its pixels
 
 TEST_CASE("a client that cancels, or falls silent, frees the cluster, and the next job runs") {
   FailureRun run;
-  SUBCASE("cancel") { run.in_frame_2([](test::ClusterSim& s) { s.cancel(1); }); }
-  SUBCASE("silence") { run.in_frame_2([](test::ClusterSim& s) { s.client_silent = true; }); }
+  SUBCASE("cancel") {
+    run.in_frame_2([](test::ClusterSim& s) { s.cancel(1); });
+  }
+  SUBCASE("silence") {
+    run.in_frame_2([](test::ClusterSim& s) { s.client_silent = true; });
+  }
   REQUIRE(run.sim->run([](test::ClusterSim& s) { return !s.master().busy(); }));
   const auto failed = of_type<proto::JobFailed>(run.sim->to_client);
   REQUIRE(failed.size() == 1);
@@ -213,10 +216,12 @@ TEST_CASE("a slave the config does not list joins a running job and is placed in
   REQUIRE(sim.run());
   REQUIRE(sim.done_);
   REQUIRE(sim.frames.size() == 4);
-  const auto first = nlohmann::json::parse(sim.frames[0].stats_json), last = nlohmann::json::parse(sim.frames[3].stats_json);
+  const auto first = nlohmann::json::parse(sim.frames[0].stats_json),
+             last = nlohmann::json::parse(sim.frames[3].stats_json);
   CHECK(first["slaves"].size() == 2);
   REQUIRE(last["slaves"].size() == 3);
   CHECK(last["slaves"][2]["name"] == "workstation");  // after the configured ones
   CHECK(last["slaves"][2]["computed"].get<int>() > 0);
-  for (std::size_t f = 0; f < 4; ++f) CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
+  for (std::size_t f = 0; f < 4; ++f)
+    CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
 }

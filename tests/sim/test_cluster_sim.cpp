@@ -4,16 +4,14 @@
 #include <doctest/doctest.h>
 
 #include <filesystem>
-
 #include <nlohmann/json.hpp>
 
 #include "common/render/auto_transfer_function.h"
 #include "common/volume/volume_io.h"
-
 #include "tests/support/cluster_helpers.h"
 #include "tests/support/cluster_sim.h"
-#include "tests/support/render_helpers.h"
 #include "tests/support/data_files.h"
+#include "tests/support/render_helpers.h"
 
 using namespace vrc;
 
@@ -47,7 +45,8 @@ TEST_CASE("cluster frames equal single-process renders, for several slave and pr
       test::ClusterSim sim(slaves, o, loader_of(vol));
       sim.submit(job);
       REQUIRE(sim.run());
-      CAPTURE(slaves); CAPTURE(processes);
+      CAPTURE(slaves);
+      CAPTURE(processes);
       REQUIRE(sim.done_);
       REQUIRE(sim.frames.size() == 3);
       for (std::size_t f = 0; f < 3; ++f) CHECK(test::same_colors(sim.frames[f].colors, refs[f]));
@@ -137,7 +136,8 @@ TEST_CASE("the paper's second run: 3 slaves, 200x200, 40 processes, limit 10, vi
     CHECK(f.weights.size() == 200u * 200u * 2u);
     CHECK(f.owners.size() >= 3);
     CHECK(f.owners.size() < 100);
-    CHECK(proto::encoded_size(f) < f.colors.size() + f.weights.size() + f.stats_json.size() + 13 * f.owners.size() + 64);
+    CHECK(proto::encoded_size(f) <
+          f.colors.size() + f.weights.size() + f.stats_json.size() + 13 * f.owners.size() + 64);
   }
   std::vector<nlohmann::json> stats;
   for (const auto& f : sim.frames) stats.push_back(nlohmann::json::parse(f.stats_json));
@@ -149,7 +149,9 @@ TEST_CASE("the paper's second run: 3 slaves, 200x200, 40 processes, limit 10, vi
   // computes (nearly) what it was assigned.
   for (int s = 0; s < 3; ++s) {
     const double assigned = stats[2]["slaves"][s]["assigned"], computed = stats[2]["slaves"][s]["computed"];
-    CAPTURE(s); CAPTURE(assigned); CAPTURE(computed);
+    CAPTURE(s);
+    CAPTURE(assigned);
+    CAPTURE(computed);
     CHECK(std::abs(computed - assigned) <= 0.02 * assigned);
   }
   MESSAGE("Table 1 (assigned / computed): "
@@ -163,7 +165,8 @@ TEST_CASE("the paper's second run: 3 slaves, 200x200, 40 processes, limit 10, vi
           << stats[2]["slaves"][1]["assigned"] << "/" << stats[2]["slaves"][1]["computed"] << " "
           << stats[2]["slaves"][2]["assigned"] << "/" << stats[2]["slaves"][2]["computed"]);
   // Every frame is the single-process render, byte for byte.
-  for (std::size_t f = 0; f < 3; ++f) CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
+  for (std::size_t f = 0; f < 3; ++f)
+    CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
   // The owner runs say who computed what, as the statistics count it.
   for (std::size_t f = 0; f < 3; ++f) {
     std::uint32_t per_slave[3] = {0, 0, 0};
@@ -203,7 +206,8 @@ TEST_CASE("more slaves and processes than pixels") {
   REQUIRE(sim.run());
   REQUIRE(sim.done_);
   REQUIRE(sim.frames.size() == 2);
-  for (std::size_t f = 0; f < 2; ++f) CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
+  for (std::size_t f = 0; f < 2; ++f)
+    CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
 }
 
 TEST_CASE("a frame of 300 slaves, past a byte's positions: every slave computes, and the order is sent once") {
@@ -238,8 +242,8 @@ TEST_CASE("a frame of 300 slaves, past a byte's positions: every slave computes,
   CHECK(with_order[3] == 0);
   CHECK(with_order[4] == 0);
   CHECK(without_order[4] == 300);
-  MESSAGE("NewComputations with the order: " << with_order[1] << ", " << with_order[2] << ", " << with_order[3]
-                                               << ", " << with_order[4]);
+  MESSAGE("NewComputations with the order: " << with_order[1] << ", " << with_order[2] << ", " << with_order[3] << ", "
+                                             << with_order[4]);
 }
 
 TEST_CASE("brick requests that reach the master go on to a slave that holds the brick: fewer bricks from the master") {
@@ -259,7 +263,8 @@ TEST_CASE("brick requests that reach the master go on to a slave that holds the 
       const auto d = proto::decode(bytes);
       if (const auto* r = std::get_if<proto::VoxelRequest>(&*d.message); r && r->redirected)
         ++(from == "master" ? c.redirected : c.sent_back);
-      if (const auto* v = std::get_if<proto::VoxelData>(&*d.message); v && from == "master" && v->frame > 0 && dest >= 0)
+      if (const auto* v = std::get_if<proto::VoxelData>(&*d.message);
+          v && from == "master" && v->frame > 0 && dest >= 0)
         ++c.served_after_deal;
     };
     REQUIRE(sim.run_job(job));
@@ -277,7 +282,8 @@ TEST_CASE("brick requests that reach the master go on to a slave that holds the 
   CHECK(with.served_after_deal < without.served_after_deal);
 }
 
-TEST_CASE("the bench's ablations: a cooperation limit of the image's pixels makes no offer; an unweighted split stays even") {
+TEST_CASE(
+    "the bench's ablations: a cooperation limit of the image's pixels makes no offer; an unweighted split stays even") {
   const auto vol = test::shared_phantom(24, 8);
   const auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0.0, 10.0, 20.0});
   test::SimOptions o;
@@ -304,7 +310,7 @@ TEST_CASE("the Equalizer-style split moves pixels from a slow slave half-way tow
   test::SimOptions o;
   o.split = master::Split::SlaveTime;
   o.minimum_cooperate_limit = 48 * 40;  // no cooperation: the split alone balances
-  o.slowdown = {1.0, 4.0, 1.0};          // slave 1 computes at a quarter of the others' rate
+  o.slowdown = {1.0, 4.0, 1.0};         // slave 1 computes at a quarter of the others' rate
   test::ClusterSim sim(3, o, loader_of(vol));
   REQUIRE(sim.run_job(job));
   REQUIRE(sim.frames.size() == 5);
@@ -354,7 +360,8 @@ TEST_CASE("work stealing from any slave: slaves far from a slow one take its pix
     };
     REQUIRE(sim.run_job(job));
     REQUIRE(sim.frames.size() == 3);
-    for (std::size_t f = 0; f < 3; ++f) CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
+    for (std::size_t f = 0; f < 3; ++f)
+      CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
     MESSAGE("hand-overs between neighbours " << near << ", farther apart " << far);
     if (any) CHECK(far > 0);
     else CHECK(far == 0);
@@ -377,7 +384,8 @@ TEST_CASE("a job that names no transfer function gets the volume's own, on every
   REQUIRE(set_up_with.size() == 3);
   for (const auto& tf : set_up_with) CHECK(tf == chosen);
   job.tf_json = chosen;
-  for (std::size_t f = 0; f < 2; ++f) CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
+  for (std::size_t f = 0; f < 2; ++f)
+    CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
 }
 
 TEST_CASE("an orbit fitted to what the transfer function shows renders as vrc render's with --fit visible") {
@@ -387,7 +395,8 @@ TEST_CASE("an orbit fitted to what the transfer function shows renders as vrc re
   test::ClusterSim sim(3, test::SimOptions{}, loader_of(vol));
   REQUIRE(sim.run_job(job));
   REQUIRE(sim.frames.size() == 2);
-  for (std::size_t f = 0; f < 2; ++f) CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
+  for (std::size_t f = 0; f < 2; ++f)
+    CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
   // It frames something else than the whole box.
   job.fit_visible = false;
   CHECK_FALSE(test::same_colors(sim.frames[0].colors, test::reference_frame(*vol, job, 0)));

@@ -6,9 +6,8 @@
 #include <doctest/doctest.h>
 
 #include <map>
-#include <set>
-
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "tests/support/cluster_helpers.h"
 #include "tests/support/cluster_sim.h"
@@ -20,11 +19,11 @@ namespace {
 
 // What each slave (by index) was dealt, in what order the bricks came, and what it asked for.
 struct DealLog {
-  std::map<int, std::vector<BrickId>> dealt;        // from its frame-1 NewComputation, in order
-  std::map<int, std::vector<BrickId>> arrival;      // dealt bricks from the master, as they were handed over
+  std::map<int, std::vector<BrickId>> dealt;          // from its frame-1 NewComputation, in order
+  std::map<int, std::vector<BrickId>> arrival;        // dealt bricks from the master, as they were handed over
   std::map<int, std::uint32_t> computed_before_last;  // its pixels computed when its last dealt brick came
-  std::map<int, std::vector<BrickId>> asked_early;  // VoxelRequests of its own for a dealt brick not yet come
-  std::map<int, std::vector<BrickId>> asked;        // every VoxelRequest it started
+  std::map<int, std::vector<BrickId>> asked_early;    // VoxelRequests of its own for a dealt brick not yet come
+  std::map<int, std::vector<BrickId>> asked;          // every VoxelRequest it started
 
   static bool listed(const std::map<int, std::vector<BrickId>>& lists, int i, BrickId b) {
     const auto it = lists.find(i);
@@ -37,8 +36,8 @@ struct DealLog {
     sim.on_post = [this, &sim](int dest, const std::string& from, const std::string& bytes) {
       auto d = proto::decode(bytes);
       if (!d.message) return;
-      if (const auto* nc = std::get_if<proto::NewComputation>(&*d.message); nc && from == "master" && nc->frame == 1 &&
-                                                                            nc->issue == 0)
+      if (const auto* nc = std::get_if<proto::NewComputation>(&*d.message);
+          nc && from == "master" && nc->frame == 1 && nc->issue == 0)
         dealt[dest] = nc->dealt;
       if (const auto* r = std::get_if<proto::VoxelRequest>(&*d.message); r && r->from == r->origin)
         for (int i = 0; i < sim.slaves(); ++i)

@@ -31,7 +31,10 @@ TEST_CASE("a 1x1 image is the one ray through the view's centre, in either proje
 TEST_CASE("more slaves and processes than pixels: 1x1 on 6 slaves, 2x1 on 5 with 1 process, every frame exact") {
   const auto vol = test::shared_phantom(24, 8);
   for (const auto& [w, h, slaves, processes] : {std::tuple{1u, 1u, 6, 40u}, {2u, 1u, 5, 1u}, {1u, 3u, 4, 40u}}) {
-    CAPTURE(w); CAPTURE(h); CAPTURE(slaves); CAPTURE(processes);
+    CAPTURE(w);
+    CAPTURE(h);
+    CAPTURE(slaves);
+    CAPTURE(processes);
     const auto job = test::orbit_job("phantom", "ct-skin-bone", w, h, {0.0, 10.0, 20.0});
     test::SimOptions o;
     o.processes = processes;

@@ -7,11 +7,11 @@
 
 #include <cstring>
 
-#include "tests/support/cluster_helpers.h"
 #include "master/job_checks.h"
+#include "master/master_core.h"
 #include "proto/codec.h"
 #include "proto/pixel_packing.h"
-#include "master/master_core.h"
+#include "tests/support/cluster_helpers.h"
 
 using namespace vrc;
 using namespace vrc::proto;
@@ -24,10 +24,11 @@ struct Master {
   std::shared_ptr<const BrickedVolume> vol = test::shared_phantom(24, 8);
   master::MasterCore core;
 
-  explicit Master(Limits limits = {}) : core(options(limits), [this](const master::DatasetRequest& d) {
-      if (d.path != "phantom") throw std::runtime_error("no such volume");
-      return vol;
-    }) {}
+  explicit Master(Limits limits = {})
+      : core(options(limits), [this](const master::DatasetRequest& d) {
+          if (d.path != "phantom") throw std::runtime_error("no such volume");
+          return vol;
+        }) {}
   static master::MasterOptions options(Limits limits) {
     master::MasterOptions o;
     o.limits = limits;
@@ -58,8 +59,7 @@ std::string rejection(Master& m, const SubmitJob& job) {
 }
 
 ComputationResult result(std::uint32_t first, std::uint32_t count) {
-  return {1, 1, 1, {{first, count}}, std::vector<char>(count * sizeof(PixelColor)), 4,
-          std::vector<char>(count * 4)};
+  return {1, 1, 1, {{first, count}}, std::vector<char>(count * sizeof(PixelColor)), 4, std::vector<char>(count * 4)};
 }
 
 }  // namespace
@@ -151,11 +151,13 @@ TEST_CASE("the dataset must fit the volume limit, and its frames, bricks and set
   CHECK(refusal(40).find("bricks of 40 cells of this dataset take 148176 bytes, over the message limit of 100000") !=
         std::string::npos);
   CHECK(refusal(1).find("would be refused by the slaves: message of") != std::string::npos);
-  CHECK(rejection(b, [] {
-          auto j = test::orbit_job("phantom", "ct-bone", 1, 1, {0.0});
-          j.tf_json += std::string(1 << 20, ' ');  // whitespace: still a valid transfer function
-          return j;
-        }()).find("the transfer function is over 1048576 bytes") != std::string::npos);
+  CHECK(rejection(b,
+                  [] {
+                    auto j = test::orbit_job("phantom", "ct-bone", 1, 1, {0.0});
+                    j.tf_json += std::string(1 << 20, ' ');  // whitespace: still a valid transfer function
+                    return j;
+                  }())
+            .find("the transfer function is over 1048576 bytes") != std::string::npos);
 }
 
 TEST_CASE("a brick size that would make too many bricks, or too many bytes of them, is refused before any is built") {
@@ -204,8 +206,14 @@ TEST_CASE("the master's inbound limit holds its largest messages, and is far bel
   FrameStats stats{1, 1, 1, {}, std::vector<std::uint32_t>(l.max_bricks, 0xfffffff0u)};
   CHECK(encode(stats).size() <= limit);
   // A result of single pixels at every other position: a range a pixel.
-  ComputationResult r{1, 1, 1, {}, std::vector<char>(std::size_t{kMaxResultPixels} * 16), 4,
-                      std::vector<char>(std::size_t{kMaxResultPixels} * 4), 0xffffffffu};
+  ComputationResult r{1,
+                      1,
+                      1,
+                      {},
+                      std::vector<char>(std::size_t{kMaxResultPixels} * 16),
+                      4,
+                      std::vector<char>(std::size_t{kMaxResultPixels} * 4),
+                      0xffffffffu};
   for (std::uint32_t i = 0; i < kMaxResultPixels; ++i) r.ranges.push_back({0xf0000000u + 2 * i, 1});
   CHECK(encode(r).size() <= limit);
 }
@@ -317,7 +325,7 @@ TEST_CASE("the master serves brick requests only for its job's dataset, known br
   const BrickId last = m.vol->meta.grid.brick_count() - 1;
   m.core.handle(1, "s1", VoxelRequest{1, 1, ds, last + 1, 0, 1, 1});
   m.core.handle(1, "s1", VoxelRequest{1, 1, ds + 1, 0, 0, 1, 1});
-  m.core.handle(1, "s1", VoxelRequest{1, 1, ds, 0, 0, 77, 1});    // for a slave nobody knows
+  m.core.handle(1, "s1", VoxelRequest{1, 1, ds, 0, 0, 77, 1});       // for a slave nobody knows
   m.core.handle(1, "stranger", VoxelRequest{1, 1, ds, 0, 0, 1, 1});  // from a stranger
   CHECK(m.out().empty());
   CHECK(m.core.rejected() == 4);
@@ -337,13 +345,15 @@ TEST_CASE("error reports from strangers fail no job; messages the master does no
   CHECK(m.core.rejected() == 4);
   CHECK(m.core.busy());
   CHECK(sent<JobFailed>(m.out(), "client").empty());
-  m.core.handle(1, "s1", ErrorMsg{"job 1: cannot\x1b[2J"});  // from the job's only slave: the job fails, with the reason
+  m.core.handle(1, "s1",
+                ErrorMsg{"job 1: cannot\x1b[2J"});  // from the job's only slave: the job fails, with the reason
   const auto failed = sent<JobFailed>(m.out(), "client");
   REQUIRE(failed.size() == 1);
   CHECK(failed[0].reason.find("cannot\\x1b[2J") != std::string::npos);  // the escape sequence escaped
 }
 
-TEST_CASE("with CURVE, keys decide roles: a client's key cannot say Hello, a slave's cannot submit, nor speak for another") {
+TEST_CASE(
+    "with CURVE, keys decide roles: a client's key cannot say Hello, a slave's cannot submit, nor speak for another") {
   master::MasterOptions o;
   o.authenticated = true;
   const auto vol = test::shared_phantom(24, 8);
@@ -405,7 +415,8 @@ TEST_CASE("a slow load is off the loop: the master heartbeats and keeps its slav
   for (double t = 0.25; t <= 10.0; t += 0.25) {
     core.handle(t, "s1", Heartbeat{});
     core.tick(t);
-    for (const auto& out : core.take_outbox()) heartbeats += out.peer == "s1" && std::holds_alternative<Heartbeat>(out.msg);
+    for (const auto& out : core.take_outbox())
+      heartbeats += out.peer == "s1" && std::holds_alternative<Heartbeat>(out.msg);
   }
   CHECK(heartbeats >= 19);
   REQUIRE(core.order().size() == 1);

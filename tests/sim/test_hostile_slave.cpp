@@ -7,13 +7,13 @@
 // nothing, is counted by its reason, and good input still works.
 #include <doctest/doctest.h>
 
-#include "tests/support/cluster_helpers.h"
 #include "slave/slave_core.h"
+#include "tests/support/cluster_helpers.h"
 
 using namespace vrc;
 using namespace vrc::proto;
-using slave::Link;
 using slave::Connection;
+using slave::Link;
 
 namespace {
 
@@ -24,17 +24,18 @@ const Connection kFrom1{"s1", ""}, kFrom3{"s3", ""};
 struct Slave {
   std::shared_ptr<const BrickedVolume> vol = test::shared_phantom(24, 8);
   slave::SlaveCore core;
-  JobSetup setup{7, to_msg(vol->meta), to_json(load_transfer_function("ct-bone")).dump(), to_msg(RenderSettings{}),
-                 kW, kH, 4, 10};
+  JobSetup setup{
+      7, to_msg(vol->meta), to_json(load_transfer_function("ct-bone")).dump(), to_msg(RenderSettings{}), kW, kH, 4, 10};
   std::uint64_t ds = vol->meta.content_hash;
 
   // `authenticated`: as with CURVE on.
-  explicit Slave(bool authenticated = false) : core([&] {
-    slave::SlaveOptions o;
-    o.name = "s2";
-    o.authenticated = authenticated;
-    return o;
-  }()) {
+  explicit Slave(bool authenticated = false)
+      : core([&] {
+          slave::SlaveOptions o;
+          o.name = "s2";
+          o.authenticated = authenticated;
+          return o;
+        }()) {
     core.handle(0, Welcome{2, 1000, 3}, Link::Master);
     core.handle(0, setup, Link::Master);
     core.take_outbox();
@@ -42,7 +43,10 @@ struct Slave {
   // Frame 1 of job 7 with slaves 1, 2, 3 in order; this slave (2) takes `range`.
   NewComputation frame(PixelRange range, std::uint32_t number = 1) const {
     OrbitSpec o;
-    return {7, number, to_msg(orbit_camera(vol->meta, o, 1.0)), range,
+    return {7,
+            number,
+            to_msg(orbit_camera(vol->meta, o, 1.0)),
+            range,
             {{1, "tcp://127.0.0.1:7001", "s1"}, {2, "tcp://127.0.0.1:7002", "s2"}, {3, "tcp://127.0.0.1:7003", "s3"}},
             1,
             0,
@@ -130,8 +134,16 @@ TEST_CASE("frames outside the image, of unknown jobs, older ones, with a bad ord
   too_many_bricks.dealt.assign(s.vol->meta.grid.brick_count() + 1, 0);
   auto no_order = s.frame({0, 10});  // an order "sent before" that never was
   no_order.order.clear();
-  const NewComputation refused[] = {s.frame({kW * kH - 5, 6}), s.frame({0xffffffffu, 2}), twice, same_name,
-                                    bad_endpoint, not_in_it, other_job, no_such_brick, too_many_bricks, no_order};
+  const NewComputation refused[] = {s.frame({kW * kH - 5, 6}),
+                                    s.frame({0xffffffffu, 2}),
+                                    twice,
+                                    same_name,
+                                    bad_endpoint,
+                                    not_in_it,
+                                    other_job,
+                                    no_such_brick,
+                                    too_many_bricks,
+                                    no_order};
   for (const auto& f : refused) s.core.handle(1, f, Link::Master);
   CHECK_FALSE(s.core.in_frame());
   CHECK(s.core.rejected() == std::size(refused));
@@ -179,7 +191,8 @@ TEST_CASE("bricks from neighbours are taken only when asked for; bricks of the w
   wrong_origin.origin[0] += 1;
   auto other_dataset = s.brick(wanted);
   other_dataset.dataset += 1;
-  for (const auto& d : {wrong_size, wrong_id, wrong_origin, other_dataset}) s.core.handle(2, d, Link::Neighbour, kFrom1);
+  for (const auto& d : {wrong_size, wrong_id, wrong_origin, other_dataset})
+    s.core.handle(2, d, Link::Neighbour, kFrom1);
   CHECK_FALSE(s.holds(wanted));
   CHECK(s.core.rejected() == 5);
   s.core.handle(2, s.brick(wanted), Link::Neighbour, kFrom3);  // slave 1's brick from slave 3's connection
@@ -222,7 +235,9 @@ TEST_CASE("requests for bricks that do not exist, in no mode, or for slaves not 
   CHECK(std::get<VoxelData>(out[0].msg).brick == 0);
 }
 
-TEST_CASE("help from strangers or forged senders gets no answer; an acceptance goes to the master; a reply handing over pixels outside the image is refused") {
+TEST_CASE(
+    "help from strangers or forged senders gets no answer; an acceptance goes to the master; a reply handing over "
+    "pixels outside the image is refused") {
   Slave s;
   s.core.handle(1, s.frame({0, 100}), Link::Master);
   s.core.take_outbox();
@@ -276,7 +291,8 @@ TEST_CASE("with CURVE, a neighbour's message must come with the key listed for t
   CHECK(of_type<HelpReply>(s.core.take_outbox()).size() == 1);
 }
 
-TEST_CASE("a slave the master keeps refusing (its name is taken) gives up; one refused once and then welcomed does not") {
+TEST_CASE(
+    "a slave the master keeps refusing (its name is taken) gives up; one refused once and then welcomed does not") {
   slave::SlaveOptions o;
   o.name = "s2";
   slave::SlaveCore core(o);

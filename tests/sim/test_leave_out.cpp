@@ -6,9 +6,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/render/ray_caster.h"
 #include "tests/support/cluster_helpers.h"
 #include "tests/support/cluster_sim.h"
-#include "common/render/ray_caster.h"
 #include "tests/support/extreme_helpers.h"
 
 using namespace vrc;
@@ -18,10 +18,12 @@ namespace {
 // the rest about 1000, so the cells of bricks x = 0 and 1 (cells 0..15, voxels
 // 0..16) see only the low values: half the bricks.
 std::shared_ptr<const BrickedVolume> halves() {
-  return std::make_shared<const BrickedVolume>(make_bricks(
-      function_volume({33, 33, 33}, {1, 1, 1}, ScalarType::Int16,
-                      [](auto i, auto j, auto k) { return (i <= 16 ? 200.0 : 1000.0) + static_cast<double>((j + k) % 7); }),
-      8));
+  return std::make_shared<const BrickedVolume>(make_bricks(function_volume({33, 33, 33}, {1, 1, 1}, ScalarType::Int16,
+                                                                           [](auto i, auto j, auto k) {
+                                                                             return (i <= 16 ? 200.0 : 1000.0) +
+                                                                                    static_cast<double>((j + k) % 7);
+                                                                           }),
+                                                           8));
 }
 
 TransferFunction tf_of(double lo_alpha, double hi_alpha) {
@@ -79,11 +81,14 @@ TEST_CASE("a transfer function that hides half the volume: half the bricks skipp
     for (int x = 0; x < 32; ++x) {
       const double i = f.rays.ray(x, y).origin.x;
       if (i < 15.5) CHECK(img.pixels[y * 32 + x].a == 0.0f);
-      if (i > 17.5) CHECK(img.pixels[y * 32 + x].a == doctest::Approx(test::beer_lambert_opacity(0.02, 1, 33.0L)).epsilon(1e-6));
+      if (i > 17.5)
+        CHECK(img.pixels[y * 32 + x].a == doctest::Approx(test::beer_lambert_opacity(0.02, 1, 33.0L)).epsilon(1e-6));
     }
 }
 
-TEST_CASE("samples saved by early termination: taken + skipped + saved is every sample position of every ray that enters a block") {
+TEST_CASE(
+    "samples saved by early termination: taken + skipped + saved is every sample position of every ray that enters a "
+    "block") {
   const auto vol = halves();
   const TransferFunction dense = tf_of(0.6, 0.6);
   RenderSettings on, off;
@@ -107,7 +112,7 @@ struct ClusterFrame {
   std::uint64_t bricks_moved = 0;  // dealt by the master, fetched from it, or moved and copied between slaves
   std::uint64_t bytes = 0;         // of bricks received by slaves, dealt ones included
   std::uint64_t requests = 0;
-  bool exact = true;               // the frame is the single-process render, byte for byte
+  bool exact = true;  // the frame is the single-process render, byte for byte
 };
 
 std::vector<ClusterFrame> run_cluster(std::shared_ptr<const BrickedVolume> vol, const TransferFunction& tf) {
@@ -144,7 +149,9 @@ std::vector<ClusterFrame> run_cluster(std::shared_ptr<const BrickedVolume> vol, 
 }
 }  // namespace
 
-TEST_CASE("the cluster: hiding half the volume moves fewer bricks and costs less, and its counters add up to the renderer's") {
+TEST_CASE(
+    "the cluster: hiding half the volume moves fewer bricks and costs less, and its counters add up to the "
+    "renderer's") {
   const auto vol = halves();
   const auto all = run_cluster(vol, kShowAll), half = run_cluster(vol, kHideLow);
   REQUIRE(all.size() == 2);
@@ -175,7 +182,8 @@ TEST_CASE("the cluster: hiding half the volume moves fewer bricks and costs less
   CHECK(half[0].bytes + half[1].bytes < 0.6 * (all[0].bytes + all[1].bytes));
 }
 
-TEST_CASE("the cluster with an all-clear transfer function: the background, no brick dealt, requested or moved, no sample") {
+TEST_CASE(
+    "the cluster with an all-clear transfer function: the background, no brick dealt, requested or moved, no sample") {
   const auto vol = halves();
   const auto clear = run_cluster(vol, tf_of(0.0, 0.0));
   for (const auto& c : clear) {

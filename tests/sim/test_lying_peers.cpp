@@ -36,7 +36,8 @@ struct Scene {
   // How many delivered frames equal their single-process render.
   int identical(const ClusterSim& sim) const {
     int n = 0;
-    for (const auto& f : sim.frames) n += f.frame >= 1 && f.frame <= refs.size() && test::same_colors(f.colors, refs[f.frame - 1]);
+    for (const auto& f : sim.frames)
+      n += f.frame >= 1 && f.frame <= refs.size() && test::same_colors(f.colors, refs[f.frame - 1]);
     return n;
   }
 };
@@ -100,7 +101,9 @@ nlohmann::json slave_stats(const FrameDelivery& f, const std::string& name) {
 
 }  // namespace
 
-TEST_CASE("a spoofed help offer hangs no frame: a stranger's or a forged one is refused; one on a neighbour's own name comes back as a backup") {
+TEST_CASE(
+    "a spoofed help offer hangs no frame: a stranger's or a forged one is refused; one on a neighbour's own name comes "
+    "back as a backup") {
   const Scene scene(4);
   const master::MasterOptions defaults;
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
@@ -248,7 +251,8 @@ TEST_CASE("chaos soak: lost and doubled messages, jitter, restarts, a stopped sl
     REQUIRE(sim.run());
     REQUIRE(sim.done_);
     double worst = 0;
-    for (const auto& f : sim.frames) worst = std::max(worst, nlohmann::json::parse(f.stats_json)["wall_s"].get<double>());
+    for (const auto& f : sim.frames)
+      worst = std::max(worst, nlohmann::json::parse(f.stats_json)["wall_s"].get<double>());
     const double took = sim.now() - t0;
     MESSAGE("seed " << seed << ": " << sim.frames.size() << " frames delivered, " << scene.identical(sim)
                     << " byte-identical, worst frame " << worst << " s, job " << took << " s (fault-free " << clean

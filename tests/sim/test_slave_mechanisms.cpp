@@ -6,9 +6,9 @@
 
 #include <map>
 
-#include "tests/support/cluster_helpers.h"
 #include "proto/codec.h"
 #include "slave/slave_core.h"
+#include "tests/support/cluster_helpers.h"
 
 using namespace vrc;
 using namespace vrc::proto;
@@ -22,12 +22,18 @@ struct MiniNet {
   std::shared_ptr<const BrickedVolume> vol = test::shared_phantom(40, 8);
   std::vector<std::unique_ptr<slave::SlaveCore>> cores;
   std::vector<Message> to_master;
-  std::map<std::string, int> count;  // message name -> sent
+  std::map<std::string, int> count;    // message name -> sent
   std::vector<HelpReply> handed_over;  // accepting replies, as the master passed them on
 
   explicit MiniNet(int n, std::uint32_t processes = 40, std::uint32_t limit = 10, bool help_any = false) {
-    JobSetup setup{7, to_msg(vol->meta), to_json(load_transfer_function("ct-skin-bone")).dump(),
-                   to_msg(RenderSettings{}), kW, kH, processes, limit};
+    JobSetup setup{7,
+                   to_msg(vol->meta),
+                   to_json(load_transfer_function("ct-skin-bone")).dump(),
+                   to_msg(RenderSettings{}),
+                   kW,
+                   kH,
+                   processes,
+                   limit};
     setup.help_any_slave = help_any;
     for (int i = 0; i < n; ++i) {
       slave::SlaveOptions o;
@@ -132,7 +138,8 @@ TEST_CASE("MOVE hands a brick over and leaves the holder without it; a brick rea
   CHECK(net.at(2).stats().bricks_moved_out == 1);
   CHECK(net.at(2).stats().bricks_copied_out == 1);
   // COPY mode keeps the brick even when it is Movable.
-  const BrickId other = unread + 1 < net.vol->meta.grid.brick_count() && net.at(2).brick_movable(unread + 1) ? unread + 1 : read;
+  const BrickId other =
+      unread + 1 < net.vol->meta.grid.brick_count() && net.at(2).brick_movable(unread + 1) ? unread + 1 : read;
   net.at(2).handle(0, VoxelRequest{7, 1, ds, other, 1, 1, 1}, slave::Link::Neighbour, MiniNet::from(1));
   CHECK_FALSE(std::get<VoxelData>(net.at(2).take_outbox().at(0).msg).moved);
   CHECK(net.holds(2, other));
@@ -310,7 +317,8 @@ TEST_CASE("after a re-issue, a help reply to an offer of the old assignment is s
   CHECK(net.at(1).stats().computed + net.at(2).stats().computed == kW * kH);
 }
 
-TEST_CASE("with help from any slave (work stealing), a dry slave takes half of a far slave's pixels, from the far end") {
+TEST_CASE(
+    "with help from any slave (work stealing), a dry slave takes half of a far slave's pixels, from the far end") {
   for (const bool any : {false, true}) {
     CAPTURE(any);
     MiniNet net(3, 4, 10, any);
@@ -333,8 +341,8 @@ TEST_CASE("with help from any slave (work stealing), a dry slave takes half of a
       CHECK(net.at(1).pixels_remaining() == kW * kH / 2);
     }
     // Each runs dry in turn; one that took help meanwhile runs again.
-    for (int pass = 0; pass < 10 && std::any_of(net.cores.begin(), net.cores.end(), [](auto& c) { return c->runnable(); });
-         ++pass)
+    for (int pass = 0;
+         pass < 10 && std::any_of(net.cores.begin(), net.cores.end(), [](auto& c) { return c->runnable(); }); ++pass)
       for (SlaveId id : {1u, 2u, 3u}) net.run_until_idle(id);
     std::uint32_t total = 0;
     for (SlaveId id : {1u, 2u, 3u}) total += net.at(id).stats().computed;

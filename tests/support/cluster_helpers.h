@@ -3,13 +3,12 @@
 
 #include <cstring>
 #include <memory>
-
 #include <nlohmann/json.hpp>
 
 #include "common/render/pixel_format.h"
 #include "common/render/render_image.h"
-#include "common/volume/synthetic_volumes.h"
 #include "common/render/visible_box.h"
+#include "common/volume/synthetic_volumes.h"
 #include "proto/convert.h"
 
 namespace vrc::test {

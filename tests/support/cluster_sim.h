@@ -36,16 +36,16 @@ inline master::VolumeLoader loader_of(std::shared_ptr<const BrickedVolume> v) {
 
 struct SimOptions {
   double latency_s = 0.002;
-  double jitter_s = 0.0;             // uniform extra delay: reorders messages
+  double jitter_s = 0.0;  // uniform extra delay: reorders messages
   // Each link carries this many bytes a second: a message arrives after the
   // ones ahead of it on its link have, plus its own size's worth.
   double link_bytes_per_s = std::numeric_limits<double>::infinity();
-  double rate = 2e6;                 // cost units per second per slave
+  double rate = 2e6;  // cost units per second per slave
   std::uint32_t processes = 40;
   std::uint32_t minimum_cooperate_limit = 10;
   std::uint32_t budget = 256;
   std::uint32_t max_forwards = slave::SlaveOptions{}.max_forwards;
-  std::vector<double> slowdown;      // per slave: divides its rate (1: normal)
+  std::vector<double> slowdown;  // per slave: divides its rate (1: normal)
   std::uint64_t seed = 1;
   std::uint64_t step_cap = 20'000'000;
   double time_cap_s = 600.0;  // virtual seconds
@@ -58,7 +58,7 @@ struct SimOptions {
   // Each message between nodes is lost, or delivered twice, with these
   // chances (drawn from the seed); the client's link to the master is spared.
   double loss = 0.0, duplicate = 0.0;
-  bool deflate_pixels = false;  // MasterOptions::deflate_pixels
+  bool deflate_pixels = false;                // MasterOptions::deflate_pixels
   master::Split split = master::Split::Cost;  // MasterOptions::split
   bool help_any_slave = false;                // MasterOptions::help_any_slave
   bool redirect_requests = true;              // MasterOptions::redirect_requests
@@ -248,9 +248,9 @@ class ClusterSim {
     double& last = link_last_[{from, dest}];
     // The master's own link, in or out, carries all of its traffic, one message after another.
     double* shared = std::isinf(opt_.master_link_bytes_per_s) ? nullptr
-                     : dest == kMasterNode                     ? &master_in_last_
-                     : from == "master"                        ? &master_out_last_
-                                                               : nullptr;
+                     : dest == kMasterNode                    ? &master_in_last_
+                     : from == "master"                       ? &master_out_last_
+                                                              : nullptr;
     for (int c = 0; c < copies; ++c) {
       const double size = static_cast<double>(bytes.size());
       last = std::max(last, at + delay) + size / opt_.link_bytes_per_s;
@@ -333,7 +333,8 @@ class ClusterSim {
           frames.push_back(*f);
         }
         if (std::holds_alternative<proto::JobDone>(o.msg)) done_ = true;
-        if (std::holds_alternative<proto::JobFailed>(o.msg) || std::holds_alternative<proto::JobRejected>(o.msg)) failed_ = true;
+        if (std::holds_alternative<proto::JobFailed>(o.msg) || std::holds_alternative<proto::JobRejected>(o.msg))
+          failed_ = true;
         to_client.push_back(std::move(o.msg));
         continue;
       }
@@ -352,7 +353,8 @@ class ClusterSim {
     }
     // A stopped slave's mail waits (SIGSTOP) or is lost for good (SIGKILL: it never resumes).
     if (opt_.stop_slave >= 0 && now_ >= opt_.stop_at_s && now_ < opt_.resume_at_s)
-      nodes_[static_cast<std::size_t>(opt_.stop_slave)].free_at = std::max(nodes_[static_cast<std::size_t>(opt_.stop_slave)].free_at, opt_.resume_at_s);
+      nodes_[static_cast<std::size_t>(opt_.stop_slave)].free_at =
+          std::max(nodes_[static_cast<std::size_t>(opt_.stop_slave)].free_at, opt_.resume_at_s);
     // Deliver what is due; a busy slave takes its mail when its round ends.
     while (!queue_.empty() && queue_.top().at <= now_) {
       Pending p = queue_.top();

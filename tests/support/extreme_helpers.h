@@ -3,17 +3,17 @@
 // ray caster, and checks that hold for every pixel of every image.
 #pragma once
 
+#include <doctest/doctest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
 
-#include <doctest/doctest.h>
-
-#include "common/volume/bricks.h"
 #include "common/render/frame_setup.h"
 #include "common/render/render_image.h"
+#include "common/volume/bricks.h"
 #include "tests/support/render_helpers.h"
 
 namespace vrc::test {

@@ -7,9 +7,8 @@
 
 #include <array>
 #include <map>
-#include <utility>
-
 #include <nlohmann/json.hpp>
+#include <utility>
 
 #include "client/ownership_image.h"
 #include "common/image/image_read.h"
@@ -75,7 +74,9 @@ inline const std::vector<char>& reference_png(const std::string& volume, const s
 
 // ... of one orbit frame of the phantom, as the tests here render it, with the orbit's extra settings.
 inline std::vector<std::string> frame_flags(double azimuth, const std::vector<std::string>& settings) {
-  std::vector<std::string> flags{"--tf", kTf, "--size", kSize, "--azimuth", fmt::format("{}", azimuth),
+  std::vector<std::string> flags{"--tf",        kTf,
+                                 "--size",      kSize,
+                                 "--azimuth",   fmt::format("{}", azimuth),
                                  "--elevation", fmt::format("{}", kElevation)};
   flags.insert(flags.end(), settings.begin(), settings.end());
   return flags;
@@ -132,10 +133,10 @@ inline void check_orbit_output(const std::filesystem::path& out, const std::vect
       CHECK(per_colour[cli::owner_color(s.at("position").get<std::uint8_t>())] == s.at("computed").get<long>());
     // Every pixel's cost is the single process's, whoever computed it.
     const std::string weights = (out / fmt::format("weights_{:04d}.png", f + 1)).string();
-    CHECK_MESSAGE(file_bytes(weights) ==
-                      file_bytes(reference_image(phantom_path(), frame_flags(azimuths[f], settings), "png") +
-                                 ".weights.png"),
-                  weights);
+    CHECK_MESSAGE(
+        file_bytes(weights) ==
+            file_bytes(reference_image(phantom_path(), frame_flags(azimuths[f], settings), "png") + ".weights.png"),
+        weights);
   }
 }
 

@@ -5,8 +5,8 @@
 
 #include "common/render/frame_setup.h"
 #include "common/render/render_image.h"
-#include "common/volume/synthetic_volumes.h"
 #include "common/render/transfer_function.h"
+#include "common/volume/synthetic_volumes.h"
 
 namespace vrc::test {
 
@@ -26,8 +26,9 @@ inline TransferFunction stiff_tf(double k = 1.0) {
   TransferFunction tf;
   tf.name = "stiff";
   tf.color = {{0, {0.2, 0.9, 0.3}}, {20 * k, {0.9, 0.3, 0.2}}, {40 * k, {0.3, 0.4, 1.0}}, {60 * k, {1.0, 1.0, 1.0}}};
-  tf.opacity = {{0, 0.0},          {20 * k - 0.5, 0.0}, {20 * k, 0.6}, {20 * k + 0.5, 0.0},
-                {40 * k - 0.5, 0.0}, {40 * k + 0.5, 1.0}, {60 * k, 1.0}};
+  tf.opacity = {
+      {0, 0.0},     {20 * k - 0.5, 0.0}, {20 * k, 0.6}, {20 * k + 0.5, 0.0}, {40 * k - 0.5, 0.0}, {40 * k + 0.5, 1.0},
+      {60 * k, 1.0}};
   return tf;
 }
 

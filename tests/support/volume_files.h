@@ -56,7 +56,8 @@ inline Sample make_sample(ScalarType type) {
   struct Range {
     double step, low, fraction;
   };
-  static const Range ranges[] = {  // in ScalarType order
+  static const Range ranges[] = {
+      // in ScalarType order
       {1, -50, 0},      {1, 0, 0},   {300, -15000, 0},    {300, 0, 0},
       {3e5, -1.5e7, 0}, {4e7, 0, 0}, {300, -15000, 0.25}, {300, -15000, 0.25},
   };
@@ -81,14 +82,30 @@ inline std::vector<std::byte> voxel_bytes(const Sample& s, bool big_endian) {
   std::vector<std::byte> out;
   for (const double v : s.values) {
     switch (s.type) {
-      case ScalarType::Int8: append(out, static_cast<std::int8_t>(v), big_endian); break;
-      case ScalarType::UInt8: append(out, static_cast<std::uint8_t>(v), big_endian); break;
-      case ScalarType::Int16: append(out, static_cast<std::int16_t>(v), big_endian); break;
-      case ScalarType::UInt16: append(out, static_cast<std::uint16_t>(v), big_endian); break;
-      case ScalarType::Int32: append(out, static_cast<std::int32_t>(v), big_endian); break;
-      case ScalarType::UInt32: append(out, static_cast<std::uint32_t>(v), big_endian); break;
-      case ScalarType::Float32: append(out, static_cast<float>(v), big_endian); break;
-      case ScalarType::Float64: append(out, v, big_endian); break;
+      case ScalarType::Int8:
+        append(out, static_cast<std::int8_t>(v), big_endian);
+        break;
+      case ScalarType::UInt8:
+        append(out, static_cast<std::uint8_t>(v), big_endian);
+        break;
+      case ScalarType::Int16:
+        append(out, static_cast<std::int16_t>(v), big_endian);
+        break;
+      case ScalarType::UInt16:
+        append(out, static_cast<std::uint16_t>(v), big_endian);
+        break;
+      case ScalarType::Int32:
+        append(out, static_cast<std::int32_t>(v), big_endian);
+        break;
+      case ScalarType::UInt32:
+        append(out, static_cast<std::uint32_t>(v), big_endian);
+        break;
+      case ScalarType::Float32:
+        append(out, static_cast<float>(v), big_endian);
+        break;
+      case ScalarType::Float64:
+        append(out, v, big_endian);
+        break;
     }
   }
   return out;
@@ -121,14 +138,22 @@ inline void write_file(const std::string& path, std::string_view text, std::span
 
 inline std::string nrrd_type_name(ScalarType t) {
   switch (t) {
-    case ScalarType::Int8: return "signed char";
-    case ScalarType::UInt8: return "uchar";
-    case ScalarType::Int16: return "short";
-    case ScalarType::UInt16: return "unsigned short";
-    case ScalarType::Int32: return "int";
-    case ScalarType::UInt32: return "uint";
-    case ScalarType::Float32: return "float";
-    case ScalarType::Float64: return "double";
+    case ScalarType::Int8:
+      return "signed char";
+    case ScalarType::UInt8:
+      return "uchar";
+    case ScalarType::Int16:
+      return "short";
+    case ScalarType::UInt16:
+      return "unsigned short";
+    case ScalarType::Int32:
+      return "int";
+    case ScalarType::UInt32:
+      return "uint";
+    case ScalarType::Float32:
+      return "float";
+    case ScalarType::Float64:
+      return "double";
   }
   return "?";
 }
@@ -275,13 +300,13 @@ inline std::vector<std::byte> nifti2_from(const std::vector<std::byte>& h1, bool
     poke(h, 16 + 8 * static_cast<std::size_t>(i),
          static_cast<std::int64_t>(peek<std::int16_t>(h1, 40 + 2 * static_cast<std::size_t>(i), big_endian)),
          big_endian);
-  copy_real(76, 104, 8);                                  // pixdim
-  poke<std::int64_t>(h, 168, 544, big_endian);            // vox_offset
-  copy_real(112, 176, 2);                                 // scl_slope, scl_inter
+  copy_real(76, 104, 8);                                                                         // pixdim
+  poke<std::int64_t>(h, 168, 544, big_endian);                                                   // vox_offset
+  copy_real(112, 176, 2);                                                                        // scl_slope, scl_inter
   poke(h, 344, static_cast<std::int32_t>(peek<std::int16_t>(h1, 252, big_endian)), big_endian);  // qform_code
   poke(h, 348, static_cast<std::int32_t>(peek<std::int16_t>(h1, 254, big_endian)), big_endian);  // sform_code
-  copy_real(256, 352, 6);                                 // quatern_b..d, qoffset_x..z
-  copy_real(280, 400, 12);                                // srow_x, srow_y, srow_z
+  copy_real(256, 352, 6);   // quatern_b..d, qoffset_x..z
+  copy_real(280, 400, 12);  // srow_x, srow_y, srow_z
   return h;
 }
 

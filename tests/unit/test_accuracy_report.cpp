@@ -84,8 +84,8 @@ TEST_CASE("errors over the colour channels, float and 8-bit") {
 }
 
 TEST_CASE("the Pareto front is taken per shading setting on time and float RMSE") {
-  std::vector<SweepRow> rows{row(true, 4, 1.0, 0.1),  row(true, 2, 2.0, 0.05), row(true, 1, 2.5, 0.08),
-                             row(true, 8, 0.5, 0.5),  row(true, 3, 2.0, 0.05), row(false, 4, 3.0, 0.2),
+  std::vector<SweepRow> rows{row(true, 4, 1.0, 0.1), row(true, 2, 2.0, 0.05), row(true, 1, 2.5, 0.08),
+                             row(true, 8, 0.5, 0.5), row(true, 3, 2.0, 0.05), row(false, 4, 3.0, 0.2),
                              row(false, 2, 3.5, 0.3)};
   mark_pareto(rows);
   CHECK(rows[0].pareto);

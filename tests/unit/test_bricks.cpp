@@ -3,18 +3,18 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
-#include <tuple>
 #include <cstring>
 #include <filesystem>
+#include <tuple>
 
-#include "common/volume/bricks.h"
 #include "common/image/image_read.h"
 #include "common/image/image_write.h"
 #include "common/render/ray_frame_consts.h"
+#include "common/volume/bricks.h"
 #include "common/volume/synthetic_volumes.h"
 #include "common/volume/volume_io.h"
-#include "tests/support/integration_files.h"
 #include "tests/support/data_files.h"
+#include "tests/support/integration_files.h"
 
 using namespace vrc;
 
@@ -33,7 +33,8 @@ TEST_CASE("a loaded volume costs about 1.3x its raw bytes: the real CT in 32^3 b
 }
 
 TEST_CASE("bricks carry ghost voxels clamped at the volume's edge, and ranges cover their blocks") {
-  Volume v = function_volume({10, 7, 5}, {1, 1, 1}, ScalarType::Int16, [](auto i, auto j, auto k) { return i + 10 * j + 100 * k; });
+  Volume v = function_volume({10, 7, 5}, {1, 1, 1}, ScalarType::Int16,
+                             [](auto i, auto j, auto k) { return i + 10 * j + 100 * k; });
   const Volume copy = v;
   const BrickedVolume b = make_bricks(std::move(v), 4);
   const BrickGrid& g = b.meta.grid;
@@ -65,8 +66,10 @@ TEST_CASE("bricks carry ghost voxels clamped at the volume's edge, and ranges co
 
 TEST_CASE("the ray loop's block-to-brick table: each block's first and last cells lie in its brick") {
   for (const auto& [dims, brick] : {std::pair{std::array<std::int64_t, 3>{256, 256, 108}, 32},
-                                    {std::array<std::int64_t, 3>{19, 11, 7}, 4}, {std::array<std::int64_t, 3>{30, 17, 9}, 7},
-                                    {std::array<std::int64_t, 3>{40, 25, 13}, 12}, {std::array<std::int64_t, 3>{1, 9, 2}, 3}}) {
+                                    {std::array<std::int64_t, 3>{19, 11, 7}, 4},
+                                    {std::array<std::int64_t, 3>{30, 17, 9}, 7},
+                                    {std::array<std::int64_t, 3>{40, 25, 13}, 12},
+                                    {std::array<std::int64_t, 3>{1, 9, 2}, 3}}) {
     BrickGrid g;
     g.dims = dims;
     g.brick_size = brick;
@@ -88,10 +91,13 @@ TEST_CASE("the ray loop's block-to-brick table: each block's first and last cell
 // (and kBorderVoxels more on each side), read one at a time as the ray caster
 // converts it: stored -> float -> physical.
 TEST_CASE("block ranges are the physical extremes of their voxels, for every type and a negative scale") {
-  for (const auto& [type, scale, offset] : {std::tuple{ScalarType::Int16, 1.0, 0.0}, {ScalarType::UInt8, -2.5, 7.0},
-                                            {ScalarType::Float64, -1.0, -0.5}, {ScalarType::Int32, 3.0, 1.0}}) {
-    Volume v = function_volume({19, 11, 7}, {1.0, 1.0, 1.0}, type,
-                               [](auto i, auto j, auto k) { return static_cast<double>((i * 37 + j * 11 + k * 53) % 101); });
+  for (const auto& [type, scale, offset] : {std::tuple{ScalarType::Int16, 1.0, 0.0},
+                                            {ScalarType::UInt8, -2.5, 7.0},
+                                            {ScalarType::Float64, -1.0, -0.5},
+                                            {ScalarType::Int32, 3.0, 1.0}}) {
+    Volume v = function_volume({19, 11, 7}, {1.0, 1.0, 1.0}, type, [](auto i, auto j, auto k) {
+      return static_cast<double>((i * 37 + j * 11 + k * 53) % 101);
+    });
     v.value_scale = scale;
     v.value_offset = offset;
     const Volume copy = v;

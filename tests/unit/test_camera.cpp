@@ -2,15 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 
-#include "common/volume/bricks.h"
-#include "common/render/camera.h"
-#include "common/volume/synthetic_volumes.h"
 #include "common/image/orientation_marker.h"
+#include "common/render/camera.h"
 #include "common/render/visible_box.h"
+#include "common/volume/bricks.h"
+#include "common/volume/synthetic_volumes.h"
 
 using namespace vrc;
 
@@ -91,9 +90,12 @@ TEST_CASE("the fitted orbit distance keeps the whole volume in view and centred"
       for (int a = 0; a < 3; ++a)
         if (corner & (1 << a)) p[a] += (m.dims()[a] - 1) * m.spacing[a];
       const auto q = project(cam, p, w, h);
-      CAPTURE(aspect); CAPTURE(corner);
-      CHECK(q.x >= 0); CHECK(q.x <= w);
-      CHECK(q.y >= 0); CHECK(q.y <= h);
+      CAPTURE(aspect);
+      CAPTURE(corner);
+      CHECK(q.x >= 0);
+      CHECK(q.x <= w);
+      CHECK(q.y >= 0);
+      CHECK(q.y <= h);
     }
   }
 }
@@ -140,10 +142,10 @@ TEST_CASE("an explicit camera whose up is parallel to the view is refused") {
 
 TEST_CASE("--fit visible frames the bricks the transfer function shows, and the orbit turns about them") {
   // 33^3 voxels of air, bone in the corner x, y, z > 24 (bricks of 8 cells: the last brick on each axis).
-  const BrickedVolume b = make_bricks(
-      function_volume({33, 33, 33}, {1, 1, 1}, ScalarType::Int16,
-                      [](auto x, auto y, auto z) { return x > 24 && y > 24 && z > 24 ? 2000.0 : -1000.0; }),
-      8);
+  const BrickedVolume b =
+      make_bricks(function_volume({33, 33, 33}, {1, 1, 1}, ScalarType::Int16,
+                                  [](auto x, auto y, auto z) { return x > 24 && y > 24 && z > 24 ? 2000.0 : -1000.0; }),
+                  8);
   const auto box = visible_box(b.meta, load_transfer_function("ct-bone"), RenderSettings{});
   REQUIRE(box);
   // The bricks whose values reach the bone: cells 24..32 on each axis (brick 3 takes cell 24's voxel 25 too).
@@ -153,10 +155,12 @@ TEST_CASE("--fit visible frames the bricks the transfer function shows, and the 
   o.fit = box;
   const Camera fitted = orbit_camera(b.meta, o, 1.0);
   CHECK(fitted.center == glm::dvec3(28, 28, 28));
-  CHECK(glm::length(fitted.eye - fitted.center) < glm::length(orbit_camera(b.meta, OrbitSpec{}, 1.0).eye - volume_center(b.meta)) / 3);
+  CHECK(glm::length(fitted.eye - fitted.center) <
+        glm::length(orbit_camera(b.meta, OrbitSpec{}, 1.0).eye - volume_center(b.meta)) / 3);
   // Nothing visible: nothing to fit (the caller keeps the whole volume); MIP hides nothing.
   const auto nothing = visible_box(
-      make_bricks(function_volume({9, 9, 9}, {1, 1, 1}, ScalarType::Int16, [](auto, auto, auto) { return -1000.0; }), 8).meta,
+      make_bricks(function_volume({9, 9, 9}, {1, 1, 1}, ScalarType::Int16, [](auto, auto, auto) { return -1000.0; }), 8)
+          .meta,
       load_transfer_function("ct-bone"), RenderSettings{});
   CHECK_FALSE(nothing.has_value());
   const auto mip = visible_box(b.meta, load_transfer_function("mip-grey"), RenderSettings{});

@@ -94,11 +94,11 @@ TEST_CASE("cell masks from stored values equal the test on the corners' physical
     double lo, hi, scale, offset;
   };
   const Case cases[] = {
-      {ScalarType::UInt8, 0, 255, 1.0, 0.0},       {ScalarType::UInt8, 0, 255, -1.0, 255.0},
-      {ScalarType::Int8, -128, 127, 2.0, 0.0},     {ScalarType::Int8, -128, 127, -0.75, 90.0},
-      {ScalarType::Int16, -300, 500, 0.5, 60.0},   {ScalarType::Int16, -32768, 32767, -0.004, 100.5},
-      {ScalarType::UInt16, 0, 65535, 0.003, 0.0},  {ScalarType::UInt16, 0, 400, 0.0, 100.25},
-      {ScalarType::Int32, -300, 500, 0.5, 60.0},   {ScalarType::Float32, -300, 500, -0.5, 160.0},
+      {ScalarType::UInt8, 0, 255, 1.0, 0.0},      {ScalarType::UInt8, 0, 255, -1.0, 255.0},
+      {ScalarType::Int8, -128, 127, 2.0, 0.0},    {ScalarType::Int8, -128, 127, -0.75, 90.0},
+      {ScalarType::Int16, -300, 500, 0.5, 60.0},  {ScalarType::Int16, -32768, 32767, -0.004, 100.5},
+      {ScalarType::UInt16, 0, 65535, 0.003, 0.0}, {ScalarType::UInt16, 0, 400, 0.0, 100.25},
+      {ScalarType::Int32, -300, 500, 0.5, 60.0},  {ScalarType::Float32, -300, 500, -0.5, 160.0},
   };
   for (const Case& c : cases)
     for (const ClassificationTable* tp : {&step, &spike}) {
@@ -133,7 +133,8 @@ TEST_CASE("cell masks from stored values equal the test on the corners' physical
             for (std::int64_t x = 0; x + 1 < br.size[0]; ++x) {
               const std::int64_t i = x + sx * y + sxy * z;
               float lo = INFINITY, hi = -INFINITY;
-              for (std::int64_t corner : {i, i + 1, i + sx, i + sx + 1, i + sxy, i + sxy + 1, i + sxy + sx, i + sxy + sx + 1}) {
+              for (std::int64_t corner :
+                   {i, i + 1, i + sx, i + sx + 1, i + sxy, i + sxy + 1, i + sxy + sx, i + sxy + sx + 1}) {
                 lo = std::min(lo, physical(corner));
                 hi = std::max(hi, physical(corner));
               }

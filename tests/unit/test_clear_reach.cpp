@@ -56,12 +56,15 @@ BrickGrid grid_of(std::array<std::int64_t, 3> dims, int brick) {
 TEST_CASE("a block's clear reach per octant is the side of the largest all-skippable cube ahead of it") {
   std::mt19937 rng(7);
   for (const auto& [dims, density] : {std::pair{std::array<std::int64_t, 3>{96, 72, 40}, 0.02},
-                                      {{64, 64, 64}, 0.002}, {{8, 200, 16}, 0.05}, {{40, 40, 40}, 0.0}}) {
+                                      {{64, 64, 64}, 0.002},
+                                      {{8, 200, 16}, 0.05},
+                                      {{40, 40, 40}, 0.0}}) {
     const BrickGrid g = grid_of(dims, 32);
     std::vector<unsigned char> skippable(g.block_count());
     std::bernoulli_distribution visible(density);
     for (auto& s : skippable) s = visible(rng) ? 0 : 1;
-    CAPTURE(dims[0]); CAPTURE(density);
+    CAPTURE(dims[0]);
+    CAPTURE(density);
     CHECK(clear_reach(g, skippable) == brute_force(g, skippable));
   }
 }
@@ -97,7 +100,8 @@ TEST_CASE("a ray leaps over empty space: the same pixel and cost in any budget s
       while (advance_ray(sliced, f, vol.bricks, budget, &need) == RayStatus::OutOfBudget) {
       }
       const PixelColor a = finish_ray(whole, f), b = finish_ray(sliced, f);
-      CAPTURE(pixel); CAPTURE(budget);
+      CAPTURE(pixel);
+      CAPTURE(budget);
       CHECK(std::memcmp(&a, &b, sizeof a) == 0);
       CHECK(whole.cost == sliced.cost);
       CHECK(whole.samples_skipped == sliced.samples_skipped);
@@ -106,9 +110,11 @@ TEST_CASE("a ray leaps over empty space: the same pixel and cost in any budget s
     // Cost is the box, the samples taken and the blocks visited.
     visits += whole.cost - kRayBoxCost - whole.samples;
     // The blocks a ray's path crosses, at least: its length over the block diagonal.
-    const double length_cells = static_cast<double>(whole.count - whole.samples_terminated) * f.step_mm / vol.meta.spacing.x;
+    const double length_cells =
+        static_cast<double>(whole.count - whole.samples_terminated) * f.step_mm / vol.meta.spacing.x;
     blocks_crossed += static_cast<std::uint64_t>(length_cells / (8.0 * std::sqrt(3.0)));
   }
-  CAPTURE(visits); CAPTURE(blocks_crossed);
+  CAPTURE(visits);
+  CAPTURE(blocks_crossed);
   CHECK(visits * 2 < blocks_crossed);
 }

@@ -5,10 +5,10 @@
 #include <random>
 
 #include "common/volume/synthetic_volumes.h"
+#include "net/transport.h"
 #include "proto/codec.h"
 #include "proto/convert.h"
 #include "proto/pixel_weights.h"
-#include "net/transport.h"
 
 using namespace vrc::proto;
 
@@ -20,10 +20,31 @@ TEST_CASE("every message type survives encoding") {
   CHECK(back.ranges.size() == 2);
   CHECK(back.ranges[1].first == 20);
   CHECK(back.colors == r.colors);
-  Message all[] = {Hello{"a", "tcp://x:1", 40}, Welcome{}, Heartbeat{}, SubmitJob{}, JobAccepted{}, JobRejected{"no"},
-                   FrameDelivery{}, JobDone{}, JobFailed{}, JobSetup{}, NewComputation{}, FrameEnd{}, VoxelRequest{},
-                   VoxelData{}, HelpOffer{}, HelpReply{}, NotifyWork{}, ComputationResult{}, FrameStats{}, ErrorMsg{},
-                   Goodbye{}, CancelJob{}, StatusRequest{}, StatusReport{}, JobQueued{}};
+  Message all[] = {Hello{"a", "tcp://x:1", 40},
+                   Welcome{},
+                   Heartbeat{},
+                   SubmitJob{},
+                   JobAccepted{},
+                   JobRejected{"no"},
+                   FrameDelivery{},
+                   JobDone{},
+                   JobFailed{},
+                   JobSetup{},
+                   NewComputation{},
+                   FrameEnd{},
+                   VoxelRequest{},
+                   VoxelData{},
+                   HelpOffer{},
+                   HelpReply{},
+                   NotifyWork{},
+                   ComputationResult{},
+                   FrameStats{},
+                   ErrorMsg{},
+                   Goodbye{},
+                   CancelJob{},
+                   StatusRequest{},
+                   StatusReport{},
+                   JobQueued{}};
   for (const auto& m : all) {
     auto x = decode(encode(m));
     CAPTURE(message_name(m));
@@ -105,8 +126,10 @@ TEST_CASE("malformed messages come back as errors, never as exceptions") {
 
 TEST_CASE("random and mutated bytes never crash the decoder") {
   std::mt19937 rng(3);
-  const std::string seeds[] = {encode(VoxelRequest{1, 2, 3, 4, 0, 5, 6}), encode(ComputationResult{1, 1, 1, {{0, 1}}, std::vector<char>(16), 4, std::vector<char>(4)}),
-                               encode(SubmitJob{})};
+  const std::string seeds[] = {
+      encode(VoxelRequest{1, 2, 3, 4, 0, 5, 6}),
+      encode(ComputationResult{1, 1, 1, {{0, 1}}, std::vector<char>(16), 4, std::vector<char>(4)}),
+      encode(SubmitJob{})};
   int decoded = 0;
   for (int i = 0; i < 20000; ++i) {
     std::string s = seeds[i % 3];

@@ -10,7 +10,7 @@ TEST_CASE("the nearest flag: a letter wrong, missing, extra or two swapped; noth
   CHECK(nearest("--elevaton", flags) == "--elevation");   // missing
   CHECK(nearest("--elevatoin", flags) == "--elevation");  // swapped
   CHECK(nearest("--aziumths", flags) == "--azimuths");
-  CHECK(nearest("--azimuth", flags) == std::nullopt);      // not a slip: the flag itself
+  CHECK(nearest("--azimuth", flags) == std::nullopt);  // not a slip: the flag itself
   CHECK(nearest("--ot", flags) == "--out");
   CHECK(nearest("--overwirte", flags) == "--overwrite");
   CHECK(nearest("--colour", flags) == std::nullopt);

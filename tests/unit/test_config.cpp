@@ -54,7 +54,8 @@ TEST_CASE("bad configs name the file and the key") {
   CHECK(err("[[slaves]]\nname=\"a\"\nendpoint=\"tcp://h:1\"\n[[slaves]]\nname=\"a\"\nendpoint=\"tcp://h:2\"\n")
             .find("twice") != std::string::npos);
   CHECK(err("this is not toml").find("line") != std::string::npos);
-  CHECK(err("[cluster]\ndeflate_pixels = 1\n").find("cluster.deflate_pixels must be true or false") != std::string::npos);
+  CHECK(err("[cluster]\ndeflate_pixels = 1\n").find("cluster.deflate_pixels must be true or false") !=
+        std::string::npos);
   // Misspelt keys and tables are errors that name the nearest known one.
   CHECK(err("[master]\nhearbeat_ms = 500\n").find("unknown key 'master.hearbeat_ms' (did you mean 'heartbeat_ms'?)") !=
         std::string::npos);
@@ -65,7 +66,8 @@ TEST_CASE("bad configs name the file and the key") {
   // Endpoints and names are checked as the config is read, not when a connect fails.
   CHECK(err("[[slaves]]\nname=\"a\"\nendpoint=\"tcp://h:70000\"\n").find("slave a's endpoint 'tcp://h:70000'") !=
         std::string::npos);
-  CHECK(err("[[slaves]]\nname=\"a b\"\nendpoint=\"tcp://h:1\"\n").find("slave name 'a b' must be") != std::string::npos);
+  CHECK(err("[[slaves]]\nname=\"a b\"\nendpoint=\"tcp://h:1\"\n").find("slave name 'a b' must be") !=
+        std::string::npos);
   CHECK(err("[master]\nendpoint=\"127.0.0.1:5555\"\n").find("master.endpoint '127.0.0.1:5555' is not tcp://") !=
         std::string::npos);
   setenv("VRC_BRICK_SIZE", "abc", 1);

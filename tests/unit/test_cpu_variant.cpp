@@ -140,11 +140,16 @@ TEST_CASE("the x86-64-v3 ray loop gives the baseline's bytes, costs and counters
     CHECK_FALSE(set_ray_cpu_variant(CpuVariant::X86_64_V3));
     CHECK(ray_cpu_variant() == CpuVariant::Baseline);
   }
-  for (const auto& [type, brick] : {std::pair{ScalarType::Int16, 8}, {ScalarType::UInt16, 16}, {ScalarType::Int16, 7},
-                                    {ScalarType::UInt8, 8}, {ScalarType::Float32, 8}}) {
+  for (const auto& [type, brick] : {std::pair{ScalarType::Int16, 8},
+                                    {ScalarType::UInt16, 16},
+                                    {ScalarType::Int16, 7},
+                                    {ScalarType::UInt8, 8},
+                                    {ScalarType::Float32, 8}}) {
     const BrickedVolume vol = ct_like(type, brick);
     for (const Config& c : configs()) {
-      CAPTURE(scalar_name(type)); CAPTURE(brick); CAPTURE(c.name);
+      CAPTURE(scalar_name(type));
+      CAPTURE(brick);
+      CAPTURE(c.name);
       const Rendered base = render(CpuVariant::Baseline, vol, c);
       REQUIRE(base.counters.samples > 0);
       CHECK(std::count_if(base.image.pixels.begin(), base.image.pixels.end(),

@@ -1,7 +1,6 @@
 // CURVE key files (`vrc keygen`'s NAME.key and NAME.pub) and the config's
 // security keys: what is read back, and every way a key can be wrong.
 #include <doctest/doctest.h>
-
 #include <sys/stat.h>
 
 #include <cstdlib>
@@ -10,8 +9,8 @@
 #include <functional>
 
 #include "common/config/cluster_config.h"
-#include "tests/support/integration_files.h"
 #include "net/curve_keys.h"
+#include "tests/support/integration_files.h"
 
 using namespace vrc;
 using net::KeyError;
@@ -43,7 +42,7 @@ TEST_CASE("vrc keygen's files: a secret key pair (mode 0600) and its public half
   const std::string base = dir.file("node");
   net::write_key_files(base, pair);
 
-  struct stat st{};
+  struct stat st {};
   REQUIRE(::stat((base + ".key").c_str(), &st) == 0);
   CHECK((st.st_mode & 0777) == 0600);
   const net::CurveKeyPair back = net::read_key_pair_file(base + ".key");
@@ -139,7 +138,8 @@ TEST_CASE("the config's security keys: curve on needs every key, key files sit b
 
   CHECK(err("[security]\ncurve = 1\n").find("security.curve must be true or false") != std::string::npos);
   CHECK(err("[security]\ncurve = true\n").find("so master.public_key is needed") != std::string::npos);
-  CHECK(err("[security]\ncurve = true\n[master]\npublic_key = \"M\"\n[[slaves]]\nname = \"s1\"\nendpoint = \"tcp://h:1\"\n")
+  CHECK(err("[security]\ncurve = true\n[master]\npublic_key = \"M\"\n[[slaves]]\nname = \"s1\"\nendpoint = "
+            "\"tcp://h:1\"\n")
             .find("slave 's1': public_key is needed") != std::string::npos);
   CHECK(err("[[clients]]\nname = \"a\"\n").find("every [[clients]] entry needs name and public_key") !=
         std::string::npos);

@@ -4,16 +4,15 @@
 // must refuse are refused with one line naming the file. The stacking rules
 // on made-up headers at the end.
 #include <doctest/doctest.h>
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
-
-#include <fmt/format.h>
 #include <fstream>
 
-#include "common/volume/dicom_slice.h"
 #include "common/render/auto_transfer_function.h"
+#include "common/volume/dicom_slice.h"
 #include "common/volume/volume_io.h"
 #include "tests/support/data_files.h"
 #include "tests/support/volume_files.h"
@@ -141,10 +140,9 @@ TEST_CASE("DICOM: a DICOMDIR lists its series; --series picks one, in every enco
   for (const char* name : {"DICOMDIR", "DICOMDIR-implicit", "DICOMDIR-bigEnd", "DICOMDIR-reordered"}) {
     CAPTURE(name);
     const std::string dicomdir = pydicom(std::string("dicomdirtests/") + name);
-    CHECK_THROWS_WITH_AS(load_volume(dicomdir),
-                         has(dicomdir + ": holds 13 series; pick one with --series UID: "), VolumeError);
-    CHECK_THROWS_WITH_AS(load_volume(dicomdir), has(std::string(kCt5nSeries) + " (CT, 5 slices, "),
+    CHECK_THROWS_WITH_AS(load_volume(dicomdir), has(dicomdir + ": holds 13 series; pick one with --series UID: "),
                          VolumeError);
+    CHECK_THROWS_WITH_AS(load_volume(dicomdir), has(std::string(kCt5nSeries) + " (CT, 5 slices, "), VolumeError);
     check_same_volume(load_volume(dicomdir, series(kCt5nSeries)), folder);
   }
 }
@@ -172,9 +170,8 @@ TEST_CASE("DICOM: the series vrc refuses, each with one line naming the file") {
     refused(root.file("mixed"), "(CT, 2 slices, 'Scout'); " + std::string(kCt5nSeries) + " (CT, 5 slices");
     CHECK(load_volume(root.file("mixed"), series(kCt5nSeries)).dims == std::array<std::int64_t, 3>{16, 16, 5});
     refused(root.file("mixed"), root.file("mixed") + ": has no series '1.2.3'; it has ", series("1.2.3"));
-    refused(root.file("mixed/2062"), root.file("mixed/2062") + ": belongs to the series '" + kCt5nSeries +
-                                         "', not to '1.2.3'",
-            series("1.2.3"));
+    refused(root.file("mixed/2062"),
+            root.file("mixed/2062") + ": belongs to the series '" + kCt5nSeries + "', not to '1.2.3'", series("1.2.3"));
   }
   SUBCASE("one slice twice") {
     TempDir root;
@@ -191,7 +188,8 @@ TEST_CASE("DICOM: the series vrc refuses, each with one line naming the file") {
     write_bytes(root.file("none/2062"), b, b.size() - 524);
     refused(root.file("none"), root.file("none/2062") + ": has no pixel data (7FE0,0010)");
     write_bytes(root.file("short/2062"), b, b.size() - 100);
-    refused(root.file("short"), root.file("short/2062") + ": is cut short: its elements need 3936 bytes, the file has 3836");
+    refused(root.file("short"),
+            root.file("short/2062") + ": is cut short: its elements need 3936 bytes, the file has 3836");
   }
   SUBCASE("pixel data GDCM cannot decode") {
     TempDir root;
@@ -202,8 +200,9 @@ TEST_CASE("DICOM: the series vrc refuses, each with one line naming the file") {
     REQUIRE(at != b.end());
     std::fill(at + 2, at + 40, '\0');
     write_bytes(root.file("j/MR.dcm"), b, b.size());
-    refused(root.file("j/MR.dcm"), root.file("j/MR.dcm") + ": its pixel data cannot be decoded (transfer syntax "
-                                                         "1.2.840.10008.1.2.4.80");
+    refused(root.file("j/MR.dcm"), root.file("j/MR.dcm") +
+                                       ": its pixel data cannot be decoded (transfer syntax "
+                                       "1.2.840.10008.1.2.4.80");
   }
   SUBCASE("a transfer syntax GDCM does not know") {
     TempDir root;
@@ -213,8 +212,9 @@ TEST_CASE("DICOM: the series vrc refuses, each with one line naming the file") {
     REQUIRE(at != b.end());
     at[18] = '9';
     write_bytes(root.file("ts/MR.dcm"), b, b.size());
-    refused(root.file("ts/MR.dcm"), root.file("ts/MR.dcm") + ": transfer syntax '1.2.840.10008.1.2.9' is not one "
-                                                           "vrc (GDCM) can read");
+    refused(root.file("ts/MR.dcm"), root.file("ts/MR.dcm") +
+                                        ": transfer syntax '1.2.840.10008.1.2.9' is not one "
+                                        "vrc (GDCM) can read");
   }
   SUBCASE("colour and multi-frame images") {
     TempDir root;
@@ -241,9 +241,14 @@ TEST_CASE("DICOM: damaged files end in a VolumeError naming them, never in a cra
   // Bytes overwritten and files cut short at random (seeded): a volume or a
   // VolumeError, each time, and this process still here. (Some take GDCM
   // seconds: it allocates what a damaged length says before it reads.)
-  const char* sources[] = {"dicomdirtests/98892001/CT5N/2062", "MR_small.dcm", "MR_small_RLE.dcm",
-                           "MR_small_jpeg_ls_lossless.dcm", "MR_small_jp2klossless.dcm", "MR_small_bigendian.dcm",
-                           "MR_small_implicit.dcm", "CT_small.dcm"};
+  const char* sources[] = {"dicomdirtests/98892001/CT5N/2062",
+                           "MR_small.dcm",
+                           "MR_small_RLE.dcm",
+                           "MR_small_jpeg_ls_lossless.dcm",
+                           "MR_small_jp2klossless.dcm",
+                           "MR_small_bigendian.dcm",
+                           "MR_small_implicit.dcm",
+                           "CT_small.dcm"};
   std::uint64_t state = 12345;
   const auto next = [&](std::uint64_t n) {
     state = state * 6364136223846793005ULL + 1442695040888963407ULL;
@@ -253,10 +258,8 @@ TEST_CASE("DICOM: damaged files end in a VolumeError naming them, never in a cra
   for (int i = 0; i < 100; ++i) {
     std::vector<char> b = bytes_of(pydicom(sources[next(std::size(sources))]));
     for (int edits = 1 + static_cast<int>(next(6)); edits > 0; --edits) {
-      if (next(4) == 0)
-        b.resize(next(b.size()) + 1);
-      else
-        b[next(b.size())] = static_cast<char>(next(256));
+      if (next(4) == 0) b.resize(next(b.size()) + 1);
+      else b[next(b.size())] = static_cast<char>(next(256));
     }
     const std::string file = root.file(fmt::format("m{}/x.dcm", i));
     write_bytes(file, b, b.size());
@@ -281,8 +284,7 @@ TEST_CASE("DICOM: every file of a series stays below the data root, through link
   CHECK(load_volume(root.file("ct"), confined).dims[2] == 4);
   fs::create_symlink(outside.file("x/3353"), root.file("ct/3353"));
   CHECK_THROWS_WITH_AS(load_volume(root.file("ct"), confined),
-                       has(root.file("ct") + ": its file '" + root.file("ct/3353") +
-                                         "' is outside the data root"),
+                       has(root.file("ct") + ": its file '" + root.file("ct/3353") + "' is outside the data root"),
                        VolumeError);
   CHECK(load_volume(root.file("ct")).dims[2] == 5);  // unconfined (vrc render), the link is followed
   // A DICOMDIR's images too: here its patient folder is a link out of the root.
@@ -360,7 +362,8 @@ TEST_CASE("DICOM stacking: geometry from the positions, gantry tilt kept, rescal
     };
     DicomSlice skew = made_up("s", {0, 0, 1});
     skew.orientation = std::array<double, 6>{1, 0, 0, 0.1, 1, 0};
-    refused({skew}, "s: ImageOrientationPatient's row (1, 0, 0) and column (0.1, 1, 0) directions are not perpendicular");
+    refused({skew},
+            "s: ImageOrientationPatient's row (1, 0, 0) and column (0.1, 1, 0) directions are not perpendicular");
     DicomSlice small = made_up("b", {0, 0, 1});
     small.rows = 2;
     refused({made_up("a", {0, 0, 0}), small}, "b: is 3 x 2 pixels, a is 3 x 4");

@@ -6,7 +6,6 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
-
 #include <glm/geometric.hpp>
 
 #include "common/render/ray_caster.h"
@@ -57,7 +56,8 @@ TEST_CASE("rays parallel to each axis, either way, through a homogeneous box giv
   const glm::dvec3 c = volume_center(vol.meta);
   for (int a = 0; a < 3; ++a)
     for (double sign : {1.0, -1.0}) {
-      CAPTURE(a); CAPTURE(sign);
+      CAPTURE(a);
+      CAPTURE(sign);
       const glm::dvec3 eye = c - 100.0 * axis(a, sign), up = axis((a + 1) % 3, 1.0);
       const double cross = std::min(extent(vol.meta, (a + 1) % 3), extent(vol.meta, (a + 2) % 3));
       const auto ortho = test::check_homogeneous(vol, orthographic(eye, c, up, 0.5 * cross), 5, 3, kAlpha);
@@ -80,7 +80,8 @@ TEST_CASE("a ray in a face or along an edge of the box runs its whole length; on
     return one_pixel(vol, orthographic({-10.0, y, z}, {0.0, y, z}, {0, 0, 1}, 1.0), cost);
   };
   for (const auto& [y, z] : {std::pair{-0.5, 3.0}, {7.5, 3.0}, {3.0, -0.5}, {-0.5, -0.5}, {7.5, 7.5}, {-0.5, 7.5}}) {
-    CAPTURE(y); CAPTURE(z);
+    CAPTURE(y);
+    CAPTURE(z);
     const PixelColor p = along_x(y, z);
     CHECK(p.a == doctest::Approx(full).epsilon(1e-6));
     CHECK(p.r == doctest::Approx(full * test::kRgb.r).epsilon(1e-6));
@@ -119,7 +120,9 @@ TEST_CASE("a camera inside the volume sees only the medium between the eye and t
   CHECK(one_pixel(vol, perspective(eye, eye - axis(0, 1), {0, 0, 1}, 90)).a ==
         doctest::Approx(test::beer_lambert_opacity(kAlpha, 1.0, 3.75L)).epsilon(1e-6));
   for (const glm::dvec3 look : {glm::dvec3{1, 0.3, -0.2}, glm::dvec3{-1, -1, 1}, glm::dvec3{0, 0, -1}}) {
-    CAPTURE(look.x); CAPTURE(look.y); CAPTURE(look.z);
+    CAPTURE(look.x);
+    CAPTURE(look.y);
+    CAPTURE(look.z);
     const glm::dvec3 up = std::abs(look.z) > 0.9 ? glm::dvec3{0, 1, 0} : glm::dvec3{0, 0, 1};
     const auto r = test::check_homogeneous(vol, perspective(eye, eye + look, up, 90), 7, 5, kAlpha);
     CHECK(r.hits == 35);
@@ -175,7 +178,8 @@ TEST_CASE("a field of view near 0 degrees equals the orthographic view of the sa
   const Image p = test::render_checked(fp, vol.bricks, 2), o = test::render_checked(fo, vol.bricks, 2);
   double diff = 0.0, lit = 0.0;
   for (std::size_t i = 0; i < p.pixels.size(); ++i) {
-    diff = std::max({diff, std::abs(double(p.pixels[i].r) - o.pixels[i].r), std::abs(double(p.pixels[i].a) - o.pixels[i].a)});
+    diff = std::max(
+        {diff, std::abs(double(p.pixels[i].r) - o.pixels[i].r), std::abs(double(p.pixels[i].a) - o.pixels[i].a)});
     lit += o.pixels[i].a;
   }
   CHECK(lit > 10.0);  // the view shows the phantom, not an empty background
@@ -197,7 +201,8 @@ TEST_CASE("a field of view near 180 degrees: nearly sideways rays still follow t
   CHECK(outside.max_error < 1e-5);
 }
 
-TEST_CASE("an orthographic view larger than the volume: the box's shadow is Beer-Lambert, the rest costs a ray-box test") {
+TEST_CASE(
+    "an orthographic view larger than the volume: the box's shadow is Beer-Lambert, the rest costs a ray-box test") {
   const BrickedVolume vol = box_volume();
   const glm::dvec3 c = volume_center(vol.meta);
   const Camera cam = orthographic(c + glm::dvec3{-30, -40, 25}, c, {0, 0, 1}, 2.0 * 2.0 * volume_radius(vol.meta));

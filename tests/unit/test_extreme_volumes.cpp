@@ -4,10 +4,8 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
-#include <limits>
-
 #include <glm/geometric.hpp>
-
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "common/render/ray_caster.h"
@@ -48,12 +46,17 @@ TransferFunction grey_ramp(double lo, double hi, double alpha) {
 }  // namespace
 
 TEST_CASE("volumes with one-voxel axes (1x1x1, 1xNxN, Nx1x1, ...) are boxes of their spacing from every side") {
-  for (const auto& dims : {std::array<std::int64_t, 3>{1, 1, 1}, {1, 9, 9}, {9, 1, 1}, {1, 1, 9}, {9, 9, 1}, {1, 9, 1}}) {
+  for (const auto& dims :
+       {std::array<std::int64_t, 3>{1, 1, 1}, {1, 9, 9}, {9, 1, 1}, {1, 1, 9}, {9, 9, 1}, {1, 9, 1}}) {
     const BrickedVolume vol = make_bricks(constant_volume(dims, {0.5, 1.0, 2.0}, 5.0f), 4);
     for (const Projection p : {Projection::Perspective, Projection::Orthographic})
       for (double az : {0.0, 37.0, 90.0})
         for (double el : {0.0, 25.0, 90.0}) {
-          CAPTURE(dims[0]); CAPTURE(dims[1]); CAPTURE(dims[2]); CAPTURE(az); CAPTURE(el);
+          CAPTURE(dims[0]);
+          CAPTURE(dims[1]);
+          CAPTURE(dims[2]);
+          CAPTURE(az);
+          CAPTURE(el);
           const auto r = test::check_homogeneous(vol, orbit(vol.meta, az, el, p), 7, 5, 0.3);
           CHECK(r.hits > 0);
           CHECK(r.max_error < 1e-6);
@@ -72,7 +75,8 @@ TEST_CASE("a 1x1x1 volume renders its constant colour exactly where rays hit its
     for (int x = 0; x < 8; ++x) {
       const PixelColor& p = img.pixels[y * 8 + x];
       const bool hit = x >= 2 && x < 6 && y >= 2 && y < 6;
-      CAPTURE(x); CAPTURE(y);
+      CAPTURE(x);
+      CAPTURE(y);
       CHECK(p.r == doctest::Approx(hit ? test::kRgb.r : 0.1).epsilon(1e-6));
       CHECK(p.b == doctest::Approx(hit ? test::kRgb.b : 0.1).epsilon(1e-6));
       CHECK(p.a == (hit ? 1.0f : 0.0f));
@@ -88,13 +92,13 @@ TEST_CASE("a 1x1x1 volume renders its constant colour exactly where rays hit its
 TEST_CASE("1xNxN and Nx1x1 volumes: the value seen through the one-voxel axis is the ramp along the other") {
   // Value 10 j along the long axis, a grey ramp 0..100 and opaque: the pixel is j / 10 where its ray crosses j.
   const auto tf = grey_ramp(0, 100, 1.0);
-  for (const auto& [dims, long_axis, view_axis] : {std::tuple{std::array<std::int64_t, 3>{1, 11, 11}, 1, 0},
-                                                   {std::array<std::int64_t, 3>{11, 1, 1}, 0, 1}}) {
+  for (const auto& [dims, long_axis, view_axis] :
+       {std::tuple{std::array<std::int64_t, 3>{1, 11, 11}, 1, 0}, {std::array<std::int64_t, 3>{11, 1, 1}, 0, 1}}) {
     const int la = long_axis;
-    const BrickedVolume vol = make_bricks(
-        function_volume(dims, {1, 1, 1}, ScalarType::Float32,
-                        [la](auto i, auto j, auto k) { return 10.0 * (la == 0 ? i : (la == 1 ? j : k)); }),
-        4);
+    const BrickedVolume vol =
+        make_bricks(function_volume(dims, {1, 1, 1}, ScalarType::Float32,
+                                    [la](auto i, auto j, auto k) { return 10.0 * (la == 0 ? i : (la == 1 ? j : k)); }),
+                    4);
     const FrameSetup f(vol.meta, tf, test::unshaded_exact(), ortho_along(vol.meta, view_axis, 13.0), 13, 13);
     const Image img = test::render_checked(f, vol.bricks, 1);
     int hits = 0;
@@ -104,7 +108,8 @@ TEST_CASE("1xNxN and Nx1x1 volumes: the value seen through the one-voxel axis is
         if (test::world_path_length(vol.meta, ray) == 0) continue;
         ++hits;
         const double j = std::clamp(ray.origin[la], 0.0, 10.0);  // rays in the rim see the edge voxel
-        CAPTURE(x); CAPTURE(y);
+        CAPTURE(x);
+        CAPTURE(y);
         CHECK(img.pixels[y * 13 + x].r == doctest::Approx(j / 10.0).epsilon(1e-5));
         CHECK(img.pixels[y * 13 + x].a == 1.0f);
       }
@@ -117,7 +122,8 @@ TEST_CASE("anisotropic spacing 0.3 x 0.3 x 5 mm: path lengths and shading normal
   const BrickedVolume flat = make_bricks(constant_volume({16, 16, 4}, spacing, 5.0f), 8);
   for (double az : {0.0, 20.0, 90.0})
     for (double el : {0.0, 45.0, 89.0}) {
-      CAPTURE(az); CAPTURE(el);
+      CAPTURE(az);
+      CAPTURE(el);
       const auto r = test::check_homogeneous(flat, orbit(flat.meta, az, el, Projection::Perspective), 7, 5, 0.05);
       CHECK(r.hits > 0);
       CHECK(r.max_error < 1e-6);
@@ -125,7 +131,8 @@ TEST_CASE("anisotropic spacing 0.3 x 0.3 x 5 mm: path lengths and shading normal
   // v = i + k: the world gradient is (1 / 0.3, 0, 1 / 5) per mm. A headlight on a one-pixel view
   // lights along the ray, so diffuse = |n . d| and specular = |n . d|^shininess.
   const BrickedVolume ramp = make_bricks(
-      function_volume({12, 12, 12}, spacing, ScalarType::Float32, [](auto i, auto, auto k) { return double(i + k); }), 4);
+      function_volume({12, 12, 12}, spacing, ScalarType::Float32, [](auto i, auto, auto k) { return double(i + k); }),
+      4);
   TransferFunction tf;
   tf.color = {{0, {0.5, 0.5, 0.5}}};
   tf.opacity = {{10, 0.0}, {10.5, 1.0}};  // first reached well inside the volume
@@ -137,19 +144,23 @@ TEST_CASE("anisotropic spacing 0.3 x 0.3 x 5 mm: path lengths and shading normal
     const FrameSetup f(ramp.meta, tf, s, ortho_along(ramp.meta, a, 1.0), 1, 1);
     const PixelColor p = test::render_checked(f, ramp.bricks, 1).pixels[0];
     const double nd = std::abs(g[a]);
-    const double want = 0.5 * (s.shading.ambient + s.shading.diffuse * nd) + s.shading.specular * std::pow(nd, s.shading.shininess);
+    const double want =
+        0.5 * (s.shading.ambient + s.shading.diffuse * nd) + s.shading.specular * std::pow(nd, s.shading.shininess);
     CHECK(p.r == doctest::Approx(want).epsilon(1e-4));
     CHECK(p.a == 1.0f);
   }
 }
 
 TEST_CASE("constant volumes of every voxel type have zero gradients: shading gives the ambient term, never NaN") {
-  for (ScalarType t : {ScalarType::UInt8, ScalarType::Int16, ScalarType::UInt16, ScalarType::Float32, ScalarType::Float64}) {
+  for (ScalarType t :
+       {ScalarType::UInt8, ScalarType::Int16, ScalarType::UInt16, ScalarType::Float32, ScalarType::Float64}) {
     CAPTURE(scalar_name(t));
-    const BrickedVolume vol = make_bricks(function_volume({9, 8, 7}, {1, 1, 1}, t, [](auto, auto, auto) { return 50.0; }), 4);
+    const BrickedVolume vol =
+        make_bricks(function_volume({9, 8, 7}, {1, 1, 1}, t, [](auto, auto, auto) { return 50.0; }), 4);
     RenderSettings s;  // shaded, early termination on
     s.shading.ambient = 0.4;
-    const FrameSetup f(vol.meta, test::constant_tf(test::kRgb, 1.0), s, orbit(vol.meta, 30, 20, Projection::Perspective), 7, 5);
+    const FrameSetup f(vol.meta, test::constant_tf(test::kRgb, 1.0), s,
+                       orbit(vol.meta, 30, 20, Projection::Perspective), 7, 5);
     const Image img = test::render_checked(f, vol.bricks, 1);
     for (int y = 0; y < 5; ++y)
       for (int x = 0; x < 7; ++x) {
@@ -165,13 +176,15 @@ TEST_CASE("float32 values up to 3e38 interpolate, classify and shade: huge gradi
   // A ramp 0 .. 3e38 along x: neighbours 3e37 apart, gradients of 3e37 per mm whose squares overflow float.
   const double big = 3e38;
   const BrickedVolume vol = make_bricks(
-      function_volume({11, 6, 6}, {1, 1, 1}, ScalarType::Float32, [&](auto i, auto, auto) { return big * i / 10.0; }), 4);
+      function_volume({11, 6, 6}, {1, 1, 1}, ScalarType::Float32, [&](auto i, auto, auto) { return big * i / 10.0; }),
+      4);
   const FrameSetup grey(vol.meta, grey_ramp(0, big, 1.0), test::unshaded_exact(), ortho_along(vol.meta, 1, 3.0), 11, 3);
   const Image img = test::render_checked(grey, vol.bricks, 1);
   // Opaque: each pixel is the grey level of the value where its ray enters, v = big i / 10.
   for (int x = 0; x < 11; ++x) {
     CAPTURE(x);
-    CHECK(img.pixels[11 + x].r == doctest::Approx(std::clamp(grey.rays.ray(x, 1).origin.x, 0.0, 10.0) / 10.0).epsilon(1e-5));
+    CHECK(img.pixels[11 + x].r ==
+          doctest::Approx(std::clamp(grey.rays.ray(x, 1).origin.x, 0.0, 10.0) / 10.0).epsilon(1e-5));
   }
   // White and opaque, shaded with a headlight: looking along the gradient the diffuse term is
   // full, looking across it there is none.
@@ -206,7 +219,8 @@ TEST_CASE("an all-clear transfer function gives the background and takes no samp
   const BrickedVolume vol = make_bricks(shepp_logan_volume(32), 8);
   RenderSettings s;
   s.background = {0.2, 0.4, 0.6};
-  const FrameSetup f(vol.meta, test::constant_tf(test::kRgb, 0.0), s, orbit(vol.meta, 30, 20, Projection::Perspective), 24, 20);
+  const FrameSetup f(vol.meta, test::constant_tf(test::kRgb, 0.0), s, orbit(vol.meta, 30, 20, Projection::Perspective),
+                     24, 20);
   RenderCounters c;
   const Image img = test::render_checked(f, vol.bricks, 2, &c);
   for (const PixelColor& p : img.pixels) {
@@ -226,7 +240,8 @@ TEST_CASE("an all-clear transfer function gives the background and takes no samp
 TEST_CASE("an all-opaque transfer function: one sample per ray, the colour of the first sample") {
   // v = 100 (i - 8) under a grey ramp over -1000..1000: the pixel is the grey level where its ray enters.
   const BrickedVolume vol = make_bricks(
-      function_volume({17, 12, 10}, {1, 1, 1}, ScalarType::Int16, [](auto i, auto, auto) { return 100.0 * (i - 8); }), 8);
+      function_volume({17, 12, 10}, {1, 1, 1}, ScalarType::Int16, [](auto i, auto, auto) { return 100.0 * (i - 8); }),
+      8);
   RenderSettings s;  // early termination at 0.99
   s.shading.enabled = false;
   const TransferFunction tf = grey_ramp(-1000, 1000, 1.0);

@@ -9,16 +9,17 @@
 #include "client/ownership_image.h"
 #include "common/image/image_read.h"
 #include "common/image/image_write.h"
-#include "tests/support/integration_files.h"
 #include "proto/pixel_weights.h"
+#include "tests/support/integration_files.h"
 
 using namespace vrc;
 
 namespace {
 
 constexpr std::uint32_t kW = 3, kH = 2;
-const std::vector<PixelColor> kPixels{{0.0f, 0.5f, 1.0f, 1.0f},  {2.0f, -1.0f, 0.25f, 0.5f}, {0.1f, 0.2f, 0.3f, 0.4f},
-                                      {0.9f, 0.8f, 0.7f, 0.6f}, {0.5f, 0.5f, 0.5f, 0.5f},  {0.004f, 0.996f, 0.0f, 1.0f}};
+const std::vector<PixelColor> kPixels{{0.0f, 0.5f, 1.0f, 1.0f}, {2.0f, -1.0f, 0.25f, 0.5f},
+                                      {0.1f, 0.2f, 0.3f, 0.4f}, {0.9f, 0.8f, 0.7f, 0.6f},
+                                      {0.5f, 0.5f, 0.5f, 0.5f}, {0.004f, 0.996f, 0.0f, 1.0f}};
 
 const std::vector<std::uint32_t> kCost{1, 2, 3, 4, 5, 60000};
 
@@ -39,7 +40,8 @@ proto::FrameDelivery delivery(PixelFormat format) {
   d.height = kH;
   d.pixel_format = static_cast<std::uint8_t>(format);
   d.colors.resize(kPixels.size() * bytes_per_pixel(format));
-  for (std::size_t i = 0; i < kPixels.size(); ++i) encode_pixel(format, kPixels[i], &d.colors[i * bytes_per_pixel(format)]);
+  for (std::size_t i = 0; i < kPixels.size(); ++i)
+    encode_pixel(format, kPixels[i], &d.colors[i * bytes_per_pixel(format)]);
   d.owners = {{0, 5, 0}, {5, 1, 1}};
   d.weight_bytes = 4;
   proto::append_weights(d.weights, kCost, 4);
@@ -125,7 +127,8 @@ TEST_CASE("a transparent background: an RGBA PNG of straight alpha, the same fro
   int w = 0, h = 0;
   const std::vector<float> back = read_rgba_float(from_rgba8.frame, &w, &h);
   REQUIRE(back.size() == kPixels.size() * 4);
-  for (std::size_t i = 0; i < kPixels.size(); ++i) CHECK(back[4 * i + 3] == doctest::Approx(kPixels[i].a).epsilon(0.003));
+  for (std::size_t i = 0; i < kPixels.size(); ++i)
+    CHECK(back[4 * i + 3] == doctest::Approx(kPixels[i].a).epsilon(0.003));
 }
 
 TEST_CASE("owner runs must tile the image in pixel order; weights come in 2 or 4 bytes") {
@@ -136,16 +139,27 @@ TEST_CASE("owner runs must tile the image in pixel order; weights come in 2 or 4
     return cli::check_delivery(d, PixelFormat::Rgb8);
   };
   using D = proto::FrameDelivery;
-  CHECK(refusal([](D& d) { d.owners = {{0, 4, 0}, {3, 3, 1}}; }) == "an owner run of pixels 3+3 where pixel 4 of 6 was due");
-  CHECK(refusal([](D& d) { d.owners = {{0, 4, 0}, {5, 1, 1}}; }) == "an owner run of pixels 5+1 where pixel 4 of 6 was due");
-  CHECK(refusal([](D& d) { d.owners = {{0, 5, 0}, {5, 2, 1}}; }) == "an owner run of pixels 5+2 where pixel 5 of 6 was due");
-  CHECK(refusal([](D& d) { d.owners = {{0, 0, 0}, {0, 6, 1}}; }) == "an owner run of pixels 0+0 where pixel 0 of 6 was due");
-  CHECK(refusal([](D& d) { d.owners = {{5, 1, 1}, {0, 5, 0}}; }) == "an owner run of pixels 5+1 where pixel 0 of 6 was due");
+  CHECK(refusal([](D& d) {
+          d.owners = {{0, 4, 0}, {3, 3, 1}};
+        }) == "an owner run of pixels 3+3 where pixel 4 of 6 was due");
+  CHECK(refusal([](D& d) {
+          d.owners = {{0, 4, 0}, {5, 1, 1}};
+        }) == "an owner run of pixels 5+1 where pixel 4 of 6 was due");
+  CHECK(refusal([](D& d) {
+          d.owners = {{0, 5, 0}, {5, 2, 1}};
+        }) == "an owner run of pixels 5+2 where pixel 5 of 6 was due");
+  CHECK(refusal([](D& d) {
+          d.owners = {{0, 0, 0}, {0, 6, 1}};
+        }) == "an owner run of pixels 0+0 where pixel 0 of 6 was due");
+  CHECK(refusal([](D& d) {
+          d.owners = {{5, 1, 1}, {0, 5, 0}};
+        }) == "an owner run of pixels 5+1 where pixel 0 of 6 was due");
   CHECK(refusal([](D& d) { d.owners = {{0, 5, 0}}; }) == "owner runs cover 5 of 6 pixels");
   CHECK(refusal([](D& d) { d.owners.clear(); }) == "owner runs cover 0 of 6 pixels");
   // A count that would wrap a 32-bit sum past the image.
-  CHECK(refusal([](D& d) { d.owners = {{0, 5, 0}, {5, 0xffffffffu, 1}}; }) ==
-        "an owner run of pixels 5+4294967295 where pixel 5 of 6 was due");
+  CHECK(refusal([](D& d) {
+          d.owners = {{0, 5, 0}, {5, 0xffffffffu, 1}};
+        }) == "an owner run of pixels 5+4294967295 where pixel 5 of 6 was due");
   CHECK(refusal([](D& d) { d.weight_bytes = 3; }) == "weights of 3 bytes");
   CHECK(refusal([](D& d) { d.weight_bytes = 2; }) == "24 weight bytes for 6 pixels");
   CHECK(refusal([](D& d) { d.weights.pop_back(); }) == "23 weight bytes for 6 pixels");
@@ -177,8 +191,8 @@ TEST_CASE("owner runs must tile the image in pixel order; weights come in 2 or 4
 
 TEST_CASE("an orbit's files already in a folder are found, and nothing else is") {
   test::ScratchDir dir("job-files");
-  for (const char* name : {"frame_0001.png", "frame_0012.exr", "ownership_0003.png", "weights_0003.png",
-                           "stats.json", "notes.txt", "frame_1.png", "frame_0001.png.bak", "logs"})
+  for (const char* name : {"frame_0001.png", "frame_0012.exr", "ownership_0003.png", "weights_0003.png", "stats.json",
+                           "notes.txt", "frame_1.png", "frame_0001.png.bak", "logs"})
     std::ofstream((dir.path() / name).string()) << "x";
   std::vector<std::string> found;
   for (const auto& p : cli::job_files_in(dir.path())) found.push_back(p.filename().string());

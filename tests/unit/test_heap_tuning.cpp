@@ -45,10 +45,8 @@ TEST_CASE("the heap keeps what is freed, in a stretch advised for huge pages") {
   // Its middle: the stretch begins at the first whole page after malloc's header.
   const std::string flags = vm_flags_of(frame->data() + frame->size() / 2);
   REQUIRE_FALSE(flags.empty());
-  if (huge_pages_on_request())
-    CHECK_MESSAGE(flags.find(" hg") != std::string::npos, flags);
-  else
-    MESSAGE("this kernel gives no transparent huge pages on request; the advice is not checked");
+  if (huge_pages_on_request()) CHECK_MESSAGE(flags.find(" hg") != std::string::npos, flags);
+  else MESSAGE("this kernel gives no transparent huge pages on request; the advice is not checked");
   delete frame;
   std::vector<char> again(8 << 20, 2);
   CHECK(static_cast<const void*>(again.data()) == first);

@@ -2,19 +2,18 @@
 // holds, endpoints a peer announces, the rate of rejection lines, the limits
 // in the config, and dataset paths that try to leave the data root.
 #include <doctest/doctest.h>
-
-#include <sstream>
-
 #include <spdlog/sinks/ostream_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <sstream>
+
 #include "common/config/cluster_config.h"
+#include "common/config/endpoint.h"
 #include "common/system/path_confine.h"
 #include "common/volume/volume_io.h"
-#include "proto/codec.h"
-#include "common/config/endpoint.h"
-#include "proto/reject_log.h"
 #include "net/transport.h"
+#include "proto/codec.h"
+#include "proto/reject_log.h"
 #include "tests/support/volume_files.h"
 
 using namespace vrc;
@@ -52,14 +51,15 @@ TEST_CASE("msgpack that claims more elements than it holds is refused before any
   CHECK_FALSE(d.message);
   CHECK(d.error.find("claims 16777215 elements, more than the message holds") != std::string::npos);
   // A map counts twice per entry.
-  CHECK(decode(envelope_around(std::string("\xdf\x00\x00\x00\x10", 5) + std::string(20, '\x01'))).error.find("claims") !=
-        std::string::npos);
+  CHECK(
+      decode(envelope_around(std::string("\xdf\x00\x00\x00\x10", 5) + std::string(20, '\x01'))).error.find("claims") !=
+      std::string::npos);
   // Deep nesting stops at 32 levels, whatever the length of the message.
   const std::string deep = envelope_around(std::string(40, '\x91') + "\x01");
   CHECK(decode(deep).error.find("nested deeper than 32") != std::string::npos);
   // Large messages whose bulk is bytes decode as before.
-  ComputationResult big{1, 1, 1, {{0, 1 << 20}}, std::vector<char>(16u << 20, 'c'), 4,
-                        std::vector<char>(4u << 20, 'w')};
+  ComputationResult big{
+      1, 1, 1, {{0, 1 << 20}}, std::vector<char>(16u << 20, 'c'), 4, std::vector<char>(4u << 20, 'w')};
   const Decoded ok = decode(encode(big));
   REQUIRE(ok.message);
   CHECK(std::get<ComputationResult>(*ok.message).colors.size() == 16u << 20);
@@ -92,9 +92,9 @@ TEST_CASE("endpoints a slave announces: tcp with a host and a port, or ipc") {
   for (const char* ok : {"tcp://127.0.0.1:5561", "tcp://slave-1:5561", "tcp://[::1]:5561", "tcp://a.b.example:1",
                          "tcp://h:65535", "ipc:///tmp/vrc-slave"})
     CHECK_MESSAGE(valid_endpoint(ok), ok);
-  for (const char* bad : {"", "x", "tcp://", "tcp://:5561", "tcp://host", "tcp://host:0", "tcp://host:65536",
-                          "tcp://host:55555555", "tcp://-host:1", "tcp://ho st:1", "udp://host:1", "inproc://x",
-                          "tcp://host:1/x", "ipc://", "ipc://a\nb"})
+  for (const char* bad :
+       {"", "x", "tcp://", "tcp://:5561", "tcp://host", "tcp://host:0", "tcp://host:65536", "tcp://host:55555555",
+        "tcp://-host:1", "tcp://ho st:1", "udp://host:1", "inproc://x", "tcp://host:1/x", "ipc://", "ipc://a\nb"})
     CHECK_FALSE_MESSAGE(valid_endpoint(bad), bad);
   CHECK_FALSE(valid_endpoint("tcp://" + std::string(300, 'a') + ":1"));
 }
@@ -102,7 +102,8 @@ TEST_CASE("endpoints a slave announces: tcp with a host and a port, or ipc") {
 TEST_CASE("rejections are logged at most once a second, each line with the count held back") {
   std::ostringstream out;
   auto previous = spdlog::default_logger();
-  spdlog::set_default_logger(std::make_shared<spdlog::logger>("test", std::make_shared<spdlog::sinks::ostream_sink_mt>(out)));
+  spdlog::set_default_logger(
+      std::make_shared<spdlog::logger>("test", std::make_shared<spdlog::sinks::ostream_sink_mt>(out)));
   RejectLog log("slave s1");
   for (int i = 0; i < 1000; ++i) log.reject(10.0 + i * 0.0005, "a bad thing " + std::to_string(i));  // half a second
   log.reject(11.0, "the last thing");

@@ -1,7 +1,6 @@
 // isolated_call: a child that crashes leaves its parent standing, with the
 // child's last note and how it died; what it sends or throws comes back.
 #include <doctest/doctest.h>
-
 #include <unistd.h>
 
 #include <chrono>
@@ -19,7 +18,9 @@ std::span<const std::byte> bytes(const std::string& s) { return std::as_bytes(st
 
 TEST_CASE("isolated_call: data in order, a thrown message, and a child that aborts") {
   std::string got;
-  const auto collect = [&](std::span<const std::byte> b) { got.append(reinterpret_cast<const char*>(b.data()), b.size()); };
+  const auto collect = [&](std::span<const std::byte> b) {
+    got.append(reinterpret_cast<const char*>(b.data()), b.size());
+  };
   ChildOutcome ok = isolated_call(
       [](ChildWriter& w) {
         w.note("first");
@@ -32,8 +33,7 @@ TEST_CASE("isolated_call: data in order, a thrown message, and a child that abor
   CHECK(ok.death.empty());
   CHECK(ok.last_note == "first");
 
-  const ChildOutcome threw =
-      isolated_call([](ChildWriter&) { throw std::runtime_error("no such series"); }, collect);
+  const ChildOutcome threw = isolated_call([](ChildWriter&) { throw std::runtime_error("no such series"); }, collect);
   CHECK(threw.error == "no such series");
   CHECK(threw.death.empty());
 

@@ -20,9 +20,9 @@ TEST_CASE("a job's summary: frames and time, the median imbalance of frames 2..,
   JobSummary j;
   // Frame 1 (split evenly) is far out of balance and does not count.
   j.add_frame(1, 0.5, {{1, busy(0.4, 3'000'000, 3'000'000)}, {2, busy(0.1, 1'000'000, 1'000'000)}}, 800'000);
-  j.add_frame(2, 0.2, {{1, busy(0.11, 500'000, 0)}, {2, busy(0.09, 0, 0)}}, 800'000);   // 1.10
+  j.add_frame(2, 0.2, {{1, busy(0.11, 500'000, 0)}, {2, busy(0.09, 0, 0)}}, 800'000);        // 1.10
   j.add_frame(3, 0.3, {{1, busy(0.10, 0, 0)}, {2, busy(0.10, 200'000, 100'000)}}, 800'000);  // 1.00
-  j.add_frame(4, 0.25, {{1, busy(0.15, 0, 0)}, {2, busy(0.05, 0, 0)}}, 800'000);  // 1.50
+  j.add_frame(4, 0.25, {{1, busy(0.15, 0, 0)}, {2, busy(0.05, 0, 0)}}, 800'000);             // 1.50
   CHECK(j.frames() == 4);
   CHECK(j.median_imbalance() == doctest::Approx(1.10));
   const std::string line = j.line();

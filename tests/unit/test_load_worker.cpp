@@ -5,8 +5,8 @@
 #include <chrono>
 #include <thread>
 
-#include "tests/support/cluster_helpers.h"
 #include "master/load_worker.h"
+#include "tests/support/cluster_helpers.h"
 
 using namespace vrc;
 

@@ -8,15 +8,14 @@
 #include <array>
 #include <cmath>
 #include <cstring>
-
 #include <glm/gtc/quaternion.hpp>
 
-#include "common/volume/bricks.h"
 #include "common/render/camera.h"
 #include "common/render/frame_setup.h"
-#include "common/volume/patient_space.h"
 #include "common/render/render_image.h"
 #include "common/render/transfer_function.h"
+#include "common/volume/bricks.h"
+#include "common/volume/patient_space.h"
 #include "common/volume/volume_io.h"
 #include "tests/support/volume_files.h"
 
@@ -43,8 +42,8 @@ std::vector<Axes> all_signed_permutations() {
 // The canonical anatomy (LPS axes) as a file would store it under `axes`:
 // its dims, spacing, origin, direction columns (LPS) and values.
 struct Stored {
-  Sample sample;           // dims, spacing, origin and values in stored order
-  glm::dmat3 directions;   // unit, LPS
+  Sample sample;          // dims, spacing, origin and values in stored order
+  glm::dmat3 directions;  // unit, LPS
 };
 
 Stored store(const Sample& canon, const Axes& axes) {
@@ -59,7 +58,8 @@ Stored store(const Sample& canon, const Axes& axes) {
   }
   s.origin = canon.origin;
   for (int a = 0; a < 3; ++a)
-    if (axes.sign[a] < 0) s.origin[axes.along[a]] += canon.spacing[axes.along[a]] * static_cast<double>(canon.dims[axes.along[a]] - 1);
+    if (axes.sign[a] < 0)
+      s.origin[axes.along[a]] += canon.spacing[axes.along[a]] * static_cast<double>(canon.dims[axes.along[a]] - 1);
   s.values.resize(canon.values.size());
   std::array<std::int64_t, 3> i{};
   for (i[2] = 0; i[2] < s.dims[2]; ++i[2])
@@ -112,7 +112,7 @@ std::string write_nifti_in(const TempDir& dir, const std::string& name, const St
   std::vector<std::byte> h = nifti_header(s, false);
   poke<std::int16_t>(h, 252, 0, false);
   const glm::dvec3 ras_origin = ras_to_lps(s.origin);  // its own inverse
-  glm::dmat3 ras;  // unit directions in RAS
+  glm::dmat3 ras;                                      // unit directions in RAS
   for (int a = 0; a < 3; ++a) ras[a] = ras_to_lps(st.directions[a]);
   if (!qform) {
     poke<std::int16_t>(h, 254, 1, false);
@@ -166,7 +166,8 @@ TEST_CASE("to_lps_axes: a reversed and swapped array becomes the LPS one, the or
   CHECK(v.directions == glm::dmat3(1.0));
   // New (x, y) holds old (i = y, j = 2 - x).
   for (int y = 0; y < 2; ++y)
-    for (int x = 0; x < 3; ++x) CHECK(std::to_integer<int>(v.voxels[static_cast<std::size_t>(x + 3 * y)]) == y + 2 * (2 - x));
+    for (int x = 0; x < 3; ++x)
+      CHECK(std::to_integer<int>(v.voxels[static_cast<std::size_t>(x + 3 * y)]) == y + 2 * (2 - x));
 }
 
 TEST_CASE("one anatomy under each of the 48 signed permutations of axes, in every format, loads and renders the same") {
@@ -222,8 +223,7 @@ Volume marker_at(glm::dvec3 at) {
   auto* p = reinterpret_cast<std::int16_t*>(v.voxels.data());
   for (int z = 0; z < 40; ++z)
     for (int y = 0; y < 40; ++y)
-      for (int x = 0; x < 40; ++x)
-        *p++ = glm::length(glm::dvec3(x, y, z) - at) < 4.0 ? 2000 : -1000;
+      for (int x = 0; x < 40; ++x) *p++ = glm::length(glm::dvec3(x, y, z) - at) < 4.0 ? 2000 : -1000;
   return v;
 }
 
@@ -261,7 +261,8 @@ TEST_CASE("--view: a marker on the patient's left, front or head appears where a
     CAPTURE(side);
     CHECK(seen_at(marker_at(head), side).y < 0.4);
   }
-  // From below (as axial images are read) the front is up and the patient's left on the viewer's right; from above, the front is up and the left on the viewer's left.
+  // From below (as axial images are read) the front is up and the patient's left on the viewer's right; from above, the
+  // front is up and the left on the viewer's left.
   CHECK(seen_at(marker_at(front), "inferior").y < 0.4);
   CHECK(seen_at(marker_at(left), "inferior").x > 0.6);
   CHECK(seen_at(marker_at(front), "superior").y < 0.4);

@@ -56,7 +56,7 @@ TEST_CASE("stiff transfer function: pre-integration at 1 voxel errs no more than
                        << point_8 << ", point-sampled 1 voxel " << point_1 << "; reference at 1/16 against 1/32 "
                        << ref_error);
     CHECK(pre_1 <= point_8);
-    CHECK(pre_1 < 0.25 * point_1);    // and far better than point sampling at its own step
+    CHECK(pre_1 < 0.25 * point_1);   // and far better than point sampling at its own step
     CHECK(ref_error < 0.1 * pre_1);  // the reference is converged well beyond what is compared
   }
 }

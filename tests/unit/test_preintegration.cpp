@@ -41,7 +41,8 @@ TEST_CASE("a constant transfer function: every segment has the step's corrected 
   const double want = corrected_opacity(0.2, 0.7, 2.0);
   for (const auto& [f, b] : {std::pair{0.0f, 0.0f}, {-5e5f, 5e5f}, {12.5f, -300.25f}, {-2e6f, 3e6f}, {7e5f, 7e5f}}) {
     const auto e = t.segment(f, b).entry;
-    CAPTURE(f); CAPTURE(b);
+    CAPTURE(f);
+    CAPTURE(b);
     CHECK(e.alpha == doctest::Approx(want).epsilon(1e-6));
     CHECK(e.r == doctest::Approx(0.3).epsilon(1e-5));
     CHECK(e.g == doctest::Approx(0.6).epsilon(1e-5));
@@ -95,9 +96,14 @@ TEST_CASE("transparent() holds exactly: where it says so, every segment is zero,
   const TransferFunction tf = test::stiff_tf();
   const PreintegrationTable t(tf, 1.0);
   std::mt19937 rng(5);
-  for (const auto& [lo, hi, clear] : {std::tuple{-100.0f, 19.4f, true}, {20.6f, 39.4f, true}, {-5.0f, 19.6f, false},
-                                      {19.9f, 20.1f, false}, {30.0f, 45.0f, false}, {61.0f, 900.0f, false}}) {
-    CAPTURE(lo); CAPTURE(hi);
+  for (const auto& [lo, hi, clear] : {std::tuple{-100.0f, 19.4f, true},
+                                      {20.6f, 39.4f, true},
+                                      {-5.0f, 19.6f, false},
+                                      {19.9f, 20.1f, false},
+                                      {30.0f, 45.0f, false},
+                                      {61.0f, 900.0f, false}}) {
+    CAPTURE(lo);
+    CAPTURE(hi);
     CHECK(t.transparent(lo, hi) == clear);
     if (!clear) continue;
     std::uniform_real_distribution<float> v(lo, hi);

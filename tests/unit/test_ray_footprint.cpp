@@ -82,7 +82,9 @@ TEST_CASE("a pixel the footprint leaves out has a ray that misses the volume box
           continue;
         }
         ++left_out;
-        CAPTURE(k); CAPTURE(x); CAPTURE(y);
+        CAPTURE(k);
+        CAPTURE(x);
+        CAPTURE(y);
         REQUIRE(exact.done);
         CHECK(fast.done);
         CHECK(fast.cost == exact.cost);
@@ -91,7 +93,8 @@ TEST_CASE("a pixel the footprint leaves out has a ray that misses the volume box
     }
   }
   // Rays a column beside the box's outline are kept, so not every miss is left out.
-  CAPTURE(missed); CAPTURE(left_out);
+  CAPTURE(missed);
+  CAPTURE(left_out);
   CHECK(left_out > 0.8 * static_cast<double>(missed));
 }
 
@@ -113,7 +116,8 @@ TEST_CASE("a pixel the footprint leaves out reaches no visible block: skipping d
       const FrameSetup f_on(vol.meta, tf, on, cam, kW, kH), f_off(vol.meta, tf, off, cam, kW, kH);
       REQUIRE_FALSE(f_on.visible.empty);
       const Image a = render_image(f_on, vol.bricks, 1), b = render_image(f_off, vol.bricks, 1);
-      CAPTURE(pre); CAPTURE(k);
+      CAPTURE(pre);
+      CAPTURE(k);
       CHECK(test::same_bytes(a.pixels, b.pixels));
       for (std::uint32_t p = 0; p < f_on.pixel_count(); ++p) {
         if (f_on.may_see(p)) continue;
@@ -173,7 +177,9 @@ TEST_CASE("a kept pixel's ray skips the samples before and after where it may me
         REQUIRE(advance_ray(whole, f, vol.bricks, UINT32_MAX, &need) == RayStatus::Done);
         REQUIRE(advance_ray(part, f, vol.bricks, UINT32_MAX, &need) == RayStatus::Done);
         outside += whole.samples_skipped;
-        CAPTURE(pre); CAPTURE(k); CAPTURE(p);
+        CAPTURE(pre);
+        CAPTURE(k);
+        CAPTURE(p);
         const PixelColor a = finish_ray(whole, f), b = finish_ray(part, f);
         CHECK(std::memcmp(&a, &b, sizeof a) == 0);
         // The cut samples are counted as skipped, and none of the others changes.
@@ -187,7 +193,12 @@ TEST_CASE("a kept pixel's ray skips the samples before and after where it may me
     // short may pay a visit more than the whole ray (its first block's clear
     // cube may be smaller than the one the whole ray leapt from), but fewer
     // in all.
-    CAPTURE(pre); CAPTURE(cut); CAPTURE(outside); CAPTURE(bounded); CAPTURE(cost_whole); CAPTURE(cost_part);
+    CAPTURE(pre);
+    CAPTURE(cut);
+    CAPTURE(outside);
+    CAPTURE(bounded);
+    CAPTURE(cost_whole);
+    CAPTURE(cost_part);
     CHECK(bounded > 1000);
     CHECK(cut > outside / 6);
     CHECK(cost_part < cost_whole);
@@ -208,7 +219,9 @@ TEST_CASE("a row outside the tabled ones gets the same depths from its outlines,
     const FrameSetup all(vol.meta, tf, s, cam, kW, kH);
     for (const RowSpan rows : {RowSpan{0, 0}, RowSpan{7, 19}, RowSpan{30, 1000}}) {
       const FrameSetup some(all, cam, rows);
-      CAPTURE(k); CAPTURE(rows.lo); CAPTURE(rows.hi);
+      CAPTURE(k);
+      CAPTURE(rows.lo);
+      CAPTURE(rows.hi);
       for (int y = 0; y < kH; ++y)
         for (int x = 0; x < kW; ++x) {
           const auto a = all.footprint.depths(x, y), b = some.footprint.depths(x, y);

@@ -21,7 +21,8 @@ TEST_CASE("the reference gives Beer-Lambert through a homogeneous slab to double
     s.step_mm = step;
     const FrameSetup f(vol.meta, test::constant_tf({1, 1, 1}, alpha), s, test::ortho_along_x(vol.meta), 3, 3);
     const PixelColor p = reference_render(f, v, 1).pixels[4];
-    CAPTURE(n); CAPTURE(step);
+    CAPTURE(n);
+    CAPTURE(step);
     CHECK(std::abs((1.0 - p.r) - std::exp(-sigma * n * spacing)) < 1e-6);  // float output
     CHECK(std::abs(p.a - (1.0 - std::exp(-sigma * n * spacing))) < 1e-6);
   }
@@ -47,13 +48,18 @@ TEST_CASE("the fast path converges to the reference") {
       return FrameSetup(vol.meta, tf, s, cam, 40, 40);
     };
     const Image ref = reference_render(setup(1.0 / 16, false), v, 2);
-    auto error = [&](double step, bool pre) { return cli::image_error(render_image(setup(step, pre), vol.bricks, 2), ref); };
-    const auto p4 = error(0.25, false), p16 = error(1.0 / 16, false), q4 = error(0.25, true), q16 = error(1.0 / 16, true);
-    const auto same = cli::image_error(render_image(setup(0.25, true), vol.bricks, 2), reference_render(setup(0.25, false), v, 2));
+    auto error = [&](double step, bool pre) {
+      return cli::image_error(render_image(setup(step, pre), vol.bricks, 2), ref);
+    };
+    const auto p4 = error(0.25, false), p16 = error(1.0 / 16, false), q4 = error(0.25, true),
+               q16 = error(1.0 / 16, true);
+    const auto same =
+        cli::image_error(render_image(setup(0.25, true), vol.bricks, 2), reference_render(setup(0.25, false), v, 2));
     CAPTURE(shading);
-    MESSAGE("shading " << shading << ": RMSE point 1/4 " << p4.linear.rmse << " 1/16 " << p16.linear.rmse << ", pre 1/4 "
-                       << q4.linear.rmse << " 1/16 " << q16.linear.rmse << "; pre 1/4 against the reference at 1/4 "
-                       << same.linear.rmse << " max " << same.linear.max_abs);
+    MESSAGE("shading " << shading << ": RMSE point 1/4 " << p4.linear.rmse << " 1/16 " << p16.linear.rmse
+                       << ", pre 1/4 " << q4.linear.rmse << " 1/16 " << q16.linear.rmse
+                       << "; pre 1/4 against the reference at 1/4 " << same.linear.rmse << " max "
+                       << same.linear.max_abs);
     CHECK(p16.linear.rmse < 0.25 * p4.linear.rmse);
     CHECK(p16.linear.rmse < 5e-4);
     CHECK(q16.linear.rmse < 5e-4);
@@ -96,7 +102,9 @@ TEST_CASE("shading converges to the reference with the light off the eye and wit
     const auto coarse = cli::image_error(render_image(setup(0.25), vol.bricks, 2), ref);
     const auto fine = cli::image_error(render_image(setup(1.0 / 16), vol.bricks, 2), ref);
     const std::string name = c.name;
-    CAPTURE(name); CAPTURE(coarse.linear.rmse); CAPTURE(fine.linear.rmse);
+    CAPTURE(name);
+    CAPTURE(coarse.linear.rmse);
+    CAPTURE(fine.linear.rmse);
     // Measured: 0.0031 and 0.0039 at 1/4 voxel, 0.00054 and 0.00059 at 1/16.
     CHECK(fine.linear.rmse < 0.25 * coarse.linear.rmse);
     CHECK(fine.linear.rmse < 1e-3);

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "common/volume/bricks.h"
 #include "common/render/ray_caster.h"
+#include "common/volume/bricks.h"
 #include "tests/support/render_helpers.h"
 
 using namespace vrc;
@@ -27,7 +27,8 @@ TEST_CASE("a homogeneous slab gives the Beer-Lambert transmittance exp(-sigma d)
   for (const auto& [n, spacing, step] : {std::tuple{20, 1.0, 0.5}, {20, 1.0, 0.37}, {33, 0.7, 0.11}, {7, 2.5, 1.9}}) {
     const double d = n * spacing;  // the box spans [-0.5, N - 0.5] voxels
     const PixelColor p = centre_pixel(test::constant_tf({1, 1, 1}, alpha, unit), step, n, spacing);
-    CAPTURE(n); CAPTURE(step);
+    CAPTURE(n);
+    CAPTURE(step);
     CHECK(std::abs((1.0 - p.r) - std::exp(-sigma * d)) < 1e-4);
     CHECK(std::abs(p.a - (1.0 - std::exp(-sigma * d))) < 1e-4);
   }

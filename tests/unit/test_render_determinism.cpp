@@ -43,7 +43,8 @@ TEST_CASE("random disjoint ranges in random order give the same bytes as one ran
   std::shuffle(ranges.begin(), ranges.end(), rng);
   std::vector<PixelColor> pieced(f.pixel_count());
   std::vector<std::uint32_t> cost(f.pixel_count());
-  for (auto [first, count] : ranges) render_pixels(f, vol.bricks, first, count, pieced.data() + first, cost.data() + first);
+  for (auto [first, count] : ranges)
+    render_pixels(f, vol.bricks, first, count, pieced.data() + first, cost.data() + first);
   CHECK(test::same_bytes(whole.pixels, pieced));
   CHECK(whole.cost == cost);
 }
@@ -66,8 +67,11 @@ TEST_CASE("with early termination off, skipping on gives the same bytes as skipp
   // With pre-integration a step reaches into the neighbouring blocks (on
   // this small phantom at brick size 8 that leaves none to skip); at brick
   // size 2 and a step of 2.5 voxels it reaches two blocks.
-  for (const auto& [preset, pre, brick] : {std::tuple{"ct-bone", false, 8}, {"ct-skin-bone", false, 8},
-                                           {"mip-grey", false, 8}, {"ct-bone", true, 4}, {"ct-skin-bone", true, 4},
+  for (const auto& [preset, pre, brick] : {std::tuple{"ct-bone", false, 8},
+                                           {"ct-skin-bone", false, 8},
+                                           {"mip-grey", false, 8},
+                                           {"ct-bone", true, 4},
+                                           {"ct-skin-bone", true, 4},
                                            {"ct-skin-bone", true, 2}}) {
     RenderSettings on, off;
     on.early_termination = off.early_termination = 1.0;
@@ -76,7 +80,9 @@ TEST_CASE("with early termination off, skipping on gives the same bytes as skipp
     if (brick == 2) on.step_mm = off.step_mm = 2.5;
     const auto tf = load_transfer_function(preset);
     const Image a = render(brick, on, 2, tf), b = render(brick, off, 2, tf);
-    CAPTURE(preset); CAPTURE(pre); CAPTURE(brick);
+    CAPTURE(preset);
+    CAPTURE(pre);
+    CAPTURE(brick);
     CHECK(test::same_bytes(a.pixels, b.pixels));
     std::uint64_t ca = 0, cb = 0;
     for (auto c : a.cost) ca += c;
@@ -89,8 +95,8 @@ TEST_CASE("a ray advanced in small budgets ends exactly as one advanced in one g
   BrickedVolume vol = make_bricks(shepp_logan_volume(40), 8);
   RenderSettings pre;
   pre.preintegrate = true;
-  for (const auto& [preset, s] : {std::pair{"ct-skin-bone", RenderSettings{}}, {"mip-grey", RenderSettings{}},
-                                  {"ct-skin-bone", pre}}) {
+  for (const auto& [preset, s] :
+       {std::pair{"ct-skin-bone", RenderSettings{}}, {"mip-grey", RenderSettings{}}, {"ct-skin-bone", pre}}) {
     const FrameSetup f(vol.meta, load_transfer_function(preset), s, view(vol.meta), kW, kH);
     for (std::uint32_t pixel : {0u, 20u * kW + 24u, 25u * kW + 10u, f.pixel_count() - 1}) {
       RayState whole, sliced;
@@ -102,7 +108,10 @@ TEST_CASE("a ray advanced in small budgets ends exactly as one advanced in one g
         int calls = 0;
         while (advance_ray(sliced, f, vol.bricks, budget, &need) == RayStatus::OutOfBudget) ++calls;
         const PixelColor a = finish_ray(whole, f), b = finish_ray(sliced, f);
-        CAPTURE(preset); CAPTURE(s.preintegrate); CAPTURE(pixel); CAPTURE(budget);
+        CAPTURE(preset);
+        CAPTURE(s.preintegrate);
+        CAPTURE(pixel);
+        CAPTURE(budget);
         CHECK(std::memcmp(&a, &b, sizeof a) == 0);
         CHECK(whole.cost == sliced.cost);
         if (whole.cost > 2 * budget + kRayBoxCost) CHECK(calls > 0);

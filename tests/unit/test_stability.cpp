@@ -22,7 +22,9 @@ TEST_CASE("opacity correction keeps full relative precision for tiny steps and o
     for (double ratio : {1e-12, 1e-8, 1e-4, 0.37, 1.0, 3.0, 1e4}) {
       const double got = corrected_opacity(alpha, ratio, 1.0);
       const long double want = exact_corrected(alpha, ratio);
-      CAPTURE(alpha); CAPTURE(ratio); CAPTURE(got);
+      CAPTURE(alpha);
+      CAPTURE(ratio);
+      CAPTURE(got);
       REQUIRE(std::isfinite(got));
       CHECK(got >= 0.0);
       CHECK(got <= 1.0);
@@ -30,14 +32,15 @@ TEST_CASE("opacity correction keeps full relative precision for tiny steps and o
     }
   }
   // The unit length scales the step: 1e-4 of a 2.5 mm unit is 2.5e-4 mm.
-  CHECK(corrected_opacity(0.3, 2.5e-4, 2.5) == doctest::Approx(static_cast<double>(exact_corrected(0.3, 1e-4))).epsilon(1e-13));
+  CHECK(corrected_opacity(0.3, 2.5e-4, 2.5) ==
+        doctest::Approx(static_cast<double>(exact_corrected(0.3, 1e-4))).epsilon(1e-13));
 }
 
 TEST_CASE("opacity correction at the end points: no log of zero, no 0 * inf, no NaN") {
   const double inf = std::numeric_limits<double>::infinity();
   for (double ds : {0.0, 1e-300, 1e-4, 1.0, 1e300, inf}) {
     CAPTURE(ds);
-    CHECK(corrected_opacity(0.0, ds, 1.0) == 0.0);  // log1p(-0) * inf would be NaN
+    CHECK(corrected_opacity(0.0, ds, 1.0) == 0.0);                     // log1p(-0) * inf would be NaN
     CHECK(corrected_opacity(1.0, ds, 1.0) == (ds > 0.0 ? 1.0 : 0.0));  // log(0) * 0 would be NaN
   }
   CHECK(corrected_opacity(0.5, inf, 1.0) == 1.0);
@@ -59,7 +62,8 @@ TEST_CASE("a million samples of a tenth of a thousandth of a voxel do not drift 
     const FrameSetup f(vol.meta, test::constant_tf({1, 1, 1}, alpha), s, test::ortho_along_x(vol.meta), 1, 1);
     RenderCounters c;
     const Image img = test::render_checked(f, vol.bricks, 1, &c);
-    CHECK(std::abs(static_cast<double>(c.samples) - 1e6) <= 1.0);  // 100 mm / 1e-4 mm, give or take the rounding of the last
+    CHECK(std::abs(static_cast<double>(c.samples) - 1e6) <=
+          1.0);  // 100 mm / 1e-4 mm, give or take the rounding of the last
     const double want = test::beer_lambert_opacity(alpha, 1.0, 100.0L);
     CHECK(std::abs(img.pixels[0].a - want) < 1e-6);
     CHECK(std::abs(img.pixels[0].r - want) < 1e-6);

@@ -2,14 +2,13 @@
 
 #include <cmath>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
+#include "common/render/auto_transfer_function.h"
 #include "common/render/classification.h"
 #include "common/render/invisible_volume.h"
-#include "common/render/auto_transfer_function.h"
 #include "common/render/tf_presets.h"
 #include "common/render/transfer_function.h"
 #include "tests/support/volume_files.h"
@@ -28,7 +27,8 @@ TEST_CASE("every preset parses, and the CT and MRI presets the README names exis
 
 TEST_CASE("piecewise-linear colour and opacity, clamped at the ends") {
   const auto tf = parse_transfer_function(nlohmann::json::parse(R"({"color": [[0, 0, 0, 0], [100, 1, 0.5, 0]],
-      "opacity": [[10, 0], [20, 1], [30, 0]]})"), "test");
+      "opacity": [[10, 0], [20, 1], [30, 0]]})"),
+                                          "test");
   CHECK(tf.color_at(50).r == doctest::Approx(0.5));
   CHECK(tf.color_at(-5).r == 0.0);
   CHECK(tf.color_at(1e9).g == doctest::Approx(0.5));
@@ -55,7 +55,8 @@ TEST_CASE("bad transfer functions give one clear error") {
   CHECK(err(R"({"color": [[5,1,1,1],[1,1,1,1]], "opacity": [[0, 1]]})").find("must not decrease") != std::string::npos);
   CHECK(err(R"({"color": [[0,1,1]], "opacity": [[0, 1]]})").find("[value, r, g, b]") != std::string::npos);
   CHECK(err(R"({"color": [[0,1,1,1]], "opacity": [[0, 1]], "blend": "sum"})").find("\"blend\"") != std::string::npos);
-  CHECK(err(R"({"color": [[0,1,1,1]], "opacity": [[0, 1]], "unit_length": 0})").find("unit_length") != std::string::npos);
+  CHECK(err(R"({"color": [[0,1,1,1]], "opacity": [[0, 1]], "unit_length": 0})").find("unit_length") !=
+        std::string::npos);
   CHECK(err("[1, 2]").find("tf.json") == 0);
   CHECK_THROWS_WITH_AS(load_transfer_function("/no/such.json"), doctest::Contains("no such transfer-function file"),
                        TransferFunctionError);
@@ -112,14 +113,15 @@ TEST_CASE("below clear_below() every coordinate classifies to opacity 0, and jus
 TEST_CASE("a transfer function that hides all but a sliver of the volume is warned of, with its values") {
   CHECK(vrc::invisible_volume_warning(98, 100, {0, 255}).empty());
   const std::string all_but = vrc::invisible_volume_warning(99, 100, {-1024, 3071});
-  CHECK(all_but.find("leaves 99 of the volume's 100 bricks transparent: its values run from -1024 to 3071") != std::string::npos);
+  CHECK(all_but.find("leaves 99 of the volume's 100 bricks transparent: its values run from -1024 to 3071") !=
+        std::string::npos);
   CHECK(vrc::invisible_volume_warning(100, 100, {0, 1}).find("all of them") != std::string::npos);
   CHECK(vrc::invisible_volume_warning(0, 0, {}).empty());
 }
 
 TEST_CASE("a window and level move and stretch the control points, keeping their opacities and order") {
   const vrc::TransferFunction bone = vrc::load_transfer_function("ct-bone");  // 150 .. 3000
-  const vrc::TransferFunction w = vrc::windowed(bone, 570, 485);               // to 200 .. 770
+  const vrc::TransferFunction w = vrc::windowed(bone, 570, 485);              // to 200 .. 770
   CHECK(w.domain_lo() == doctest::Approx(200));
   CHECK(w.domain_hi() == doctest::Approx(770));
   REQUIRE(w.opacity.size() == bone.opacity.size());
@@ -132,7 +134,9 @@ TEST_CASE("a window and level move and stretch the control points, keeping their
   CHECK_THROWS_AS(vrc::windowed(bone, 100, std::numeric_limits<double>::infinity()), vrc::TransferFunctionError);
 }
 
-TEST_CASE("auto transfer function: ct-bone for values in HU, else mri-brain over the 1st-99th percentile above the background") {
+TEST_CASE(
+    "auto transfer function: ct-bone for values in HU, else mri-brain over the 1st-99th percentile above the "
+    "background") {
   vrc::Volume v;
   v.dims = {100, 10, 1};
   v.type = vrc::ScalarType::UInt16;
@@ -184,13 +188,16 @@ TEST_CASE("a ParaView colour map with opacity (Save as preset) loads as a transf
   CHECK(tf.opacity[2].value == 1000);
   CHECK(tf.opacity[2].alpha == doctest::Approx(0.8));
   CHECK(tf.opacity_at(600) == doctest::Approx(0.4));
-  CHECK_THROWS_WITH_AS(vrc::load_transfer_function(write("nopoints.json", R"([{"RGBPoints": [0, 0, 0, 0, 1, 1, 1, 1]}])")),
-                       doctest::Contains("has no opacity"), vrc::TransferFunctionError);
-  CHECK_THROWS_WITH_AS(vrc::load_transfer_function(write(
-                           "curved.json", R"([{"RGBPoints": [0, 0, 0, 0, 1, 1, 1, 1], "Points": [0, 0, 0.3, 0, 1, 1, 0.5, 0]}])")),
-                       doctest::Contains("opacity point 0 has midpoint 0.3"), vrc::TransferFunctionError);
-  CHECK_THROWS_WITH_AS(vrc::load_transfer_function(write("odd.json", R"([{"RGBPoints": [0, 0, 0], "Points": [0, 0, 0.5, 0]}])")),
-                       doctest::Contains("value, r, g, b"), vrc::TransferFunctionError);
+  CHECK_THROWS_WITH_AS(
+      vrc::load_transfer_function(write("nopoints.json", R"([{"RGBPoints": [0, 0, 0, 0, 1, 1, 1, 1]}])")),
+      doctest::Contains("has no opacity"), vrc::TransferFunctionError);
+  CHECK_THROWS_WITH_AS(
+      vrc::load_transfer_function(
+          write("curved.json", R"([{"RGBPoints": [0, 0, 0, 0, 1, 1, 1, 1], "Points": [0, 0, 0.3, 0, 1, 1, 0.5, 0]}])")),
+      doctest::Contains("opacity point 0 has midpoint 0.3"), vrc::TransferFunctionError);
+  CHECK_THROWS_WITH_AS(
+      vrc::load_transfer_function(write("odd.json", R"([{"RGBPoints": [0, 0, 0], "Points": [0, 0, 0.5, 0]}])")),
+      doctest::Contains("value, r, g, b"), vrc::TransferFunctionError);
 }
 
 TEST_CASE("a 3D Slicer volume property (.vp) loads as a transfer function") {

@@ -221,8 +221,8 @@ TEST_CASE("NIfTI: .nii and .nii.gz, every type, both byte orders") {
         CHECK(v.value_scale == 1.0);
         CHECK(v.value_offset == 0.0);
         // NIfTI-2: the same fields, wider, elsewhere.
-        const auto path2 = write_nifti(dir.file(gz ? "n2.nii.gz" : "n2.nii"), nifti2_from(nifti_header(s, big), big),
-                                       s, big, gz);
+        const auto path2 =
+            write_nifti(dir.file(gz ? "n2.nii.gz" : "n2.nii"), nifti2_from(nifti_header(s, big), big), s, big, gz);
         check_matches(load_volume(path2), s);
       }
     }
@@ -353,8 +353,7 @@ TEST_CASE("NRRD: bad headers") {
   check(with_line(good, "sizes", "sizes: 9223372036854775807 9223372036854775807 2"), "too many voxels");
   check(with_line(with_line(good, "sizes", "sizes: 2048 2048 1024"), "type", "type: double"),
         "exceeds the limit of 16 GiB");
-  check(with_line(good, "space directions", "space directions: (0.5,0,0) (0.5,0,0) (0,0,2)"),
-        "not independent");
+  check(with_line(good, "space directions", "space directions: (0.5,0,0) (0.5,0,0) (0,0,2)"), "not independent");
   check(with_line(good, "space dimension", "space: right-anterior-superior-time"), "unsupported space");
   check(with_line(good, "space directions", "space directions: none (0,0.75,0) (0,0,2)"), "is not a vector");
   check(with_line(good, "space directions", "space directions: (0.5,0,0) (0,0.75,0)"), "expected 3 vectors");
@@ -580,7 +579,8 @@ TEST_CASE("NIfTI: bad headers and data") {
     check(set_float(108, 1e30f), "bad vox_offset");
     check(set_float(112, nan), "scl_slope nan and scl_inter 0 must be finite");
     check(set_float(116, std::numeric_limits<float>::infinity()), "must be finite");
-    check(set_float(272, std::numeric_limits<float>::infinity()), "origin must be finite, axis 1 has -inf");  // RAS y, negated in LPS
+    check(set_float(272, std::numeric_limits<float>::infinity()),
+          "origin must be finite, axis 1 has -inf");  // RAS y, negated in LPS
     check(set_float(108, 400.0f), gz ? "compressed data decompresses to only" : "truncated data");
     check([](auto& h) { h.resize(360); },
           gz ? "compressed data decompresses to more than" : "extra data after the voxels");

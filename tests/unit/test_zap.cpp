@@ -6,10 +6,10 @@
 #include <chrono>
 #include <optional>
 
-#include "tests/support/integration_files.h"
 #include "net/curve_security.h"
 #include "net/handshake_monitor.h"
 #include "net/zap_policy.h"
+#include "tests/support/integration_files.h"
 
 using namespace vrc;
 using net::ZapDecision;
@@ -43,7 +43,8 @@ TEST_CASE("ZAP: only a listed CURVE key is admitted, under its listed name") {
   const ZapDecision no = net::decide_zap(request("CURVE", {key_bytes(other.public_key)}), allowed);
   CHECK_FALSE(no.accepted);
   CHECK(no.key == other.public_key);
-  CHECK(no.reply == std::vector<std::string>{"1.0", "req-7", "400", "public key not listed in the cluster config", "", ""});
+  CHECK(no.reply ==
+        std::vector<std::string>{"1.0", "req-7", "400", "public key not listed in the cluster config", "", ""});
 }
 
 TEST_CASE("ZAP: other mechanisms, bad credentials and malformed requests are refused") {
@@ -79,10 +80,11 @@ TEST_CASE("ZAP: a key listed twice or not a key is a config error") {
 }
 
 TEST_CASE("handshake failures are told as what to do about them") {
-  CHECK(net::describe_handshake_failure(ZMQ_EVENT_HANDSHAKE_FAILED_AUTH, 400).value().find("refused this client's "
-                                                                                            "CURVE key") == 0);
-  CHECK(net::describe_handshake_failure(ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL,
-                                          ZMQ_PROTOCOL_ERROR_ZMTP_MECHANISM_MISMATCH)
+  CHECK(net::describe_handshake_failure(ZMQ_EVENT_HANDSHAKE_FAILED_AUTH, 400)
+            .value()
+            .find("refused this client's "
+                  "CURVE key") == 0);
+  CHECK(net::describe_handshake_failure(ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL, ZMQ_PROTOCOL_ERROR_ZMTP_MECHANISM_MISMATCH)
             .value()
             .find("has CURVE on and this client off") == 0);
   CHECK(net::describe_handshake_failure(ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL, ZMQ_PROTOCOL_ERROR_ZMTP_CRYPTOGRAPHIC) ==
@@ -98,7 +100,7 @@ namespace {
 struct CurveCluster {
   test::ScratchDir dir{"curve-zap"};
   net::CurveKeyPair master = net::generate_key_pair(), slave = net::generate_key_pair(),
-                      client = net::generate_key_pair();
+                    client = net::generate_key_pair();
   ClusterConfig cfg;
   CurveCluster() {
     net::write_key_files(dir.file("master"), master);
@@ -145,7 +147,8 @@ TEST_CASE("a CURVE master admits a listed client and refuses an unlisted one, wh
     d.send(zmq::str_buffer("let me in"), zmq::send_flags::none);
     // The monitor also tells of connection attempts: read until the failure comes.
     std::optional<std::string> why;
-    for (int i = 0; i < 20 && !why && readable(monitor.socket(), std::chrono::seconds(1)); ++i) why = monitor.take_failure();
+    for (int i = 0; i < 20 && !why && readable(monitor.socket(), std::chrono::seconds(1)); ++i)
+      why = monitor.take_failure();
     REQUIRE(why);
     CHECK_FALSE(readable(router, std::chrono::milliseconds(300)));
     return *why;
@@ -179,9 +182,10 @@ TEST_CASE("a daemon's own key pair must be the one the config lists for it") {
   CurveCluster c;
   zmq::context_t ctx;
   // slave-1 is listed with a key whose pair is not on disk: the master's file is given instead.
-  CHECK_THROWS_WITH_AS(net::DaemonSecurity::for_slave(ctx, c.cfg, "slave-1", c.dir.file("master.key")),
-                       doctest::Contains(("but the config lists " + c.slave.public_key + " for slave 'slave-1'").c_str()),
-                       net::KeyError);
+  CHECK_THROWS_WITH_AS(
+      net::DaemonSecurity::for_slave(ctx, c.cfg, "slave-1", c.dir.file("master.key")),
+      doctest::Contains(("but the config lists " + c.slave.public_key + " for slave 'slave-1'").c_str()),
+      net::KeyError);
   CHECK_THROWS_WITH_AS(net::DaemonSecurity::for_slave(ctx, c.cfg, "slave-9", ""),
                        doctest::Contains("slave 'slave-9' must be listed in the config"), net::KeyError);
   c.cfg.curve.master_key_file.clear();
