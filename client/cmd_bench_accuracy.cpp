@@ -48,7 +48,8 @@ void BenchAccuracyCommand::run() const {
   const TransferFunction tf = opt.load_tf(&vol.intensity, &chosen_tf);
   if (!chosen_tf.empty()) fmt::print(stderr, "vrc bench accuracy: {}\n", chosen_tf);
   if (tf.blend != Blend::Composite)
-    throw CLI::ValidationError("--tf", "'" + opt.tf + "' blends by MIP: the bench measures composite rendering only");
+    throw CLI::ValidationError("--tf", "'" + opt.tf + "' blends by " + std::string(blend_name(tf.blend)) +
+                                           ": the bench measures composite rendering only");
   fs::create_directories(out);
   const VolumeMeta& meta = vol.meta;
   const double voxel_mm = std::min({meta.spacing.x, meta.spacing.y, meta.spacing.z});

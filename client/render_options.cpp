@@ -146,8 +146,11 @@ void RenderOptions::add_sampling_options(CLI::App& app) {
   app.add_option("--shading", shading, "Blinn-Phong shading: on or off")
       ->capture_default_str()
       ->check(CLI::IsMember({"on", "off"}));
-  app.add_option("--blend", blend, "composite or mip (default: the transfer function's)")
-      ->check(CLI::IsMember({"composite", "mip"}));
+  std::vector<std::string> blends;
+  for (const BlendMode& m : kBlendModes) blends.emplace_back(m.name);
+  app.add_option("--blend", blend,
+                 "How a ray's samples become its pixel (default: the transfer function's):" + blend_help())
+      ->check(CLI::IsMember(blends));
 }
 
 void RenderOptions::finish() {
@@ -173,7 +176,7 @@ void RenderOptions::finish() {
       throw CLI::ValidationError("--up", "the up vector must not be parallel to the view direction");
   }
   settings.shading.enabled = shading == "on";
-  if (!blend.empty()) settings.blend = blend == "mip" ? Blend::Mip : Blend::Composite;
+  if (!blend.empty()) settings.blend = blend_named(blend);
   if (!light_pos.empty()) settings.shading.light_position = parse_vec3(light_pos, "--light-pos");
   if (!light_color.empty()) settings.shading.light_color = parse_colour(light_color, "--light-color");
   if (transparent()) {
@@ -224,9 +227,11 @@ TransferFunction RenderOptions::load_tf(const IntensityStats* volume, std::strin
       throw CLI::ValidationError("--window", e.what());
     }
   }
-  if (settings.preintegrate && settings.blend.value_or(t.blend) == Blend::Mip)
+  if (const Blend b = settings.blend.value_or(t.blend); settings.preintegrate && is_projection(b))
     throw CLI::ValidationError("--preintegrate",
-                               "pre-integration applies to composite blending only, and this render blends by MIP");
+                               "pre-integration applies to composite blending only, and this render "
+                               "blends by " +
+                                   std::string(blend_name(b)));
   return t;
 }
 

@@ -56,7 +56,7 @@ SettingsMsg to_msg(const RenderSettings& s) {
   m.light_color = to_msg(s.shading.light_color);
   m.light_at_eye = !s.shading.light_position.has_value();
   if (s.shading.light_position) m.light_position = to_msg(*s.shading.light_position);
-  m.blend = !s.blend ? 0 : (*s.blend == Blend::Composite ? 1 : 2);
+  m.blend = s.blend ? 1 + static_cast<std::uint8_t>(*s.blend) : 0;  // blend_modes.h
   m.background = to_msg(s.background);
   m.preintegrate = s.preintegrate;
   return m;
@@ -68,7 +68,7 @@ RenderSettings from_msg(const SettingsMsg& m) {
   for (double k : {m.ambient, m.diffuse, m.specular, m.shininess})
     require(std::isfinite(k) && k >= 0 && k <= 1e4, "shading coefficients must be finite and >= 0");
   require(finite(m.light_color) && finite(m.light_position) && finite(m.background), "colours must be finite");
-  require(m.blend <= 2, "blend is 0, 1 or 2");
+  require(m.blend <= kBlendModes.size(), "blend is 0 (the transfer function's) or a mode of blend_modes.h");
   RenderSettings s;
   s.step_mm = m.step_mm;
   s.early_termination = m.early_termination;
@@ -80,7 +80,7 @@ RenderSettings from_msg(const SettingsMsg& m) {
   s.shading.shininess = m.shininess;
   s.shading.light_color = from_msg(m.light_color);
   if (!m.light_at_eye) s.shading.light_position = from_msg(m.light_position);
-  if (m.blend) s.blend = m.blend == 1 ? Blend::Composite : Blend::Mip;
+  if (m.blend) s.blend = static_cast<Blend>(m.blend - 1);
   s.background = from_msg(m.background);
   s.preintegrate = m.preintegrate;
   return s;

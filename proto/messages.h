@@ -43,7 +43,8 @@ namespace vrc::proto {
 // 14: PixelFormat::Rgba8 (PNGs with a transparent background); SubmitJob's
 // explicit camera (eye, center, up), which the azimuths turn; JobQueued
 // says, once started, how many slaves and bricks dealt.
-inline constexpr std::uint16_t kProtocolVersion = 14;
+// 15: SettingsMsg::blend 3 (MinIP) and 4 (average), rows of the blend table.
+inline constexpr std::uint16_t kProtocolVersion = 15;
 
 using JobId = std::uint64_t;
 using SlaveId = std::uint32_t;
@@ -72,7 +73,7 @@ struct SettingsMsg {
   Vec3 light_color{1, 1, 1};
   bool light_at_eye = true;
   Vec3 light_position;
-  std::uint8_t blend = 0;  // 0: the transfer function's, 1: composite, 2: mip
+  std::uint8_t blend = 0;  // 0: the transfer function's, else 1 + Blend (common/render/blend_modes.h)
   Vec3 background;
   bool preintegrate = false;
   MSGPACK_DEFINE(step_mm, early_termination, skip_empty, shading, ambient, diffuse, specular, shininess, light_color,

@@ -94,8 +94,12 @@ vrc_cli_test(cli_weights_format "w.jpg: this image is written as PNG: name it .p
              render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --size 8x8 --out x.png --weights w.jpg)
 vrc_cli_test(cli_preintegrate_mip "--preintegrate: pre-integration applies to composite blending only"
              render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --blend mip --preintegrate)
-vrc_cli_test(cli_bench_accuracy_mip "blends by MIP: the bench measures composite rendering only"
+vrc_cli_test(cli_bench_accuracy_mip "blends by mip: the bench measures composite rendering only"
              bench accuracy ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --tf mip-grey)
+# The blend modes come from one table: the parser lists every row.
+vrc_cli_test(cli_blend_unknown "--blend: .*composite.*mip.*minip.*average" render x.nrrd --blend sum)
+vrc_cli_test(cli_tf_blend_unknown "\"blend\" must be composite, mip, minip or average, not \"sum\""
+             render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --tf ${CMAKE_CURRENT_SOURCE_DIR}/support/tf-blend-sum.json)
 vrc_cli_test(cli_bench_accuracy_help "the Pareto front is taken on CPU time" bench accuracy --help)
 vrc_cli_test(cli_help_lists_keygen "keygen +Make a CURVE key pair" --help)
 vrc_cli_test(cli_keygen_help "NAME: writes NAME.key and NAME.pub" keygen --help)

@@ -14,6 +14,7 @@ configure_file(tf_presets.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/tf_presets.cpp @ONL
 add_library(vrc_render STATIC
   ${CMAKE_CURRENT_BINARY_DIR}/tf_presets.cpp
   auto_transfer_function.cpp
+  blend_modes.cpp
   camera.cpp
   cell_masks.cpp
   classification.cpp

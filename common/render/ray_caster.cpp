@@ -708,7 +708,8 @@ struct ShadeQueue {
 #endif
 };
 
-enum class Mode { Mip, Flat, Shaded };
+// One mode a row of blend_modes.h, composite split by shading.
+enum class Mode { Mip, MinIp, Average, Flat, Shaded };
 
 // Pre: pre-integrated classification. The ray then samples the ends of its
 // steps instead of their middles, one more sample than steps, and each
@@ -725,8 +726,8 @@ enum class Mode { Mip, Flat, Shaded };
 template <class T, Mode M, bool Pre, bool Stored = false>
 VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& bricks, std::uint32_t budget,
                            BrickId* needed, std::vector<std::uint8_t>* used) {
-  constexpr bool mip = M == Mode::Mip;
-  static_assert(!(mip && Pre), "pre-integration is for composite blending");
+  constexpr bool projection = M == Mode::Mip || M == Mode::MinIp || M == Mode::Average;
+  static_assert(!(projection && Pre), "pre-integration is for composite blending");
   const VolumeMeta& m = f.meta;
   const ClassificationTable& table = f.table;
   const PreintegrationTable* pre = f.preintegration.get();
@@ -758,7 +759,7 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
   BrickId brick_id = kNoBrick;
   bool in_skipped = false;
   const T* vox = nullptr;
-  const CellMasks* masks = mip ? nullptr : f.cells.get();
+  const CellMasks* masks = projection ? nullptr : f.cells.get();
   const std::uint64_t* clear_cells = nullptr;  // the brick's transparent cells, if masks
   BrickCells cells;                            // the current brick's
   std::uint32_t spent = 0;                     // cost units this call
@@ -769,7 +770,8 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
   std::uint32_t blocks_skipped = 0;   // this call's
   std::uint64_t samples_skipped = 0;  // this call's
   double acc_r = ray.r, acc_g = ray.g, acc_b = ray.b, trans = ray.transmittance;
-  float mip_max = ray.mip_max;
+  float extreme = ray.extreme;
+  double sum = ray.sum;
   // Pre: the previous sample (the step's front) and, shading, its gradient.
   float front = ray.front;
   bool front_ok = ray.front_ok;
@@ -803,7 +805,8 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
     ray.g = acc_g;
     ray.b = acc_b;
     ray.transmittance = trans;
-    ray.mip_max = mip_max;
+    ray.extreme = extreme;
+    ray.sum = sum;
     ray.front = front;
     ray.front_ok = front_ok;
     for (int a = 0; a < 3; ++a) ray.front_grad[a] = front_grad[a];
@@ -949,8 +952,14 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
     const Cell<T>& cell = cache.at(q, cells.sx, cells.sxy);
     float value = cell.blend(fx, fy, fz);
     if constexpr (!Stored) value = value * vscale + voffset;
-    if constexpr (mip) {
-      mip_max = std::max(mip_max, value);
+    if constexpr (M == Mode::Mip) {
+      extreme = std::max(extreme, value);
+      return false;
+    } else if constexpr (M == Mode::MinIp) {
+      extreme = std::max(extreme, -value);  // negation is exact: the smallest value, negated
+      return false;
+    } else if constexpr (M == Mode::Average) {
+      sum += value;
       return false;
     } else {
       ClassificationTable::Entry e;
@@ -1034,8 +1043,10 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
       // depend on where the budget cut the ray.
       const bool new_visit = blk != block;
       reach = clear_reach[blk];  // > 0 exactly where f.skippable is set
-      in_skipped =
-          new_visit ? reach > 0 || (mip && f.settings.skip_empty && m.block_ranges[blk].max <= mip_max) : block_skipped;
+      // A projection skips a block none of whose values could change its value.
+      const bool no_extreme = (M == Mode::Mip && m.block_ranges[blk].max <= extreme) ||
+                              (M == Mode::MinIp && -m.block_ranges[blk].min <= extreme);
+      in_skipped = new_visit ? reach > 0 || (f.settings.skip_empty && no_extreme) : block_skipped;
       if (new_visit) {
         spent += 1;
         blocks_skipped += in_skipped;
@@ -1161,7 +1172,16 @@ VRC_TARGET RayStatus march(RayState& ray, const FrameSetup& f, const BrickSet& b
 // The march() for frames like f.
 template <class T>
 RayMarch march_for(const FrameSetup& f) {
-  if (f.blend == Blend::Mip) return &march<T, Mode::Mip, false>;
+  switch (f.blend) {
+    case Blend::Mip:
+      return &march<T, Mode::Mip, false>;
+    case Blend::MinIp:
+      return &march<T, Mode::MinIp, false>;
+    case Blend::Average:
+      return &march<T, Mode::Average, false>;
+    case Blend::Composite:
+      break;
+  }
   const bool shaded = f.settings.shading.enabled;
   if (f.preintegration) return shaded ? &march<T, Mode::Shaded, true> : &march<T, Mode::Flat, true>;
   if constexpr (std::is_integral_v<T>)

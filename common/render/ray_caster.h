@@ -42,11 +42,13 @@ struct RayState {
   std::uint64_t count = 0;         // steps on the ray (its samples; one more with pre-integration)
   std::uint64_t end = UINT64_MAX;  // the samples from here on (and those before the first `next`) lie in skipped blocks
   double r = 0.0, g = 0.0, b = 0.0, transmittance = 1.0;  // front-to-back accumulators
-  float mip_max = -std::numeric_limits<float>::infinity();
-  float front = 0.0f;                        // pre-integration: the previous sample's value,
-  bool front_ok = false;                     // ... if it was taken,
-  float front_grad[3] = {0.0f, 0.0f, 0.0f};  // ... and its gradient (shading),
-  bool front_grad_ok = false;                // ... if it was computed
+  float extreme =
+      -std::numeric_limits<float>::infinity();  // MIP: the largest value so far; MinIP: the smallest, negated
+  double sum = 0.0;                             // average: of the samples so far (`samples` of them)
+  float front = 0.0f;                           // pre-integration: the previous sample's value,
+  bool front_ok = false;                        // ... if it was taken,
+  float front_grad[3] = {0.0f, 0.0f, 0.0f};     // ... and its gradient (shading),
+  bool front_grad_ok = false;                   // ... if it was computed
   std::uint32_t cost = 0;
   std::uint32_t block = kNoBrick;  // block the last sample was in
   bool block_skipped = false;      // ... and whether it was skipped

@@ -141,11 +141,15 @@ RayStatus advance_ray(RayState& ray, const FrameSetup& frame, const BrickSet& br
 
 PixelColor finish_ray(const RayState& ray, const FrameSetup& frame) {
   const glm::dvec3 bg = frame.settings.background;
-  if (frame.blend == Blend::Mip) {
-    if (ray.mip_max == -std::numeric_limits<float>::infinity())
-      return {static_cast<float>(bg.r), static_cast<float>(bg.g), static_cast<float>(bg.b), 0.0f};
-    const glm::dvec3 c = frame.tf.color_at(ray.mip_max);
-    const double a = frame.tf.opacity_at(ray.mip_max);
+  if (is_projection(frame.blend)) {
+    const bool none =
+        frame.blend == Blend::Average ? ray.samples == 0 : ray.extreme == -std::numeric_limits<float>::infinity();
+    if (none) return {static_cast<float>(bg.r), static_cast<float>(bg.g), static_cast<float>(bg.b), 0.0f};
+    const double v = frame.blend == Blend::Mip     ? ray.extreme
+                     : frame.blend == Blend::MinIp ? -ray.extreme
+                                                   : ray.sum / ray.samples;
+    const glm::dvec3 c = frame.tf.color_at(v);
+    const double a = frame.tf.opacity_at(v);
     const glm::dvec3 out = a * c + (1.0 - a) * bg;
     return {static_cast<float>(out.r), static_cast<float>(out.g), static_cast<float>(out.b), static_cast<float>(a)};
   }

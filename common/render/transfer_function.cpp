@@ -57,16 +57,14 @@ double TransferFunction::opacity_at(double v) const {
 double TransferFunction::domain_lo() const { return std::min(color.front().value, opacity.front().value); }
 double TransferFunction::domain_hi() const { return std::max(color.back().value, opacity.back().value); }
 
-std::string_view blend_name(Blend b) { return b == Blend::Mip ? "mip" : "composite"; }
-
 TransferFunction parse_transfer_function(const nlohmann::json& j, const std::string& source) {
   if (!j.is_object()) throw TransferFunctionError(source + ": a transfer function is a JSON object");
   TransferFunction tf;
   tf.name = j.value("name", std::filesystem::path(source).stem().string());
   const std::string blend = j.value("blend", "composite");
-  if (blend == "composite") tf.blend = Blend::Composite;
-  else if (blend == "mip") tf.blend = Blend::Mip;
-  else throw TransferFunctionError(source + ": \"blend\" must be \"composite\" or \"mip\", not \"" + blend + "\"");
+  const std::optional<Blend> b = blend_named(blend);
+  if (!b) throw TransferFunctionError(source + ": \"blend\" must be " + blend_name_list() + ", not \"" + blend + "\"");
+  tf.blend = *b;
   if (j.contains("unit_length")) {
     tf.unit_length = finite_number(j["unit_length"], source, "\"unit_length\"");
     if (tf.unit_length <= 0.0) throw TransferFunctionError(source + ": \"unit_length\" must be > 0");

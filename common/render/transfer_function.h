@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-namespace vrc {
+#include "common/render/blend_modes.h"
 
-enum class Blend { Composite, Mip };
+namespace vrc {
 
 struct ColorPoint {
   double value;
@@ -54,7 +54,5 @@ nlohmann::json to_json(const TransferFunction& tf);
 // A preset name (see preset_names()) or a path to a JSON file.
 TransferFunction load_transfer_function(const std::string& preset_or_path);
 std::vector<std::string> preset_names();
-
-std::string_view blend_name(Blend b);
 
 }  // namespace vrc

@@ -110,6 +110,23 @@ TEST_CASE("pre-integrated jobs: the setting reaches every slave and frames equal
   for (std::size_t f = 0; f < 2; ++f) CHECK(test::same_colors(frames[f].colors, refs[f]));
 }
 
+TEST_CASE("every blend mode of the table: the cluster's frames equal single-process renders") {
+  const auto vol = test::shared_phantom(40, 8);
+  // Each mode's first frame, none like another's: the setting made it through.
+  std::vector<std::vector<PixelColor>> firsts;
+  for (const BlendMode& m : kBlendModes) {
+    CAPTURE(m.name);
+    auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0.0, 20.0});
+    RenderSettings s;
+    s.blend = m.blend;
+    job.settings = proto::to_msg(s);
+    const auto frames = frames_of(vol, job);
+    for (std::size_t f = 0; f < 2; ++f) CHECK(test::same_colors(frames[f].colors, test::reference_frame(*vol, job, f)));
+    firsts.push_back(test::reference_frame(*vol, job, 0));
+    for (std::size_t i = 0; i + 1 < firsts.size(); ++i) CHECK_FALSE(test::same_bytes(firsts[i], firsts.back()));
+  }
+}
+
 TEST_CASE("the paper's second run: 3 slaves, 200x200, 40 processes, limit 10, views 0, 5 and 5 degrees") {
   const std::string path = test::data_file("cranium/cranium.nhdr");
   const auto vol = std::make_shared<const BrickedVolume>(make_bricks(load_volume(path), 32));

@@ -164,6 +164,19 @@ TEST_CASE("wire conversions refuse out-of-range values") {
   CHECK_THROWS_AS(from_msg(good), ProtocolError);
 }
 
+TEST_CASE("every blend mode travels as its row of the blend table, and none beyond it does") {
+  vrc::RenderSettings s;
+  CHECK_FALSE(from_msg(to_msg(s)).blend.has_value());  // the transfer function's
+  for (const vrc::BlendMode& m : vrc::kBlendModes) {
+    s.blend = m.blend;
+    CAPTURE(m.name);
+    CHECK(from_msg(to_msg(s)).blend == m.blend);
+  }
+  SettingsMsg beyond = to_msg(s);
+  beyond.blend = static_cast<std::uint8_t>(vrc::kBlendModes.size() + 1);
+  CHECK_THROWS_AS(from_msg(beyond), ProtocolError);
+}
+
 TEST_CASE("bind addresses: IPs bind as given, host names bind everywhere") {
   CHECK(vrc::net::bind_address("tcp://127.0.0.1:5555") == "tcp://127.0.0.1:5555");
   CHECK(vrc::net::bind_address("tcp://master:5555") == "tcp://*:5555");

@@ -61,6 +61,12 @@ std::vector<Config> configs() {
   RenderSettings mip;
   mip.blend = Blend::Mip;
   all.push_back({"mip", "mip-grey", mip});
+  RenderSettings minip;
+  minip.blend = Blend::MinIp;
+  all.push_back({"minip", "mip-grey", minip});
+  RenderSettings average;
+  average.blend = Blend::Average;
+  all.push_back({"average", "mip-grey", average});
   RenderSettings pre;
   pre.preintegrate = true;
   all.push_back({"pre-integrated", "ct-skin-bone", pre});
@@ -154,7 +160,7 @@ TEST_CASE("the x86-64-v3 ray loop gives the baseline's bytes, costs and counters
       REQUIRE(base.counters.samples > 0);
       CHECK(std::count_if(base.image.pixels.begin(), base.image.pixels.end(),
                           [](const PixelColor& p) { return p.a > 0.05f; }) > 200);  // the head is in view
-      if (c.settings.blend != Blend::Mip) CHECK(base.counters.blocks_skipped > 0);
+      if (!c.settings.blend) CHECK(base.counters.blocks_skipped > 0);
       if (!v3) continue;
       const Rendered fast = render(CpuVariant::X86_64_V3, vol, c);
       CHECK(test::same_bytes(base.image.pixels, fast.image.pixels));

@@ -72,16 +72,22 @@ TEST_CASE("a ray that misses the volume is the background and costs only the ray
   }
 }
 
-TEST_CASE("maximum intensity projection picks the brightest value on the ray") {
-  // Values rise along x to 200 at the far end; a grey ramp maps 0..200 to 0..1.
+TEST_CASE("the projections pick the largest, the smallest and the mean value on the ray") {
+  // Values rise along x from 0 to 200; grey runs from 0.1 at 0 to 0.9 at 200,
+  // fully opaque. The ray along x samples the middles of unit steps from
+  // -0.5 to 20.5 voxels, clamped into the volume at both ends: symmetric about
+  // the middle, so their mean is the value there, 100.
   BrickedVolume vol = make_bricks(
       function_volume({21, 5, 5}, {1, 1, 1}, ScalarType::UInt8, [](auto i, auto, auto) { return 10.0 * i; }), 8);
   TransferFunction tf;
-  tf.blend = Blend::Mip;
-  tf.color = {{0, {0, 0, 0}}, {200, {1, 1, 1}}};
+  tf.color = {{0, {0.1, 0.1, 0.1}}, {200, {0.9, 0.9, 0.9}}};
   tf.opacity = {{0, 1.0}, {200, 1.0}};
-  const FrameSetup f(vol.meta, tf, test::unshaded_exact(), test::ortho_along_x(vol.meta), 3, 3);
-  const PixelColor p = render_image(f, vol.bricks, 1).pixels[4];
-  CHECK(p.r == doctest::Approx(1.0).epsilon(1e-6));
-  CHECK(p.a == 1.0f);
+  for (const auto& [blend, grey] : {std::pair{Blend::Mip, 0.9}, {Blend::MinIp, 0.1}, {Blend::Average, 0.5}}) {
+    CAPTURE(blend_name(blend));
+    tf.blend = blend;
+    const FrameSetup f(vol.meta, tf, test::unshaded_exact(), test::ortho_along_x(vol.meta), 3, 3);
+    const PixelColor p = render_image(f, vol.bricks, 1).pixels[4];
+    CHECK(p.r == doctest::Approx(grey).epsilon(1e-6));
+    CHECK(p.a == 1.0f);
+  }
 }

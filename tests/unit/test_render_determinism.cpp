@@ -91,12 +91,36 @@ TEST_CASE("with early termination off, skipping on gives the same bytes as skipp
   }
 }
 
+TEST_CASE(
+    "MinIP skips blocks no smaller than the ray's smallest value, and its bytes do not change; the average skips "
+    "none") {
+  for (const Blend blend : {Blend::Mip, Blend::MinIp, Blend::Average}) {
+    RenderSettings on, off;
+    on.blend = off.blend = blend;
+    off.skip_empty = false;
+    const auto tf = load_transfer_function("mip-grey");
+    const Image a = render(8, on, 2, tf), b = render(8, off, 2, tf);
+    CAPTURE(blend_name(blend));
+    CHECK(test::same_bytes(a.pixels, b.pixels));
+    std::uint64_t ca = 0, cb = 0;
+    for (auto c : a.cost) ca += c;
+    for (auto c : b.cost) cb += c;
+    if (blend == Blend::Average) CHECK(ca == cb);
+    else CHECK(ca < cb);
+  }
+}
+
 TEST_CASE("a ray advanced in small budgets ends exactly as one advanced in one go, cost included") {
   BrickedVolume vol = make_bricks(shepp_logan_volume(40), 8);
-  RenderSettings pre;
+  RenderSettings pre, minip, average;
   pre.preintegrate = true;
-  for (const auto& [preset, s] :
-       {std::pair{"ct-skin-bone", RenderSettings{}}, {"mip-grey", RenderSettings{}}, {"ct-skin-bone", pre}}) {
+  minip.blend = Blend::MinIp;
+  average.blend = Blend::Average;
+  for (const auto& [preset, s] : {std::pair{"ct-skin-bone", RenderSettings{}},
+                                  {"mip-grey", RenderSettings{}},
+                                  {"ct-skin-bone", pre},
+                                  {"mip-grey", minip},
+                                  {"mip-grey", average}}) {
     const FrameSetup f(vol.meta, load_transfer_function(preset), s, view(vol.meta), kW, kH);
     for (std::uint32_t pixel : {0u, 20u * kW + 24u, 25u * kW + 10u, f.pixel_count() - 1}) {
       RayState whole, sliced;
