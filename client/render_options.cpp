@@ -8,6 +8,7 @@
 
 #include "common/render/auto_transfer_function.h"
 #include "common/render/visible_box.h"
+#include "common/volume/volume_formats.h"
 
 namespace vrc::cli {
 
@@ -39,8 +40,9 @@ void RenderOptions::add_to(CLI::App& app) {
 
 void RenderOptions::add_scene_options(CLI::App& app) {
   app.add_option("volume", volume,
-                 "Volume: .nrrd .nhdr .mhd .mha .nii .nii.gz; DICOM as a folder of one series' slices, a DICOMDIR, "
-                 "or one file of a series; or raw with --raw-dims")
+                 "Volume: " + volume_suffix_list() +
+                     "; DICOM as a folder of one series' slices, a DICOMDIR, or one file of a series; or raw with "
+                     "--raw-dims")
       ->required();
   app.add_option("--series", series,
                  "DICOM: the SeriesInstanceUID to read where the folder or DICOMDIR holds several (without it, vrc "

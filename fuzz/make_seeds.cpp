@@ -3,12 +3,15 @@
 // codec; tests/support/cluster_sim.h) and volume files of every format
 // (tests/support/volume_files.h). Usage: make_seeds OUT_DIR; writes OUT_DIR/decode,
 // OUT_DIR/master, OUT_DIR/slave and OUT_DIR/volume.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <stdexcept>
 
+#include "common/volume/volume_formats.h"
 #include "frames.h"
 #include "tests/support/cluster_helpers.h"
 #include "tests/support/cluster_sim.h"
@@ -63,23 +66,30 @@ void record_run(const fs::path& out, int run, std::vector<double> azimuths, std:
   write(out / "slave", "run" + std::to_string(run), r.to_slave);
 }
 
+// The first byte picks the file's suffix, as fuzz_volume.cpp reads it: its index in volume_suffixes().
+std::string as(std::string_view suffix, const std::string& file) {
+  const auto all = volume_suffixes();
+  const auto it = std::find(all.begin(), all.end(), suffix);
+  if (it == all.end()) throw std::logic_error("no volume format has the suffix " + std::string(suffix));
+  return static_cast<char>(it - all.begin()) + file;
+}
+
 void volume_seeds(const fs::path& out) {
   const test::Sample s = test::make_sample(ScalarType::Int16);
   const test::Layout raw{}, gz{.compressed = true}, big{.big_endian = true};
-  // The first byte picks the file name, as fuzz_volume.cpp's kNames.
-  write(out, "nrrd_raw", '\0' + test::nrrd_header(s, raw) + "\n" + as_string(test::payload(s, raw, true)));
-  write(out, "nrrd_gzip", '\0' + test::nrrd_header(s, gz) + "\n" + as_string(test::payload(s, gz, true)));
-  write(out, "nrrd_big", '\0' + test::nrrd_header(s, big) + "\n" + as_string(test::payload(s, big, true)));
-  write(out, "nhdr_self", '\x01' + test::nrrd_header(s, raw, "in.nhdr"));
+  write(out, "nrrd_raw", as(".nrrd", test::nrrd_header(s, raw) + "\n" + as_string(test::payload(s, raw, true))));
+  write(out, "nrrd_gzip", as(".nrrd", test::nrrd_header(s, gz) + "\n" + as_string(test::payload(s, gz, true))));
+  write(out, "nrrd_big", as(".nrrd", test::nrrd_header(s, big) + "\n" + as_string(test::payload(s, big, true))));
+  write(out, "nhdr_self", as(".nhdr", test::nrrd_header(s, raw, "in.nhdr")));
   const auto zlib = test::payload(s, gz, false);
-  write(out, "mha_raw", '\x02' + test::metaimage_header(s, raw, "LOCAL") + as_string(test::payload(s, raw, false)));
-  write(out, "mha_zlib", '\x02' + test::metaimage_header(s, gz, "LOCAL", zlib.size()) + as_string(zlib));
-  write(out, "mhd_self", '\x03' + test::metaimage_header(s, raw, "in.mhd"));
+  write(out, "mha_raw", as(".mha", test::metaimage_header(s, raw, "LOCAL") + as_string(test::payload(s, raw, false))));
+  write(out, "mha_zlib", as(".mha", test::metaimage_header(s, gz, "LOCAL", zlib.size()) + as_string(zlib)));
+  write(out, "mhd_self", as(".mhd", test::metaimage_header(s, raw, "in.mhd")));
   std::vector<std::byte> nii = test::nifti_header(s, false, {2.0f, -5.0f});
   const auto voxels = test::voxel_bytes(s, false);
   nii.insert(nii.end(), voxels.begin(), voxels.end());
-  write(out, "nii", '\x04' + as_string(nii));
-  write(out, "nii_gz", '\x05' + as_string(test::compress(nii, true)));
+  write(out, "nii", as(".nii", as_string(nii)));
+  write(out, "nii_gz", as(".nii.gz", as_string(test::compress(nii, true))));
 }
 
 }  // namespace

@@ -16,6 +16,7 @@ add_library(vrc_volume STATIC
   volume.cpp
   volume_checks.cpp
   volume_file.cpp
+  volume_formats.cpp
   volume_io.cpp
   zlib_stream.cpp
 )

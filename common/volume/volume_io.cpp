@@ -6,6 +6,7 @@
 #include "common/volume/patient_space.h"
 #include "common/volume/text_header.h"
 #include "common/volume/volume_checks.h"
+#include "common/volume/volume_formats.h"
 
 namespace vrc {
 
@@ -27,14 +28,11 @@ Volume in_lps_axes(Volume v, const std::string& path, const LoadLimits& limits) 
 }  // namespace
 
 Volume load_volume(const std::string& path, const LoadLimits& limits) {
-  const std::string name = lower(path);
-  if (name.ends_with(".nrrd") || name.ends_with(".nhdr")) return in_lps_axes(load_nrrd(path, limits), path, limits);
-  if (name.ends_with(".mhd") || name.ends_with(".mha")) return in_lps_axes(load_metaimage(path, limits), path, limits);
-  if (name.ends_with(".nii") || name.ends_with(".nii.gz")) return in_lps_axes(load_nifti(path, limits), path, limits);
+  if (const VolumeFormat* f = volume_format_of(path)) return in_lps_axes(f->load(path, limits), path, limits);
   if (is_dicom_input(path)) return in_lps_axes(load_dicom(path, limits), path, limits);
-  fail(path,
-       "unknown volume format; vrc reads .nrrd .nhdr .mhd .mha .nii .nii.gz and DICOM (a folder of slices, a "
-       "DICOMDIR, .dcm files); headerless raw data needs --raw-dims and the other --raw-* options");
+  fail(path, "unknown volume format; vrc reads " + volume_suffix_list() +
+                 " and DICOM (a folder of slices, a DICOMDIR, .dcm files); headerless raw data needs --raw-dims and "
+                 "the other --raw-* options");
 }
 
 }  // namespace vrc

@@ -30,8 +30,8 @@ struct RawSpec {
   std::size_t header_bytes = 0;  // bytes to skip at the start
 };
 
-// Picks the loader by extension: .nrrd .nhdr .mhd .mha .nii .nii.gz, and
-// DICOM (dicom.h) for a folder, a DICOMDIR, .dcm files and files marked "DICM".
+// Picks the loader by the file's suffix (volume_formats.h), else DICOM
+// (dicom.h) for a folder, a DICOMDIR, .dcm files and files marked "DICM".
 Volume load_volume(const std::string& path, const LoadLimits& limits = {});
 Volume load_nrrd(const std::string& path, const LoadLimits& limits = {});
 Volume load_metaimage(const std::string& path, const LoadLimits& limits = {});

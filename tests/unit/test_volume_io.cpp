@@ -3,11 +3,13 @@
 // line naming the file and the problem.
 #include <doctest/doctest.h>
 
+#include <cctype>
 #include <chrono>
 #include <functional>
 #include <limits>
 #include <random>
 
+#include "common/volume/volume_formats.h"
 #include "common/volume/volume_io.h"
 #include "tests/support/volume_files.h"
 
@@ -295,6 +297,22 @@ TEST_CASE("load_volume picks the loader by extension, in any case") {
   write_file(dir.file("c.raw"), {}, voxel_bytes(s, false));
   check_error(dir.file("c.raw"), "vrc reads .nrrd .nhdr .mhd .mha .nii .nii.gz and DICOM");
   check_error(dir.file("c.raw"), "--raw-dims");
+}
+
+TEST_CASE("the formats table: each suffix finds its row, in any case; the list the errors and help give has them all") {
+  for (const VolumeFormat& f : kVolumeFormats)
+    for (std::string_view s : f.suffixes) {
+      if (s.empty()) continue;
+      CAPTURE(s);
+      CHECK(volume_format_of("dir/Volume" + std::string(s)) == &f);
+      std::string upper(s);
+      for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+      CHECK(volume_format_of("V" + upper) == &f);
+      CHECK(volume_suffix_list().find(std::string(s)) != std::string::npos);
+    }
+  CHECK(volume_format_of("x.raw") == nullptr);
+  CHECK(volume_format_of("x.nii.gz.bak") == nullptr);
+  CHECK(volume_suffixes().size() == 6);
 }
 
 TEST_CASE("every loader: missing, unreadable or empty files") {
