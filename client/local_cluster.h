@@ -12,12 +12,14 @@
 #include <string>
 #include <vector>
 
+#include "common/config/cluster_defaults.h"
+
 namespace vrc::cli {
 
 struct LocalClusterSpec {
   int slaves = 3;
-  std::uint32_t processes = 40;
-  std::uint32_t minimum_cooperate_limit = 10;
+  std::uint32_t processes = kDefaultProcesses;
+  std::uint32_t minimum_cooperate_limit = kDefaultMinimumCooperateLimit;
   int brick_size = 32;
   double wait_for_slaves_s = 10.0;
   std::string log_level = "info";  // the daemons' --log-level

@@ -18,6 +18,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "common/config/cluster_defaults.h"
 #include "common/config/limits.h"
 #include "common/volume/bricks.h"
 #include "master/brick_holdings.h"
@@ -39,10 +40,10 @@ enum class Split : std::uint8_t {
 };
 
 struct MasterOptions {
-  std::uint32_t heartbeat_ms = 1000;
-  std::uint32_t liveness = 3;  // heartbeats missed before a slave counts as lost
-  std::uint32_t processes = 40;
-  std::uint32_t minimum_cooperate_limit = 10;
+  std::uint32_t heartbeat_ms = kDefaultHeartbeatMs;
+  std::uint32_t liveness = kDefaultLiveness;  // heartbeats missed before a slave counts as lost
+  std::uint32_t processes = kDefaultProcesses;
+  std::uint32_t minimum_cooperate_limit = kDefaultMinimumCooperateLimit;
   std::vector<std::string> slave_order;  // names from the config, up to down
   double frame_stats_timeout_s = 2.0;
   double wait_for_slaves_s = 5.0;  // a job waits this long for every configured slave

@@ -14,6 +14,8 @@
 #endif
 #include <msgpack.hpp>
 
+#include "common/config/cluster_defaults.h"
+
 namespace vrc::proto {
 
 // 3: re-issue numbers, heartbeats in JobAccepted, status.
@@ -110,12 +112,12 @@ struct PixelRange {
 // --- registration and liveness ---
 struct Hello {  // slave -> master
   std::string name, endpoint;
-  std::uint32_t processes = 40;
+  std::uint32_t processes = kDefaultProcesses;
   MSGPACK_DEFINE(name, endpoint, processes)
 };
 struct Welcome {  // master -> slave
   SlaveId id = 0;
-  std::uint32_t heartbeat_ms = 1000, liveness = 3;
+  std::uint32_t heartbeat_ms = kDefaultHeartbeatMs, liveness = kDefaultLiveness;
   MSGPACK_DEFINE(id, heartbeat_ms, liveness)
 };
 struct Heartbeat {
@@ -150,7 +152,7 @@ struct JobAccepted {
   // The client heartbeats at this interval while its job lives; the master
   // cancels the job of a client silent for `liveness` intervals, and the
   // client gives up on a master as silent.
-  std::uint32_t heartbeat_ms = 1000, liveness = 3;
+  std::uint32_t heartbeat_ms = kDefaultHeartbeatMs, liveness = kDefaultLiveness;
   MSGPACK_DEFINE(job, frames, slaves, heartbeat_ms, liveness)
 };
 struct JobRejected {
@@ -195,7 +197,7 @@ struct JobSetup {
   std::string tf_json;
   SettingsMsg settings;
   std::uint32_t width = 0, height = 0;
-  std::uint32_t processes = 40, minimum_cooperate_limit = 10;
+  std::uint32_t processes = kDefaultProcesses, minimum_cooperate_limit = kDefaultMinimumCooperateLimit;
   std::uint8_t pixel_format = 0;  // SubmitJob::pixel_format
   bool deflate_results = false;   // the cluster's cluster.deflate_pixels
   // A slave that runs dry offers help to any slave of the frame, in an order

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "brick_database.h"
+#include "common/config/cluster_defaults.h"
 #include "common/config/limits.h"
 #include "common/render/frame_setup.h"
 #include "proto/messages.h"
@@ -22,15 +23,15 @@ namespace vrc::slave {
 
 struct SlaveOptions {
   std::string name = "slave";
-  std::string endpoint;          // where neighbours reach this slave
-  std::uint32_t processes = 40;  // Number_Of_Processes (the master's job setup may override)
+  std::string endpoint;                         // where neighbours reach this slave
+  std::uint32_t processes = kDefaultProcesses;  // Number_Of_Processes (the master's job setup may override)
   // Cost units a process runs per turn. A turn that ends early saves and
   // restores the ray's state; at 256 the slaves of a 2-slave 512x512 CT
   // orbit spent about a sixth more CPU than one process rendering the same
   // frames. A turn of 16384 units is still well under a millisecond, so
   // messages are still taken between rounds within the loop's 2 ms slice.
   std::uint32_t budget = 16384;
-  double heartbeat_s = 1.0;
+  double heartbeat_s = kDefaultHeartbeatMs / 1000.0;
   double request_timeout_s = 3.0;  // then ask the master, which always has the data
   // A request not served after this many forwards goes to the master, which
   // sends it on to a slave it believes holds the brick, or serves it. The

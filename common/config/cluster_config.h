@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "common/config/cluster_defaults.h"
 #include "common/config/limits.h"
 
 namespace vrc {
@@ -41,10 +42,10 @@ struct CurveConfig {
 struct ClusterConfig {
   std::string master_endpoint = "tcp://127.0.0.1:5555";
   std::string data_root = ".";  // the master loads datasets only from below here
-  std::uint32_t heartbeat_ms = 1000;
-  std::uint32_t liveness = 3;
-  std::uint32_t processes = 40;                // Number_Of_Processes per slave
-  std::uint32_t minimum_cooperate_limit = 10;  // Minimum_Cooperate_Limit
+  std::uint32_t heartbeat_ms = kDefaultHeartbeatMs;
+  std::uint32_t liveness = kDefaultLiveness;
+  std::uint32_t processes = kDefaultProcesses;
+  std::uint32_t minimum_cooperate_limit = kDefaultMinimumCooperateLimit;
   std::uint32_t brick_size = 32;
   // Slaves deflate the colours and weights they send the master: on links of
   // 100 Mbit/s or less the results set the frame time; on loopback and fast
