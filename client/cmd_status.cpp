@@ -33,6 +33,11 @@ std::string table(const std::string& endpoint, const proto::StatusReport& r) {
   out += r.job ? fmt::format("job {}, frame {} of {}", r.job, r.frame, r.frames) : std::string("idle");
   out += fmt::format("; {} job{} queued; heartbeat {} ms, liveness {}\n", r.jobs_queued, r.jobs_queued == 1 ? "" : "s",
                      r.heartbeat_ms, r.liveness);
+  if (!r.rejected.empty()) {
+    std::string by_reason;
+    for (const auto& [why, n] : r.rejected) by_reason += fmt::format("{}{} {}", by_reason.empty() ? "" : ", ", why, n);
+    out += "rejected since the master started: " + by_reason + "\n";
+  }
   if (r.slaves.empty()) return out + "no slave has registered\n";
   out += fmt::format("{:>3}  {:<16} {:>4}  {:<5}  {:>11}  {:>6}  {:<20} {:>8} {:>8} {:>11} {:>7} {:>6} {:>8} {:>11}\n",
                      "#", "slave", "id", "state", "heard", "bricks", "last frame", "assigned", "computed", "cost",

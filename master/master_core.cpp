@@ -87,8 +87,10 @@ void MasterCore::handle(double now, const std::string& peer, Message msg, const 
 void MasterCore::on(double now, const std::string& peer, const Hello& m) {
   // Names go into logs and the statistics' JSON; every slave connects to the endpoint.
   if (!valid_slave_name(m.name) || !valid_endpoint(m.endpoint) || m.processes < 1 || m.processes > 100000) {
-    rejects_.reject(now, fmt::format("Hello from a peer: a name of letters, digits, '-', '_' and '.' (up to 64), a "
-                                     "tcp:// or ipc:// endpoint and 1..100000 processes are needed"));
+    rejects_.reject(now,
+                    fmt::format("Hello from a peer: a name of letters, digits, '-', '_' and '.' (up to 64), a "
+                                "tcp:// or ipc:// endpoint and 1..100000 processes are needed"),
+                    Refusal::Invalid);
     return;
   }
   SlaveInfo* s = nullptr;
@@ -99,11 +101,12 @@ void MasterCore::on(double now, const std::string& peer, const Hello& m) {
   // lives (a restarted slave, on a connection of its own, gets in once its
   // predecessor is lost).
   if (const SlaveInfo* other = slave_by_peer(peer); other && other != s) {
-    rejects_.reject(now, fmt::format("Hello as '{}' from the connection of slave {}", m.name, other->name));
+    rejects_.reject(now, fmt::format("Hello as '{}' from the connection of slave {}", m.name, other->name),
+                    Refusal::NameInUse);
     return;
   }
   if (s && s->alive && s->peer != peer) {
-    rejects_.reject(now, fmt::format("Hello as live slave '{}' from another connection", m.name));
+    rejects_.reject(now, fmt::format("Hello as live slave '{}' from another connection", m.name), Refusal::NameInUse);
     // Told, so that a second slave started under a taken name (compose
     // --scale with one --name) stops instead of retrying for ever.
     send(peer, ErrorMsg{fmt::format("the name '{}' is taken by a live slave reached at {}: give this one another "
@@ -112,8 +115,8 @@ void MasterCore::on(double now, const std::string& peer, const Hello& m) {
     return;
   }
   if (!s && slaves_.size() >= kMaxFrameSlaves) {
-    rejects_.reject(now,
-                    fmt::format("Hello from new slave '{}': {} slaves are known already", m.name, kMaxFrameSlaves));
+    rejects_.reject(now, fmt::format("Hello from new slave '{}': {} slaves are known already", m.name, kMaxFrameSlaves),
+                    Refusal::TooMany);
     return;
   }
   if (!s) {
@@ -171,7 +174,7 @@ void MasterCore::on(double now, const std::string& peer, const SubmitJob& m) {
     if (!m.tf_json.empty()) job->tf = parse_transfer_function(nlohmann::json::parse(m.tf_json), "transfer function");
     job->settings = from_msg(m.settings);
   } catch (const std::exception& e) {
-    rejects_.reject(now, std::string("a job from a client: ") + e.what());
+    rejects_.reject(now, std::string("a job from a client: ") + e.what(), Refusal::BadJob);
     send(peer, JobRejected{e.what()});
     return;
   }
@@ -218,7 +221,7 @@ void MasterCore::loaded(double now, std::uint64_t token, std::shared_ptr<const B
     check_dataset(m, *volume, opts_.limits);
     job->volume = std::move(volume);
   } catch (const std::exception& e) {
-    rejects_.reject(now, std::string("a job from a client: ") + e.what());
+    rejects_.reject(now, std::string("a job from a client: ") + e.what(), Refusal::BadJob);
     send(peer, JobRejected{e.what()});
     return;
   }
@@ -259,6 +262,7 @@ void MasterCore::start_next_job(double now) {
   }
   job_ = std::move(queue_.front());
   queue_.pop_front();
+  job_->refused_before = rejects_.counts();
   announce_queue(now);
   const JobId id = job_->id;
   const std::string client = job_->client;
@@ -512,8 +516,10 @@ void MasterCore::on(double now, const std::string& peer, const ComputationResult
   if (pos < 0 || j.lost.count(s->id))
     return drop_stale(now, m, *s, "the slave was lost in that frame and its pixels were handed out again");
   if (m.issue > j.issue) {
-    rejects_.reject(now, fmt::format("job {} frame {}: a result from slave {} of issue {}, which is not out yet", m.job,
-                                     m.frame, s->name, m.issue));
+    rejects_.reject(now,
+                    fmt::format("job {} frame {}: a result from slave {} of issue {}, which is not out yet", m.job,
+                                m.frame, s->name, m.issue),
+                    Refusal::NotIssued);
     return;
   }
   j.result_bytes += m.colors.size() + m.weights.size();
@@ -529,13 +535,15 @@ void MasterCore::on(double now, const std::string& peer, const ComputationResult
             : inflate_pixels(plain, pixels * bytes_per_pixel(static_cast<PixelFormat>(j.spec.pixel_format)),
                              pixels * m.weight_bytes);
     if (!err.empty()) {
-      rejects_.reject(now, fmt::format("job {} frame {}: a result from slave {}: {}", m.job, m.frame, s->name, err));
+      rejects_.reject(now, fmt::format("job {} frame {}: a result from slave {}: {}", m.job, m.frame, s->name, err),
+                      Refusal::BadPixels);
       return;
     }
   }
   const FrameAssembly::Taken t = j.assembly->add(m.packing != kPlain ? plain : m, static_cast<std::uint32_t>(pos));
   if (!t.error.empty()) {
-    rejects_.reject(now, fmt::format("job {} frame {}: a result from slave {}: {}", m.job, m.frame, s->name, t.error));
+    rejects_.reject(now, fmt::format("job {} frame {}: a result from slave {}: {}", m.job, m.frame, s->name, t.error),
+                    Refusal::BadPixels);
     return;
   }
   if (t.taken > 0) j.standing[s->id].last_progress = now;
@@ -648,9 +656,10 @@ void MasterCore::on(double now, const std::string& peer, const FrameStats& m) {
   // They go into the statistics' JSON, where only finite numbers can go.
   const auto bad = [](double seconds) { return !std::isfinite(seconds) || seconds < 0; };
   if (bad(m.stats.busy_s) || bad(m.stats.idle_s) || bad(m.stats.busy_cpu_s)) {
-    rejects_.reject(
-        now, fmt::format("job {} frame {}: statistics from slave {} with busy {} s, idle {} s, busy CPU {} s", m.job,
-                         m.frame, s->name, m.stats.busy_s, m.stats.idle_s, m.stats.busy_cpu_s));
+    rejects_.reject(now,
+                    fmt::format("job {} frame {}: statistics from slave {} with busy {} s, idle {} s, busy CPU {} s",
+                                m.job, m.frame, s->name, m.stats.busy_s, m.stats.idle_s, m.stats.busy_cpu_s),
+                    Refusal::Invalid);
     return;
   }
   f->stats[s->id] = m.stats;
@@ -692,7 +701,9 @@ void MasterCore::send_finished(Job& j) {
                        {"result_bytes", f.result_bytes},
                        {"master_messages_received", f.messages_received},
                        {"master_messages_sent", f.messages_sent},
+                       {"master_rejected", refusals_since(j.refused_before, rejects_.counts())},
                        {"slaves", nlohmann::json::array()}};
+  j.refused_before = rejects_.counts();
   for (std::size_t i = 0; i < f.slaves.size(); ++i) {
     SlaveInfo* s = slave_by_id(f.slaves[i]);
     const auto reported = f.stats.find(s->id);
@@ -735,8 +746,10 @@ void MasterCore::on(double now, const std::string& peer, const VoxelRequest& m) 
   // The end of the chain: the master always has the data.
   SlaveInfo* origin = slave_by_id(m.origin);
   if (!job_ || m.dataset != job_->volume->meta.content_hash || m.brick >= job_->volume->meta.grid.brick_count()) {
-    rejects_.reject(now, fmt::format("VoxelRequest for job {} frame {} brick {} of dataset {:016x} for slave {}", m.job,
-                                     m.frame, m.brick, m.dataset, m.origin));
+    rejects_.reject(now,
+                    fmt::format("VoxelRequest for job {} frame {} brick {} of dataset {:016x} for slave {}", m.job,
+                                m.frame, m.brick, m.dataset, m.origin),
+                    Refusal::BadBrick);
     return;
   }
   // Bricks go only to a slave of the job that is still in it: not to one lost, or never there.
@@ -788,7 +801,8 @@ std::optional<SlaveId> MasterCore::holder_for(const VoxelRequest& m) const {
 void MasterCore::on(double now, const std::string& peer, const ErrorMsg& m) {
   SlaveInfo* s = slave_by_peer(peer);
   if (!job_ || position_in_job(s->id) < 0 || job_->dropped.count(s->id)) {
-    rejects_.reject(now, fmt::format("an error report from slave {} outside a job of its", s->name));
+    rejects_.reject(now, fmt::format("an error report from slave {} outside a job of its", s->name),
+                    Refusal::UnknownJob);
     return;
   }
   // One slave's trouble (a setup it cannot hold, a bug, a lie) is no reason
@@ -835,6 +849,7 @@ void MasterCore::on(double now, const std::string& peer, const StatusRequest&) {
   StatusReport r;
   r.heartbeat_ms = opts_.heartbeat_ms;
   r.liveness = opts_.liveness;
+  r.rejected = refusals_since({}, rejects_.counts());
   if (job_) {
     r.job = job_->id;
     r.frame = job_->frame;

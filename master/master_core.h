@@ -150,7 +150,8 @@ class MasterCore {
   void on(double now, const std::string& peer, const proto::StatusRequest& m);
   template <class M>
   void on(double now, const std::string&, const M&) {
-    rejects_.reject(now, std::string(proto::message_name<M>()) + ": not a message the master takes");
+    rejects_.reject(now, std::string(proto::message_name<M>()) + ": not a message the master takes",
+                    proto::Refusal::Unexpected);
   }
 
   // Who may send what, and whether the body's own sender is its connection's.

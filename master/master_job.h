@@ -89,6 +89,9 @@ struct MasterCore::Job {
   // Every message the master handled and sent while the frame ran (from its
   // first NewComputation to its last pixel), whoever it was for.
   std::uint64_t messages_received = 0, messages_sent = 0;
+  // The master's refusals by reason when the frame before was delivered (or
+  // the job started): a frame's statistics say what it refused since.
+  proto::RefusalCounts refused_before{};
   std::uint32_t frame = 0;      // 1-based; 0 before the first
   std::uint32_t delivered = 0;  // frames 1..delivered went to the client
   Camera camera;

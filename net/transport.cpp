@@ -87,7 +87,8 @@ std::optional<Received> receive(zmq::socket_t& s, bool routed) {
       return r;
     }
     g_rejects.reject(monotonic_now(),
-                     std::string("a message") + (r.peer.empty() ? "" : " from a peer") + ": " + d.error);
+                     std::string("a message") + (r.peer.empty() ? "" : " from a peer") + ": " + d.error,
+                     proto::Refusal::Undecodable);
   }
   return std::nullopt;
 }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <utility>
 #include <variant>
@@ -45,7 +46,8 @@ namespace vrc::proto {
 // 14: PixelFormat::Rgba8 (PNGs with a transparent background); SubmitJob's
 // explicit camera (eye, center, up), which the azimuths turn; JobQueued
 // says, once started, how many slaves and bricks dealt.
-// 15: SettingsMsg::blend 3 (MinIP) and 4 (average), rows of the blend table.
+// 15: SettingsMsg::blend 3 (MinIP) and 4 (average), rows of the blend table;
+// StatusReport::rejected, the master's refusals by reason.
 inline constexpr std::uint16_t kProtocolVersion = 15;
 
 using JobId = std::uint64_t;
@@ -382,8 +384,9 @@ struct StatusReport {  // master -> `vrc status`
   std::uint32_t heartbeat_ms = 0, liveness = 0;
   JobId job = 0;  // the running job; 0 when idle
   std::uint32_t frame = 0, frames = 0, jobs_queued = 0;
-  std::vector<SlaveStatus> slaves;  // the alive ones in neighbour order, then the others
-  MSGPACK_DEFINE(heartbeat_ms, liveness, job, frame, frames, jobs_queued, slaves)
+  std::vector<SlaveStatus> slaves;                // the alive ones in neighbour order, then the others
+  std::map<std::string, std::uint64_t> rejected;  // the master's refusals since it started, by reason (refusal.h)
+  MSGPACK_DEFINE(heartbeat_ms, liveness, job, frame, frames, jobs_queued, slaves, rejected)
 };
 
 // master -> client, before its job's first frame: where the job stands. Time

@@ -18,6 +18,13 @@ void RejectLog::reject(double now, std::string_view what, Refusal why) {
   held_back_ = 0;
 }
 
+std::map<std::string, std::uint64_t> refusals_since(const RefusalCounts& before, const RefusalCounts& now) {
+  std::map<std::string, std::uint64_t> out;
+  for (std::size_t i = 0; i < now.size(); ++i)
+    if (now[i] > before[i]) out[kRefusalNames[i]] = now[i] - before[i];
+  return out;
+}
+
 std::string printable(std::string_view peer_text, std::size_t max_chars) {
   std::string out;
   for (const char c : peer_text) {

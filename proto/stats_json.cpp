@@ -53,6 +53,7 @@ nlohmann::json to_json(const StatusReport& r) {
   nlohmann::json j{{"heartbeat_ms", r.heartbeat_ms},
                    {"liveness", r.liveness},
                    {"jobs_queued", r.jobs_queued},
+                   {"rejected", r.rejected},
                    {"slaves", std::move(slaves)}};
   if (r.job) j["job"] = {{"id", r.job}, {"frame", r.frame}, {"frames", r.frames}};
   return j;

@@ -120,7 +120,7 @@ void SlaveCore::on(double now, const ErrorMsg& m) {
   // until liveness runs out; a name that another live slave holds is
   // refused for good.
   if (!awaiting_welcome_) {
-    reject(now, "an error report from the master that answers no Hello");
+    reject(now, "an error report from the master that answers no Hello", Refusal::Unexpected);
     return;
   }
   spdlog::error("slave {}: the master refused it: {}", opts_.name, printable(m.text));
@@ -221,7 +221,8 @@ void SlaveCore::handle(double now, Message msg, Link link, const Connection& fro
 void SlaveCore::on(double now, const Welcome& m) {
   // The same ranges as the master's config.
   if (m.heartbeat_ms < 1 || m.heartbeat_ms > 600000 || m.liveness < 1 || m.liveness > 1000 || m.id == kMaster) {
-    reject(now, fmt::format("Welcome with heartbeat {} ms, liveness {}, id {}", m.heartbeat_ms, m.liveness, m.id));
+    reject(now, fmt::format("Welcome with heartbeat {} ms, liveness {}, id {}", m.heartbeat_ms, m.liveness, m.id),
+           Refusal::Invalid);
     return;
   }
   id_ = m.id;
@@ -244,7 +245,7 @@ void SlaveCore::on(double now, const JobSetup& m) {
     if (!valid_pixel_format(m.pixel_format)) throw ProtocolError("unknown pixel format");
     job->dataset = &db_.open(from_msg(m.volume));
   } catch (const std::exception& e) {
-    reject(now, fmt::format("the setup of job {}: {}", m.job, e.what()));
+    reject(now, fmt::format("the setup of job {}: {}", m.job, e.what()), Refusal::BadJob);
     send(kMaster, ErrorMsg{"job " + std::to_string(m.job) + ": " + e.what()});
     return;
   }
@@ -266,11 +267,12 @@ void SlaveCore::on(double now, const JobSetup& m) {
 
 void SlaveCore::on(double now, const NewComputation& m) {
   if (!job_ || job_->id != m.job) {
-    reject(now, fmt::format("frame {} of unknown job {}", m.frame, m.job));
+    reject(now, fmt::format("frame {} of unknown job {}", m.frame, m.job), Refusal::UnknownJob);
     return;
   }
   if (frame_ && m.frame < frame_->number) {
-    reject(now, fmt::format("job {} frame {}: older than frame {}", m.job, m.frame, frame_->number));
+    reject(now, fmt::format("job {} frame {}: older than frame {}", m.job, m.frame, frame_->number),
+           Refusal::StaleFrame);
     return;
   }
   auto f = std::make_unique<Frame>(job_->pixel_format);
@@ -312,7 +314,7 @@ void SlaveCore::on(double now, const NewComputation& m) {
                                                                 static_cast<int>(job_->height), nullptr, rows);
     job_->setup = f->setup;
   } catch (const std::exception& e) {
-    reject(now, fmt::format("job {} frame {}: {}", m.job, m.frame, e.what()));
+    reject(now, fmt::format("job {} frame {}: {}", m.job, m.frame, e.what()), Refusal::BadJob);
     send(kMaster, ErrorMsg{"job " + std::to_string(m.job) + " frame " + std::to_string(m.frame) + ": " + e.what()});
     return;
   }
@@ -372,7 +374,8 @@ void SlaveCore::on(double now, const FrameEnd& m) {
 void SlaveCore::on(double now, const VoxelRequest& m) {
   Dataset* ds = db_.find(m.dataset);
   if (m.mode > static_cast<std::uint8_t>(RequestMode::Copy) || (ds && m.brick >= ds->bricks.capacity())) {
-    reject(now, fmt::format("VoxelRequest for job {} frame {} brick {} in mode {}", m.job, m.frame, m.brick, m.mode));
+    reject(now, fmt::format("VoxelRequest for job {} frame {} brick {} in mode {}", m.job, m.frame, m.brick, m.mode),
+           Refusal::BadBrick);
     return;
   }
   // Bricks go only to the slaves of the frame: a request for any other (one
@@ -423,13 +426,14 @@ void SlaveCore::on_voxel_data(double now, const VoxelData& m, Link link) {
   const bool ours = ds && job_ && ds == job_->dataset;
   // Neighbours send bricks only in answer to our requests; anything else is not theirs to give.
   if (!ds || (link == Link::Neighbour && !(ours && db_.requested(m.brick)))) {
-    reject(now, fmt::format("brick {} of dataset {:016x} from {} that nobody asked for", m.brick, m.dataset, m.sender));
+    reject(now, fmt::format("brick {} of dataset {:016x} from {} that nobody asked for", m.brick, m.dataset, m.sender),
+           Refusal::Unsolicited);
     return;
   }
   try {
     ds->bricks.put(from_voxel_data(m, ds->meta));
   } catch (const ProtocolError& e) {
-    reject(now, fmt::format("brick {} from {}: {}", m.brick, m.sender, e.what()));
+    reject(now, fmt::format("brick {} from {}: {}", m.brick, m.sender, e.what()), Refusal::BadBrick);
     return;
   }
   if (ours && job_->dealt.erase(m.brick) && job_->dealt.empty())
@@ -494,8 +498,10 @@ void SlaveCore::on(double now, const HelpReply& m) {
   }
   const auto pixels = std::uint64_t{job_->width} * job_->height;
   if (m.pixels.count == 0 || std::uint64_t{m.pixels.first} + m.pixels.count > pixels || f.remaining() != 0) {
-    reject(now, fmt::format("job {} frame {}: help reply from {} with pixels {}+{}", m.job, m.frame, m.from,
-                            m.pixels.first, m.pixels.count));
+    reject(now,
+           fmt::format("job {} frame {}: help reply from {} with pixels {}+{}", m.job, m.frame, m.from, m.pixels.first,
+                       m.pixels.count),
+           Refusal::BadPixels);
     return;
   }
   stats_.help_offers_accepted++;

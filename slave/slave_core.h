@@ -128,10 +128,10 @@ class SlaveCore {
   void on(double now, const proto::ErrorMsg& m);
   template <class M>
   void on(double now, const M&) {
-    reject(now, std::string(proto::message_name<M>()) + ": not a message slaves take");
+    reject(now, std::string(proto::message_name<M>()) + ": not a message slaves take", proto::Refusal::Unexpected);
   }
   void on_voxel_data(double now, const proto::VoxelData& m, Link link);
-  void reject(double now, const std::string& what, proto::Refusal why = proto::Refusal::Invalid);
+  void reject(double now, const std::string& what, proto::Refusal why);
   bool known_peer(proto::SlaveId id) const;
   // False (and refused) if the message did not come from where it says.
   bool admit(double now, const proto::Message& msg, Link link, const Connection& from);

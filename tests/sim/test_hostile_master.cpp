@@ -6,12 +6,14 @@
 #include <doctest/doctest.h>
 
 #include <cstring>
+#include <nlohmann/json.hpp>
 
 #include "master/job_checks.h"
 #include "master/master_core.h"
 #include "proto/codec.h"
 #include "proto/pixel_packing.h"
 #include "tests/support/cluster_helpers.h"
+#include "tests/support/refusals.h"
 
 using namespace vrc;
 using namespace vrc::proto;
@@ -242,7 +244,7 @@ TEST_CASE("malformed Hellos register nobody; one connection is one slave") {
   for (const Hello& h : bad) m.core.handle(0, "s1", h);
   CHECK(m.out().empty());
   CHECK(m.core.order().empty());
-  CHECK(m.core.rejected() == std::size(bad));
+  CHECK(test::refusals(m.core) == "invalid 7");
   m.core.handle(0, "s1", Hello{"s1", "tcp://[::1]:7001", 4});
   CHECK(sent<Welcome>(m.out(), "s1").size() == 1);
   m.core.handle(0, "s1", Hello{"s2", "tcp://127.0.0.1:7002", 4});  // the same connection, another name
@@ -251,6 +253,7 @@ TEST_CASE("malformed Hellos register nobody; one connection is one slave") {
   REQUIRE(out.size() == 1);  // told why, so that it can stop
   CHECK(out[0].peer == "s9");
   CHECK(std::get<ErrorMsg>(out[0].msg).text.find("the name 's1' is taken by a live slave") != std::string::npos);
+  CHECK(test::refusals(m.core) == "invalid 7, name_in_use 2");
   REQUIRE(m.core.order().size() == 1);
   CHECK(m.core.order()[0]->name == "s1");
 }
@@ -265,7 +268,7 @@ TEST_CASE("results out of the image, of the wrong size or from strangers are ref
   const ComputationResult refused[] = {result(kPixels - 1, 2), result(kPixels, 1), bad_size, two_ranges};
   for (const auto& r : refused) m.core.handle(1, "s1", r);
   m.core.handle(1, "stranger", result(0, kPixels));
-  CHECK(m.core.rejected() == std::size(refused) + 1);
+  CHECK(test::refusals(m.core) == "unknown_sender 1, bad_pixels 4");
   CHECK(sent<FrameEnd>(m.out(), "s1").empty());
   // Another job's or frame's results are dropped too.
   auto other_job = result(0, kPixels);
@@ -289,11 +292,21 @@ TEST_CASE("results out of the image, of the wrong size or from strangers are ref
   stats.stats.busy_cpu_s = INFINITY;
   m.core.handle(1, "s1", stats);
   CHECK(sent<FrameDelivery>(m.out(), "client").empty());
+  CHECK(test::refusals(m.core) == "invalid 3, unknown_sender 1, bad_pixels 4");
   stats.stats.busy_cpu_s = 0.4;
   m.core.handle(1, "s1", stats);
   const auto out = m.out();
-  CHECK(sent<FrameDelivery>(out, "client").size() == 1);
+  const auto delivered = sent<FrameDelivery>(out, "client");
+  REQUIRE(delivered.size() == 1);
   CHECK(sent<JobDone>(out, "client").size() == 1);
+  // The frame's statistics count what the master refused while it ran, by reason; `vrc status` all since it started.
+  CHECK(nlohmann::json::parse(delivered[0].stats_json)["master_rejected"] ==
+        nlohmann::json{{"bad_pixels", 4}, {"invalid", 3}, {"unknown_sender", 1}});
+  m.core.handle(2, "status", StatusRequest{});
+  const auto status = sent<StatusReport>(m.out(), "status");
+  REQUIRE(status.size() == 1);
+  CHECK(status[0].rejected ==
+        std::map<std::string, std::uint64_t>{{"bad_pixels", 4}, {"invalid", 3}, {"unknown_sender", 1}});
 }
 
 TEST_CASE("deflated results that do not inflate to their ranges' bytes are refused; a good one is taken") {
@@ -310,7 +323,7 @@ TEST_CASE("deflated results that do not inflate to their ranges' bytes are refus
   too_many.ranges = {{0, 0xffffffffu}};
   deflate_pixels(too_many);
   for (const auto& r : {bomb, garbage, unknown, too_many}) m.core.handle(1, "s1", r);
-  CHECK(m.core.rejected() == 4);
+  CHECK(test::refusals(m.core) == "bad_pixels 4");
   CHECK(sent<FrameEnd>(m.out(), "s1").empty());
   auto good = result(0, kPixels);
   deflate_pixels(good);
@@ -328,7 +341,7 @@ TEST_CASE("the master serves brick requests only for its job's dataset, known br
   m.core.handle(1, "s1", VoxelRequest{1, 1, ds, 0, 0, 77, 1});       // for a slave nobody knows
   m.core.handle(1, "stranger", VoxelRequest{1, 1, ds, 0, 0, 1, 1});  // from a stranger
   CHECK(m.out().empty());
-  CHECK(m.core.rejected() == 4);
+  CHECK(test::refusals(m.core) == "unknown_sender 1, unknown_peer 1, bad_brick 2");
   m.core.handle(1, "s1", VoxelRequest{1, 1, ds, last, 0, 1, 1});
   const auto data = sent<VoxelData>(m.out(), "s1");
   REQUIRE(data.size() == 1);
@@ -342,7 +355,7 @@ TEST_CASE("error reports from strangers fail no job; messages the master does no
   m.core.handle(1, "client", ErrorMsg{"give up"});
   m.core.handle(1, "s1", Welcome{});
   m.core.handle(1, "s1", FrameDelivery{});
-  CHECK(m.core.rejected() == 4);
+  CHECK(test::refusals(m.core) == "unknown_sender 2, unexpected 2");
   CHECK(m.core.busy());
   CHECK(sent<JobFailed>(m.out(), "client").empty());
   m.core.handle(1, "s1",

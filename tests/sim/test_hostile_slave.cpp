@@ -9,6 +9,7 @@
 
 #include "slave/slave_core.h"
 #include "tests/support/cluster_helpers.h"
+#include "tests/support/refusals.h"
 
 using namespace vrc;
 using namespace vrc::proto;
@@ -87,7 +88,7 @@ TEST_CASE("each link carries its own messages: neighbours cannot set up work, th
   s.core.handle(1, VoxelRequest{7, 1, s.ds, 0, 0, 1, 1}, Link::Master);
   s.core.handle(1, Hello{"x", "tcp://x:1", 1}, Link::Master);  // a message no slave takes
   CHECK(s.core.take_outbox().empty());
-  CHECK(s.core.rejected() == 7);
+  CHECK(test::refusals(s.core) == "wrong_link 6, unexpected 1");
   CHECK(s.core.pixels_remaining() == 10);
 }
 
@@ -97,7 +98,7 @@ TEST_CASE("a Welcome with a heartbeat of 0 or an impossible id is refused") {
   core.handle(0, Welcome{3, 1000, 0}, Link::Master);
   core.handle(0, Welcome{kMaster, 1000, 3}, Link::Master);
   CHECK_FALSE(core.registered());
-  CHECK(core.rejected() == 3);
+  CHECK(test::refusals(core) == "invalid 3");
   core.handle(0, Welcome{3, 1000, 3}, Link::Master);
   CHECK(core.registered());
 }
@@ -108,7 +109,7 @@ TEST_CASE("a job setup with an unknown pixel format is refused and reported to t
   bad.job = 8;
   bad.pixel_format = 3;
   s.core.handle(1, bad, Link::Master);
-  CHECK(s.core.rejected() == 1);
+  CHECK(test::refusals(s.core) == "bad_job 1");
   const auto errors = of_type<ErrorMsg>(s.core.take_outbox());
   REQUIRE(errors.size() == 1);
   CHECK(errors[0].text.find("job 8: unknown pixel format") != std::string::npos);
@@ -146,23 +147,23 @@ TEST_CASE("frames outside the image, of unknown jobs, older ones, with a bad ord
                                     no_order};
   for (const auto& f : refused) s.core.handle(1, f, Link::Master);
   CHECK_FALSE(s.core.in_frame());
-  CHECK(s.core.rejected() == std::size(refused));
+  CHECK(test::refusals(s.core) == "bad_job 9, unknown_job 1");
   // The job's own refusals are reported to the master (so the job fails with the reason).
   CHECK(of_type<ErrorMsg>(s.core.take_outbox()).size() == 9);
   s.core.handle(1, s.frame({0, 10}, 2), Link::Master);
   REQUIRE(s.core.in_frame());
   s.core.handle(1, s.frame({0, 10}, 1), Link::Master);  // older than the frame in hand
-  CHECK(s.core.rejected() == std::size(refused) + 1);
+  CHECK(test::refusals(s.core) == "bad_job 9, unknown_job 1, stale_frame 1");
   // Once the order of epoch 1 is in, frames of that epoch may come without it; of another, not.
   auto same_epoch = s.frame({0, 10}, 3);
   same_epoch.order.clear();
   s.core.handle(1, same_epoch, Link::Master);
-  CHECK(s.core.rejected() == std::size(refused) + 1);
+  CHECK(test::refusals(s.core) == "bad_job 9, unknown_job 1, stale_frame 1");
   auto other_epoch = s.frame({0, 10}, 4);
   other_epoch.order.clear();
   other_epoch.order_epoch = 2;
   s.core.handle(1, other_epoch, Link::Master);
-  CHECK(s.core.rejected() == std::size(refused) + 2);
+  CHECK(test::refusals(s.core) == "bad_job 10, unknown_job 1, stale_frame 1");
   const auto errors = of_type<ErrorMsg>(s.core.take_outbox());
   REQUIRE_FALSE(errors.empty());
   CHECK(errors.back().text.find("order (epoch 2) was never sent") != std::string::npos);
@@ -194,7 +195,7 @@ TEST_CASE("bricks from neighbours are taken only when asked for; bricks of the w
   for (const auto& d : {wrong_size, wrong_id, wrong_origin, other_dataset})
     s.core.handle(2, d, Link::Neighbour, kFrom1);
   CHECK_FALSE(s.holds(wanted));
-  CHECK(s.core.rejected() == 5);
+  CHECK(test::refusals(s.core) == "bad_brick 2, unsolicited 3");
   s.core.handle(2, s.brick(wanted), Link::Neighbour, kFrom3);  // slave 1's brick from slave 3's connection
   CHECK(s.core.rejected(Refusal::ForgedSender) == 1);
   CHECK_FALSE(s.holds(wanted));
@@ -207,7 +208,7 @@ TEST_CASE("bricks from neighbours are taken only when asked for; bricks of the w
   dealt.sender = kMaster;
   s.core.handle(2, dealt, Link::Master);
   CHECK(s.holds(unwanted));
-  CHECK(s.core.rejected() == 7);
+  CHECK(test::refusals(s.core) == "forged_sender 2, bad_brick 2, unsolicited 3");
 }
 
 TEST_CASE("requests for bricks that do not exist, in no mode, or for slaves not in the frame get no brick") {
@@ -221,7 +222,7 @@ TEST_CASE("requests for bricks that do not exist, in no mode, or for slaves not 
   s.core.handle(1, VoxelRequest{7, 1, s.ds, count, 0, 1, 1}, Link::Neighbour, kFrom1);
   s.core.handle(1, VoxelRequest{7, 1, s.ds, 0, 2, 1, 1}, Link::Neighbour, kFrom1);
   CHECK(s.core.take_outbox().empty());
-  CHECK(s.core.rejected() == 2);
+  CHECK(test::refusals(s.core) == "bad_brick 2");
   // For a slave that is not in the frame (never named, or lost), nothing is
   // sent or passed on: bricks would queue to nobody.
   s.core.handle(1, VoxelRequest{7, 1, s.ds, 0, 0, 99, 1}, Link::Neighbour, kFrom1);
@@ -267,7 +268,7 @@ TEST_CASE(
   const HelpReply outside{7, 1, 1, true, {kW * kH - 1, 2}, 0, 2};
   idle.core.handle(1, outside, Link::Master);
   CHECK(idle.core.pixels_remaining() == 0);
-  CHECK(idle.core.rejected() == 1);
+  CHECK(test::refusals(idle.core) == "bad_pixels 1");
   // Pixels are handed over only through the master: the neighbour's own acceptance is refused.
   HelpReply direct = outside;
   direct.pixels = {0, 10};
@@ -303,7 +304,7 @@ TEST_CASE(
   CHECK(core.registered());
   // Welcomed, it takes no such report; after a re-Hello, four refusals in a row end it.
   core.handle(4, ErrorMsg{"no"}, Link::Master);
-  CHECK(core.rejected() == 1);
+  CHECK(test::refusals(core) == "unexpected 1");
   core.tick(10);  // the master silent: Hello again
   CHECK(core.hellos() == 2);
   for (int i = 0; i < 3; ++i) core.handle(11 + i, ErrorMsg{"the name 's2' is taken \x1b[2J"}, Link::Master);

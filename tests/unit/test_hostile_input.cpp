@@ -105,17 +105,19 @@ TEST_CASE("rejections are logged at most once a second, each line with the count
   spdlog::set_default_logger(
       std::make_shared<spdlog::logger>("test", std::make_shared<spdlog::sinks::ostream_sink_mt>(out)));
   RejectLog log("slave s1");
-  for (int i = 0; i < 1000; ++i) log.reject(10.0 + i * 0.0005, "a bad thing " + std::to_string(i));  // half a second
-  log.reject(11.0, "the last thing");
+  for (int i = 0; i < 1000; ++i)  // half a second
+    log.reject(10.0 + i * 0.0005, "a bad thing " + std::to_string(i), Refusal::Invalid);
+  log.reject(11.0, "the last thing", Refusal::StaleFrame);
   spdlog::set_default_logger(previous);
   const std::string text = out.str();
   CHECK(log.total() == 1001);
+  CHECK(log.count(Refusal::Invalid) == 1000);
+  CHECK(log.count(Refusal::StaleFrame) == 1);
   CHECK(std::count(text.begin(), text.end(), '\n') == 2);
   CHECK(text.find("slave s1: rejected a bad thing 0 (invalid; 1 rejected in all, 0 not logged since the last line)") !=
         std::string::npos);
-  CHECK(text.find(
-            "slave s1: rejected the last thing (invalid; 1001 rejected in all, 999 not logged since the last line)") !=
-        std::string::npos);
+  CHECK(text.find("slave s1: rejected the last thing (stale_frame; 1001 rejected in all, 999 not logged since the last "
+                  "line)") != std::string::npos);
 }
 
 TEST_CASE("limits come from [limits] and VRC_MAX_*, with safe defaults and checked ranges") {
