@@ -2,4 +2,4 @@
 # with the daemons' budget, slice and measured handling costs.
 add_executable(vrc-bench-scale scale.cpp)
 target_include_directories(vrc-bench-scale PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(vrc-bench-scale PRIVATE vrc_master_core vrc_slave_core vrc_transport CLI11::CLI11)
+target_link_libraries(vrc-bench-scale PRIVATE vrc_master_core vrc_slave_core vrc_orbit_client vrc_transport CLI11::CLI11)

@@ -20,12 +20,11 @@
 #include "interrupt.h"
 #include "local_cluster.h"
 #include "master_session.h"
+#include "orbit_client.h"
 #include "orbit_flags.h"
 #include "orbit_report.h"
 #include "progress_line.h"
 #include "proto/convert.h"
-#include "proto/pixel_packing.h"
-#include "proto/pixel_weights.h"
 #include "render_options.h"
 
 namespace vrc::cli {
@@ -49,7 +48,7 @@ void warn_if_invisible(const nlohmann::json& stats) {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-constexpr auto kPollSlice = std::chrono::milliseconds(200);  // how often signals and children are looked at
+constexpr double kPollSlice_s = 0.2;  // how often signals and children are looked at
 // A master not reached by then is reported: the connection is refused, or leads nowhere.
 constexpr double kReachWithin_s = 5.0;
 
@@ -119,20 +118,15 @@ proto::SubmitJob OrbitCommand::job() const {
   return j;
 }
 
-std::string plural(std::uint64_t n, const char* word) { return fmt::format("{} {}{}", n, word, n == 1 ? "" : "s"); }
-
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-// What the loop knows of the job so far, for messages that must say how far it got.
-struct JobProgress {
-  std::optional<proto::JobId> job;
-  bool over = false;  // the master ended the job, or is gone: nothing to cancel
-  std::uint32_t total = 0;
-  std::vector<int> written;
+// The frames written so far, for messages that must say how far the job got.
+struct Written {
+  std::vector<int> frames;
   fs::path dir;
 
-  std::string written_text() const {
-    return written.empty() ? "no frames written" : "frames written: " + frame_list(written) + " in " + dir.string();
+  std::string text() const {
+    return frames.empty() ? "no frames written" : "frames written: " + frame_list(frames) + " in " + dir.string();
   }
 };
 
@@ -165,21 +159,48 @@ void OrbitCommand::run() const {
   report.volume = spec.volume;
   report.width = opt.width;
   report.height = opt.height;
-  JobProgress state;
-  state.total = static_cast<std::uint32_t>(spec.azimuths_deg.size());
-  state.dir = dir;
+  Written written{{}, dir};
   std::unique_ptr<MasterSession> session;
-  std::optional<Clock::time_point> submitted;
+  std::unique_ptr<OrbitClient> client;
+  const Clock::time_point t0 = Clock::now();
+  const auto now = [&] { return seconds_since(t0); };
+  std::optional<double> submitted;
   auto finish_report = [&](const std::string& error) {
-    report.total_s = seconds_since(*submitted);
+    report.total_s = now() - *submitted;
     report.error = error;
     report.write((dir / "stats.json").string());
+  };
+  auto flush = [&] {
+    for (const proto::Message& m : client->take_outbox()) session->send(m);
   };
   // A client that leaves mid-job (error, Ctrl-C) cancels it: the cluster
   // does not go on rendering for nobody.
   auto cancel_job = [&] {
-    if (session && state.job && !state.over) session->cancel(*state.job);
-    return session && state.job && !state.over;
+    if (!client || !session || !client->cancel()) return false;
+    session->leave();
+    flush();
+    return true;
+  };
+  // A frame the core handed out: its files, its statistics, the progress line.
+  auto write_frame = [&](const proto::FrameDelivery& d) {
+    // The marker needs the frame's orientation only, known here without the volume.
+    std::optional<Camera> marker;
+    if (opt.orientation_marker) {
+      OrbitSpec o = opt.orbit;
+      o.azimuth_deg = spec.azimuths_deg[d.frame - 1];
+      marker = orbit_orientation(o);
+    }
+    const FrameFiles files = write_frame_files(dir, d, pixel_format(), marker ? &*marker : nullptr, opt.png_format());
+    nlohmann::json stats = nlohmann::json::parse(d.stats_json, nullptr, false);
+    if (stats.is_discarded() || !stats.is_object())
+      stats = nlohmann::json{{"frame", d.frame}, {"stats_unreadable", d.stats_json}};
+    stats["files"] = {{"frame", files.frame}, {"ownership", files.ownership}, {"weights", files.weights}};
+    if (!files.exr.empty()) stats["files"]["exr"] = files.exr;
+    const double wall = stats.value("wall_s", 0.0);
+    if (d.frame == 1) warn_if_invisible(stats);
+    report.frames.push_back(std::move(stats));
+    written.frames.push_back(static_cast<int>(d.frame));
+    progress.frame_done(static_cast<int>(d.frame), wall, files.frame);
   };
 
   try {
@@ -203,164 +224,58 @@ void OrbitCommand::run() const {
     report.master = endpoint;
 
     session = std::make_unique<MasterSession>(endpoint, keys);
-    submitted = Clock::now();
-    session->send(spec);
-    progress.status(fmt::format("submitted to {}: the master loads and checks {}", endpoint, spec.volume));
-    auto last_progress = Clock::now();  // the job's acceptance, then each frame
-    std::uint32_t next_frame = 1;
-    std::uint32_t heartbeat_ms = 0;
-    bool queued = false;  // accepted, behind other jobs or waiting for slaves: the master's heartbeats guard it
-
+    client = std::make_unique<OrbitClient>(spec, OrbitClientOptions{endpoint, timeout_s, keys.has_value()});
+    submitted = now();
+    client->start(*submitted);
     for (;;) {
+      flush();
+      for (OrbitClient::Event& ev : client->take_events()) {
+        if (const auto* s = std::get_if<OrbitClient::Status>(&ev)) progress.status(s->text);
+        if (const auto* f = std::get_if<OrbitClient::Frame>(&ev)) write_frame(f->delivery);
+        if (const auto* f = std::get_if<OrbitClient::Failed>(&ev)) {
+          if (!f->report) throw std::runtime_error(f->why);
+          const std::string why = f->why + "; " + written.text();
+          finish_report(why);
+          throw std::runtime_error(why);
+        }
+        if (std::holds_alternative<OrbitClient::Done>(ev)) {
+          finish_report({});
+          progress.finish();
+          if (cluster) cluster->stop();
+          std::fputs(report.table().c_str(), stdout);
+          std::fprintf(stdout, "\nwrote %s%s, their ownership and weight images and stats.json to %s\n",
+                       plural(client->total(), "frame").c_str(), exr ? " (PNG and EXR)" : "", dir.c_str());
+          std::fflush(stdout);
+          return;
+        }
+      }
+      if (client->job()) report.job = *client->job();
       throw_if_interrupted();
       if (cluster)
         if (const std::string dead = cluster->check_alive(); !dead.empty()) {
-          const std::string why = dead + "; " + state.written_text();
+          const std::string why = dead + "; " + written.text();
           finish_report(why);
           throw std::runtime_error(why);
         }
-      if (session->master_gone()) {
-        state.over = true;
-        const std::string why = fmt::format(
-            "the master at {} stopped answering: nothing heard for {:.1f} s while frame {} of {} was due (it "
-            "heartbeats every {} ms); {}",
-            endpoint, session->silent_s(), next_frame, state.total, heartbeat_ms, state.written_text());
-        finish_report(why);
-        throw std::runtime_error(why);
-      }
       // A master that is not there (nothing listens, no route, a wrong
       // port) is told in seconds: a refused connection is retried silently.
-      if (!session->reached() && !state.job && seconds_since(*submitted) >= kReachWithin_s) {
-        const std::string why = fmt::format(
+      if (!session->reached() && !client->job() && now() - *submitted >= kReachWithin_s)
+        throw std::runtime_error(fmt::format(
             "cannot reach the master at {}: no connection within {:g} s ({} attempts refused or failed): is it "
             "running, and is the endpoint right (tcp://HOST:PORT)?",
-            endpoint, kReachWithin_s, session->connect_retries());
-        throw std::runtime_error(why);
-      }
-      if (!queued && seconds_since(last_progress) >= timeout_s) {
-        const std::string why =
-            !state.job ? fmt::format("no answer from the master at {} within {:g} s: is it running and reachable{}?",
-                                     endpoint, timeout_s,
-                                     keys ? ", and is --master-key its public key (a master with another key "
-                                            "cannot read this client's handshake and stays silent)"
-                                          : "")
-                       : fmt::format(
-                             "the master at {} delivered no frame for {:g} s while frame {} of {} was due "
-                             "(raise --timeout for slow frames); {}",
-                             endpoint, timeout_s, next_frame, state.total, state.written_text());
-        if (state.job) finish_report(why);
-        throw std::runtime_error(why);
-      }
-      std::optional<proto::Message> msg = session->next(kPollSlice);
-      if (!msg) continue;
-
-      if (const auto* m = std::get_if<proto::JobRejected>(&*msg)) throw std::runtime_error(m->reason);
-      if (const auto* m = std::get_if<proto::JobQueued>(&*msg)) {
-        if (!state.job || m->job != *state.job) continue;
-        // Time in the queue is not the frames' time: --timeout counts from the start.
-        last_progress = Clock::now();
-        queued = !m->started;
-        if (m->started)
-          progress.status(fmt::format("job {} started on {}; {} ({:.1f} MB) dealt to them for frame 1", m->job,
-                                      plural(m->slaves, "slave"), plural(m->bricks_dealt, "brick"),
-                                      static_cast<double>(m->bytes_dealt) / 1e6));
-        else if (m->ahead > 0)
-          progress.status(fmt::format("job {} queued: {} ahead of it", m->job, plural(m->ahead, "job")));
-        else if (m->missing_slaves > 0)
-          progress.status(fmt::format("job {} waits up to {:.0f} s for {} of the master's config to register", m->job,
-                                      m->wait_s, plural(m->missing_slaves, "slave")));
-        continue;
-      }
-      if (const auto* m = std::get_if<proto::JobAccepted>(&*msg)) {
-        if (state.job) continue;
-        state.job = m->job;
-        report.job = m->job;
-        last_progress = Clock::now();
-        heartbeat_ms = m->heartbeat_ms;
-        session->expect_heartbeats(m->heartbeat_ms, m->liveness);
-        if (m->frames != state.total)
-          throw std::runtime_error(fmt::format("the master accepted job {} with {} frames, not the {} submitted",
-                                               m->job, m->frames, state.total));
-        progress.status(fmt::format("job {} accepted by {}: {} of {}x{}, {}", m->job, endpoint,
-                                    plural(m->frames, "frame"), opt.width, opt.height, plural(m->slaves, "slave")));
-        continue;
-      }
-      if (const auto* m = std::get_if<proto::JobFailed>(&*msg)) {
-        if (state.job && m->job != *state.job) continue;
-        state.over = true;
-        const std::string why = fmt::format("job {} failed: {} (the master delivered {} of {} frames; {})", m->job,
-                                            m->reason, m->frames_delivered, state.total, state.written_text());
-        finish_report(why);
-        throw std::runtime_error(why);
-      }
-      if (auto* m = std::get_if<proto::FrameDelivery>(&*msg)) {
-        if (!state.job || m->job != *state.job) {
-          spdlog::warn("a frame of job {} that is not ours was dropped", m->job);
-          continue;
-        }
-        if (m->frame < next_frame) continue;  // a repeat
-        if (m->packing != proto::kPlain) {
-          const std::uint64_t pixels = std::uint64_t{spec.width} * spec.height;
-          const std::string bad =
-              m->width != spec.width || m->height != spec.height || !proto::valid_weight_bytes(m->weight_bytes)
-                  ? std::string("its size or weights are not the job's")
-                  : proto::inflate_pixels(*m, pixels * bytes_per_pixel(pixel_format()), pixels * m->weight_bytes);
-          if (!bad.empty())
-            throw std::runtime_error(fmt::format("frame {} from the master is malformed: {}", m->frame, bad));
-        }
-        if (m->frame != next_frame || m->width != spec.width || m->height != spec.height)
-          throw std::runtime_error(fmt::format("the master sent frame {} ({}x{}) where frame {} ({}x{}) was due",
-                                               m->frame, m->width, m->height, next_frame, spec.width, spec.height));
-        // The marker needs the frame's orientation only, known here without the volume.
-        std::optional<Camera> marker;
-        if (opt.orientation_marker) {
-          OrbitSpec o = opt.orbit;
-          o.azimuth_deg = spec.azimuths_deg[m->frame - 1];
-          marker = orbit_orientation(o);
-        }
-        const FrameFiles files =
-            write_frame_files(dir, *m, pixel_format(), marker ? &*marker : nullptr, opt.png_format());
-        nlohmann::json stats = nlohmann::json::parse(m->stats_json, nullptr, false);
-        if (stats.is_discarded() || !stats.is_object())
-          stats = nlohmann::json{{"frame", m->frame}, {"stats_unreadable", m->stats_json}};
-        stats["files"] = {{"frame", files.frame}, {"ownership", files.ownership}, {"weights", files.weights}};
-        if (!files.exr.empty()) stats["files"]["exr"] = files.exr;
-        const double wall = stats.value("wall_s", 0.0);
-        if (m->frame == 1) warn_if_invisible(stats);
-        report.frames.push_back(std::move(stats));
-        state.written.push_back(static_cast<int>(m->frame));
-        progress.frame_done(static_cast<int>(m->frame), wall, files.frame);
-        ++next_frame;
-        last_progress = Clock::now();
-        continue;
-      }
-      if (const auto* m = std::get_if<proto::JobDone>(&*msg)) {
-        if (state.job && m->job != *state.job) continue;
-        state.over = true;
-        if (next_frame - 1 != state.total) {
-          const std::string why = fmt::format("the master ended job {} after {} of {} frames; {}", m->job,
-                                              next_frame - 1, state.total, state.written_text());
-          finish_report(why);
-          throw std::runtime_error(why);
-        }
-        finish_report({});
-        progress.finish();
-        if (cluster) cluster->stop();
-        std::fputs(report.table().c_str(), stdout);
-        std::fprintf(stdout, "\nwrote %s%s, their ownership and weight images and stats.json to %s\n",
-                     plural(state.total, "frame").c_str(), exr ? " (PNG and EXR)" : "", dir.c_str());
-        std::fflush(stdout);
-        return;
-      }
-      // Anything else is not for a client: ignore it.
+            endpoint, kReachWithin_s, session->connect_retries()));
+      const double wait_s = std::clamp(client->next_wakeup() - now(), 0.0, kPollSlice_s);
+      std::optional<proto::Message> msg = session->next(std::chrono::milliseconds(static_cast<int>(wait_s * 1000)));
+      if (msg) client->handle(now(), std::move(*msg));
+      client->tick(now());
     }
   } catch (const Interrupted& e) {
     progress.finish();
     const bool cancelled = cancel_job();
-    if (state.job) finish_report(fmt::format("interrupted by signal {}", e.signal));
+    if (client && client->job()) finish_report(fmt::format("interrupted by signal {}", e.signal));
     std::fprintf(stderr, "vrc: interrupted%s%s; %s\n",
-                 cancelled ? fmt::format(", job {} cancelled", *state.job).c_str() : "",
-                 cluster ? ", stopping the local cluster" : "", state.written_text().c_str());
+                 cancelled ? fmt::format(", job {} cancelled", *client->job()).c_str() : "",
+                 cluster ? ", stopping the local cluster" : "", written.text().c_str());
     session.reset();
     cluster.reset();
     throw CLI::RuntimeError(128 + e.signal);

@@ -25,23 +25,15 @@ MasterSession::MasterSession(const std::string& endpoint, const std::optional<Cl
   }
 }
 
-void MasterSession::send(const proto::Message& m) {
-  net::send_message(sock_, m);
-  last_sent_ = Clock::now();
-}
+void MasterSession::send(const proto::Message& m) { net::send_message(sock_, m); }
 
 std::optional<proto::Message> MasterSession::take() {
   auto r = net::receive(sock_, false);
   if (!r) return std::nullopt;
-  last_heard_ = Clock::now();
   return std::move(r->message);
 }
 
 std::optional<proto::Message> MasterSession::next(std::chrono::milliseconds wait) {
-  if (heartbeat_) {
-    if (Clock::now() >= last_sent_ + *heartbeat_) send(proto::Heartbeat{});
-    wait = std::min(wait, *heartbeat_);
-  }
   // A message may already be queued from the last batch.
   if (auto m = take()) return m;
   zmq::pollitem_t items[] = {{sock_.handle(), 0, ZMQ_POLLIN, 0}, {monitor_.socket().handle(), 0, ZMQ_POLLIN, 0}};
@@ -57,21 +49,10 @@ std::optional<proto::Message> MasterSession::next(std::chrono::milliseconds wait
   return take();
 }
 
-void MasterSession::expect_heartbeats(std::uint32_t heartbeat_ms, std::uint32_t liveness) {
-  heartbeat_ = std::chrono::milliseconds(std::max<std::uint32_t>(1, heartbeat_ms));
-  liveness_ = std::max<std::uint32_t>(1, liveness);
-  last_heard_ = Clock::now();
-}
-
-double MasterSession::silent_s() const { return std::chrono::duration<double>(Clock::now() - last_heard_).count(); }
-
-bool MasterSession::master_gone() const { return heartbeat_ && Clock::now() >= last_heard_ + *heartbeat_ * liveness_; }
-
-void MasterSession::cancel(proto::JobId job) {
+void MasterSession::leave() {
   // A short linger: long enough to pass a few bytes to a connected master,
   // short enough not to hold up an exit when there is none.
   sock_.set(zmq::sockopt::linger, 200);
-  send(proto::CancelJob{job});
 }
 
 }  // namespace vrc::cli

@@ -1,7 +1,6 @@
-// The client's side of a conversation with the master: a DEALER socket (with
-// CURVE if the master wants it), messages one at a time, and heartbeats both
-// ways once the master has said how often (JobAccepted), so that each side
-// notices when the other is gone.
+// The client's socket to the master: a DEALER socket (with CURVE if the
+// master wants it) and messages one at a time. What to send and when (the
+// job, heartbeats, a cancel) is the OrbitClient core's (orbit_client.h).
 #pragma once
 
 #include <chrono>
@@ -30,26 +29,19 @@ class MasterSession {
   const std::string& endpoint() const { return endpoint_; }
 
   void send(const proto::Message& m);
-  // Waits at most `wait` for the next message (zmq_poll, no spinning),
-  // heartbeating meanwhile. Returns nullopt when nothing came, or when a
-  // signal interrupted the wait. Throws std::runtime_error when the master
+  // Waits at most `wait` for the next message (zmq_poll, no spinning).
+  // Returns nullopt when nothing came, or when a signal interrupted the wait. Throws std::runtime_error when the master
   // refuses the connection's handshake (our key is not listed, or CURVE is on
   // at one end only).
   std::optional<proto::Message> next(std::chrono::milliseconds wait);
 
-  // From now on: heartbeat every `heartbeat_ms`, and count the master as
-  // gone after `liveness` intervals without a word from it.
-  void expect_heartbeats(std::uint32_t heartbeat_ms, std::uint32_t liveness);
-  bool master_gone() const;
-  double silent_s() const;
   // Whether a connection to the master has been made (its handshake done),
   // and how many attempts were refused or failed before or since.
   bool reached() const { return monitor_.reached(); }
   std::uint32_t connect_retries() const { return monitor_.retries(); }
 
-  // Leaving mid-job: asks the master to cancel it, and lets the message out
-  // before the socket closes.
-  void cancel(proto::JobId job);
+  // Leaving: what is sent from now on (a cancel) gets out before the socket closes.
+  void leave();
 
  private:
   std::optional<proto::Message> take();
@@ -59,9 +51,6 @@ class MasterSession {
   zmq::context_t ctx_;
   zmq::socket_t sock_;
   net::HandshakeMonitor monitor_;
-  Clock::time_point last_heard_ = Clock::now(), last_sent_ = Clock::now();
-  std::optional<std::chrono::milliseconds> heartbeat_;
-  std::uint32_t liveness_ = 3;
 };
 
 }  // namespace vrc::cli

@@ -8,6 +8,8 @@
 
 namespace vrc::cli {
 
+std::string plural(std::uint64_t n, const char* word) { return fmt::format("{} {}{}", n, word, n == 1 ? "" : "s"); }
+
 ProgressLine::ProgressLine(int total_frames, bool tty) : total_(std::max(1, total_frames)), tty_(tty) {}
 
 void ProgressLine::status(const std::string& text) {

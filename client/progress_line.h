@@ -5,9 +5,13 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <string>
 
 namespace vrc::cli {
+
+// "1 frame", "3 frames": counts in the progress lines and messages.
+std::string plural(std::uint64_t n, const char* word);
 
 class ProgressLine {
  public:

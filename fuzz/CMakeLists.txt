@@ -14,4 +14,4 @@ vrc_fuzz_target(fuzz_volume vrc_volume)
 
 add_executable(make_seeds make_seeds.cpp)
 target_include_directories(make_seeds PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(make_seeds PRIVATE vrc_master_core vrc_slave_core ZLIB::ZLIB)
+target_link_libraries(make_seeds PRIVATE vrc_master_core vrc_slave_core vrc_orbit_client ZLIB::ZLIB)

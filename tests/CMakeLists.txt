@@ -21,17 +21,17 @@ target_link_libraries(test_accuracy PRIVATE vrc_accuracy)
 vrc_test(test_transfer_function unit/test_transfer_function.cpp unit/test_det_math.cpp)
 vrc_test(test_cluster_sim sim/test_cluster_sim.cpp sim/test_cluster_failures.cpp sim/test_slave_mechanisms.cpp
          unit/test_pixel_results.cpp sim/test_dealt_bricks.cpp)
-target_link_libraries(test_cluster_sim PRIVATE vrc_master_core vrc_slave_core)
+target_link_libraries(test_cluster_sim PRIVATE vrc_master_core vrc_slave_core vrc_orbit_client)
 # Peers that lie, and the chaos soak, in the simulated cluster.
 vrc_test(test_trust sim/test_lying_peers.cpp)
-target_link_libraries(test_trust PRIVATE vrc_master_core vrc_slave_core)
+target_link_libraries(test_trust PRIVATE vrc_master_core vrc_slave_core vrc_orbit_client)
 vrc_test(test_units unit/test_partition.cpp unit/test_codec.cpp unit/test_frame_assembly.cpp unit/test_brick_holdings.cpp unit/test_job_summary.cpp
          unit/test_command_line.cpp unit/test_progress_line.cpp unit/test_config.cpp
          unit/test_bricks.cpp unit/test_frame_files.cpp
          unit/test_load_worker.cpp unit/test_isolated_call.cpp ${PROJECT_SOURCE_DIR}/master/load_worker.cpp
-         ${PROJECT_SOURCE_DIR}/client/frame_files.cpp ${PROJECT_SOURCE_DIR}/client/ownership_image.cpp
-         ${PROJECT_SOURCE_DIR}/client/progress_line.cpp)
-target_link_libraries(test_units PRIVATE vrc_master_core vrc_transport)
+         unit/test_orbit_client.cpp
+         ${PROJECT_SOURCE_DIR}/client/frame_files.cpp ${PROJECT_SOURCE_DIR}/client/ownership_image.cpp)
+target_link_libraries(test_units PRIVATE vrc_master_core vrc_orbit_client vrc_transport)
 # Its own binary: the heap must be fresh, as a daemon's is when main() tunes it.
 vrc_test(test_heap unit/test_heap_tuning.cpp)
 vrc_test(test_curve unit/test_curve_keys.cpp unit/test_zap.cpp)
@@ -39,7 +39,7 @@ target_link_libraries(test_curve PRIVATE vrc_transport)
 # Extreme cases and stability against analytic answers; what a frame leaves out.
 vrc_test(test_extreme unit/test_stability.cpp unit/test_extreme_camera.cpp unit/test_extreme_volumes.cpp sim/test_extreme_images.cpp
          sim/test_leave_out.cpp)
-target_link_libraries(test_extreme PRIVATE vrc_master_core vrc_slave_core ZLIB::ZLIB)
+target_link_libraries(test_extreme PRIVATE vrc_master_core vrc_slave_core vrc_orbit_client ZLIB::ZLIB)
 # Alone in its process, so that its peak memory is the big image's.
 vrc_test(test_extreme_large_image unit/test_extreme_large_image.cpp)
 # Hostile and broken input: every check of invariant 4, the limits, the data root.

@@ -393,7 +393,7 @@ TEST_CASE("a job that loses every slave fails with a message saying which frames
   CHECK(delivered >= 2);
   CHECK_MESSAGE(
       r.err.find("job 1 failed: every slave of the job was lost; the last: slave slave-") != std::string::npos, r.err);
-  CHECK_MESSAGE(r.err.find(fmt::format("(the master delivered {} of 1000 frames; frames written: 1-{} in ", delivered,
+  CHECK_MESSAGE(r.err.find(fmt::format("(the master delivered {} of 1000 frames); frames written: 1-{} in ", delivered,
                                        delivered)) != std::string::npos,
                 r.err);
   CHECK(check_frames(c.file("out")).size() == static_cast<std::size_t>(delivered));

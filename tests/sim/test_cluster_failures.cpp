@@ -129,7 +129,7 @@ TEST_CASE("a slave that says goodbye mid-frame is dropped at once and its pixels
 TEST_CASE("a client that cancels, or falls silent, frees the cluster, and the next job runs") {
   FailureRun run;
   SUBCASE("cancel") {
-    run.in_frame_2([](test::ClusterSim& s) { s.cancel(1); });
+    run.in_frame_2([](test::ClusterSim& s) { s.cancel(); });
   }
   SUBCASE("silence") {
     run.in_frame_2([](test::ClusterSim& s) { s.client_silent = true; });

@@ -2,8 +2,8 @@
 // machines, no sockets, a virtual clock. Slaves compute at a fixed rate of
 // cost units per second; every message takes a latency (plus optional
 // jitter, which reorders them) and travels encoded and decoded through the
-// real codec. The client heartbeats as `vrc orbit` does, until told to fall
-// silent. A step cap guarantees the run ends.
+// real codec. The client is `vrc orbit`'s own core (client/orbit_client.h),
+// which heartbeats until told to fall silent. A step cap guarantees the run ends.
 // For bench/scale it can also model what the daemons spend besides rays:
 // with a CPU clock, each node is busy for the CPU time its handling of a
 // message or a timer really took (the master too, which then serialises what
@@ -22,9 +22,9 @@
 #include <string>
 #include <vector>
 
+#include "client/orbit_client.h"
 #include "master/master_core.h"
 #include "proto/codec.h"
-#include "proto/pixel_packing.h"
 #include "slave/slave_core.h"
 
 namespace vrc::test {
@@ -108,11 +108,12 @@ class ClusterSim {
     route_slave(static_cast<int>(nodes_.size()) - 1, now_);
   }
 
-  // Waits for every slave to register, then sends the job as a client would.
+  // Waits for every slave to register, then submits the job as `vrc orbit` would (a client core a job).
   void submit(const proto::SubmitJob& job) {
     run([](ClusterSim& s) { return s.master().order().size() == s.nodes_.size(); });
-    post(now_, kMasterNode, "client", job);
-    client_next_heartbeat_ = now_ + heartbeat_s();
+    client_ = std::make_unique<cli::OrbitClient>(job, cli::OrbitClientOptions{});
+    client_->start(now_);
+    route_client(now_);
   }
   // A fresh job from the start: submits it and runs it to its end. True if it completed.
   bool run_job(const proto::SubmitJob& job) {
@@ -122,7 +123,10 @@ class ClusterSim {
     return run() && done_;
   }
   // The client asks the master to cancel the job (as `vrc orbit` does on Ctrl-C).
-  void cancel(proto::JobId job) { post(now_, kMasterNode, "client", proto::CancelJob{job}); }
+  void cancel() {
+    client_->cancel();
+    route_client(now_);
+  }
   // The client stops heartbeating (killed, or its host gone).
   bool client_silent = false;
 
@@ -163,7 +167,7 @@ class ClusterSim {
         t = std::min(t, std::max(n.wake, n.free_at));  // a busy slave ticks when its round ends
         if (n.can_run && static_cast<int>(i) != opt_.idle_slave) t = std::min(t, std::max(n.free_at, now_));
       }
-      if (!client_silent) t = std::min(t, client_next_heartbeat_);
+      if (client_ && !client_silent) t = std::min(t, client_->next_wakeup());
       if (job_finished()) return true;
       if (t > opt_.time_cap_s) return false;
       now_ = std::max(now_, t);
@@ -205,7 +209,6 @@ class ClusterSim {
 
  private:
   static constexpr int kMasterNode = -1, kClientNode = -2;
-  double heartbeat_s() const { return master_options_.heartbeat_ms / 1000.0; }
   slave::SlaveOptions slave_options(const std::string& name) const {
     slave::SlaveOptions so;
     so.name = name;
@@ -322,23 +325,38 @@ class ClusterSim {
       }
       if (o.peer == "client") {
         sent_by_type[proto::message_name(o.msg)]++;
-        if (auto* f = std::get_if<proto::FrameDelivery>(&o.msg)) {
-          // Inflated as the client does: the tests compare the frame's own bytes.
-          const std::size_t pixels = std::size_t{f->width} * f->height;
-          const std::string bad = proto::inflate_pixels(
-              *f, pixels * bytes_per_pixel(static_cast<PixelFormat>(f->pixel_format)), pixels * f->weight_bytes);
-          if (!bad.empty()) throw std::runtime_error("sim: a malformed delivery: " + bad);
-          if (on_frame) on_frame(*f);
-          if (!opt_.keep_pixels) f->colors = {}, f->weights = {};
-          frames.push_back(*f);
-        }
         if (std::holds_alternative<proto::JobDone>(o.msg)) done_ = true;
         if (std::holds_alternative<proto::JobFailed>(o.msg) || std::holds_alternative<proto::JobRejected>(o.msg))
           failed_ = true;
-        to_client.push_back(std::move(o.msg));
+        if (auto* f = std::get_if<proto::FrameDelivery>(&o.msg); f && !opt_.keep_pixels) {
+          // Kept without its pixels, which go on to the client's core uncopied.
+          std::vector<char> colors = std::move(f->colors), weights = std::move(f->weights);
+          to_client.push_back(o.msg);
+          f->colors = std::move(colors), f->weights = std::move(weights);
+        } else {
+          to_client.push_back(o.msg);
+        }
+        if (client_) {
+          client_->handle(at, std::move(o.msg));
+          route_client(at);
+        }
         continue;
       }
       if (const int i = node_named(o.peer); i >= 0) post(at, i, "master", o.msg);
+    }
+  }
+
+  // What the client core sends goes to the master; the frames it hands out
+  // (inflated, as `vrc orbit` writes them) are the run's.
+  void route_client(double at) {
+    for (auto& m : client_->take_outbox()) post(at, kMasterNode, "client", m);
+    for (auto& ev : client_->take_events()) {
+      if (auto* f = std::get_if<cli::OrbitClient::Frame>(&ev)) {
+        if (on_frame) on_frame(f->delivery);
+        if (!opt_.keep_pixels) f->delivery.colors = {}, f->delivery.weights = {};
+        frames.push_back(std::move(f->delivery));
+      }
+      if (std::holds_alternative<cli::OrbitClient::Failed>(ev)) failed_ = true;
     }
   }
 
@@ -347,9 +365,9 @@ class ClusterSim {
   }
 
   void step() {
-    if (!client_silent && now_ >= client_next_heartbeat_) {
-      post(now_, kMasterNode, "client", proto::Heartbeat{});
-      client_next_heartbeat_ = now_ + heartbeat_s();
+    if (client_ && !client_silent && now_ >= client_->next_wakeup()) {
+      client_->tick(now_);
+      route_client(now_);
     }
     // A stopped slave's mail waits (SIGSTOP) or is lost for good (SIGKILL: it never resumes).
     if (opt_.stop_slave >= 0 && now_ >= opt_.stop_at_s && now_ < opt_.resume_at_s)
@@ -442,7 +460,7 @@ class ClusterSim {
   std::map<std::string, int> node_of_name_;
   std::uint64_t seq_ = 0;
   double now_ = 0;
-  double client_next_heartbeat_ = std::numeric_limits<double>::infinity();  // from the first submit
+  std::unique_ptr<cli::OrbitClient> client_;  // the job's, from its submit
   proto::StatusReport status_report_;
   std::mt19937_64 rng_;
 };

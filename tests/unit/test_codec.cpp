@@ -77,7 +77,7 @@ TEST_CASE("the messages for failures and status: fields survive, type numbers ar
   CHECK(std::get<HelpReply>(*decode(encode(HelpReply{1, 2, 3, true, {4, 5}, 6})).message).issue == 6);
   CHECK(std::get<NotifyWork>(*decode(encode(NotifyWork{1, 2, 3, 7})).message).issue == 7);
 
-  StatusReport r{1000, 3, 9, 4, 35, 1, {}};
+  StatusReport r{1000, 3, 9, 4, 35, 1, {}, {{"wrong_link", 2}}};
   SlaveStatus s;
   s.id = 2;
   s.name = "workstation";
@@ -93,6 +93,7 @@ TEST_CASE("the messages for failures and status: fields survive, type numbers ar
   const auto back = std::get<StatusReport>(*decode(encode(r)).message);
   CHECK(back.job == 9);
   CHECK(back.frames == 35);
+  CHECK(back.rejected == std::map<std::string, std::uint64_t>{{"wrong_link", 2}});
   REQUIRE(back.slaves.size() == 1);
   CHECK(back.slaves[0].name == "workstation");
   CHECK(back.slaves[0].silent_s == 0.25);
