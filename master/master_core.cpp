@@ -907,35 +907,61 @@ void MasterCore::drop_silent_clients(double now) {
   }
 }
 
-void MasterCore::tick(double now) {
+template <class Visit>
+void MasterCore::for_each_deadline(Visit&& visit) const {
   const double hb = opts_.heartbeat_ms / 1000.0;
-  if (now >= last_heartbeat_ + hb) {
-    last_heartbeat_ = now;
-    for (auto& [id, s] : slaves_)
-      if (s.alive) send(s.peer, Heartbeat{});
-    if (job_) send(job_->client, Heartbeat{});
-    for (const auto& j : queue_) send(j->client, Heartbeat{});
+  visit(Deadline{last_heartbeat_ + hb, Timer::Heartbeat});
+  for (const auto& [id, s] : slaves_)
+    if (s.alive) visit(Deadline{s.last_seen + hb * opts_.liveness, Timer::SlaveSilent, id});
+  double client_seen = job_ ? job_->client_seen : std::numeric_limits<double>::infinity();
+  for (const auto& j : queue_) client_seen = std::min(client_seen, j->client_seen);
+  visit(Deadline{client_seen + client_timeout(), Timer::ClientSilent});
+  if (job_ && job_->finished) visit(Deadline{job_->finished->deadline, Timer::StatsLate});
+  visit(Deadline{progress_due(), Timer::Progress});
+  if (!job_ && !queue_.empty())
+    visit(Deadline{queue_.front()->submitted_at + opts_.wait_for_slaves_s, Timer::QueueWait});
+}
+
+void MasterCore::fire(double now, const Deadline& d) {
+  switch (d.timer) {
+    case Timer::Heartbeat:
+      last_heartbeat_ = now;
+      for (auto& [id, s] : slaves_)
+        if (s.alive) send(s.peer, Heartbeat{});
+      if (job_) send(job_->client, Heartbeat{});
+      for (const auto& j : queue_) send(j->client, Heartbeat{});
+      break;
+    case Timer::SlaveSilent:
+      if (SlaveInfo* s = slave_by_id(d.slave); s && s->alive && now >= d.due)
+        lose_slave(now, *s, fmt::format("nothing heard for {:.1f} s", now - s->last_seen), false);
+      break;
+    case Timer::ClientSilent:
+      drop_silent_clients(now);
+      break;
+    case Timer::StatsLate:
+      if (job_ && job_->finished && now >= job_->finished->deadline) deliver_frame(now);  // deliver without them
+      break;
+    case Timer::Progress:
+      check_progress(now);
+      break;
+    case Timer::QueueWait:  // start_next_job() starts the job with the slaves there are, or fails it
+      break;
   }
-  for (auto& [id, s] : slaves_)
-    if (s.alive && now >= s.last_seen + hb * opts_.liveness)
-      lose_slave(now, s, fmt::format("nothing heard for {:.1f} s", now - s.last_seen), false);
-  drop_silent_clients(now);
-  if (job_ && job_->finished && now >= job_->finished->deadline)
-    deliver_frame(now);  // stats are late: deliver without them
-  check_progress(now);
+}
+
+void MasterCore::tick(double now) {
+  std::vector<Deadline> due;
+  for_each_deadline([&](const Deadline& d) {
+    if (now >= d.due) due.push_back(d);
+  });
+  for (const Deadline& d : due) fire(now, d);
   if (!job_) start_next_job(now);
   announce_queue(now);  // cancelled or silent clients' jobs left the queue
 }
 
 double MasterCore::next_wakeup() const {
-  double t = last_heartbeat_ + opts_.heartbeat_ms / 1000.0;
-  for (const auto& [id, s] : slaves_)
-    if (s.alive) t = std::min(t, s.last_seen + opts_.heartbeat_ms / 1000.0 * opts_.liveness);
-  if (job_ && job_->finished) t = std::min(t, job_->finished->deadline);
-  t = std::min(t, progress_due());
-  if (!job_ && !queue_.empty()) t = std::min(t, queue_.front()->submitted_at + opts_.wait_for_slaves_s);
-  if (job_) t = std::min(t, job_->client_seen + client_timeout());
-  for (const auto& j : queue_) t = std::min(t, j->client_seen + client_timeout());
+  double t = std::numeric_limits<double>::infinity();
+  for_each_deadline([&](const Deadline& d) { t = std::min(t, d.due); });
   return t;
 }
 

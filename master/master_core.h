@@ -191,6 +191,20 @@ class MasterCore {
   void note_client(double now, const std::string& peer);
   void drop_silent_clients(double now);
   double client_timeout() const;
+
+  // The master's timers, one table: each entry is when a timer is due and,
+  // by its kind, what firing it does. next_wakeup() is the earliest due;
+  // tick() fires the due ones in the table's order, each checking again that
+  // it still is (one fired before it may have changed the state).
+  enum class Timer : std::uint8_t { Heartbeat, SlaveSilent, ClientSilent, StatsLate, Progress, QueueWait };
+  struct Deadline {
+    double due;
+    Timer timer;
+    proto::SlaveId slave = 0;  // SlaveSilent's
+  };
+  template <class Visit>
+  void for_each_deadline(Visit&& visit) const;
+  void fire(double now, const Deadline& d);
   std::vector<proto::Peer> active_peers() const;
   std::uint32_t bricks_on_no_slave() const;
 

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <set>
@@ -663,44 +664,63 @@ std::vector<SlaveId> SlaveCore::victims() const {
   return out;
 }
 
-void SlaveCore::tick(double now) {
-  now_ = now;
-  if (now >= master_deadline()) {
-    hello_backoff_ = std::min(kMaxHelloBackoff, std::max(opts_.heartbeat_s, 2 * hello_backoff_));
-    spdlog::warn("slave {}: nothing from the master for {:.1f} s; saying hello again{}", opts_.name,
-                 now - last_from_master_, job_ ? fmt::format(" and dropping job {}", job_->id) : "");
-    // A Hello tells the master we hold no work: it sets us up afresh (a
-    // restarted master knows nothing of the old job, nor our old id). The
-    // finished pixels go first, in case it is there after all (we may have
-    // been the silent one, stopped): it takes them or drops them as stale.
-    if (frame_) flush_results();
-    job_.reset();
-    frame_.reset();
-    procs_.clear();
-    last_from_master_ = now;
-    start(now);
-  }
-  // The heartbeat carries the pixels finished so far when there are any, so
-  // a slave lost mid-frame takes at most a heartbeat's work with it.
-  if (now >= last_to_master_ + opts_.heartbeat_s) {
-    if (frame_ && frame_->results.unsent() > 0) flush_results();
-    else send(kMaster, Heartbeat{});
-  }
-  if (!frame_) return;
-  // A request that was lost (or a chain that is slow) falls back to the master.
-  for (const auto& [brick, asked] : db_.outstanding()) {
-    if (now < asked + opts_.request_timeout_s) continue;
-    db_.mark_requested(brick, now);
-    send(kMaster, VoxelRequest{job_->id, frame_->number, job_->dataset->meta.content_hash, brick,
-                               static_cast<std::uint8_t>(RequestMode::Copy), id(), id()});
+template <class Visit>
+void SlaveCore::for_each_deadline(Visit&& visit) const {
+  visit(Deadline{master_deadline(), Timer::MasterSilent});
+  visit(Deadline{last_to_master_ + opts_.heartbeat_s, Timer::Heartbeat});
+  if (frame_)
+    for (const auto& [brick, asked] : db_.outstanding())
+      visit(Deadline{asked + opts_.request_timeout_s, Timer::Request, brick});
+}
+
+void SlaveCore::fire(double now, const Deadline& d) {
+  switch (d.timer) {
+    case Timer::MasterSilent:
+      hello_backoff_ = std::min(kMaxHelloBackoff, std::max(opts_.heartbeat_s, 2 * hello_backoff_));
+      spdlog::warn("slave {}: nothing from the master for {:.1f} s; saying hello again{}", opts_.name,
+                   now - last_from_master_, job_ ? fmt::format(" and dropping job {}", job_->id) : "");
+      // A Hello tells the master we hold no work: it sets us up afresh (a
+      // restarted master knows nothing of the old job, nor our old id). The
+      // finished pixels go first, in case it is there after all (we may have
+      // been the silent one, stopped): it takes them or drops them as stale.
+      if (frame_) flush_results();
+      job_.reset();
+      frame_.reset();
+      procs_.clear();
+      last_from_master_ = now;
+      start(now);
+      break;
+    case Timer::Heartbeat:
+      // The heartbeat carries the pixels finished so far when there are any, so
+      // a slave lost mid-frame takes at most a heartbeat's work with it.
+      if (now < last_to_master_ + opts_.heartbeat_s) break;  // the Hello just sent was one
+      if (frame_ && frame_->results.unsent() > 0) flush_results();
+      else send(kMaster, Heartbeat{});
+      break;
+    case Timer::Request: {
+      // A request that was lost (or a chain that is slow) falls back to the master.
+      const auto it = db_.outstanding().find(d.brick);
+      if (!frame_ || it == db_.outstanding().end() || now < it->second + opts_.request_timeout_s) break;
+      db_.mark_requested(d.brick, now);
+      send(kMaster, VoxelRequest{job_->id, frame_->number, job_->dataset->meta.content_hash, d.brick,
+                                 static_cast<std::uint8_t>(RequestMode::Copy), id(), id()});
+      break;
+    }
   }
 }
 
+void SlaveCore::tick(double now) {
+  now_ = now;
+  std::vector<Deadline> due;
+  for_each_deadline([&](const Deadline& d) {
+    if (now >= d.due) due.push_back(d);
+  });
+  for (const Deadline& d : due) fire(now, d);
+}
+
 double SlaveCore::next_wakeup() const {
-  double t = std::min(last_to_master_ + opts_.heartbeat_s, master_deadline());
-  if (frame_) {
-    for (const auto& [brick, asked] : db_.outstanding()) t = std::min(t, asked + opts_.request_timeout_s);
-  }
+  double t = std::numeric_limits<double>::infinity();
+  for_each_deadline([&](const Deadline& d) { t = std::min(t, d.due); });
   return t;
 }
 

@@ -146,6 +146,19 @@ class SlaveCore {
   std::optional<proto::SlaveId> neighbour(int side) const;  // side -1: up, +1: down
   std::vector<proto::SlaveId> victims() const;              // Frame::victims, made
   double master_deadline() const;
+  // The slave's timers, one table: each entry is when a timer is due and, by
+  // its kind, what firing it does. next_wakeup() is the earliest due; tick()
+  // fires the due ones in the table's order, each checking again that it
+  // still is (a silent master's Hello, first, drops the frame and its requests).
+  enum class Timer : std::uint8_t { MasterSilent, Heartbeat, Request };
+  struct Deadline {
+    double due;
+    Timer timer;
+    BrickId brick = 0;  // Request's: a brick asked for and not yet come
+  };
+  template <class Visit>
+  void for_each_deadline(Visit&& visit) const;
+  void fire(double now, const Deadline& d);
 
   SlaveOptions opts_;
   std::optional<proto::SlaveId> id_;
