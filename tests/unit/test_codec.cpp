@@ -5,7 +5,6 @@
 #include <random>
 
 #include "common/volume/synthetic_volumes.h"
-#include "net/transport.h"
 #include "proto/codec.h"
 #include "proto/convert.h"
 #include "proto/pixel_weights.h"
@@ -176,12 +175,6 @@ TEST_CASE("every blend mode travels as its row of the blend table, and none beyo
   SettingsMsg beyond = to_msg(s);
   beyond.blend = static_cast<std::uint8_t>(vrc::kBlendModes.size() + 1);
   CHECK_THROWS_AS(from_msg(beyond), ProtocolError);
-}
-
-TEST_CASE("bind addresses: IPs bind as given, host names bind everywhere") {
-  CHECK(vrc::net::bind_address("tcp://127.0.0.1:5555") == "tcp://127.0.0.1:5555");
-  CHECK(vrc::net::bind_address("tcp://master:5555") == "tcp://*:5555");
-  CHECK(vrc::net::bind_address("ipc:///tmp/x") == "ipc:///tmp/x");
 }
 
 TEST_CASE("weights travel in 16 bits when all fit, else 32; both widths and the owner runs survive encoding") {

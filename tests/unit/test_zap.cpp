@@ -8,6 +8,7 @@
 
 #include "net/curve_security.h"
 #include "net/handshake_monitor.h"
+#include "net/transport.h"
 #include "net/zap_policy.h"
 #include "tests/support/integration_files.h"
 
@@ -197,4 +198,10 @@ TEST_CASE("a daemon's own key pair must be the one the config lists for it") {
   const net::DaemonSecurity off = net::DaemonSecurity::for_master(ctx, c.cfg, "");
   CHECK_FALSE(off.on());
   CHECK(off.describe().find("keep the cluster on a private network") != std::string::npos);
+}
+
+TEST_CASE("bind addresses: IPs bind as given, host names bind everywhere") {
+  CHECK(net::bind_address("tcp://127.0.0.1:5555") == "tcp://127.0.0.1:5555");
+  CHECK(net::bind_address("tcp://master:5555") == "tcp://*:5555");
+  CHECK(net::bind_address("ipc:///tmp/x") == "ipc:///tmp/x");
 }
