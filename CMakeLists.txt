@@ -47,6 +47,8 @@ find_package(GDCM REQUIRED)
 find_package(PkgConfig REQUIRED)
 find_package(PNG REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+# Videos: FFmpeg (common/image/video_module.cpp alone includes it, and the tests' decoder).
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
 find_package(doctest REQUIRED)
 
 enable_testing()
@@ -67,7 +69,7 @@ add_subdirectory(bench)
 # configs and presets in P/share/vrc.
 if(NOT VRC_FUZZ)
   install(TARGETS vrc vrc-master vrc-slave RUNTIME DESTINATION bin)
-  install(TARGETS vrc_exr LIBRARY DESTINATION lib/vrc)
+  install(TARGETS vrc_exr vrc_video LIBRARY DESTINATION lib/vrc)
   install(FILES configs/vrc-slave.service DESTINATION lib/systemd/system)
   install(DIRECTORY configs/ DESTINATION share/vrc/configs PATTERN "*.service" EXCLUDE)
 endif()

@@ -13,6 +13,7 @@
 #include <optional>
 
 #include "common/image/exr_write.h"
+#include "common/image/video_write.h"
 #include "common/render/invisible_volume.h"
 #include "curve_flags.h"
 #include "endpoint_flag.h"
@@ -86,6 +87,7 @@ void OrbitCommand::check() const {
                                "with --tf auto the master picks the transfer function from the volume; "
                                "name one with --tf to window it");
   frames.check(opt.orbit.azimuth_deg);
+  frames.check_video(opt.width, opt.height, !opt.transparent());
 }
 
 proto::SubmitJob OrbitCommand::job() const {
@@ -149,6 +151,9 @@ void OrbitCommand::run() const {
       if (!fs::remove(p, ec) && ec)
         throw std::runtime_error(fmt::format("--overwrite: cannot remove {}: {}", p.string(), ec.message()));
   }
+  // The video takes the frames as they are written; on failure what is in it plays.
+  std::optional<VideoWriter> video;
+  if (!frames.video.empty()) video.emplace(frames.video, opt.width, opt.height, frames.fps);
   install_interrupt_handlers();
 
   std::unique_ptr<LocalCluster> cluster;
@@ -191,6 +196,7 @@ void OrbitCommand::run() const {
       marker = orbit_orientation(o);
     }
     const FrameFiles files = write_frame_files(dir, d, pixel_format(), marker ? &*marker : nullptr, opt.png_format());
+    if (video) video->add(frame_rgb8(d, pixel_format(), marker ? &*marker : nullptr).data());
     nlohmann::json stats = nlohmann::json::parse(d.stats_json, nullptr, false);
     if (stats.is_discarded() || !stats.is_object())
       stats = nlohmann::json{{"frame", d.frame}, {"stats_unreadable", d.stats_json}};
@@ -240,11 +246,13 @@ void OrbitCommand::run() const {
         }
         if (std::holds_alternative<OrbitClient::Done>(ev)) {
           finish_report({});
+          if (video) video->close();
           progress.finish();
           if (cluster) cluster->stop();
           std::fputs(report.table().c_str(), stdout);
           std::fprintf(stdout, "\nwrote %s%s, their ownership and weight images and stats.json to %s\n",
                        plural(client->total(), "frame").c_str(), exr ? " (PNG and EXR)" : "", dir.c_str());
+          if (video) std::fprintf(stdout, "wrote %s (%d frames a second)\n", frames.video.c_str(), frames.fps);
           std::fflush(stdout);
           return;
         }

@@ -7,8 +7,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 #include "common/image/image_write.h"
+#include "common/image/video_write.h"
 #include "common/render/cpu_variant.h"
 #include "common/render/invisible_volume.h"
 #include "common/render/render_stats.h"
@@ -51,6 +53,8 @@ void RenderCommand::run() const {
       orbit ? orbit_flags.list(opt.orbit.azimuth_deg) : std::vector{opt.orbit.azimuth_deg};
   const int frames = static_cast<int>(azimuths.size());
   nlohmann::json all = nlohmann::json::array();
+  std::optional<VideoWriter> video;
+  if (!orbit_flags.video.empty()) video.emplace(orbit_flags.video, opt.width, opt.height, orbit_flags.fps);
 
   // The frames share all of the setup but the camera (tables, cell masks, clear reach).
   std::unique_ptr<const FrameSetup> last;
@@ -81,7 +85,9 @@ void RenderCommand::run() const {
     char name[64];
     std::snprintf(name, sizeof name, "frame_%04d.png", f + 1);
     const std::string image_path = orbit ? (std::filesystem::path(out) / name).string() : out;
-    write_color_image(image_path, img, opt.orientation_marker ? &setup.camera : nullptr, opt.png_format());
+    const Camera* marker = opt.orientation_marker ? &setup.camera : nullptr;
+    write_color_image(image_path, img, marker, opt.png_format());
+    if (video) video->add(png_rgb8(img, marker).data());
     if (!weights_path.empty() || orbit) {
       std::snprintf(name, sizeof name, "weights_%04d.png", f + 1);
       write_weight_image(orbit ? (std::filesystem::path(out) / name).string() : weights_path, img.width, img.height,
@@ -102,6 +108,10 @@ void RenderCommand::run() const {
   if (!stats_path.empty()) write_json(stats_path, orbit ? nlohmann::json{{"frames", all}} : all[0]);
   else if (orbit) write_json((std::filesystem::path(out) / "stats.json").string(), nlohmann::json{{"frames", all}});
   if (!orbit) std::fprintf(stderr, "wrote %s (%.3f s)\n", out.c_str(), all[0]["time_s"].get<double>());
+  if (video) {
+    video->close();
+    std::fprintf(stderr, "wrote %s (%d frames at %d a second)\n", orbit_flags.video.c_str(), frames, orbit_flags.fps);
+  }
 }
 
 }  // namespace
@@ -128,6 +138,7 @@ void add_render_command(CLI::App& app) {
   sub->callback([cmd] {
     cmd->opt.finish();
     cmd->orbit_flags.check(cmd->opt.orbit.azimuth_deg);
+    cmd->orbit_flags.check_video(cmd->opt.width, cmd->opt.height, !cmd->opt.transparent());
     cmd->run();
   });
 }

@@ -18,6 +18,15 @@ namespace {
 std::span<const std::uint8_t> bytes(const std::vector<char>& v) {
   return {reinterpret_cast<const std::uint8_t*>(v.data()), v.size()};
 }
+// A float RGBA frame as the image writers take it.
+Image float_image(const proto::FrameDelivery& d) {
+  Image img;
+  img.width = static_cast<int>(d.width);
+  img.height = static_cast<int>(d.height);
+  img.pixels.resize(std::size_t{d.width} * d.height);
+  std::memcpy(img.pixels.data(), d.colors.data(), d.colors.size());
+  return img;
+}
 }  // namespace
 
 std::string check_delivery(const proto::FrameDelivery& d, PixelFormat format) {
@@ -61,11 +70,7 @@ FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::Fram
   } else if (format == PixelFormat::Rgba8) {
     write_rgba8(f.frame, w, h, bytes(d.colors));
   } else {
-    Image img;
-    img.width = w;
-    img.height = h;
-    img.pixels.resize(pixels);
-    std::memcpy(img.pixels.data(), d.colors.data(), d.colors.size());
+    const Image img = float_image(d);
     f.exr = name("frame", "exr");
     write_color_image(f.frame, img, marker, png);
     write_color_image(f.exr, img);
@@ -77,6 +82,13 @@ FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::Fram
   write_ownership_image(f.ownership, w, h, owners);
   write_weight_image(f.weights, w, h, cost);
   return f;
+}
+
+std::vector<std::uint8_t> frame_rgb8(const proto::FrameDelivery& d, PixelFormat format, const Camera* marker) {
+  if (format == PixelFormat::Rgb8)
+    return marked_rgb8(bytes(d.colors), static_cast<int>(d.width), static_cast<int>(d.height), marker);
+  if (format != PixelFormat::RgbaF32) throw std::logic_error("frame_rgb8: not a frame of RGB colours");
+  return png_rgb8(float_image(d), marker);
 }
 
 std::vector<std::filesystem::path> job_files_in(const std::filesystem::path& dir) {

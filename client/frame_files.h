@@ -28,6 +28,10 @@ std::string check_delivery(const proto::FrameDelivery& d, PixelFormat format);
 FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::FrameDelivery& d, PixelFormat format,
                              const Camera* marker = nullptr, PixelFormat png = PixelFormat::Rgb8);
 
+// The 8-bit RGB of the frame's PNG (with `marker`, as write_frame_files
+// draws it): what a video of the orbit shows. For Rgb8 and RgbaF32 frames.
+std::vector<std::uint8_t> frame_rgb8(const proto::FrameDelivery& d, PixelFormat format, const Camera* marker);
+
 // The files an orbit job writes that are already in `dir` (frame_NNNN.png
 // and .exr, ownership_NNNN.png, weights_NNNN.png, stats.json), in name order:
 // an earlier job's, which a new one would leave beside its own.

@@ -32,6 +32,10 @@ vrc_test(test_units unit/test_partition.cpp unit/test_codec.cpp unit/test_frame_
          unit/test_orbit_client.cpp
          ${PROJECT_SOURCE_DIR}/client/frame_files.cpp ${PROJECT_SOURCE_DIR}/client/ownership_image.cpp)
 target_link_libraries(test_units PRIVATE vrc_master_core vrc_orbit_client vrc_transport)
+# Videos through the FFmpeg module, decoded back with FFmpeg.
+vrc_test(test_video unit/test_video.cpp support/video_read.cpp)
+target_link_libraries(test_video PRIVATE PkgConfig::LIBAV)
+add_dependencies(test_video vrc_video)
 # Its own binary: the heap must be fresh, as a daemon's is when main() tunes it.
 vrc_test(test_heap unit/test_heap_tuning.cpp)
 vrc_test(test_curve unit/test_curve_keys.cpp unit/test_zap.cpp)
@@ -108,6 +112,12 @@ vrc_cli_test(cli_keygen_unwritable "vrc: error: cannot create /nonexistent/k.key
 vrc_cli_test(cli_exr_module_missing "EXR output needs vrc's OpenImageIO module libvrc_exr.so, not found \\(looked at /nonexistent/libvrc_exr.so\\)"
              render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --size 8x8 --out missing_module.exr)
 set_tests_properties(cli_exr_module_missing PROPERTIES ENVIRONMENT "VRC_EXR_MODULE=/nonexistent/libvrc_exr.so")
+# --video without FFmpeg's module: one line saying where it was looked for, before any work.
+vrc_cli_test(cli_video_module_missing "--video: Video output needs vrc's FFmpeg module libvrc_video.so, not found \\(looked at /nonexistent/libvrc_video.so\\)"
+             orbit ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --size 8x8 --local 1 --frames 1 --video v.mp4 --out orbit_missing_video)
+set_tests_properties(cli_video_module_missing PROPERTIES ENVIRONMENT "VRC_VIDEO_MODULE=/nonexistent/libvrc_video.so")
+vrc_cli_test(cli_video_odd_size "--video: v.mp4: H.264 and VP9 need an even width and height, not 9x8"
+             render ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --size 9x8 --frames 2 --video v.mp4)
 # vrc orbit --exr fails before it starts a cluster, not at the first frame.
 vrc_cli_test(cli_orbit_exr_module_missing "vrc: error: EXR output needs vrc's OpenImageIO module libvrc_exr.so, not found"
              orbit ${PROJECT_SOURCE_DIR}/data/cranium/cranium.nhdr --size 8x8 --local 1 --frames 1 --exr --out orbit_missing_module)
@@ -141,6 +151,10 @@ target_link_libraries(test_flood PRIVATE vrc_transport)
 # Lying peers and memory floods against live daemons.
 vrc_integration_test(test_live_attacks 240 live/test_live_attacks.cpp)
 target_link_libraries(test_live_attacks PRIVATE vrc_transport vrc_master_core)
+# vrc orbit --video and vrc render --video against the PNGs they wrote.
+vrc_integration_test(test_video_cli 180 live/test_video_cli.cpp support/video_read.cpp)
+target_link_libraries(test_video_cli PRIVATE PkgConfig::LIBAV)
+add_dependencies(test_video_cli vrc_video)
 # Failures with real daemons on loopback: kills, pauses, restarts, joins, cancels.
 vrc_integration_test(test_failures 300 live/test_failures.cpp)
 # Hosts with their own addresses in network namespaces, links shaped with tc:

@@ -18,6 +18,15 @@ std::string extension(const std::string& path) {
   return ext;
 }
 
+// The same bytes a cluster's slaves send for a PNG job.
+std::vector<std::uint8_t> encoded(const Image& img, PixelFormat f) {
+  const std::size_t bpp = bytes_per_pixel(f);
+  std::vector<std::uint8_t> bytes(img.pixels.size() * bpp);
+  for (std::size_t i = 0; i < img.pixels.size(); ++i)
+    encode_pixel(f, img.pixels[i], reinterpret_cast<char*>(&bytes[bpp * i]));
+  return bytes;
+}
+
 }  // namespace
 
 // A name that says one format must not get another one's bytes.
@@ -38,13 +47,24 @@ void write_color_image(const std::string& path, const Image& img, const Camera* 
     write_exr(path, img);
     return;
   }
-  // The same bytes a cluster's slaves send for a PNG job.
-  const std::size_t bpp = bytes_per_pixel(png);
-  std::vector<std::uint8_t> bytes(img.pixels.size() * bpp);
-  for (std::size_t i = 0; i < img.pixels.size(); ++i)
-    encode_pixel(png, img.pixels[i], reinterpret_cast<char*>(&bytes[bpp * i]));
-  if (png == PixelFormat::Rgba8) write_rgba8(path, img.width, img.height, bytes);
-  else write_rgb8(path, img.width, img.height, bytes, marker);
+  if (png == PixelFormat::Rgba8) {
+    write_rgba8(path, img.width, img.height, encoded(img, PixelFormat::Rgba8));
+    return;
+  }
+  check_png_path(path);
+  write_png(path, img.width, img.height, 3, png_rgb8(img, marker).data());
+}
+
+std::vector<std::uint8_t> png_rgb8(const Image& img, const Camera* marker) {
+  std::vector<std::uint8_t> rgb = encoded(img, PixelFormat::Rgb8);
+  if (marker) draw_orientation_marker(rgb, img.width, img.height, *marker);
+  return rgb;
+}
+
+std::vector<std::uint8_t> marked_rgb8(std::span<const std::uint8_t> rgb, int width, int height, const Camera* marker) {
+  std::vector<std::uint8_t> out(rgb.begin(), rgb.end());
+  if (marker) draw_orientation_marker(out, width, height, *marker);
+  return out;
 }
 
 void write_weight_image(const std::string& path, int width, int height, std::span<const std::uint32_t> cost) {
@@ -71,9 +91,7 @@ void write_rgb8(const std::string& path, int width, int height, std::span<const 
     write_png(path, width, height, 3, rgb.data());
     return;
   }
-  std::vector<std::uint8_t> marked(rgb.begin(), rgb.end());
-  draw_orientation_marker(marked, width, height, *marker);
-  write_png(path, width, height, 3, marked.data());
+  write_png(path, width, height, 3, marked_rgb8(rgb, width, height, marker).data());
 }
 
 void write_rgba8(const std::string& path, int width, int height, std::span<const std::uint8_t> rgba) {

@@ -27,6 +27,11 @@ void write_weight_image(const std::string& path, int width, int height, std::spa
 // 8-bit RGB pixels as given (with `marker`, the orientation marker drawn over a copy).
 void write_rgb8(const std::string& path, int width, int height, std::span<const std::uint8_t> rgb,
                 const Camera* marker = nullptr);
+// The bytes an RGB PNG of these pixels holds, as write_color_image and
+// write_rgb8 write them (with `marker`, the orientation marker drawn): what
+// a video of the frames shows (video_write.h).
+std::vector<std::uint8_t> png_rgb8(const Image& img, const Camera* marker = nullptr);
+std::vector<std::uint8_t> marked_rgb8(std::span<const std::uint8_t> rgb, int width, int height, const Camera* marker);
 // 8-bit RGBA pixels as given, straight (not premultiplied) alpha.
 void write_rgba8(const std::string& path, int width, int height, std::span<const std::uint8_t> rgba);
 
