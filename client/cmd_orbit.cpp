@@ -171,6 +171,7 @@ void OrbitCommand::run() const {
   const auto now = [&] { return seconds_since(t0); };
   std::optional<double> submitted;
   auto finish_report = [&](const std::string& error) {
+    if (client && client->job()) report.job = *client->job();
     report.total_s = now() - *submitted;
     report.error = error;
     report.write((dir / "stats.json").string());
@@ -257,7 +258,6 @@ void OrbitCommand::run() const {
           return;
         }
       }
-      if (client->job()) report.job = *client->job();
       throw_if_interrupted();
       if (cluster)
         if (const std::string dead = cluster->check_alive(); !dead.empty()) {
