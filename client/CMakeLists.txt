@@ -10,7 +10,7 @@ target_include_directories(vrc_orbit_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(vrc_orbit_client PUBLIC vrc_proto)
 
 add_executable(vrc main.cpp cmd_render.cpp render_options.cpp
-  cmd_bench_accuracy.cpp cmd_keygen.cpp cmd_orbit.cpp cmd_status.cpp curve_flags.cpp frame_files.cpp orbit_flags.cpp interrupt.cpp
-  local_cluster.cpp master_session.cpp orbit_report.cpp ownership_image.cpp text_file.cpp)
+  cmd_bench_accuracy.cpp cmd_keygen.cpp cmd_orbit.cpp cmd_report.cpp cmd_status.cpp curve_flags.cpp frame_files.cpp orbit_flags.cpp interrupt.cpp
+  local_cluster.cpp master_session.cpp orbit_page.cpp orbit_report.cpp ownership_image.cpp text_file.cpp)
 target_include_directories(vrc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(vrc PRIVATE vrc_orbit_client vrc_accuracy vrc_image vrc_transport CLI11::CLI11)

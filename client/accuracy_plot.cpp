@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <limits>
 
+#include "markup_text.h"
+
 namespace vrc::cli {
 
 namespace {
@@ -12,29 +14,6 @@ namespace {
 constexpr double kWidth = 960, kHeight = 640;
 constexpr double kLeft = 90, kRight = 230, kTop = 50, kBottom = 70;
 constexpr double kFloor = 1e-9;  // log axes: values at or below 0 sit here
-
-std::string escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 
 // printf with numbers only (every conversion takes a double).
 std::string fmt(const char* f, double a, double b = 0.0, double c = 0.0) {
@@ -82,7 +61,7 @@ std::string accuracy_svg(const std::vector<SweepRow>& rows, const std::string& t
                       kHeight, kWidth) +
                   fmt(R"(%g" font-family="sans-serif" font-size="12">)", kHeight) + "\n";
   s += fmt(R"(<rect width="%g" height="%g" fill="white"/>)", kWidth, kHeight) + "\n";
-  s += fmt(R"(<text x="%g" y="28" font-size="15">)", kLeft) + escape(title) + "</text>\n";
+  s += fmt(R"(<text x="%g" y="28" font-size="15">)", kLeft) + markup_escaped(title) + "</text>\n";
 
   // Grid: decades dark, 2 and 5 light, with labels at the decades.
   auto line = [&](double x1, double y1, double x2, double y2, bool decade) {
@@ -127,11 +106,11 @@ std::string accuracy_svg(const std::vector<SweepRow>& rows, const std::string& t
       const double px = x(r.cpu_s), py = y(r.error.linear.rmse);
       s += fmt(R"(<circle cx="%.1f" cy="%.1f" r="%g" stroke-width="1.5" )", px, py, r.pareto ? 5.0 : 4.0) +
            R"(stroke=")" + ser.color + R"(" fill=")" + (r.pareto ? ser.color : "white") + R"("><title>)" +
-           escape(std::string(ser.name) + ", " + point_label(r.point)) +
+           markup_escaped(std::string(ser.name) + ", " + point_label(r.point)) +
            fmt(": %.4g s CPU, RMSE %.4g", r.cpu_s, r.error.linear.rmse) + "</title></circle>\n";
       if (r.pareto)
         s += fmt(R"(<text x="%.1f" y="%.1f" font-size="11" fill=")", px + 7, py - 6) + ser.color + "\">" +
-             escape(point_label(r.point)) + "</text>\n";
+             markup_escaped(point_label(r.point)) + "</text>\n";
       if (r.is_default)
         s += fmt(R"(<circle cx="%.1f" cy="%.1f" r="10" fill="none" stroke="black" stroke-width="1.5"/>)", px, py) +
              "\n" +
@@ -149,7 +128,7 @@ std::string accuracy_svg(const std::vector<SweepRow>& rows, const std::string& t
   }
   for (const char* line : {"filled, joined: Pareto-optimal", "hollow: beaten in time and error",
                            "ringed: vrc's default", "v: step in voxels (smallest spacing)", "pre: pre-integrated"}) {
-    s += fmt(R"(<text x="%g" y="%g" font-size="11">)", lx - 5, ly + 4) + escape(line) + "</text>\n";
+    s += fmt(R"(<text x="%g" y="%g" font-size="11">)", lx - 5, ly + 4) + markup_escaped(line) + "</text>\n";
     ly += 18;
   }
   s += "</svg>\n";

@@ -23,6 +23,7 @@
 #include "master_session.h"
 #include "orbit_client.h"
 #include "orbit_flags.h"
+#include "orbit_page.h"
 #include "orbit_report.h"
 #include "progress_line.h"
 #include "proto/convert.h"
@@ -175,6 +176,11 @@ void OrbitCommand::run() const {
     report.total_s = now() - *submitted;
     report.error = error;
     report.write((dir / "stats.json").string());
+    try {
+      write_orbit_page(dir);
+    } catch (const std::exception& e) {
+      spdlog::warn("no report.html: {}", e.what());  // the frames and stats.json are what matter
+    }
   };
   auto flush = [&] {
     for (const proto::Message& m : client->take_outbox()) session->send(m);
@@ -203,6 +209,7 @@ void OrbitCommand::run() const {
       stats = nlohmann::json{{"frame", d.frame}, {"stats_unreadable", d.stats_json}};
     stats["files"] = {{"frame", files.frame}, {"ownership", files.ownership}, {"weights", files.weights}};
     if (!files.exr.empty()) stats["files"]["exr"] = files.exr;
+    stats["weights_max"] = files.weights_max;
     const double wall = stats.value("wall_s", 0.0);
     if (d.frame == 1) warn_if_invisible(stats);
     report.frames.push_back(std::move(stats));

@@ -81,6 +81,7 @@ FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::Fram
   for (const auto& run : d.owners) std::fill_n(owners.begin() + run.first, run.count, cli::owner_index(run.position));
   write_ownership_image(f.ownership, w, h, owners);
   write_weight_image(f.weights, w, h, cost);
+  f.weights_max = cost.empty() ? 0 : *std::max_element(cost.begin(), cost.end());
   return f;
 }
 

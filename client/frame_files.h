@@ -4,6 +4,7 @@
 // whose colours come as float RGBA, frame_NNNN.exr.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@ namespace vrc::cli {
 
 struct FrameFiles {
   std::string frame, ownership, weights, exr;  // exr: empty unless written
+  std::uint32_t weights_max = 0;               // the cost the weights image shows black
 };
 
 // Empty if the delivery is in `format`, its buffers fit its width x height

@@ -7,6 +7,7 @@
 #include "cmd_keygen.h"
 #include "cmd_orbit.h"
 #include "cmd_render.h"
+#include "cmd_report.h"
 #include "cmd_status.h"
 #include "common/system/heap_tuning.h"
 #include "net/command_line.h"
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
   vrc::cli::add_orbit_command(app);
   vrc::cli::add_keygen_command(app);
   vrc::cli::add_status_command(app);
+  vrc::cli::add_report_command(app);
   vrc::cli::add_bench_command(app);
   try {
     app.parse(argc, argv);

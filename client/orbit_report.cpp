@@ -14,6 +14,19 @@ nlohmann::json OrbitReport::to_json() const {
   return j;
 }
 
+OrbitReport OrbitReport::from_json(const nlohmann::json& j) {
+  OrbitReport r;
+  r.job = j.value("job", std::uint64_t{0});
+  r.master = j.value("master", std::string());
+  r.volume = j.value("volume", std::string());
+  r.width = j.value("width", 0);
+  r.height = j.value("height", 0);
+  if (const auto it = j.find("frames"); it != j.end() && it->is_array()) r.frames.assign(it->begin(), it->end());
+  r.total_s = j.value("total_s", 0.0);
+  r.error = j.value("error", std::string());
+  return r;
+}
+
 void OrbitReport::write(const std::string& path) const {
   std::ofstream f(path);
   if (!f || !(f << to_json().dump(2) << '\n') || !f.flush()) throw std::runtime_error(path + ": cannot write");

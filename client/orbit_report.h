@@ -18,6 +18,8 @@ struct OrbitReport {
   std::string error;                   // set when the job did not finish
 
   nlohmann::json to_json() const;
+  // The report a stats.json holds (what to_json() wrote; missing fields stay empty).
+  static OrbitReport from_json(const nlohmann::json& j);
   // Writes to_json() to `path`; throws std::runtime_error.
   void write(const std::string& path) const;
   // The table as text, one row per frame; a line per slave would not fit 35 frames.

@@ -29,8 +29,9 @@ vrc_test(test_units unit/test_partition.cpp unit/test_codec.cpp unit/test_frame_
          unit/test_command_line.cpp unit/test_progress_line.cpp unit/test_config.cpp
          unit/test_bricks.cpp unit/test_frame_files.cpp
          unit/test_load_worker.cpp unit/test_isolated_call.cpp ${PROJECT_SOURCE_DIR}/master/load_worker.cpp
-         unit/test_orbit_client.cpp
-         ${PROJECT_SOURCE_DIR}/client/frame_files.cpp ${PROJECT_SOURCE_DIR}/client/ownership_image.cpp)
+         unit/test_orbit_client.cpp unit/test_orbit_page.cpp
+         ${PROJECT_SOURCE_DIR}/client/frame_files.cpp ${PROJECT_SOURCE_DIR}/client/ownership_image.cpp
+         ${PROJECT_SOURCE_DIR}/client/orbit_page.cpp ${PROJECT_SOURCE_DIR}/client/orbit_report.cpp)
 target_link_libraries(test_units PRIVATE vrc_master_core vrc_orbit_client vrc_transport)
 # Videos through the FFmpeg module, decoded back with FFmpeg.
 vrc_test(test_video unit/test_video.cpp support/video_read.cpp)
@@ -155,6 +156,8 @@ target_link_libraries(test_live_attacks PRIVATE vrc_transport vrc_master_core)
 vrc_integration_test(test_video_cli 180 live/test_video_cli.cpp support/video_read.cpp)
 target_link_libraries(test_video_cli PRIVATE PkgConfig::LIBAV)
 add_dependencies(test_video_cli vrc_video)
+# report.html of a real orbit in headless Chromium (skipped, saying why, without it).
+vrc_integration_test(test_report_browser 180 live/test_report_browser.cpp)
 # Failures with real daemons on loopback: kills, pauses, restarts, joins, cancels.
 vrc_integration_test(test_failures 300 live/test_failures.cpp)
 # Hosts with their own addresses in network namespaces, links shaped with tc:
