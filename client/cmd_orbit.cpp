@@ -165,6 +165,7 @@ void OrbitCommand::run() const {
   report.volume = spec.volume;
   report.width = opt.width;
   report.height = opt.height;
+  report.settings = settings_of(spec);
   Written written{{}, dir};
   std::unique_ptr<MasterSession> session;
   std::unique_ptr<OrbitClient> client;

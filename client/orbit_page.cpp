@@ -197,16 +197,16 @@ pre { font-size: 12px; background: #f6f6f6; padding: 8px; overflow-x: auto; }
                 {"from the master", "#8c564b", summed(frames, {"bricks_from_master"})}});
   page << "</div>\n<h2>Balance</h2>\n<p>" << markup_escaped(imbalance_text(frames)) << "</p>\n<h2>Table 1</h2>\n<pre>"
        << markup_escaped(report.table()) << "</pre>\n";
+  // What was asked for, and what frame 1 saw of the volume.
+  nlohmann::json settings{{"submitted", report.settings.is_null() ? nlohmann::json("not recorded") : report.settings}};
   if (!frames.empty()) {
     const nlohmann::json& first = frames.front();
-    page << "<h2>Settings</h2>\n<pre>"
-         << markup_escaped(nlohmann::json{{"camera", first.value("camera", nlohmann::json::object())},
-                                          {"volume_values", first.value("volume_values", nlohmann::json::array())},
-                                          {"bricks", first.value("bricks", 0)},
-                                          {"bricks_transparent", first.value("bricks_transparent", 0)}}
-                               .dump(2))
-         << "</pre>\n";
+    settings["frame 1"] = {{"camera", first.value("camera", nlohmann::json::object())},
+                           {"volume_values", first.value("volume_values", nlohmann::json::array())},
+                           {"bricks", first.value("bricks", 0)},
+                           {"bricks_transparent", first.value("bricks_transparent", 0)}};
   }
+  page << "<h2>Settings</h2>\n<pre>" << markup_escaped(settings.dump(2)) << "</pre>\n";
   // The player: the frames' own files, beside the page. JSON in a script is
   // safe once "</" cannot end it early.
   std::string data = player.dump();

@@ -5,12 +5,15 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "common/render/blend_modes.h"
+
 namespace vrc::cli {
 
 nlohmann::json OrbitReport::to_json() const {
   nlohmann::json j{{"job", job},       {"master", master}, {"volume", volume},  {"width", width},
                    {"height", height}, {"frames", frames}, {"total_s", total_s}};
   if (!error.empty()) j["error"] = error;
+  if (!settings.is_null()) j["settings"] = settings;
   return j;
 }
 
@@ -24,6 +27,7 @@ OrbitReport OrbitReport::from_json(const nlohmann::json& j) {
   if (const auto it = j.find("frames"); it != j.end() && it->is_array()) r.frames.assign(it->begin(), it->end());
   r.total_s = j.value("total_s", 0.0);
   r.error = j.value("error", std::string());
+  if (const auto it = j.find("settings"); it != j.end()) r.settings = *it;
   return r;
 }
 
@@ -96,6 +100,46 @@ std::string OrbitReport::table() const {
   out += fmt::format("{:<{}} | {:7.3f}\n", fmt::format("{} frames", frames.size()),
                      h1.size() - std::string(" |  time s").size(), total);
   return out;
+}
+
+nlohmann::json settings_of(const proto::SubmitJob& job) {
+  const auto vec = [](const proto::Vec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); };
+  const proto::SettingsMsg& s = job.settings;
+  std::string tf = "auto (the master picks it from the volume)";
+  if (!job.tf_json.empty()) {
+    const nlohmann::json t = nlohmann::json::parse(job.tf_json, nullptr, false);
+    tf = t.is_object() ? t.value("name", std::string("as given")) : std::string("as given");
+  }
+  nlohmann::json camera{
+      {"azimuths_deg", job.azimuths_deg}, {"fov_deg", job.fov_deg}, {"orthographic", job.orthographic != 0}};
+  if (job.explicit_camera) {
+    camera["eye"] = vec(job.eye);
+    camera["center"] = vec(job.center);
+    camera["up"] = vec(job.up);
+  } else {
+    camera["elevation_deg"] = job.elevation_deg;
+    camera["up_axis"] = vec(job.up_axis);
+    camera["distance"] = job.distance > 0 ? nlohmann::json(job.distance) : nlohmann::json("fitted");
+    camera["fit"] = job.fit_visible ? "visible" : "box";
+  }
+  return {
+      {"volume", job.volume},
+      {"size", {job.width, job.height}},
+      {"frames", job.azimuths_deg.size()},
+      {"transfer_function", tf},
+      {"blend", s.blend == 0 ? "the transfer function's" : std::string(blend_name(static_cast<Blend>(s.blend - 1)))},
+      {"step_mm", s.step_mm > 0 ? nlohmann::json(s.step_mm) : nlohmann::json("half the smallest spacing")},
+      {"early_termination", s.early_termination},
+      {"skip_empty", s.skip_empty},
+      {"preintegrate", s.preintegrate},
+      {"shading", s.shading ? nlohmann::json{{"ambient", s.ambient},
+                                             {"diffuse", s.diffuse},
+                                             {"specular", s.specular},
+                                             {"shininess", s.shininess}}
+                            : nlohmann::json("off")},
+      {"background", vec(s.background)},
+      {"brick_size", job.brick_size},
+      {"camera", camera}};
 }
 
 std::string frame_list(const std::vector<int>& frames) {

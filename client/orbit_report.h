@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "proto/messages.h"
+
 namespace vrc::cli {
 
 struct OrbitReport {
@@ -16,6 +18,7 @@ struct OrbitReport {
   std::vector<nlohmann::json> frames;  // each FrameDelivery's stats_json, parsed, in frame order
   double total_s = 0;                  // submit to the last message, as the client saw it
   std::string error;                   // set when the job did not finish
+  nlohmann::json settings;             // what was submitted (settings_of()), for the page
 
   nlohmann::json to_json() const;
   // The report a stats.json holds (what to_json() wrote; missing fields stay empty).
@@ -25,6 +28,10 @@ struct OrbitReport {
   // The table as text, one row per frame; a line per slave would not fit 35 frames.
   std::string table() const;
 };
+
+// The job's settings as submitted: size, frames, camera, sampling, shading,
+// blend and transfer function (its name, or "auto": the master picks).
+nlohmann::json settings_of(const proto::SubmitJob& job);
 
 // "none", "1", "1-3", "1-3, 5"
 std::string frame_list(const std::vector<int>& frames);

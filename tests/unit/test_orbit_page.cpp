@@ -6,6 +6,8 @@
 #include <fstream>
 
 #include "client/orbit_page.h"
+#include "client/orbit_report.h"
+#include "common/render/blend_modes.h"
 #include "tests/support/volume_files.h"
 
 using namespace vrc;
@@ -67,4 +69,27 @@ TEST_CASE("vrc report's page: written beside stats.json; a folder without one is
   CHECK(std::filesystem::file_size(dir.path() / "report.html") > 1000);
   std::ofstream(dir.file("stats.json")) << "{";
   CHECK_THROWS_WITH(cli::write_orbit_page(dir.path()), doctest::Contains("not the JSON of a job"));
+}
+
+TEST_CASE("the job's settings as submitted go into stats.json and the page: the transfer function by name, or auto") {
+  proto::SubmitJob job;
+  job.volume = "ct.nhdr";
+  job.width = 64;
+  job.height = 48;
+  job.azimuths_deg = {0, 10};
+  job.settings.blend = 1 + static_cast<std::uint8_t>(vrc::Blend::MinIp);
+  job.settings.shading = false;
+  nlohmann::json s = cli::settings_of(job);
+  CHECK(s["transfer_function"] == "auto (the master picks it from the volume)");
+  CHECK(s["blend"] == "minip");
+  CHECK(s["shading"] == "off");
+  CHECK(s["frames"] == 2);
+  CHECK(s["size"] == nlohmann::json::array({64, 48}));
+  CHECK(s["camera"]["fit"] == "box");
+  job.tf_json = R"({"name": "ct-bone", "color": [[0, 1, 1, 1]], "opacity": [[0, 1]]})";
+  s = cli::settings_of(job);
+  CHECK(s["transfer_function"] == "ct-bone");
+  nlohmann::json stats = two_frames();
+  stats["settings"] = s;
+  CHECK(cli::orbit_page(stats).find("&quot;transfer_function&quot;: &quot;ct-bone&quot;") != std::string::npos);
 }
