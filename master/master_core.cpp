@@ -676,6 +676,7 @@ void MasterCore::deliver_frame(double now) {
   if (!job_->ending) return;
   spdlog::info("master: job {} done: {}", job_->id, job_->summary.line());
   send(job_->client, JobDone{job_->id, job_->delivered});
+  tell_slaves_job_ended(*job_);
   job_.reset();
   start_next_job(now);
 }
@@ -811,6 +812,12 @@ void MasterCore::on(double now, const std::string& peer, const ErrorMsg& m) {
   if (!job_) start_next_job(now);
 }
 
+// Every slave the job set up and did not lose: each logs the job's summary line.
+void MasterCore::tell_slaves_job_ended(const Job& j) {
+  for (const auto& [id, epoch] : j.set_up)
+    if (const SlaveInfo* s = slave_by_id(id); s && s->alive && !j.lost.count(id)) send(s->peer, JobEnded{j.id});
+}
+
 void MasterCore::fail_job(const std::string& reason) {
   if (!job_) return;
   Job& j = *job_;
@@ -822,6 +829,7 @@ void MasterCore::fail_job(const std::string& reason) {
   if (j.frame > 0 && !j.ending)
     for (SlaveId id : j.slaves)
       if (!j.lost.count(id)) send(slave_by_id(id)->peer, FrameEnd{j.id, j.frame});
+  tell_slaves_job_ended(j);
   job_.reset();
 }
 

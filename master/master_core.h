@@ -190,6 +190,7 @@ class MasterCore {
   void drop_stale(double now, const proto::ComputationResult& m, const SlaveInfo& s, const char* why);
   void note_client(double now, const std::string& peer);
   void drop_silent_clients(double now);
+  void tell_slaves_job_ended(const Job& j);
   double client_timeout() const;
 
   // The master's timers, one table: each entry is when a timer is due and,

@@ -47,7 +47,8 @@ namespace vrc::proto {
 // explicit camera (eye, center, up), which the azimuths turn; JobQueued
 // says, once started, how many slaves and bricks dealt.
 // 15: SettingsMsg::blend 3 (MinIP) and 4 (average), rows of the blend table;
-// StatusReport::rejected, the master's refusals by reason.
+// StatusReport::rejected, the master's refusals by reason; JobEnded, so that
+// a slave logs each job's summary line.
 inline constexpr std::uint16_t kProtocolVersion = 15;
 
 using JobId = std::uint64_t;
@@ -231,6 +232,10 @@ struct NewComputation {
   std::vector<std::uint32_t> dealt;
   MSGPACK_DEFINE(job, frame, camera, assigned, order, order_epoch, issue, dealt)
 };
+struct JobEnded {  // master -> the job's slaves: it is over (done, failed or cancelled)
+  JobId job = 0;
+  MSGPACK_DEFINE(job)
+};
 struct FrameEnd {  // every pixel is in: report and forget the frame
   JobId job = 0;
   std::uint32_t frame = 0;
@@ -404,10 +409,10 @@ struct JobQueued {
 };
 
 // The order of the alternatives is the wire's type number: append only.
-using Message =
-    std::variant<Hello, Welcome, Heartbeat, SubmitJob, JobAccepted, JobRejected, FrameDelivery, JobDone, JobFailed,
-                 JobSetup, NewComputation, FrameEnd, VoxelRequest, VoxelData, HelpOffer, HelpReply, NotifyWork,
-                 ComputationResult, FrameStats, ErrorMsg, Goodbye, CancelJob, StatusRequest, StatusReport, JobQueued>;
+using Message = std::variant<Hello, Welcome, Heartbeat, SubmitJob, JobAccepted, JobRejected, FrameDelivery, JobDone,
+                             JobFailed, JobSetup, NewComputation, FrameEnd, VoxelRequest, VoxelData, HelpOffer,
+                             HelpReply, NotifyWork, ComputationResult, FrameStats, ErrorMsg, Goodbye, CancelJob,
+                             StatusRequest, StatusReport, JobQueued, JobEnded>;
 
 // For logs: "VoxelRequest", ...
 const char* message_name(const Message& m);

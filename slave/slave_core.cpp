@@ -36,6 +36,14 @@ struct SlaveCore::Job {
   // Bricks the master dealt us that have not arrived, and since when they
   // are on their way: a ray that needs one waits instead of asking for it.
   std::map<BrickId, double> dealt;
+  // The job so far, frame by frame: its summary line when JobEnded comes.
+  struct Tally {
+    std::uint32_t frames = 0;
+    double first_started = -1;
+    std::uint64_t computed = 0, cost = 0, pixels_given = 0, pixels_received = 0, bytes_received = 0;
+    std::uint64_t bricks_from_master = 0;
+    double busy_s = 0, idle_s = 0;
+  } tally;
 };
 
 struct SlaveCore::Frame {
@@ -364,12 +372,37 @@ void SlaveCore::on(double now, const FrameEnd& m) {
   const BrickSet& bricks = job_->dataset->bricks;
   stats_.bricks_held = bricks.held();
   stats_.bricks_read = static_cast<std::uint32_t>(std::count(db_.used().begin(), db_.used().end(), 1));
+  Job::Tally& t = job_->tally;
+  ++t.frames;
+  if (t.first_started < 0) t.first_started = frame_->started;
+  t.computed += stats_.computed;
+  t.cost += stats_.cost;
+  t.pixels_given += stats_.pixels_given;
+  t.pixels_received += stats_.pixels_received;
+  t.bytes_received += stats_.bytes_received;
+  t.bricks_from_master += stats_.bricks_from_master;
+  t.busy_s += stats_.busy_s;
+  t.idle_s += stats_.idle_s;
   FrameStats out{m.job, m.frame, id(), stats_, {}, job_->order_epoch};
   for (BrickId b = 0; b < bricks.capacity(); ++b)
     if (bricks.find(b)) out.bricks_held.push_back(b);
   send(kMaster, std::move(out));
   frame_.reset();
   procs_.clear();
+}
+
+void SlaveCore::on(double now, const JobEnded& m) {
+  if (!job_ || job_->id != m.job) {
+    reject(now, fmt::format("the end of job {}, which is not ours", m.job), Refusal::UnknownJob);
+    return;
+  }
+  const Job::Tally& t = job_->tally;
+  spdlog::info(
+      "slave {}: job {} ended: {} frames in {:.2f} s, {} pixels computed ({} cost units), busy {:.2f} s, idle {:.2f} "
+      "s, {} pixels given and {} received, {:.1f} MB received ({} bricks from the master)",
+      opts_.name, m.job, t.frames, t.first_started < 0 ? 0.0 : now - t.first_started, t.computed, t.cost, t.busy_s,
+      t.idle_s, t.pixels_given, t.pixels_received, static_cast<double>(t.bytes_received) / 1e6, t.bricks_from_master);
+  job_->tally = {};  // told once; the job's bricks stay for the next job on the dataset
 }
 
 void SlaveCore::on(double now, const VoxelRequest& m) {

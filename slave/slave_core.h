@@ -120,6 +120,7 @@ class SlaveCore {
   void on(double now, const proto::JobSetup& m);
   void on(double now, const proto::NewComputation& m);
   void on(double now, const proto::FrameEnd& m);
+  void on(double now, const proto::JobEnded& m);
   void on(double now, const proto::VoxelRequest& m);
   void on(double now, const proto::HelpOffer& m);
   void on(double now, const proto::HelpReply& m);

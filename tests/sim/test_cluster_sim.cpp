@@ -2,9 +2,12 @@
 // virtual clock: the cluster's frames must equal single-process renders byte
 // for byte, and the paper's mechanisms must show up.
 #include <doctest/doctest.h>
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "common/render/auto_transfer_function.h"
 #include "common/volume/volume_io.h"
@@ -125,6 +128,32 @@ TEST_CASE("every blend mode of the table: the cluster's frames equal single-proc
     firsts.push_back(test::reference_frame(*vol, job, 0));
     for (std::size_t i = 0; i + 1 < firsts.size(); ++i) CHECK_FALSE(test::same_bytes(firsts[i], firsts.back()));
   }
+}
+
+TEST_CASE("at a job's end each of its slaves logs one summary line: frames, time, pixels, bytes") {
+  const auto vol = test::shared_phantom(40, 8);
+  std::ostringstream log;
+  auto previous = spdlog::default_logger();
+  auto logger = std::make_shared<spdlog::logger>("test", std::make_shared<spdlog::sinks::ostream_sink_mt>(log));
+  logger->set_level(spdlog::level::info);  // the tests' own level is warn
+  spdlog::set_default_logger(logger);
+  test::ClusterSim sim(3, test::SimOptions{}, test::loader_of(vol));
+  const bool done = sim.run_job(test::orbit_job("phantom", "ct-bone", 48, 40, {0.0, 5.0, 10.0}));
+  // JobEnded left the master with JobDone: a latency later the slaves have it.
+  sim.done_ = false;
+  sim.run([t = sim.now() + 0.1](test::ClusterSim& s) { return s.now() >= t; });
+  spdlog::set_default_logger(previous);
+  REQUIRE(done);
+  const std::string text = log.str();
+  for (int i = 0; i < 3; ++i) {
+    const std::string head = fmt::format("slave s{}: job 1 ended: 3 frames in ", i);
+    CAPTURE(head);
+    const auto at = text.find(head);
+    REQUIRE(at != std::string::npos);
+    CHECK(text.find(head, at + 1) == std::string::npos);  // once
+    CHECK(text.find(" pixels computed (", at) < text.find('\n', at));
+  }
+  CHECK(sim.slave(0).rejected() == 0);
 }
 
 TEST_CASE("the paper's second run: 3 slaves, 200x200, 40 processes, limit 10, views 0, 5 and 5 degrees") {

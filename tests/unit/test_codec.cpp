@@ -43,7 +43,8 @@ TEST_CASE("every message type survives encoding") {
                    CancelJob{},
                    StatusRequest{},
                    StatusReport{},
-                   JobQueued{}};
+                   JobQueued{},
+                   JobEnded{}};
   for (const auto& m : all) {
     auto x = decode(encode(m));
     CAPTURE(message_name(m));
@@ -61,6 +62,8 @@ TEST_CASE("the messages for failures and status: fields survive, type numbers ar
   CHECK(Message(StatusReport{}).index() == 23);
   CHECK(std::string(message_name(StatusReport{})) == "StatusReport");
   CHECK(Message(JobQueued{}).index() == 24);
+  CHECK(Message(JobEnded{}).index() == 25);
+  CHECK(std::get<JobEnded>(*decode(encode(JobEnded{9})).message).job == 9);
 
   CHECK(std::get<CancelJob>(*decode(encode(CancelJob{42})).message).job == 42);
   const auto accepted = std::get<JobAccepted>(*decode(encode(JobAccepted{1, 2, 3, 250, 4})).message);
