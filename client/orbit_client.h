@@ -63,11 +63,9 @@ class OrbitClient {
   std::vector<Event> take_events() { return std::exchange(events_, {}); }
 
   std::optional<proto::JobId> job() const { return job_; }
-  bool over() const { return over_; }
   bool finished() const { return finished_; }
   std::uint32_t total() const { return static_cast<std::uint32_t>(spec_.azimuths_deg.size()); }
   std::uint32_t frames_handed_out() const { return next_frame_ - 1; }
-  double silent_s(double now) const { return now - last_heard_; }
 
  private:
   // `master_ended`: the master ended the job, or is gone (nothing to cancel).

@@ -70,13 +70,9 @@ struct Codec {
 };
 
 Codec codec_for(const std::string& path) {
-  const auto ends = [&](const char* s) {
-    const std::string x(s);
-    return path.size() >= x.size() && path.compare(path.size() - x.size(), x.size(), x) == 0;
-  };
-  if (ends(".mp4")) return {AV_CODEC_ID_H264, AV_PIX_FMT_YUV420P};
-  if (ends(".webm")) return {AV_CODEC_ID_VP9, AV_PIX_FMT_YUV420P};
-  if (ends(".gif")) return {AV_CODEC_ID_GIF, AV_PIX_FMT_RGB8};  // 3-3-2 bits of colour, dithered
+  if (path.ends_with(".mp4")) return {AV_CODEC_ID_H264, AV_PIX_FMT_YUV420P};
+  if (path.ends_with(".webm")) return {AV_CODEC_ID_VP9, AV_PIX_FMT_YUV420P};
+  if (path.ends_with(".gif")) return {AV_CODEC_ID_GIF, AV_PIX_FMT_RGB8};  // 3-3-2 bits of colour, dithered
   return {AV_CODEC_ID_NONE, AV_PIX_FMT_NONE};
 }
 

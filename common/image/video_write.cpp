@@ -41,16 +41,11 @@ const VideoApi& api() {
   return a;
 }
 
-bool ends_with(const std::string& s, const char* suffix) {
-  const std::string x(suffix);
-  return s.size() >= x.size() && s.compare(s.size() - x.size(), x.size(), x) == 0;
-}
-
 }  // namespace
 
 std::string video_refusal(const std::string& path, int width, int height) {
-  const bool gif = ends_with(path, ".gif");
-  if (!gif && !ends_with(path, ".mp4") && !ends_with(path, ".webm"))
+  const bool gif = path.ends_with(".gif");
+  if (!gif && !path.ends_with(".mp4") && !path.ends_with(".webm"))
     return fmt::format("{}: a video is .mp4 (H.264), .webm (VP9) or .gif", path);
   if (!gif && (width % 2 || height % 2))
     return fmt::format("{}: H.264 and VP9 need an even width and height, not {}x{} (or write a .gif)", path, width,
