@@ -3,3 +3,8 @@
 add_executable(vrc-bench-scale scale.cpp)
 target_include_directories(vrc-bench-scale PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(vrc-bench-scale PRIVATE vrc_master_core vrc_slave_core vrc_orbit_client vrc_transport CLI11::CLI11)
+
+# bench/big-volume's dataset: a real volume resampled to gigabytes.
+add_executable(vrc-bench-resample resample.cpp)
+target_include_directories(vrc-bench-resample PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(vrc-bench-resample PRIVATE vrc_volume)

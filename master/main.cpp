@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/system/peak_memory.h"
 #include "job_checks.h"
 #include "load_worker.h"
 #include "master_core.h"
@@ -55,6 +56,7 @@ int main(int argc, char** argv) {
   auto security = vrc::net::start_security(ctx, cfg, flags, "");
   if (!security) return 2;
   opts.authenticated = security->on();
+  opts.peak_memory = vrc::peak_rss_bytes;
   vrc::master::VolumeStore store(cfg.data_root, cfg.limits);
   vrc::master::MasterCore core(opts, nullptr);  // it asks for its loads: the worker runs them
   zmq::socket_t router(ctx, zmq::socket_type::router);
@@ -75,15 +77,13 @@ int main(int argc, char** argv) {
   }
   spdlog::info("master: listening on {} (data root {}), expecting {} slaves", bind, cfg.data_root, cfg.slaves.size());
   spdlog::info("master: {}", security->describe());
-  // Connections are accepted meanwhile (ZeroMQ's own thread); messages wait.
-  if (!preload.empty()) try {
-      store.load({preload, "", static_cast<int>(cfg.brick_size)});
-    } catch (const std::exception& e) {
-      spdlog::warn("master: --preload {}: {} (a job for it will be rejected with this)", preload, e.what());
-    }
-
-  // The store is the worker's alone from here on (--preload used it before).
   vrc::master::LoadWorker loads(ctx, [&](const vrc::master::DatasetRequest& d) { return store.load(d); });
+  // --preload on the worker like any load, so that the loop heartbeats the
+  // slaves meanwhile (a dataset of gigabytes takes seconds, past their
+  // liveness); the store keeps it, and a job's load of it, queued behind on
+  // the same thread, finds it there. The core's tokens start at 1.
+  constexpr std::uint64_t kPreloadToken = 0;
+  if (!preload.empty()) loads.start({kPreloadToken, {preload, "", static_cast<int>(cfg.brick_size)}});
   while (!vrc::net::stop_requested()) {
     for (auto& o : core.take_outbox()) vrc::net::send_routed(router, o.peer, o.msg);
     for (auto& l : core.take_loads()) loads.start(std::move(l));
@@ -91,7 +91,12 @@ int main(int argc, char** argv) {
     const long timeout_ms = static_cast<long>(std::clamp((core.next_wakeup() - now) * 1000.0, 0.0, 1000.0));
     zmq::pollitem_t items[] = {{router.handle(), 0, ZMQ_POLLIN, 0}, {loads.done_signal().handle(), 0, ZMQ_POLLIN, 0}};
     if (!vrc::net::poll_input(items, 2, timeout_ms)) continue;
-    for (auto& d : loads.take_done()) core.loaded(vrc::net::monotonic_now(), d.token, std::move(d.volume), d.error);
+    for (auto& d : loads.take_done()) {
+      if (d.token != kPreloadToken) core.loaded(vrc::net::monotonic_now(), d.token, std::move(d.volume), d.error);
+      else if (!d.error.empty())
+        spdlog::warn("master: --preload {}: {} (a job for it will be rejected with this)", preload, d.error);
+      else spdlog::info("master: preloaded {}", preload);
+    }
     for (int i = 0; i < 1024; ++i) {
       auto r = vrc::net::receive(router, true);
       if (!r) break;

@@ -16,6 +16,7 @@ std::optional<SlaveId> claimed_sender(const Message& msg) {
   if (const auto* m = std::get_if<FrameStats>(&msg)) return m->from;
   if (const auto* m = std::get_if<VoxelRequest>(&msg)) return m->from;
   if (const auto* m = std::get_if<HelpReply>(&msg)) return m->from;
+  if (const auto* m = std::get_if<DealReceived>(&msg)) return m->from;
   return std::nullopt;
 }
 bool from_slaves(const Message& m) {

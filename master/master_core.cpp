@@ -435,38 +435,86 @@ void MasterCore::send_work(SlaveId to, NewComputation m) {
   send(slave_by_id(to)->peer, std::move(m));
 }
 
-// Sends each slave its dealt bricks, in turns, so every slave's first ones leave first.
+// Records the deal: the bricks each slave is dealt, as held by it from now
+// on; deal_some() sends them.
 void MasterCore::deal(const std::vector<std::vector<BrickId>>& dealt) {
   Job& j = *job_;
-  const std::uint64_t hash = j.volume->meta.content_hash;
+  const VolumeMeta& meta = j.volume->meta;
   j.bricks_dealt = 0;
   j.bytes_dealt = 0;
-  std::size_t longest = 0;
-  for (const auto& d : dealt) longest = std::max(longest, d.size());
-  for (std::size_t k = 0; k < longest; ++k)
-    for (std::size_t i = 0; i < dealt.size(); ++i) {
-      if (k >= dealt[i].size()) continue;
-      const BrickId b = dealt[i][k];
-      VoxelData d = to_voxel_data(*j.volume->bricks.find(b), hash);
+  j.deals.assign(dealt.size(), {});
+  for (std::size_t i = 0; i < dealt.size(); ++i) {
+    j.deals[i].bricks = dealt[i];
+    for (const BrickId b : dealt[i]) {
+      const auto n = meta.grid.stored_size(b);
+      j.bytes_dealt += static_cast<std::uint64_t>(n[0] * n[1] * n[2]) * scalar_size(meta.type);
+      j.bricks_dealt++;
+      holdings_.add(meta.content_hash, j.slaves[i], b);
+    }
+  }
+  spdlog::info("master: job {}: dealing {} bricks ({} bytes) to {} slaves", j.id, j.bricks_dealt, j.bytes_dealt,
+               j.slaves.size());
+}
+
+bool MasterCore::may_deal(std::size_t i) const {
+  const Job& j = *job_;
+  const Job::Deal& d = j.deals[i];
+  return d.next < d.bricks.size() && d.sent - d.confirmed < opts_.deal_window_bytes && !j.lost.count(j.slaves[i]);
+}
+
+bool MasterCore::dealing() const {
+  if (!job_) return false;
+  for (std::size_t i = 0; i < job_->deals.size(); ++i)
+    if (may_deal(i)) return true;
+  return false;
+}
+
+// In turns, a brick to each slave that may take one, so every slave's first
+// ones leave first, until about kDealBytesPerTurn are out.
+void MasterCore::deal_some() {
+  Job& j = *job_;
+  const std::uint64_t hash = j.volume->meta.content_hash;
+  std::uint64_t bytes = 0;
+  for (bool any = true; any && bytes < kDealBytesPerTurn;) {
+    any = false;
+    for (std::size_t i = 0; i < j.deals.size(); ++i) {
+      if (!may_deal(i)) continue;
+      Job::Deal& deal = j.deals[i];
+      VoxelData d = to_voxel_data(*j.volume->brick(deal.bricks[deal.next++]), hash);
       d.job = j.id;
       d.frame = 0;  // the deal, before frame 1
       d.sender = kMaster;
-      j.bytes_dealt += d.data.size();
-      j.bricks_dealt++;
-      holdings_.add(hash, j.slaves[i], b);
+      deal.sent += d.data.size();
+      bytes += d.data.size();
+      any = true;
       send(slave_by_id(j.slaves[i])->peer, std::move(d));
     }
-  spdlog::info("master: job {}: dealt {} bricks ({} bytes) to {} slaves", j.id, j.bricks_dealt, j.bytes_dealt,
-               j.slaves.size());
+  }
+}
+
+void MasterCore::on(double now, const std::string& peer, const DealReceived& m) {
+  const SlaveInfo* s = slave_by_peer(peer);
+  if (!job_ || m.job != job_->id) return;  // of a job over since: nothing left to pace
+  const int pos = position_in_job(s->id);
+  Job::Deal* d = pos >= 0 && static_cast<std::size_t>(pos) < job_->deals.size() ? &job_->deals[pos] : nullptr;
+  if (!d || m.bytes < d->confirmed || m.bytes > d->sent) {
+    rejects_.reject(now,
+                    fmt::format("DealReceived from slave {} for {} bytes of job {}'s deal, of which it was sent {}",
+                                s->name, m.bytes, m.job, d ? d->sent : 0),
+                    Refusal::Invalid);
+    return;
+  }
+  d->confirmed = m.bytes;
 }
 
 void MasterCore::set_up_slaves() {
   Job& j = *job_;
   for (const Peer& p : active_peers()) {
     if (!j.set_up.emplace(p.id, 0).second) continue;
-    send(slave_by_id(p.id)->peer, JobSetup{j.id, to_msg(j.volume->meta), j.spec.tf_json, j.spec.settings, j.spec.width,
-                                           j.spec.height, opts_.processes, opts_.minimum_cooperate_limit,
-                                           j.spec.pixel_format, opts_.deflate_pixels, opts_.help_any_slave});
+    send(slave_by_id(p.id)->peer,
+         JobSetup{j.id, to_msg(j.volume->meta), j.spec.tf_json, j.spec.settings, j.spec.width, j.spec.height,
+                  opts_.processes, opts_.minimum_cooperate_limit, j.spec.pixel_format, opts_.deflate_pixels,
+                  opts_.help_any_slave, std::max<std::uint64_t>(1, opts_.deal_window_bytes / 8)});
   }
 }
 
@@ -703,6 +751,7 @@ void MasterCore::send_finished(Job& j) {
                        {"master_messages_received", f.messages_received},
                        {"master_messages_sent", f.messages_sent},
                        {"master_rejected", refusals_since(j.refused_before, rejects_.counts())},
+                       {"master_peak_rss_bytes", opts_.peak_memory ? opts_.peak_memory() : 0},
                        {"slaves", nlohmann::json::array()}};
   j.refused_before = rejects_.counts();
   for (std::size_t i = 0; i < f.slaves.size(); ++i) {
@@ -773,7 +822,7 @@ void MasterCore::on(double now, const std::string& peer, const VoxelRequest& m) 
     send(slave_by_id(*holder)->peer, std::move(on));
     return;
   }
-  VoxelData d = to_voxel_data(*job_->volume->bricks.find(m.brick), m.dataset);
+  VoxelData d = to_voxel_data(*job_->volume->brick(m.brick), m.dataset);
   d.job = m.job;
   d.frame = m.frame;
   d.sender = kMaster;
@@ -925,6 +974,7 @@ void MasterCore::for_each_deadline(Visit&& visit) const {
   for (const auto& j : queue_) client_seen = std::min(client_seen, j->client_seen);
   visit(Deadline{client_seen + client_timeout(), Timer::ClientSilent});
   if (job_ && job_->finished) visit(Deadline{job_->finished->deadline, Timer::StatsLate});
+  if (dealing()) visit(Deadline{job_->frame_started, Timer::Deal});  // due while a slave may take more
   visit(Deadline{progress_due(), Timer::Progress});
   if (!job_ && !queue_.empty())
     visit(Deadline{queue_.front()->submitted_at + opts_.wait_for_slaves_s, Timer::QueueWait});
@@ -932,6 +982,9 @@ void MasterCore::for_each_deadline(Visit&& visit) const {
 
 void MasterCore::fire(double now, const Deadline& d) {
   switch (d.timer) {
+    case Timer::Deal:
+      if (dealing()) deal_some();
+      break;
     case Timer::Heartbeat:
       last_heartbeat_ = now;
       for (auto& [id, s] : slaves_)

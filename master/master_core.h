@@ -67,6 +67,15 @@ struct MasterOptions {
   // others, to compare the schedulers on the same rays.
   Split split = Split::Cost;
   bool help_any_slave = false;  // JobSetup::help_any_slave
+  // The process's peak resident memory, for each frame's statistics
+  // (master_peak_rss_bytes): the daemon's peak_rss_bytes(); none in a simulation.
+  std::function<std::uint64_t()> peak_memory;
+  // The most of frame 1's deal a slave has on its way, unconfirmed
+  // (DealReceived): 32 MiB, which loopback and a LAN keep full between its
+  // confirmations (every eighth of it, JobSetup::deal_confirm_bytes), where
+  // sending a dataset of gigabytes at once queued hundreds of megabytes at
+  // both ends.
+  std::uint64_t deal_window_bytes = std::uint64_t{32} << 20;
 };
 
 // A dataset as a job names it: the path the client gave, the DICOM series
@@ -148,6 +157,7 @@ class MasterCore {
   void on(double now, const std::string& peer, const proto::Goodbye& m);
   void on(double now, const std::string& peer, const proto::CancelJob& m);
   void on(double now, const std::string& peer, const proto::StatusRequest& m);
+  void on(double now, const std::string& peer, const proto::DealReceived& m);
   template <class M>
   void on(double now, const std::string&, const M&) {
     rejects_.reject(now, std::string(proto::message_name<M>()) + ": not a message the master takes",
@@ -177,6 +187,12 @@ class MasterCore {
   double stall_deadline(proto::SlaveId id) const;
   std::vector<proto::SlaveId> holding_pixels() const;  // slaves of the frame with pixels outstanding
   void deal(const std::vector<std::vector<BrickId>>& dealt);
+  // The deal's pace (Job::Deal): a turn of the loop sends about 4 MiB, some
+  // milliseconds (and MasterOptions::deal_window_bytes a slave at most).
+  static constexpr std::uint64_t kDealBytesPerTurn = std::uint64_t{4} << 20;
+  bool may_deal(std::size_t position) const;
+  bool dealing() const;
+  void deal_some();
   void set_up_slaves();
   // Gives `peers`, the order the next NewComputations carry, its epoch: a new
   // one when it differs from the last.
@@ -197,7 +213,7 @@ class MasterCore {
   // by its kind, what firing it does. next_wakeup() is the earliest due;
   // tick() fires the due ones in the table's order, each checking again that
   // it still is (one fired before it may have changed the state).
-  enum class Timer : std::uint8_t { Heartbeat, SlaveSilent, ClientSilent, StatsLate, Progress, QueueWait };
+  enum class Timer : std::uint8_t { Heartbeat, SlaveSilent, ClientSilent, StatsLate, Progress, QueueWait, Deal };
   struct Deadline {
     double due;
     Timer timer;

@@ -34,7 +34,7 @@ std::shared_ptr<const BrickedVolume> VolumeStore::load(const DatasetRequest& dat
   limits.series = dataset.series;
   Volume raw = load_volume(real->string(), limits);
   check_bricking(path, raw, dataset.brick_size, limits_);
-  auto vol = std::make_shared<const BrickedVolume>(make_bricks(std::move(raw), dataset.brick_size));
+  auto vol = std::make_shared<const BrickedVolume>(brick_source(std::move(raw), dataset.brick_size));
   cache_[key] = vol;
   latest_ = vol;
   return vol;

@@ -17,11 +17,11 @@ template <std::size_t I = 0>
 const char* name_of(std::size_t index) {
   if constexpr (I < std::variant_size_v<Message>) {
     static constexpr std::array kNames{
-        "Hello",         "Welcome",   "Heartbeat", "SubmitJob", "JobAccepted",    "JobRejected",
-        "FrameDelivery", "JobDone",   "JobFailed", "JobSetup",  "NewComputation", "FrameEnd",
-        "VoxelRequest",  "VoxelData", "HelpOffer", "HelpReply", "NotifyWork",     "ComputationResult",
-        "FrameStats",    "Error",     "Goodbye",   "CancelJob", "StatusRequest",  "StatusReport",
-        "JobQueued",     "JobEnded"};
+        "Hello",         "Welcome",   "Heartbeat",   "SubmitJob", "JobAccepted",    "JobRejected",
+        "FrameDelivery", "JobDone",   "JobFailed",   "JobSetup",  "NewComputation", "FrameEnd",
+        "VoxelRequest",  "VoxelData", "HelpOffer",   "HelpReply", "NotifyWork",     "ComputationResult",
+        "FrameStats",    "Error",     "Goodbye",     "CancelJob", "StatusRequest",  "StatusReport",
+        "JobQueued",     "JobEnded",  "DealReceived"};
     static_assert(kNames.size() == std::variant_size_v<Message>);
     return kNames[index];
   }

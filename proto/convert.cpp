@@ -1,6 +1,7 @@
 #include "convert.h"
 
 #include <cmath>
+#include <cstring>
 
 namespace vrc::proto {
 
@@ -86,6 +87,20 @@ RenderSettings from_msg(const SettingsMsg& m) {
   return s;
 }
 
+namespace {
+static_assert(sizeof(BrickRange) == 2 * sizeof(float), "a range is its two floats");
+std::vector<char> range_bytes(const std::vector<BrickRange>& r) {
+  std::vector<char> out(r.size() * sizeof(BrickRange));
+  if (!r.empty()) std::memcpy(out.data(), r.data(), out.size());
+  return out;
+}
+BrickRange range_at(const std::vector<char>& bytes, std::uint32_t i) {
+  BrickRange r;
+  std::memcpy(&r, bytes.data() + std::size_t{i} * sizeof r, sizeof r);
+  return r;
+}
+}  // namespace
+
 VolumeMetaMsg to_msg(const VolumeMeta& m) {
   VolumeMetaMsg out;
   out.content_hash = m.content_hash;
@@ -96,16 +111,8 @@ VolumeMetaMsg to_msg(const VolumeMeta& m) {
   out.value_scale = m.value_scale;
   out.value_offset = m.value_offset;
   out.brick_size = m.grid.brick_size;
-  out.block_ranges.reserve(m.block_ranges.size() * 2);
-  for (const auto& r : m.block_ranges) {
-    out.block_ranges.push_back(r.min);
-    out.block_ranges.push_back(r.max);
-  }
-  out.block_border_ranges.reserve(m.block_border_ranges.size() * 2);
-  for (const auto& r : m.block_border_ranges) {
-    out.block_border_ranges.push_back(r.min);
-    out.block_border_ranges.push_back(r.max);
-  }
+  out.block_ranges = range_bytes(m.block_ranges);
+  out.block_border_ranges = range_bytes(m.block_border_ranges);
   return out;
 }
 
@@ -132,20 +139,20 @@ VolumeMeta from_msg(const VolumeMetaMsg& in) {
     bricks *= static_cast<std::uint64_t>(m.grid.bricks(a));
     blocks *= static_cast<std::uint64_t>(m.grid.blocks(a));
   }
-  require(bricks < (std::uint64_t{1} << 31) && in.block_ranges.size() == 2 * blocks,
+  require(bricks < (std::uint64_t{1} << 31) && in.block_ranges.size() == sizeof(BrickRange) * blocks,
           "block ranges do not match the grid");
   require(in.block_border_ranges.size() == in.block_ranges.size(), "block border ranges do not match the grid");
   m.block_ranges.resize(m.grid.block_count());
   m.block_border_ranges.resize(m.grid.block_count());
   m.ranges.assign(m.grid.brick_count(), {INFINITY, -INFINITY});
   for (std::uint32_t b = 0; b < m.grid.block_count(); ++b) {
-    const float lo = in.block_ranges[2 * b], hi = in.block_ranges[2 * b + 1];
+    const BrickRange r = range_at(in.block_ranges, b), wide = range_at(in.block_border_ranges, b);
+    const float lo = r.min, hi = r.max;
     require(sane(lo) && sane(hi) && lo <= hi, "block range must be finite and ordered");
-    m.block_ranges[b] = {lo, hi};
-    const float wide_lo = in.block_border_ranges[2 * b], wide_hi = in.block_border_ranges[2 * b + 1];
-    require(sane(wide_lo) && sane(wide_hi) && wide_lo <= lo && hi <= wide_hi,
+    m.block_ranges[b] = r;
+    require(sane(wide.min) && sane(wide.max) && wide.min <= lo && hi <= wide.max,
             "block border range must be finite and hold the block's range");
-    m.block_border_ranges[b] = {wide_lo, wide_hi};
+    m.block_border_ranges[b] = wide;
     auto& br = m.ranges[m.grid.brick_of_block(b)];
     br.min = std::min(br.min, lo);
     br.max = std::max(br.max, hi);

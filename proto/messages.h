@@ -49,7 +49,9 @@ namespace vrc::proto {
 // 15: SettingsMsg::blend 3 (MinIP) and 4 (average), rows of the blend table;
 // StatusReport::rejected, the master's refusals by reason; JobEnded, so that
 // a slave logs each job's summary line.
-inline constexpr std::uint16_t kProtocolVersion = 15;
+// 16: SlaveFrameStats carries held_bytes and peak_rss_bytes; VolumeMetaMsg's
+// block ranges are bytes; DealReceived paces the deal, JobSetup says how often.
+inline constexpr std::uint16_t kProtocolVersion = 16;
 
 using JobId = std::uint64_t;
 using SlaveId = std::uint32_t;
@@ -93,8 +95,10 @@ struct VolumeMetaMsg {
   std::uint8_t type = 0;  // vrc::ScalarType
   double value_scale = 1, value_offset = 0;
   std::int32_t brick_size = 32;
-  std::vector<float> block_ranges;         // min, max per block
-  std::vector<float> block_border_ranges;  // min, max per block and kBorderVoxels around
+  // Float pairs in host order, as bytes: a dataset of gigabytes has millions
+  // of blocks, and as msgpack floats their decoding took a slave seconds.
+  std::vector<char> block_ranges;         // min, max per block
+  std::vector<char> block_border_ranges;  // min, max per block and kBorderVoxels around
   MSGPACK_DEFINE(content_hash, dims, spacing, origin, type, value_scale, value_offset, brick_size, block_ranges,
                  block_border_ranges)
 };
@@ -207,8 +211,11 @@ struct JobSetup {
   // of its own, not only to its neighbours: work stealing as in OSPRay's
   // MPI device, which bench/scale compares with the paper's neighbours.
   bool help_any_slave = false;
+  // The slave confirms frame 1's deal (DealReceived) each time this many
+  // more of its bytes came: an eighth of what the master keeps unconfirmed.
+  std::uint64_t deal_confirm_bytes = std::uint64_t{4} << 20;
   MSGPACK_DEFINE(job, volume, tf_json, settings, width, height, processes, minimum_cooperate_limit, pixel_format,
-                 deflate_results, help_any_slave)
+                 deflate_results, help_any_slave, deal_confirm_bytes)
 };
 struct NewComputation {
   JobId job = 0;
@@ -235,6 +242,15 @@ struct NewComputation {
 struct JobEnded {  // master -> the job's slaves: it is over (done, failed or cancelled)
   JobId job = 0;
   MSGPACK_DEFINE(job)
+};
+// slave -> master: the voxel bytes of the job's dealt bricks it has taken in
+// so far. The master keeps at most a window of the deal unconfirmed per
+// slave, so that neither end queues a dataset of gigabytes.
+struct DealReceived {
+  JobId job = 0;
+  SlaveId from = 0;
+  std::uint64_t bytes = 0;
+  MSGPACK_DEFINE(job, from, bytes)
 };
 struct FrameEnd {  // every pixel is in: report and forget the frame
   JobId job = 0;
@@ -337,11 +353,15 @@ struct SlaveFrameStats {
   // Every message the slave sent (to the master and its neighbours) and
   // handled in the frame, from its first NewComputation to its FrameStats.
   std::uint32_t messages_sent = 0, messages_received = 0;
+  // At the frame's end: the voxel bytes of the bricks it holds of the
+  // dataset, and its process's peak resident memory (0 where not measured).
+  std::uint64_t held_bytes = 0, peak_rss_bytes = 0;
   MSGPACK_DEFINE(assigned, computed, cost, busy_s, idle_s, help_offers_sent, help_offers_accepted, help_offers_refused,
                  pixels_given, pixels_received, notify_work_sent, voxel_requests_sent, voxel_requests_forwarded,
                  voxel_requests_served, bricks_moved_out, bricks_copied_out, bricks_from_master, bytes_received,
                  bricks_held, samples, samples_skipped, bytes_from_master, samples_terminated, blocks_skipped,
-                 bricks_read, dealt_bricks_awaited, busy_cpu_s, messages_sent, messages_received)
+                 bricks_read, dealt_bricks_awaited, busy_cpu_s, messages_sent, messages_received, held_bytes,
+                 peak_rss_bytes)
 };
 struct FrameStats {
   JobId job = 0;
@@ -412,7 +432,7 @@ struct JobQueued {
 using Message = std::variant<Hello, Welcome, Heartbeat, SubmitJob, JobAccepted, JobRejected, FrameDelivery, JobDone,
                              JobFailed, JobSetup, NewComputation, FrameEnd, VoxelRequest, VoxelData, HelpOffer,
                              HelpReply, NotifyWork, ComputationResult, FrameStats, ErrorMsg, Goodbye, CancelJob,
-                             StatusRequest, StatusReport, JobQueued, JobEnded>;
+                             StatusRequest, StatusReport, JobQueued, JobEnded, DealReceived>;
 
 // For logs: "VoxelRequest", ...
 const char* message_name(const Message& m);

@@ -24,6 +24,8 @@ nlohmann::json to_json(const SlaveFrameStats& s) {
           {"bytes_received", s.bytes_received},
           {"bytes_from_master", s.bytes_from_master},
           {"bricks_held", s.bricks_held},
+          {"held_bytes", s.held_bytes},
+          {"peak_rss_bytes", s.peak_rss_bytes},
           {"bricks_read", s.bricks_read},
           {"dealt_bricks_awaited", s.dealt_bricks_awaited},
           {"samples", s.samples},

@@ -9,6 +9,7 @@
 
 #include "common/config/endpoint.h"
 #include "common/render/cpu_variant.h"
+#include "common/system/peak_memory.h"
 #include "net/command_line.h"
 #include "net/daemon.h"
 #include "net/transport.h"
@@ -97,6 +98,7 @@ int main(int argc, char** argv) {
   auto security = vrc::net::start_security(ctx, cfg, flags, name);
   if (!security) return 2;
   opts.authenticated = security->on();
+  opts.peak_memory = vrc::peak_rss_bytes;
   vrc::slave::SlaveCore core(opts);
 
   zmq::socket_t inbox(ctx, zmq::socket_type::router);

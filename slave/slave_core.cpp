@@ -36,6 +36,9 @@ struct SlaveCore::Job {
   // Bricks the master dealt us that have not arrived, and since when they
   // are on their way: a ray that needs one waits instead of asking for it.
   std::map<BrickId, double> dealt;
+  // The dealt bricks' voxel bytes taken in, and as of the last DealReceived.
+  std::uint64_t deal_bytes = 0, deal_confirmed = 0;
+  std::uint64_t deal_confirm_bytes = 1;  // JobSetup's
   // The job so far, frame by frame: its summary line when JobEnded comes.
   struct Tally {
     std::uint32_t frames = 0;
@@ -266,6 +269,7 @@ void SlaveCore::on(double now, const JobSetup& m) {
   job->pixel_format = static_cast<PixelFormat>(m.pixel_format);
   job->deflate = m.deflate_results;
   job->help_any = m.help_any_slave;
+  job->deal_confirm_bytes = std::max<std::uint64_t>(1, m.deal_confirm_bytes);
   // Finished pixels are never thrown away unsent: the master tells whether
   // they are still of use (after a loss they are stale).
   if (frame_) flush_results();
@@ -371,6 +375,8 @@ void SlaveCore::on(double now, const FrameEnd& m) {
   stats_.idle_s = std::max(0.0, (now - frame_->started) - stats_.busy_s);
   const BrickSet& bricks = job_->dataset->bricks;
   stats_.bricks_held = bricks.held();
+  stats_.held_bytes = bricks.held_bytes();
+  stats_.peak_rss_bytes = opts_.peak_memory ? opts_.peak_memory() : 0;
   stats_.bricks_read = static_cast<std::uint32_t>(std::count(db_.used().begin(), db_.used().end(), 1));
   Job::Tally& t = job_->tally;
   ++t.frames;
@@ -470,10 +476,19 @@ void SlaveCore::on_voxel_data(double now, const VoxelData& m, Link link) {
     reject(now, fmt::format("brick {} from {}: {}", m.brick, m.sender, e.what()), Refusal::BadBrick);
     return;
   }
-  if (ours && job_->dealt.erase(m.brick) && job_->dealt.empty())
-    spdlog::debug("slave {}: job {}: the last dealt brick is in", opts_.name, job_->id);
-  // The deal is in the master's figures (bricks_dealt, bytes_dealt), not in the frame's.
-  if (!(m.sender == kMaster && m.frame == 0)) {
+  const bool last_dealt = ours && job_->dealt.erase(m.brick) && job_->dealt.empty();
+  if (last_dealt) spdlog::debug("slave {}: job {}: the last dealt brick is in", opts_.name, job_->id);
+  // The deal is in the master's figures (bricks_dealt, bytes_dealt), not in
+  // the frame's; the master sends more of it as we confirm what came.
+  const bool dealt = m.sender == kMaster && m.frame == 0;
+  if (dealt && ours && link == Link::Master) {
+    job_->deal_bytes += m.data.size();
+    if (job_->deal_bytes - job_->deal_confirmed >= job_->deal_confirm_bytes || last_dealt) {
+      job_->deal_confirmed = job_->deal_bytes;
+      send(kMaster, DealReceived{job_->id, id(), job_->deal_bytes});
+    }
+  }
+  if (!dealt) {
     stats_.bytes_received += m.data.size();
     if (m.sender == kMaster) {
       stats_.bricks_from_master++;

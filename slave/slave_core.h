@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -46,6 +47,9 @@ struct SlaveOptions {
   // CURVE on: a neighbour's message must come with the key listed for the
   // slave its connection names ("slave NAME", the ZAP user id).
   bool authenticated = false;
+  // The process's peak resident memory, for FrameStats: the daemon's
+  // peak_rss_bytes(); none in a simulation, whose slaves share a process.
+  std::function<std::uint64_t()> peak_memory;
 };
 
 // Which socket a message came in on: the connection to the master, or the

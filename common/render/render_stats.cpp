@@ -1,7 +1,5 @@
 #include "common/render/render_stats.h"
 
-#include <sys/resource.h>
-
 #include <algorithm>
 
 namespace vrc {
@@ -35,12 +33,6 @@ nlohmann::json frame_stats(const FrameSetup& frame, const RenderCounters& c, con
           {"bricks_read", c.bricks_read},
           {"bricks_unread", frame.meta.grid.brick_count() - c.bricks_read},
           {"cost", cost_summary(cost)}};
-}
-
-std::uint64_t peak_rss_bytes() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<std::uint64_t>(u.ru_maxrss) * 1024;
 }
 
 }  // namespace vrc

@@ -15,7 +15,5 @@ nlohmann::json cost_summary(const std::vector<std::uint32_t>& cost);
 // Camera, settings, image size, counters: what a frame's statistics always carry.
 nlohmann::json frame_stats(const FrameSetup& frame, const RenderCounters& counters,
                            const std::vector<std::uint32_t>& cost);
-// Peak resident memory of this process.
-std::uint64_t peak_rss_bytes();
 
 }  // namespace vrc

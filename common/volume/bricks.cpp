@@ -38,15 +38,15 @@ struct Fnv1a {
   }
 };
 
+}  // namespace
+
 Brick cut_brick(const Volume& v, const BrickGrid& g, BrickId id) {
   const auto bc = g.coords(id);
   Brick b;
   b.id = id;
   b.type = v.type;
-  for (int a = 0; a < 3; ++a) {
-    b.origin[a] = g.cell_begin(a, bc[a]) - 1;
-    b.size[a] = g.cell_end(a, bc[a]) - g.cell_begin(a, bc[a]) + 3;
-  }
+  b.size = g.stored_size(id);
+  for (int a = 0; a < 3; ++a) b.origin[a] = g.cell_begin(a, bc[a]) - 1;
   const std::size_t es = scalar_size(v.type);
   b.data.resize(static_cast<std::size_t>(b.size[0] * b.size[1] * b.size[2]) * es);
   std::byte* out = b.data.data();
@@ -70,6 +70,8 @@ Brick cut_brick(const Volume& v, const BrickGrid& g, BrickId id) {
     }
   return b;
 }
+
+namespace {
 
 // The stored extremes of each block's box of voxels, [b S - border, b S + S +
 // border] on every axis, clamped to the volume, by block id. One axis at a
@@ -130,7 +132,14 @@ std::vector<std::pair<T, T>> block_extremes(const T* v, const std::int64_t dims[
 
 }  // namespace
 
-BrickedVolume make_bricks(Volume&& volume, int brick_size) {
+std::shared_ptr<const Brick> BrickedVolume::brick(BrickId id) const {
+  if (auto held = bricks.get(id)) return held;
+  return std::make_shared<const Brick>(cut_brick(voxels, meta.grid, id));
+}
+
+namespace {
+
+BrickedVolume describe_bricks(Volume&& volume, int brick_size, bool cut) {
   if (brick_size < 1) throw VolumeError("brick size must be at least 1");
   BrickedVolume out;
   VolumeMeta& m = out.meta;
@@ -165,7 +174,8 @@ BrickedVolume make_bricks(Volume&& volume, int brick_size) {
 
   const std::uint32_t count = m.grid.brick_count();
   out.bricks = BrickSet(count);
-  for (BrickId id = 0; id < count; ++id) out.bricks.put(std::make_shared<Brick>(cut_brick(volume, m.grid, id)));
+  if (cut)
+    for (BrickId id = 0; id < count; ++id) out.bricks.put(std::make_shared<Brick>(cut_brick(volume, m.grid, id)));
 
   // Block ranges over voxels [first cell, last cell + 1] of each block, and
   // over kBorderVoxels more on every side (clamped to the volume). The
@@ -195,8 +205,19 @@ BrickedVolume make_bricks(Volume&& volume, int brick_size) {
     br.min = std::min(br.min, r.min);
     br.max = std::max(br.max, r.max);
   }
-  volume.voxels = {};  // the bricks now hold every voxel
+  if (cut) volume.voxels = {};  // the bricks now hold every voxel
+  else out.voxels = std::move(volume);
   return out;
+}
+
+}  // namespace
+
+BrickedVolume make_bricks(Volume&& volume, int brick_size) {
+  return describe_bricks(std::move(volume), brick_size, true);
+}
+
+BrickedVolume brick_source(Volume&& volume, int brick_size) {
+  return describe_bricks(std::move(volume), brick_size, false);
 }
 
 }  // namespace vrc

@@ -44,6 +44,14 @@ struct BrickGrid {
     return std::min<std::int64_t>(cell_begin(axis, b) + brick_size, cells(axis));
   }
 
+  // The voxels a brick stores per axis: its cells' and the ghosts (cut_brick()).
+  std::array<std::int64_t, 3> stored_size(BrickId id) const {
+    const auto bc = coords(id);
+    std::array<std::int64_t, 3> n{};
+    for (int a = 0; a < 3; ++a) n[a] = cell_end(a, bc[a]) - cell_begin(a, bc[a]) + 3;
+    return n;
+  }
+
   int block_size() const {
     for (int s = std::min(brick_size, 8); s > 1; --s)
       if (brick_size % s == 0) return s;
@@ -131,12 +139,25 @@ class BrickSet {
 
 struct BrickedVolume {
   VolumeMeta meta;
+  // Every brick, cut (make_bricks); or none, and `voxels` holds the volume
+  // they are cut from when asked for (brick_source).
   BrickSet bricks;
+  Volume voxels;
   IntensityStats intensity;  // of the voxels it was cut from: for auto_transfer_function()
+
+  // Brick `id` (< meta.grid.brick_count()): the one held, or one cut now.
+  std::shared_ptr<const Brick> brick(BrickId id) const;
 };
 
 // Cuts a volume into bricks and frees its voxel buffer, so a loaded volume
-// costs its bricks alone (about 1.3x the raw bytes at B = 32).
+// costs its bricks alone (about 1.3x the raw bytes at B = 32): for a node
+// that renders from them.
 BrickedVolume make_bricks(Volume&& volume, int brick_size);
+// The same metadata, but no brick is cut until brick() asks: for the master,
+// which sends bricks and renders none, so that it holds the volume once
+// (with ghosts, every brick at once would be a second, larger copy).
+BrickedVolume brick_source(Volume&& volume, int brick_size);
+// One brick of `grid`, cut from v.
+Brick cut_brick(const Volume& v, const BrickGrid& grid, BrickId id);
 
 }  // namespace vrc

@@ -99,14 +99,19 @@ double Volume::value_at(std::int64_t i, std::int64_t j, std::int64_t k) const {
 }
 
 std::array<double, 2> Volume::value_range() const {
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   const auto n = static_cast<std::size_t>(voxel_count());
-  for (std::size_t i = 0; i < n; ++i) {
-    const double s = stored_at(*this, i);
-    lo = std::min(lo, s);
-    hi = std::max(hi, s);
-  }
   if (n == 0) return {0.0, 0.0};
+  // One pass in the stored type (a dataset of gigabytes: a second, not ten).
+  const auto [lo, hi] = with_scalar_type(type, [&](auto zero) {
+    using T = decltype(zero);
+    const T* p = reinterpret_cast<const T*>(voxels.data());
+    T a = p[0], b = p[0];
+    for (std::size_t i = 1; i < n; ++i) {
+      a = std::min(a, p[i]);
+      b = std::max(b, p[i]);
+    }
+    return std::pair{static_cast<double>(a), static_cast<double>(b)};
+  });
   double a = lo * value_scale + value_offset, b = hi * value_scale + value_offset;
   if (a > b) std::swap(a, b);
   return {a, b};

@@ -62,8 +62,9 @@ struct DealRun {
   std::unique_ptr<test::ClusterSim> sim;
   DealLog log;
 
-  explicit DealRun(int slaves) {
+  explicit DealRun(int slaves, std::uint64_t deal_window_bytes = master::MasterOptions{}.deal_window_bytes) {
     test::SimOptions o;
+    o.deal_window_bytes = deal_window_bytes;
     o.rate = 1e6;
     o.link_bytes_per_s = 4e5;  // the phantom's dealt bricks take about 0.15 s to each of two slaves
     sim = std::make_unique<test::ClusterSim>(slaves, o, loader_of(vol));
@@ -103,6 +104,48 @@ TEST_CASE("frame 1 starts before its dealt bricks are in; rays wait for dealt br
   for (int i = 0; i < 2; ++i)
     for (BrickId b : log.dealt[i]) bytes += proto::to_voxel_data(*run.vol->bricks.find(b), 0).data.size();
   CHECK(stats["bytes_dealt"].get<std::uint64_t>() == bytes);
+}
+
+TEST_CASE("the deal is paced: a slave has at most the master's window of it unconfirmed, and confirms what came") {
+  // A window of four of the phantom's bricks: the deal goes out a few bricks
+  // a slave at a time, as each slave confirms what came.
+  const auto brick_bytes = [](const BrickedVolume& v) { return v.bricks.find(0)->byte_size(); };
+  const std::uint64_t window = 4 * brick_bytes(*test::shared_phantom(40, 8));
+  DealRun run(2, window);
+  std::map<int, std::uint64_t> sent, confirmed, most_unconfirmed;
+  std::map<int, int> confirmations;
+  auto index_of = [&](const std::string& name) {
+    for (int i = 0; i < run.sim->slaves(); ++i)
+      if (run.sim->slave(i).name() == name) return i;
+    return -1;
+  };
+  run.sim->on_post = [&, watch = run.sim->on_post](int dest, const std::string& from, const std::string& bytes) {
+    watch(dest, from, bytes);
+    const auto d = proto::decode(bytes);
+    if (!d.message) return;
+    if (const auto* v = std::get_if<proto::VoxelData>(&*d.message); v && from == "master" && v->frame == 0) {
+      sent[dest] += v->data.size();
+      most_unconfirmed[dest] = std::max(most_unconfirmed[dest], sent[dest] - confirmed[dest]);
+    }
+    if (const auto* c = std::get_if<proto::DealReceived>(&*d.message)) {
+      const int i = index_of(from);
+      CHECK(c->bytes <= sent[i]);
+      confirmed[i] = c->bytes;
+      confirmations[i]++;
+    }
+  };
+  const auto stats = run.finish();
+  for (int i = 0; i < 2; ++i) {
+    CAPTURE(i);
+    CHECK(run.log.arrival[i] == run.log.dealt[i]);  // all of it, in the list's order
+    // Past the window by at most the brick that filled it.
+    CHECK(most_unconfirmed[i] >= window);
+    CHECK(most_unconfirmed[i] < window + brick_bytes(*run.vol));
+    // Its last confirmation is the whole deal.
+    CHECK(confirmations[i] > 1);
+    CHECK(confirmed[i] == sent[i]);
+  }
+  CHECK(stats["bytes_dealt"].get<std::uint64_t>() == sent[0] + sent[1]);
 }
 
 TEST_CASE("one slave dealt every brick asks for none of them, though its first rays run before they come") {

@@ -348,6 +348,23 @@ TEST_CASE("the master serves brick requests only for its job's dataset, known br
   CHECK(data[0].brick == last);
 }
 
+TEST_CASE("a slave confirms only deal bytes it was sent, for itself, never fewer than before") {
+  Master m;
+  m.start_job();
+  m.core.tick(1);  // the deal goes out from the loop's turns
+  std::uint64_t bytes = 0;
+  for (const VoxelData& d : sent<VoxelData>(m.out(), "s1")) bytes += d.data.size();
+  REQUIRE(bytes > 0);
+  m.core.handle(1, "s1", DealReceived{1, 1, bytes + 1});    // more than it was sent
+  m.core.handle(1, "s1", DealReceived{1, 2, bytes});        // as another slave
+  m.core.handle(1, "stranger", DealReceived{1, 1, bytes});  // from no slave
+  m.core.handle(1, "s1", DealReceived{1, 1, bytes});        // all of it
+  m.core.handle(1, "s1", DealReceived{1, 1, bytes - 1});    // less than it confirmed
+  m.core.handle(1, "s1", DealReceived{7, 1, bytes});        // of another job: nothing to pace
+  CHECK(test::refusals(m.core) == "invalid 2, unknown_sender 1, forged_sender 1");
+  CHECK(m.core.busy());
+}
+
 TEST_CASE("error reports from strangers fail no job; messages the master does not take are refused") {
   Master m;
   m.start_job();

@@ -62,6 +62,7 @@ struct SimOptions {
   master::Split split = master::Split::Cost;  // MasterOptions::split
   bool help_any_slave = false;                // MasterOptions::help_any_slave
   bool redirect_requests = true;              // MasterOptions::redirect_requests
+  std::uint64_t deal_window_bytes = master::MasterOptions{}.deal_window_bytes;
   // A slave runs rounds until this much of its time has passed (the daemon's
   // poll slice) before it takes its mail; 0: one round.
   double slice_s = 0.0;
@@ -93,6 +94,7 @@ class ClusterSim {
     mo.split = opt_.split;
     mo.help_any_slave = opt_.help_any_slave;
     mo.redirect_requests = opt_.redirect_requests;
+    mo.deal_window_bytes = opt_.deal_window_bytes;
     for (int i = 0; i < slaves; ++i) mo.slave_order.push_back("s" + std::to_string(i));
     master_options_ = mo;
     loader_ = loader;

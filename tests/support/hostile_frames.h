@@ -54,7 +54,8 @@ inline std::vector<std::string> message_seeds() {
       ComputationResult{1, 1, 1, {{0, 2}}, std::vector<char>(32), 2, std::vector<char>(4)},
       FrameStats{1, 1, 1, SlaveFrameStats{}, {0, 1}},
       ErrorMsg{"job 1: no"},
-      JobEnded{1}};
+      JobEnded{1},
+      DealReceived{1, 1, 4096}};
   std::vector<std::string> out;
   for (const Message& m : all) out.push_back(encode(m));
   return out;

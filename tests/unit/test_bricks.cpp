@@ -32,6 +32,29 @@ TEST_CASE("a loaded volume costs about 1.3x its raw bytes: the real CT in 32^3 b
   CHECK(meta < raw / 50);
 }
 
+TEST_CASE("the master's brick source holds the volume once and cuts each brick as make_bricks does") {
+  const std::string path = test::data_file("cranium/cranium.nhdr");
+  const Volume v = load_volume(path);
+  const BrickedVolume cut = make_bricks(Volume(v), 32);
+  const BrickedVolume source = brick_source(Volume(v), 32);
+  CHECK(source.bricks.held() == 0);
+  CHECK(source.voxels.byte_size() == v.byte_size());
+  CHECK(source.meta.content_hash == cut.meta.content_hash);
+  CHECK(source.meta.block_ranges.size() == cut.meta.block_ranges.size());
+  CHECK(std::memcmp(source.meta.block_ranges.data(), cut.meta.block_ranges.data(),
+                    cut.meta.block_ranges.size() * sizeof(BrickRange)) == 0);
+  CHECK(source.intensity.p99 == cut.intensity.p99);
+  for (BrickId id = 0; id < cut.meta.grid.brick_count(); ++id) {
+    const auto a = cut.brick(id), b = source.brick(id);
+    CAPTURE(id);
+    REQUIRE(a->data.size() == b->data.size());
+    CHECK(a->origin == b->origin);
+    CHECK(a->size == b->size);
+    CHECK(a->size == cut.meta.grid.stored_size(id));
+    CHECK(std::memcmp(a->data.data(), b->data.data(), a->data.size()) == 0);
+  }
+}
+
 TEST_CASE("bricks carry ghost voxels clamped at the volume's edge, and ranges cover their blocks") {
   Volume v = function_volume({10, 7, 5}, {1, 1, 1}, ScalarType::Int16,
                              [](auto i, auto j, auto k) { return i + 10 * j + 100 * k; });

@@ -2,6 +2,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <random>
 
 #include "common/volume/synthetic_volumes.h"
@@ -44,7 +45,8 @@ TEST_CASE("every message type survives encoding") {
                    StatusRequest{},
                    StatusReport{},
                    JobQueued{},
-                   JobEnded{}};
+                   JobEnded{},
+                   DealReceived{}};
   for (const auto& m : all) {
     auto x = decode(encode(m));
     CAPTURE(message_name(m));
@@ -64,6 +66,11 @@ TEST_CASE("the messages for failures and status: fields survive, type numbers ar
   CHECK(Message(JobQueued{}).index() == 24);
   CHECK(Message(JobEnded{}).index() == 25);
   CHECK(std::get<JobEnded>(*decode(encode(JobEnded{9})).message).job == 9);
+  CHECK(Message(DealReceived{}).index() == 26);
+  const auto dr = std::get<DealReceived>(*decode(encode(DealReceived{9, 3, 1234567890123})).message);
+  CHECK(dr.job == 9);
+  CHECK(dr.from == 3);
+  CHECK(dr.bytes == 1234567890123);
 
   CHECK(std::get<CancelJob>(*decode(encode(CancelJob{42})).message).job == 42);
   const auto accepted = std::get<JobAccepted>(*decode(encode(JobAccepted{1, 2, 3, 250, 4})).message);
@@ -163,7 +170,14 @@ TEST_CASE("wire conversions refuse out-of-range values") {
     CHECK(back.block_border_ranges[i].min == vol.meta.block_border_ranges[i].min);
     CHECK(back.block_border_ranges[i].max == vol.meta.block_border_ranges[i].max);
   }
-  good.block_border_ranges[0] = good.block_ranges[0] + 1.0f;  // a border that misses its block's minimum
+  // A border that misses its block's minimum: the ranges travel as float pairs in bytes.
+  float lo = 0;
+  std::memcpy(&lo, good.block_ranges.data(), sizeof lo);
+  lo += 1.0f;
+  std::memcpy(good.block_border_ranges.data(), &lo, sizeof lo);
+  CHECK_THROWS_AS(from_msg(good), ProtocolError);
+  good = to_msg(vol.meta);
+  good.block_ranges.pop_back();  // not a whole number of ranges
   CHECK_THROWS_AS(from_msg(good), ProtocolError);
 }
 
