@@ -471,7 +471,7 @@ bool MasterCore::dealing() const {
 
 // In turns, a brick to each slave that may take one, so every slave's first
 // ones leave first, until about kDealBytesPerTurn are out.
-void MasterCore::deal_some() {
+void MasterCore::deal_some(double now) {
   Job& j = *job_;
   const std::uint64_t hash = j.volume->meta.content_hash;
   std::uint64_t bytes = 0;
@@ -490,6 +490,12 @@ void MasterCore::deal_some() {
       send(slave_by_id(j.slaves[i])->peer, std::move(d));
     }
   }
+  // Each call sends a brick at least, so only one sends the last.
+  bool sent = true;
+  for (std::size_t i = 0; i < j.deals.size(); ++i)
+    sent = sent && (j.deals[i].next == j.deals[i].bricks.size() || j.lost.count(j.slaves[i]));
+  if (sent)
+    spdlog::info("master: job {}: the deal is sent, {:.2f} s after frame 1 started", j.id, now - j.frame_started);
 }
 
 void MasterCore::on(double now, const std::string& peer, const DealReceived& m) {
@@ -983,7 +989,7 @@ void MasterCore::for_each_deadline(Visit&& visit) const {
 void MasterCore::fire(double now, const Deadline& d) {
   switch (d.timer) {
     case Timer::Deal:
-      if (dealing()) deal_some();
+      if (dealing()) deal_some(now);
       break;
     case Timer::Heartbeat:
       last_heartbeat_ = now;

@@ -192,7 +192,7 @@ class MasterCore {
   static constexpr std::uint64_t kDealBytesPerTurn = std::uint64_t{4} << 20;
   bool may_deal(std::size_t position) const;
   bool dealing() const;
-  void deal_some();
+  void deal_some(double now);
   void set_up_slaves();
   // Gives `peers`, the order the next NewComputations carry, its epoch: a new
   // one when it differs from the last.
