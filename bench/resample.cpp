@@ -2,8 +2,11 @@
 // a raw NRRD (a .nhdr and its data file), for bench/big-volume: a real CT
 // made as large as a dataset of gigabytes, with the voxels it would have.
 //
-//   vrc-bench-resample IN OUT.nhdr NXxNYxNZ
+//   vrc-bench-resample IN OUT.nhdr NXxNYxNZ|same
 //
+// `same` keeps the input's dimensions: the volume as vrc loads it (any
+// format it reads, in patient space), as the raw NRRD that bench/render's
+// VTK baseline reads (bench/render --volume).
 // Voxel i of an axis of n voxels samples the input at i (m - 1) / (n - 1), m
 // its voxels there, and the spacing shrinks by the same factor, so the
 // volume keeps its extent. The result is rounded to the input's integer type
@@ -79,15 +82,15 @@ void resample(const Volume& in, const std::array<std::int64_t, 3>& out_dims, std
 
 int main(int argc, char** argv) {
   if (argc != 4) {
-    std::fprintf(stderr, "usage: vrc-bench-resample IN OUT.nhdr NXxNYxNZ\n");
+    std::fprintf(stderr, "usage: vrc-bench-resample IN OUT.nhdr NXxNYxNZ|same\n");
     return 2;
   }
   try {
     const std::filesystem::path out_path = argv[2];
     if (out_path.extension() != ".nhdr") throw std::runtime_error("the output must be a .nhdr");
-    const auto dims = parse_dims(argv[3]);
     vrc::LoadLimits limits;
     const Volume in = vrc::load_volume(argv[1], limits);
+    const auto dims = std::string(argv[3]) == "same" ? in.dims : parse_dims(argv[3]);
     for (int a = 0; a < 3; ++a)
       if (in.dims[a] < 2) throw std::runtime_error("the input needs at least 2 voxels on every axis");
     std::filesystem::path data_path = out_path;
