@@ -14,7 +14,7 @@
 #include "common/render/cpu_variant.h"
 #include "common/render/invisible_volume.h"
 #include "common/render/render_stats.h"
-#include "common/system/peak_memory.h"
+#include "common/system/process_memory.h"
 #include "orbit_flags.h"
 #include "render_options.h"
 #include "text_file.h"

@@ -3,7 +3,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "common/system/peak_memory.h"
+#include "common/system/process_memory.h"
 #include "job_checks.h"
 #include "load_worker.h"
 #include "master_core.h"

@@ -9,7 +9,7 @@
 
 #include "common/config/endpoint.h"
 #include "common/render/cpu_variant.h"
-#include "common/system/peak_memory.h"
+#include "common/system/process_memory.h"
 #include "net/command_line.h"
 #include "net/daemon.h"
 #include "net/transport.h"

@@ -45,8 +45,9 @@ target_link_libraries(test_curve PRIVATE vrc_transport)
 vrc_test(test_extreme unit/test_stability.cpp unit/test_extreme_camera.cpp unit/test_extreme_volumes.cpp sim/test_extreme_images.cpp
          sim/test_leave_out.cpp)
 target_link_libraries(test_extreme PRIVATE vrc_master_core vrc_slave_core vrc_orbit_client ZLIB::ZLIB)
-# Alone in its process, so that its peak memory is the big image's.
+# Alone in their processes, so that the peak memory is the big image's, or the big volume's bricking.
 vrc_test(test_extreme_large_image unit/test_extreme_large_image.cpp)
+vrc_test(test_extreme_large_volume unit/test_extreme_large_volume.cpp)
 # Hostile and broken input: every check of invariant 4, the limits, the data root.
 vrc_test(test_hostile unit/test_hostile_input.cpp sim/test_hostile_master.cpp sim/test_hostile_slave.cpp)
 target_link_libraries(test_hostile PRIVATE vrc_master_core vrc_slave_core vrc_transport ZLIB::ZLIB)

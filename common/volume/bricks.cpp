@@ -6,6 +6,8 @@
 #include <utility>
 #include <vector>
 
+#include "common/system/process_memory.h"
+
 namespace vrc {
 
 std::uint32_t BrickSet::held() const {
@@ -173,10 +175,6 @@ BrickedVolume describe_bricks(Volume&& volume, int brick_size, bool cut) {
   out.intensity = intensity_stats(volume);
 
   const std::uint32_t count = m.grid.brick_count();
-  out.bricks = BrickSet(count);
-  if (cut)
-    for (BrickId id = 0; id < count; ++id) out.bricks.put(std::make_shared<Brick>(cut_brick(volume, m.grid, id)));
-
   // Block ranges over voxels [first cell, last cell + 1] of each block, and
   // over kBorderVoxels more on every side (clamped to the volume). The
   // stored extremes, then their physical values: stored -> float ->
@@ -205,8 +203,27 @@ BrickedVolume describe_bricks(Volume&& volume, int brick_size, bool cut) {
     br.min = std::min(br.min, r.min);
     br.max = std::max(br.max, r.max);
   }
-  if (cut) volume.voxels = {};  // the bricks now hold every voxel
-  else out.voxels = std::move(volume);
+  out.bricks = BrickSet(count);
+  if (!cut) {
+    out.voxels = std::move(volume);
+    return out;
+  }
+  // Last, the bricks, a layer of them (in z) at a time: once a layer is cut,
+  // the slices below the next layer's first (its ghosts') are read no more,
+  // and their pages go back to the system, so a dataset of gigabytes costs
+  // its bricks and one layer's slices at the peak, not its bricks beside it.
+  const std::size_t slice_bytes = static_cast<std::size_t>(g.dims[0] * g.dims[1]) * scalar_size(volume.type);
+  const int per_layer = g.bricks(0) * g.bricks(1);
+  for (int bz = 0; bz < g.bricks(2); ++bz) {
+    for (int i = 0; i < per_layer; ++i) {
+      const BrickId id = static_cast<BrickId>(bz * per_layer + i);
+      out.bricks.put(std::make_shared<Brick>(cut_brick(volume, g, id)));
+    }
+    const std::int64_t next_first_slice = g.cell_begin(2, bz + 1) - 1;  // the next layer's lowest ghost
+    if (bz + 1 < g.bricks(2) && next_first_slice > 0)
+      discard_pages(volume.voxels.data(), slice_bytes * static_cast<std::size_t>(next_first_slice));
+  }
+  volume.voxels = {};  // the bricks now hold every voxel
   return out;
 }
 

@@ -151,7 +151,8 @@ struct BrickedVolume {
 
 // Cuts a volume into bricks and frees its voxel buffer, so a loaded volume
 // costs its bricks alone (about 1.3x the raw bytes at B = 32): for a node
-// that renders from them.
+// that renders from them. The buffer's pages go back a layer of bricks at a
+// time, so the peak is about the bricks too.
 BrickedVolume make_bricks(Volume&& volume, int brick_size);
 // The same metadata, but no brick is cut until brick() asks: for the master,
 // which sends bricks and renders none, so that it holds the volume once

@@ -5,7 +5,7 @@
 
 #include "common/render/ray_caster.h"
 #include "common/render/render_stats.h"
-#include "common/system/peak_memory.h"
+#include "common/system/process_memory.h"
 #include "tests/support/extreme_helpers.h"
 
 using namespace vrc;
