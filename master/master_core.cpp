@@ -131,6 +131,11 @@ void MasterCore::on(double now, const std::string& peer, const Hello& m) {
   const bool had_work = job_ && position_in_job(s->id) >= 0 && !job_->lost.count(s->id);
   if (job_) job_->set_up.erase(s->id);
   holdings_.forget(s->id);
+  // Nor the deal: what was on its way went with the old connection, and a
+  // window it can no longer confirm would hold the rest back. Its rays ask
+  // for the bricks they reach.
+  if (const int pos = position_in_job(s->id); pos >= 0 && static_cast<std::size_t>(pos) < job_->deals.size())
+    job_->deals[pos] = {};
   // The old connection's entry is this slave's unless another slave has said Hello on it since.
   if (const auto old = slave_of_peer_.find(s->peer); old != slave_of_peer_.end() && old->second == s->id)
     slave_of_peer_.erase(old);

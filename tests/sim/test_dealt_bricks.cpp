@@ -11,6 +11,7 @@
 
 #include "tests/support/cluster_helpers.h"
 #include "tests/support/cluster_sim.h"
+#include "tests/support/refusals.h"
 
 using namespace vrc;
 using test::loader_of;
@@ -146,6 +147,35 @@ TEST_CASE("the deal is paced: a slave has at most the master's window of it unco
     CHECK(confirmed[i] == sent[i]);
   }
   CHECK(stats["bytes_dealt"].get<std::uint64_t>() == sent[0] + sent[1]);
+}
+
+TEST_CASE("a slave restarted mid-deal is dealt no more; its rays fetch what they need and the frames are exact") {
+  const std::uint64_t window = 4 * test::shared_phantom(40, 8)->bricks.find(0)->byte_size();
+  DealRun run(2, window);
+  run.sim->submit(run.job);
+  REQUIRE(run.sim->run([&](test::ClusterSim&) { return run.log.arrival[1].size() >= 3; }));
+  REQUIRE(run.log.arrival[1].size() < run.log.dealt[1].size());
+  run.sim->restart_slave(1);
+  // Deal bricks the master sent slave 1 once it knew of the restart (its Welcome to the new process).
+  bool welcomed = false;
+  int dealt_after = 0;
+  run.sim->on_post = [&, watch = run.sim->on_post](int dest, const std::string& from, const std::string& bytes) {
+    watch(dest, from, bytes);
+    const auto d = proto::decode(bytes);
+    if (!d.message || dest != 1 || from != "master") return;
+    welcomed = welcomed || std::holds_alternative<proto::Welcome>(*d.message);
+    if (const auto* v = std::get_if<proto::VoxelData>(&*d.message)) dealt_after += welcomed && v->frame == 0;
+  };
+  REQUIRE(run.sim->run());
+  CHECK(dealt_after == 0);
+  REQUIRE(run.sim->frames.size() == 2);
+  for (std::size_t f = 0; f < 2; ++f)
+    CHECK(test::same_colors(run.sim->frames[f].colors, test::reference_frame(*run.vol, run.job, f)));
+  // The other slave's deal went on to its end; nothing the restarted one said was refused.
+  CHECK(run.log.arrival[0] == run.log.dealt[0]);
+  CHECK(test::refusals(run.sim->master()).empty());
+  const auto stats = nlohmann::json::parse(run.sim->frames[0].stats_json);
+  CHECK(stats["slaves"][1]["computed"].get<int>() > 0);
 }
 
 TEST_CASE("one slave dealt every brick asks for none of them, though its first rays run before they come") {
