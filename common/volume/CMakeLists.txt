@@ -23,7 +23,9 @@ add_library(vrc_volume STATIC
 target_link_libraries(vrc_volume PUBLIC vrc_system glm::glm PRIVATE ZLIB::ZLIB gdcmMSFF)
 # DICOM: GDCM's parser and codecs (dicom_file.cpp alone includes them).
 target_include_directories(vrc_volume PRIVATE ${GDCM_INCLUDE_DIRS})
-# The bricks' block ranges, whose min/max passes -O3 vectorises (see render/).
+# The passes over every voxel of a dataset, whose min/max and counting loops
+# -O3 vectorises (see render/): the bricks' block ranges, the value range and
+# the intensity histogram (of a 1.8 GB CT, the value range took 0.9 s at -O2).
 if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT VRC_FUZZ)
-  set_source_files_properties(bricks.cpp PROPERTIES COMPILE_OPTIONS -O3)
+  set_source_files_properties(bricks.cpp volume.cpp intensity_stats.cpp PROPERTIES COMPILE_OPTIONS -O3)
 endif()

@@ -33,6 +33,11 @@ void read_raw(const VoxelSource& src, InputFile& f, Volume& v) {
                                f.size < start + bytes ? "truncated data" : "extra data after the voxels", f.size, start,
                                bytes, start + bytes));
   }
+  // Read, not memory-mapped: a master keeps a dataset for as long as jobs
+  // use it, and a mapped file cut short or rewritten under it (a data root
+  // is a shared folder) would kill it with SIGBUS on the next brick it cuts.
+  // Reading a gigabyte from the page cache into fresh memory takes about
+  // half a second here, most of it the kernel faulting the pages in.
   allocate_voxels(src.path, v);
   f.stream.seekg(static_cast<std::streamoff>(start));
   f.stream.read(reinterpret_cast<char*>(v.voxels.data()), static_cast<std::streamsize>(bytes));
