@@ -46,7 +46,12 @@ void RenderCommand::run() const {
   if (!weights_path.empty()) check_png_path(weights_path);
   // A VRC_CPU that cannot be followed is refused here; elsewhere it is a warning.
   if (const CpuChoice& cpu = startup_cpu_choice(); !cpu.problem.empty()) throw std::runtime_error(cpu.problem);
+  const auto load_started = std::chrono::steady_clock::now();
   const BrickedVolume vol = opt.load();
+  // A dataset of gigabytes takes seconds: say where they went.
+  if (const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - load_started).count(); s >= 1.0)
+    fmt::print(stderr, "vrc render: loaded {} ({}x{}x{}, {:.0f} MB) in {:.1f} s\n", opt.volume, vol.meta.dims()[0],
+               vol.meta.dims()[1], vol.meta.dims()[2], static_cast<double>(vol.meta.voxel_bytes()) / 1e6, s);
   std::string chosen_tf;
   const TransferFunction tf = opt.load_tf(&vol.intensity, &chosen_tf);
   if (orbit) std::filesystem::create_directories(out);

@@ -403,11 +403,15 @@ void SlaveCore::on(double now, const JobEnded& m) {
     return;
   }
   const Job::Tally& t = job_->tally;
+  const std::string memory =
+      opts_.peak_memory ? fmt::format(", peak memory {:.0f} MB", static_cast<double>(opts_.peak_memory()) / 1e6) : "";
   spdlog::info(
       "slave {}: job {} ended: {} frames in {:.2f} s, {} pixels computed ({} cost units), busy {:.2f} s, idle {:.2f} "
-      "s, {} pixels given and {} received, {:.1f} MB received ({} bricks from the master)",
+      "s, {} pixels given and {} received, {:.1f} MB received ({} bricks from the master), {} bricks held ({:.0f} "
+      "MB){}",
       opts_.name, m.job, t.frames, t.first_started < 0 ? 0.0 : now - t.first_started, t.computed, t.cost, t.busy_s,
-      t.idle_s, t.pixels_given, t.pixels_received, static_cast<double>(t.bytes_received) / 1e6, t.bricks_from_master);
+      t.idle_s, t.pixels_given, t.pixels_received, static_cast<double>(t.bytes_received) / 1e6, t.bricks_from_master,
+      job_->dataset->bricks.held(), static_cast<double>(job_->dataset->bricks.held_bytes()) / 1e6, memory);
   job_->tally = {};  // told once; the job's bricks stay for the next job on the dataset
 }
 

@@ -130,7 +130,7 @@ TEST_CASE("every blend mode of the table: the cluster's frames equal single-proc
   }
 }
 
-TEST_CASE("at a job's end each of its slaves logs one summary line: frames, time, pixels, bytes") {
+TEST_CASE("at a job's end each of its slaves logs one summary line: frames, time, pixels, bytes, bricks held") {
   const auto vol = test::shared_phantom(40, 8);
   std::ostringstream log;
   auto previous = spdlog::default_logger();
@@ -152,6 +152,9 @@ TEST_CASE("at a job's end each of its slaves logs one summary line: frames, time
     REQUIRE(at != std::string::npos);
     CHECK(text.find(head, at + 1) == std::string::npos);  // once
     CHECK(text.find(" pixels computed (", at) < text.find('\n', at));
+    CHECK(text.find(" bricks held (", at) < text.find('\n', at));
+    // A simulated slave's process is the test's: no memory figure of its own.
+    CHECK(text.substr(at, text.find('\n', at) - at).find("peak memory") == std::string::npos);
   }
   CHECK(sim.slave(0).rejected() == 0);
 }
