@@ -4,9 +4,10 @@
 //
 //   vrc-bench-resample IN OUT.nhdr NXxNYxNZ|same
 //
-// `same` keeps the input's dimensions: the volume as vrc loads it (any
-// format it reads, in patient space), as the raw NRRD that bench/render's
-// VTK baseline reads (bench/render --volume).
+// `same` keeps the input's dimensions: the voxels as vrc loads them (any
+// format it reads, in its LPS axes, with its spacing; the origin, as below,
+// at 0), as the raw NRRD that bench/render's VTK baseline reads
+// (bench/render --volume).
 // Voxel i of an axis of n voxels samples the input at i (m - 1) / (n - 1), m
 // its voxels there, and the spacing shrinks by the same factor, so the
 // volume keeps its extent. The result is rounded to the input's integer type
