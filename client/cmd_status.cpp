@@ -39,9 +39,10 @@ std::string table(const std::string& endpoint, const proto::StatusReport& r) {
     out += "rejected since the master started: " + by_reason + "\n";
   }
   if (r.slaves.empty()) return out + "no slave has registered\n";
-  out += fmt::format("{:>3}  {:<16} {:>4}  {:<5}  {:>11}  {:>6}  {:<20} {:>8} {:>8} {:>11} {:>7} {:>6} {:>8} {:>11}\n",
-                     "#", "slave", "id", "state", "heard", "bricks", "last frame", "assigned", "computed", "cost",
-                     "busy_s", "given", "received", "from master");
+  out += fmt::format(
+      "{:>3}  {:<16} {:>4}  {:<5}  {:>11}  {:>6}  {:<20} {:>8} {:>8} {:>11} {:>7} {:>6} {:>8} {:>11} {:>7} {:>7}\n",
+      "#", "slave", "id", "state", "heard", "bricks", "last frame", "assigned", "computed", "cost", "busy_s", "given",
+      "received", "from master", "held MB", "peak MB");
   int position = 0;
   for (const auto& s : r.slaves) {
     out += fmt::format("{:>3}  {:<16} {:>4}  {:<5}  {:>11}  {:>6}  ", s.alive ? std::to_string(++position) : "-",
@@ -54,8 +55,10 @@ std::string table(const std::string& endpoint, const proto::StatusReport& r) {
                        fmt::format("job {} frame {}{}", s.last_job, s.last_frame, s.lost_in_last_frame ? " lost" : ""),
                        s.assigned, s.computed);
     if (s.stats_reported)
-      out += fmt::format(" {:>11} {:>7.3f} {:>6} {:>8} {:>11}", s.last.cost, s.last.busy_s, s.last.pixels_given,
-                         s.last.pixels_received, s.last.bricks_from_master);
+      out +=
+          fmt::format(" {:>11} {:>7.3f} {:>6} {:>8} {:>11} {:>7.0f} {:>7.0f}", s.last.cost, s.last.busy_s,
+                      s.last.pixels_given, s.last.pixels_received, s.last.bricks_from_master,
+                      static_cast<double>(s.last.held_bytes) / 1e6, static_cast<double>(s.last.peak_rss_bytes) / 1e6);
     out += "\n";
   }
   return out;

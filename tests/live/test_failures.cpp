@@ -357,6 +357,10 @@ TEST_CASE("a workstation joins a running master without a config entry, leaves, 
     CHECK(s.at("bricks_held").get<int>() > 0);
     CHECK(s.at("last_frame").at("job") == 1);
     CHECK(s.at("last_frame").at("computed").get<int>() > 0);
+    // Real daemons measure their memory: the bricks held, and the process's peak above them.
+    CHECK(s.at("last_frame").at("held_bytes").get<std::uint64_t>() > 0);
+    CHECK(s.at("last_frame").at("peak_rss_bytes").get<std::uint64_t>() >
+          s.at("last_frame").at("held_bytes").get<std::uint64_t>());
   }
 
   // Stopped (as systemd stops the unit), it says goodbye and drops out at once.
@@ -378,6 +382,7 @@ TEST_CASE("a workstation joins a running master without a config entry, leaves, 
   const ProcessResult table = c.status(false);
   REQUIRE_MESSAGE(table.exit_code == 0, describe(table));
   CHECK_MESSAGE(table.out.find("master " + c.master_endpoint() + ": idle") != std::string::npos, table.out);
+  CHECK_MESSAGE(table.out.find("held MB peak MB") != std::string::npos, table.out);
   CHECK(count_lines(table.out, {"slave-1", "alive", fmt::format("job 1 frame {}", c.frames_delivered())}) == 1);
   CHECK(count_lines(table.out, {"workstation", "lost"}) == 1);
 }
