@@ -108,7 +108,7 @@ void check_bricking(const std::string& path, const Volume& volume, int brick_siz
                     path, brick_size, bytes, limits.max_volume_bytes));
 }
 
-void check_dataset(const proto::SubmitJob& m, const BrickedVolume& volume, const Limits& limits) {
+proto::VolumeMetaMsg check_dataset(const proto::SubmitJob& m, const BrickedVolume& volume, const Limits& limits) {
   const VolumeMeta& meta = volume.meta;
   if (meta.voxel_bytes() > limits.max_volume_bytes)
     refuse(fmt::format("'{}' holds {} bytes of voxels, over the master's limit of {}", m.volume, meta.voxel_bytes(),
@@ -122,9 +122,16 @@ void check_dataset(const proto::SubmitJob& m, const BrickedVolume& volume, const
   // The setup must pass the slaves' own decoder (its size and element count).
   const proto::JobSetup setup{0, proto::to_msg(meta), m.tf_json, m.settings, m.width, m.height, 1, 1};
   const proto::Decoded d = proto::decode(proto::encode(setup), limits.max_message_bytes);
-  if (!d.message)
+  std::string why = d.error;
+  if (d.message) try {
+      proto::from_msg(setup.volume);
+    } catch (const proto::ProtocolError& e) {
+      why = e.what();
+    }
+  if (!why.empty())
     refuse(fmt::format("the job's setup for bricks of {} cells would be refused by the slaves: {}",
-                       meta.grid.brick_size, d.error));
+                       meta.grid.brick_size, why));
+  return setup.volume;
 }
 
 }  // namespace vrc::master

@@ -27,7 +27,9 @@ void check_bricking(const std::string& path, const Volume& volume, int brick_siz
 // refuses anything longer, so a peer that has not even said Hello cannot make
 // it buffer max_message_bytes a connection.
 std::uint64_t master_inbound_bytes(const Limits& limits);
-// After loading: the dataset's size, its bricks and its JobSetup as messages.
-void check_dataset(const proto::SubmitJob& m, const BrickedVolume& volume, const Limits& limits);
+// After loading: the dataset's size, its bricks and its JobSetup as
+// messages. Returns the dataset's metadata as every slave's JobSetup carries
+// it (its tables deflated once for all of them).
+proto::VolumeMetaMsg check_dataset(const proto::SubmitJob& m, const BrickedVolume& volume, const Limits& limits);
 
 }  // namespace vrc::master

@@ -223,7 +223,7 @@ void MasterCore::loaded(double now, std::uint64_t token, std::shared_ptr<const B
       job->tf = std::move(a.tf);
     }
     check_step(job->settings, volume->meta);  // before any frame: FrameSetup would throw in start_frame
-    check_dataset(m, *volume, opts_.limits);
+    job->volume_msg = check_dataset(m, *volume, opts_.limits);
     job->volume = std::move(volume);
   } catch (const std::exception& e) {
     rejects_.reject(now, std::string("a job from a client: ") + e.what(), Refusal::BadJob);
@@ -523,9 +523,9 @@ void MasterCore::set_up_slaves() {
   for (const Peer& p : active_peers()) {
     if (!j.set_up.emplace(p.id, 0).second) continue;
     send(slave_by_id(p.id)->peer,
-         JobSetup{j.id, to_msg(j.volume->meta), j.spec.tf_json, j.spec.settings, j.spec.width, j.spec.height,
-                  opts_.processes, opts_.minimum_cooperate_limit, j.spec.pixel_format, opts_.deflate_pixels,
-                  opts_.help_any_slave, std::max<std::uint64_t>(1, opts_.deal_window_bytes / 8)});
+         JobSetup{j.id, j.volume_msg, j.spec.tf_json, j.spec.settings, j.spec.width, j.spec.height, opts_.processes,
+                  opts_.minimum_cooperate_limit, j.spec.pixel_format, opts_.deflate_pixels, opts_.help_any_slave,
+                  std::max<std::uint64_t>(1, opts_.deal_window_bytes / 8)});
   }
 }
 

@@ -58,6 +58,7 @@ struct MasterCore::Job {
   double client_seen = 0;  // any message from the client counts as its heartbeat
   proto::SubmitJob spec;
   std::shared_ptr<const BrickedVolume> volume;
+  proto::VolumeMetaMsg volume_msg;  // its metadata as each JobSetup carries it, made once
   TransferFunction tf;
   RenderSettings settings;
   // Slaves that have this job's JobSetup, each with the epoch of the order

@@ -3,6 +3,9 @@
 #include <cmath>
 #include <cstring>
 
+#include "codec.h"
+#include "pixel_packing.h"
+
 namespace vrc::proto {
 
 namespace {
@@ -113,6 +116,7 @@ VolumeMetaMsg to_msg(const VolumeMeta& m) {
   out.brick_size = m.grid.brick_size;
   out.block_ranges = range_bytes(m.block_ranges);
   out.block_border_ranges = range_bytes(m.block_border_ranges);
+  deflate_pixels(out.block_ranges, out.block_border_ranges, out.packing);
   return out;
 }
 
@@ -139,14 +143,30 @@ VolumeMeta from_msg(const VolumeMetaMsg& in) {
     bricks *= static_cast<std::uint64_t>(m.grid.bricks(a));
     blocks *= static_cast<std::uint64_t>(m.grid.blocks(a));
   }
-  require(bricks < (std::uint64_t{1} << 31) && in.block_ranges.size() == sizeof(BrickRange) * blocks,
-          "block ranges do not match the grid");
-  require(in.block_border_ranges.size() == in.block_ranges.size(), "block border ranges do not match the grid");
+  // Each table at most what one message holds by default, deflated or not:
+  // a small message cannot claim a grid whose tables would take gigabytes.
+  require(bricks < (std::uint64_t{1} << 31) && sizeof(BrickRange) * blocks <= kDefaultMaxMessageBytes,
+          "too many bricks or blocks");
+  // Inflated to exactly the grid's tables, or refused.
+  const std::vector<char>*ranges = &in.block_ranges, *border = &in.block_border_ranges;
+  std::vector<char> inflated_ranges, inflated_border;
+  if (in.packing != kPlain) {
+    inflated_ranges = in.block_ranges;
+    inflated_border = in.block_border_ranges;
+    std::uint8_t packing = in.packing;
+    const std::string error = inflate_pixels(inflated_ranges, inflated_border, packing, sizeof(BrickRange) * blocks,
+                                             sizeof(BrickRange) * blocks);
+    require(error.empty(), ("block ranges: " + error).c_str());
+    ranges = &inflated_ranges;
+    border = &inflated_border;
+  }
+  require(ranges->size() == sizeof(BrickRange) * blocks, "block ranges do not match the grid");
+  require(border->size() == ranges->size(), "block border ranges do not match the grid");
   m.block_ranges.resize(m.grid.block_count());
   m.block_border_ranges.resize(m.grid.block_count());
   m.ranges.assign(m.grid.brick_count(), {INFINITY, -INFINITY});
   for (std::uint32_t b = 0; b < m.grid.block_count(); ++b) {
-    const BrickRange r = range_at(in.block_ranges, b), wide = range_at(in.block_border_ranges, b);
+    const BrickRange r = range_at(*ranges, b), wide = range_at(*border, b);
     const float lo = r.min, hi = r.max;
     require(sane(lo) && sane(hi) && lo <= hi, "block range must be finite and ordered");
     m.block_ranges[b] = r;

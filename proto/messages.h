@@ -50,7 +50,7 @@ namespace vrc::proto {
 // StatusReport::rejected, the master's refusals by reason; JobEnded, so that
 // a slave logs each job's summary line.
 // 16: SlaveFrameStats carries held_bytes and peak_rss_bytes; VolumeMetaMsg's
-// block ranges are bytes; DealReceived paces the deal, JobSetup says how often.
+// block ranges are bytes, deflated; DealReceived paces the deal, JobSetup says how often.
 inline constexpr std::uint16_t kProtocolVersion = 16;
 
 using JobId = std::uint64_t;
@@ -99,8 +99,12 @@ struct VolumeMetaMsg {
   // of blocks, and as msgpack floats their decoding took a slave seconds.
   std::vector<char> block_ranges;         // min, max per block
   std::vector<char> block_border_ranges;  // min, max per block and kBorderVoxels around
+  // Both deflated (pixel_packing.h's kDeflated), as to_msg() sends them:
+  // neighbouring blocks' ranges repeat (air), and the master sends the
+  // tables to every slave of a job.
+  std::uint8_t packing = 0;
   MSGPACK_DEFINE(content_hash, dims, spacing, origin, type, value_scale, value_offset, brick_size, block_ranges,
-                 block_border_ranges)
+                 block_border_ranges, packing)
 };
 
 struct Peer {

@@ -7,6 +7,7 @@
 
 #include <cstring>
 #include <nlohmann/json.hpp>
+#include <random>
 
 #include "master/job_checks.h"
 #include "master/master_core.h"
@@ -136,11 +137,18 @@ TEST_CASE("the dataset must fit the volume limit, and its frames, bricks and set
             .find("a frame of 64x64 would not fit in one message") != std::string::npos);
 
   // 40^3 int16: a brick of 40 cells (39 here) is 42^3 x 2 = 148176 bytes; bricks of 1
-  // cell make 64000 blocks, whose value ranges make a setup of some 640 KB.
+  // cell make 64000 blocks, whose value ranges make a setup of some 640 KB,
+  // and deflate little when the voxels are noise.
   Limits l;
   l.max_message_bytes = 100000;
   const auto job = test::orbit_job("phantom", "ct-bone", 1, 1, {0.0});
-  const Volume v = shepp_logan_volume(40);
+  Volume v = shepp_logan_volume(40);
+  std::mt19937 rng(3);
+  with_scalar_type(v.type, [&](auto zero) {
+    using T = decltype(zero);
+    auto* p = reinterpret_cast<T*>(v.voxels.data());
+    for (std::int64_t i = 0; i < v.voxel_count(); ++i) p[i] = static_cast<T>(rng() % 2000);
+  });
   auto refusal = [&](int brick) {
     try {
       master::check_dataset(job, make_bricks(Volume(v), brick), l);

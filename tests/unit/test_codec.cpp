@@ -8,6 +8,7 @@
 #include "common/volume/synthetic_volumes.h"
 #include "proto/codec.h"
 #include "proto/convert.h"
+#include "proto/pixel_packing.h"
 #include "proto/pixel_weights.h"
 
 using namespace vrc::proto;
@@ -170,15 +171,36 @@ TEST_CASE("wire conversions refuse out-of-range values") {
     CHECK(back.block_border_ranges[i].min == vol.meta.block_border_ranges[i].min);
     CHECK(back.block_border_ranges[i].max == vol.meta.block_border_ranges[i].max);
   }
-  // A border that misses its block's minimum: the ranges travel as float pairs in bytes.
+  // The tables travel deflated; plain ones are taken too, and checked alike.
+  REQUIRE(good.packing == kDeflated);
+  const std::size_t table = vol.meta.block_ranges.size() * sizeof(vrc::BrickRange);
+  CHECK(good.block_ranges.size() < table);
+  VolumeMetaMsg plain = good;
+  REQUIRE(inflate_pixels(plain.block_ranges, plain.block_border_ranges, plain.packing, table, table).empty());
+  CHECK(from_msg(plain).content_hash == vol.meta.content_hash);
+  // A border that misses its block's minimum.
+  VolumeMetaMsg bad = plain;
   float lo = 0;
-  std::memcpy(&lo, good.block_ranges.data(), sizeof lo);
+  std::memcpy(&lo, bad.block_ranges.data(), sizeof lo);
   lo += 1.0f;
-  std::memcpy(good.block_border_ranges.data(), &lo, sizeof lo);
-  CHECK_THROWS_AS(from_msg(good), ProtocolError);
-  good = to_msg(vol.meta);
-  good.block_ranges.pop_back();  // not a whole number of ranges
-  CHECK_THROWS_AS(from_msg(good), ProtocolError);
+  std::memcpy(bad.block_border_ranges.data(), &lo, sizeof lo);
+  CHECK_THROWS_AS(from_msg(bad), ProtocolError);
+  bad = plain;
+  bad.block_ranges.pop_back();  // not a whole number of ranges
+  CHECK_THROWS_AS(from_msg(bad), ProtocolError);
+  // Deflated tables that inflate to a byte more than the grid's, or that are not zlib.
+  bad = plain;
+  bad.block_ranges.push_back(0);
+  deflate_pixels(bad.block_ranges, bad.block_border_ranges, bad.packing);
+  CHECK_THROWS_AS(from_msg(bad), ProtocolError);
+  bad = good;
+  bad.block_ranges.assign(64, 'x');
+  CHECK_THROWS_AS(from_msg(bad), ProtocolError);
+  // A small message claiming a grid whose tables would take gigabytes, deflated from nothing.
+  bad = good;
+  bad.dims = {1 << 20, 1 << 10, 1 << 4};
+  bad.brick_size = 1;
+  CHECK_THROWS_AS(from_msg(bad), ProtocolError);
 }
 
 TEST_CASE("every blend mode travels as its row of the blend table, and none beyond it does") {
