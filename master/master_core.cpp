@@ -134,8 +134,7 @@ void MasterCore::on(double now, const std::string& peer, const Hello& m) {
   // Nor the deal: what was on its way went with the old connection, and a
   // window it can no longer confirm would hold the rest back. Its rays ask
   // for the bricks they reach.
-  if (const int pos = position_in_job(s->id); pos >= 0 && static_cast<std::size_t>(pos) < job_->deals.size())
-    job_->deals[pos] = {};
+  if (Job::Deal* d = job_ ? job_->deal_of(s->id) : nullptr) *d = {s->id};
   // The old connection's entry is this slave's unless another slave has said Hello on it since.
   if (const auto old = slave_of_peer_.find(s->peer); old != slave_of_peer_.end() && old->second == s->id)
     slave_of_peer_.erase(old);
@@ -449,6 +448,7 @@ void MasterCore::deal(const std::vector<std::vector<BrickId>>& dealt) {
   j.bytes_dealt = 0;
   j.deals.assign(dealt.size(), {});
   for (std::size_t i = 0; i < dealt.size(); ++i) {
+    j.deals[i].slave = j.slaves[i];
     j.deals[i].bricks = dealt[i];
     for (const BrickId b : dealt[i]) {
       const auto n = meta.grid.stored_size(b);
@@ -464,7 +464,9 @@ void MasterCore::deal(const std::vector<std::vector<BrickId>>& dealt) {
 bool MasterCore::may_deal(std::size_t i) const {
   const Job& j = *job_;
   const Job::Deal& d = j.deals[i];
-  return d.next < d.bricks.size() && d.sent - d.confirmed < opts_.deal_window_bytes && !j.lost.count(j.slaves[i]);
+  const auto s = slaves_.find(d.slave);
+  return d.next < d.bricks.size() && d.sent - d.confirmed < opts_.deal_window_bytes && s != slaves_.end() &&
+         s->second.alive && position_in_job(d.slave) >= 0 && !j.lost.count(d.slave) && !j.dropped.count(d.slave);
 }
 
 bool MasterCore::dealing() const {
@@ -492,22 +494,18 @@ void MasterCore::deal_some(double now) {
       deal.sent += d.data.size();
       bytes += d.data.size();
       any = true;
-      send(slave_by_id(j.slaves[i])->peer, std::move(d));
+      send(slave_by_id(deal.slave)->peer, std::move(d));
     }
   }
   // Each call sends a brick at least, so only one sends the last.
-  bool sent = true;
-  for (std::size_t i = 0; i < j.deals.size(); ++i)
-    sent = sent && (j.deals[i].next == j.deals[i].bricks.size() || j.lost.count(j.slaves[i]));
-  if (sent)
+  if (std::all_of(j.deals.begin(), j.deals.end(), [](const Job::Deal& d) { return d.next == d.bricks.size(); }))
     spdlog::info("master: job {}: the deal is sent, {:.2f} s after frame 1 started", j.id, now - j.frame_started);
 }
 
 void MasterCore::on(double now, const std::string& peer, const DealReceived& m) {
   const SlaveInfo* s = slave_by_peer(peer);
   if (!job_ || m.job != job_->id) return;  // of a job over since: nothing left to pace
-  const int pos = position_in_job(s->id);
-  Job::Deal* d = pos >= 0 && static_cast<std::size_t>(pos) < job_->deals.size() ? &job_->deals[pos] : nullptr;
+  Job::Deal* d = job_->deal_of(s->id);
   if (!d || m.bytes < d->confirmed || m.bytes > d->sent) {
     rejects_.reject(now,
                     fmt::format("DealReceived from slave {} for {} bytes of job {}'s deal, of which it was sent {}",

@@ -102,18 +102,26 @@ struct MasterCore::Job {
   double frame_started = 0;
   std::uint32_t bricks_dealt = 0;
   std::uint64_t bytes_dealt = 0;
-  // Frame 1's deal, by position in `slaves`: the bricks in the order the
-  // slave's rays are likely to need them, how many are sent, and their voxel
-  // bytes sent and confirmed (DealReceived). The master sends a slice each
+  // Frame 1's deal, a slave's in the order of frame 1's positions: the
+  // bricks in the order its rays are likely to need them, how many are sent,
+  // and their voxel bytes sent and confirmed (DealReceived). Keyed by slave,
+  // not position: a deal held back by its window outlives frame 1, whose
+  // order the next frames need not keep. The master sends a slice each
   // turn of its loop (Timer::Deal) so that it heartbeats and answers
   // meanwhile, and keeps at most MasterOptions::deal_window_bytes
   // unconfirmed a slave, so that neither end queues a dataset of gigabytes.
   struct Deal {
+    proto::SlaveId slave = 0;
     std::vector<BrickId> bricks;
     std::size_t next = 0;
     std::uint64_t sent = 0, confirmed = 0;
   };
   std::vector<Deal> deals;
+  Deal* deal_of(proto::SlaveId id) {
+    for (Deal& d : deals)
+      if (d.slave == id) return &d;
+    return nullptr;
+  }
   std::uint32_t transparent_bricks = 0;  // under the job's transfer function, whatever the camera
   bool ending = false;                   // the last frame's pixels are in: no frame runs
   // The JobQueued its client last had, so that it hears only of changes.

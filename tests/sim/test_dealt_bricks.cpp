@@ -178,6 +178,38 @@ TEST_CASE("a slave restarted mid-deal is dealt no more; its rays fetch what they
   CHECK(stats["slaves"][1]["computed"].get<int>() > 0);
 }
 
+TEST_CASE("a deal held back by its window goes on past frame 1 to the slaves it was dealt to, whatever their order") {
+  // A window of one brick on slow links: the deal outlives frame 1. Slave 0
+  // leaves early in it, so frame 2's order has the others one place down.
+  const std::uint64_t window = test::shared_phantom(40, 8)->bricks.find(0)->byte_size();
+  DealRun run(3, window);
+  std::map<int, std::vector<BrickId>> got;  // deal bricks each slave was sent
+  run.sim->on_post = [&, watch = run.sim->on_post](int dest, const std::string& from, const std::string& bytes) {
+    watch(dest, from, bytes);
+    const auto d = proto::decode(bytes);
+    if (const auto* v = d.message ? std::get_if<proto::VoxelData>(&*d.message) : nullptr)
+      if (from == "master" && v->frame == 0) got[dest].push_back(v->brick);
+  };
+  run.sim->submit(run.job);
+  REQUIRE(run.sim->run([&](test::ClusterSim&) { return got[1].size() >= 2; }));
+  run.sim->leave_slave(0);
+  REQUIRE(run.sim->run([&](test::ClusterSim& s) { return !s.frames.empty(); }));
+  const std::size_t at_frame_2 = got[1].size() + got[2].size();
+  REQUIRE(got[1].size() < run.log.dealt[1].size());  // still dealing when frame 2 starts, in the new order
+  REQUIRE(run.sim->run());
+  CHECK(got[1].size() + got[2].size() > at_frame_2);
+  REQUIRE(run.sim->frames.size() == 2);
+  for (std::size_t f = 0; f < 2; ++f)
+    CHECK(test::same_colors(run.sim->frames[f].colors, test::reference_frame(*run.vol, run.job, f)));
+  for (int i = 1; i < 3; ++i) {
+    CAPTURE(i);
+    // Its own deal, in order, as far as it went (the job may end first: the rest was not needed).
+    REQUIRE(got[i].size() <= run.log.dealt[i].size());
+    CHECK(std::equal(got[i].begin(), got[i].end(), run.log.dealt[i].begin()));
+  }
+  CHECK(test::refusals(run.sim->master()).empty());
+}
+
 TEST_CASE("one slave dealt every brick asks for none of them, though its first rays run before they come") {
   DealRun run(1);
   const auto stats = run.finish();
