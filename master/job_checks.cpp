@@ -113,9 +113,7 @@ proto::VolumeMetaMsg check_dataset(const proto::SubmitJob& m, const BrickedVolum
   if (meta.voxel_bytes() > limits.max_volume_bytes)
     refuse(fmt::format("'{}' holds {} bytes of voxels, over the master's limit of {}", m.volume, meta.voxel_bytes(),
                        limits.max_volume_bytes));
-  // Brick 0 is a largest one: every brick has at most brick_size cells a side, plus 3 voxels of ghosts.
-  std::uint64_t brick_bytes = scalar_size(meta.type);
-  for (int a = 0; a < 3; ++a) brick_bytes *= meta.grid.cell_end(a, 0) - meta.grid.cell_begin(a, 0) + 3;
+  const std::uint64_t brick_bytes = meta.brick_bytes(0);  // a largest one
   if (brick_bytes + kBrickOverhead > limits.max_message_bytes)
     refuse(fmt::format("bricks of {} cells of this dataset take {} bytes, over the message limit of {}",
                        meta.grid.brick_size, brick_bytes, limits.max_message_bytes));

@@ -451,8 +451,7 @@ void MasterCore::deal(const std::vector<std::vector<BrickId>>& dealt) {
     j.deals[i].slave = j.slaves[i];
     j.deals[i].bricks = dealt[i];
     for (const BrickId b : dealt[i]) {
-      const auto n = meta.grid.stored_size(b);
-      j.bytes_dealt += static_cast<std::uint64_t>(n[0] * n[1] * n[2]) * scalar_size(meta.type);
+      j.bytes_dealt += meta.brick_bytes(b);
       j.bricks_dealt++;
       holdings_.add(meta.content_hash, j.slaves[i], b);
     }
@@ -461,9 +460,9 @@ void MasterCore::deal(const std::vector<std::vector<BrickId>>& dealt) {
                j.slaves.size());
 }
 
-bool MasterCore::may_deal(std::size_t i) const {
+bool MasterCore::may_deal(std::size_t deal) const {
   const Job& j = *job_;
-  const Job::Deal& d = j.deals[i];
+  const Job::Deal& d = j.deals[deal];
   const auto s = slaves_.find(d.slave);
   return d.next < d.bricks.size() && d.sent - d.confirmed < opts_.deal_window_bytes && s != slaves_.end() &&
          s->second.alive && position_in_job(d.slave) >= 0 && !j.lost.count(d.slave) && !j.dropped.count(d.slave);

@@ -190,7 +190,7 @@ class MasterCore {
   // The deal's pace (Job::Deal): a turn of the loop sends about 4 MiB, some
   // milliseconds (and MasterOptions::deal_window_bytes a slave at most).
   static constexpr std::uint64_t kDealBytesPerTurn = std::uint64_t{4} << 20;
-  bool may_deal(std::size_t position) const;
+  bool may_deal(std::size_t deal) const;  // Job::deals[deal]: its slave may take another brick now
   bool dealing() const;
   void deal_some(double now);
   void set_up_slaves();

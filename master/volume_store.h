@@ -1,7 +1,8 @@
 // Datasets as the master loads them for jobs: confined to the data root (a
-// detached header's data file too), at most the configured voxel bytes,
-// bricked once and kept while a job holds them, the latest one always, so the
-// next job on the same file starts at once.
+// detached header's data file too), at most the configured voxel bytes, held
+// once as a brick source (brick_source(): each brick cut as it is sent) and
+// kept while a job holds them, the latest one always, so the next job on the
+// same file starts at once.
 #pragma once
 
 #include <cstdint>

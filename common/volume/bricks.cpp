@@ -40,8 +40,6 @@ struct Fnv1a {
   }
 };
 
-}  // namespace
-
 Brick cut_brick(const Volume& v, const BrickGrid& g, BrickId id) {
   const auto bc = g.coords(id);
   Brick b;
@@ -72,8 +70,6 @@ Brick cut_brick(const Volume& v, const BrickGrid& g, BrickId id) {
     }
   return b;
 }
-
-namespace {
 
 // The stored extremes of each block's box of voxels, [b S - border, b S + S +
 // border] on every axis, clamped to the volume, by block id. One axis at a

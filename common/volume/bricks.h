@@ -119,6 +119,11 @@ struct VolumeMeta {
   std::size_t voxel_bytes() const {
     return static_cast<std::size_t>(dims()[0] * dims()[1] * dims()[2]) * scalar_size(type);
   }
+  // The voxel bytes brick `id` stores, ghosts included (brick 0 is a largest one).
+  std::size_t brick_bytes(BrickId id) const {
+    const auto n = grid.stored_size(id);
+    return static_cast<std::size_t>(n[0] * n[1] * n[2]) * scalar_size(type);
+  }
 };
 
 // The bricks one node holds, looked up by id in constant time.
@@ -158,7 +163,5 @@ BrickedVolume make_bricks(Volume&& volume, int brick_size);
 // which sends bricks and renders none, so that it holds the volume once
 // (with ghosts, every brick at once would be a second, larger copy).
 BrickedVolume brick_source(Volume&& volume, int brick_size);
-// One brick of `grid`, cut from v.
-Brick cut_brick(const Volume& v, const BrickGrid& grid, BrickId id);
 
 }  // namespace vrc
