@@ -106,7 +106,7 @@ Row run(const Scheduler& s, int n, const test::SimOptions& base, std::shared_ptr
   // Each frame against the one-slave run's (which makes the reference), as it comes.
   const bool making_reference = reference.empty();
   bool identical = true;
-  sim.on_frame = [&](const proto::FrameDelivery& f) {
+  sim.on_frame = [&](const cli::DeliveredFrame& f) {
     if (making_reference) reference.push_back(f.colors);
     else identical = identical && f.frame <= reference.size() && f.colors == reference[f.frame - 1];
   };

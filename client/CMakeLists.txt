@@ -5,7 +5,7 @@ target_link_libraries(vrc_accuracy PUBLIC vrc_image)
 
 # The orbit job's client core (sans-IO) and its progress display: the
 # simulated cluster, bench/scale and the seeds' maker drive it too.
-add_library(vrc_orbit_client STATIC orbit_client.cpp progress_line.cpp)
+add_library(vrc_orbit_client STATIC frame_pixels.cpp orbit_client.cpp progress_line.cpp)
 target_include_directories(vrc_orbit_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(vrc_orbit_client PUBLIC vrc_proto)
 

@@ -195,7 +195,7 @@ void OrbitCommand::run() const {
     return true;
   };
   // A frame the core handed out: its files, its statistics, the progress line.
-  auto write_frame = [&](const proto::FrameDelivery& d) {
+  auto write_frame = [&](const DeliveredFrame& d) {
     // The marker needs the frame's orientation only, known here without the volume.
     std::optional<Camera> marker;
     if (opt.orientation_marker) {
@@ -246,7 +246,7 @@ void OrbitCommand::run() const {
       flush();
       for (OrbitClient::Event& ev : client->take_events()) {
         if (const auto* s = std::get_if<OrbitClient::Status>(&ev)) progress.status(s->text);
-        if (const auto* f = std::get_if<OrbitClient::Frame>(&ev)) write_frame(f->delivery);
+        if (const auto* f = std::get_if<OrbitClient::Frame>(&ev)) write_frame(f->frame);
         if (const auto* f = std::get_if<OrbitClient::Failed>(&ev)) {
           if (!f->report) throw std::runtime_error(f->why);
           const std::string why = f->why + "; " + written.text();

@@ -9,7 +9,6 @@
 
 #include "common/image/image_write.h"
 #include "ownership_image.h"
-#include "proto/pixel_weights.h"
 
 namespace vrc::cli {
 
@@ -19,7 +18,7 @@ std::span<const std::uint8_t> bytes(const std::vector<char>& v) {
   return {reinterpret_cast<const std::uint8_t*>(v.data()), v.size()};
 }
 // A float RGBA frame as the image writers take it.
-Image float_image(const proto::FrameDelivery& d) {
+Image float_image(const DeliveredFrame& d) {
   Image img;
   img.width = static_cast<int>(d.width);
   img.height = static_cast<int>(d.height);
@@ -29,7 +28,7 @@ Image float_image(const proto::FrameDelivery& d) {
 }
 }  // namespace
 
-std::string check_delivery(const proto::FrameDelivery& d, PixelFormat format) {
+std::string check_delivery(const DeliveredFrame& d, PixelFormat format) {
   const std::uint64_t pixels = std::uint64_t{d.width} * d.height;
   if (d.width < 1 || d.height < 1 || pixels > (std::uint64_t{1} << 31))
     return fmt::format("size {}x{}", d.width, d.height);
@@ -45,13 +44,11 @@ std::string check_delivery(const proto::FrameDelivery& d, PixelFormat format) {
     covered += run.count;
   }
   if (covered != pixels) return fmt::format("owner runs cover {} of {} pixels", covered, pixels);
-  if (!proto::valid_weight_bytes(d.weight_bytes)) return fmt::format("weights of {} bytes", d.weight_bytes);
-  if (d.weights.size() != pixels * d.weight_bytes)
-    return fmt::format("{} weight bytes for {} pixels", d.weights.size(), pixels);
+  if (d.weights.size() != pixels) return fmt::format("{} weights for {} pixels", d.weights.size(), pixels);
   return {};
 }
 
-FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::FrameDelivery& d, PixelFormat format,
+FrameFiles write_frame_files(const std::filesystem::path& dir, const DeliveredFrame& d, PixelFormat format,
                              const Camera* marker, PixelFormat png) {
   if (const std::string bad = check_delivery(d, format); !bad.empty())
     throw std::runtime_error(fmt::format("frame {} from the master is malformed: {}", d.frame, bad));
@@ -75,17 +72,15 @@ FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::Fram
     write_color_image(f.frame, img, marker, png);
     write_color_image(f.exr, img);
   }
-  std::vector<std::uint32_t> cost(pixels);
-  proto::read_weights(d.weights.data(), d.weight_bytes, cost);
   std::vector<std::uint8_t> owners(pixels);
   for (const auto& run : d.owners) std::fill_n(owners.begin() + run.first, run.count, cli::owner_index(run.position));
   write_ownership_image(f.ownership, w, h, owners);
-  write_weight_image(f.weights, w, h, cost);
-  f.weights_max = cost.empty() ? 0 : *std::max_element(cost.begin(), cost.end());
+  write_weight_image(f.weights, w, h, d.weights);
+  f.weights_max = d.weights.empty() ? 0 : *std::max_element(d.weights.begin(), d.weights.end());
   return f;
 }
 
-std::vector<std::uint8_t> frame_rgb8(const proto::FrameDelivery& d, PixelFormat format, const Camera* marker) {
+std::vector<std::uint8_t> frame_rgb8(const DeliveredFrame& d, PixelFormat format, const Camera* marker) {
   if (format == PixelFormat::Rgb8)
     return marked_rgb8(bytes(d.colors), static_cast<int>(d.width), static_cast<int>(d.height), marker);
   if (format != PixelFormat::RgbaF32) throw std::logic_error("frame_rgb8: not a frame of RGB colours");

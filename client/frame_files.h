@@ -11,7 +11,7 @@
 
 #include "common/render/camera.h"
 #include "common/render/pixel_format.h"
-#include "proto/messages.h"
+#include "frame_pixels.h"
 
 namespace vrc::cli {
 
@@ -22,17 +22,17 @@ struct FrameFiles {
 
 // Empty if the delivery is in `format`, its buffers fit its width x height
 // and its owner runs tile the image in pixel order, else what is wrong.
-std::string check_delivery(const proto::FrameDelivery& d, PixelFormat format);
+std::string check_delivery(const DeliveredFrame& d, PixelFormat format);
 
 // Writes the files into `dir`; throws std::runtime_error.
 // With `marker`, the frame's PNG gets the orientation marker of that camera (as vrc render draws it).
 // The PNG of float RGBA pixels is RGBA with `png` Rgba8, else RGB.
-FrameFiles write_frame_files(const std::filesystem::path& dir, const proto::FrameDelivery& d, PixelFormat format,
+FrameFiles write_frame_files(const std::filesystem::path& dir, const DeliveredFrame& d, PixelFormat format,
                              const Camera* marker = nullptr, PixelFormat png = PixelFormat::Rgb8);
 
 // The 8-bit RGB of the frame's PNG (with `marker`, as write_frame_files
 // draws it): what a video of the orbit shows. For Rgb8 and RgbaF32 frames.
-std::vector<std::uint8_t> frame_rgb8(const proto::FrameDelivery& d, PixelFormat format, const Camera* marker);
+std::vector<std::uint8_t> frame_rgb8(const DeliveredFrame& d, PixelFormat format, const Camera* marker);
 
 // The files an orbit job writes that are already in `dir` (frame_NNNN.png
 // and .exr, ownership_NNNN.png, weights_NNNN.png, stats.json), in name order:

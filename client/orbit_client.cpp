@@ -7,8 +7,6 @@
 
 #include "common/render/pixel_format.h"
 #include "progress_line.h"
-#include "proto/pixel_packing.h"
-#include "proto/pixel_weights.h"
 
 namespace vrc::cli {
 
@@ -39,6 +37,7 @@ void OrbitClient::handle(double now, proto::Message msg) {
   if (const auto* m = std::get_if<proto::JobRejected>(&msg)) return fail(m->reason, false, true);
   if (const auto* m = std::get_if<proto::JobAccepted>(&msg)) return on(now, *m);
   if (const auto* m = std::get_if<proto::JobQueued>(&msg)) return on(now, *m);
+  if (auto* m = std::get_if<proto::ComputationResult>(&msg)) return on(std::move(*m));
   if (auto* m = std::get_if<proto::FrameDelivery>(&msg)) return on(now, std::move(*m));
   if (const auto* m = std::get_if<proto::JobFailed>(&msg)) {
     if (job_ && m->job != *job_) return;
@@ -88,28 +87,47 @@ void OrbitClient::on(double now, const proto::JobQueued& m) {
                                          m.wait_s, plural(m.missing_slaves, "slave"))});
 }
 
+FramePixels* OrbitClient::pixels_of(proto::JobId job, std::uint32_t frame) {
+  if (!job_ || job != *job_) {
+    spdlog::warn("pixels of job {} that is not ours were dropped", job);
+    return nullptr;
+  }
+  // A frame's pixels come while the one before waits for its statistics, never
+  // later; what would be more is the master's error, and would grow without end.
+  if (frame < next_frame_) return nullptr;  // a repeat
+  if (frame > next_frame_ + 1) {
+    fail(fmt::format("the master sent pixels of frame {} while frame {} was due", frame, next_frame_), false, false);
+    return nullptr;
+  }
+  return &pixels_.try_emplace(frame, spec_.width, spec_.height, static_cast<PixelFormat>(spec_.pixel_format))
+              .first->second;
+}
+
+void OrbitClient::on(proto::ComputationResult m) {
+  const std::uint32_t frame = m.frame;
+  FramePixels* f = pixels_of(m.job, frame);
+  if (!f) return;
+  if (const std::string bad = f->add(std::move(m)); !bad.empty())
+    fail(fmt::format("frame {} from the master is malformed: {}", frame, bad), false, false);
+}
+
 void OrbitClient::on(double now, proto::FrameDelivery m) {
   if (!job_ || m.job != *job_) {
     spdlog::warn("a frame of job {} that is not ours was dropped", m.job);
     return;
   }
   if (m.frame < next_frame_) return;  // a repeat
-  if (m.packing != proto::kPlain) {
-    const std::uint64_t pixels = std::uint64_t{spec_.width} * spec_.height;
-    const std::string bad =
-        m.width != spec_.width || m.height != spec_.height || !proto::valid_weight_bytes(m.weight_bytes)
-            ? std::string("its size or weights are not the job's")
-            : proto::inflate_pixels(m, pixels * bytes_per_pixel(static_cast<PixelFormat>(spec_.pixel_format)),
-                                    pixels * m.weight_bytes);
-    if (!bad.empty()) return fail(fmt::format("frame {} from the master is malformed: {}", m.frame, bad), false, false);
-  }
-  if (m.frame != next_frame_ || m.width != spec_.width || m.height != spec_.height)
-    return fail(fmt::format("the master sent frame {} ({}x{}) where frame {} ({}x{}) was due", m.frame, m.width,
-                            m.height, next_frame_, spec_.width, spec_.height),
-                false, false);
+  if (m.frame != next_frame_)
+    return fail(fmt::format("the master sent frame {} where frame {} was due", m.frame, next_frame_), false, false);
+  FramePixels* f = pixels_of(m.job, m.frame);
+  if (!f) return;
+  Frame done;
+  if (const std::string bad = f->finish(std::move(m), done.frame); !bad.empty())
+    return fail(fmt::format("frame {} from the master is malformed: {}", next_frame_, bad), false, false);
+  pixels_.erase(next_frame_);
   ++next_frame_;
   last_progress_ = now;
-  events_.push_back(Frame{std::move(m)});
+  events_.push_back(std::move(done));
 }
 
 void OrbitClient::tick(double now) {

@@ -9,18 +9,21 @@
 // accepted (at the interval JobAccepted gives) and counts it gone after
 // `liveness` intervals without a word; fails the job when no progress (an
 // acceptance, a queue report, a frame) came for `timeout_s` unless the job
-// is queued; and hands out each frame once, in order, inflated and checked
-// against the job's size.
+// is queued; and hands out each frame once, in order, put together from the
+// results the master relays (frame_pixels.h), inflated and checked against
+// the job's size.
 #pragma once
 
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <optional>
 #include <string>
 #include <utility>
 #include <variant>
 #include <vector>
 
+#include "frame_pixels.h"
 #include "proto/messages.h"
 
 namespace vrc::cli {
@@ -36,8 +39,8 @@ class OrbitClient {
   struct Status {  // a phase of the job, for the progress display
     std::string text;
   };
-  struct Frame {  // the next frame, inflated, of the job's size
-    proto::FrameDelivery delivery;
+  struct Frame {  // the next frame, whole, of the job's size
+    DeliveredFrame frame;
   };
   struct Done {};
   struct Failed {
@@ -73,6 +76,10 @@ class OrbitClient {
   void on(double now, const proto::JobAccepted& m);
   void on(double now, const proto::JobQueued& m);
   void on(double now, proto::FrameDelivery m);
+  void on(proto::ComputationResult m);
+  // The pixels of `frame` so far; null (having failed the job if the master
+  // is at fault) if they cannot be this job's.
+  FramePixels* pixels_of(proto::JobId job, std::uint32_t frame);
 
   proto::SubmitJob spec_;
   OrbitClientOptions opt_;
@@ -83,7 +90,8 @@ class OrbitClient {
   bool finished_ = false;  // done or failed here: no more events
   bool queued_ = false;    // accepted, behind other jobs or waiting for slaves: the heartbeats guard it
   std::uint32_t next_frame_ = 1;
-  double heartbeat_s_ = 0;  // 0 until accepted
+  std::map<std::uint32_t, FramePixels> pixels_;  // by frame: the one due and the next
+  double heartbeat_s_ = 0;                       // 0 until accepted
   std::uint32_t liveness_ = 0;
   double last_heard_ = 0, last_sent_ = 0, last_progress_ = 0;
 };

@@ -1,24 +1,18 @@
 #include "frame_assembly.h"
 
 #include <algorithm>
-#include <cstring>
 #include <span>
 
+#include "proto/pixel_packing.h"
 #include "proto/pixel_weights.h"
 
 namespace vrc::master {
 
 FrameAssembly::FrameAssembly(std::uint32_t width, std::uint32_t height, PixelFormat format)
-    : bpp_(bytes_per_pixel(format)),
-      pixels_(width * height),
-      colors_(std::size_t{pixels_} * bpp_),
-      weights_(pixels_),
-      stretches_{{0, Stretch{}}} {}
+    : bpp_(bytes_per_pixel(format)), pixels_(width * height), weights_(pixels_), stretches_{{0, Stretch{}}} {}
 
 void FrameAssembly::restart() {
-  // Colours and weights are written for every pixel before the frame is
-  // complete; only the colours, taken for the delivery, need their room back.
-  colors_.resize(std::size_t{pixels_} * bpp_);
+  // Every weight is written before the frame is complete.
   stretches_ = {{0, Stretch{}}};
   runs_.clear();
   received_ = 0;
@@ -126,7 +120,7 @@ FrameAssembly::Taken FrameAssembly::add(const proto::ComputationResult& r, std::
       }
       if (s.owner != kNobody) outstanding_[s.owner] -= n;
       s.held = true;
-      std::memcpy(&colors_[std::size_t{p} * bpp_], r.colors.data() + i * bpp_, std::size_t{n} * bpp_);
+      t.runs.push_back({{p, n}, static_cast<std::uint32_t>(i)});
       proto::read_weights(r.weights.data() + i * r.weight_bytes, r.weight_bytes, std::span(&weights_[p], n));
       runs_.push_back({p, n, position});
       received_ += n;
@@ -137,6 +131,23 @@ FrameAssembly::Taken FrameAssembly::add(const proto::ComputationResult& r, std::
     join(range.first, end);
   }
   return t;
+}
+
+proto::ComputationResult FrameAssembly::only_taken(const proto::ComputationResult& r, const Taken& t) const {
+  proto::ComputationResult out{r.job, r.frame, r.from, {}, {}, r.weight_bytes, {}, r.issue, proto::kPlain};
+  for (const Taken::Run& run : t.runs) {
+    // Runs that continue one another (a stretch split by the ledger) go as one range.
+    if (!out.ranges.empty() && out.ranges.back().first + out.ranges.back().count == run.pixels.first)
+      out.ranges.back().count += run.pixels.count;
+    else out.ranges.push_back(run.pixels);
+    const auto part = [&](const std::vector<char>& v, std::size_t bytes, std::vector<char>& into) {
+      const auto from = v.begin() + static_cast<std::ptrdiff_t>(std::size_t{run.at} * bytes);
+      into.insert(into.end(), from, from + static_cast<std::ptrdiff_t>(std::size_t{run.pixels.count} * bytes));
+    };
+    part(r.colors, bpp_, out.colors);
+    part(r.weights, r.weight_bytes, out.weights);
+  }
+  return out;
 }
 
 proto::PixelRange FrameAssembly::missing_span() const {

@@ -1,7 +1,9 @@
 // One frame being put together from the slaves' results, and the ledger of
 // who is responsible for each of its pixels (DESIGN.md, invariant 5): a pixel
 // is taken only from the slave responsible for it (or the one that was before
-// a re-issue, as a backup: the first valid result wins), and only once.
+// a re-issue, as a backup: the first valid result wins), and only once. The
+// master keeps the weights, for the next frame's split; the colours go on to
+// the client in the results themselves (only_taken), which it assembles.
 #pragma once
 
 #include <cstdint>
@@ -39,10 +41,19 @@ class FrameAssembly {
   struct Taken {
     std::string error;  // a malformed result, taken not at all
     std::uint32_t taken = 0;
+    // The pixels taken, in the result's order; `at`: the first one's index among the result's pixels.
+    struct Run {
+      proto::PixelRange pixels;
+      std::uint32_t at = 0;
+    };
+    std::vector<Run> runs;
     std::uint32_t held_already = 0;     // a backup's or a re-issue's second copy
     std::uint32_t not_responsible = 0;  // pixels that were not the sender's
   };
   Taken add(const proto::ComputationResult& r, std::uint32_t position);
+  // The pixels of plain (not deflated) `r` that `t` says were taken: what the
+  // client gets of a result that was only partly taken.
+  proto::ComputationResult only_taken(const proto::ComputationResult& r, const Taken& t) const;
 
   bool complete() const { return received_ == pixels_; }
   std::uint32_t received() const { return received_; }
@@ -52,9 +63,6 @@ class FrameAssembly {
   // The smallest range holding every pixel not yet received (count 0 when complete).
   proto::PixelRange missing_span() const;
 
-  // The colours, bytes_per_pixel(format) a pixel, handed over for the
-  // delivery (nothing reads them after that).
-  std::vector<char> take_colors() { return std::move(colors_); }
   const std::vector<std::uint32_t>& weights() const { return weights_; }
   // Who computed which pixels: in pixel order, neighbouring runs of one
   // slave joined. Whole (covering the image) once complete.
@@ -87,7 +95,6 @@ class FrameAssembly {
 
   std::size_t bpp_;
   std::uint32_t pixels_;
-  std::vector<char> colors_;
   std::vector<std::uint32_t> weights_;
   Stretches stretches_;
   std::vector<proto::OwnerRun> runs_;  // as taken: disjoint, in no order

@@ -15,12 +15,12 @@ namespace vrc::master {
 using proto::ProtocolError;
 
 namespace {
-// A FrameDelivery carries per pixel a colour and a weight (at most 4 bytes),
-// its owners as runs, and the frame's statistics: some 750 bytes a slave (seen
-// with 300), at most twice that with long names and numbers. The slaves'
-// results make the runs: a few hundred a frame, but at worst one a pixel, of
-// at most 16 bytes (msgpack's [uint32, uint32, uint32]).
-constexpr std::uint64_t kDeliveryBytesPerPixelBesidesColour = 4 + 16;
+// A FrameDelivery carries the frame's owners as runs, and its statistics:
+// some 750 bytes a slave (seen with 300), at most twice that with long names
+// and numbers. The slaves' results make the runs: a few hundred a frame, but
+// at worst one a pixel, of at most 16 bytes (msgpack's [uint32, uint32,
+// uint32]). Its pixels travel in the results, each within a message's size.
+constexpr std::uint64_t kDeliveryBytesPerPixel = 16;
 constexpr std::uint64_t kDeliveryBytesPerSlave = 1536;
 constexpr std::uint64_t kDeliveryOverhead = 1 << 20;
 // Envelope and fields of a VoxelData around its voxels.
@@ -43,9 +43,7 @@ std::uint64_t master_inbound_bytes(const Limits& limits) {
 
 std::uint64_t delivery_bytes(const proto::SubmitJob& m, std::size_t slaves) {
   const std::uint64_t pixels = std::uint64_t{m.width} * m.height;
-  const std::uint64_t per_pixel =
-      bytes_per_pixel(static_cast<PixelFormat>(m.pixel_format)) + kDeliveryBytesPerPixelBesidesColour;
-  return pixels * per_pixel + kDeliveryBytesPerSlave * slaves + kDeliveryOverhead;
+  return pixels * kDeliveryBytesPerPixel + kDeliveryBytesPerSlave * slaves + kDeliveryOverhead;
 }
 
 void check_submission(const proto::SubmitJob& m, const Limits& limits, std::size_t slaves) {

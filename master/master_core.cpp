@@ -81,7 +81,7 @@ void MasterCore::handle(double now, const std::string& peer, Message msg, const 
         spdlog::info("master: slave {} ({}) is back ({} such lines held back)", s->name, s->id, held);
     }
   }
-  std::visit([&](const auto& m) { on(now, peer, m); }, msg);
+  std::visit([&](auto& m) { on(now, peer, m); }, msg);
 }
 
 void MasterCore::on(double now, const std::string& peer, const Hello& m) {
@@ -563,7 +563,7 @@ void MasterCore::lose_slave(double now, SlaveInfo& s, const std::string& why, bo
   reissue(now);
 }
 
-void MasterCore::on(double now, const std::string& peer, const ComputationResult& m) {
+void MasterCore::on(double now, const std::string& peer, ComputationResult& m) {
   SlaveInfo* s = slave_by_peer(peer);  // admit() made sure of it
   const int pos = position_in_job(s->id);
   if (!job_ || m.job != job_->id || m.frame != job_->frame || job_->ending)
@@ -579,12 +579,13 @@ void MasterCore::on(double now, const std::string& peer, const ComputationResult
     return;
   }
   j.result_bytes += m.colors.size() + m.weights.size();
-  // Deflated colours and weights inflate to exactly what the ranges hold, or the result is refused.
+  const std::uint64_t pixels = pixel_count(m.ranges);
+  // Deflated colours and weights inflate to exactly what the ranges hold, or
+  // the result is refused: the client, which inflates them again, gets only
+  // what the master could read.
   ComputationResult plain;
   if (m.packing != kPlain) {
     plain = m;
-    std::uint64_t pixels = 0;
-    for (const auto& r : m.ranges) pixels += r.count;
     const std::string err =
         pixels > std::uint64_t{j.spec.width} * j.spec.height || !valid_weight_bytes(m.weight_bytes)
             ? "more pixels than the image, or weights that are not 2 or 4 bytes"
@@ -596,20 +597,28 @@ void MasterCore::on(double now, const std::string& peer, const ComputationResult
       return;
     }
   }
-  const FrameAssembly::Taken t = j.assembly->add(m.packing != kPlain ? plain : m, static_cast<std::uint32_t>(pos));
+  const ComputationResult& readable = m.packing != kPlain ? plain : m;
+  const FrameAssembly::Taken t = j.assembly->add(readable, static_cast<std::uint32_t>(pos));
   if (!t.error.empty()) {
     rejects_.reject(now, fmt::format("job {} frame {}: a result from slave {}: {}", m.job, m.frame, s->name, t.error),
                     Refusal::BadPixels);
     return;
   }
-  if (t.taken > 0) j.standing[s->id].last_progress = now;
+  const std::uint32_t issue = m.issue;
+  if (t.taken > 0) {
+    j.standing[s->id].last_progress = now;
+    // The client assembles the frame: a result taken whole goes on as the
+    // slave sent it (deflated or not); one taken in part, cut to what was.
+    if (t.taken == pixels) send(j.client, std::move(m));
+    else send(j.client, j.assembly->only_taken(readable, t));
+  }
   // Pixels of the current issue that were not its own: a slave that works
   // as told never sends one (a hand-over reaches the master before the
   // helper hears of it). Under an earlier issue they are late, not lies.
-  if (t.not_responsible > 0 && m.issue == j.issue) {
+  if (t.not_responsible > 0 && issue == j.issue) {
     j.refused_pixels[s->id] += t.not_responsible;
     rejects_.reject(now,
-                    fmt::format("job {} frame {}: {} pixels from slave {} that are not its to compute", m.job, m.frame,
+                    fmt::format("job {} frame {}: {} pixels from slave {} that are not its to compute", j.id, j.frame,
                                 t.not_responsible, s->name),
                     Refusal::NotResponsible);
     if (++j.standing[s->id].refusals >= opts_.max_refusals) {
@@ -623,8 +632,7 @@ void MasterCore::on(double now, const std::string& peer, const ComputationResult
 }
 
 void MasterCore::drop_stale(double now, const ComputationResult& m, const SlaveInfo& s, const char* why) {
-  std::uint64_t pixels = 0;
-  for (const auto& r : m.ranges) pixels += r.count;
+  const std::uint64_t pixels = pixel_count(m.ranges);
   // Counted in the statistics of the frame they belong to, while it is the
   // running or the finished one; older frames' apart, where they arrive.
   if (job_ && m.job == job_->id) {
@@ -783,16 +791,9 @@ void MasterCore::send_finished(Job& j) {
     else js["stats_missing"] = true;
     stats["slaves"].push_back(std::move(js));
   }
-  FrameDelivery d{j.id,           f.frame, j.spec.width, j.spec.height, j.spec.pixel_format, {},
-                  a.owner_runs(), 0,       {},           stats.dump()};
-  // The frame is over once delivered: its colours move into the message.
-  d.colors = a.take_colors();
+  // Its pixels went to the client as they were taken.
+  FrameDelivery d{j.id, f.frame, j.spec.width, j.spec.height, j.spec.pixel_format, a.owner_runs(), stats.dump()};
   j.summary.add_frame(f.frame, f.wall_s, f.stats, f.result_bytes);
-  const std::vector<std::uint32_t>& w = a.weights();
-  d.weight_bytes = weight_bytes_for(*std::max_element(w.begin(), w.end()));
-  append_weights(d.weights, w, d.weight_bytes);
-  // On a slow link the delivery's bytes would hold up the next frame's work behind them.
-  if (opts_.deflate_pixels) deflate_pixels(d);
   spdlog::info("master: job {} frame {}/{} delivered ({:.3f} s)", j.id, f.frame, j.spec.azimuths_deg.size(), f.wall_s);
   send(j.client, std::move(d));
   j.delivered = f.frame;

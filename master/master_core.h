@@ -58,7 +58,7 @@ struct MasterOptions {
   std::uint32_t max_stalls = 2;    // in one job: then the slave is dropped from it
   std::uint32_t max_refusals = 3;  // results with pixels not its own, in one job: dropped
   std::uint32_t max_restarts = 3;  // Hellos mid-frame (each re-issues the frame), in one job: dropped
-  bool deflate_pixels = false;     // slaves deflate their results, the master its frames (cluster.deflate_pixels)
+  bool deflate_pixels = false;     // slaves deflate their results, which reach the client so (cluster.deflate_pixels)
   // A brick request that reaches the master goes on to a slave believed to
   // hold the brick; false: the master serves it (bench/scale compares both).
   bool redirect_requests = true;
@@ -145,7 +145,8 @@ class MasterCore {
   struct Finished;
   void on(double now, const std::string& peer, const proto::Hello& m);
   void on(double now, const std::string& peer, const proto::SubmitJob& m);
-  void on(double now, const std::string& peer, const proto::ComputationResult& m);
+  // Moves what it takes of `m` on to the client.
+  void on(double now, const std::string& peer, proto::ComputationResult& m);
   void on(double now, const std::string& peer, const proto::FrameStats& m);
   void on(double now, const std::string& peer, const proto::VoxelRequest& m);
   // A live slave of the frame, other than the request's origin and last hop,

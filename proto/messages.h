@@ -33,7 +33,7 @@ namespace vrc::proto {
 // as their routing id; an accepting HelpReply names its helper and goes
 // through the master, which hands the pixels over; ComputationResult carries
 // its issue. JobQueued tells a client where its job stands in the queue.
-// Results and frames may come deflated (JobSetup::deflate_results, FrameDelivery::packing).
+// Results and frames may come deflated (JobSetup::deflate_results, FrameDelivery::packing, until 17).
 // 10: a frame may have any number of slaves up to kMaxFrameSlaves (an owner's
 // position is no longer one byte); NewComputation sends the frame's order
 // only to a slave whose FrameStats did not say it has it (order_epoch).
@@ -51,7 +51,10 @@ namespace vrc::proto {
 // a slave logs each job's summary line.
 // 16: SlaveFrameStats carries held_bytes and peak_rss_bytes; VolumeMetaMsg's
 // block ranges are bytes, deflated; DealReceived paces the deal, JobSetup says how often.
-inline constexpr std::uint16_t kProtocolVersion = 16;
+// 17: the master relays each result it takes to the client as it came (a
+// ComputationResult, deflated or not), and FrameDelivery carries no pixels:
+// the client assembles the frame, and no one node copies every pixel in and out.
+inline constexpr std::uint16_t kProtocolVersion = 17;
 
 using JobId = std::uint64_t;
 using SlaveId = std::uint32_t;
@@ -119,6 +122,11 @@ struct PixelRange {
   std::uint32_t first = 0, count = 0;
   MSGPACK_DEFINE(first, count)
 };
+inline std::uint64_t pixel_count(const std::vector<PixelRange>& ranges) {
+  std::uint64_t n = 0;
+  for (const PixelRange& r : ranges) n += r.count;
+  return n;
+}
 
 // --- registration and liveness ---
 struct Hello {  // slave -> master
@@ -177,17 +185,17 @@ struct OwnerRun {
   std::uint32_t position = 0;
   MSGPACK_DEFINE(first, count, position)
 };
-struct FrameDelivery {  // master -> client
+// master -> client: a frame is over. Its pixels came before it, as the
+// results the master took (ComputationResult, relayed as the slaves sent
+// them), each pixel in exactly one; a frame's results may come while the one
+// before it waits for its statistics, never later than that.
+struct FrameDelivery {
   JobId job = 0;
   std::uint32_t frame = 0, width = 0, height = 0;
   std::uint8_t pixel_format = 0;  // the job's
-  std::vector<char> colors;       // per pixel in pixel_format
   std::vector<OwnerRun> owners;   // in pixel order, each pixel in exactly one
-  std::uint8_t weight_bytes = 4;  // a weight's bytes in `weights`: 2 or 4
-  std::vector<char> weights;      // cost per pixel
   std::string stats_json;
-  std::uint8_t packing = 0;  // as ComputationResult::packing
-  MSGPACK_DEFINE(job, frame, width, height, pixel_format, colors, owners, weight_bytes, weights, stats_json, packing)
+  MSGPACK_DEFINE(job, frame, width, height, pixel_format, owners, stats_json)
 };
 struct JobDone {
   JobId job = 0;
@@ -324,6 +332,7 @@ struct NotifyWork {
 // most some 500 KiB (float RGBA, 4-byte weights, a range a pixel at worst),
 // which bounds what the master must take in one message.
 inline constexpr std::uint32_t kMaxResultPixels = 16384;
+// slave -> master, and master -> client for the pixels the master took.
 struct ComputationResult {
   JobId job = 0;
   std::uint32_t frame = 0;

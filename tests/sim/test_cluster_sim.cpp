@@ -22,8 +22,8 @@ using test::loader_of;
 
 namespace {
 // 3 slaves of 4 processes, messages jittered: the job's frames, all delivered.
-std::vector<proto::FrameDelivery> frames_of(const std::shared_ptr<const BrickedVolume>& vol,
-                                            const proto::SubmitJob& job) {
+std::vector<cli::DeliveredFrame> frames_of(const std::shared_ptr<const BrickedVolume>& vol,
+                                           const proto::SubmitJob& job) {
   test::SimOptions o;
   o.processes = 4;
   o.jitter_s = 0.004;
@@ -62,7 +62,7 @@ TEST_CASE("deflated results: the same frames, in fewer bytes through the master'
   auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0.0, 5.0});
   job.pixel_format = static_cast<std::uint8_t>(PixelFormat::Rgb8);
   std::uint64_t bytes[2] = {0, 0};
-  std::vector<proto::FrameDelivery> frames[2];
+  std::vector<cli::DeliveredFrame> frames[2];
   for (int deflate : {0, 1}) {
     test::SimOptions o;
     o.processes = 4;
@@ -177,17 +177,20 @@ TEST_CASE("the paper's second run: 3 slaves, 200x200, 40 processes, limit 10, vi
   REQUIRE(sim.run_job(job));
   REQUIRE(sim.frames.size() == 3);
   // On the wire the CT's weights (far below 65536 units) take 16 bits, from
-  // the slaves and to the client, and the owners a few runs, not a byte a pixel.
+  // the slaves and on to the client; a frame's delivery is its statistics
+  // and its owners as a few runs, not a byte a pixel: its pixels went before it.
   REQUIRE(results.size() >= 3);
   for (const auto& r : results) CHECK(r.weight_bytes == 2);
-  for (const auto& f : sim.frames) {
-    CHECK(f.weight_bytes == 2);
-    CHECK(f.weights.size() == 200u * 200u * 2u);
-    CHECK(f.owners.size() >= 3);
-    CHECK(f.owners.size() < 100);
-    CHECK(proto::encoded_size(f) <
-          f.colors.size() + f.weights.size() + f.stats_json.size() + 13 * f.owners.size() + 64);
-  }
+  std::size_t deliveries = 0;
+  for (const auto& m : sim.to_client)
+    if (const auto* d = std::get_if<proto::FrameDelivery>(&m)) {
+      ++deliveries;
+      CHECK(d->owners.size() >= 3);
+      CHECK(d->owners.size() < 100);
+      CHECK(proto::encoded_size(*d) < d->stats_json.size() + 13 * d->owners.size() + 64);
+    }
+  CHECK(deliveries == 3);
+  for (const auto& f : sim.frames) CHECK(f.weights.size() == 200u * 200u);
   std::vector<nlohmann::json> stats;
   for (const auto& f : sim.frames) stats.push_back(nlohmann::json::parse(f.stats_json));
   // Frame 1: no weights yet, so equal ranges.

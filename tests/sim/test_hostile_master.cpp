@@ -123,14 +123,16 @@ TEST_CASE("the dataset must fit the volume limit, and its frames, bricks and set
             .find("holds 27648 bytes of voxels, over the master's limit of 1000") != std::string::npos);
 
   Limits small_messages;
-  small_messages.max_message_bytes = (1 << 20) + 64 * 64 * 36;  // a 64x64 frame fits, with no slave's statistics
+  // A frame's delivery holds its owners, at worst a run of 16 bytes a pixel;
+  // its colours travel in the results, whatever their format.
+  small_messages.max_message_bytes = (1 << 20) + 64 * 64 * 16;  // a 64x64 frame fits, with no slave's statistics
   Master b(small_messages);
   CHECK(rejection(b, test::orbit_job("phantom", "ct-bone", 64, 64, {0.0})) == "accepted");
   CHECK(rejection(b, test::orbit_job("phantom", "ct-bone", 64, 65, {0.0}))
             .find("a frame of 64x65 would not fit in one message") != std::string::npos);
   auto rgb8 = test::orbit_job("phantom", "ct-bone", 64, 65, {0.0});
   rgb8.pixel_format = static_cast<std::uint8_t>(PixelFormat::Rgb8);
-  CHECK(rejection(b, rgb8) == "accepted");  // 3 + 4 + 16 bytes a pixel at most, not 16 + 4 + 16
+  CHECK(rejection(b, rgb8).find("a frame of 64x65 would not fit in one message") != std::string::npos);
   // Each slave known adds its statistics (1536 bytes at most) to every frame.
   b.core.handle(0, "s1", Hello{"s1", "tcp://127.0.0.1:7001", 4});
   CHECK(rejection(b, test::orbit_job("phantom", "ct-bone", 64, 64, {0.0}))
@@ -332,11 +334,20 @@ TEST_CASE("deflated results that do not inflate to their ranges' bytes are refus
   deflate_pixels(too_many);
   for (const auto& r : {bomb, garbage, unknown, too_many}) m.core.handle(1, "s1", r);
   CHECK(test::refusals(m.core) == "bad_pixels 4");
-  CHECK(sent<FrameEnd>(m.out(), "s1").empty());
+  const auto before = m.out();
+  CHECK(sent<FrameEnd>(before, "s1").empty());
+  CHECK(sent<ComputationResult>(before, "client").empty());
   auto good = result(0, kPixels);
   deflate_pixels(good);
   m.core.handle(1, "s1", good);
-  CHECK(sent<FrameEnd>(m.out(), "s1").size() == 1);
+  const auto out = m.out();
+  CHECK(sent<FrameEnd>(out, "s1").size() == 1);
+  // Taken whole, it goes on to the client as the slave sent it, still deflated.
+  const auto relayed = sent<ComputationResult>(out, "client");
+  REQUIRE(relayed.size() == 1);
+  CHECK(relayed[0].packing == kDeflated);
+  CHECK(relayed[0].colors == good.colors);
+  CHECK(relayed[0].weights == good.weights);
 }
 
 TEST_CASE("the master serves brick requests only for its job's dataset, known bricks and known slaves") {

@@ -92,7 +92,7 @@ const NewComputation* new_computation(int dest, int to, const std::string& from,
   return dest == to && from == "master" ? std::get_if<NewComputation>(&m) : nullptr;
 }
 
-nlohmann::json slave_stats(const FrameDelivery& f, const std::string& name) {
+nlohmann::json slave_stats(const cli::DeliveredFrame& f, const std::string& name) {
   const auto stats = nlohmann::json::parse(f.stats_json);
   for (const auto& s : stats["slaves"])
     if (s["name"] == name) return s;

@@ -75,12 +75,12 @@ struct SimOptions {
   // False: the master's handling takes no time (with a CPU clock, the slaves'
   // still does): bench/scale's bound for a master that costs nothing.
   bool charge_master = true;
-  // False: frames and to_client keep a delivery's statistics but not its
-  // pixels, which on_frame sees. A run that kept every frame's pixels grew
-  // the heap by twice a frame's bytes a frame, and the fresh pages the
-  // master's next delivery faulted in were charged to it (at 2048 x 2048,
-  // 5 ms of its 6.4 ms for the delivery's weights), where a daemon reuses
-  // the memory of the frame it sent.
+  // False: frames keep a frame's statistics but not its pixels, which
+  // on_frame sees. A run that kept every frame's pixels grew the heap by a
+  // frame's bytes or more a frame, and the fresh pages the master touched
+  // next were charged to it (at 2048 x 2048, 5 ms of its 6.4 ms for a
+  // delivery's weights when the master sent the pixels), where a daemon
+  // reuses its memory.
   bool keep_pixels = true;
 };
 
@@ -184,8 +184,8 @@ class ClusterSim {
   std::function<void(int dest, const std::string& from, const std::string& bytes)> on_post;
   // Messages for which this holds are lost on the wire (after on_post saw them).
   std::function<bool(int dest, const std::string& from, const proto::Message& m)> lose;
-  // Sees every frame delivered to the client, inflated, pixels and all.
-  std::function<void(const proto::FrameDelivery&)> on_frame;
+  // Sees every frame the client put together, pixels and all.
+  std::function<void(const cli::DeliveredFrame&)> on_frame;
   // Sees every message as it is handed to its destination, before it is handled.
   std::function<void(int dest, const std::string& from, const proto::Message& m)> on_deliver;
   SimOptions& options() { return opt_; }
@@ -204,7 +204,8 @@ class ClusterSim {
   slave::SlaveCore& slave(int i) { return *nodes_[static_cast<std::size_t>(i)].core; }
   int slaves() const { return static_cast<int>(nodes_.size()); }
 
-  std::vector<proto::FrameDelivery> frames;
+  std::vector<cli::DeliveredFrame> frames;
+  // What the master sent the client, but the results it relayed (their pixels are in frames).
   std::vector<proto::Message> to_client;
   std::map<std::string, int> sent_by_type;  // message name -> count
   bool done_ = false, failed_ = false;
@@ -330,14 +331,7 @@ class ClusterSim {
         if (std::holds_alternative<proto::JobDone>(o.msg)) done_ = true;
         if (std::holds_alternative<proto::JobFailed>(o.msg) || std::holds_alternative<proto::JobRejected>(o.msg))
           failed_ = true;
-        if (auto* f = std::get_if<proto::FrameDelivery>(&o.msg); f && !opt_.keep_pixels) {
-          // Kept without its pixels, which go on to the client's core uncopied.
-          std::vector<char> colors = std::move(f->colors), weights = std::move(f->weights);
-          to_client.push_back(o.msg);
-          f->colors = std::move(colors), f->weights = std::move(weights);
-        } else {
-          to_client.push_back(o.msg);
-        }
+        if (!std::holds_alternative<proto::ComputationResult>(o.msg)) to_client.push_back(o.msg);
         if (client_) {
           client_->handle(at, std::move(o.msg));
           route_client(at);
@@ -354,9 +348,9 @@ class ClusterSim {
     for (auto& m : client_->take_outbox()) post(at, kMasterNode, "client", m);
     for (auto& ev : client_->take_events()) {
       if (auto* f = std::get_if<cli::OrbitClient::Frame>(&ev)) {
-        if (on_frame) on_frame(f->delivery);
-        if (!opt_.keep_pixels) f->delivery.colors = {}, f->delivery.weights = {};
-        frames.push_back(std::move(f->delivery));
+        if (on_frame) on_frame(f->frame);
+        if (!opt_.keep_pixels) f->frame.colors = {}, f->frame.weights = {};
+        frames.push_back(std::move(f->frame));
       }
       if (std::holds_alternative<cli::OrbitClient::Failed>(ev)) failed_ = true;
     }

@@ -234,12 +234,10 @@ TEST_CASE("weights travel in 16 bits when all fit, else 32; both widths and the 
     read_weights(back.weights.data(), back.weight_bytes, read);
     CHECK(read == w);
   }
-  FrameDelivery d{1, 2, 3, 1, 0, std::vector<char>(9), {{0, 2, 1}, {2, 1, 70000}}, 2, std::vector<char>(6), "{}"};
+  FrameDelivery d{1, 2, 3, 1, 0, {{0, 2, 1}, {2, 1, 70000}}, "{}"};
   const auto back = std::get<FrameDelivery>(*decode(encode(d)).message);
   REQUIRE(back.owners.size() == 2);
   CHECK(back.owners[1].first == 2);
   CHECK(back.owners[1].count == 1);
   CHECK(back.owners[1].position == 70000);  // positions past a byte (protocol 10)
-  CHECK(back.weight_bytes == 2);
-  CHECK(back.weights.size() == 6);
 }

@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "master/frame_assembly.h"
+#include "proto/pixel_packing.h"
 #include "proto/pixel_weights.h"
 
 using namespace vrc;
@@ -127,7 +128,6 @@ TEST_CASE("a restarted assembly holds nothing and trusts no one, and assembles t
   a.assign({0, 10}, 0);
   REQUIRE(a.add(result(0, 10, 4), 0).taken == 10);
   REQUIRE(a.complete());
-  CHECK(a.take_colors().size() == 30);  // gone with the delivery
   a.restart();
   CHECK(a.received() == 0);
   CHECK(a.computed_by(0) == 0);
@@ -141,8 +141,38 @@ TEST_CASE("a restarted assembly holds nothing and trusts no one, and assembles t
   CHECK(a.add(result(4, 6, 2, 100), 2).taken == 6);
   CHECK(a.add(result(0, 4, 4, 100), 1).taken == 4);
   REQUIRE(a.complete());
-  CHECK(a.take_colors() == std::vector<char>(30, 'c'));
   CHECK(a.weights() == std::vector<std::uint32_t>{100, 101, 102, 103, 104, 105, 106, 107, 108, 109});
   using Run = std::array<std::uint32_t, 3>;
   CHECK(runs(a) == std::vector<Run>{{0, 4, 1}, {4, 6, 2}});
+}
+
+TEST_CASE("a result taken in part goes on to the client cut to the pixels taken, in its own order") {
+  FrameAssembly a(5, 2, PixelFormat::Rgb8);
+  a.assign({0, 10}, 0);
+  REQUIRE(a.add(result(2, 3, 2), 0).taken == 3);  // pixels 2..4 are held
+  a.assign({0, 10}, 1);                           // a re-issue: 0 stays the backup
+  // Slave 0's late result of pixels 0..7 (colour bytes by pixel) and another range of 8..9.
+  proto::ComputationResult r = result(0, 8, 2);
+  r.ranges.push_back({8, 2});
+  r.colors.resize(30);
+  for (std::size_t i = 0; i < r.colors.size(); ++i) r.colors[i] = static_cast<char>(i / 3);
+  proto::append_weights(r.weights, std::vector<std::uint32_t>{8, 9}, 2);
+  const FrameAssembly::Taken t = a.add(r, 0);
+  REQUIRE(t.taken == 7);
+  CHECK(t.held_already == 3);
+  const proto::ComputationResult cut = a.only_taken(r, t);
+  // 0..1, then 5..7 and 8..9, which continue one another: one range.
+  REQUIRE(cut.ranges.size() == 2);
+  CHECK(cut.ranges[0].first == 0);
+  CHECK(cut.ranges[0].count == 2);
+  CHECK(cut.ranges[1].first == 5);
+  CHECK(cut.ranges[1].count == 5);
+  std::vector<char> colors;
+  for (char p : {0, 1, 5, 6, 7, 8, 9}) colors.insert(colors.end(), 3, p);
+  CHECK(cut.colors == colors);
+  std::vector<std::uint32_t> w(7);
+  proto::read_weights(cut.weights.data(), cut.weight_bytes, w);
+  CHECK(w == std::vector<std::uint32_t>{0, 1, 5, 6, 7, 8, 9});
+  CHECK(cut.packing == proto::kPlain);
+  CHECK(a.complete());
 }

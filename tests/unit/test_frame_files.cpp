@@ -9,7 +9,6 @@
 #include "client/ownership_image.h"
 #include "common/image/image_read.h"
 #include "common/image/image_write.h"
-#include "proto/pixel_weights.h"
 #include "tests/support/integration_files.h"
 
 using namespace vrc;
@@ -32,8 +31,8 @@ Image rendered() {
   return img;
 }
 
-proto::FrameDelivery delivery(PixelFormat format) {
-  proto::FrameDelivery d;
+cli::DeliveredFrame delivery(PixelFormat format) {
+  cli::DeliveredFrame d;
   d.job = 1;
   d.frame = 7;
   d.width = kW;
@@ -43,8 +42,7 @@ proto::FrameDelivery delivery(PixelFormat format) {
   for (std::size_t i = 0; i < kPixels.size(); ++i)
     encode_pixel(format, kPixels[i], &d.colors[i * bytes_per_pixel(format)]);
   d.owners = {{0, 5, 0}, {5, 1, 1}};
-  d.weight_bytes = 4;
-  proto::append_weights(d.weights, kCost, 4);
+  d.weights = kCost;
   return d;
 }
 
@@ -138,7 +136,7 @@ TEST_CASE("owner runs must tile the image in pixel order; weights come in 2 or 4
     change(d);
     return cli::check_delivery(d, PixelFormat::Rgb8);
   };
-  using D = proto::FrameDelivery;
+  using D = cli::DeliveredFrame;
   CHECK(refusal([](D& d) {
           d.owners = {{0, 4, 0}, {3, 3, 1}};
         }) == "an owner run of pixels 3+3 where pixel 4 of 6 was due");
@@ -160,24 +158,14 @@ TEST_CASE("owner runs must tile the image in pixel order; weights come in 2 or 4
   CHECK(refusal([](D& d) {
           d.owners = {{0, 5, 0}, {5, 0xffffffffu, 1}};
         }) == "an owner run of pixels 5+4294967295 where pixel 5 of 6 was due");
-  CHECK(refusal([](D& d) { d.weight_bytes = 3; }) == "weights of 3 bytes");
-  CHECK(refusal([](D& d) { d.weight_bytes = 2; }) == "24 weight bytes for 6 pixels");
-  CHECK(refusal([](D& d) { d.weights.pop_back(); }) == "23 weight bytes for 6 pixels");
+  CHECK(refusal([](D& d) { d.weights.pop_back(); }) == "5 weights for 6 pixels");
 
   test::ScratchDir dir("frame-files");
-  const std::filesystem::path wide = dir.path() / "wide", narrow = dir.path() / "narrow";
-  std::filesystem::create_directories(wide);
-  std::filesystem::create_directories(narrow);
-  auto d16 = good;
-  d16.weight_bytes = 2;
-  d16.weights.clear();
-  proto::append_weights(d16.weights, kCost, 2);
-  REQUIRE(cli::check_delivery(d16, PixelFormat::Rgb8).empty());
-  const cli::FrameFiles from32 = cli::write_frame_files(wide, good, PixelFormat::Rgb8);
-  const cli::FrameFiles from16 = cli::write_frame_files(narrow, d16, PixelFormat::Rgb8);
-  CHECK(test::file_bytes(from16.weights) == test::file_bytes(from32.weights));
+  const std::filesystem::path narrow = dir.path();
+  const cli::FrameFiles files = cli::write_frame_files(narrow, good, PixelFormat::Rgb8);
+  CHECK(files.weights_max == 60000);
   // The runs expand to one owner a pixel.
-  CHECK(owner_positions(from32.ownership) == std::vector<int>{0, 0, 0, 0, 0, 1});
+  CHECK(owner_positions(files.ownership) == std::vector<int>{0, 0, 0, 0, 0, 1});
   auto three = good;
   three.owners = {{0, 1, 2}, {1, 2, 0}, {3, 3, 1}};
   CHECK(owner_positions(cli::write_frame_files(narrow, three, PixelFormat::Rgb8).ownership) ==

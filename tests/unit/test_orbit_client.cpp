@@ -4,6 +4,7 @@
 
 #include "client/orbit_client.h"
 #include "proto/pixel_packing.h"
+#include "proto/pixel_weights.h"
 
 using namespace vrc;
 using namespace vrc::proto;
@@ -19,10 +20,21 @@ SubmitJob two_frames() {
   j.pixel_format = 1;  // float RGBA: 16 bytes a pixel
   return j;
 }
-FrameDelivery frame(std::uint32_t n, std::uint32_t width = 2) {
-  return FrameDelivery{
-      7,   n, width, 1, 1, std::vector<char>(width * 16, static_cast<char>(n)), {}, 2, std::vector<char>(width * 2),
-      "{}"};
+// Pixels [first, first + count) of frame n: colour bytes n, weights 257 (2 bytes of 1).
+ComputationResult pixels(std::uint32_t n, std::uint32_t first = 0, std::uint32_t count = 2) {
+  return ComputationResult{7,
+                           n,
+                           1,
+                           {{first, count}},
+                           std::vector<char>(count * 16, static_cast<char>(n)),
+                           2,
+                           std::vector<char>(count * 2, 1)};
+}
+FrameDelivery frame(std::uint32_t n) { return FrameDelivery{7, n, 2, 1, 1, {{0, 2, 0}}, "{}"}; }
+// As the master sends a frame: its pixels, then its end.
+void deliver(OrbitClient& c, double t, std::uint32_t n) {
+  c.handle(t, pixels(n));
+  c.handle(t, frame(n));
 }
 template <class E>
 std::vector<E> events_of(OrbitClient& c) {
@@ -57,17 +69,22 @@ TEST_CASE("the client core submits, heartbeats once accepted, and hands out each
   out = c.take_outbox();
   REQUIRE(out.size() == 1);
   CHECK(std::holds_alternative<Heartbeat>(out[0]));
-  FrameDelivery deflated = frame(2);
+  // Frame 2's pixels come in two results, one deflated, the first before frame 1 is over.
+  ComputationResult deflated = pixels(2, 1, 1);
   deflate_pixels(deflated);
+  c.handle(1.1, pixels(1));
+  c.handle(1.1, deflated);
   c.handle(1.1, frame(1));
   c.handle(1.2, frame(1));  // a repeat
-  c.handle(1.3, deflated);
+  c.handle(1.3, pixels(2, 0, 1));
+  c.handle(1.3, frame(2));
   const auto frames = events_of<OrbitClient::Frame>(c);
   REQUIRE(frames.size() == 2);
-  CHECK(frames[0].delivery.frame == 1);
-  CHECK(frames[1].delivery.frame == 2);
-  CHECK(frames[1].delivery.packing == kPlain);
-  CHECK(frames[1].delivery.colors == frame(2).colors);
+  CHECK(frames[0].frame.frame == 1);
+  CHECK(frames[1].frame.frame == 2);
+  CHECK(frames[1].frame.colors == std::vector<char>(32, 2));
+  CHECK(frames[1].frame.weights == std::vector<std::uint32_t>{257, 257});
+  CHECK(frames[1].frame.owners.size() == 1);
   c.handle(1.4, JobDone{7, 2});
   CHECK(c.take_events().size() == 1);
   CHECK(c.finished());
@@ -77,7 +94,7 @@ TEST_CASE("the client core submits, heartbeats once accepted, and hands out each
 TEST_CASE("the client core fails a job the master ends early, fails, or goes silent in; and says so once") {
   SUBCASE("ended early") {
     OrbitClient c = accepted();
-    c.handle(1, frame(1));
+    deliver(c, 1, 1);
     c.handle(2, JobDone{7, 1});
     const auto failed = events_of<OrbitClient::Failed>(c);
     REQUIRE(failed.size() == 1);
@@ -109,10 +126,10 @@ TEST_CASE("the client core fails a job the master ends early, fails, or goes sil
 TEST_CASE("the client core: a wrong frame or a frame count fails the job and leaves it to cancel; a time-out too") {
   SUBCASE("a frame out of order") {
     OrbitClient c = accepted();
-    c.handle(1, frame(2));
+    deliver(c, 1, 2);
     const auto failed = events_of<OrbitClient::Failed>(c);
     REQUIRE(failed.size() == 1);
-    CHECK(failed[0].why == "the master sent frame 2 (2x1) where frame 1 (2x1) was due");
+    CHECK(failed[0].why == "the master sent frame 2 where frame 1 was due");
     CHECK_FALSE(failed[0].report);
     REQUIRE(c.cancel());
     const auto out = c.take_outbox();
@@ -153,4 +170,60 @@ TEST_CASE("the client core: a wrong frame or a frame count fails the job and lea
     CHECK(failed[0].why.find("is --master-key its public key") != std::string::npos);
     CHECK_FALSE(c.cancel());  // no job to cancel
   }
+}
+
+TEST_CASE(
+    "the client core fails a frame whose pixels the master sends wrong: twice, too few, out of the image or "
+    "of time, or not zlib") {
+  const auto failure = [](auto&& send) {
+    OrbitClient c = accepted();
+    send(c);
+    const auto failed = events_of<OrbitClient::Failed>(c);
+    CHECK(events_of<OrbitClient::Frame>(c).empty());
+    return failed.size() == 1 ? failed[0].why : std::string("no failure");
+  };
+  CHECK(failure([](OrbitClient& c) {
+          c.handle(1, pixels(1, 1, 1));
+          c.handle(1, pixels(1, 0, 2));
+        }) == "frame 1 from the master is malformed: pixels 0+2 came twice");
+  CHECK(failure([](OrbitClient& c) {
+          c.handle(1, pixels(1, 0, 1));
+          c.handle(1, frame(1));
+        }) == "frame 1 from the master is malformed: 1 of its 2 pixels came");
+  CHECK(failure([](OrbitClient& c) { c.handle(1, pixels(1, 1, 2)); }) ==
+        "frame 1 from the master is malformed: a pixel range outside the image");
+  CHECK(failure([](OrbitClient& c) { c.handle(1, pixels(3)); }) ==
+        "the master sent pixels of frame 3 while frame 1 was due");
+  CHECK(failure([](OrbitClient& c) {
+          ComputationResult r = pixels(1);
+          r.packing = kDeflated;  // not zlib at all
+          c.handle(1, r);
+        }).starts_with("frame 1 from the master is malformed: "));
+  CHECK(failure([](OrbitClient& c) {
+          ComputationResult r = pixels(1);
+          r.colors.pop_back();
+          c.handle(1, r);
+        }) == "frame 1 from the master is malformed: colour or weight bytes do not match the pixel ranges");
+}
+
+TEST_CASE("a frame's pixels: a refused result leaves nothing placed, and 16- and 32-bit weights read the same") {
+  cli::FramePixels f(2, 1, PixelFormat::RgbaF32);
+  ComputationResult both = pixels(1, 1, 1);
+  both.ranges.push_back({1, 1});  // ranges of one result that overlap
+  both.colors.resize(32);
+  both.weights.resize(4);
+  CHECK(f.add(both) == "pixels 1+1 came twice");
+  ComputationResult wide = pixels(1);
+  wide.weight_bytes = 4;
+  wide.weights.clear();
+  append_weights(wide.weights, std::vector<std::uint32_t>{257, 257}, 4);
+  CHECK(f.add(wide).empty());  // pixel 1 was not left placed
+  cli::DeliveredFrame out;
+  REQUIRE(f.finish(frame(1), out).empty());
+  cli::FramePixels narrow(2, 1, PixelFormat::RgbaF32);
+  REQUIRE(narrow.add(pixels(1)).empty());
+  cli::DeliveredFrame from_narrow;
+  REQUIRE(narrow.finish(frame(1), from_narrow).empty());
+  CHECK(out.weights == from_narrow.weights);
+  CHECK(out.colors == from_narrow.colors);
 }
