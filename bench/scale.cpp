@@ -230,7 +230,7 @@ int main(int argc, char** argv) {
   bool deflate = false, master_free = false, no_redirect = false;
   std::uint32_t max_forwards = slave::SlaveOptions{}.max_forwards;
   double step = 5, azimuth = 180, elevation = 15, latency_ms = 0.1, link_mbit = 1000, master_link_mbit = 1000,
-         slice_ms = 2;
+         slice_ms = 2, rate = 0;
   app.add_option("--volume", volume, "Volume file")->capture_default_str();
   app.add_option("--tf", tf, "Transfer function preset")->capture_default_str();
   app.add_option("--size", size, "Image size WxH")->capture_default_str();
@@ -242,6 +242,10 @@ int main(int argc, char** argv) {
   app.add_option("--elevation", elevation, "Elevation of the orbit")->capture_default_str();
   app.add_option("--slaves", slaves, "Slave counts, comma-separated")->capture_default_str();
   app.add_option("--schedulers", schedulers, "Of equal, weighted, paper, equalizer, steal")->capture_default_str();
+  app.add_option("--rate", rate,
+                 "Cost units a second a slave computes, instead of the rate measured from vrc render's code "
+                 "(which drifts with the machine by up to half between runs): to compare two builds")
+      ->check(CLI::PositiveNumber);
   app.add_option("--latency-ms", latency_ms, "One-way latency of every message")->capture_default_str();
   app.add_option("--link-mbit", link_mbit, "Each pair's link, Mbit/s")->capture_default_str();
   app.add_option("--master-link-mbit", master_link_mbit, "The master's link, shared by all its traffic, each way")
@@ -318,7 +322,7 @@ int main(int argc, char** argv) {
     };
     const double setup_none_s = setup_cost({0, 0}), setup_all_s = setup_cost({});
     test::SimOptions o;
-    o.rate = static_cast<double>(counters.cost) / render_s;
+    o.rate = rate > 0 ? rate : static_cast<double>(counters.cost) / render_s;
     o.budget = 16384;
     o.processes = 40;
     o.latency_s = latency_ms / 1000;
@@ -336,14 +340,15 @@ int main(int argc, char** argv) {
     o.time_cap_s = 1e6;
     o.step_cap = ~std::uint64_t{0};
     fmt::print(
-        "bench/scale: {} {}x{}, {} frames of {} deg; compute {:.3g} cost units/s (frame 1 on one thread: {} "
+        "bench/scale: {} {}x{}, {} frames of {} deg; compute {:.3g} cost units/s{} (frame 1 on one thread: {} "
         "units in {:.3f} s CPU); a frame's set-up {:.2f} ms CPU for a slave's none of the rows, {:.2f} for all; "
         "latency {} ms, links {} Mbit/s, the "
         "master's {}; budget {}, slice {} ms; requests to the master after {} forwards, {}; pixels {}; handling "
         "charged at its measured CPU time{}\n",
-        volume, w, h, frames, step, o.rate, counters.cost, render_s, 1e3 * setup_none_s, 1e3 * setup_all_s, latency_ms,
-        link_mbit, master_free ? std::string("unbounded") : fmt::format("{} Mbit/s", master_link_mbit), o.budget,
-        slice_ms, max_forwards, no_redirect ? "which serves them" : "which sends them on to a holder it knows of",
+        volume, w, h, frames, step, o.rate, rate > 0 ? " as given" : "", counters.cost, render_s, 1e3 * setup_none_s,
+        1e3 * setup_all_s, latency_ms, link_mbit,
+        master_free ? std::string("unbounded") : fmt::format("{} Mbit/s", master_link_mbit), o.budget, slice_ms,
+        max_forwards, no_redirect ? "which serves them" : "which sends them on to a holder it knows of",
         deflate ? "deflated" : "plain", master_free ? ", the master's as nothing" : "");
     fmt::print("{:>9} {:>5} {:>10} {:>6} {:>9} {:>10} {:>10} {:>10} {:>8} {:>8} {:>18} {:>7} {:>4}\n", "scheduler", "N",
                "T(N) s", "E(N)", "imbalance", "results/f", "bricks/f", "control/f", "msgs/f", "master%",
