@@ -8,6 +8,7 @@
 
 #include "proto/pixel_packing.h"
 #include "proto/pixel_weights.h"
+#include "proto/stats_json.h"
 
 namespace vrc::cli {
 
@@ -57,6 +58,7 @@ std::string FramePixels::finish(proto::FrameDelivery d, DeliveredFrame& out) {
     return fmt::format("its size or pixel format ({}x{}, {}) is not the job's", d.width, d.height, d.pixel_format);
   if (count_ != std::uint64_t{width_} * height_)
     return fmt::format("{} of its {} pixels came", count_, std::uint64_t{width_} * height_);
+  std::string stats = proto::frame_stats_json(d);
   out = {d.job,
          d.frame,
          d.width,
@@ -65,7 +67,7 @@ std::string FramePixels::finish(proto::FrameDelivery d, DeliveredFrame& out) {
          std::move(colors_),
          std::move(weights_),
          std::move(d.owners),
-         std::move(d.stats_json)};
+         std::move(stats)};
   return {};
 }
 

@@ -22,7 +22,7 @@ struct DeliveredFrame {
   std::vector<char> colors;            // per pixel in pixel_format
   std::vector<std::uint32_t> weights;  // cost per pixel
   std::vector<proto::OwnerRun> owners;
-  std::string stats_json;
+  std::string stats_json;  // the frame's and its slaves'
 };
 
 class FramePixels {
@@ -31,8 +31,9 @@ class FramePixels {
   // Puts a result's pixels in place (inflating them first). An error text if
   // it is malformed, names a pixel outside the image or one already placed.
   std::string add(proto::ComputationResult r);
-  // The frame, once every pixel has come: its owners and statistics from
-  // `d`. An error text if some pixel is missing or `d` is not of this size.
+  // The frame, once every pixel has come: its owners and statistics (made
+  // JSON here) from `d`. An error text if some pixel is missing or `d` is not
+  // of this size.
   std::string finish(proto::FrameDelivery d, DeliveredFrame& out);
 
  private:

@@ -23,7 +23,6 @@
 #include "proto/convert.h"
 #include "proto/pixel_packing.h"
 #include "proto/pixel_weights.h"
-#include "proto/stats_json.h"
 
 namespace vrc::master {
 
@@ -767,9 +766,11 @@ void MasterCore::send_finished(Job& j) {
                        {"master_messages_received", f.messages_received},
                        {"master_messages_sent", f.messages_sent},
                        {"master_rejected", refusals_since(j.refused_before, rejects_.counts())},
-                       {"master_peak_rss_bytes", opts_.peak_memory ? opts_.peak_memory() : 0},
-                       {"slaves", nlohmann::json::array()}};
+                       {"master_peak_rss_bytes", opts_.peak_memory ? opts_.peak_memory() : 0}};
   j.refused_before = rejects_.counts();
+  // Its pixels went to the client as they were taken; its slaves' statistics go as they came.
+  FrameDelivery d{j.id, f.frame, j.spec.width, j.spec.height, j.spec.pixel_format, a.owner_runs(), stats.dump(), {}};
+  d.slaves.reserve(f.slaves.size());
   for (std::size_t i = 0; i < f.slaves.size(); ++i) {
     SlaveInfo* s = slave_by_id(f.slaves[i]);
     const auto reported = f.stats.find(s->id);
@@ -777,22 +778,12 @@ void MasterCore::send_finished(Job& j) {
         j.id,        f.frame, f.lost.count(s->id) > 0, f.ranges[i].count, a.computed_by(static_cast<std::uint32_t>(i)),
         std::nullopt};
     if (reported != f.stats.end()) s->last_frame.stats = reported->second;
-    nlohmann::json js{{"id", s->id},
-                      {"name", s->name},
-                      {"position", i},
-                      {"assigned", s->last_frame.assigned},
-                      {"assigned_first", f.ranges[i].first},
-                      {"computed", s->last_frame.computed},
-                      {"lost", s->last_frame.lost},
-                      {"stalled", f.stalled.count(s->id) > 0},
-                      {"dropped", j.dropped.count(s->id) > 0},
-                      {"pixels_refused", f.refused_pixels.count(s->id) ? f.refused_pixels.at(s->id) : 0}};
-    if (reported != f.stats.end()) js.update(to_json(reported->second));
-    else js["stats_missing"] = true;
-    stats["slaves"].push_back(std::move(js));
+    const auto refused = f.refused_pixels.find(s->id);
+    d.slaves.push_back({s->id, s->name, s->last_frame.assigned, f.ranges[i].first, s->last_frame.computed,
+                        s->last_frame.lost, f.stalled.count(s->id) > 0, j.dropped.count(s->id) > 0,
+                        refused != f.refused_pixels.end() ? refused->second : 0, reported != f.stats.end(),
+                        reported != f.stats.end() ? reported->second : SlaveFrameStats{}});
   }
-  // Its pixels went to the client as they were taken.
-  FrameDelivery d{j.id, f.frame, j.spec.width, j.spec.height, j.spec.pixel_format, a.owner_runs(), stats.dump()};
   j.summary.add_frame(f.frame, f.wall_s, f.stats, f.result_bytes);
   spdlog::info("master: job {} frame {}/{} delivered ({:.3f} s)", j.id, f.frame, j.spec.azimuths_deg.size(), f.wall_s);
   send(j.client, std::move(d));

@@ -53,7 +53,8 @@ namespace vrc::proto {
 // block ranges are bytes, deflated; DealReceived paces the deal, JobSetup says how often.
 // 17: the master relays each result it takes to the client as it came (a
 // ComputationResult, deflated or not), and FrameDelivery carries no pixels:
-// the client assembles the frame, and no one node copies every pixel in and out.
+// the client assembles the frame, and no one node copies every pixel in and out;
+// the slaves' statistics come as SlaveReports, which the client makes JSON.
 inline constexpr std::uint16_t kProtocolVersion = 17;
 
 using JobId = std::uint64_t;
@@ -185,17 +186,64 @@ struct OwnerRun {
   std::uint32_t position = 0;
   MSGPACK_DEFINE(first, count, position)
 };
+// What a slave counted in a frame: its FrameStats, in the frame's statistics.
+struct SlaveFrameStats {
+  std::uint32_t assigned = 0, computed = 0;
+  std::uint64_t cost = 0;
+  double busy_s = 0, idle_s = 0;
+  std::uint32_t help_offers_sent = 0, help_offers_accepted = 0, help_offers_refused = 0;
+  std::uint32_t pixels_given = 0, pixels_received = 0, notify_work_sent = 0;
+  std::uint32_t voxel_requests_sent = 0, voxel_requests_forwarded = 0, voxel_requests_served = 0;
+  std::uint32_t bricks_moved_out = 0, bricks_copied_out = 0, bricks_from_master = 0;
+  std::uint64_t bytes_received = 0;
+  std::uint32_t bricks_held = 0;
+  std::uint64_t samples = 0, samples_skipped = 0;
+  std::uint64_t bytes_from_master = 0;                       // of bytes_received
+  std::uint64_t samples_terminated = 0, blocks_skipped = 0;  // as in RenderCounters
+  std::uint32_t bricks_read = 0;           // bricks this slave's rays read (or waited for) in the frame
+  std::uint32_t dealt_bricks_awaited = 0;  // dealt bricks its rays reached before they came: waited for, not asked
+  // The CPU time of the slave's thread in busy_s: less than busy_s by the
+  // time the slave was ready to run but had no core (a shared machine).
+  double busy_cpu_s = 0;
+  // Every message the slave sent (to the master and its neighbours) and
+  // handled in the frame, from its first NewComputation to its FrameStats.
+  std::uint32_t messages_sent = 0, messages_received = 0;
+  // At the frame's end: the voxel bytes of the bricks it holds of the
+  // dataset, and its process's peak resident memory (0 where not measured).
+  std::uint64_t held_bytes = 0, peak_rss_bytes = 0;
+  MSGPACK_DEFINE(assigned, computed, cost, busy_s, idle_s, help_offers_sent, help_offers_accepted, help_offers_refused,
+                 pixels_given, pixels_received, notify_work_sent, voxel_requests_sent, voxel_requests_forwarded,
+                 voxel_requests_served, bricks_moved_out, bricks_copied_out, bricks_from_master, bytes_received,
+                 bricks_held, samples, samples_skipped, bytes_from_master, samples_terminated, blocks_skipped,
+                 bricks_read, dealt_bricks_awaited, busy_cpu_s, messages_sent, messages_received, held_bytes,
+                 peak_rss_bytes)
+};
+// A slave's part in a finished frame: what the master saw of it, and what it
+// reported (FrameStats), for the frame's statistics.
+struct SlaveReport {
+  SlaveId id = 0;
+  std::string name;
+  std::uint32_t assigned = 0, assigned_first = 0, computed = 0;
+  bool lost = false, stalled = false, dropped = false;
+  std::uint64_t pixels_refused = 0;
+  bool reported = false;  // its FrameStats came: `stats` holds them
+  SlaveFrameStats stats;
+  MSGPACK_DEFINE(id, name, assigned, assigned_first, computed, lost, stalled, dropped, pixels_refused, reported, stats)
+};
 // master -> client: a frame is over. Its pixels came before it, as the
 // results the master took (ComputationResult, relayed as the slaves sent
 // them), each pixel in exactly one; a frame's results may come while the one
-// before it waits for its statistics, never later than that.
+// before it waits for its statistics, never later than that. Its slaves'
+// statistics come as they are: the client makes them JSON (stats_json.h),
+// which at 1024 slaves had cost the master tens of milliseconds a frame.
 struct FrameDelivery {
   JobId job = 0;
   std::uint32_t frame = 0, width = 0, height = 0;
-  std::uint8_t pixel_format = 0;  // the job's
-  std::vector<OwnerRun> owners;   // in pixel order, each pixel in exactly one
-  std::string stats_json;
-  MSGPACK_DEFINE(job, frame, width, height, pixel_format, owners, stats_json)
+  std::uint8_t pixel_format = 0;    // the job's
+  std::vector<OwnerRun> owners;     // in pixel order, each pixel in exactly one
+  std::string stats_json;           // the frame's statistics but its slaves'
+  std::vector<SlaveReport> slaves;  // in the frame's order
+  MSGPACK_DEFINE(job, frame, width, height, pixel_format, owners, stats_json, slaves)
 };
 struct JobDone {
   JobId job = 0;
@@ -344,37 +392,6 @@ struct ComputationResult {
   std::uint32_t issue = 0;        // NewComputation::issue of the assignment they were computed under
   std::uint8_t packing = 0;       // 0: as they are; 1: colours and weights each deflated (pixel_packing.h)
   MSGPACK_DEFINE(job, frame, from, ranges, colors, weight_bytes, weights, issue, packing)
-};
-struct SlaveFrameStats {
-  std::uint32_t assigned = 0, computed = 0;
-  std::uint64_t cost = 0;
-  double busy_s = 0, idle_s = 0;
-  std::uint32_t help_offers_sent = 0, help_offers_accepted = 0, help_offers_refused = 0;
-  std::uint32_t pixels_given = 0, pixels_received = 0, notify_work_sent = 0;
-  std::uint32_t voxel_requests_sent = 0, voxel_requests_forwarded = 0, voxel_requests_served = 0;
-  std::uint32_t bricks_moved_out = 0, bricks_copied_out = 0, bricks_from_master = 0;
-  std::uint64_t bytes_received = 0;
-  std::uint32_t bricks_held = 0;
-  std::uint64_t samples = 0, samples_skipped = 0;
-  std::uint64_t bytes_from_master = 0;                       // of bytes_received
-  std::uint64_t samples_terminated = 0, blocks_skipped = 0;  // as in RenderCounters
-  std::uint32_t bricks_read = 0;           // bricks this slave's rays read (or waited for) in the frame
-  std::uint32_t dealt_bricks_awaited = 0;  // dealt bricks its rays reached before they came: waited for, not asked
-  // The CPU time of the slave's thread in busy_s: less than busy_s by the
-  // time the slave was ready to run but had no core (a shared machine).
-  double busy_cpu_s = 0;
-  // Every message the slave sent (to the master and its neighbours) and
-  // handled in the frame, from its first NewComputation to its FrameStats.
-  std::uint32_t messages_sent = 0, messages_received = 0;
-  // At the frame's end: the voxel bytes of the bricks it holds of the
-  // dataset, and its process's peak resident memory (0 where not measured).
-  std::uint64_t held_bytes = 0, peak_rss_bytes = 0;
-  MSGPACK_DEFINE(assigned, computed, cost, busy_s, idle_s, help_offers_sent, help_offers_accepted, help_offers_refused,
-                 pixels_given, pixels_received, notify_work_sent, voxel_requests_sent, voxel_requests_forwarded,
-                 voxel_requests_served, bricks_moved_out, bricks_copied_out, bricks_from_master, bytes_received,
-                 bricks_held, samples, samples_skipped, bytes_from_master, samples_terminated, blocks_skipped,
-                 bricks_read, dealt_bricks_awaited, busy_cpu_s, messages_sent, messages_received, held_bytes,
-                 peak_rss_bytes)
 };
 struct FrameStats {
   JobId job = 0;

@@ -36,6 +36,31 @@ nlohmann::json to_json(const SlaveFrameStats& s) {
           {"messages_received", s.messages_received}};
 }
 
+nlohmann::json to_json(const SlaveReport& r, std::size_t position) {
+  nlohmann::json j{{"id", r.id},
+                   {"name", r.name},
+                   {"position", position},
+                   {"assigned", r.assigned},
+                   {"assigned_first", r.assigned_first},
+                   {"computed", r.computed},
+                   {"lost", r.lost},
+                   {"stalled", r.stalled},
+                   {"dropped", r.dropped},
+                   {"pixels_refused", r.pixels_refused}};
+  if (r.reported) j.update(to_json(r.stats));
+  else j["stats_missing"] = true;
+  return j;
+}
+
+std::string frame_stats_json(const FrameDelivery& d) {
+  nlohmann::json j = nlohmann::json::parse(d.stats_json, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) j = nlohmann::json{{"frame", d.frame}, {"stats_unreadable", d.stats_json}};
+  nlohmann::json& slaves = j["slaves"] = nlohmann::json::array();
+  for (std::size_t i = 0; i < d.slaves.size(); ++i) slaves.push_back(to_json(d.slaves[i], i));
+  // A master's text need not be UTF-8: shown with replacement characters rather than thrown on.
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
 nlohmann::json to_json(const StatusReport& r) {
   nlohmann::json slaves = nlohmann::json::array();
   for (const SlaveStatus& s : r.slaves) {

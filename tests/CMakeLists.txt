@@ -25,7 +25,7 @@ target_link_libraries(test_cluster_sim PRIVATE vrc_master_core vrc_slave_core vr
 # Peers that lie, and the chaos soak, in the simulated cluster.
 vrc_test(test_trust sim/test_lying_peers.cpp)
 target_link_libraries(test_trust PRIVATE vrc_master_core vrc_slave_core vrc_orbit_client)
-vrc_test(test_units unit/test_partition.cpp unit/test_codec.cpp unit/test_frame_assembly.cpp unit/test_brick_holdings.cpp unit/test_job_summary.cpp
+vrc_test(test_units unit/test_partition.cpp unit/test_codec.cpp unit/test_stats_json.cpp unit/test_frame_assembly.cpp unit/test_brick_holdings.cpp unit/test_job_summary.cpp
          unit/test_command_line.cpp unit/test_progress_line.cpp unit/test_config.cpp
          unit/test_bricks.cpp unit/test_frame_files.cpp
          unit/test_load_worker.cpp unit/test_isolated_call.cpp ${PROJECT_SOURCE_DIR}/master/load_worker.cpp

@@ -178,7 +178,8 @@ TEST_CASE("the paper's second run: 3 slaves, 200x200, 40 processes, limit 10, vi
   REQUIRE(sim.frames.size() == 3);
   // On the wire the CT's weights (far below 65536 units) take 16 bits, from
   // the slaves and on to the client; a frame's delivery is its statistics
-  // and its owners as a few runs, not a byte a pixel: its pixels went before it.
+  // (its slaves' as numbers) and its owners as a few runs, not a byte a
+  // pixel: its pixels went before it.
   REQUIRE(results.size() >= 3);
   for (const auto& r : results) CHECK(r.weight_bytes == 2);
   std::size_t deliveries = 0;
@@ -187,7 +188,8 @@ TEST_CASE("the paper's second run: 3 slaves, 200x200, 40 processes, limit 10, vi
       ++deliveries;
       CHECK(d->owners.size() >= 3);
       CHECK(d->owners.size() < 100);
-      CHECK(proto::encoded_size(*d) < d->stats_json.size() + 13 * d->owners.size() + 64);
+      // A slave's statistics, 31 numbers and its part in the frame, at most 160 bytes.
+      CHECK(proto::encoded_size(*d) < d->stats_json.size() + 13 * d->owners.size() + 160 * d->slaves.size() + 64);
     }
   CHECK(deliveries == 3);
   for (const auto& f : sim.frames) CHECK(f.weights.size() == 200u * 200u);
