@@ -11,6 +11,7 @@ vrc_fuzz_target(fuzz_decode vrc_proto)
 vrc_fuzz_target(fuzz_master vrc_master_core)
 vrc_fuzz_target(fuzz_slave vrc_slave_core)
 vrc_fuzz_target(fuzz_volume vrc_volume)
+vrc_fuzz_target(fuzz_client vrc_orbit_client)
 
 add_executable(make_seeds make_seeds.cpp)
 target_include_directories(make_seeds PRIVATE ${PROJECT_SOURCE_DIR})

@@ -2,7 +2,7 @@
 // simulated cluster run (the real master and slave state machines, the real
 // codec; tests/support/cluster_sim.h) and volume files of every format
 // (tests/support/volume_files.h). Usage: make_seeds OUT_DIR; writes OUT_DIR/decode,
-// OUT_DIR/master, OUT_DIR/slave and OUT_DIR/volume.
+// OUT_DIR/master, OUT_DIR/slave, OUT_DIR/client and OUT_DIR/volume.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +11,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "client_job.h"
 #include "common/volume/volume_formats.h"
 #include "frames.h"
 #include "tests/support/cluster_helpers.h"
@@ -31,10 +32,10 @@ std::string as_string(const std::vector<std::byte>& b) {
   return std::string(reinterpret_cast<const char*>(b.data()), b.size());
 }
 
-// The messages the master and slave s0 received in one orbit, as frames.
+// The messages the master, slave s0 and the client received in one orbit, as frames.
 struct Recording {
-  std::string to_master, to_slave;
-  double master_last = 0, slave_last = 0;
+  std::string to_master, to_slave, to_client;
+  double master_last = 0, slave_last = 0, client_last = 0;
   std::map<std::uint8_t, int> per_type;  // first byte of the type number -> seeds written
 };
 
@@ -60,10 +61,20 @@ void record_run(const fs::path& out, int run, std::vector<double> azimuths, std:
       r.slave_last = sim.now();
     }
   };
-  sim.submit(test::orbit_job("phantom", "ct-bone", w, h, std::move(azimuths)));
+  sim.on_to_client = [&](const proto::Message& m) {
+    fuzz::append_frame(r.to_client, 0, ticks(sim.now() - r.client_last), proto::encode(m));
+    r.client_last = sim.now();
+  };
+  auto job = test::orbit_job("phantom", "ct-bone", w, h, std::move(azimuths));
+  // fuzz_client submits the job of its seeds; other runs' would not fit it.
+  const proto::SubmitJob client_job = fuzz::client_seed_job();
+  const bool for_client = job.width == client_job.width && job.height == client_job.height &&
+                          job.azimuths_deg == client_job.azimuths_deg && job.pixel_format == client_job.pixel_format;
+  sim.submit(job);
   if (!sim.run() || !sim.done_) throw std::runtime_error("the simulated run did not finish");
   write(out / "master", "run" + std::to_string(run), r.to_master);
   write(out / "slave", "run" + std::to_string(run), r.to_slave);
+  if (for_client) write(out / "client", "run" + std::to_string(run), r.to_client);
 }
 
 // The first byte picks the file's suffix, as fuzz_volume.cpp reads it: its index in volume_suffixes().
@@ -100,7 +111,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   const fs::path out = argv[1];
-  record_run(out, 1, {0.0, 5.0, 5.0}, 16, 12);
+  const proto::SubmitJob client_job = fuzz::client_seed_job();
+  record_run(out, 1, client_job.azimuths_deg, client_job.width, client_job.height);
   record_run(out, 2, {90.0}, 5, 3);
   volume_seeds(out / "volume");
   return 0;

@@ -184,6 +184,8 @@ class ClusterSim {
   std::function<void(int dest, const std::string& from, const std::string& bytes)> on_post;
   // Messages for which this holds are lost on the wire (after on_post saw them).
   std::function<bool(int dest, const std::string& from, const proto::Message& m)> lose;
+  // Sees every message the master sends the client, before the client core does.
+  std::function<void(const proto::Message& m)> on_to_client;
   // Sees every frame the client put together, pixels and all.
   std::function<void(const cli::DeliveredFrame&)> on_frame;
   // Sees every message as it is handed to its destination, before it is handled.
@@ -331,6 +333,7 @@ class ClusterSim {
         if (std::holds_alternative<proto::JobDone>(o.msg)) done_ = true;
         if (std::holds_alternative<proto::JobFailed>(o.msg) || std::holds_alternative<proto::JobRejected>(o.msg))
           failed_ = true;
+        if (on_to_client) on_to_client(o.msg);
         if (!std::holds_alternative<proto::ComputationResult>(o.msg)) to_client.push_back(o.msg);
         if (client_) {
           client_->handle(at, std::move(o.msg));
