@@ -603,7 +603,7 @@ void MasterCore::on(double now, const std::string& peer, ComputationResult& m) {
                     Refusal::BadPixels);
     return;
   }
-  const std::uint32_t issue = m.issue;
+  const std::uint32_t issue = m.issue;  // m itself may move on to the client
   if (t.taken > 0) {
     j.standing[s->id].last_progress = now;
     // The client assembles the frame: a result taken whole goes on as the
