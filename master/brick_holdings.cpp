@@ -1,5 +1,7 @@
 #include "brick_holdings.h"
 
+#include <algorithm>
+
 namespace vrc::master {
 
 void BrickHoldings::add(std::uint64_t dataset, proto::SlaveId slave, BrickId brick) {
@@ -22,16 +24,32 @@ void BrickHoldings::remove(std::uint64_t dataset, proto::SlaveId slave, BrickId 
 void BrickHoldings::replace(std::uint64_t dataset, proto::SlaveId slave, const std::vector<BrickId>& bricks) {
   Dataset& d = datasets_[dataset];
   std::set<BrickId>& mine = d.by_slave[slave];
-  for (BrickId b : mine)
+  const auto drop = [&](BrickId b) {
     if (const auto it = d.by_brick.find(b); it != d.by_brick.end()) {
       it->second.erase(slave);
       if (it->second.empty()) d.by_brick.erase(it);
     }
-  mine.clear();
-  for (BrickId b : bricks) {
-    mine.insert(b);
+  };
+  std::vector<BrickId> now = bricks;
+  std::sort(now.begin(), now.end());
+  now.erase(std::unique(now.begin(), now.end()), now.end());
+  // A slave's report differs from its last by a few bricks: only those
+  // change, in one walk of both sorted lists, rather than both indexes
+  // being rebuilt for every slave at every frame's end.
+  auto it = mine.begin();
+  for (BrickId b : now) {
+    while (it != mine.end() && *it < b) {
+      drop(*it);
+      it = mine.erase(it);
+    }
+    if (it != mine.end() && *it == b) {
+      ++it;
+      continue;
+    }
+    mine.insert(it, b);
     d.by_brick[b].insert(slave);
   }
+  for (; it != mine.end(); it = mine.erase(it)) drop(*it);
 }
 
 void BrickHoldings::forget(proto::SlaveId slave) {

@@ -38,3 +38,24 @@ TEST_CASE("brick holdings: added, removed, replaced by a report, forgotten with 
   CHECK(h.bricks_held(kA) == 2);
   CHECK(h.held_by(2) == 2);
 }
+
+TEST_CASE("a report replaces a slave's holdings brick by brick: kept, dropped and new, in any order, repeats once") {
+  BrickHoldings h;
+  constexpr std::uint64_t kA = 1;
+  h.replace(kA, 1, {5, 3, 9, 3});
+  h.replace(kA, 2, {3, 4});
+  CHECK(h.held_by(1) == 3);
+  h.replace(kA, 1, {9, 1, 4, 12});  // 3 and 5 go, 9 stays, 1, 4 and 12 come
+  CHECK(h.held_by(1) == 4);
+  CHECK(h.holders(kA, 3) == Set{2});
+  CHECK(h.holders(kA, 5).empty());
+  CHECK(h.holders(kA, 9) == Set{1});
+  CHECK(h.holders(kA, 1) == Set{1});
+  CHECK(h.holders(kA, 4) == Set{1, 2});
+  CHECK(h.holders(kA, 12) == Set{1});
+  CHECK(h.bricks_held(kA) == 5);  // 1, 3, 4, 9, 12
+  h.replace(kA, 1, {});
+  CHECK(h.held_by(1) == 0);
+  CHECK(h.holders(kA, 4) == Set{2});
+  CHECK(h.bricks_held(kA) == 2);
+}
