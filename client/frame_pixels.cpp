@@ -45,8 +45,11 @@ std::string FramePixels::add(proto::ComputationResult r) {
   }
   std::size_t i = 0;
   for (const auto& range : r.ranges) {
-    std::memcpy(&colors_[std::size_t{range.first} * bpp_], &r.colors[i * bpp_], std::size_t{range.count} * bpp_);
-    proto::read_weights(&r.weights[i * r.weight_bytes], r.weight_bytes, std::span(&weights_[range.first], range.count));
+    // By pointer, not index: an empty range may begin at the image's end.
+    std::memcpy(colors_.data() + std::size_t{range.first} * bpp_, r.colors.data() + i * bpp_,
+                std::size_t{range.count} * bpp_);
+    proto::read_weights(r.weights.data() + i * r.weight_bytes, r.weight_bytes,
+                        std::span(weights_.data() + range.first, range.count));
     i += range.count;
   }
   count_ += pixels;

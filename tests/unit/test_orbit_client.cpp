@@ -221,7 +221,9 @@ TEST_CASE("a frame's pixels: a refused result leaves nothing placed, and 16- and
   cli::DeliveredFrame out;
   REQUIRE(f.finish(frame(1), out).empty());
   cli::FramePixels narrow(2, 1, PixelFormat::RgbaF32);
-  REQUIRE(narrow.add(pixels(1)).empty());
+  ComputationResult with_empty = pixels(1);
+  with_empty.ranges.push_back({2, 0});  // an empty range at the image's end
+  REQUIRE(narrow.add(with_empty).empty());
   cli::DeliveredFrame from_narrow;
   REQUIRE(narrow.finish(frame(1), from_narrow).empty());
   CHECK(out.weights == from_narrow.weights);
