@@ -585,11 +585,8 @@ void MasterCore::on(double now, const std::string& peer, ComputationResult& m) {
   ComputationResult plain;
   if (m.packing != kPlain) {
     plain = m;
-    const std::string err =
-        pixels > std::uint64_t{j.spec.width} * j.spec.height || !valid_weight_bytes(m.weight_bytes)
-            ? "more pixels than the image, or weights that are not 2 or 4 bytes"
-            : inflate_pixels(plain, pixels * bytes_per_pixel(static_cast<PixelFormat>(j.spec.pixel_format)),
-                             pixels * m.weight_bytes);
+    const std::string err = inflate_result(plain, std::uint64_t{j.spec.width} * j.spec.height,
+                                           bytes_per_pixel(static_cast<PixelFormat>(j.spec.pixel_format)));
     if (!err.empty()) {
       rejects_.reject(now, fmt::format("job {} frame {}: a result from slave {}: {}", m.job, m.frame, s->name, err),
                       Refusal::BadPixels);

@@ -2,6 +2,8 @@
 
 #include <zlib.h>
 
+#include "pixel_weights.h"
+
 namespace vrc::proto {
 
 namespace {
@@ -43,6 +45,13 @@ std::string inflate_pixels(std::vector<char>& colors, std::vector<char>& weights
     return "deflated colours or weights that do not inflate to the bytes their pixels take";
   packing = kPlain;
   return {};
+}
+
+std::string inflate_result(ComputationResult& r, std::uint64_t image_pixels, std::size_t bpp) {
+  const std::uint64_t pixels = pixel_count(r.ranges);
+  if (pixels > image_pixels || !valid_weight_bytes(r.weight_bytes))
+    return "more pixels than the image, or weights that are not 2 or 4 bytes";
+  return inflate_pixels(r, pixels * bpp, pixels * r.weight_bytes);
 }
 
 }  // namespace vrc::proto

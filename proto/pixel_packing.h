@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "messages.h"
+
 namespace vrc::proto {
 
 // ComputationResult::packing, FrameDelivery::packing
@@ -23,6 +25,12 @@ void deflate_pixels(std::vector<char>& colors, std::vector<char>& weights, std::
 // text if they are not exactly that, or not zlib. Plain ones are left alone.
 std::string inflate_pixels(std::vector<char>& colors, std::vector<char>& weights, std::uint8_t& packing,
                            std::size_t color_bytes, std::size_t weight_bytes);
+
+// A result's colours and weights inflated to what its ranges hold in an
+// image of `image_pixels` pixels of `bpp` bytes: an error text if it claims
+// more pixels than the image, weights of another width, or does not inflate
+// to exactly that. Plain ones are left alone.
+std::string inflate_result(ComputationResult& r, std::uint64_t image_pixels, std::size_t bpp);
 
 // The same for a message with colors, weights and packing.
 template <class M>
