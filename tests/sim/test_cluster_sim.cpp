@@ -455,3 +455,24 @@ TEST_CASE("an orbit fitted to what the transfer function shows renders as vrc re
   job.fit_visible = false;
   CHECK_FALSE(test::same_colors(sim.frames[0].colors, test::reference_frame(*vol, job, 0)));
 }
+
+TEST_CASE("the master's shared link carries messages in the order they leave their senders, not the order posted") {
+  // A slave's round is simulated at once, and what it made leaves at the
+  // round's end: a message posted first may leave after one posted next.
+  test::SimOptions o;
+  o.latency_s = 0.001;
+  o.master_link_bytes_per_s = 1e6;
+  test::ClusterSim sim(2, o, loader_of(test::shared_phantom(16, 8)));
+  REQUIRE(sim.run([](test::ClusterSim& s) { return s.master().order().size() == 2; }));
+  std::map<std::string, double> arrived;
+  sim.on_deliver = [&](int dest, const std::string& from, const proto::Message&) {
+    if (dest == -1 && !arrived.count(from)) arrived[from] = sim.now();
+  };
+  const double t0 = sim.now();
+  // 200 kB leaving in 50 ms: 0.2 s of the link, from then on.
+  sim.inject(-1, "s0", proto::ErrorMsg{std::string(200'000, 'x')}, 0.05);
+  sim.inject(-1, "s1", proto::Heartbeat{});
+  REQUIRE(sim.run([&](test::ClusterSim&) { return arrived.size() == 2; }));
+  CHECK(arrived["s1"] - t0 < 0.01);
+  CHECK(arrived["s0"] - t0 == doctest::Approx(0.05 + 0.001 + 0.2).epsilon(0.01));
+}

@@ -192,9 +192,12 @@ class ClusterSim {
   std::function<void(int dest, const std::string& from, const proto::Message& m)> on_deliver;
   SimOptions& options() { return opt_; }
   // A message from `from` (a slave's name, "client", or any connection) to
-  // `dest` (-1 the master, else a slave's index) sent now, as a peer that
-  // lies would send it.
-  void inject(int dest, const std::string& from, const proto::Message& m) { post(now_, dest, from, m); }
+  // `dest` (-1 the master, else a slave's index) sent now, or `later_s`
+  // from now (as a slave posts what a round made at the round's end), as a
+  // peer that lies would send it.
+  void inject(int dest, const std::string& from, const proto::Message& m, double later_s = 0) {
+    post(now_ + later_s, dest, from, m);
+  }
   // A new master process in the old one's place: it knows no slave and no job.
   void restart_master() { master_ = std::make_unique<master::MasterCore>(master_options_, loader_); }
   double now() const { return now_; }
@@ -228,6 +231,10 @@ class ClusterSim {
     int dest;
     std::string from;
     std::string bytes;
+    // Not yet on the wire: it leaves its sender at `at` after `delay`, and
+    // takes its place on the links then (see post()).
+    bool departing = false;
+    double delay = 0;
     bool operator>(const Pending& o) const { return at != o.at ? at > o.at : seq > o.seq; }
   };
   struct Node {
@@ -253,18 +260,31 @@ class ClusterSim {
     std::uniform_real_distribution<double> chance(0.0, 1.0);
     if (!spared && opt_.loss > 0 && chance(rng_) < opt_.loss) return;
     const int copies = !spared && opt_.duplicate > 0 && chance(rng_) < opt_.duplicate ? 2 : 1;
+    for (int c = 0; c < copies; ++c) {
+      // The master's inbound link is shared by every sender, one message after
+      // another in the order they are sent. A slave's round is simulated at
+      // once and posts what it made at the round's end, which may lie
+      // milliseconds ahead of what other slaves post after it: such a message
+      // takes its place on the link when the clock reaches its sending time,
+      // not before messages sent earlier. (Taking it at once left the link
+      // idle for up to 10 ms of a 35 ms frame at 64 slaves, 2048x2048.)
+      if (dest == kMasterNode && !std::isinf(opt_.master_link_bytes_per_s) && at > now_)
+        queue_.push({at, seq_++, dest, from, bytes, true, delay});
+      else enter_links(at, delay, dest, from, bytes);
+    }
+  }
+  // A message leaves its sender at `at` onto its links and the queue of arrivals.
+  void enter_links(double at, double delay, int dest, const std::string& from, const std::string& bytes) {
     double& last = link_last_[{from, dest}];
     // The master's own link, in or out, carries all of its traffic, one message after another.
     double* shared = std::isinf(opt_.master_link_bytes_per_s) ? nullptr
                      : dest == kMasterNode                    ? &master_in_last_
                      : from == "master"                       ? &master_out_last_
                                                               : nullptr;
-    for (int c = 0; c < copies; ++c) {
-      const double size = static_cast<double>(bytes.size());
-      last = std::max(last, at + delay) + size / opt_.link_bytes_per_s;
-      if (shared) last = std::max(last, *shared = std::max(*shared, at + delay) + size / opt_.master_link_bytes_per_s);
-      queue_.push({last, seq_++, dest, from, bytes});
-    }
+    const double size = static_cast<double>(bytes.size());
+    last = std::max(last, at + delay) + size / opt_.link_bytes_per_s;
+    if (shared) last = std::max(last, *shared = std::max(*shared, at + delay) + size / opt_.master_link_bytes_per_s);
+    queue_.push({last, seq_++, dest, from, bytes});
   }
 
   int node_of_slave_id(proto::SlaveId id) {
@@ -376,6 +396,10 @@ class ClusterSim {
     while (!queue_.empty() && queue_.top().at <= now_) {
       Pending p = queue_.top();
       queue_.pop();
+      if (p.departing) {
+        enter_links(p.at, p.delay, p.dest, p.from, p.bytes);
+        continue;
+      }
       double& free_at = p.dest == kMasterNode ? master_free_at_ : nodes_[static_cast<std::size_t>(p.dest)].free_at;
       if (free_at > now_) {  // busy: it takes its mail when done
         p.at = free_at;
