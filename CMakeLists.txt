@@ -49,6 +49,8 @@ find_package(PNG REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 # Videos: FFmpeg (common/image/video_module.cpp alone includes it, and the tests' decoder).
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
+# Results packed by LZ4 (proto/pixel_packing.cpp, cluster.pack_pixels).
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 find_package(doctest REQUIRED)
 
 enable_testing()

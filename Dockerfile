@@ -15,7 +15,7 @@ FROM debian:12-slim
 ARG VRC_EXR=0
 RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-      libzmq5 libspdlog1.10 libfmt9 libtomlplusplus3 zlib1g libpng16-16 libgdcm3.0 \
+      libzmq5 libspdlog1.10 libfmt9 libtomlplusplus3 zlib1g liblz4-1 libpng16-16 libgdcm3.0 \
       $([ "$VRC_EXR" = 1 ] && echo libopenimageio2.4) \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /src/build/master/vrc-master /src/build/slave/vrc-slave /src/build/client/vrc /usr/local/bin/

@@ -46,6 +46,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/config/cluster_config.h"
 #include "common/render/render_image.h"
 #include "common/system/heap_tuning.h"
 #include "common/volume/volume_io.h"
@@ -227,7 +228,8 @@ int main(int argc, char** argv) {
   std::string volume = "data/cranium/cranium.nhdr", tf = "ct-bone", size = "512x512", slaves = "1,2,4,8,16,32,64";
   std::string schedulers = "equal,weighted,paper,equalizer,steal", csv, svg, frame_stats;
   int frames = 35, brick = 32;
-  bool deflate = false, master_free = false, no_redirect = false;
+  std::string pack = packing_name(static_cast<std::uint8_t>(kDefaultPixelPacking));
+  bool master_free = false, no_redirect = false;
   std::uint32_t max_forwards = slave::SlaveOptions{}.max_forwards;
   double step = 5, azimuth = 180, elevation = 15, latency_ms = 0.1, link_mbit = 1000, master_link_mbit = 1000,
          slice_ms = 2, rate = 0;
@@ -259,7 +261,9 @@ int main(int argc, char** argv) {
                "The master serves every brick request that reaches it, instead of sending it on to a holder");
   app.add_flag("--master-free", master_free,
                "The master's handling takes no time and its link is unbounded: the bound the slaves alone set");
-  app.add_flag("--deflate", deflate, "Results and frames deflated (cluster.deflate_pixels)");
+  app.add_option("--pack", pack, "How the slaves pack their results (cluster.pack_pixels)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"plain", "lz4", "deflate"}));
   app.add_option("--csv", csv, "Also write the table as CSV here");
   app.add_option("--svg", svg, "Also plot E(N) per scheduler here");
   app.add_option(
@@ -331,7 +335,8 @@ int main(int argc, char** argv) {
     o.slice_s = slice_ms / 1000;
     o.max_forwards = max_forwards;
     o.cpu_clock = net::thread_cpu_now;
-    o.deflate_pixels = deflate;
+    for (std::uint8_t k = 0; k <= static_cast<std::uint8_t>(PixelPacking::Lz4); ++k)
+      if (pack == packing_name(k)) o.pack_pixels = static_cast<PixelPacking>(k);
     o.redirect_requests = !no_redirect;
     if (master_free) {
       o.charge_master = false;
@@ -348,8 +353,8 @@ int main(int argc, char** argv) {
         volume, w, h, frames, step, o.rate, rate > 0 ? " as given" : "", counters.cost, render_s, 1e3 * setup_none_s,
         1e3 * setup_all_s, latency_ms, link_mbit,
         master_free ? std::string("unbounded") : fmt::format("{} Mbit/s", master_link_mbit), o.budget, slice_ms,
-        max_forwards, no_redirect ? "which serves them" : "which sends them on to a holder it knows of",
-        deflate ? "deflated" : "plain", master_free ? ", the master's as nothing" : "");
+        max_forwards, no_redirect ? "which serves them" : "which sends them on to a holder it knows of", pack,
+        master_free ? ", the master's as nothing" : "");
     fmt::print("{:>9} {:>5} {:>10} {:>6} {:>9} {:>10} {:>10} {:>10} {:>8} {:>8} {:>18} {:>7} {:>4}\n", "scheduler", "N",
                "T(N) s", "E(N)", "imbalance", "results/f", "bricks/f", "control/f", "msgs/f", "master%",
                "mv/cp/master/fwd", "real s", "same");

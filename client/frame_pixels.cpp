@@ -23,7 +23,7 @@ FramePixels::FramePixels(std::uint32_t width, std::uint32_t height, PixelFormat 
 
 std::string FramePixels::add(proto::ComputationResult r) {
   const std::uint64_t image = std::uint64_t{width_} * height_, pixels = proto::pixel_count(r.ranges);
-  if (const std::string bad = proto::inflate_result(r, image, bpp_); !bad.empty()) return bad;
+  if (const std::string bad = proto::unpack_result(r, image, bpp_); !bad.empty()) return bad;
   if (r.colors.size() != pixels * bpp_ || r.weights.size() != pixels * r.weight_bytes)
     return "colour or weight bytes do not match the pixel ranges";
   // Every range is checked before any pixel is placed: a bad result changes nothing.

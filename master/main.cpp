@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
   opts.processes = cfg.processes;
   opts.minimum_cooperate_limit = cfg.minimum_cooperate_limit;
   opts.wait_for_slaves_s = cfg.wait_for_slaves_s;
-  opts.deflate_pixels = cfg.deflate_pixels;
+  opts.pack_pixels = cfg.pack_pixels;
   opts.limits = cfg.limits;
   for (const auto& s : cfg.slaves) opts.slave_order.push_back(s.name);
 

@@ -520,8 +520,8 @@ void MasterCore::set_up_slaves() {
     if (!j.set_up.emplace(p.id, 0).second) continue;
     send(slave_by_id(p.id)->peer,
          JobSetup{j.id, j.volume_msg, j.spec.tf_json, j.spec.settings, j.spec.width, j.spec.height, opts_.processes,
-                  opts_.minimum_cooperate_limit, j.spec.pixel_format, opts_.deflate_pixels, opts_.help_any_slave,
-                  std::max<std::uint64_t>(1, opts_.deal_window_bytes / 8)});
+                  opts_.minimum_cooperate_limit, j.spec.pixel_format, static_cast<std::uint8_t>(opts_.pack_pixels),
+                  opts_.help_any_slave, std::max<std::uint64_t>(1, opts_.deal_window_bytes / 8)});
   }
 }
 
@@ -579,21 +579,19 @@ void MasterCore::on(double now, const std::string& peer, ComputationResult& m) {
   }
   j.result_bytes += m.colors.size() + m.weights.size();
   const std::uint64_t pixels = pixel_count(m.ranges);
-  // Deflated colours and weights inflate to exactly what the ranges hold, or
-  // the result is refused: the client, which inflates them again, gets only
+  // Packed colours and weights unpack to exactly what the ranges hold, or
+  // the result is refused: the client, which unpacks them again, gets only
   // what the master could read.
-  ComputationResult plain;
   if (m.packing != kPlain) {
-    plain = m;
-    const std::string err = inflate_result(plain, std::uint64_t{j.spec.width} * j.spec.height,
-                                           bytes_per_pixel(static_cast<PixelFormat>(j.spec.pixel_format)));
+    const std::string err = unpack_result(m, unpacked_, std::uint64_t{j.spec.width} * j.spec.height,
+                                          bytes_per_pixel(static_cast<PixelFormat>(j.spec.pixel_format)));
     if (!err.empty()) {
       rejects_.reject(now, fmt::format("job {} frame {}: a result from slave {}: {}", m.job, m.frame, s->name, err),
                       Refusal::BadPixels);
       return;
     }
   }
-  const ComputationResult& readable = m.packing != kPlain ? plain : m;
+  const ComputationResult& readable = m.packing != kPlain ? unpacked_ : m;
   const FrameAssembly::Taken t = j.assembly->add(readable, static_cast<std::uint32_t>(pos));
   if (!t.error.empty()) {
     rejects_.reject(now, fmt::format("job {} frame {}: a result from slave {}: {}", m.job, m.frame, s->name, t.error),
@@ -604,7 +602,7 @@ void MasterCore::on(double now, const std::string& peer, ComputationResult& m) {
   if (t.taken > 0) {
     j.standing[s->id].last_progress = now;
     // The client assembles the frame: a result taken whole goes on as the
-    // slave sent it (deflated or not); one taken in part, cut to what was.
+    // slave sent it (packed or not); one taken in part, cut to what was.
     if (t.taken == pixels) send(j.client, std::move(m));
     else send(j.client, j.assembly->only_taken(readable, t));
   }

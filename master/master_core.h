@@ -55,10 +55,10 @@ struct MasterOptions {
   // progress for this long (or for four times what their own pace says the
   // pixels should take, if longer) gives those pixels to the others as a backup.
   double stall_floor_s = 6.0;
-  std::uint32_t max_stalls = 2;    // in one job: then the slave is dropped from it
-  std::uint32_t max_refusals = 3;  // results with pixels not its own, in one job: dropped
-  std::uint32_t max_restarts = 3;  // Hellos mid-frame (each re-issues the frame), in one job: dropped
-  bool deflate_pixels = false;     // slaves deflate their results, which reach the client so (cluster.deflate_pixels)
+  std::uint32_t max_stalls = 2;                     // in one job: then the slave is dropped from it
+  std::uint32_t max_refusals = 3;                   // results with pixels not its own, in one job: dropped
+  std::uint32_t max_restarts = 3;                   // Hellos mid-frame (each re-issues the frame), in one job: dropped
+  PixelPacking pack_pixels = kDefaultPixelPacking;  // how slaves pack their results, which reach the client so
   // A brick request that reaches the master goes on to a slave believed to
   // hold the brick; false: the master serves it (bench/scale compares both).
   bool redirect_requests = true;
@@ -241,6 +241,10 @@ class MasterCore {
   std::unique_ptr<Job> job_;
   proto::JobId next_job_ = 1;
   BrickHoldings holdings_;
+  // A packed result, unpacked to be checked and read: one buffer for all, so
+  // that unpacking a frame's results (21 MB at 2048 x 2048) does not fault
+  // in fresh pages for each.
+  proto::ComputationResult unpacked_;
   std::vector<Out> outbox_;
   proto::RejectLog rejects_{"master"};
   // Lines a peer can cause at will, one a second each.

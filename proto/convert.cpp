@@ -154,8 +154,8 @@ VolumeMeta from_msg(const VolumeMetaMsg& in) {
     inflated_ranges = in.block_ranges;
     inflated_border = in.block_border_ranges;
     std::uint8_t packing = in.packing;
-    const std::string error = inflate_pixels(inflated_ranges, inflated_border, packing, sizeof(BrickRange) * blocks,
-                                             sizeof(BrickRange) * blocks);
+    const std::string error = unpack_pixels(inflated_ranges, inflated_border, packing, sizeof(BrickRange) * blocks,
+                                            sizeof(BrickRange) * blocks);
     require(error.empty(), ("block ranges: " + error).c_str());
     ranges = &inflated_ranges;
     border = &inflated_border;

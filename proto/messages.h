@@ -55,7 +55,8 @@ namespace vrc::proto {
 // ComputationResult, deflated or not), and FrameDelivery carries no pixels:
 // the client assembles the frame, and no one node copies every pixel in and out;
 // the slaves' statistics come as SlaveReports, which the client makes JSON.
-inline constexpr std::uint16_t kProtocolVersion = 17;
+// 18: JobSetup::result_packing (plain, deflated or LZ4) in place of deflate_results.
+inline constexpr std::uint16_t kProtocolVersion = 18;
 
 using JobId = std::uint64_t;
 using SlaveId = std::uint32_t;
@@ -265,8 +266,8 @@ struct JobSetup {
   SettingsMsg settings;
   std::uint32_t width = 0, height = 0;
   std::uint32_t processes = kDefaultProcesses, minimum_cooperate_limit = kDefaultMinimumCooperateLimit;
-  std::uint8_t pixel_format = 0;  // SubmitJob::pixel_format
-  bool deflate_results = false;   // the cluster's cluster.deflate_pixels
+  std::uint8_t pixel_format = 0;    // SubmitJob::pixel_format
+  std::uint8_t result_packing = 0;  // the cluster's cluster.pack_pixels (pixel_packing.h's kPlain, ...)
   // A slave that runs dry offers help to any slave of the frame, in an order
   // of its own, not only to its neighbours: work stealing as in OSPRay's
   // MPI device, which bench/scale compares with the paper's neighbours.
@@ -275,7 +276,7 @@ struct JobSetup {
   // more of its bytes came: an eighth of what the master keeps unconfirmed.
   std::uint64_t deal_confirm_bytes = std::uint64_t{4} << 20;
   MSGPACK_DEFINE(job, volume, tf_json, settings, width, height, processes, minimum_cooperate_limit, pixel_format,
-                 deflate_results, help_any_slave, deal_confirm_bytes)
+                 result_packing, help_any_slave, deal_confirm_bytes)
 };
 struct NewComputation {
   JobId job = 0;
@@ -390,7 +391,7 @@ struct ComputationResult {
   std::uint8_t weight_bytes = 4;  // a weight's bytes in `weights`: 2 or 4
   std::vector<char> weights;      // cost per pixel, as the colours
   std::uint32_t issue = 0;        // NewComputation::issue of the assignment they were computed under
-  std::uint8_t packing = 0;       // 0: as they are; 1: colours and weights each deflated (pixel_packing.h)
+  std::uint8_t packing = 0;       // colours and weights each packed so (pixel_packing.h: kPlain, kDeflated, kLz4)
   MSGPACK_DEFINE(job, frame, from, ranges, colors, weight_bytes, weights, issue, packing)
 };
 struct FrameStats {

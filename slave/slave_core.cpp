@@ -26,7 +26,7 @@ struct SlaveCore::Job {
   RenderSettings settings;
   std::uint32_t width = 0, height = 0, processes = 40, limit = 10;
   PixelFormat pixel_format = PixelFormat::Rgb8;  // of the colours sent to the master
-  bool deflate = false;                          // JobSetup::deflate_results
+  std::uint8_t packing = kPlain;                 // JobSetup::result_packing
   bool help_any = false;                         // JobSetup::help_any_slave
   std::shared_ptr<const FrameSetup> setup;       // the last frame's, for the next to start from
   // The last order the master sent in full, and its epoch: a NewComputation
@@ -255,6 +255,7 @@ void SlaveCore::on(double now, const JobSetup& m) {
                                       opts_.max_image_pixels));
     if (m.processes < 1 || m.processes > 100000) throw ProtocolError("processes out of range");
     if (!valid_pixel_format(m.pixel_format)) throw ProtocolError("unknown pixel format");
+    if (!valid_packing(m.result_packing)) throw ProtocolError("unknown packing of results");
     job->dataset = &db_.open(from_msg(m.volume));
   } catch (const std::exception& e) {
     reject(now, fmt::format("the setup of job {}: {}", m.job, e.what()), Refusal::BadJob);
@@ -267,7 +268,7 @@ void SlaveCore::on(double now, const JobSetup& m) {
   job->processes = m.processes;
   job->limit = m.minimum_cooperate_limit;
   job->pixel_format = static_cast<PixelFormat>(m.pixel_format);
-  job->deflate = m.deflate_results;
+  job->packing = m.result_packing;
   job->help_any = m.help_any_slave;
   job->deal_confirm_bytes = std::max<std::uint64_t>(1, m.deal_confirm_bytes);
   // Finished pixels are never thrown away unsent: the master tells whether
@@ -672,7 +673,7 @@ void SlaveCore::flush_results() {
   while (f.results.unsent() > 0) {
     ComputationResult r{job_->id, f.number, id(), {}, {}, 0, {}, f.issue};
     f.results.take(r, kResultBatch);
-    if (job_->deflate) deflate_pixels(r);
+    pack_pixels(r, job_->packing);
     send(kMaster, std::move(r));
   }
 }

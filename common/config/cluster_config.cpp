@@ -3,12 +3,25 @@
 #include <toml++/toml.h>
 
 #include <cstdlib>
+#include <optional>
 
 #include "common/config/config_keys.h"
 #include "common/config/curve_config.h"
 #include "common/config/endpoint.h"
 
 namespace vrc {
+
+const char* packing_name(std::uint8_t packing) {
+  switch (static_cast<PixelPacking>(packing)) {
+    case PixelPacking::Plain:
+      return "plain";
+    case PixelPacking::Deflate:
+      return "deflate";
+    case PixelPacking::Lz4:
+      return "lz4";
+  }
+  return "unknown";
+}
 
 const SlaveEntry* ClusterConfig::slave(const std::string& name) const {
   for (const auto& s : slaves)
@@ -38,6 +51,9 @@ void read_file(ClusterConfig& c, const std::string& path) {
     throw ConfigError(path + ": " + std::string(e.description()) + " (line " + std::to_string(e.source().begin.line) +
                       ")");
   }
+  if (t["cluster"]["deflate_pixels"])
+    throw ConfigError(path +
+                      ": cluster.deflate_pixels is now cluster.pack_pixels = \"deflate\" (or \"lz4\", or \"plain\")");
   check_known_keys(t, path);
   auto str = [&](const toml::node_view<toml::node>& n, const char* key, std::string& out) {
     if (!n) return;
@@ -60,9 +76,13 @@ void read_file(ClusterConfig& c, const std::string& path) {
   num(t["cluster"]["processes"], "cluster.processes", c.processes, 100000);
   num(t["cluster"]["minimum_cooperate_limit"], "cluster.minimum_cooperate_limit", c.minimum_cooperate_limit, 1 << 30);
   num(t["cluster"]["brick_size"], "cluster.brick_size", c.brick_size, 1024);
-  if (auto d = t["cluster"]["deflate_pixels"]) {
-    if (!d.is_boolean()) throw ConfigError(path + ": cluster.deflate_pixels must be true or false");
-    c.deflate_pixels = *d.value<bool>();
+  if (auto p = t["cluster"]["pack_pixels"]) {
+    const std::optional<std::string> name = p.value<std::string>();
+    constexpr auto kLast = static_cast<std::uint8_t>(PixelPacking::Lz4);
+    std::uint8_t k = 0;
+    while (name && k <= kLast && *name != packing_name(k)) ++k;
+    if (!name || k > kLast) throw ConfigError(path + ": cluster.pack_pixels must be \"plain\", \"lz4\" or \"deflate\"");
+    c.pack_pixels = static_cast<PixelPacking>(k);
   }
   Limits& l = c.limits;
   num(t["limits"]["max_image_pixels"], "limits.max_image_pixels", l.max_image_pixels, kMaxPixels);

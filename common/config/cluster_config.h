@@ -39,6 +39,10 @@ struct CurveConfig {
   std::vector<NamedKey> clients;  // [[clients]]: who may submit jobs
 };
 
+// PixelPacking's names, as cluster.pack_pixels takes them: "plain",
+// "deflate", "lz4"; "unknown" for another value.
+const char* packing_name(std::uint8_t packing);
+
 struct ClusterConfig {
   std::string master_endpoint = "tcp://127.0.0.1:5555";
   std::string data_root = ".";  // the master loads datasets only from below here
@@ -47,10 +51,7 @@ struct ClusterConfig {
   std::uint32_t processes = kDefaultProcesses;
   std::uint32_t minimum_cooperate_limit = kDefaultMinimumCooperateLimit;
   std::uint32_t brick_size = 32;
-  // Slaves deflate the colours and weights they send the master: on links of
-  // 100 Mbit/s or less the results set the frame time; on loopback and fast
-  // LANs it costs CPU for nothing.
-  bool deflate_pixels = false;
+  PixelPacking pack_pixels = kDefaultPixelPacking;
   double wait_for_slaves_s = 5.0;  // a job waits this long for the configured slaves
   Limits limits;
   std::vector<SlaveEntry> slaves;

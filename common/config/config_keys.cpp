@@ -15,7 +15,7 @@ namespace {
 const std::map<std::string, std::string>& known_tables() {
   static const std::map<std::string, std::string> tables{
       {"master", "endpoint,data_root,heartbeat_ms,liveness,wait_for_slaves_s,public_key,key_file"},
-      {"cluster", "processes,minimum_cooperate_limit,brick_size,deflate_pixels"},
+      {"cluster", "processes,minimum_cooperate_limit,brick_size,pack_pixels"},
       {"limits", "max_image_pixels,max_frames,max_volume_bytes,max_message_bytes,max_jobs_per_client,max_bricks"},
       {"security", "curve"},
       {"slaves", "name,endpoint,public_key,key_file"},

@@ -118,7 +118,7 @@ def can_make_namespaces():
 class Cluster:
     """The daemons, in their namespaces (or on loopback), and the client."""
 
-    def __init__(self, src, build, work, net=None, deflate=True):
+    def __init__(self, src, build, work, net=None, pack="lz4"):
         self.src, self.build, self.work, self.net = Path(src), Path(build), Path(work), net
         self.procs = {}
         # Each host has its own ports in its namespace; on loopback, free ones.
@@ -126,7 +126,7 @@ class Cluster:
         ports = [5555, 5561, 5562, 5563] if net else [free_port() for _ in range(4)]
         self.master_ep = f"tcp://{addr('m')}:{ports[0]}"
         cfg = [f'[master]\nendpoint = "{self.master_ep}"\ndata_root = "{self.src / "data"}"\n',
-               f"[cluster]\nbrick_size = 32\ndeflate_pixels = {'true' if deflate else 'false'}\n"]
+               f'[cluster]\nbrick_size = 32\npack_pixels = "{pack}"\n']
         for k, s in enumerate(SLAVES):
             cfg.append(f'[[slaves]]\nname = "slave-{k + 1}"\nendpoint = "tcp://{addr(s)}:{ports[k + 1]}"\n')
         (self.work / "cluster.toml").write_text("\n".join(cfg))
@@ -237,14 +237,14 @@ def test(args, net, src, build, work):
 
 def bench(args, net, src, build, work):
     rows = []
-    for deflate in (False, True):
+    for pack in ("plain", "lz4", "deflate"):
         for name in ["loopback"] + list(LINKS):
-            c = Cluster(src, build, work, None if name == "loopback" else net, deflate)
+            c = Cluster(src, build, work, None if name == "loopback" else net, pack)
             if name != "loopback":
                 net.shape(LINKS[name])
             try:
                 c.start()
-                out = work / f"bench-{name}-{deflate}"
+                out = work / f"bench-{name}-{pack}"
                 c.orbit(out, frame_flags(args.size, args.frames))
                 wall, bricks, stats = frame_figures(out)
                 frames = stats["frames"][1:]
@@ -252,7 +252,7 @@ def bench(args, net, src, build, work):
                 idle = sum(s.get("idle_s", 0) for f in frames for s in f["slaves"])
                 results = statistics.median(f["result_bytes"] for f in frames)
                 mean = statistics.mean(f["wall_s"] for f in frames)
-                rows.append((name, deflate, wall, mean, results, bricks, idle / max(busy + idle, 1e-9)))
+                rows.append((name, pack, wall, mean, results, bricks, idle / max(busy + idle, 1e-9)))
             finally:
                 c.stop()
     base = rows[0][2]
@@ -260,8 +260,8 @@ def bench(args, net, src, build, work):
           f"and mean frame time, result bytes a frame (median), brick bytes a frame (mean), the slaves' idle share")
     print(f"{'link':9} {'pixels':9} {'median':>9} {'x loopback':>10} {'mean':>9} {'results B':>10} {'bricks B':>9} "
           f"{'idle':>5}")
-    for name, deflate, wall, mean, results, bricks, idle in rows:
-        print(f"{name:9} {'deflated' if deflate else 'plain':9} {wall * 1000:6.1f} ms {wall / base:10.2f} "
+    for name, pack, wall, mean, results, bricks, idle in rows:
+        print(f"{name:9} {pack:9} {wall * 1000:6.1f} ms {wall / base:10.2f} "
               f"{mean * 1000:6.1f} ms {results:10.0f} {bricks:9.0f} {idle:5.2f}")
 
 

@@ -57,32 +57,41 @@ TEST_CASE("cluster frames equal single-process renders, for several slave and pr
   }
 }
 
-TEST_CASE("deflated results: the same frames, in fewer bytes through the master's link") {
+TEST_CASE("packed results (deflate, LZ4): the same frames, in fewer bytes through the master's link") {
   const auto vol = test::shared_phantom(40, 8);
   auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0.0, 5.0});
   job.pixel_format = static_cast<std::uint8_t>(PixelFormat::Rgb8);
-  std::uint64_t bytes[2] = {0, 0};
-  std::vector<cli::DeliveredFrame> frames[2];
-  for (int deflate : {0, 1}) {
+  const PixelPacking packings[] = {PixelPacking::Plain, PixelPacking::Deflate, PixelPacking::Lz4};
+  std::uint64_t bytes[3] = {0, 0, 0};
+  std::vector<cli::DeliveredFrame> frames[3];
+  for (int k = 0; k < 3; ++k) {
     test::SimOptions o;
     o.processes = 4;
     o.jitter_s = 0.004;
-    o.deflate_pixels = deflate == 1;
+    o.pack_pixels = packings[k];
     test::ClusterSim sim(3, o, loader_of(vol));
+    std::set<std::uint8_t> seen;  // the packings of the results relayed to the client
+    sim.on_to_client = [&](const proto::Message& m) {
+      if (const auto* r = std::get_if<proto::ComputationResult>(&m)) seen.insert(r->packing);
+    };
     sim.on_post = [&](int dest, const std::string&, const std::string& b) {
-      if (dest == -1) bytes[deflate] += b.size();
+      if (dest == -1) bytes[k] += b.size();
     };
     REQUIRE(sim.run_job(job));
-    frames[deflate] = sim.frames;
+    frames[k] = sim.frames;
+    CAPTURE(k);
+    // A result taken only in part goes on plain, cut to what was taken.
+    CHECK(seen.count(static_cast<std::uint8_t>(packings[k])) == 1);
   }
-  REQUIRE(frames[0].size() == 2);
-  REQUIRE(frames[1].size() == 2);
-  for (int f = 0; f < 2; ++f) {
-    CHECK(frames[0][f].colors == frames[1][f].colors);
-    CHECK(frames[0][f].weights == frames[1][f].weights);
-  }
-  MESSAGE("bytes to the master: " << bytes[0] << " plain, " << bytes[1] << " deflated");
+  for (int k = 0; k < 3; ++k) REQUIRE(frames[k].size() == 2);
+  for (int k = 1; k < 3; ++k)
+    for (int f = 0; f < 2; ++f) {
+      CHECK(frames[0][f].colors == frames[k][f].colors);
+      CHECK(frames[0][f].weights == frames[k][f].weights);
+    }
+  MESSAGE("bytes to the master: " << bytes[0] << " plain, " << bytes[1] << " deflated, " << bytes[2] << " LZ4");
   CHECK(bytes[1] * 2 < bytes[0]);
+  CHECK(bytes[2] * 2 < bytes[0]);
 }
 
 TEST_CASE("8-bit RGB jobs: the slaves send the PNG's bytes of the single-process render, 3 a pixel") {

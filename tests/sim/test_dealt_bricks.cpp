@@ -68,6 +68,10 @@ struct DealRun {
     o.deal_window_bytes = deal_window_bytes;
     o.rate = 1e6;
     o.link_bytes_per_s = 4e5;  // the phantom's dealt bricks take about 0.15 s to each of two slaves
+    // Plain results, which share the slaves' links with the deal's
+    // confirmations: packed, they left the window open so much sooner that
+    // the one-brick deal below ended within frame 1.
+    o.pack_pixels = PixelPacking::Plain;
     sim = std::make_unique<test::ClusterSim>(slaves, o, loader_of(vol));
     log.watch(*sim);
   }

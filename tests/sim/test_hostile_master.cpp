@@ -319,35 +319,41 @@ TEST_CASE("results out of the image, of the wrong size or from strangers are ref
         std::map<std::string, std::uint64_t>{{"bad_pixels", 4}, {"invalid", 3}, {"unknown_sender", 1}});
 }
 
-TEST_CASE("deflated results that do not inflate to their ranges' bytes are refused; a good one is taken") {
-  Master m;
-  m.start_job();
-  auto bomb = result(0, kPixels);
-  bomb.colors.assign(bomb.colors.size() * 4, 0);  // inflates to four times what the ranges hold
-  deflate_pixels(bomb);
-  auto garbage = result(0, kPixels);
-  garbage.packing = kDeflated;  // not zlib at all
-  auto unknown = result(0, kPixels);
-  unknown.packing = 7;
-  auto too_many = result(0, kPixels);
-  too_many.ranges = {{0, 0xffffffffu}};
-  deflate_pixels(too_many);
-  for (const auto& r : {bomb, garbage, unknown, too_many}) m.core.handle(1, "s1", r);
-  CHECK(test::refusals(m.core) == "bad_pixels 4");
-  const auto before = m.out();
-  CHECK(sent<FrameEnd>(before, "s1").empty());
-  CHECK(sent<ComputationResult>(before, "client").empty());
-  auto good = result(0, kPixels);
-  deflate_pixels(good);
-  m.core.handle(1, "s1", good);
-  const auto out = m.out();
-  CHECK(sent<FrameEnd>(out, "s1").size() == 1);
-  // Taken whole, it goes on to the client as the slave sent it, still deflated.
-  const auto relayed = sent<ComputationResult>(out, "client");
-  REQUIRE(relayed.size() == 1);
-  CHECK(relayed[0].packing == kDeflated);
-  CHECK(relayed[0].colors == good.colors);
-  CHECK(relayed[0].weights == good.weights);
+TEST_CASE("packed results that do not unpack to their ranges' bytes are refused; a good one is taken") {
+  for (const std::uint8_t how : {kDeflated, kLz4}) {
+    CAPTURE(int{how});
+    Master m;
+    m.start_job();
+    auto bomb = result(0, kPixels);
+    bomb.colors.assign(bomb.colors.size() * 4, 0);  // unpacks to four times what the ranges hold
+    pack_pixels(bomb, how);
+    auto short_one = result(0, kPixels);
+    short_one.colors.pop_back();  // unpacks to a byte less
+    pack_pixels(short_one, how);
+    auto garbage = result(0, kPixels);
+    garbage.packing = how;  // not packed at all
+    auto unknown = result(0, kPixels);
+    unknown.packing = 7;
+    auto too_many = result(0, kPixels);
+    too_many.ranges = {{0, 0xffffffffu}};
+    pack_pixels(too_many, how);
+    for (const auto& r : {bomb, short_one, garbage, unknown, too_many}) m.core.handle(1, "s1", r);
+    CHECK(test::refusals(m.core) == "bad_pixels 5");
+    const auto before = m.out();
+    CHECK(sent<FrameEnd>(before, "s1").empty());
+    CHECK(sent<ComputationResult>(before, "client").empty());
+    auto good = result(0, kPixels);
+    pack_pixels(good, how);
+    m.core.handle(1, "s1", good);
+    const auto out = m.out();
+    CHECK(sent<FrameEnd>(out, "s1").size() == 1);
+    // Taken whole, it goes on to the client as the slave sent it, still packed.
+    const auto relayed = sent<ComputationResult>(out, "client");
+    REQUIRE(relayed.size() == 1);
+    CHECK(relayed[0].packing == how);
+    CHECK(relayed[0].colors == good.colors);
+    CHECK(relayed[0].weights == good.weights);
+  }
 }
 
 TEST_CASE("the master serves brick requests only for its job's dataset, known bricks and known slaves") {

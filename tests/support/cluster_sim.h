@@ -58,10 +58,10 @@ struct SimOptions {
   // Each message between nodes is lost, or delivered twice, with these
   // chances (drawn from the seed); the client's link to the master is spared.
   double loss = 0.0, duplicate = 0.0;
-  bool deflate_pixels = false;                // MasterOptions::deflate_pixels
-  master::Split split = master::Split::Cost;  // MasterOptions::split
-  bool help_any_slave = false;                // MasterOptions::help_any_slave
-  bool redirect_requests = true;              // MasterOptions::redirect_requests
+  PixelPacking pack_pixels = kDefaultPixelPacking;  // MasterOptions::pack_pixels
+  master::Split split = master::Split::Cost;        // MasterOptions::split
+  bool help_any_slave = false;                      // MasterOptions::help_any_slave
+  bool redirect_requests = true;                    // MasterOptions::redirect_requests
   std::uint64_t deal_window_bytes = master::MasterOptions{}.deal_window_bytes;
   // A slave runs rounds until this much of its time has passed (the daemon's
   // poll slice) before it takes its mail; 0: one round.
@@ -90,7 +90,7 @@ class ClusterSim {
     master::MasterOptions mo;
     mo.processes = opt_.processes;
     mo.minimum_cooperate_limit = opt_.minimum_cooperate_limit;
-    mo.deflate_pixels = opt_.deflate_pixels;
+    mo.pack_pixels = opt_.pack_pixels;
     mo.split = opt_.split;
     mo.help_any_slave = opt_.help_any_slave;
     mo.redirect_requests = opt_.redirect_requests;

@@ -176,7 +176,7 @@ TEST_CASE("wire conversions refuse out-of-range values") {
   const std::size_t table = vol.meta.block_ranges.size() * sizeof(vrc::BrickRange);
   CHECK(good.block_ranges.size() < table);
   VolumeMetaMsg plain = good;
-  REQUIRE(inflate_pixels(plain.block_ranges, plain.block_border_ranges, plain.packing, table, table).empty());
+  REQUIRE(unpack_pixels(plain.block_ranges, plain.block_border_ranges, plain.packing, table, table).empty());
   CHECK(from_msg(plain).content_hash == vol.meta.content_hash);
   // A border that misses its block's minimum.
   VolumeMetaMsg bad = plain;
@@ -240,4 +240,39 @@ TEST_CASE("weights travel in 16 bits when all fit, else 32; both widths and the 
   CHECK(back.owners[1].first == 2);
   CHECK(back.owners[1].count == 1);
   CHECK(back.owners[1].position == 70000);  // positions past a byte (protocol 10)
+}
+
+TEST_CASE("pixels packed by deflate and by LZ4 unpack to the same bytes, and only to exactly the bytes promised") {
+  std::vector<char> colors(3000, 0), weights(2000, 4);
+  for (std::size_t i = 0; i < colors.size(); i += 7) colors[i] = static_cast<char>(i);
+  for (const std::uint8_t how : {kPlain, kDeflated, kLz4}) {
+    CAPTURE(int{how});
+    std::vector<char> c = colors, w = weights, empty_c, empty_w;
+    std::uint8_t packing = kPlain, empty_packing = kPlain;
+    pack_pixels(c, w, packing, how);
+    CHECK(packing == how);
+    if (how != kPlain) CHECK(c.size() + w.size() < (colors.size() + weights.size()) / 2);
+    std::vector<char> c2 = c, w2 = w;
+    std::uint8_t p2 = packing;
+    REQUIRE(unpack_pixels(c2, w2, p2, colors.size(), weights.size()).empty());
+    CHECK(p2 == kPlain);
+    CHECK(c2 == colors);
+    CHECK(w2 == weights);
+    // A result with no pixels packs and unpacks too.
+    pack_pixels(empty_c, empty_w, empty_packing, how);
+    CHECK(unpack_pixels(empty_c, empty_w, empty_packing, 0, 0).empty());
+    CHECK(empty_c.empty());
+    if (how == kPlain) continue;
+    // A byte more or less than promised, or bytes of no packing, are refused and left alone.
+    for (const std::size_t promised : {colors.size() - 1, colors.size() + 1}) {
+      c2 = c, w2 = w, p2 = packing;
+      CHECK(unpack_pixels(c2, w2, p2, promised, weights.size()).find("do not unpack") != std::string::npos);
+      CHECK(p2 == how);
+    }
+    c2.assign(100, 'x'), w2 = w, p2 = packing;
+    CHECK_FALSE(unpack_pixels(c2, w2, p2, colors.size(), weights.size()).empty());
+  }
+  std::vector<char> c = colors, w = weights;
+  std::uint8_t unknown = 9;
+  CHECK(unpack_pixels(c, w, unknown, colors.size(), weights.size()) == "unknown packing 9");
 }

@@ -54,8 +54,13 @@ TEST_CASE("bad configs name the file and the key") {
   CHECK(err("[[slaves]]\nname=\"a\"\nendpoint=\"tcp://h:1\"\n[[slaves]]\nname=\"a\"\nendpoint=\"tcp://h:2\"\n")
             .find("twice") != std::string::npos);
   CHECK(err("this is not toml").find("line") != std::string::npos);
-  CHECK(err("[cluster]\ndeflate_pixels = 1\n").find("cluster.deflate_pixels must be true or false") !=
-        std::string::npos);
+  CHECK(
+      err("[cluster]\npack_pixels = \"zip\"\n").find("cluster.pack_pixels must be \"plain\", \"lz4\" or \"deflate\"") !=
+      std::string::npos);
+  CHECK(err("[cluster]\npack_pixels = true\n").find("cluster.pack_pixels must be") != std::string::npos);
+  // The key it replaced says what to write instead.
+  CHECK(err("[cluster]\ndeflate_pixels = true\n")
+            .find("cluster.deflate_pixels is now cluster.pack_pixels = \"deflate\"") != std::string::npos);
   // Misspelt keys and tables are errors that name the nearest known one.
   CHECK(err("[master]\nhearbeat_ms = 500\n").find("unknown key 'master.hearbeat_ms' (did you mean 'heartbeat_ms'?)") !=
         std::string::npos);
@@ -75,7 +80,10 @@ TEST_CASE("bad configs name the file and the key") {
   unsetenv("VRC_BRICK_SIZE");
 }
 
-TEST_CASE("cluster.deflate_pixels is off unless the config turns it on") {
-  CHECK_FALSE(load_cluster_config("").deflate_pixels);
-  CHECK(load_cluster_config(write_temp("[cluster]\ndeflate_pixels = true\n")).deflate_pixels);
+TEST_CASE("cluster.pack_pixels: LZ4 unless the config names another") {
+  CHECK(load_cluster_config("").pack_pixels == PixelPacking::Lz4);
+  for (const auto& [name, packing] : {std::pair{"plain", PixelPacking::Plain}, std::pair{"lz4", PixelPacking::Lz4},
+                                      std::pair{"deflate", PixelPacking::Deflate}})
+    CHECK(load_cluster_config(write_temp(std::string("[cluster]\npack_pixels = \"") + name + "\"\n")).pack_pixels ==
+          packing);
 }

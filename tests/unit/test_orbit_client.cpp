@@ -69,9 +69,9 @@ TEST_CASE("the client core submits, heartbeats once accepted, and hands out each
   out = c.take_outbox();
   REQUIRE(out.size() == 1);
   CHECK(std::holds_alternative<Heartbeat>(out[0]));
-  // Frame 2's pixels come in two results, one deflated, the first before frame 1 is over.
+  // Frame 2's pixels come in two results, one packed by LZ4, the first before frame 1 is over.
   ComputationResult deflated = pixels(2, 1, 1);
-  deflate_pixels(deflated);
+  pack_pixels(deflated, kLz4);
   c.handle(1.1, pixels(1));
   c.handle(1.1, deflated);
   c.handle(1.1, frame(1));
@@ -197,6 +197,11 @@ TEST_CASE(
   CHECK(failure([](OrbitClient& c) {
           ComputationResult r = pixels(1);
           r.packing = kDeflated;  // not zlib at all
+          c.handle(1, r);
+        }).starts_with("frame 1 from the master is malformed: "));
+  CHECK(failure([](OrbitClient& c) {
+          ComputationResult r = pixels(1);
+          r.packing = kLz4;  // not LZ4 at all
           c.handle(1, r);
         }).starts_with("frame 1 from the master is malformed: "));
   CHECK(failure([](OrbitClient& c) {
