@@ -67,7 +67,9 @@ struct SimOptions {
   // poll slice) before it takes its mail; 0: one round.
   double slice_s = 0.0;
   // Everything into the master shares one link of this many bytes a second,
-  // and everything out of it another (its network card), besides each pair's.
+  // and everything out of it another (its network card), besides each pair's:
+  // the client's too, which is then on a host of its own and gets the
+  // master's messages over the link.
   double master_link_bytes_per_s = std::numeric_limits<double>::infinity();
   // If set, a thread's CPU clock: the nodes are charged what their message
   // handling and timers take (set-up, assembly, encoding), measured.
@@ -248,15 +250,18 @@ class ClusterSim {
   };
 
   void post(double at, int dest, std::string from, const proto::Message& m) {
-    sent_by_type[proto::message_name(m)]++;
+    if (dest != kClientNode) sent_by_type[proto::message_name(m)]++;
     double delay = opt_.latency_s;
     if (opt_.jitter_s > 0) delay += std::uniform_real_distribution<double>(0.0, opt_.jitter_s)(rng_);
     // One link is one TCP connection, first in first out; only messages on
     // different links overtake each other.
     std::string bytes = proto::encode(m);
-    if (on_post) on_post(dest, from, bytes);
-    if (lose && lose(dest, from, m)) return;
-    const bool spared = from == "client";
+    // The master's messages to the client (to_client_now() counts and shows
+    // them as they arrive) are spared, as the client's to the master are.
+    const bool client_link = from == "client" || dest == kClientNode;
+    if (on_post && dest != kClientNode) on_post(dest, from, bytes);
+    if (lose && !client_link && lose(dest, from, m)) return;
+    const bool spared = client_link;
     std::uniform_real_distribution<double> chance(0.0, 1.0);
     if (!spared && opt_.loss > 0 && chance(rng_) < opt_.loss) return;
     const int copies = !spared && opt_.duplicate > 0 && chance(rng_) < opt_.duplicate ? 2 : 1;
@@ -349,19 +354,24 @@ class ClusterSim {
         continue;
       }
       if (o.peer == "client") {
-        sent_by_type[proto::message_name(o.msg)]++;
-        if (std::holds_alternative<proto::JobDone>(o.msg)) done_ = true;
-        if (std::holds_alternative<proto::JobFailed>(o.msg) || std::holds_alternative<proto::JobRejected>(o.msg))
-          failed_ = true;
-        if (on_to_client) on_to_client(o.msg);
-        if (!std::holds_alternative<proto::ComputationResult>(o.msg)) to_client.push_back(o.msg);
-        if (client_) {
-          client_->handle(at, std::move(o.msg));
-          route_client(at);
-        }
+        // With the master's link bounded, what it sends the client crosses
+        // it too, as to a client on another host; else it arrives at once.
+        if (std::isinf(opt_.master_link_bytes_per_s)) to_client_now(at, std::move(o.msg));
+        else post(at, kClientNode, "master", o.msg);
         continue;
       }
       if (const int i = node_named(o.peer); i >= 0) post(at, i, "master", o.msg);
+    }
+  }
+  void to_client_now(double at, proto::Message m) {
+    sent_by_type[proto::message_name(m)]++;
+    if (std::holds_alternative<proto::JobDone>(m)) done_ = true;
+    if (std::holds_alternative<proto::JobFailed>(m) || std::holds_alternative<proto::JobRejected>(m)) failed_ = true;
+    if (on_to_client) on_to_client(m);
+    if (!std::holds_alternative<proto::ComputationResult>(m)) to_client.push_back(m);
+    if (client_) {
+      client_->handle(at, std::move(m));
+      route_client(at);
     }
   }
 
@@ -398,6 +408,12 @@ class ClusterSim {
       queue_.pop();
       if (p.departing) {
         enter_links(p.at, p.delay, p.dest, p.from, p.bytes);
+        continue;
+      }
+      if (p.dest == kClientNode) {  // the client has a host of its own: nothing to charge
+        auto decoded = proto::decode(p.bytes);
+        if (!decoded.message) throw std::runtime_error("sim: undecodable message: " + decoded.error);
+        to_client_now(now_, std::move(*decoded.message));
         continue;
       }
       double& free_at = p.dest == kMasterNode ? master_free_at_ : nodes_[static_cast<std::size_t>(p.dest)].free_at;
