@@ -485,3 +485,27 @@ TEST_CASE("the master's shared link carries messages in the order they leave the
   CHECK(arrived["s1"] - t0 < 0.01);
   CHECK(arrived["s0"] - t0 == doctest::Approx(0.05 + 0.001 + 0.2).epsilon(0.01));
 }
+
+TEST_CASE("with the master's link bounded, the client's messages cross it too: the frames come whole, and later") {
+  const auto vol = test::shared_phantom(40, 8);
+  const auto job = test::orbit_job("phantom", "ct-skin-bone", 48, 40, {0.0, 5.0});
+  test::SimOptions o;
+  o.processes = 4;
+  o.master_link_bytes_per_s = 2e5;
+  test::ClusterSim sim(2, o, loader_of(vol));
+  // When the last result reached the master, and when the last one it relayed reached the client.
+  double at_master = 0, at_client = 0;
+  sim.on_deliver = [&](int dest, const std::string&, const proto::Message& m) {
+    if (dest == -1 && std::holds_alternative<proto::ComputationResult>(m)) at_master = sim.now();
+  };
+  sim.on_to_client = [&](const proto::Message& m) {
+    if (std::holds_alternative<proto::ComputationResult>(m)) at_client = sim.now();
+  };
+  REQUIRE(sim.run_job(job));
+  REQUIRE(sim.frames.size() == 2);
+  for (std::size_t f = 0; f < 2; ++f)
+    CHECK(test::same_colors(sim.frames[f].colors, test::reference_frame(*vol, job, f)));
+  // Its bytes at 200 kB/s, and the latency, after it came in.
+  MESSAGE("the last result reached the master at " << at_master << " s, the client at " << at_client << " s");
+  CHECK(at_client > at_master + o.latency_s);
+}
