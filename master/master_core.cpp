@@ -583,6 +583,11 @@ void MasterCore::on(double now, const std::string& peer, ComputationResult& m) {
   // the result is refused: the client, which unpacks them again, gets only
   // what the master could read.
   if (m.packing != kPlain) {
+    // A result that claimed more pixels than a slave sends in one (a lying
+    // one's, up to the image) left the buffer that large: it goes now.
+    if (unpacked_.colors.capacity() > std::size_t{kMaxResultPixels} * bytes_per_pixel(PixelFormat::RgbaF32) ||
+        unpacked_.weights.capacity() > std::size_t{kMaxResultPixels} * proto::kWideWeightBytes)
+      unpacked_ = {};
     const std::string err = unpack_result(m, unpacked_, std::uint64_t{j.spec.width} * j.spec.height,
                                           bytes_per_pixel(static_cast<PixelFormat>(j.spec.pixel_format)));
     if (!err.empty()) {

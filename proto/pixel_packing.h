@@ -1,13 +1,15 @@
 // Pixels packed for the wire: a result's colours and weights, and the
 // volume's block tables. Rendered frames' background and their weights'
 // runs of equal cost pack well: on the sample CT at 2048 x 2048 a frame's
-// results took 15.4 MB plain, 3.3 MB by LZ4 (which unpacks at some 6 GB/s)
-// and 2.6 MB deflated (zlib level 1, 10 to 20 times slower both ways). LZ4
-// suits a fast link, where the master would otherwise spend more time
-// inflating than the link saves; deflate a slow one (at 100 Mbit/s a 256 x 256
-// RGB frame alone takes 16 ms of the master's link). Unpacking checks the
-// exact size the message promises, so a lying peer cannot make the receiver
-// allocate more than a plain message.
+// results are 21.0 MB plain and 3.3 MB packed by LZ4 (bench/scale); zlib at
+// level 1 packs them a fifth tighter than LZ4 but 15 to 30 times slower
+// both ways (here LZ4 packed at 1.4 GB/s and unpacked at 6.1 GB/s, zlib
+// 70-93 and 175-224 MB/s). LZ4 suits a fast link, where the master would
+// otherwise spend more time inflating than the link saves; deflate a slow
+// one (at 100 Mbit/s a 256 x 256 RGB frame's results alone take 26 ms of
+// the master's link). Unpacking checks the exact size the message
+// promises, so a lying peer cannot make the receiver allocate more than a
+// plain message.
 #pragma once
 
 #include <cstddef>
