@@ -335,8 +335,7 @@ int main(int argc, char** argv) {
     o.slice_s = slice_ms / 1000;
     o.max_forwards = max_forwards;
     o.cpu_clock = net::thread_cpu_now;
-    for (std::uint8_t k = 0; k <= static_cast<std::uint8_t>(PixelPacking::Lz4); ++k)
-      if (pack == packing_name(k)) o.pack_pixels = static_cast<PixelPacking>(k);
+    o.pack_pixels = *packing_named(pack);  // CLI11 checked the name
     o.redirect_requests = !no_redirect;
     if (master_free) {
       o.charge_master = false;

@@ -23,6 +23,12 @@ const char* packing_name(std::uint8_t packing) {
   return "unknown";
 }
 
+std::optional<PixelPacking> packing_named(const std::string& name) {
+  for (std::uint8_t k = 0; k <= static_cast<std::uint8_t>(PixelPacking::Lz4); ++k)
+    if (name == packing_name(k)) return static_cast<PixelPacking>(k);
+  return std::nullopt;
+}
+
 const SlaveEntry* ClusterConfig::slave(const std::string& name) const {
   for (const auto& s : slaves)
     if (s.name == name) return &s;
@@ -78,11 +84,9 @@ void read_file(ClusterConfig& c, const std::string& path) {
   num(t["cluster"]["brick_size"], "cluster.brick_size", c.brick_size, 1024);
   if (auto p = t["cluster"]["pack_pixels"]) {
     const std::optional<std::string> name = p.value<std::string>();
-    constexpr auto kLast = static_cast<std::uint8_t>(PixelPacking::Lz4);
-    std::uint8_t k = 0;
-    while (name && k <= kLast && *name != packing_name(k)) ++k;
-    if (!name || k > kLast) throw ConfigError(path + ": cluster.pack_pixels must be \"plain\", \"lz4\" or \"deflate\"");
-    c.pack_pixels = static_cast<PixelPacking>(k);
+    const std::optional<PixelPacking> packing = name ? packing_named(*name) : std::nullopt;
+    if (!packing) throw ConfigError(path + ": cluster.pack_pixels must be \"plain\", \"lz4\" or \"deflate\"");
+    c.pack_pixels = *packing;
   }
   Limits& l = c.limits;
   num(t["limits"]["max_image_pixels"], "limits.max_image_pixels", l.max_image_pixels, kMaxPixels);

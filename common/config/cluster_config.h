@@ -42,6 +42,8 @@ struct CurveConfig {
 // PixelPacking's names, as cluster.pack_pixels takes them: "plain",
 // "deflate", "lz4"; "unknown" for another value.
 const char* packing_name(std::uint8_t packing);
+// The packing of that name; none for another.
+std::optional<PixelPacking> packing_named(const std::string& name);
 
 struct ClusterConfig {
   std::string master_endpoint = "tcp://127.0.0.1:5555";

@@ -261,10 +261,9 @@ class ClusterSim {
     const bool client_link = from == "client" || dest == kClientNode;
     if (on_post && dest != kClientNode) on_post(dest, from, bytes);
     if (lose && !client_link && lose(dest, from, m)) return;
-    const bool spared = client_link;
     std::uniform_real_distribution<double> chance(0.0, 1.0);
-    if (!spared && opt_.loss > 0 && chance(rng_) < opt_.loss) return;
-    const int copies = !spared && opt_.duplicate > 0 && chance(rng_) < opt_.duplicate ? 2 : 1;
+    if (!client_link && opt_.loss > 0 && chance(rng_) < opt_.loss) return;
+    const int copies = !client_link && opt_.duplicate > 0 && chance(rng_) < opt_.duplicate ? 2 : 1;
     for (int c = 0; c < copies; ++c) {
       // The master's inbound link is shared by every sender, one message after
       // another in the order they are sent. A slave's round is simulated at
